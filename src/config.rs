@@ -1,0 +1,345 @@
+//! YAML configuration. `configs/thesis.yaml` holds the thesis values; [`Config::thesis`] is the
+//! same in code. Every field is checked by [`Config::validate`]; an error names the field, the
+//! value and the allowed range.
+
+use crate::actuation::ActuatorLayout;
+use crate::error::{ConfigError, Error};
+use crate::rod::construction::RodParams;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub rod: RodConfig,
+    pub time: TimeConfig,
+    pub damping: DampingConfig,
+    pub actuation: ActuationConfig,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RodConfig {
+    pub n_elements: usize,
+    /// m
+    pub length: f64,
+    /// m
+    pub radius: f64,
+    /// kg/m^3
+    pub density: f64,
+    /// Pa
+    pub youngs_modulus: f64,
+    /// Pa; absent means E / 3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_modulus: Option<f64>,
+    pub start: [f64; 3],
+    pub direction: [f64; 3],
+    pub normal: [f64; 3],
+}
+
+/// Exactly one of `dt` (s) and `dt_factor` (a in dt = a L / n).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeConfig {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_factor: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingConfig {
+    /// PyElastica `AnalyticalLinearDamper` damping_constant c (1/s).
+    pub constant: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LayoutKind {
+    /// Four chambers at 90 degrees (the thesis model).
+    Thesis,
+    /// Three chambers at 120 degrees (the physical robot).
+    ThreeChamber,
+    /// Angles from `angles_deg`.
+    Custom,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuationConfig {
+    pub layout: LayoutKind,
+    /// Actuator angles in the thesis frame (degrees), only with `layout: custom`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angles_deg: Option<Vec<f64>>,
+    /// Lever arm as a fraction of the current radius.
+    pub lever_arm: f64,
+    /// Force change per simulation step for a command of +-1 (N).
+    pub rate_per_step: f64,
+    /// Upper clamp of each force (N).
+    pub max_force: f64,
+    /// Simulation steps per control step.
+    pub steps_per_control: u64,
+}
+
+/// Empirical stability limit of a in dt = a L / n at the thesis damping (PyElastica reference:
+/// a = 0.14 stable, 0.15 unstable at c = 0.1).
+pub const STABLE_DT_FACTOR: f64 = 0.14;
+
+fn finite_in(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), ConfigError> {
+    if v.is_finite() && v > lo && v <= hi {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, v, format!("a number in ({lo}, {hi}] {unit}")))
+    }
+}
+
+impl Config {
+    /// The thesis model (same as `configs/thesis.yaml`).
+    pub fn thesis() -> Self {
+        let p = RodParams::thesis();
+        Self {
+            rod: RodConfig {
+                n_elements: p.n_elements,
+                length: p.length,
+                radius: p.radius,
+                density: p.density,
+                youngs_modulus: p.youngs_modulus,
+                shear_modulus: p.shear_modulus,
+                start: p.start,
+                direction: p.direction,
+                normal: p.normal,
+            },
+            time: TimeConfig { dt: None, dt_factor: Some(0.05) },
+            damping: DampingConfig { constant: 0.1 },
+            actuation: ActuationConfig {
+                layout: LayoutKind::Thesis,
+                angles_deg: None,
+                lever_arm: 0.5,
+                rate_per_step: 1e-5,
+                max_force: 0.6,
+                steps_per_control: 1000,
+            },
+        }
+    }
+
+    /// Parses YAML text (`source` names it in errors) and validates it.
+    pub fn from_yaml(text: &str, source: &str) -> Result<Self, Error> {
+        let cfg: Config = serde_norway::from_str(text)
+            .map_err(|e| Error::Yaml { source: source.to_string(), message: e.to_string() })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Reads a YAML file, applies `key=value` overrides (dotted keys, YAML values), validates.
+    pub fn load(path: &str, overrides: &[String]) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.to_string(), message: e.to_string() })?;
+        Self::from_yaml_with_overrides(&text, path, overrides)
+    }
+
+    /// As [`Config::from_yaml`], with `key=value` overrides applied first.
+    pub fn from_yaml_with_overrides(text: &str, source: &str, overrides: &[String]) -> Result<Self, Error> {
+        if overrides.is_empty() {
+            return Self::from_yaml(text, source);
+        }
+        let yaml_err = |m: String| Error::Yaml { source: source.to_string(), message: m };
+        let mut root: serde_norway::Value = serde_norway::from_str(text).map_err(|e| yaml_err(e.to_string()))?;
+        for o in overrides {
+            set_dotted(&mut root, o).map_err(|m| yaml_err(m))?;
+        }
+        // Back through text so that type errors carry the field path and the overridden key.
+        let text = serde_norway::to_string(&root).map_err(|e| yaml_err(e.to_string()))?;
+        Self::from_yaml(&text, &format!("{source} (with --set {})", overrides.join(" --set ")))
+    }
+
+    /// The config as YAML.
+    pub fn to_yaml(&self) -> String {
+        serde_norway::to_string(self).expect("a Config always serialises")
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.rod.params().validate()?;
+        match (self.time.dt, self.time.dt_factor) {
+            (Some(dt), None) => finite_in("time.dt", dt, 0.0, 1.0, "s")?,
+            (None, Some(a)) => finite_in("time.dt_factor", a, 0.0, 10.0, "(a in dt = a L / n)")?,
+            (d, a) => {
+                return Err(ConfigError::new(
+                    "time",
+                    format!("dt = {d:?}, dt_factor = {a:?}"),
+                    "exactly one of `dt` and `dt_factor`",
+                ))
+            }
+        }
+        let c = self.damping.constant;
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(ConfigError::new("damping.constant", c, "a finite number >= 0 (1/s)"));
+        }
+        let s = self.actuation.steps_per_control;
+        if !(1..=10_000_000).contains(&s) {
+            return Err(ConfigError::new("actuation.steps_per_control", s, "an integer in 1..=10000000"));
+        }
+        let a = &self.actuation;
+        if !(a.rate_per_step.is_finite() && a.rate_per_step >= 0.0) {
+            return Err(ConfigError::new("actuation.rate_per_step", a.rate_per_step, "a finite number >= 0 (N per step)"));
+        }
+        if !(a.max_force.is_finite() && a.max_force > 0.0) {
+            return Err(ConfigError::new("actuation.max_force", a.max_force, "a finite number > 0 (N)"));
+        }
+        self.actuation.layout()?.validate()
+    }
+
+    /// The time step: dt, or a L / n.
+    pub fn dt(&self) -> f64 {
+        match (self.time.dt, self.time.dt_factor) {
+            (Some(dt), _) => dt,
+            (None, Some(a)) => a * self.rod.length / self.rod.n_elements as f64,
+            (None, None) => f64::NAN,
+        }
+    }
+
+    /// A warning when dt exceeds the empirical stability limit dt ~ 0.14 L / n.
+    pub fn stability_warning(&self) -> Option<String> {
+        let limit = STABLE_DT_FACTOR * self.rod.length / self.rod.n_elements as f64;
+        let dt = self.dt();
+        (dt > limit).then(|| {
+            format!(
+                "warning: dt = {dt:.4e} s exceeds the stability limit dt ~ {STABLE_DT_FACTOR} L/n = {limit:.4e} s \
+                 (PyElastica and softrod blow up at a = 0.15 with c = 0.1); expect a blow-up"
+            )
+        })
+    }
+}
+
+impl RodConfig {
+    pub fn params(&self) -> RodParams {
+        RodParams {
+            n_elements: self.n_elements,
+            length: self.length,
+            radius: self.radius,
+            density: self.density,
+            youngs_modulus: self.youngs_modulus,
+            shear_modulus: self.shear_modulus,
+            start: self.start,
+            direction: self.direction,
+            normal: self.normal,
+        }
+    }
+}
+
+impl ActuationConfig {
+    pub fn layout(&self) -> Result<ActuatorLayout, ConfigError> {
+        let preset = |l: ActuatorLayout| ActuatorLayout { lever_arm: self.lever_arm, ..l };
+        match (self.layout, &self.angles_deg) {
+            (LayoutKind::Thesis, None) => Ok(preset(ActuatorLayout::thesis())),
+            (LayoutKind::ThreeChamber, None) => Ok(preset(ActuatorLayout::three_chamber())),
+            (LayoutKind::Custom, Some(a)) => Ok(ActuatorLayout { angles_deg: a.clone(), lever_arm: self.lever_arm }),
+            (LayoutKind::Custom, None) => {
+                Err(ConfigError::new("actuation.angles_deg", "missing", "a list of angles (degrees) with layout: custom"))
+            }
+            (_, Some(a)) => Err(ConfigError::new(
+                "actuation.angles_deg",
+                format!("{a:?}"),
+                "absent unless layout: custom (thesis and three_chamber fix the angles)",
+            )),
+        }
+    }
+}
+
+/// Sets `a.b.c=value` in a YAML tree; the value is parsed as YAML.
+fn set_dotted(root: &mut serde_norway::Value, assignment: &str) -> Result<(), String> {
+    use serde_norway::Value;
+    let (key, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| format!("override `{assignment}` is not of the form key=value"))?;
+    let value: Value = serde_norway::from_str(value).map_err(|e| format!("override `{key}`: value: {e}"))?;
+    let parts: Vec<&str> = key.trim().split('.').collect();
+    let mut node = root;
+    for (i, part) in parts.iter().enumerate() {
+        let map = node
+            .as_mapping_mut()
+            .ok_or_else(|| format!("override `{key}`: `{}` is not a section", parts[..i].join(".")))?;
+        let k = Value::String(part.to_string());
+        if i + 1 == parts.len() {
+            map.insert(k, value);
+            return Ok(());
+        }
+        node = map.get_mut(&k).ok_or_else(|| format!("override `{key}`: no section `{}`", parts[..=i].join(".")))?;
+    }
+    Err(format!("override `{assignment}` has an empty key"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const THESIS_YAML: &str = include_str!("../configs/thesis.yaml");
+
+    #[test]
+    fn thesis_yaml_is_the_thesis_config() {
+        let cfg = Config::from_yaml(THESIS_YAML, "thesis.yaml").unwrap();
+        assert_eq!(cfg, Config::thesis());
+        assert_eq!(cfg.dt(), 0.0001666666666666667);
+        assert!(cfg.stability_warning().is_none());
+    }
+
+    #[test]
+    fn round_trip() {
+        let cfg = Config::thesis();
+        assert_eq!(Config::from_yaml(&cfg.to_yaml(), "rt").unwrap(), cfg);
+    }
+
+    #[test]
+    fn overrides_change_fields() {
+        let cfg = Config::from_yaml_with_overrides(
+            THESIS_YAML,
+            "t",
+            &["rod.n_elements=40".into(), "damping.constant=1000".into(), "rod.shear_modulus=2e4".into()],
+        )
+        .unwrap();
+        assert_eq!(cfg.rod.n_elements, 40);
+        assert_eq!(cfg.damping.constant, 1000.0);
+        assert_eq!(cfg.rod.shear_modulus, Some(2e4));
+        let e = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["rod.nope=1".into()]).unwrap_err();
+        assert!(e.to_string().contains("nope"), "{e}");
+        let e = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["bogus.x=1".into()]).unwrap_err();
+        assert!(e.to_string().contains("bogus"), "{e}");
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        let cases = [
+            ("rod.n_elements=0", "rod.n_elements"),
+            ("rod.radius=-1", "rod.radius"),
+            ("rod.length=.nan", "rod.length"),
+            ("rod.normal=[0,0,1]", "rod.normal"),
+            ("time.dt=0.001", "time"),
+            ("time.dt_factor=0", "time.dt_factor"),
+            ("damping.constant=-0.1", "damping.constant"),
+            ("actuation.steps_per_control=0", "actuation.steps_per_control"),
+            ("actuation.max_force=0", "actuation.max_force"),
+            ("actuation.lever_arm=2", "actuation.lever_arm"),
+            ("actuation.angles_deg=[0,90]", "actuation.angles_deg"),
+            ("actuation.layout=custom", "actuation.angles_deg"),
+        ];
+        for (o, field) in cases {
+            match Config::from_yaml_with_overrides(THESIS_YAML, "t", &[o.to_string()]) {
+                Err(Error::Config(e)) => assert_eq!(e.field, field, "{o}: {e}"),
+                other => panic!("{o}: expected a config error, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn wrong_types_and_missing_fields_are_yaml_errors() {
+        let e = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["rod.n_elements=abc".into()]).unwrap_err();
+        assert!(matches!(e, Error::Yaml { .. }) && e.to_string().contains("n_elements"), "{e}");
+        let text = THESIS_YAML.replace("  density:", "  # density:");
+        let e = Config::from_yaml(&text, "t").unwrap_err();
+        assert!(e.to_string().contains("density"), "{e}");
+    }
+
+    #[test]
+    fn stability_warning_beyond_the_limit() {
+        let cfg = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["time.dt_factor=0.2".into()]).unwrap();
+        assert!(cfg.stability_warning().unwrap().contains("0.14"));
+    }
+}

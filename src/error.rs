@@ -1,0 +1,104 @@
+//! Errors. Every user-facing failure names what was wrong and where; nothing panics on user input.
+
+use std::fmt;
+
+/// A configuration value outside its allowed range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError {
+    /// Dotted path of the field, e.g. `rod.n_elements`.
+    pub field: String,
+    /// The offending value, as text.
+    pub value: String,
+    /// What is allowed, e.g. `an integer in 2..=10000`.
+    pub allowed: String,
+}
+
+impl ConfigError {
+    pub fn new(field: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+        Self { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "invalid `{}` = {}: allowed {}", self.field, self.value, self.allowed)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// Why a simulation was stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BlowUpReason {
+    /// A node position is NaN or infinite.
+    NonFinite { node: usize },
+    /// A node is farther from the base than the allowed bound.
+    Runaway { node: usize, distance: f64, bound: f64 },
+}
+
+/// A numerical blow-up, detected at the end of a simulation step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlowUp {
+    /// Steps completed (1-based index of the step that blew up).
+    pub step: u64,
+    /// Simulated time at the end of that step (s).
+    pub time: f64,
+    pub reason: BlowUpReason,
+}
+
+impl fmt::Display for BlowUp {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.reason {
+            BlowUpReason::NonFinite { node } => write!(
+                f,
+                "numerical blow-up at step {} (t = {:.6} s): node {} position is not finite",
+                self.step, self.time, node
+            ),
+            BlowUpReason::Runaway { node, distance, bound } => write!(
+                f,
+                "numerical blow-up at step {} (t = {:.6} s): node {} is {:.3e} m from the base (bound {:.3e} m)",
+                self.step, self.time, node, distance, bound
+            ),
+        }
+    }
+}
+
+impl std::error::Error for BlowUp {}
+
+/// Any error of the library.
+#[derive(Debug)]
+pub enum Error {
+    Config(ConfigError),
+    /// The YAML text could not be parsed into a config (unknown field, wrong type, ...).
+    Yaml { source: String, message: String },
+    Io { path: String, message: String },
+    /// A malformed data file: path, 1-based line, message.
+    Parse { path: String, line: usize, message: String },
+    BlowUp(BlowUp),
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Config(e) => write!(f, "config: {e}"),
+            Error::Yaml { source, message } => write!(f, "config {source}: {message}"),
+            Error::Io { path, message } => write!(f, "{path}: {message}"),
+            Error::Parse { path, line, message } => write!(f, "{path}:{line}: {message}"),
+            Error::BlowUp(b) => write!(f, "{b}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<ConfigError> for Error {
+    fn from(e: ConfigError) -> Self {
+        Error::Config(e)
+    }
+}
+
+impl From<BlowUp> for Error {
+    fn from(e: BlowUp) -> Self {
+        Error::BlowUp(e)
+    }
+}

@@ -1,0 +1,117 @@
+//! CSV files: command schedules in, trajectories out. Malformed input is an error that names
+//! the file and line.
+
+use crate::error::Error;
+use crate::sim::Sample;
+use std::io::Write;
+
+/// Reads a command file: header `u1,...,uK` (K = `count`), then one row per control step with
+/// values in {-1, 0, 1}. Blank lines and lines starting with `#` are skipped.
+pub fn read_commands(path: &str, count: usize) -> Result<Vec<Vec<i8>>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
+    parse_commands(&text, path, count)
+}
+
+/// As [`read_commands`], from text.
+pub fn parse_commands(text: &str, path: &str, count: usize) -> Result<Vec<Vec<i8>>, Error> {
+    let err = |line: usize, message: String| Error::Parse { path: path.into(), line, message };
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let expected: Vec<String> = (1..=count).map(|i| format!("u{i}")).collect();
+    let (hl, header) = lines.next().ok_or_else(|| err(1, format!("empty file: expected the header {}", expected.join(","))))?;
+    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+    if cols != expected {
+        return Err(err(hl + 1, format!("header `{}`: expected `{}`", header.trim(), expected.join(","))));
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != count {
+            return Err(err(i + 1, format!("{} values: expected {count}", fields.len())));
+        }
+        let mut row = Vec::with_capacity(count);
+        for (c, f) in fields.iter().enumerate() {
+            match f.parse::<i8>() {
+                Ok(v) if (-1..=1).contains(&v) => row.push(v),
+                _ => return Err(err(i + 1, format!("u{} = `{f}`: allowed -1, 0 or 1", c + 1))),
+            }
+        }
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        return Err(err(hl + 1, "no command rows after the header".into()));
+    }
+    Ok(rows)
+}
+
+/// Writes samples as `step,t,x,y,z,F1..FK` with full precision (17 significant digits).
+pub fn write_trajectory(path: &str, samples: &[Sample], count: usize) -> Result<(), Error> {
+    let io = |e: std::io::Error| Error::Io { path: path.into(), message: e.to_string() };
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut w = std::io::BufWriter::new(file);
+    let forces: Vec<String> = (1..=count).map(|i| format!("F{i}")).collect();
+    writeln!(w, "step,t,x,y,z,{}", forces.join(",")).map_err(io)?;
+    for s in samples {
+        write!(w, "{},{:.17e},{:.17e},{:.17e},{:.17e}", s.step, s.time, s.tip_position[0], s.tip_position[1], s.tip_position[2])
+            .map_err(io)?;
+        for f in &s.forces[..count] {
+            write!(w, ",{f:.17e}").map_err(io)?;
+        }
+        writeln!(w).map_err(io)?;
+    }
+    w.flush().map_err(io)
+}
+
+/// A trajectory CSV with a `step,t,x,y,z,...` header, as columns of numbers.
+#[derive(Clone, Debug)]
+pub struct Trajectory {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    /// Reads any numeric CSV with a header line.
+    pub fn read(path: &str) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or_else(|| Error::Parse { path: path.into(), line: 1, message: "empty file".into() })?;
+        let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+        let mut rows = Vec::new();
+        for (i, l) in lines {
+            let row: Result<Vec<f64>, _> = l.split(',').map(|f| f.trim().parse::<f64>()).collect();
+            let row = row.map_err(|e| Error::Parse { path: path.into(), line: i + 1, message: e.to_string() })?;
+            if row.len() != columns.len() {
+                return Err(Error::Parse { path: path.into(), line: i + 1, message: format!("{} values, header has {}", row.len(), columns.len()) });
+            }
+            rows.push(row);
+        }
+        Ok(Self { columns, rows })
+    }
+
+    /// Index of a column by name.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commands_parse_and_reject_bad_rows() {
+        let ok = parse_commands("u1,u2,u3,u4\n0,0,1,0\n\n# c\n-1,0,0,1\n", "c.csv", 4).unwrap();
+        assert_eq!(ok, vec![vec![0, 0, 1, 0], vec![-1, 0, 0, 1]]);
+        let bad = [
+            ("", "empty"),
+            ("a,b\n0,0", "header"),
+            ("u1,u2,u3,u4\n0,0,2,0", "u3 = `2`"),
+            ("u1,u2,u3,u4\n0,0,0", "3 values"),
+            ("u1,u2,u3,u4\n0,x,0,0", "u2 = `x`"),
+            ("u1,u2,u3,u4\n", "no command rows"),
+        ];
+        for (text, msg) in bad {
+            let e = parse_commands(text, "c.csv", 4).unwrap_err().to_string();
+            assert!(e.contains(msg) && e.starts_with("c.csv:"), "{text:?}: {e}");
+        }
+    }
+}

@@ -1,0 +1,37 @@
+//! # softrod
+//!
+//! A discrete Cosserat rod simulator for pneumatic soft continuum robots that reproduces
+//! PyElastica 0.3.3's model step for step, with the four-actuator tip actuation of the
+//! University of Twente thesis "Model-Free Reinforcement Learning Control of a Pneumatic-Driven
+//! Soft Continuum Robot".
+//!
+//! ```
+//! use softrod::{Config, Simulation};
+//! let mut sim = Simulation::new(&Config::thesis()).unwrap();
+//! sim.control_step(&[0, 0, 1, 0]).unwrap(); // raise F3 for 1000 steps: F3 = 0.01 N
+//! sim.run(100).unwrap();                    // hold
+//! assert!(sim.tip()[0] > 0.0);              // F3 bends the tip toward +x
+//! ```
+//!
+//! Map: [`rod`] (state, geometry, strains, internal loads, energy), [`so3`] (rotation maps),
+//! [`calculus`] (grid operators), [`integrator`] (position Verlet), [`boundary`], [`damping`],
+//! [`actuation`], [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files).
+
+pub mod actuation;
+pub mod boundary;
+pub mod calculus;
+pub mod config;
+pub mod damping;
+pub mod error;
+pub mod integrator;
+pub mod io;
+pub mod rod;
+pub mod sim;
+pub mod so3;
+pub mod vec3;
+
+pub use actuation::{ActuatorLayout, Actuation};
+pub use config::Config;
+pub use error::{BlowUp, BlowUpReason, ConfigError, Error};
+pub use rod::{Rod, RodParams};
+pub use sim::Simulation;

@@ -1,0 +1,104 @@
+//! The `softrod` command-line program.
+
+use clap::{Parser, Subcommand};
+use softrod::{io, Config, Error, Simulation};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "softrod", version, about = "Cosserat rod simulation of a pneumatic soft robot")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Play a command schedule (one row of u1..uK in {-1,0,1} per control step) and write the tip trajectory.
+    Simulate {
+        /// YAML config (see configs/thesis.yaml).
+        #[arg(long, default_value = "configs/thesis.yaml")]
+        config: String,
+        /// CSV with header u1,...,uK; each row is held for one control step.
+        #[arg(long)]
+        commands: String,
+        /// Record the tip every K simulation steps.
+        #[arg(long, default_value_t = 100)]
+        record_every: u64,
+        /// Output CSV: step,t,x,y,z,F1..FK (F is the force during that step).
+        #[arg(long)]
+        out: String,
+        /// Run N more steps with zero commands after the last row.
+        #[arg(long, default_value_t = 0)]
+        hold_steps: u64,
+        /// Override a config field, e.g. --set rod.n_elements=40 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Initial actuator forces in N, comma separated (default all zero).
+        #[arg(long, value_delimiter = ',')]
+        initial_forces: Vec<f64>,
+    },
+}
+
+fn simulate(
+    config: &str,
+    commands: &str,
+    record_every: u64,
+    out: &str,
+    hold_steps: u64,
+    overrides: &[String],
+    initial_forces: &[f64],
+) -> Result<(), Error> {
+    let cfg = Config::load(config, overrides)?;
+    if let Some(w) = cfg.stability_warning() {
+        eprintln!("{w}");
+    }
+    if record_every == 0 {
+        return Err(softrod::ConfigError::new("--record-every", 0, "an integer >= 1").into());
+    }
+    let mut sim = Simulation::new(&cfg)?;
+    let count = sim.actuation.count();
+    let rows = io::read_commands(commands, count)?;
+    sim.actuation.set_forces(initial_forces)?;
+    sim.record(record_every, false);
+    let mut result = Ok(());
+    for u in &rows {
+        result = sim.control_step(u);
+        if result.is_err() {
+            break;
+        }
+    }
+    if result.is_ok() && hold_steps > 0 {
+        sim.actuation.set_commands(&[])?;
+        result = sim.run(hold_steps).map_err(Error::from);
+    }
+    let rec = sim.recorder.take().expect("recording was switched on");
+    io::write_trajectory(out, &rec.samples, count)?;
+    result?;
+    let tip = sim.tip();
+    eprintln!(
+        "{} steps, t = {:.4} s, tip = [{:.6}, {:.6}, {:.6}] mm; wrote {} samples to {out}",
+        sim.steps,
+        sim.time,
+        tip[0] * 1e3,
+        tip[1] * 1e3,
+        tip[2] * 1e3,
+        rec.samples.len()
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r = match cli.command {
+        Command::Simulate { config, commands, record_every, out, hold_steps, overrides, initial_forces } => {
+            simulate(&config, &commands, record_every, &out, hold_steps, &overrides, &initial_forces)
+        }
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

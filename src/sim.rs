@@ -1,0 +1,189 @@
+//! A simulation: rod + actuation + damping + boundary condition + time stepping + recording.
+
+use crate::actuation::{Actuation, MAX_ACTUATORS};
+use crate::boundary::OneEndFixed;
+use crate::config::Config;
+use crate::damping::AnalyticalLinearDamper;
+use crate::error::{BlowUp, BlowUpReason, ConfigError};
+use crate::integrator::{dynamic_step, kinematic_step};
+use crate::rod::Rod;
+use crate::vec3::{sub, V3};
+
+/// One recorded sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Steps completed.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    pub tip_position: V3,
+    pub tip_velocity: V3,
+    /// Actuator forces during the last step (first `count` entries used).
+    pub forces: [f64; MAX_ACTUATORS],
+}
+
+/// Records a sample every `every` steps, and optionally all node positions.
+#[derive(Clone, Debug)]
+pub struct Recorder {
+    pub every: u64,
+    pub samples: Vec<Sample>,
+    /// When set, the node positions of each sample, `n + 1` per sample, concatenated.
+    pub nodes: Option<Vec<V3>>,
+}
+
+impl Recorder {
+    pub fn new(every: u64, all_nodes: bool) -> Self {
+        Self { every: every.max(1), samples: Vec::new(), nodes: all_nodes.then(Vec::new) }
+    }
+}
+
+/// The simulated robot. `step` performs one PyElastica position-Verlet step without allocating
+/// (recording, when on, appends to preallocated-on-growth vectors every `every` steps).
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    pub rod: Rod,
+    pub actuation: Actuation,
+    damper: AnalyticalLinearDamper,
+    boundary: OneEndFixed,
+    /// Time step (s).
+    pub dt: f64,
+    /// Simulated time (s), advanced by dt/2 twice per step as PyElastica does.
+    pub time: f64,
+    /// Steps completed.
+    pub steps: u64,
+    /// Simulation steps per control step.
+    pub steps_per_control: u64,
+    /// A constant extra force on the tip node (global), e.g. for cantilever tests.
+    pub tip_load: V3,
+    base: V3,
+    blowup_radius: f64,
+    pub recorder: Option<Recorder>,
+}
+
+/// Blow-up bound: a node farther than this many rod lengths from the base.
+pub const BLOWUP_LENGTHS: f64 = 10.0;
+
+impl Simulation {
+    /// Builds the simulation a config describes (validated first).
+    pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        let rod = Rod::straight(&cfg.rod.params())?;
+        let dt = cfg.dt();
+        let actuation = Actuation::new(&cfg.actuation.layout()?, cfg.actuation.rate_per_step, cfg.actuation.max_force)?;
+        let damper = AnalyticalLinearDamper::new(&rod, cfg.damping.constant, dt);
+        let boundary = OneEndFixed::new(&rod);
+        Ok(Self {
+            base: rod.position[0],
+            blowup_radius: BLOWUP_LENGTHS * cfg.rod.length,
+            rod,
+            actuation,
+            damper,
+            boundary,
+            dt,
+            time: 0.0,
+            steps: 0,
+            steps_per_control: cfg.actuation.steps_per_control,
+            tip_load: [0.0; 3],
+            recorder: None,
+        })
+    }
+
+    /// Turns recording on (every `every` steps; with `all_nodes`, all node positions too).
+    pub fn record(&mut self, every: u64, all_nodes: bool) {
+        self.recorder = Some(Recorder::new(every, all_nodes));
+    }
+
+    /// One time step (DESIGN.md section 2):
+    /// 1. x, Q half drift; t += dt/2; clamp values. 2. internal loads at the half step.
+    /// 3. actuation (forces first follow their commands) and the tip load. 4. v, omega kick.
+    /// 5. clamp rates, then damp. 6. x, Q half drift; t += dt/2; clamp values. 7. record; zero
+    /// external loads. Then a blow-up check: every node finite and within 10 L of the base.
+    pub fn step(&mut self) -> Result<(), BlowUp> {
+        let h = 0.5 * self.dt;
+        let rod = &mut self.rod;
+        kinematic_step(rod, h);
+        self.time += h;
+        self.boundary.constrain_values(rod);
+
+        rod.compute_internal_loads();
+        self.actuation.update_forces();
+        self.actuation.apply(rod);
+        if self.tip_load != [0.0; 3] {
+            let f = &mut rod.external_forces[rod.n];
+            for i in 0..3 {
+                f[i] += self.tip_load[i];
+            }
+        }
+        rod.update_accelerations();
+        dynamic_step(rod, self.dt);
+        self.boundary.constrain_rates(rod);
+        self.damper.dampen_rates(rod);
+
+        kinematic_step(rod, h);
+        self.time += h;
+        self.boundary.constrain_values(rod);
+        self.steps += 1;
+
+        if let Some(rec) = &mut self.recorder {
+            if self.steps % rec.every == 0 {
+                let mut forces = [0.0; MAX_ACTUATORS];
+                forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
+                rec.samples.push(Sample {
+                    step: self.steps,
+                    time: self.time,
+                    tip_position: rod.position[rod.n],
+                    tip_velocity: rod.velocity[rod.n],
+                    forces,
+                });
+                if let Some(nodes) = &mut rec.nodes {
+                    nodes.extend_from_slice(&rod.position);
+                }
+            }
+        }
+        rod.zero_external_loads();
+        self.check_blowup()
+    }
+
+    fn check_blowup(&self) -> Result<(), BlowUp> {
+        let bound2 = self.blowup_radius * self.blowup_radius;
+        for (j, x) in self.rod.position.iter().enumerate() {
+            let d = sub(*x, self.base);
+            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            // NaN compares false, so this catches non-finite positions as well.
+            if !(d2 <= bound2) {
+                let reason = if crate::vec3::is_finite(*x) {
+                    BlowUpReason::Runaway { node: j, distance: d2.sqrt(), bound: self.blowup_radius }
+                } else {
+                    BlowUpReason::NonFinite { node: j }
+                };
+                return Err(BlowUp { step: self.steps, time: self.time, reason });
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs `n` steps with the current commands.
+    pub fn run(&mut self, n: u64) -> Result<(), BlowUp> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Holds the commands `u` for one control step (`steps_per_control` simulation steps).
+    pub fn control_step(&mut self, u: &[i8]) -> Result<(), crate::Error> {
+        self.actuation.set_commands(u)?;
+        self.run(self.steps_per_control)?;
+        Ok(())
+    }
+
+    /// Tip position (global).
+    pub fn tip(&self) -> V3 {
+        self.rod.tip()
+    }
+
+    /// The last node's acceleration from the last step (global).
+    pub fn tip_acceleration(&self) -> V3 {
+        self.rod.acceleration[self.rod.n]
+    }
+}

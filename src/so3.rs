@@ -1,0 +1,196 @@
+//! Rotation maps on SO(3): the exponential used by the time stepper and the logarithm used
+//! for the curvature.
+//!
+//! Conventions (PyElastica's): a director matrix `Q` has the directors d1, d2, d3 as its rows,
+//! so `Q v_global = v_local`. Angular velocities and curvatures are in local components.
+
+use crate::vec3::{dot, M3, V3};
+
+/// `exp(-[v]x)`, the matrix that turns a director matrix by the local rotation vector `v`:
+/// `Q <- exp(-[v]x) Q` rotates every director by `|v|` about the local axis `v / |v|`.
+///
+/// Rodrigues with u = v/(|v| + 1e-14): `exp(-[v]x) = I - sin(t)[u]x + (1 - cos t)[u]x^2`.
+/// The 1e-14 guard and the operation order are PyElastica's (`_get_rotation_matrix`), so a zero
+/// vector gives exactly the identity.
+#[inline(always)]
+pub fn exp_neg_skew(v: V3) -> M3 {
+    let theta = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let guard = theta + 1e-14;
+    let (v0, v1, v2) = (v[0] / guard, v[1] / guard, v[2] / guard);
+    let s = theta.sin();
+    let c1 = 1.0 - theta.cos();
+    [
+        [
+            1.0 - c1 * (v1 * v1 + v2 * v2),
+            s * v2 + c1 * v0 * v1,
+            -s * v1 + c1 * v0 * v2,
+        ],
+        [
+            -s * v2 + c1 * v0 * v1,
+            1.0 - c1 * (v0 * v0 + v2 * v2),
+            s * v0 + c1 * v1 * v2,
+        ],
+        [
+            s * v1 + c1 * v0 * v2,
+            -s * v0 + c1 * v1 * v2,
+            1.0 - c1 * (v0 * v0 + v1 * v1),
+        ],
+    ]
+}
+
+/// `exp([v]x)` (Rodrigues' formula, unguarded), the rotation by exactly `|v|` about `v`.
+///
+/// The stepper's [`exp_neg_skew`] differs from `exp_skew(-v)` by its 1e-14 guard: it turns by
+/// `sin^-1(sin|v| |v|/(|v| + 1e-14))`, a relative angle error of ~1e-14/|v| that PyElastica has too.
+pub fn exp_skew(v: V3) -> M3 {
+    let theta = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if theta == 0.0 {
+        return crate::vec3::IDENTITY;
+    }
+    let (u0, u1, u2) = (v[0] / theta, v[1] / theta, v[2] / theta);
+    let (s, c) = theta.sin_cos();
+    let c1 = 1.0 - c;
+    [
+        [1.0 - c1 * (u1 * u1 + u2 * u2), -s * u2 + c1 * u0 * u1, s * u1 + c1 * u0 * u2],
+        [s * u2 + c1 * u0 * u1, 1.0 - c1 * (u0 * u0 + u2 * u2), -s * u0 + c1 * u1 * u2],
+        [-s * u1 + c1 * u0 * u2, s * u0 + c1 * u1 * u2, 1.0 - c1 * (u0 * u0 + u1 * u1)],
+    ]
+}
+
+/// The rotation vector `phi` with `exp([phi]x) = R`, for rotation angles below pi.
+///
+/// From the skew part: `R - R^T = 2 sin(t) [u]x` and `trace R = 1 + 2 cos t`.
+pub fn log(r: &M3) -> V3 {
+    let w = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]];
+    let trace = r[0][0] + r[1][1] + r[2][2];
+    let cos_t = (0.5 * trace - 0.5).clamp(-1.0, 1.0);
+    let sin_t = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    let theta = sin_t.atan2(cos_t);
+    // theta / (2 sin theta), with its series near zero (exact to round-off below 1e-4).
+    let f = if theta < 1e-4 {
+        0.5 * (1.0 + theta * theta / 6.0)
+    } else {
+        0.5 * theta / theta.sin()
+    };
+    [f * w[0], f * w[1], f * w[2]]
+}
+
+/// The curvature rotation vector between consecutive director frames (PyElastica `_inv_rotate`):
+/// with `M = Q_next Q^T` (`M_ij = d_i(next) . d_j`), `w = (M21 - M12, M02 - M20, M10 - M01)` and
+/// `theta = acos((trace M - 1)/2) + 1e-14`, returns `-theta / (2 sin theta) w`,
+/// which is `-a u` when `M = exp(a [u]x)`. Dividing by the rest Voronoi length gives kappa.
+#[inline(always)]
+pub fn inv_rotate(q_next: &M3, q: &M3) -> V3 {
+    let w0 = dot(q_next[2], q[1]) - dot(q_next[1], q[2]);
+    let w1 = dot(q_next[0], q[2]) - dot(q_next[2], q[0]);
+    let w2 = dot(q_next[1], q[0]) - dot(q_next[0], q[1]);
+    let trace = dot(q_next[0], q[0]) + dot(q_next[1], q[1]) + dot(q_next[2], q[2]);
+    let trace = trace.clamp(-1.0, 3.0);
+    let theta = (0.5 * trace - 0.5).acos() + 1e-14;
+    let magnitude = -0.5 * theta / theta.sin();
+    [w0 * magnitude, w1 * magnitude, w2 * magnitude]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vec3::{matmul, matvec, transpose, IDENTITY};
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    fn assert_orthonormal(m: &M3, tol: f64) {
+        let mmt = matmul(m, &transpose(m));
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((mmt[i][j] - IDENTITY[i][j]).abs() < tol, "{mmt:?}");
+            }
+        }
+        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        assert!((det - 1.0).abs() < tol);
+    }
+
+    #[test]
+    fn zero_vector_gives_identity_exactly() {
+        assert_eq!(exp_neg_skew([0.0; 3]), IDENTITY);
+        assert_eq!(inv_rotate(&IDENTITY, &IDENTITY), [0.0; 3]);
+    }
+
+    #[test]
+    fn exp_about_z_is_the_textbook_rotation() {
+        let a = 0.7_f64;
+        let r = exp_skew([0.0, 0.0, a]);
+        let expect = [[a.cos(), -a.sin(), 0.0], [a.sin(), a.cos(), 0.0], [0.0, 0.0, 1.0]];
+        for i in 0..3 {
+            for j in 0..3 {
+                assert_relative_eq!(r[i][j], expect[i][j], epsilon = 1e-15);
+            }
+        }
+    }
+
+    /// A constant omega along d3 spins d1 toward d2 (DESIGN.md section 2, step 1).
+    #[test]
+    fn omega_along_d3_spins_d1_toward_d2() {
+        // Directors of the thesis rod: d1 = +y, d2 = -x, d3 = +z.
+        let q: M3 = [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+        let small = 1e-3;
+        let q2 = matmul(&exp_neg_skew([0.0, 0.0, small]), &q);
+        let d1_new = q2[0];
+        // d1 moves by ~small * d2.
+        let moved = [d1_new[0] - q[0][0], d1_new[1] - q[0][1], d1_new[2] - q[0][2]];
+        assert_relative_eq!(dot(moved, q[1]), small, max_relative = 1e-3);
+        assert!(dot(moved, q[2]).abs() < 1e-15);
+        // d3 is unchanged.
+        assert_eq!(q2[2], q[2]);
+    }
+
+    /// Closed form: M = exp(a [u]x) gives inv_rotate = -a u (so kappa = -a u / D0).
+    #[test]
+    fn inv_rotate_closed_form() {
+        let u = {
+            let v = [0.3, -0.5, 0.81];
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) as f64;
+            let n = n.sqrt();
+            [v[0] / n, v[1] / n, v[2] / n]
+        };
+        for &a in &[1e-6, 1e-3, 0.1, 1.0, 2.5] {
+            let q = exp_skew([0.2, 0.1, -0.4]);
+            let m = exp_skew([a * u[0], a * u[1], a * u[2]]);
+            let q_next = matmul(&m, &q);
+            let k = inv_rotate(&q_next, &q);
+            // acos loses precision near theta = 0: its error is ~1e-16 / theta in the angle.
+            let tol = 1e-12 + 2e-16 / a;
+            for i in 0..3 {
+                assert!((k[i] + a * u[i]).abs() < tol, "a={a} i={i} {k:?}");
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn exp_is_orthonormal_and_log_inverts_it(
+            x in -1.0f64..1.0, y in -1.0f64..1.0, z in -1.0f64..1.0, s in 1e-6f64..3.0
+        ) {
+            let n = (x * x + y * y + z * z).sqrt();
+            prop_assume!(n > 1e-3);
+            let v = [x / n * s, y / n * s, z / n * s];
+            let r = exp_skew(v);
+            assert_orthonormal(&r, 1e-14);
+            // The guarded stepper map: |u|^2 = 1 - 2e-14/s, an error that multiplies (1 - cos s) <= 2.
+            assert_orthonormal(&exp_neg_skew(v), 1e-14 + 4e-14 / s * (1.0 - s.cos()));
+            let back = log(&r);
+            for i in 0..3 {
+                prop_assert!((back[i] - v[i]).abs() < 1e-12, "{:?} vs {:?}", back, v);
+            }
+            // exp_neg_skew is the inverse rotation, up to its guard (angle error 1e-14 / s * s).
+            let id = matmul(&r, &exp_neg_skew(v));
+            for i in 0..3 { for j in 0..3 {
+                prop_assert!((id[i][j] - IDENTITY[i][j]).abs() < 1e-13);
+            }}
+            // The axis is fixed by the rotation.
+            let axis = matvec(&r, v);
+            for i in 0..3 { prop_assert!((axis[i] - v[i]).abs() < 1e-14); }
+        }
+    }
+}
