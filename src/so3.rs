@@ -16,9 +16,9 @@ use crate::vec3::{dot, M3, V3};
 pub fn exp_neg_skew(v: V3) -> M3 {
     let theta = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     let guard = theta + 1e-14;
-    let (v0, v1, v2) = (v[0] / guard, v[1] / guard, v[2] / guard);
-    let s = theta.sin();
-    let c1 = 1.0 - theta.cos();
+    let inv = 1.0 / guard;
+    let (v0, v1, v2) = (v[0] * inv, v[1] * inv, v[2] * inv);
+    let (s, c1) = sin_and_one_minus_cos(theta);
     [
         [
             1.0 - c1 * (v1 * v1 + v2 * v2),
@@ -36,6 +36,47 @@ pub fn exp_neg_skew(v: V3) -> M3 {
             1.0 - c1 * (v0 * v0 + v1 * v1),
         ],
     ]
+}
+
+/// Below this angle the stepper uses Taylor series for sin and 1 - cos (5 terms each: the first
+/// omitted term is below 1e-20 relative, so they are exact to round-off and, for 1 - cos, more
+/// accurate than `1.0 - cos`).
+const SERIES_ANGLE: f64 = 1e-2;
+
+/// (sin t, 1 - cos t).
+#[inline(always)]
+pub fn sin_and_one_minus_cos(t: f64) -> (f64, f64) {
+    if t < SERIES_ANGLE {
+        let t2 = t * t;
+        let s = t * (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))));
+        let c1 = 0.5 * t2 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))));
+        (s, c1)
+    } else {
+        let (s, c) = t.sin_cos();
+        (s, 1.0 - c)
+    }
+}
+
+/// theta / sin(theta) as a function of y = 1 - cos(theta): the series
+/// sum_k c_k y^k with c_0 = 1, c_k = c_(k-1) k / (2k + 1) (1, 1/3, 2/15, 2/35, 8/315, ...).
+/// It converges like (y/2)^k; eight terms are exact to round-off for y < 0.01 (theta < 0.14).
+#[inline(always)]
+fn theta_over_sin_theta(y: f64) -> f64 {
+    const C: [f64; 8] = [
+        1.0,
+        1.0 / 3.0,
+        2.0 / 15.0,
+        2.0 / 35.0,
+        8.0 / 315.0,
+        8.0 / 693.0,
+        16.0 / 3003.0,
+        16.0 / 6435.0,
+    ];
+    let mut acc = C[7];
+    for c in C[..7].iter().rev() {
+        acc = acc * y + c;
+    }
+    acc
 }
 
 /// `exp([v]x)` (Rodrigues' formula, unguarded), the rotation by exactly `|v|` about `v`.
@@ -86,8 +127,15 @@ pub fn inv_rotate(q_next: &M3, q: &M3) -> V3 {
     let w2 = dot(q_next[1], q[0]) - dot(q_next[0], q[1]);
     let trace = dot(q_next[0], q[0]) + dot(q_next[1], q[1]) + dot(q_next[2], q[2]);
     let trace = trace.clamp(-1.0, 3.0);
-    let theta = (0.5 * trace - 0.5).acos() + 1e-14;
-    let magnitude = -0.5 * theta / theta.sin();
+    let cos_theta = 0.5 * trace - 0.5;
+    let y = 1.0 - cos_theta;
+    let magnitude = if y < 1e-2 {
+        // PyElastica's +1e-14 on theta changes theta / sin(theta) by < theta 1e-14 / 3: below round-off.
+        -0.5 * theta_over_sin_theta(y)
+    } else {
+        let theta = cos_theta.acos() + 1e-14;
+        -0.5 * theta / theta.sin()
+    };
     [w0 * magnitude, w1 * magnitude, w2 * magnitude]
 }
 
@@ -109,6 +157,24 @@ mod tests {
             - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
         assert!((det - 1.0).abs() < tol);
+    }
+
+    #[test]
+    fn series_match_libm() {
+        for &t in &[0.0, 1e-8, 1e-5, 1e-3, 5e-3, 9.99e-3, 2e-2] {
+            let (s, c1) = sin_and_one_minus_cos(t);
+            assert!((s - t.sin()).abs() <= 2.0 * f64::EPSILON * t.max(1e-300), "{t}");
+            // libm's 1 - cos has an absolute error of ~1 ulp of 1.
+            assert!((c1 - (1.0 - t.cos())).abs() <= 2.0 * f64::EPSILON, "{t}");
+            // The series itself against the half-angle identity 1 - cos t = 2 sin^2(t/2).
+            let exact = 2.0 * (0.5 * t).sin().powi(2);
+            assert!((c1 - exact).abs() <= 4.0 * f64::EPSILON * exact, "{t}");
+        }
+        for &theta in &[1e-6f64, 1e-4, 1e-2, 0.1, 0.14] {
+            let y = 2.0 * (0.5 * theta).sin().powi(2);
+            let f = theta_over_sin_theta(y);
+            assert!((f - theta / theta.sin()).abs() < 4.0 * f64::EPSILON, "{theta}");
+        }
     }
 
     #[test]

@@ -562,15 +562,20 @@ def main():
         refv = R("exp3_damping", "c=%g" % c, "final_tip")
         damp["c=%g" % c] = {
             "final_tip": res["final_tip"], "stable": res["stable"],
-            "tip_at_t=1,2,5,10": [tip_at(res, s) for s in (6000, 12000, 30000, 60000)],
+            "tip_at_steps=6000,12000,30000,60000": [tip_at(res, s) for s in (6000, 12000, 30000, 60000)],
             "shared_final_tip": refv, "dev_vs_shared_m": dev(res["final_tip"], refv)}
-        # results.json also lists tip x and z at t = 1, 2, 5, 10 s (steps 6000, 12000, 30000, 60000)
+        # results.json's tip_x/z_at_t=1,2,5,10 are np.interp of the 100-step
+        # records at exactly t (the recorded times are off by ~1e-12 s from the
+        # round values); do the same to compare.
+        ts = np.array([r[1] for r in res["rows"]])
+        interp = [[float(np.interp(T, ts, [r[2 + i] for r in res["rows"]])) for i in range(3)]
+                  for T in (1.0, 2.0, 5.0, 10.0)]
+        damp["c=%g" % c]["tip_interp_at_t=1,2,5,10"] = interp
         rx = R("exp3_damping", "c=%g" % c, "tip_x_at_t=1,2,5,10")
         rz = R("exp3_damping", "c=%g" % c, "tip_z_at_t=1,2,5,10")
         if rx is not None:
-            ours = damp["c=%g" % c]["tip_at_t=1,2,5,10"]
-            damp["c=%g" % c]["tip_xz_at_t=1,2,5,10_dev_vs_shared_m"] = [
-                max(abs(o[0] - x), abs(o[2] - z)) for o, x, z in zip(ours, rx, rz)]
+            damp["c=%g" % c]["tip_interp_xz_dev_vs_shared_m"] = max(
+                max(abs(o[0] - x), abs(o[2] - z)) for o, x, z in zip(interp, rx, rz))
     E_["damping_sweep"] = damp
     print("damping sweep:", json.dumps(damp))
 
