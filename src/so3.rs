@@ -166,9 +166,11 @@ mod tests {
             assert!((s - t.sin()).abs() <= 2.0 * f64::EPSILON * t.max(1e-300), "{t}");
             // libm's 1 - cos has an absolute error of ~1 ulp of 1.
             assert!((c1 - (1.0 - t.cos())).abs() <= 2.0 * f64::EPSILON, "{t}");
-            // The series itself against the half-angle identity 1 - cos t = 2 sin^2(t/2).
-            let exact = 2.0 * (0.5 * t).sin().powi(2);
-            assert!((c1 - exact).abs() <= 4.0 * f64::EPSILON * exact, "{t}");
+            // The series itself is relatively exact (half-angle identity 1 - cos t = 2 sin^2(t/2)).
+            if t < SERIES_ANGLE {
+                let exact = 2.0 * (0.5 * t).sin().powi(2);
+                assert!((c1 - exact).abs() <= 4.0 * f64::EPSILON * exact, "{t}");
+            }
         }
         for &theta in &[1e-6f64, 1e-4, 1e-2, 0.1, 0.14] {
             let y = 2.0 * (0.5 * theta).sin().powi(2);
