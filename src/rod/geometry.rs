@@ -1,38 +1,72 @@
 //! Geometry of the current state: element lengths, tangents, radii and the dilatations.
 
 use super::Rod;
-use crate::vec3::{dot, sub};
-use std::f64::consts::PI;
+use crate::vec3::{dot, sub, V3};
 
-/// l_k = |x_(k+1) - x_k| + 1e-14 ; t_k = (x_(k+1) - x_k) / l_k ; r_k = sqrt(V_k / l_k / pi)
-/// (the radius keeps each element's volume constant);
-/// e_k = l_k / l0_k ; eps_k = ((l_k + l_(k+1)) / 2) / D0_k.
+/// Geometry of one element from its end nodes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ElementGeometry {
+    /// l = |x1 - x0| + 1e-14 (PyElastica's guard against zero length).
+    pub length: f64,
+    pub inv_length: f64,
+    /// t = (x1 - x0) / l.
+    pub tangent: V3,
+    /// r = sqrt(V / (pi l)): the volume is conserved.
+    pub radius: f64,
+    /// e = l / l0.
+    pub dilatation: f64,
+}
+
+#[inline(always)]
+pub(crate) fn element_geometry(x0: V3, x1: V3, volume_over_pi: f64, inv_rest_length: f64) -> ElementGeometry {
+    let d = sub(x1, x0);
+    let length = dot(d, d).sqrt() + 1e-14;
+    let inv_length = 1.0 / length;
+    ElementGeometry {
+        length,
+        inv_length,
+        tangent: [d[0] * inv_length, d[1] * inv_length, d[2] * inv_length],
+        radius: (volume_over_pi * inv_length).sqrt(),
+        dilatation: length * inv_rest_length,
+    }
+}
+
+/// de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator expanded as PyElastica does:
+/// x0.v0 + x1.v1 - x0.v1 - x1.v0.
+#[inline(always)]
+pub(crate) fn element_dilatation_rate(x0: V3, x1: V3, v0: V3, v1: V3, inv_length: f64, inv_rest_length: f64) -> f64 {
+    (dot(x0, v0) + dot(x1, v1) - dot(x0, v1) - dot(x1, v0)) * inv_length * inv_rest_length
+}
+
+/// eps = ((l_k + l_(k+1)) / 2) / D0_k.
+#[inline(always)]
+pub(crate) fn voronoi_dilatation(l: f64, l_next: f64, inv_rest_voronoi_length: f64) -> f64 {
+    0.5 * (l_next + l) * inv_rest_voronoi_length
+}
+
+/// Lengths, tangents, radii, dilatations and Voronoi dilatations of the current positions.
 pub fn compute_all_dilatations(rod: &mut Rod) {
     let n = rod.n;
     for k in 0..n {
-        let d = sub(rod.position[k + 1], rod.position[k]);
-        let l = dot(d, d).sqrt() + 1e-14;
-        rod.lengths[k] = l;
-        rod.tangents[k] = [d[0] / l, d[1] / l, d[2] / l];
-        rod.radius[k] = (rod.volume[k] / l / PI).sqrt();
-        rod.dilatation[k] = l / rod.rest_lengths[k];
+        let g = element_geometry(rod.position[k], rod.position[k + 1], rod.volume_over_pi[k], rod.inv_rest_lengths[k]);
+        rod.lengths[k] = g.length;
+        rod.tangents[k] = g.tangent;
+        rod.radius[k] = g.radius;
+        rod.dilatation[k] = g.dilatation;
     }
     for k in 0..n - 1 {
-        let voronoi_length = 0.5 * (rod.lengths[k + 1] + rod.lengths[k]);
-        rod.voronoi_dilatation[k] = voronoi_length / rod.rest_voronoi_lengths[k];
+        rod.voronoi_dilatation[k] = voronoi_dilatation(rod.lengths[k], rod.lengths[k + 1], rod.inv_rest_voronoi_lengths[k]);
     }
 }
 
-/// de_k/dt = (x_(k+1) - x_k).(v_(k+1) - v_k) / (l_k l0_k), expanded as PyElastica does:
-/// (x_k.v_k + x_(k+1).v_(k+1) - x_k.v_(k+1) - x_(k+1).v_k) / l_k / l0_k.
+/// de_k/dt for every element (needs the lengths of the current positions).
 pub fn compute_dilatation_rate(rod: &mut Rod) {
     let (x, v) = (&rod.position, &rod.velocity);
     for k in 0..rod.n {
-        let num = dot(x[k], v[k]) + dot(x[k + 1], v[k + 1]) - dot(x[k], v[k + 1]) - dot(x[k + 1], v[k]);
-        rod.dilatation_rate[k] = num / rod.lengths[k] / rod.rest_lengths[k];
+        rod.dilatation_rate[k] =
+            element_dilatation_rate(x[k], x[k + 1], v[k], v[k + 1], 1.0 / rod.lengths[k], rod.inv_rest_lengths[k]);
     }
 }
-
 #[cfg(test)]
 mod tests {
     use crate::rod::{Rod, RodParams};

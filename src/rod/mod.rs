@@ -42,6 +42,14 @@ pub struct Rod {
     pub rest_voronoi_lengths: Vec<f64>,
     /// Element volumes V_k = pi r0^2 l0_k (constant: the radius follows the length).
     pub volume: Vec<f64>,
+    /// V_k / pi, so that r_k = sqrt(V_k / pi / l_k) costs one division.
+    pub(crate) volume_over_pi: Vec<f64>,
+    /// 1 / l0_k.
+    pub(crate) inv_rest_lengths: Vec<f64>,
+    /// 1 / D0_k.
+    pub(crate) inv_rest_voronoi_lengths: Vec<f64>,
+    /// 1 / m_j.
+    pub(crate) inv_mass: Vec<f64>,
     /// Node masses m_j, n + 1.
     pub mass: Vec<f64>,
     /// Diagonal of the mass second moment of inertia J_k = rho l0 diag(I1, I2, I3), n.
@@ -138,22 +146,18 @@ impl Rod {
 
     /// a_j = (F_int + F_ext)_j / m_j ; alpha_k = J^-1 (tau_int + tau_ext)_k e_k.
     pub fn update_accelerations(&mut self) {
-        for j in 0..=self.n {
-            let (fi, fe, m) = (self.internal_forces[j], self.external_forces[j], self.mass[j]);
-            self.acceleration[j] = [(fi[0] + fe[0]) / m, (fi[1] + fe[1]) / m, (fi[2] + fe[2]) / m];
+        let nn = self.n + 1;
+        let (fi, fe, im) = (&self.internal_forces[..nn], &self.external_forces[..nn], &self.inv_mass[..nn]);
+        for (j, a) in self.acceleration[..nn].iter_mut().enumerate() {
+            let (fi, fe, im) = (fi[j], fe[j], im[j]);
+            *a = [(fi[0] + fe[0]) * im, (fi[1] + fe[1]) * im, (fi[2] + fe[2]) * im];
         }
-        for k in 0..self.n {
-            let (ti, te, ij, e) = (
-                self.internal_torques[k],
-                self.external_torques[k],
-                self.inv_inertia[k],
-                self.dilatation[k],
-            );
-            self.alpha[k] = [
-                ij[0] * (ti[0] + te[0]) * e,
-                ij[1] * (ti[1] + te[1]) * e,
-                ij[2] * (ti[2] + te[2]) * e,
-            ];
+        let n = self.n;
+        let (ti, te) = (&self.internal_torques[..n], &self.external_torques[..n]);
+        let (ij, e) = (&self.inv_inertia[..n], &self.dilatation[..n]);
+        for (k, al) in self.alpha[..n].iter_mut().enumerate() {
+            let (ti, te, ij, e) = (ti[k], te[k], ij[k], e[k]);
+            *al = [ij[0] * (ti[0] + te[0]) * e, ij[1] * (ti[1] + te[1]) * e, ij[2] * (ti[2] + te[2]) * e];
         }
     }
 }

@@ -3,26 +3,40 @@
 use super::geometry::compute_all_dilatations;
 use super::Rod;
 use crate::so3::inv_rotate;
-use crate::vec3::matvec;
+use crate::vec3::{matvec, M3, V3};
 
-/// sigma_k = e_k Q_k t_k - (0, 0, 1) (local frame); also updates the geometry.
-/// Leaves Q_k t_k in `rod.local_tangent` for the torque kernel.
+/// (Q t, sigma) with sigma = e Q t - (0, 0, 1): the tangent in local components and the
+/// shear/stretch strain of one element.
+#[inline(always)]
+pub(crate) fn element_shear_strain(q: &M3, tangent: V3, dilatation: f64) -> (V3, V3) {
+    let qt = matvec(q, tangent);
+    let e = dilatation;
+    (qt, [e * qt[0], e * qt[1], e * qt[2] - 1.0])
+}
+
+/// kappa = inv_rotate(Q_next, Q) / D0, i.e. Q_next = exp(-D0 [kappa]x) Q.
+#[inline(always)]
+pub(crate) fn voronoi_curvature(q_next: &M3, q: &M3, inv_rest_voronoi_length: f64) -> V3 {
+    let w = inv_rotate(q_next, q);
+    let s = inv_rest_voronoi_length;
+    [w[0] * s, w[1] * s, w[2] * s]
+}
+
+/// sigma_k for every element; also updates the geometry and leaves Q_k t_k in
+/// `rod.local_tangent`.
 pub fn compute_shear_stretch_strains(rod: &mut Rod) {
     compute_all_dilatations(rod);
     for k in 0..rod.n {
-        let qt = matvec(&rod.director[k], rod.tangents[k]);
-        let e = rod.dilatation[k];
+        let (qt, sigma) = element_shear_strain(&rod.director[k], rod.tangents[k], rod.dilatation[k]);
         rod.local_tangent[k] = qt;
-        rod.sigma[k] = [e * qt[0], e * qt[1], e * qt[2] - 1.0];
+        rod.sigma[k] = sigma;
     }
 }
 
-/// kappa_k = inv_rotate(Q_(k+1), Q_k) / D0_k, i.e. Q_(k+1) = exp(-D0 [kappa]x) Q_k.
+/// kappa_k for every Voronoi point.
 pub fn compute_bending_twist_strains(rod: &mut Rod) {
     for k in 0..rod.n - 1 {
-        let w = inv_rotate(&rod.director[k + 1], &rod.director[k]);
-        let d = rod.rest_voronoi_lengths[k];
-        rod.kappa[k] = [w[0] / d, w[1] / d, w[2] / d];
+        rod.kappa[k] = voronoi_curvature(&rod.director[k + 1], &rod.director[k], rod.inv_rest_voronoi_lengths[k]);
     }
 }
 
