@@ -14,27 +14,35 @@ use crate::vec3::{cross, hadamard, matvec_t, sub};
 /// the node forces F = Delta(Q^T n / e): F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
 pub fn compute_internal_forces(rod: &mut Rod) {
     let n = rod.n;
+    // Slices of known length let the compiler drop the bounds checks in the loops.
     let (x, v) = (&rod.position[..n + 1], &rod.velocity[..n + 1]);
+    let (vop, inv_l0) = (&rod.volume_over_pi[..n], &rod.inv_rest_lengths[..n]);
+    let (director, shear, rest_sigma) = (&rod.director[..n], &rod.shear_matrix[..n], &rod.rest_sigma[..n]);
+    let (lengths, tangents, radius) = (&mut rod.lengths[..n], &mut rod.tangents[..n], &mut rod.radius[..n]);
+    let (dilatation, rate) = (&mut rod.dilatation[..n], &mut rod.dilatation_rate[..n]);
+    let (local_tangent, sigma_out) = (&mut rod.local_tangent[..n], &mut rod.sigma[..n]);
+    let (stress_out, global_stress) = (&mut rod.internal_stress[..n], &mut rod.global_stress[..n]);
     for k in 0..n {
-        let g = element_geometry(x[k], x[k + 1], rod.volume_over_pi[k], rod.inv_rest_lengths[k]);
-        rod.lengths[k] = g.length;
-        rod.tangents[k] = g.tangent;
-        rod.radius[k] = g.radius;
-        rod.dilatation[k] = g.dilatation;
-        rod.dilatation_rate[k] = element_dilatation_rate(x[k], x[k + 1], v[k], v[k + 1], g.inv_length, rod.inv_rest_lengths[k]);
+        let g = element_geometry(x[k], x[k + 1], vop[k], inv_l0[k]);
+        lengths[k] = g.length;
+        tangents[k] = g.tangent;
+        radius[k] = g.radius;
+        dilatation[k] = g.dilatation;
+        rate[k] = element_dilatation_rate(x[k], x[k + 1], v[k], v[k + 1], g.inv_length, inv_l0[k]);
 
-        let q = &rod.director[k];
+        let q = &director[k];
         let (qt, sigma) = element_shear_strain(q, g.tangent, g.dilatation);
-        rod.local_tangent[k] = qt;
-        rod.sigma[k] = sigma;
-        let stress = hadamard(rod.shear_matrix[k], sub(sigma, rod.rest_sigma[k]));
-        rod.internal_stress[k] = stress;
+        local_tangent[k] = qt;
+        sigma_out[k] = sigma;
+        let stress = hadamard(shear[k], sub(sigma, rest_sigma[k]));
+        stress_out[k] = stress;
         let qn = matvec_t(q, stress);
         let inv_e = 1.0 / g.dilatation;
-        rod.global_stress[k] = [qn[0] * inv_e, qn[1] * inv_e, qn[2] * inv_e];
+        global_stress[k] = [qn[0] * inv_e, qn[1] * inv_e, qn[2] * inv_e];
     }
+    let (inv_d0, eps) = (&rod.inv_rest_voronoi_lengths[..n - 1], &mut rod.voronoi_dilatation[..n - 1]);
     for k in 0..n - 1 {
-        rod.voronoi_dilatation[k] = voronoi_dilatation(rod.lengths[k], rod.lengths[k + 1], rod.inv_rest_voronoi_lengths[k]);
+        eps[k] = voronoi_dilatation(lengths[k], lengths[k + 1], inv_d0[k]);
     }
     two_point_difference(&rod.global_stress, &mut rod.internal_forces);
 }
@@ -45,34 +53,43 @@ pub fn compute_internal_forces(rod: &mut Rod) {
 /// eps, de/dt and Q t from it).
 pub fn compute_internal_torques(rod: &mut Rod) {
     let n = rod.n;
-    for k in 0..n - 1 {
-        let kappa = voronoi_curvature(&rod.director[k + 1], &rod.director[k], rod.inv_rest_voronoi_lengths[k]);
-        rod.kappa[k] = kappa;
-        let tau = hadamard(rod.bend_matrix[k], sub(kappa, rod.rest_kappa[k]));
-        rod.internal_couple[k] = tau;
-        let eps = rod.voronoi_dilatation[k];
+    let m = n - 1;
+    let director = &rod.director[..n];
+    let (inv_d0, d0, eps_all) = (&rod.inv_rest_voronoi_lengths[..m], &rod.rest_voronoi_lengths[..m], &rod.voronoi_dilatation[..m]);
+    let (bend, rest_kappa) = (&rod.bend_matrix[..m], &rod.rest_kappa[..m]);
+    let (kappa_out, couple_out) = (&mut rod.kappa[..m], &mut rod.internal_couple[..m]);
+    let (a_out, b_out) = (&mut rod.couple_over_eps3[..m], &mut rod.transport_couple[..m]);
+    for k in 0..m {
+        let kappa = voronoi_curvature(&director[k + 1], &director[k], inv_d0[k]);
+        kappa_out[k] = kappa;
+        let tau = hadamard(bend[k], sub(kappa, rest_kappa[k]));
+        couple_out[k] = tau;
+        let eps = eps_all[k];
         let inv_eps3 = 1.0 / (eps * (eps * eps));
-        rod.couple_over_eps3[k] = [tau[0] * inv_eps3, tau[1] * inv_eps3, tau[2] * inv_eps3];
+        a_out[k] = [tau[0] * inv_eps3, tau[1] * inv_eps3, tau[2] * inv_eps3];
         let kxt = cross(kappa, tau);
-        let d0 = rod.rest_voronoi_lengths[k];
-        rod.transport_couple[k] = [kxt[0] * d0 * inv_eps3, kxt[1] * d0 * inv_eps3, kxt[2] * d0 * inv_eps3];
+        let d = d0[k];
+        b_out[k] = [kxt[0] * d * inv_eps3, kxt[1] * d * inv_eps3, kxt[2] * d * inv_eps3];
     }
     // Delta(tau / eps^3) goes straight into the torques; the other terms are added below.
     two_point_difference(&rod.couple_over_eps3, &mut rod.internal_torques);
     trapezoid(&rod.transport_couple, &mut rod.transport_on_elements);
+    let (l0, qt, stress) = (&rod.rest_lengths[..n], &rod.local_tangent[..n], &rod.internal_stress[..n]);
+    let (omega, inertia, e_all, de_all) = (&rod.omega[..n], &rod.inertia[..n], &rod.dilatation[..n], &rod.dilatation_rate[..n]);
+    let (torques, c3_all) = (&mut rod.internal_torques[..n], &rod.transport_on_elements[..n]);
     for k in 0..n {
-        let l0 = rod.rest_lengths[k];
-        let sc = cross(rod.local_tangent[k], rod.internal_stress[k]);
-        let shear_couple = [sc[0] * l0, sc[1] * l0, sc[2] * l0];
-        let w = rod.omega[k];
-        let jw = hadamard(rod.inertia[k], w);
-        let inv_e = 1.0 / rod.dilatation[k];
+        let sc = cross(qt[k], stress[k]);
+        let l = l0[k];
+        let shear_couple = [sc[0] * l, sc[1] * l, sc[2] * l];
+        let w = omega[k];
+        let jw = hadamard(inertia[k], w);
+        let inv_e = 1.0 / e_all[k];
         let jw_e = [jw[0] * inv_e, jw[1] * inv_e, jw[2] * inv_e];
         let transport = cross(jw_e, w);
-        let de_e = rod.dilatation_rate[k] * inv_e;
+        let de_e = de_all[k] * inv_e;
         let unsteady = [jw_e[0] * de_e, jw_e[1] * de_e, jw_e[2] * de_e];
-        let (c2, c3) = (rod.internal_torques[k], rod.transport_on_elements[k]);
-        rod.internal_torques[k] = std::array::from_fn(|i| c2[i] + c3[i] + shear_couple[i] + transport[i] + unsteady[i]);
+        let (c2, c3) = (torques[k], c3_all[k]);
+        torques[k] = std::array::from_fn(|i| c2[i] + c3[i] + shear_couple[i] + transport[i] + unsteady[i]);
     }
 }
 

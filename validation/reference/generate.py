@@ -20,7 +20,6 @@ the deviations are printed and stored in summary.json.
 
 import argparse
 import json
-import math
 import os
 import platform
 import sys
@@ -30,7 +29,9 @@ import numpy as np
 import numba
 import elastica as ea
 from elastica.timestepper import extend_stepper_interface
-from elastica.version import VERSION as PYELASTICA_VERSION
+from importlib.metadata import version as _dist_version
+
+PYELASTICA_VERSION = _dist_version("pyelastica")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DATA = os.path.join(HERE, "data")
@@ -510,12 +511,12 @@ def main():
         name = "exp_ramp_n%d_time" % n
         print("%s (ramp %d steps of %r N, %d steps) ..." % (name, ramp_steps, du, total))
         res = run(n=n, nsteps=total, state=ActuatorState(commands=ramp_schedule(2, ramp_steps), du=du))
-        fig = report(name, res,
-                     {"forcing": "u3 = +1 (du N per step) for steps 1..ramp_steps, then 0",
-                      "du": du, "ramp_steps": ramp_steps,
-                      "tip_at_ramp_end": tip_at(res, ramp_steps) if ramp_steps % 100 == 0 else None},
-                     R("exp5_ramp", "n=30", "final_tip") if n == 30 else None,
-                     name if n == 30 else None)
+        report(name, res,
+               {"forcing": "u3 = +1 (du N per step) for steps 1..ramp_steps, then 0",
+                "du": du, "ramp_steps": ramp_steps,
+                "tip_at_ramp_end": tip_at(res, ramp_steps) if ramp_steps % 100 == 0 else None},
+               R("exp5_ramp", "n=30", "final_tip") if n == 30 else None,
+               name if n == 30 else None)
         flex["n=%d" % n] = {"dt": dt, "du": du, "ramp_steps": ramp_steps, "total_steps": total,
                             "t_end": res["t_end"], "F_end": res["F_end"], "final_tip": res["final_tip"]}
     # --- flexibility summary (discretisation convergence of the ramp) ------
