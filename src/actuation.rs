@@ -180,20 +180,19 @@ impl Actuation {
             mx += f * self.dirs[i].0;
             my += f * self.dirs[i].1;
         }
-        let t = rod.tangents[last];
-        let fe = &mut rod.external_forces[rod.n];
-        fe[0] += total * t[0];
-        fe[1] += total * t[1];
-        fe[2] += total * t[2];
+        let t = rod.tangents.get(last);
+        let tip = rod.n;
+        rod.external_forces.x[tip] += total * t[0];
+        rod.external_forces.y[tip] += total * t[1];
+        rod.external_forces.z[tip] += total * t[2];
 
         let lr = self.lever_arm * rod.radius[last];
-        let tl = rod.local_tangent[last];
+        let tl = rod.local_tangent.get(last);
         let (s1, s2, s3) = (-tl[1], tl[0], tl[2]);
         let tau_th = [lr * my * s3, -(lr * mx * s3), lr * (mx * s2 - my * s1)];
-        let te = &mut rod.external_torques[last];
-        te[0] += tau_th[1];
-        te[1] -= tau_th[0];
-        te[2] += tau_th[2];
+        rod.external_torques.x[last] += tau_th[1];
+        rod.external_torques.y[last] -= tau_th[0];
+        rod.external_torques.z[last] += tau_th[2];
     }
 }
 
@@ -233,19 +232,19 @@ mod tests {
         let mut a = thesis();
         a.set_forces(&[0.0, 0.0, 0.1, 0.0]).unwrap();
         a.apply(&mut rod);
-        let t = rod.external_torques[rod.n - 1];
+        let t = rod.external_torques.get(rod.n - 1);
         // |t| = 1 - 1e-14 / l0 (PyElastica's length guard): relative tolerance 1e-11.
         // tau_th = 0.5 R (0, F3, 0) -> local (0.5 R F3, 0, 0): a torque about d1 = +y,
         // which turns d3 = +z toward +x.
         assert!((t[0] - 0.5 * r * 0.1).abs() < 1e-11 * t[0] && t[1] == 0.0 && t[2] == 0.0, "{t:?}");
-        let f = rod.external_forces[rod.n];
+        let f = rod.external_forces.get(rod.n);
         assert!((f[2] - 0.1).abs() < 1e-12);
         // F1 alone: tau_th = 0.5 R (F1, 0, 0) -> local (0, -0.5 R F1, 0): about -d2 = +x,
         // which turns +z toward -y.
         rod.zero_external_loads();
         a.set_forces(&[0.1, 0.0, 0.0, 0.0]).unwrap();
         a.apply(&mut rod);
-        let t = rod.external_torques[rod.n - 1];
+        let t = rod.external_torques.get(rod.n - 1);
         assert!(t[0] == 0.0 && (t[1] + 0.5 * r * 0.1).abs() < 1e-11 * t[1].abs(), "{t:?}");
     }
 
@@ -266,7 +265,7 @@ mod tests {
         let mut a = Actuation::new(&ActuatorLayout::three_chamber(), 1e-5, 0.6).unwrap();
         a.set_forces(&[0.1, 0.1, 0.1]).unwrap();
         a.apply(&mut rod);
-        let t = rod.external_torques[rod.n - 1];
+        let t = rod.external_torques.get(rod.n - 1);
         assert!(t.iter().all(|x| x.abs() < 1e-17), "{t:?}");
     }
 }

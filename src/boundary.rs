@@ -13,20 +13,20 @@ pub struct OneEndFixed {
 impl OneEndFixed {
     /// Records the current x_0 and Q_0 as the clamped values.
     pub fn new(rod: &Rod) -> Self {
-        Self { position: rod.position[0], director: rod.director[0] }
+        Self { position: rod.position.get(0), director: rod.director.get(0) }
     }
 
     /// x_0 <- x_0(initial) ; Q_0 <- Q_0(initial).
-    #[inline]
+    #[inline(always)]
     pub fn constrain_values(&self, rod: &mut Rod) {
-        rod.position[0] = self.position;
-        rod.director[0] = self.director;
+        rod.position.set(0, self.position);
+        rod.director.set(0, self.director);
     }
 
     /// v_0 <- 0 ; omega_0 <- 0.
-    #[inline]
+    #[inline(always)]
     pub fn constrain_rates(&self, rod: &mut Rod) {
-        rod.velocity[0] = [0.0; 3];
-        rod.omega[0] = [0.0; 3];
+        rod.velocity.set(0, [0.0; 3]);
+        rod.omega.set(0, [0.0; 3]);
     }
 }

@@ -1,81 +1,60 @@
-//! Discrete operators between the three staggered grids of a rod: nodes (n+1),
-//! elements (n) and Voronoi points (n-1, the interior nodes).
+//! Discrete operators between the three staggered grids of a rod: nodes (n+1), elements (n)
+//! and Voronoi points (n-1, the interior nodes).
+//!
+//! Both operators map m values onto m + 1 with zero padding at the ends. The kernels keep their
+//! inputs in arrays with a zero at each end (`p_0 = p_(m+1) = 0`, value i at `p_(i+1)`), so the
+//! operators become branch-free stencils.
 
-use crate::vec3::V3;
-
-/// Two-point difference onto a grid one longer, with zero padding at both ends:
-/// `out_0 = in_0`, `out_j = in_j - in_(j-1)`, `out_last = -in_(last)`.
-///
+/// Two-point difference at output j of a zero-padded array: `p_(j+1) - p_j`, i.e.
+/// `out_0 = in_0`, `out_j = in_j - in_(j-1)`, `out_m = -in_(m-1)`.
 /// Elements -> nodes for the internal force, Voronoi -> elements for the bending couple.
 #[inline(always)]
-pub fn two_point_difference(input: &[V3], out: &mut [V3]) {
-    let m = input.len();
-    debug_assert_eq!(out.len(), m + 1);
-    out[0] = input[0];
-    for j in 1..m {
-        let (a, b) = (input[j], input[j - 1]);
-        out[j] = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    }
-    let l = input[m - 1];
-    out[m] = [-l[0], -l[1], -l[2]];
+pub fn difference_at(padded: &[f64], j: usize) -> f64 {
+    padded[j + 1] - padded[j]
 }
 
-/// Trapezoid quadrature onto a grid one longer, zero padded:
-/// `out_0 = in_0 / 2`, `out_j = (in_j + in_(j-1)) / 2`, `out_last = in_last / 2`.
+/// Trapezoid quadrature at output j of a zero-padded array: `(p_(j+1) + p_j) / 2`, i.e.
+/// `out_0 = in_0 / 2`, `out_j = (in_j + in_(j-1)) / 2`, `out_m = in_(m-1) / 2`.
 #[inline(always)]
-pub fn trapezoid(input: &[V3], out: &mut [V3]) {
-    let m = input.len();
-    debug_assert_eq!(out.len(), m + 1);
-    let f = input[0];
-    out[0] = [0.5 * f[0], 0.5 * f[1], 0.5 * f[2]];
-    for j in 1..m {
-        let (a, b) = (input[j], input[j - 1]);
-        out[j] = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])];
-    }
-    let l = input[m - 1];
-    out[m] = [0.5 * l[0], 0.5 * l[1], 0.5 * l[2]];
+pub fn trapezoid_at(padded: &[f64], j: usize) -> f64 {
+    0.5 * (padded[j + 1] + padded[j])
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn pad(v: &[f64]) -> Vec<f64> {
+        let mut p = vec![0.0];
+        p.extend_from_slice(v);
+        p.push(0.0);
+        p
+    }
+
     #[test]
     fn difference_of_a_constant_only_has_end_terms() {
-        let input = vec![[1.0, 2.0, 3.0]; 4];
-        let mut out = vec![[9.0; 3]; 5];
-        two_point_difference(&input, &mut out);
-        assert_eq!(out[0], [1.0, 2.0, 3.0]);
-        for o in &out[1..4] {
-            assert_eq!(*o, [0.0; 3]);
-        }
-        assert_eq!(out[4], [-1.0, -2.0, -3.0]);
+        let p = pad(&[2.0; 4]);
+        let out: Vec<f64> = (0..5).map(|j| difference_at(&p, j)).collect();
+        assert_eq!(out, vec![2.0, 0.0, 0.0, 0.0, -2.0]);
         // The sum telescopes to zero: internal forces are self-equilibrated.
-        let s: f64 = out.iter().map(|v| v[0]).sum();
-        assert_eq!(s, 0.0);
+        assert_eq!(out.iter().sum::<f64>(), 0.0);
     }
 
     #[test]
     fn difference_of_a_ramp() {
-        let input: Vec<V3> = (0..3).map(|k| [k as f64, 0.0, 0.0]).collect();
-        let mut out = vec![[0.0; 3]; 4];
-        two_point_difference(&input, &mut out);
-        let xs: Vec<f64> = out.iter().map(|v| v[0]).collect();
-        assert_eq!(xs, vec![0.0, 1.0, 1.0, -2.0]);
+        let p = pad(&[0.0, 1.0, 2.0]);
+        let out: Vec<f64> = (0..4).map(|j| difference_at(&p, j)).collect();
+        assert_eq!(out, vec![0.0, 1.0, 1.0, -2.0]);
     }
 
     #[test]
     fn trapezoid_conserves_the_sum() {
-        let input: Vec<V3> = (0..5).map(|k| [k as f64 + 0.5, -(k as f64), 2.0]).collect();
-        let mut out = vec![[0.0; 3]; 6];
-        trapezoid(&input, &mut out);
-        for i in 0..3 {
-            let a: f64 = input.iter().map(|v| v[i]).sum();
-            let b: f64 = out.iter().map(|v| v[i]).sum();
-            assert!((a - b).abs() < 1e-12);
-        }
-        assert_eq!(out[0], [0.25, 0.0, 1.0]);
-        assert_eq!(out[2], [2.0, -1.5, 2.0]);
-        assert_eq!(out[5], [2.25, -2.0, 1.0]);
+        let v = [0.5, 1.5, 2.5, 3.5, 4.5];
+        let p = pad(&v);
+        let out: Vec<f64> = (0..6).map(|j| trapezoid_at(&p, j)).collect();
+        assert!((out.iter().sum::<f64>() - v.iter().sum::<f64>()).abs() < 1e-12);
+        assert_eq!(out[0], 0.25);
+        assert_eq!(out[2], 2.0);
+        assert_eq!(out[5], 2.25);
     }
 }

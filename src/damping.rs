@@ -6,24 +6,35 @@
 //! bending rates decay at ~4938 1/s, and c >= 10 suppresses bending altogether.
 
 use crate::rod::Rod;
-use crate::vec3::V3;
+use crate::soa::Vectors;
 
 #[derive(Clone, Debug)]
 pub struct AnalyticalLinearDamper {
     translational: f64,
     /// exp(-c dt m_e / J_ii) per element and axis.
-    rotational: Vec<V3>,
+    rotational: Vectors,
     /// ln of `rotational` (= -c dt m_e / J_ii), for the power with the dilatation.
-    log_rotational: Vec<V3>,
+    log_rotational: Vectors,
+    /// Per-element factor r^e of the axis being damped (scratch).
+    factor: Vec<f64>,
 }
 
-/// r^e from r and ln r, for e near 1: r^e = r exp((e - 1) ln r), with a 6-term series for the
-/// exponential when |(e - 1) ln r| < 1e-3 (first omitted term < 2e-21 relative).
+/// Range of the series in [`pow_near_one_series`].
+const POW_SERIES_LIMIT: f64 = 1e-3;
+
+/// r^e = r exp(d) with d = (e - 1) ln r, by a 6-term series for exp(d): exact to round-off for
+/// |d| < 1e-3 (first omitted term < 2e-21 relative).
 #[inline(always)]
+fn pow_near_one_series(r: f64, d: f64) -> f64 {
+    r * (1.0 + d * (1.0 + d * 0.5 * (1.0 + d * (1.0 / 3.0) * (1.0 + d * 0.25 * (1.0 + d * 0.2)))))
+}
+
+/// r^e from r and ln r, for any e: the series near e = 1, exp(e ln r) elsewhere.
+#[inline]
 fn pow_near_one(r: f64, ln_r: f64, e: f64) -> f64 {
     let d = (e - 1.0) * ln_r;
-    if d.abs() < 1e-3 {
-        r * (1.0 + d * (1.0 + d / 2.0 * (1.0 + d / 3.0 * (1.0 + d / 4.0 * (1.0 + d / 5.0)))))
+    if d.abs() < POW_SERIES_LIMIT {
+        pow_near_one_series(r, d)
     } else {
         (e * ln_r).exp()
     }
@@ -36,14 +47,12 @@ impl AnalyticalLinearDamper {
         let mut element_mass: Vec<f64> = (0..n).map(|k| 0.5 * (m[k + 1] + m[k])).collect();
         element_mass[0] += 0.5 * m[0];
         element_mass[n - 1] += 0.5 * m[n];
-        let log_rotational: Vec<V3> = (0..n)
-            .map(|k| {
-                let ij = rod.inv_inertia[k];
-                std::array::from_fn(|i| -damping_constant * dt * element_mass[k] * ij[i])
-            })
-            .collect();
-        let rotational = log_rotational.iter().map(|l| [l[0].exp(), l[1].exp(), l[2].exp()]).collect();
-        Self { translational: (-damping_constant * dt).exp(), rotational, log_rotational }
+        let log_rotational = Vectors::from_fn(n, |k| {
+            let ij = rod.inv_inertia.get(k);
+            std::array::from_fn(|i| -damping_constant * dt * element_mass[k] * ij[i])
+        });
+        let rotational = Vectors::from_fn(n, |k| log_rotational.get(k).map(f64::exp));
+        Self { translational: (-damping_constant * dt).exp(), rotational, log_rotational, factor: vec![0.0; n] }
     }
 
     /// The per-step velocity factor exp(-c dt).
@@ -51,21 +60,38 @@ impl AnalyticalLinearDamper {
         self.translational
     }
 
-    #[inline]
-    pub fn dampen_rates(&self, rod: &mut Rod) {
+    /// v *= exp(-c dt) ; omega_i *= r_i^e (PyElastica: np.power), by the series for e near 1
+    /// on every element, or by exp for all when one is outside its range.
+    #[inline(always)]
+    pub fn dampen_rates(&mut self, rod: &mut Rod) {
         let c = self.translational;
-        for v in rod.velocity.iter_mut() {
-            v[0] *= c;
-            v[1] *= c;
-            v[2] *= c;
+        for comp in rod.velocity.parts_mut() {
+            for v in comp.iter_mut() {
+                *v *= c;
+            }
         }
-        for (((w, r), l), &e) in rod.omega.iter_mut().zip(&self.rotational).zip(&self.log_rotational).zip(&rod.dilatation) {
-            // omega_i *= r_i^e (PyElastica: np.power). Bending axes share one factor when equal.
-            let f0 = pow_near_one(r[0], l[0], e);
-            let f1 = if r[1] == r[0] { f0 } else { pow_near_one(r[1], l[1], e) };
-            w[0] *= f0;
-            w[1] *= f1;
-            w[2] *= pow_near_one(r[2], l[2], e);
+        let n = rod.n;
+        let e = &rod.dilatation[..n];
+        let f = &mut self.factor[..n];
+        for axis in 0..3 {
+            let r = &self.rotational.parts()[axis][..n];
+            let l = &self.log_rotational.parts()[axis][..n];
+            let mut beyond = false;
+            for k in 0..n {
+                let d = (e[k] - 1.0) * l[k];
+                beyond |= !(d.abs() < POW_SERIES_LIMIT);
+                f[k] = pow_near_one_series(r[k], d);
+            }
+            if beyond {
+                // Only for strong damping (e.g. c = 1000), where the factor underflows toward 0.
+                for k in 0..n {
+                    f[k] = pow_near_one(r[k], l[k], e[k]);
+                }
+            }
+            let w = &mut rod.omega.parts_mut()[axis][..n];
+            for k in 0..n {
+                w[k] *= f[k];
+            }
         }
     }
 }
@@ -94,12 +120,12 @@ mod tests {
         let dt = 1e-4;
         let d = AnalyticalLinearDamper::new(&rod, 0.1, dt);
         // rate = -ln(factor) / dt = c * 4 / r0^2 = 4938.27 1/s (twist: 2 / r0^2).
-        let rate = -d.rotational[5][0].ln() / dt;
+        let rate = -d.rotational.x[5].ln() / dt;
         assert!((rate - 0.1 * 4.0 / 0.009f64.powi(2)).abs() < 1e-6 * rate, "{rate}");
-        let rate3 = -d.rotational[5][2].ln() / dt;
+        let rate3 = -d.rotational.z[5].ln() / dt;
         assert!((rate3 - 0.1 * 2.0 / 0.009f64.powi(2)).abs() < 1e-6 * rate3);
         // The end elements get the same element mass as the others.
-        assert!((d.rotational[0][0] - d.rotational[5][0]).abs() < 1e-15);
+        assert!((d.rotational.x[0] - d.rotational.x[5]).abs() < 1e-15);
         assert!((d.translational_factor() - (-1e-5f64).exp()).abs() < 1e-18);
     }
 }

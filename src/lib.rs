@@ -28,6 +28,7 @@ pub mod io;
 pub mod rod;
 pub mod sim;
 pub mod so3;
+pub mod soa;
 pub mod vec3;
 
 pub use actuation::{ActuatorLayout, Actuation};

@@ -73,7 +73,7 @@ impl Simulation {
         let damper = AnalyticalLinearDamper::new(&rod, cfg.damping.constant, dt);
         let boundary = OneEndFixed::new(&rod);
         Ok(Self {
-            base: rod.position[0],
+            base: rod.position.get(0),
             blowup_radius: BLOWUP_LENGTHS * cfg.rod.length,
             rod,
             actuation,
@@ -98,7 +98,30 @@ impl Simulation {
     /// 3. actuation (forces first follow their commands) and the tip load. 4. v, omega kick.
     /// 5. clamp rates, then damp. 6. x, Q half drift; t += dt/2; clamp values. 7. record; zero
     /// external loads. Then a blow-up check: every node finite and within 10 L of the base.
+    ///
+    /// The kernels are compiled twice, for AVX2 and for baseline x86-64 / other targets, and
+    /// picked at run time. Neither uses fused multiply-add, so both give the same bits.
     pub fn step(&mut self) -> Result<(), BlowUp> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { self.step_avx2() };
+                return self.finish_step();
+            }
+        }
+        self.step_kernels();
+        self.finish_step()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(&mut self) {
+        self.step_kernels();
+    }
+
+    #[inline(always)]
+    fn step_kernels(&mut self) {
         let h = 0.5 * self.dt;
         let rod = &mut self.rod;
         kinematic_step(rod, h);
@@ -109,10 +132,10 @@ impl Simulation {
         self.actuation.update_forces();
         self.actuation.apply(rod);
         if self.tip_load != [0.0; 3] {
-            let f = &mut rod.external_forces[rod.n];
-            for i in 0..3 {
-                f[i] += self.tip_load[i];
-            }
+            let tip = rod.n;
+            rod.external_forces.x[tip] += self.tip_load[0];
+            rod.external_forces.y[tip] += self.tip_load[1];
+            rod.external_forces.z[tip] += self.tip_load[2];
         }
         rod.update_accelerations();
         dynamic_step(rod, self.dt);
@@ -123,7 +146,11 @@ impl Simulation {
         self.time += h;
         self.boundary.constrain_values(rod);
         self.steps += 1;
+    }
 
+    /// Recording, zeroing of the external loads, blow-up check.
+    fn finish_step(&mut self) -> Result<(), BlowUp> {
+        let rod = &mut self.rod;
         if let Some(rec) = &mut self.recorder {
             if self.steps % rec.every == 0 {
                 let mut forces = [0.0; MAX_ACTUATORS];
@@ -131,12 +158,12 @@ impl Simulation {
                 rec.samples.push(Sample {
                     step: self.steps,
                     time: self.time,
-                    tip_position: rod.position[rod.n],
-                    tip_velocity: rod.velocity[rod.n],
+                    tip_position: rod.tip(),
+                    tip_velocity: rod.tip_velocity(),
                     forces,
                 });
                 if let Some(nodes) = &mut rec.nodes {
-                    nodes.extend_from_slice(&rod.position);
+                    nodes.extend((0..rod.n_nodes()).map(|j| rod.position.get(j)));
                 }
             }
         }
@@ -146,12 +173,22 @@ impl Simulation {
 
     fn check_blowup(&self) -> Result<(), BlowUp> {
         let bound2 = self.blowup_radius * self.blowup_radius;
-        for (j, x) in self.rod.position.iter().enumerate() {
-            let d = sub(*x, self.base);
-            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let [x, y, z] = self.rod.position.parts();
+        let mut bad = false;
+        for j in 0..x.len() {
+            let (dx, dy, dz) = (x[j] - self.base[0], y[j] - self.base[1], z[j] - self.base[2]);
             // NaN compares false, so this catches non-finite positions as well.
+            bad |= !(dx * dx + dy * dy + dz * dz <= bound2);
+        }
+        if !bad {
+            return Ok(());
+        }
+        for j in 0..x.len() {
+            let p = self.rod.position.get(j);
+            let d = sub(p, self.base);
+            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             if !(d2 <= bound2) {
-                let reason = if crate::vec3::is_finite(*x) {
+                let reason = if crate::vec3::is_finite(p) {
                     BlowUpReason::Runaway { node: j, distance: d2.sqrt(), bound: self.blowup_radius }
                 } else {
                     BlowUpReason::NonFinite { node: j }
@@ -159,7 +196,7 @@ impl Simulation {
                 return Err(BlowUp { step: self.steps, time: self.time, reason });
             }
         }
-        Ok(())
+        unreachable!("a node failed the bound above")
     }
 
     /// Runs `n` steps with the current commands.
@@ -184,6 +221,6 @@ impl Simulation {
 
     /// The last node's acceleration from the last step (global).
     pub fn tip_acceleration(&self) -> V3 {
-        self.rod.acceleration[self.rod.n]
+        self.rod.acceleration.get(self.rod.n)
     }
 }

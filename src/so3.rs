@@ -41,16 +41,26 @@ pub fn exp_neg_skew(v: V3) -> M3 {
 /// Below this angle the stepper uses Taylor series for sin and 1 - cos (5 terms each: the first
 /// omitted term is below 1e-20 relative, so they are exact to round-off and, for 1 - cos, more
 /// accurate than `1.0 - cos`).
-const SERIES_ANGLE: f64 = 1e-2;
+pub const SERIES_ANGLE: f64 = 1e-2;
 
-/// (sin t, 1 - cos t).
+/// (sin t, 1 - cos t) by their Taylor series; exact to round-off for t < [`SERIES_ANGLE`].
+#[inline(always)]
+pub fn sin_and_one_minus_cos_series(t: f64) -> (f64, f64) {
+    // Multiplications by the reciprocals (not divisions): the rounding of a correction term of
+    // relative size t^2 < 1e-4 is invisible in the sum.
+    let t2 = t * t;
+    let s = t * (1.0 - t2 * (1.0 / 6.0) * (1.0 - t2 * (1.0 / 20.0) * (1.0 - t2 * (1.0 / 42.0) * (1.0 - t2 * (1.0 / 72.0)))));
+    let c1 = 0.5
+        * t2
+        * (1.0 - t2 * (1.0 / 12.0) * (1.0 - t2 * (1.0 / 30.0) * (1.0 - t2 * (1.0 / 56.0) * (1.0 - t2 * (1.0 / 90.0)))));
+    (s, c1)
+}
+
+/// (sin t, 1 - cos t): the series below [`SERIES_ANGLE`], libm above.
 #[inline(always)]
 pub fn sin_and_one_minus_cos(t: f64) -> (f64, f64) {
     if t < SERIES_ANGLE {
-        let t2 = t * t;
-        let s = t * (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))));
-        let c1 = 0.5 * t2 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))));
-        (s, c1)
+        sin_and_one_minus_cos_series(t)
     } else {
         let (s, c) = t.sin_cos();
         (s, 1.0 - c)
@@ -59,9 +69,10 @@ pub fn sin_and_one_minus_cos(t: f64) -> (f64, f64) {
 
 /// theta / sin(theta) as a function of y = 1 - cos(theta): the series
 /// sum_k c_k y^k with c_0 = 1, c_k = c_(k-1) k / (2k + 1) (1, 1/3, 2/15, 2/35, 8/315, ...).
-/// It converges like (y/2)^k; eight terms are exact to round-off for y < 0.01 (theta < 0.14).
+/// It converges like (y/2)^k; eight terms are exact to round-off for y < [`THETA_SERIES_LIMIT`]
+/// (theta < 0.14).
 #[inline(always)]
-fn theta_over_sin_theta(y: f64) -> f64 {
+pub fn theta_over_sin_theta(y: f64) -> f64 {
     const C: [f64; 8] = [
         1.0,
         1.0 / 3.0,
@@ -77,6 +88,16 @@ fn theta_over_sin_theta(y: f64) -> f64 {
         acc = acc * y + c;
     }
     acc
+}
+
+/// Where [`theta_over_sin_theta`] is exact to round-off: y = 1 - cos(theta) < 0.01.
+pub const THETA_SERIES_LIMIT: f64 = 1e-2;
+
+/// PyElastica's `-theta / (2 sin theta)` with `theta = acos((trace - 1)/2) + 1e-14`, by libm.
+#[inline]
+pub fn inv_rotate_magnitude(trace: f64) -> f64 {
+    let theta = (0.5 * trace - 0.5).acos() + 1e-14;
+    -0.5 * theta / theta.sin()
 }
 
 /// `exp([v]x)` (Rodrigues' formula, unguarded), the rotation by exactly `|v|` about `v`.
@@ -127,14 +148,12 @@ pub fn inv_rotate(q_next: &M3, q: &M3) -> V3 {
     let w2 = dot(q_next[1], q[0]) - dot(q_next[0], q[1]);
     let trace = dot(q_next[0], q[0]) + dot(q_next[1], q[1]) + dot(q_next[2], q[2]);
     let trace = trace.clamp(-1.0, 3.0);
-    let cos_theta = 0.5 * trace - 0.5;
-    let y = 1.0 - cos_theta;
-    let magnitude = if y < 1e-2 {
+    let y = 1.0 - (0.5 * trace - 0.5);
+    let magnitude = if y < THETA_SERIES_LIMIT {
         // PyElastica's +1e-14 on theta changes theta / sin(theta) by < theta 1e-14 / 3: below round-off.
         -0.5 * theta_over_sin_theta(y)
     } else {
-        let theta = cos_theta.acos() + 1e-14;
-        -0.5 * theta / theta.sin()
+        inv_rotate_magnitude(trace)
     };
     [w0 * magnitude, w1 * magnitude, w2 * magnitude]
 }

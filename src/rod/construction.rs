@@ -2,6 +2,7 @@
 
 use super::Rod;
 use crate::error::ConfigError;
+use crate::soa::{Frames, Vectors};
 use crate::vec3::{cross, norm, scale, V3};
 use std::f64::consts::PI;
 
@@ -127,16 +128,16 @@ impl Rod {
 
         let end: V3 = std::array::from_fn(|i| p.start[i] + direction[i] * p.length);
         let comps: Vec<Vec<f64>> = (0..3).map(|i| linspace(p.start[i], end[i], n + 1)).collect();
-        let position: Vec<V3> = (0..=n).map(|j| [comps[0][j], comps[1][j], comps[2][j]]).collect();
+        let position = Vectors { x: comps[0].clone(), y: comps[1].clone(), z: comps[2].clone() };
 
         let mut rest_lengths = vec![0.0; n];
-        let mut director = vec![[[0.0; 3]; 3]; n];
+        let mut director = Frames::zeros(n);
         for k in 0..n {
-            let d = crate::vec3::sub(position[k + 1], position[k]);
+            let d = crate::vec3::sub(position.get(k + 1), position.get(k));
             let l = norm(d);
             rest_lengths[k] = l;
             let t = [d[0] / l, d[1] / l, d[2] / l];
-            director[k] = [normal, cross(t, normal), t];
+            director.set(k, [normal, cross(t, normal), t]);
         }
 
         let r = p.radius;
@@ -146,22 +147,20 @@ impl Rod {
         let e = p.youngs_modulus;
         let g = p.shear_modulus();
 
-        let inertia: Vec<V3> = rest_lengths
-            .iter()
-            .map(|&l| {
-                let rl = p.density * l;
-                [i1 * rl, i1 * rl, i3 * rl]
-            })
-            .collect();
-        let inv_inertia = inertia.iter().map(|j| [1.0 / j[0], 1.0 / j[1], 1.0 / j[2]]).collect();
-        let shear_matrix = vec![[SHEAR_CORRECTION * g * a0, SHEAR_CORRECTION * g * a0, e * a0]; n];
+        let inertia = Vectors::from_fn(n, |k| {
+            let rl = p.density * rest_lengths[k];
+            [i1 * rl, i1 * rl, i3 * rl]
+        });
+        let inv_inertia = Vectors::from_fn(n, |k| {
+            let j = inertia.get(k);
+            [1.0 / j[0], 1.0 / j[1], 1.0 / j[2]]
+        });
+        let shear_matrix = Vectors::from_fn(n, |_| [SHEAR_CORRECTION * g * a0, SHEAR_CORRECTION * g * a0, e * a0]);
         let bend_element = [e * i1, e * i1, g * i3];
-        let bend_matrix = (0..n - 1)
-            .map(|k| {
-                let (la, lb) = (rest_lengths[k], rest_lengths[k + 1]);
-                std::array::from_fn(|i| (bend_element[i] * lb + bend_element[i] * la) / (lb + la))
-            })
-            .collect();
+        let bend_matrix = Vectors::from_fn(n - 1, |k| {
+            let (la, lb) = (rest_lengths[k], rest_lengths[k + 1]);
+            std::array::from_fn(|i| (bend_element[i] * lb + bend_element[i] * la) / (lb + la))
+        });
         let rest_voronoi_lengths: Vec<f64> =
             (0..n - 1).map(|k| 0.5 * (rest_lengths[k + 1] + rest_lengths[k])).collect();
         let volume: Vec<f64> = rest_lengths.iter().map(|&l| PI * r.powi(2) * l).collect();
@@ -172,15 +171,12 @@ impl Rod {
             mass[k + 1] += half;
         }
 
-        let z3 = vec![[0.0; 3]; n];
-        let zv = vec![[0.0; 3]; n - 1];
-        let zn = vec![[0.0; 3]; n + 1];
         let mut rod = Rod {
             n,
+            velocity: Vectors::zeros(n + 1),
             position,
-            velocity: zn.clone(),
             director,
-            omega: z3.clone(),
+            omega: Vectors::zeros(n),
             volume_over_pi: volume.iter().map(|v| v / PI).collect(),
             inv_rest_lengths: rest_lengths.iter().map(|l| 1.0 / l).collect(),
             inv_rest_voronoi_lengths: rest_voronoi_lengths.iter().map(|l| 1.0 / l).collect(),
@@ -193,29 +189,31 @@ impl Rod {
             inv_inertia,
             shear_matrix,
             bend_matrix,
-            rest_sigma: z3.clone(),
-            rest_kappa: zv.clone(),
+            rest_sigma: Vectors::zeros(n),
+            rest_kappa: Vectors::zeros(n - 1),
             lengths: vec![0.0; n],
-            tangents: z3.clone(),
+            tangents: Vectors::zeros(n),
             radius: vec![r; n],
             dilatation: vec![0.0; n],
             voronoi_dilatation: vec![0.0; n - 1],
             dilatation_rate: vec![0.0; n],
-            sigma: z3.clone(),
-            kappa: zv.clone(),
-            internal_stress: z3.clone(),
-            internal_couple: zv.clone(),
-            internal_forces: zn.clone(),
-            internal_torques: z3.clone(),
-            external_forces: zn.clone(),
-            external_torques: z3.clone(),
-            acceleration: zn,
-            alpha: z3.clone(),
-            local_tangent: z3.clone(),
-            global_stress: z3.clone(),
-            couple_over_eps3: zv.clone(),
-            transport_couple: zv,
-            transport_on_elements: z3,
+            sigma: Vectors::zeros(n),
+            kappa: Vectors::zeros(n - 1),
+            internal_stress: Vectors::zeros(n),
+            internal_couple: Vectors::zeros(n - 1),
+            internal_forces: Vectors::zeros(n + 1),
+            internal_torques: Vectors::zeros(n),
+            external_forces: Vectors::zeros(n + 1),
+            external_torques: Vectors::zeros(n),
+            acceleration: Vectors::zeros(n + 1),
+            alpha: Vectors::zeros(n),
+            local_tangent: Vectors::zeros(n),
+            global_stress_padded: Vectors::zeros(n + 2),
+            couple_padded: Vectors::zeros(n + 1),
+            transport_padded: Vectors::zeros(n + 1),
+            rotation_scratch: vec![0.0; n - 1],
+            sin_scratch: vec![0.0; n],
+            one_minus_cos_scratch: vec![0.0; n],
         };
         // As PyElastica's constructor: strains of the initial state (rest strains stay zero).
         super::strains::compute_shear_stretch_strains(&mut rod);
@@ -233,8 +231,8 @@ mod tests {
     #[test]
     fn thesis_matrices_of_the_last_element() {
         let rod = Rod::straight(&RodParams::thesis()).unwrap();
-        let s = rod.shear_matrix[rod.n - 1];
-        let b = rod.bend_matrix[rod.n - 2];
+        let s = rod.shear_matrix.get(rod.n - 1);
+        let b = rod.bend_matrix.get(rod.n - 2);
         for (got, want) in s.iter().zip([4.08968044, 4.08968044, 12.72345025]) {
             assert_relative_eq!(*got, want, max_relative = 5e-9);
         }
@@ -251,13 +249,13 @@ mod tests {
     #[test]
     fn thesis_masses_inertia_and_frame() {
         let rod = Rod::straight(&RodParams::thesis()).unwrap();
-        assert_eq!(rod.director[0], [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]);
+        assert_eq!(rod.director.get(0), [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]);
         // results.json exp0: node masses first, second, last; total; last inertia.
         assert_relative_eq!(rod.mass[0], 0.00044133318692743043, max_relative = 1e-15);
         assert_relative_eq!(rod.mass[1], 0.0008826663738548609, max_relative = 1e-15);
         assert_relative_eq!(rod.mass[30], 0.00044133318692742956, max_relative = 1e-15);
         assert_relative_eq!(rod.total_mass(), 0.026479991215645825, max_relative = 1e-14);
-        let j = rod.inertia[29];
+        let j = rod.inertia.get(29);
         assert_relative_eq!(j[0], 1.7873994070560895e-08, max_relative = 1e-15);
         assert_relative_eq!(j[2], 3.574798814112179e-08, max_relative = 1e-15);
         assert_relative_eq!(rod.rest_lengths[0], 0.1 / 30.0, max_relative = 1e-14);
@@ -266,12 +264,12 @@ mod tests {
     #[test]
     fn rest_state_has_zero_strain() {
         let rod = Rod::straight(&RodParams::thesis()).unwrap();
-        for s in &rod.sigma {
+        for s in rod.sigma.to_vec() {
             for x in s {
                 assert!(x.abs() < 1e-12);
             }
         }
-        assert!(rod.kappa.iter().all(|k| *k == [0.0; 3]));
+        assert!(rod.kappa.to_vec().iter().all(|k| *k == [0.0; 3]));
     }
 
     #[test]

@@ -28,27 +28,28 @@ impl Rod {
     pub fn energies(&mut self) -> Energies {
         compute_shear_stretch_strains(self);
         compute_bending_twist_strains(self);
-        let translational = 0.5 * (0..=self.n).map(|j| self.mass[j] * dot(self.velocity[j], self.velocity[j])).sum::<f64>();
+        let translational = 0.5 * (0..=self.n).map(|j| self.mass[j] * dot(self.velocity.get(j), self.velocity.get(j))).sum::<f64>();
         let rotational = 0.5
             * (0..self.n)
                 .map(|k| {
-                    let jw = hadamard(self.inertia[k], self.omega[k]);
+                    let w = self.omega.get(k);
+                    let jw = hadamard(self.inertia.get(k), w);
                     let e = self.dilatation[k];
-                    dot(self.omega[k], [jw[0] / e, jw[1] / e, jw[2] / e])
+                    dot(w, [jw[0] / e, jw[1] / e, jw[2] / e])
                 })
                 .sum::<f64>();
         let bending = 0.5
             * (0..self.n - 1)
                 .map(|k| {
-                    let dk = sub(self.kappa[k], self.rest_kappa[k]);
-                    dot(dk, hadamard(self.bend_matrix[k], dk)) * self.rest_voronoi_lengths[k]
+                    let dk = sub(self.kappa.get(k), self.rest_kappa.get(k));
+                    dot(dk, hadamard(self.bend_matrix.get(k), dk)) * self.rest_voronoi_lengths[k]
                 })
                 .sum::<f64>();
         let shear = 0.5
             * (0..self.n)
                 .map(|k| {
-                    let ds = sub(self.sigma[k], self.rest_sigma[k]);
-                    dot(ds, hadamard(self.shear_matrix[k], ds)) * self.rest_lengths[k]
+                    let ds = sub(self.sigma.get(k), self.rest_sigma.get(k));
+                    dot(ds, hadamard(self.shear_matrix.get(k), ds)) * self.rest_lengths[k]
                 })
                 .sum::<f64>();
         Energies { translational, rotational, bending, shear }
@@ -58,8 +59,9 @@ impl Rod {
     pub fn linear_momentum(&self) -> [f64; 3] {
         let mut p = [0.0; 3];
         for j in 0..=self.n {
+            let v = self.velocity.get(j);
             for i in 0..3 {
-                p[i] += self.mass[j] * self.velocity[j][i];
+                p[i] += self.mass[j] * v[i];
             }
         }
         p
@@ -74,11 +76,11 @@ mod tests {
     fn uniform_stretch_energy_is_ea_eps2_l_over_2() {
         let mut rod = Rod::straight(&RodParams::thesis()).unwrap();
         let eps = 1e-3;
-        for x in &mut rod.position {
-            x[2] *= 1.0 + eps;
+        for z in &mut rod.position.z {
+            *z *= 1.0 + eps;
         }
         let e = rod.energies();
-        let ea = rod.shear_matrix[0][2];
+        let ea = rod.shear_matrix.z[0];
         let expect = 0.5 * ea * eps * eps * 0.1;
         assert!((e.shear - expect).abs() < 1e-6 * expect, "{} vs {}", e.shear, expect);
         assert_eq!(e.bending, 0.0);
@@ -88,9 +90,7 @@ mod tests {
     #[test]
     fn rigid_translation_kinetic_energy() {
         let mut rod = Rod::straight(&RodParams::thesis()).unwrap();
-        for v in &mut rod.velocity {
-            *v = [0.0, 2.0, 0.0];
-        }
+        rod.velocity.fill([0.0, 2.0, 0.0]);
         let e = rod.energies();
         let m = rod.total_mass();
         assert!((e.translational - 0.5 * m * 4.0).abs() < 1e-15);

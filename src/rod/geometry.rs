@@ -1,72 +1,47 @@
-//! Geometry of the current state: element lengths, tangents, radii and the dilatations.
+//! Geometry of the current state: element lengths, tangents, radii, dilatations and their rates.
 
 use super::Rod;
-use crate::vec3::{dot, sub, V3};
 
-/// Geometry of one element from its end nodes.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct ElementGeometry {
-    /// l = |x1 - x0| + 1e-14 (PyElastica's guard against zero length).
-    pub length: f64,
-    pub inv_length: f64,
-    /// t = (x1 - x0) / l.
-    pub tangent: V3,
-    /// r = sqrt(V / (pi l)): the volume is conserved.
-    pub radius: f64,
-    /// e = l / l0.
-    pub dilatation: f64,
-}
-
+/// l_k = |x_(k+1) - x_k| + 1e-14 (PyElastica's guard) ; t_k = (x_(k+1) - x_k) / l_k ;
+/// r_k = sqrt(V_k / (pi l_k)) (volume conserved) ; e_k = l_k / l0_k ;
+/// eps_k = ((l_k + l_(k+1)) / 2) / D0_k ;
+/// de_k/dt = (x_(k+1) - x_k).(v_(k+1) - v_k) / (l_k l0_k), with the numerator expanded as
+/// PyElastica does: x_k.v_k + x_(k+1).v_(k+1) - x_k.v_(k+1) - x_(k+1).v_k.
 #[inline(always)]
-pub(crate) fn element_geometry(x0: V3, x1: V3, volume_over_pi: f64, inv_rest_length: f64) -> ElementGeometry {
-    let d = sub(x1, x0);
-    let length = dot(d, d).sqrt() + 1e-14;
-    let inv_length = 1.0 / length;
-    ElementGeometry {
-        length,
-        inv_length,
-        tangent: [d[0] * inv_length, d[1] * inv_length, d[2] * inv_length],
-        radius: (volume_over_pi * inv_length).sqrt(),
-        dilatation: length * inv_rest_length,
-    }
-}
-
-/// de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator expanded as PyElastica does:
-/// x0.v0 + x1.v1 - x0.v1 - x1.v0.
-#[inline(always)]
-pub(crate) fn element_dilatation_rate(x0: V3, x1: V3, v0: V3, v1: V3, inv_length: f64, inv_rest_length: f64) -> f64 {
-    (dot(x0, v0) + dot(x1, v1) - dot(x0, v1) - dot(x1, v0)) * inv_length * inv_rest_length
-}
-
-/// eps = ((l_k + l_(k+1)) / 2) / D0_k.
-#[inline(always)]
-pub(crate) fn voronoi_dilatation(l: f64, l_next: f64, inv_rest_voronoi_length: f64) -> f64 {
-    0.5 * (l_next + l) * inv_rest_voronoi_length
-}
-
-/// Lengths, tangents, radii, dilatations and Voronoi dilatations of the current positions.
-pub fn compute_all_dilatations(rod: &mut Rod) {
+pub fn compute_geometry(rod: &mut Rod) {
     let n = rod.n;
+    let [x, y, z] = rod.position.parts();
+    let (x, y, z) = (&x[..n + 1], &y[..n + 1], &z[..n + 1]);
+    let [vx, vy, vz] = rod.velocity.parts();
+    let (vx, vy, vz) = (&vx[..n + 1], &vy[..n + 1], &vz[..n + 1]);
+    let (vop, inv_l0) = (&rod.volume_over_pi[..n], &rod.inv_rest_lengths[..n]);
+    let [tx, ty, tz] = rod.tangents.parts_mut();
+    let (tx, ty, tz) = (&mut tx[..n], &mut ty[..n], &mut tz[..n]);
+    let (lengths, radius) = (&mut rod.lengths[..n], &mut rod.radius[..n]);
+    let (dilatation, rate) = (&mut rod.dilatation[..n], &mut rod.dilatation_rate[..n]);
     for k in 0..n {
-        let g = element_geometry(rod.position[k], rod.position[k + 1], rod.volume_over_pi[k], rod.inv_rest_lengths[k]);
-        rod.lengths[k] = g.length;
-        rod.tangents[k] = g.tangent;
-        rod.radius[k] = g.radius;
-        rod.dilatation[k] = g.dilatation;
+        let (dx, dy, dz) = (x[k + 1] - x[k], y[k + 1] - y[k], z[k + 1] - z[k]);
+        let l = (dx * dx + dy * dy + dz * dz).sqrt() + 1e-14;
+        let il = 1.0 / l;
+        lengths[k] = l;
+        tx[k] = dx * il;
+        ty[k] = dy * il;
+        tz[k] = dz * il;
+        radius[k] = (vop[k] * il).sqrt();
+        dilatation[k] = l * inv_l0[k];
+        let x0v0 = x[k] * vx[k] + y[k] * vy[k] + z[k] * vz[k];
+        let x1v1 = x[k + 1] * vx[k + 1] + y[k + 1] * vy[k + 1] + z[k + 1] * vz[k + 1];
+        let x0v1 = x[k] * vx[k + 1] + y[k] * vy[k + 1] + z[k] * vz[k + 1];
+        let x1v0 = x[k + 1] * vx[k] + y[k + 1] * vy[k] + z[k + 1] * vz[k];
+        rate[k] = (x0v0 + x1v1 - x0v1 - x1v0) * il * inv_l0[k];
     }
+    let inv_d0 = &rod.inv_rest_voronoi_lengths[..n - 1];
+    let eps = &mut rod.voronoi_dilatation[..n - 1];
     for k in 0..n - 1 {
-        rod.voronoi_dilatation[k] = voronoi_dilatation(rod.lengths[k], rod.lengths[k + 1], rod.inv_rest_voronoi_lengths[k]);
+        eps[k] = 0.5 * (lengths[k + 1] + lengths[k]) * inv_d0[k];
     }
 }
 
-/// de_k/dt for every element (needs the lengths of the current positions).
-pub fn compute_dilatation_rate(rod: &mut Rod) {
-    let (x, v) = (&rod.position, &rod.velocity);
-    for k in 0..rod.n {
-        rod.dilatation_rate[k] =
-            element_dilatation_rate(x[k], x[k + 1], v[k], v[k + 1], 1.0 / rod.lengths[k], rod.inv_rest_lengths[k]);
-    }
-}
 #[cfg(test)]
 mod tests {
     use crate::rod::{Rod, RodParams};
@@ -74,17 +49,17 @@ mod tests {
     #[test]
     fn uniform_stretch_gives_uniform_dilatation_and_smaller_radius() {
         let mut rod = Rod::straight(&RodParams::thesis()).unwrap();
-        for x in &mut rod.position {
-            x[2] *= 1.01;
+        for z in &mut rod.position.z {
+            *z *= 1.01;
         }
-        super::compute_all_dilatations(&mut rod);
+        super::compute_geometry(&mut rod);
         // Every length carries PyElastica's +1e-14 m guard: a relative offset of 1e-14 / l0 = 3e-12.
         let guard = 1e-14 / rod.rest_lengths[0];
         for k in 0..rod.n {
             assert!((rod.dilatation[k] - 1.01).abs() < 2.0 * guard);
             // Volume conservation: r = r0 / sqrt(e).
             assert!((rod.radius[k] - 0.009 / 1.01f64.sqrt()).abs() < 0.009 * guard);
-            assert!((rod.tangents[k][2] - 1.0).abs() < 2.0 * guard && rod.tangents[k][0] == 0.0);
+            assert!((rod.tangents.z[k] - 1.0).abs() < 2.0 * guard && rod.tangents.x[k] == 0.0);
         }
         for eps in &rod.voronoi_dilatation {
             assert!((eps - 1.01).abs() < 2.0 * guard);
@@ -97,10 +72,9 @@ mod tests {
         let mut rod = Rod::straight(&RodParams::thesis()).unwrap();
         let g = 0.3;
         for j in 0..=rod.n {
-            rod.velocity[j] = [0.0, 0.0, g * rod.position[j][2]];
+            rod.velocity.z[j] = g * rod.position.z[j];
         }
-        super::compute_all_dilatations(&mut rod);
-        super::compute_dilatation_rate(&mut rod);
+        super::compute_geometry(&mut rod);
         for r in &rod.dilatation_rate {
             assert!((r - g).abs() < 1e-9, "{r}");
         }

@@ -1,95 +1,145 @@
 //! Internal loads: stress and couple from the constitutive law, then node forces and element
 //! torques (Gazzola et al. 2018, as implemented in PyElastica 0.3.3).
-//!
-//! The kernels are fused (one pass over elements, one over Voronoi points) but compute exactly
-//! the quantities of PyElastica's split: geometry -> strains -> stresses -> loads.
 
-use super::geometry::{element_dilatation_rate, element_geometry, voronoi_dilatation};
-use super::strains::{element_shear_strain, voronoi_curvature};
+use super::strains::{compute_bending_twist_strains, compute_shear_stretch_strains};
 use super::Rod;
-use crate::calculus::{trapezoid, two_point_difference};
-use crate::vec3::{cross, hadamard, matvec_t, sub};
+use crate::calculus::{difference_at, trapezoid_at};
 
-/// Geometry, dilatations and their rates, sigma, n_k = S_k (sigma_k - sigma0_k) (local), and
-/// the node forces F = Delta(Q^T n / e): F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
+/// Strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces F = Delta(Q^T n / e):
+/// F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
+#[inline(always)]
 pub fn compute_internal_forces(rod: &mut Rod) {
+    compute_shear_stretch_strains(rod);
     let n = rod.n;
-    // Slices of known length let the compiler drop the bounds checks in the loops.
-    let (x, v) = (&rod.position[..n + 1], &rod.velocity[..n + 1]);
-    let (vop, inv_l0) = (&rod.volume_over_pi[..n], &rod.inv_rest_lengths[..n]);
-    let (director, shear, rest_sigma) = (&rod.director[..n], &rod.shear_matrix[..n], &rod.rest_sigma[..n]);
-    let (lengths, tangents, radius) = (&mut rod.lengths[..n], &mut rod.tangents[..n], &mut rod.radius[..n]);
-    let (dilatation, rate) = (&mut rod.dilatation[..n], &mut rod.dilatation_rate[..n]);
-    let (local_tangent, sigma_out) = (&mut rod.local_tangent[..n], &mut rod.sigma[..n]);
-    let (stress_out, global_stress) = (&mut rod.internal_stress[..n], &mut rod.global_stress[..n]);
+    let q: [&[f64]; 9] = std::array::from_fn(|i| &rod.director.m[i][..n]);
+    let [sx, sy, sz] = rod.sigma.parts();
+    let [rx, ry, rz] = rod.rest_sigma.parts();
+    let [kx, ky, kz] = rod.shear_matrix.parts();
+    let e = &rod.dilatation[..n];
+    let [nx_out, ny_out, nz_out] = rod.internal_stress.parts_mut();
+    let [gx, gy, gz] = rod.global_stress_padded.parts_mut();
+    let (nx_out, ny_out, nz_out) = (&mut nx_out[..n], &mut ny_out[..n], &mut nz_out[..n]);
+    let (gx, gy, gz) = (&mut gx[1..n + 1], &mut gy[1..n + 1], &mut gz[1..n + 1]);
+    let (sx, sy, sz, rx, ry, rz, kx, ky, kz) = (&sx[..n], &sy[..n], &sz[..n], &rx[..n], &ry[..n], &rz[..n], &kx[..n], &ky[..n], &kz[..n]);
     for k in 0..n {
-        let g = element_geometry(x[k], x[k + 1], vop[k], inv_l0[k]);
-        lengths[k] = g.length;
-        tangents[k] = g.tangent;
-        radius[k] = g.radius;
-        dilatation[k] = g.dilatation;
-        rate[k] = element_dilatation_rate(x[k], x[k + 1], v[k], v[k + 1], g.inv_length, inv_l0[k]);
-
-        let q = &director[k];
-        let (qt, sigma) = element_shear_strain(q, g.tangent, g.dilatation);
-        local_tangent[k] = qt;
-        sigma_out[k] = sigma;
-        let stress = hadamard(shear[k], sub(sigma, rest_sigma[k]));
-        stress_out[k] = stress;
-        let qn = matvec_t(q, stress);
-        let inv_e = 1.0 / g.dilatation;
-        global_stress[k] = [qn[0] * inv_e, qn[1] * inv_e, qn[2] * inv_e];
+        let nx = kx[k] * (sx[k] - rx[k]);
+        let ny = ky[k] * (sy[k] - ry[k]);
+        let nz = kz[k] * (sz[k] - rz[k]);
+        nx_out[k] = nx;
+        ny_out[k] = ny;
+        nz_out[k] = nz;
+        // Q^T n / e: column i of Q dotted with n.
+        let ie = 1.0 / e[k];
+        gx[k] = (q[0][k] * nx + q[3][k] * ny + q[6][k] * nz) * ie;
+        gy[k] = (q[1][k] * nx + q[4][k] * ny + q[7][k] * nz) * ie;
+        gz[k] = (q[2][k] * nx + q[5][k] * ny + q[8][k] * nz) * ie;
     }
-    let (inv_d0, eps) = (&rod.inv_rest_voronoi_lengths[..n - 1], &mut rod.voronoi_dilatation[..n - 1]);
-    for k in 0..n - 1 {
-        eps[k] = voronoi_dilatation(lengths[k], lengths[k + 1], inv_d0[k]);
+    for c in 0..3 {
+        let g = &rod.global_stress_padded.parts()[c][..n + 2];
+        let f = &mut rod.internal_forces.parts_mut()[c][..n + 1];
+        for j in 0..n + 1 {
+            f[j] = difference_at(g, j);
+        }
     }
-    two_point_difference(&rod.global_stress, &mut rod.internal_forces);
 }
 
 /// Element torques (local):
 /// Delta(tau / eps^3) + A[(kappa x tau) D0 / eps^3] + (Q t x n) l0 + (J w / e) x w + (J w / e) (de/dt) / e,
 /// with tau_k = B_k (kappa_k - kappa0_k). Runs after [`compute_internal_forces`] (it uses n, e,
 /// eps, de/dt and Q t from it).
+#[inline(always)]
 pub fn compute_internal_torques(rod: &mut Rod) {
+    compute_bending_twist_strains(rod);
     let n = rod.n;
     let m = n - 1;
-    let director = &rod.director[..n];
-    let (inv_d0, d0, eps_all) = (&rod.inv_rest_voronoi_lengths[..m], &rod.rest_voronoi_lengths[..m], &rod.voronoi_dilatation[..m]);
-    let (bend, rest_kappa) = (&rod.bend_matrix[..m], &rod.rest_kappa[..m]);
-    let (kappa_out, couple_out) = (&mut rod.kappa[..m], &mut rod.internal_couple[..m]);
-    let (a_out, b_out) = (&mut rod.couple_over_eps3[..m], &mut rod.transport_couple[..m]);
-    for k in 0..m {
-        let kappa = voronoi_curvature(&director[k + 1], &director[k], inv_d0[k]);
-        kappa_out[k] = kappa;
-        let tau = hadamard(bend[k], sub(kappa, rest_kappa[k]));
-        couple_out[k] = tau;
-        let eps = eps_all[k];
-        let inv_eps3 = 1.0 / (eps * (eps * eps));
-        a_out[k] = [tau[0] * inv_eps3, tau[1] * inv_eps3, tau[2] * inv_eps3];
-        let kxt = cross(kappa, tau);
-        let d = d0[k];
-        b_out[k] = [kxt[0] * d * inv_eps3, kxt[1] * d * inv_eps3, kxt[2] * d * inv_eps3];
+    {
+        let [kx, ky, kz] = rod.kappa.parts();
+        let [rx, ry, rz] = rod.rest_kappa.parts();
+        let [bx, by, bz] = rod.bend_matrix.parts();
+        let (kx, ky, kz, rx, ry, rz, bx, by, bz) = (&kx[..m], &ky[..m], &kz[..m], &rx[..m], &ry[..m], &rz[..m], &bx[..m], &by[..m], &bz[..m]);
+        let (eps, d0) = (&rod.voronoi_dilatation[..m], &rod.rest_voronoi_lengths[..m]);
+        let [tx, ty, tz] = rod.internal_couple.parts_mut();
+        let (tx, ty, tz) = (&mut tx[..m], &mut ty[..m], &mut tz[..m]);
+        let [ax, ay, az] = rod.couple_padded.parts_mut();
+        let (ax, ay, az) = (&mut ax[1..m + 1], &mut ay[1..m + 1], &mut az[1..m + 1]);
+        let [cx, cy, cz] = rod.transport_padded.parts_mut();
+        let (cx, cy, cz) = (&mut cx[1..m + 1], &mut cy[1..m + 1], &mut cz[1..m + 1]);
+        for k in 0..m {
+            let (t0, t1, t2) = (bx[k] * (kx[k] - rx[k]), by[k] * (ky[k] - ry[k]), bz[k] * (kz[k] - rz[k]));
+            tx[k] = t0;
+            ty[k] = t1;
+            tz[k] = t2;
+            let inv_eps3 = 1.0 / (eps[k] * (eps[k] * eps[k]));
+            ax[k] = t0 * inv_eps3;
+            ay[k] = t1 * inv_eps3;
+            az[k] = t2 * inv_eps3;
+            // (kappa x tau) D0 / eps^3
+            let d = d0[k];
+            cx[k] = (ky[k] * t2 - kz[k] * t1) * d * inv_eps3;
+            cy[k] = (kz[k] * t0 - kx[k] * t2) * d * inv_eps3;
+            cz[k] = (kx[k] * t1 - ky[k] * t0) * d * inv_eps3;
+        }
     }
-    // Delta(tau / eps^3) goes straight into the torques; the other terms are added below.
-    two_point_difference(&rod.couple_over_eps3, &mut rod.internal_torques);
-    trapezoid(&rod.transport_couple, &mut rod.transport_on_elements);
-    let (l0, qt, stress) = (&rod.rest_lengths[..n], &rod.local_tangent[..n], &rod.internal_stress[..n]);
-    let (omega, inertia, e_all, de_all) = (&rod.omega[..n], &rod.inertia[..n], &rod.dilatation[..n], &rod.dilatation_rate[..n]);
-    let (torques, c3_all) = (&mut rod.internal_torques[..n], &rod.transport_on_elements[..n]);
+    let [ax, ay, az] = rod.couple_padded.parts();
+    let [cx, cy, cz] = rod.transport_padded.parts();
+    let [px, py, pz] = rod.local_tangent.parts();
+    let [nx, ny, nz] = rod.internal_stress.parts();
+    let [wx, wy, wz] = rod.omega.parts();
+    let [jx, jy, jz] = rod.inertia.parts();
+    let [ox, oy, oz] = rod.internal_torques.parts_mut();
+    torque_pass(
+        n,
+        [ax, ay, az],
+        [cx, cy, cz],
+        [px, py, pz],
+        [nx, ny, nz],
+        [wx, wy, wz],
+        [jx, jy, jz],
+        [&rod.rest_lengths, &rod.dilatation, &rod.dilatation_rate],
+        [ox, oy, oz],
+    );
+}
+
+/// The element pass of the torques. Separate, with slice arguments, so that the compiler knows
+/// the outputs alias no input (Rust `&mut` parameters are `noalias`) and vectorises without
+/// run-time overlap checks.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn torque_pass(
+    n: usize,
+    a: [&[f64]; 3],
+    c: [&[f64]; 3],
+    p: [&[f64]; 3],
+    s: [&[f64]; 3],
+    w: [&[f64]; 3],
+    j: [&[f64]; 3],
+    scalars: [&[f64]; 3],
+    out: [&mut [f64]; 3],
+) {
+    let (ax, ay, az) = (&a[0][..n + 1], &a[1][..n + 1], &a[2][..n + 1]);
+    let (cx, cy, cz) = (&c[0][..n + 1], &c[1][..n + 1], &c[2][..n + 1]);
+    let (px, py, pz) = (&p[0][..n], &p[1][..n], &p[2][..n]);
+    let (nx, ny, nz) = (&s[0][..n], &s[1][..n], &s[2][..n]);
+    let (wx, wy, wz) = (&w[0][..n], &w[1][..n], &w[2][..n]);
+    let (jx, jy, jz) = (&j[0][..n], &j[1][..n], &j[2][..n]);
+    let (l0, e, de) = (&scalars[0][..n], &scalars[1][..n], &scalars[2][..n]);
+    let [ox, oy, oz] = out;
+    let (ox, oy, oz) = (&mut ox[..n], &mut oy[..n], &mut oz[..n]);
     for k in 0..n {
-        let sc = cross(qt[k], stress[k]);
-        let l = l0[k];
-        let shear_couple = [sc[0] * l, sc[1] * l, sc[2] * l];
-        let w = omega[k];
-        let jw = hadamard(inertia[k], w);
-        let inv_e = 1.0 / e_all[k];
-        let jw_e = [jw[0] * inv_e, jw[1] * inv_e, jw[2] * inv_e];
-        let transport = cross(jw_e, w);
-        let de_e = de_all[k] * inv_e;
-        let unsteady = [jw_e[0] * de_e, jw_e[1] * de_e, jw_e[2] * de_e];
-        let (c2, c3) = (torques[k], c3_all[k]);
-        torques[k] = std::array::from_fn(|i| c2[i] + c3[i] + shear_couple[i] + transport[i] + unsteady[i]);
+        // (Q t x n) l0
+        let sc0 = (py[k] * nz[k] - pz[k] * ny[k]) * l0[k];
+        let sc1 = (pz[k] * nx[k] - px[k] * nz[k]) * l0[k];
+        let sc2 = (px[k] * ny[k] - py[k] * nx[k]) * l0[k];
+        // J w / e, (J w / e) x w, (J w / e) de/dt / e
+        let ie = 1.0 / e[k];
+        let (j0, j1, j2) = (jx[k] * wx[k] * ie, jy[k] * wy[k] * ie, jz[k] * wz[k] * ie);
+        let tr0 = j1 * wz[k] - j2 * wy[k];
+        let tr1 = j2 * wx[k] - j0 * wz[k];
+        let tr2 = j0 * wy[k] - j1 * wx[k];
+        let de_e = de[k] * ie;
+        ox[k] = difference_at(ax, k) + trapezoid_at(cx, k) + sc0 + tr0 + j0 * de_e;
+        oy[k] = difference_at(ay, k) + trapezoid_at(cy, k) + sc1 + tr1 + j1 * de_e;
+        oz[k] = difference_at(az, k) + trapezoid_at(cz, k) + sc2 + tr2 + j2 * de_e;
     }
 }
 
@@ -103,10 +153,10 @@ mod tests {
         rod.compute_internal_loads();
         // 1e-14 is added to every length, so the rest strain is -1e-14/l0 ~ -3e-12: loads of
         // order E A 3e-12 ~ 4e-11 N at most.
-        for f in &rod.internal_forces {
+        for f in rod.internal_forces.to_vec() {
             assert!(f.iter().all(|x| x.abs() < 1e-10), "{f:?}");
         }
-        for t in &rod.internal_torques {
+        for t in rod.internal_torques.to_vec() {
             assert!(t.iter().all(|x| x.abs() < 1e-14), "{t:?}");
         }
     }
@@ -115,16 +165,17 @@ mod tests {
     #[test]
     fn internal_forces_are_self_equilibrated() {
         let mut rod = Rod::straight(&RodParams::thesis()).unwrap();
-        for (j, x) in rod.position.iter_mut().enumerate() {
+        for j in 0..rod.n_nodes() {
             let s = j as f64;
-            x[0] += 1e-3 * (0.7 * s).sin();
-            x[1] += 5e-4 * (0.3 * s).cos();
-            x[2] *= 1.0 + 1e-3 * (s * 0.1).sin();
+            rod.position.x[j] += 1e-3 * (0.7 * s).sin();
+            rod.position.y[j] += 5e-4 * (0.3 * s).cos();
+            rod.position.z[j] *= 1.0 + 1e-3 * (s * 0.1).sin();
         }
         rod.compute_internal_loads();
         for i in 0..3 {
-            let s: f64 = rod.internal_forces.iter().map(|f| f[i]).sum();
-            let m: f64 = rod.internal_forces.iter().map(|f| f[i].abs()).sum();
+            let f = rod.internal_forces.parts()[i];
+            let s: f64 = f.iter().sum();
+            let m: f64 = f.iter().map(|x| x.abs()).sum();
             assert!(s.abs() <= 1e-14 * m.max(1e-300), "sum {s} of {m}");
         }
     }

@@ -4,6 +4,7 @@
 //! Grids: `n` elements, `n + 1` nodes, `n - 1` Voronoi points (interior nodes).
 //! Vectors attached to elements and Voronoi points (`omega`, `sigma`, `kappa`, stresses,
 //! couples, torques) are in the LOCAL (material) frame; node vectors are global.
+//! Storage is structure-of-arrays ([`Vectors`], [`Frames`]) so the element loops vectorise.
 //!
 //! Files: [`construction`] (straight rod), [`geometry`] (lengths, tangents, dilatations),
 //! [`strains`] (sigma, kappa), [`internal_loads`] (stresses, forces, torques), [`energy`].
@@ -14,6 +15,7 @@ pub mod geometry;
 pub mod internal_loads;
 pub mod strains;
 
+use crate::soa::{Frames, Vectors};
 use crate::vec3::{M3, V3};
 
 pub use construction::RodParams;
@@ -27,13 +29,13 @@ pub struct Rod {
 
     // --- state ---
     /// Node positions x_j (global), n + 1.
-    pub position: Vec<V3>,
+    pub position: Vectors,
     /// Node velocities v_j (global), n + 1.
-    pub velocity: Vec<V3>,
+    pub velocity: Vectors,
     /// Element director matrices Q_k, rows d1, d2, d3 in global components, n.
-    pub director: Vec<M3>,
+    pub director: Frames,
     /// Element angular velocities omega_k (local), n.
-    pub omega: Vec<V3>,
+    pub omega: Vectors,
 
     // --- rest configuration and material ---
     /// Rest element lengths l0_k, n.
@@ -42,7 +44,21 @@ pub struct Rod {
     pub rest_voronoi_lengths: Vec<f64>,
     /// Element volumes V_k = pi r0^2 l0_k (constant: the radius follows the length).
     pub volume: Vec<f64>,
-    /// V_k / pi, so that r_k = sqrt(V_k / pi / l_k) costs one division.
+    /// Node masses m_j, n + 1.
+    pub mass: Vec<f64>,
+    /// Diagonal of the mass second moment of inertia J_k = rho l0 diag(I1, I2, I3), n.
+    pub inertia: Vectors,
+    /// Diagonal of J_k^-1, n.
+    pub inv_inertia: Vectors,
+    /// Diagonal of the shear/stretch matrix S_k = diag(ac G A0, ac G A0, E A0), n.
+    pub shear_matrix: Vectors,
+    /// Diagonal of the bend/twist matrix B_k on Voronoi points, n - 1.
+    pub bend_matrix: Vectors,
+    /// Rest shear strain sigma0, n.
+    pub rest_sigma: Vectors,
+    /// Rest curvature kappa0, n - 1.
+    pub rest_kappa: Vectors,
+    /// V_k / pi, so that r_k = sqrt(V_k / pi / l_k) costs no division.
     pub(crate) volume_over_pi: Vec<f64>,
     /// 1 / l0_k.
     pub(crate) inv_rest_lengths: Vec<f64>,
@@ -50,26 +66,12 @@ pub struct Rod {
     pub(crate) inv_rest_voronoi_lengths: Vec<f64>,
     /// 1 / m_j.
     pub(crate) inv_mass: Vec<f64>,
-    /// Node masses m_j, n + 1.
-    pub mass: Vec<f64>,
-    /// Diagonal of the mass second moment of inertia J_k = rho l0 diag(I1, I2, I3), n.
-    pub inertia: Vec<V3>,
-    /// Diagonal of J_k^-1, n.
-    pub inv_inertia: Vec<V3>,
-    /// Diagonal of the shear/stretch matrix S_k = diag(ac G A0, ac G A0, E A0), n.
-    pub shear_matrix: Vec<V3>,
-    /// Diagonal of the bend/twist matrix B_k on Voronoi points, n - 1.
-    pub bend_matrix: Vec<V3>,
-    /// Rest shear strain sigma0, n.
-    pub rest_sigma: Vec<V3>,
-    /// Rest curvature kappa0, n - 1.
-    pub rest_kappa: Vec<V3>,
 
     // --- computed from the state every step ---
     /// Element lengths l_k = |x_(k+1) - x_k| + 1e-14.
     pub lengths: Vec<f64>,
     /// Unit tangents t_k (global).
-    pub tangents: Vec<V3>,
+    pub tangents: Vectors,
     /// Current radius r_k = sqrt(V_k / (pi l_k)).
     pub radius: Vec<f64>,
     /// Dilatation e_k = l_k / l0_k.
@@ -79,37 +81,40 @@ pub struct Rod {
     /// de_k/dt.
     pub dilatation_rate: Vec<f64>,
     /// Shear/stretch strain sigma_k = e_k Q_k t_k - (0, 0, 1) (local).
-    pub sigma: Vec<V3>,
+    pub sigma: Vectors,
     /// Curvature kappa_k (local, Voronoi).
-    pub kappa: Vec<V3>,
+    pub kappa: Vectors,
     /// Internal stress n_k = S_k (sigma_k - sigma0_k) (local).
-    pub internal_stress: Vec<V3>,
+    pub internal_stress: Vectors,
     /// Internal couple tau_k = B_k (kappa_k - kappa0_k) (local, Voronoi).
-    pub internal_couple: Vec<V3>,
+    pub internal_couple: Vectors,
     /// Internal node forces (global).
-    pub internal_forces: Vec<V3>,
+    pub internal_forces: Vectors,
     /// Internal element torques (local).
-    pub internal_torques: Vec<V3>,
+    pub internal_torques: Vectors,
     /// External node forces (global), zeroed after every step.
-    pub external_forces: Vec<V3>,
+    pub external_forces: Vectors,
     /// External element torques (LOCAL frame), zeroed after every step.
-    pub external_torques: Vec<V3>,
+    pub external_torques: Vectors,
     /// Node accelerations (global).
-    pub acceleration: Vec<V3>,
+    pub acceleration: Vectors,
     /// Element angular accelerations (local).
-    pub alpha: Vec<V3>,
+    pub alpha: Vectors,
 
-    // --- scratch of the load kernels (kept to avoid allocation) ---
+    // --- scratch of the kernels (kept to avoid allocation) ---
     /// Q_k t_k, the tangent in local components (elements).
-    pub(crate) local_tangent: Vec<V3>,
-    /// Q^T n / e (elements), differenced into the node forces.
-    pub(crate) global_stress: Vec<V3>,
-    /// tau / eps^3 (Voronoi), differenced into the torques.
-    pub(crate) couple_over_eps3: Vec<V3>,
-    /// (kappa x tau) D0 / eps^3 (Voronoi), averaged onto the elements.
-    pub(crate) transport_couple: Vec<V3>,
-    /// Trapezoid of `transport_couple` (elements).
-    pub(crate) transport_on_elements: Vec<V3>,
+    pub(crate) local_tangent: Vectors,
+    /// Q^T n / e with a zero at both ends (n + 2), differenced into the node forces.
+    pub(crate) global_stress_padded: Vectors,
+    /// tau / eps^3 with a zero at both ends (n + 1), differenced into the torques.
+    pub(crate) couple_padded: Vectors,
+    /// (kappa x tau) D0 / eps^3 with a zero at both ends (n + 1), averaged onto the elements.
+    pub(crate) transport_padded: Vectors,
+    /// Per Voronoi point: 1 - cos(theta) of the relative rotation, then -theta / (2 sin theta).
+    pub(crate) rotation_scratch: Vec<f64>,
+    /// Per element: sin and 1 - cos of the half-step rotation angle.
+    pub(crate) sin_scratch: Vec<f64>,
+    pub(crate) one_minus_cos_scratch: Vec<f64>,
 }
 
 impl Rod {
@@ -120,7 +125,17 @@ impl Rod {
 
     /// The last node's position.
     pub fn tip(&self) -> V3 {
-        self.position[self.n]
+        self.position.get(self.n)
+    }
+
+    /// The last node's velocity.
+    pub fn tip_velocity(&self) -> V3 {
+        self.velocity.get(self.n)
+    }
+
+    /// Director matrix of element k.
+    pub fn director_of(&self, k: usize) -> M3 {
+        self.director.get(k)
     }
 
     /// Total mass.
@@ -130,34 +145,40 @@ impl Rod {
 
     /// Sets the external loads to zero (PyElastica does this after every step).
     pub fn zero_external_loads(&mut self) {
-        for f in &mut self.external_forces {
-            *f = [0.0; 3];
-        }
-        for t in &mut self.external_torques {
-            *t = [0.0; 3];
-        }
+        self.external_forces.fill([0.0; 3]);
+        self.external_torques.fill([0.0; 3]);
     }
 
     /// Everything the kernels need from the state: geometry, strains, internal forces and torques.
+    #[inline(always)]
     pub fn compute_internal_loads(&mut self) {
         internal_loads::compute_internal_forces(self);
         internal_loads::compute_internal_torques(self);
     }
 
     /// a_j = (F_int + F_ext)_j / m_j ; alpha_k = J^-1 (tau_int + tau_ext)_k e_k.
+    #[inline(always)]
     pub fn update_accelerations(&mut self) {
         let nn = self.n + 1;
-        let (fi, fe, im) = (&self.internal_forces[..nn], &self.external_forces[..nn], &self.inv_mass[..nn]);
-        for (j, a) in self.acceleration[..nn].iter_mut().enumerate() {
-            let (fi, fe, im) = (fi[j], fe[j], im[j]);
-            *a = [(fi[0] + fe[0]) * im, (fi[1] + fe[1]) * im, (fi[2] + fe[2]) * im];
+        let im = &self.inv_mass[..nn];
+        for c in 0..3 {
+            let fi = &self.internal_forces.parts()[c][..nn];
+            let fe = &self.external_forces.parts()[c][..nn];
+            let a = &mut self.acceleration.parts_mut()[c][..nn];
+            for j in 0..nn {
+                a[j] = (fi[j] + fe[j]) * im[j];
+            }
         }
         let n = self.n;
-        let (ti, te) = (&self.internal_torques[..n], &self.external_torques[..n]);
-        let (ij, e) = (&self.inv_inertia[..n], &self.dilatation[..n]);
-        for (k, al) in self.alpha[..n].iter_mut().enumerate() {
-            let (ti, te, ij, e) = (ti[k], te[k], ij[k], e[k]);
-            *al = [ij[0] * (ti[0] + te[0]) * e, ij[1] * (ti[1] + te[1]) * e, ij[2] * (ti[2] + te[2]) * e];
+        let e = &self.dilatation[..n];
+        for c in 0..3 {
+            let ti = &self.internal_torques.parts()[c][..n];
+            let te = &self.external_torques.parts()[c][..n];
+            let ij = &self.inv_inertia.parts()[c][..n];
+            let al = &mut self.alpha.parts_mut()[c][..n];
+            for k in 0..n {
+                al[k] = ij[k] * (ti[k] + te[k]) * e[k];
+            }
         }
     }
 }

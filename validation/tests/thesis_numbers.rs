@@ -29,7 +29,7 @@ fn axial_45_pa_strain() {
     let cfg = thesis_with(&["damping.constant=1"]);
     let f = 0.01145;
     let run = Scenario::new(cfg.clone(), Drive::TipLoad([0.0, 0.0, f]), 240000).run();
-    let ea = run.sim.rod.shear_matrix[0][2];
+    let ea = run.sim.rod.shear_matrix.z[0];
     let eps_exact = f / (ea - f);
     let l = cfg.rod.length;
     let eps = (run.sim.tip()[2] - l) / l;

@@ -1,0 +1,121 @@
+//! Structure-of-arrays storage: one contiguous `Vec<f64>` per component, so the kernels' loops
+//! over elements run on contiguous data and vectorise (4 elements per AVX2 instruction).
+
+use crate::vec3::{M3, V3};
+
+/// A list of 3-vectors stored as three component arrays.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Vectors {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub z: Vec<f64>,
+}
+
+impl Vectors {
+    pub fn zeros(n: usize) -> Self {
+        Self { x: vec![0.0; n], y: vec![0.0; n], z: vec![0.0; n] }
+    }
+
+    pub fn from_fn(n: usize, f: impl Fn(usize) -> V3) -> Self {
+        let mut v = Self::zeros(n);
+        for i in 0..n {
+            v.set(i, f(i));
+        }
+        v
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> V3 {
+        [self.x[i], self.y[i], self.z[i]]
+    }
+
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, v: V3) {
+        self.x[i] = v[0];
+        self.y[i] = v[1];
+        self.z[i] = v[2];
+    }
+
+    pub fn fill(&mut self, v: V3) {
+        self.x.fill(v[0]);
+        self.y.fill(v[1]);
+        self.z.fill(v[2]);
+    }
+
+    /// The vectors as `[x, y, z]` arrays (allocates; for output and tests).
+    pub fn to_vec(&self) -> Vec<V3> {
+        (0..self.len()).map(|i| self.get(i)).collect()
+    }
+
+    /// The three component slices, mutable.
+    #[inline(always)]
+    pub fn parts_mut(&mut self) -> [&mut [f64]; 3] {
+        [&mut self.x, &mut self.y, &mut self.z]
+    }
+
+    /// The three component slices.
+    #[inline(always)]
+    pub fn parts(&self) -> [&[f64]; 3] {
+        [&self.x, &self.y, &self.z]
+    }
+}
+
+/// A list of 3x3 matrices: `m[3 i + j][k]` is entry (i, j) of matrix k.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frames {
+    pub m: [Vec<f64>; 9],
+}
+
+impl Frames {
+    pub fn zeros(n: usize) -> Self {
+        Self { m: std::array::from_fn(|_| vec![0.0; n]) }
+    }
+
+    pub fn len(&self) -> usize {
+        self.m[0].len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.m[0].is_empty()
+    }
+
+    #[inline(always)]
+    pub fn get(&self, k: usize) -> M3 {
+        std::array::from_fn(|i| std::array::from_fn(|j| self.m[3 * i + j][k]))
+    }
+
+    #[inline(always)]
+    pub fn set(&mut self, k: usize, q: M3) {
+        for i in 0..3 {
+            for j in 0..3 {
+                self.m[3 * i + j][k] = q[i][j];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn get_set_round_trip() {
+        let mut v = Vectors::zeros(3);
+        v.set(1, [1.0, 2.0, 3.0]);
+        assert_eq!(v.get(1), [1.0, 2.0, 3.0]);
+        assert_eq!(v.to_vec()[0], [0.0; 3]);
+        let mut f = Frames::zeros(2);
+        let q = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]];
+        f.set(1, q);
+        assert_eq!(f.get(1), q);
+        assert_eq!(f.m[5][1], 6.0);
+    }
+}
