@@ -114,6 +114,13 @@ impl Simulation {
         self.finish_step()
     }
 
+    /// The step without the AVX2 dispatch (baseline instructions); for the same-bits test.
+    #[cfg(test)]
+    fn step_portable(&mut self) -> Result<(), BlowUp> {
+        self.step_kernels();
+        self.finish_step()
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn step_avx2(&mut self) {
@@ -222,5 +229,48 @@ impl Simulation {
     /// The last node's acceleration from the last step (global).
     pub fn tip_acceleration(&self) -> V3 {
         self.rod.acceleration.get(self.rod.n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 and the baseline builds of the kernels give identical states, bit for bit
+    /// (no fused multiply-add in either), through bending, twist-free and libm-branch states.
+    #[test]
+    fn dispatched_and_portable_steps_agree_bitwise() {
+        let mut a = Simulation::new(&Config::thesis()).unwrap();
+        a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
+        let mut b = a.clone();
+        for _ in 0..3000 {
+            a.step().unwrap();
+            b.step_portable().unwrap();
+        }
+        assert!(a.tip()[0] != 0.0 && a.tip()[1] != 0.0);
+        assert_eq!(a.rod.position, b.rod.position);
+        assert_eq!(a.rod.velocity, b.rod.velocity);
+        assert_eq!(a.rod.director, b.rod.director);
+        assert_eq!(a.rod.omega, b.rod.omega);
+    }
+
+    #[test]
+    fn recorder_samples_every_k_steps() {
+        let mut s = Simulation::new(&Config::thesis()).unwrap();
+        s.record(7, true);
+        s.run(50).unwrap();
+        let r = s.recorder.as_ref().unwrap();
+        let steps: Vec<u64> = r.samples.iter().map(|x| x.step).collect();
+        assert_eq!(steps, vec![7, 14, 21, 28, 35, 42, 49]);
+        assert_eq!(r.nodes.as_ref().unwrap().len(), 7 * 31);
+    }
+
+    #[test]
+    fn nan_state_is_reported_as_a_blow_up() {
+        let mut s = Simulation::new(&Config::thesis()).unwrap();
+        s.rod.velocity.x[12] = f64::NAN;
+        let e = s.step().unwrap_err();
+        assert!(matches!(e.reason, BlowUpReason::NonFinite { .. }), "{e}");
+        assert_eq!(e.step, 1);
     }
 }
