@@ -3,6 +3,7 @@
 //! value and the allowed range.
 
 use crate::actuation::ActuatorLayout;
+use crate::env::EnvConfig;
 use crate::error::{ConfigError, Error};
 use crate::rod::construction::RodParams;
 use serde::{Deserialize, Serialize};
@@ -14,6 +15,9 @@ pub struct Config {
     pub time: TimeConfig,
     pub damping: DampingConfig,
     pub actuation: ActuationConfig,
+    /// The RL environment (thesis MDP); absent means the thesis defaults.
+    #[serde(default)]
+    pub env: EnvConfig,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -119,6 +123,7 @@ impl Config {
                 max_force: 0.6,
                 steps_per_control: 1000,
             },
+            env: EnvConfig::thesis(),
         }
     }
 
@@ -184,7 +189,8 @@ impl Config {
         if !(a.max_force.is_finite() && a.max_force > 0.0) {
             return Err(ConfigError::new("actuation.max_force", a.max_force, "a finite number > 0 (N)"));
         }
-        self.actuation.layout()?.validate()
+        self.actuation.layout()?.validate()?;
+        self.env.validate(&self.rod)
     }
 
     /// The time step: dt, or a L / n.

@@ -15,16 +15,19 @@
 //!
 //! Map: [`rod`] (state, geometry, strains, internal loads, energy), [`so3`] (rotation maps),
 //! [`calculus`] (grid operators), [`integrator`] (position Verlet), [`boundary`], [`damping`],
-//! [`actuation`], [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files).
+//! [`actuation`], [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files),
+//! [`env`] (the thesis MDP as an RL environment, single and vectorised), [`rl`] (PPO).
 
 pub mod actuation;
 pub mod boundary;
 pub mod calculus;
 pub mod config;
 pub mod damping;
+pub mod env;
 pub mod error;
 pub mod integrator;
 pub mod io;
+pub mod rl;
 pub mod rod;
 pub mod sim;
 pub mod so3;
@@ -33,6 +36,7 @@ pub mod vec3;
 
 pub use actuation::{ActuatorLayout, Actuation};
 pub use config::Config;
+pub use env::{Env, EnvConfig, Info, Observation, StepResult, VecEnv};
 pub use error::{BlowUp, BlowUpReason, ConfigError, Error};
 pub use rod::{Rod, RodParams};
 pub use sim::Simulation;

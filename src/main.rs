@@ -37,6 +37,49 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         initial_forces: Vec<f64>,
     },
+    /// Play a fixed action sequence through the RL environment (thesis coding per actuator:
+    /// 0 = keep, 1 = increase, 2 = decrease) and write one JSON line per control step.
+    Rollout {
+        /// YAML config (see configs/thesis.yaml); its `env:` section sets the reward and target.
+        #[arg(long, default_value = "configs/thesis.yaml")]
+        config: String,
+        /// CSV with header a1,...,aK, one row per control step, values 0, 1 or 2.
+        #[arg(long)]
+        actions: String,
+        /// Output JSONL: step, action, obs, reward, terminated, truncated, info.
+        #[arg(long)]
+        out: String,
+        /// Reset seed (picks the target when `env.target.mode: sampled`).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Override a config field, e.g. --set env.reward.scenario=1 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+    },
+}
+
+fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrides: &[String]) -> Result<(), Error> {
+    let s = softrod::env::rollout::run(config, overrides, actions, out, seed)?;
+    let last = s.last.as_ref().expect("an actions file has at least one row");
+    let i = &last.info;
+    let end = if last.terminated {
+        format!("terminated ({})", i.blowup.as_deref().unwrap_or("blow-up"))
+    } else if last.truncated {
+        "truncated (time limit)".to_string()
+    } else {
+        "running".to_string()
+    };
+    eprintln!(
+        "{} control steps, return {:.6}, episode {end}, tip error {:.6} mm at t = {:.4} s; wrote {out}",
+        s.steps,
+        s.total_reward,
+        i.tip_error * 1e3,
+        i.time
+    );
+    if s.unplayed > 0 {
+        eprintln!("note: the episode ended; {} action rows were not played", s.unplayed);
+    }
+    Ok(())
 }
 
 fn simulate(
@@ -93,6 +136,7 @@ fn main() -> ExitCode {
         Command::Simulate { config, commands, record_every, out, hold_steps, overrides, initial_forces } => {
             simulate(&config, &commands, record_every, &out, hold_steps, &overrides, &initial_forces)
         }
+        Command::Rollout { config, actions, out, seed, overrides } => rollout(&config, &actions, &out, seed, &overrides),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

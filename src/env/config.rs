@@ -1,0 +1,137 @@
+//! The `env:` section of the YAML config: episode length, reward scenario and target.
+//! Every field has the thesis value as its default, so a config file without an `env:`
+//! section (or with only some of its fields) describes the thesis MDP.
+
+use crate::config::RodConfig;
+use crate::error::ConfigError;
+use crate::sim::BLOWUP_LENGTHS;
+use serde::{Deserialize, Serialize};
+
+/// The MDP around the simulation (DESIGN.md section 4). The control step itself is
+/// `actuation.steps_per_control` simulation steps (1000 in the thesis).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvConfig {
+    /// Control steps per episode; the episode is truncated after this many (thesis: 60 = 10 s).
+    pub max_episode_steps: u64,
+    pub reward: RewardConfig,
+    pub target: TargetConfig,
+}
+
+/// Reward scenario and its constants (thesis eqs. 4.1, 4.2, 4.3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardConfig {
+    /// 1: -d (eq. 4.1); 2: -d + (d_prev - d) (eq. 4.2); 3: -d plus a bonus near the target (eq. 4.3).
+    pub scenario: u8,
+    /// Reward of a control step that blows up; the episode then ends (every scenario).
+    pub blowup_penalty: f64,
+    /// Scenario 3: the bonus needs d <= this (m).
+    pub bonus_radius: f64,
+    /// Scenario 3: the bonus needs |a_tip| < this (m/s^2).
+    pub bonus_max_acceleration: f64,
+    /// Scenario 3: the bonus is (d0 - d) - w |a_tip| with this w (s^2).
+    pub acceleration_weight: f64,
+}
+
+/// Where the target comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetMode {
+    /// Always `position`.
+    Fixed,
+    /// Drawn at reset from a pool of reachable tips (see [`crate::env::target`]).
+    Sampled,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TargetConfig {
+    pub mode: TargetMode,
+    /// The fixed target (m, global).
+    pub position: [f64; 3],
+    /// Sampled: number of workspace points in the pool, each computed once on first use.
+    pub pool_size: usize,
+    /// Sampled: each actuator is raised for k ~ U{0..=max_ramp_steps} control steps, then held.
+    pub max_ramp_steps: u64,
+    /// Sampled: seed of the pool (the reset seed picks among its points).
+    pub pool_seed: u64,
+}
+
+/// The thesis' target of the mini-batch runs 1B-4 (m).
+pub const THESIS_TARGET: [f64; 3] = [0.0592, 0.0, 0.0783];
+/// The thesis' target of the reward-design runs 1-3 (m).
+pub const THESIS_TARGET_REWARD_RUNS: [f64; 3] = [0.0, -0.0836, 0.0462];
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self::thesis()
+    }
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        Self { scenario: 3, blowup_penalty: -500.0, bonus_radius: 1.3e-3, bonus_max_acceleration: 0.0035, acceleration_weight: 0.1 }
+    }
+}
+
+impl Default for TargetConfig {
+    fn default() -> Self {
+        // 20 control steps x 0.01 N = 0.2 N: the force range of the thesis' targets
+        // (its ramp to 0.198 N reaches [0.0583, 0, 0.0791] m).
+        Self { mode: TargetMode::Fixed, position: THESIS_TARGET, pool_size: 256, max_ramp_steps: 20, pool_seed: 0 }
+    }
+}
+
+impl EnvConfig {
+    /// The thesis MDP: 60 control steps, reward scenario 3, target [0.0592, 0, 0.0783] m.
+    pub fn thesis() -> Self {
+        Self { max_episode_steps: 60, reward: RewardConfig::default(), target: TargetConfig::default() }
+    }
+
+    /// Checks every field; `rod` gives the workspace bound (targets within 10 L of the base,
+    /// the blow-up bound, so the observation bounds hold).
+    pub fn validate(&self, rod: &RodConfig) -> Result<(), ConfigError> {
+        let s = self.max_episode_steps;
+        if !(1..=10_000_000).contains(&s) {
+            return Err(ConfigError::new("env.max_episode_steps", s, "an integer in 1..=10000000"));
+        }
+        let r = &self.reward;
+        if !(1..=3).contains(&r.scenario) {
+            return Err(ConfigError::new("env.reward.scenario", r.scenario, "1, 2 or 3 (thesis eqs. 4.1, 4.2, 4.3)"));
+        }
+        if !(r.blowup_penalty.is_finite() && r.blowup_penalty <= 0.0) {
+            return Err(ConfigError::new("env.reward.blowup_penalty", r.blowup_penalty, "a finite number <= 0"));
+        }
+        for (field, v) in [
+            ("env.reward.bonus_radius", r.bonus_radius),
+            ("env.reward.bonus_max_acceleration", r.bonus_max_acceleration),
+            ("env.reward.acceleration_weight", r.acceleration_weight),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ConfigError::new(field, v, "a finite number >= 0"));
+            }
+        }
+        let t = &self.target;
+        let bound = BLOWUP_LENGTHS * rod.length;
+        let dist = crate::vec3::norm(crate::vec3::sub(t.position, rod.start));
+        if !(t.position.iter().all(|x| x.is_finite()) && dist <= bound) {
+            return Err(ConfigError::new(
+                "env.target.position",
+                format!("{:?}", t.position),
+                format!("finite, within {bound} m (10 rod lengths) of the base"),
+            ));
+        }
+        if !(1..=1_000_000).contains(&t.pool_size) {
+            return Err(ConfigError::new("env.target.pool_size", t.pool_size, "an integer in 1..=1000000"));
+        }
+        if t.mode == TargetMode::Sampled && t.max_ramp_steps > s {
+            return Err(ConfigError::new(
+                "env.target.max_ramp_steps",
+                t.max_ramp_steps,
+                format!("at most env.max_episode_steps = {s}"),
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,247 @@
+//! The thesis MDP as a reinforcement-learning environment with Gymnasium semantics
+//! (DESIGN.md section 4).
+//!
+//! - Control step: the action is held for `actuation.steps_per_control` simulation steps
+//!   (thesis: 1000 x 1.6667e-4 s = 0.16667 s); an episode is `env.max_episode_steps` control
+//!   steps (thesis: 60 = 10 s), after which it is `truncated`. No gravity.
+//! - Action: `MultiDiscrete([3, 3, 3, 3])`, per actuator 0 = keep, 1 = increase, 2 = decrease,
+//!   i.e. the command u = 0, +1, -1 of F <- clamp(F + u 1e-5 N, 0, 0.6 N) per simulation step
+//!   ([`spaces`]). A whole control step of increase adds 0.01 N.
+//! - Observation: 40 values, 11 node positions, target, tip speed, tip direction ([`observation`]).
+//! - Reward: thesis eq. 4.1, 4.2 or 4.3 by `env.reward.scenario` ([`reward`]).
+//! - A blow-up (non-finite state, or a node farther than 10 L from the base) ends the episode:
+//!   `terminated = true`, reward = `env.reward.blowup_penalty` (-500), `info.blowup` = the reason.
+//! - Target: fixed, or drawn at reset from reachable tips ([`target`]).
+//!
+//! ```
+//! use softrod::{Config, env::Env};
+//! let mut env = Env::new(&Config::thesis()).unwrap();
+//! let (obs, info) = env.reset(Some(0));
+//! assert_eq!(obs.len(), 40);
+//! assert!((info.tip_error - 0.06305).abs() < 1e-5); // rest tip [0, 0, 0.1] to [0.0592, 0, 0.0783]
+//! let r = env.step(&[0, 0, 1, 0]).unwrap(); // raise F3 for one control step
+//! assert!((r.info.forces()[2] - 0.01).abs() < 1e-12);
+//! assert!(r.reward < 0.0 && !r.terminated && !r.truncated);
+//! ```
+
+pub mod config;
+pub mod error;
+pub mod info;
+pub mod observation;
+pub mod reward;
+pub mod rng;
+pub mod rollout;
+pub mod spaces;
+pub mod target;
+pub mod vec_env;
+
+pub use config::{EnvConfig, RewardConfig, TargetConfig, TargetMode};
+pub use error::StepError;
+pub use info::{Info, StepResult};
+pub use observation::{node_indices, Observation, OBS_DIM, OBS_NODES};
+pub use reward::{Reward, RewardScenario, RewardTerms};
+pub use rng::SplitMix64;
+pub use spaces::{ActionError, BoxSpace, MultiDiscrete};
+pub use target::{TargetPool, TargetSource};
+pub use vec_env::VecEnv;
+
+use crate::actuation::MAX_ACTUATORS;
+use crate::config::Config;
+use crate::error::ConfigError;
+use crate::sim::{Simulation, BLOWUP_LENGTHS};
+use crate::vec3::{norm, sub, V3};
+use std::sync::Arc;
+
+/// One environment: a simulation, its initial snapshot, the target and the episode bookkeeping.
+#[derive(Clone, Debug)]
+pub struct Env {
+    /// The state every episode starts from; reset copies it back (no rebuild).
+    initial: Simulation,
+    sim: Simulation,
+    reward: Reward,
+    max_episode_steps: u64,
+    nodes: [usize; OBS_NODES],
+    targets: TargetSource,
+    rng: SplitMix64,
+    action_space: MultiDiscrete,
+    observation_space: BoxSpace,
+    // --- the episode ---
+    target: V3,
+    /// d0: tip error at reset.
+    initial_distance: f64,
+    /// d after the last control step (d_prev of the next).
+    distance: f64,
+    episode_step: u64,
+    /// The last observation returned.
+    obs: Observation,
+    needs_reset: bool,
+}
+
+impl Env {
+    /// The environment a config describes (validated first). Call [`Env::reset`] before stepping.
+    /// With `env.target.mode: sampled` the environment gets its own target pool.
+    pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
+        Self::with_targets(cfg, None)
+    }
+
+    /// As [`Env::new`], sharing `pool` (when sampled) instead of building a new one.
+    pub(crate) fn with_targets(cfg: &Config, pool: Option<Arc<TargetPool>>) -> Result<Self, ConfigError> {
+        let initial = Simulation::new(cfg)?;
+        let e = &cfg.env;
+        let reward = Reward::from_config(&e.reward)
+            .ok_or_else(|| ConfigError::new("env.reward.scenario", e.reward.scenario, "1, 2 or 3"))?;
+        let targets = match e.target.mode {
+            TargetMode::Fixed => TargetSource::Fixed(e.target.position),
+            TargetMode::Sampled => TargetSource::Sampled(pool.unwrap_or_else(|| Arc::new(Self::target_pool(cfg, &initial)))),
+        };
+        let count = initial.actuation.count();
+        Ok(Self {
+            sim: initial.clone(),
+            reward,
+            max_episode_steps: e.max_episode_steps,
+            nodes: node_indices(initial.rod.n),
+            targets,
+            rng: SplitMix64::new(0),
+            action_space: MultiDiscrete::thesis(count),
+            observation_space: BoxSpace::thesis(cfg.rod.start, BLOWUP_LENGTHS * cfg.rod.length),
+            target: e.target.position,
+            initial_distance: 0.0,
+            distance: 0.0,
+            episode_step: 0,
+            obs: [0.0; OBS_DIM],
+            needs_reset: true,
+            initial,
+        })
+    }
+
+    /// The pool a sampled-target config describes.
+    pub(crate) fn target_pool(cfg: &Config, initial: &Simulation) -> TargetPool {
+        let t = &cfg.env.target;
+        TargetPool::new(initial, t.pool_size, cfg.env.max_episode_steps, t.max_ramp_steps, t.pool_seed)
+    }
+
+    /// Seeds the target generator without resetting.
+    pub(crate) fn seed(&mut self, seed: u64) {
+        self.rng = SplitMix64::new(seed);
+    }
+
+    /// Starts an episode: copies the initial state back and picks the target (with `seed`, the
+    /// generator is reseeded first; without, it continues). Returns the first observation and
+    /// the info (tip error d0, zero forces, time 0).
+    pub fn reset(&mut self, seed: Option<u64>) -> (Observation, Info) {
+        if let Some(s) = seed {
+            self.seed(s);
+        }
+        self.sim = self.initial.clone();
+        self.target = self.targets.draw(&mut self.rng);
+        self.initial_distance = norm(sub(self.target, self.sim.tip()));
+        self.distance = self.initial_distance;
+        self.episode_step = 0;
+        self.needs_reset = false;
+        observation::observe(&self.sim.rod, &self.nodes, self.target, &mut self.obs);
+        (self.obs, self.info(self.distance, false, None))
+    }
+
+    /// One control step: holds `action` for `steps_per_control` simulation steps, then observes
+    /// and rewards. On a blow-up: `terminated`, the penalty, `info.blowup` set, and the
+    /// observation is the last finite one (the one before this step); `info` describes the
+    /// state as it blew up. Errors (state unchanged): an action outside the space, or an episode
+    /// that has ended.
+    pub fn step(&mut self, action: &[u8]) -> Result<StepResult, StepError> {
+        if self.needs_reset {
+            return Err(StepError::NeedsReset);
+        }
+        self.action_space.check(action)?;
+        let count = action.len();
+        let mut u = [0i8; MAX_ACTUATORS];
+        spaces::decode(action, &mut u[..count])?;
+        self.sim.actuation.set_commands(&u[..count]).expect("decoded commands are in {-1, 0, 1}");
+        let outcome = self.sim.run(self.sim.steps_per_control);
+        self.episode_step += 1;
+
+        let d_prev = self.distance;
+        let d = norm(sub(self.target, self.sim.tip()));
+        if let Err(blowup) = outcome {
+            self.needs_reset = true;
+            let info = self.info(d, false, Some(blowup.to_string()));
+            return Ok(StepResult { obs: self.obs, reward: self.reward.blowup_penalty, terminated: true, truncated: false, info });
+        }
+        let a_tip = norm(self.sim.tip_acceleration());
+        let terms = self.reward.evaluate(d, d_prev, self.initial_distance, a_tip);
+        self.distance = d;
+        let truncated = self.episode_step >= self.max_episode_steps;
+        self.needs_reset = truncated;
+        observation::observe(&self.sim.rod, &self.nodes, self.target, &mut self.obs);
+        Ok(StepResult { obs: self.obs, reward: terms.reward, terminated: false, truncated, info: self.info(d, terms.bonus, None) })
+    }
+
+    fn info(&self, tip_error: f64, bonus: bool, blowup: Option<String>) -> Info {
+        let count = self.sim.actuation.count();
+        let mut forces = [0.0; MAX_ACTUATORS];
+        forces[..count].copy_from_slice(self.sim.actuation.forces());
+        Info {
+            tip_error,
+            tip: self.sim.tip(),
+            target: self.target,
+            tip_acceleration: norm(self.sim.tip_acceleration()),
+            forces,
+            actuators: count,
+            time: self.sim.time,
+            sim_steps: self.sim.steps,
+            episode_step: self.episode_step,
+            bonus,
+            blowup,
+            final_observation: None,
+        }
+    }
+
+    pub fn action_space(&self) -> &MultiDiscrete {
+        &self.action_space
+    }
+
+    pub fn observation_space(&self) -> &BoxSpace {
+        &self.observation_space
+    }
+
+    /// The simulation in its current state.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The observed node indices round(i n / 10), i = 0..=10.
+    pub fn node_indices(&self) -> &[usize; OBS_NODES] {
+        &self.nodes
+    }
+
+    /// The target of the current episode.
+    pub fn target(&self) -> V3 {
+        self.target
+    }
+
+    pub fn targets(&self) -> &TargetSource {
+        &self.targets
+    }
+
+    pub fn reward(&self) -> &Reward {
+        &self.reward
+    }
+
+    pub fn max_episode_steps(&self) -> u64 {
+        self.max_episode_steps
+    }
+
+    /// Control steps taken in the current episode.
+    pub fn episode_step(&self) -> u64 {
+        self.episode_step
+    }
+
+    /// d0: the tip error at reset.
+    pub fn initial_distance(&self) -> f64 {
+        self.initial_distance
+    }
+
+    /// The episode has ended (or never started): `step` needs a `reset` first.
+    pub fn needs_reset(&self) -> bool {
+        self.needs_reset
+    }
+}

@@ -1,0 +1,78 @@
+//! The thesis observation (40 values), in this order:
+//!
+//! | index  | value                                                        |
+//! |--------|--------------------------------------------------------------|
+//! | 0..33  | positions x_j of the 11 nodes j = round(i n / 10), i = 0..=10 (x, y, z each, base first, tip last) |
+//! | 33..36 | target position                                              |
+//! | 36     | tip speed \|v_n\|                                            |
+//! | 37..40 | tip velocity direction v_n / \|v_n\| (zeros when \|v_n\| = 0) |
+//!
+//! All global, SI units. `round` is Python's (ties to even), as the thesis code would compute it;
+//! for n a multiple of 10 (the thesis' 30, 40 and 50) the indices are exact: i n / 10.
+
+use crate::rod::Rod;
+use crate::vec3::{norm, V3};
+
+/// Nodes sampled along the rod.
+pub const OBS_NODES: usize = 11;
+/// Observation length: 11 x 3 positions + 3 target + 1 speed + 3 direction.
+pub const OBS_DIM: usize = 3 * OBS_NODES + 3 + 1 + 3;
+/// Offset of the target in the observation.
+pub const OBS_TARGET: usize = 3 * OBS_NODES;
+/// Offset of the tip speed.
+pub const OBS_SPEED: usize = OBS_TARGET + 3;
+/// Offset of the tip velocity direction.
+pub const OBS_DIRECTION: usize = OBS_SPEED + 1;
+
+/// One observation (fixed size: building it allocates nothing).
+pub type Observation = [f64; OBS_DIM];
+
+/// Python's round(i n / 10) in integers: ties go to the even neighbour.
+pub fn node_index(i: usize, n: usize) -> usize {
+    let (q, r) = ((i * n) / 10, (i * n) % 10);
+    if r > 5 || (r == 5 && q % 2 == 1) {
+        q + 1
+    } else {
+        q
+    }
+}
+
+/// The observed node indices for a rod of n elements: round(i n / 10), i = 0..=10.
+pub fn node_indices(n: usize) -> [usize; OBS_NODES] {
+    std::array::from_fn(|i| node_index(i, n))
+}
+
+/// Writes the observation of `rod` with `target` into `out`.
+#[inline]
+pub fn observe(rod: &Rod, nodes: &[usize; OBS_NODES], target: V3, out: &mut Observation) {
+    for (k, &j) in nodes.iter().enumerate() {
+        out[3 * k..3 * k + 3].copy_from_slice(&rod.position.get(j));
+    }
+    out[OBS_TARGET..OBS_SPEED].copy_from_slice(&target);
+    let v = rod.tip_velocity();
+    let speed = norm(v);
+    out[OBS_SPEED] = speed;
+    // Clamped: a component can exceed 1 by an ulp when the other two are tiny.
+    let unit = |c: f64| (c / speed).clamp(-1.0, 1.0);
+    let dir = if speed > 0.0 { [unit(v[0]), unit(v[1]), unit(v[2])] } else { [0.0; 3] };
+    out[OBS_DIRECTION..OBS_DIM].copy_from_slice(&dir);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layout_constants() {
+        assert_eq!((OBS_TARGET, OBS_SPEED, OBS_DIRECTION, OBS_DIM), (33, 36, 37, 40));
+    }
+
+    #[test]
+    fn ties_round_to_even() {
+        // n = 25: i n / 10 = 2.5, 5, 7.5, 10, 12.5 -> 2, 5, 8, 10, 12 (Python's round).
+        assert_eq!(&node_indices(25)[..6], &[0, 2, 5, 8, 10, 12]);
+        // n = 7: 0.7, 1.4, 2.1, 2.8, 3.5 -> 1, 1, 2, 3, 4.
+        assert_eq!(&node_indices(7)[..6], &[0, 1, 1, 2, 3, 4]);
+        assert_eq!(node_indices(7)[10], 7);
+    }
+}

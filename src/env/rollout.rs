@@ -1,0 +1,152 @@
+//! Playing a fixed action sequence through an [`Env`] and writing every step as a JSON line
+//! (`softrod rollout`).
+//!
+//! Actions file: CSV with the header `a1,...,aK` (K actuators), then one row per control step with
+//! values in {0, 1, 2} (thesis coding: keep, increase, decrease). Blank lines and lines starting
+//! with `#` are skipped. Output: one JSON object per control step,
+//! `{"step", "action", "obs" (40), "reward", "terminated", "truncated", "info": {"tip_error",
+//! "tip", "target", "tip_acceleration", "forces", "time", "sim_steps", "episode_step", "bonus",
+//! "blowup"}}`, numbers in shortest round-trip form (non-finite ones as null).
+
+use super::{Env, StepResult};
+use crate::config::Config;
+use crate::error::Error;
+use serde::Serialize;
+use std::io::Write;
+
+/// Reads an actions file (see the module doc) for `count` actuators.
+pub fn read_actions(path: &str, count: usize) -> Result<Vec<Vec<u8>>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
+    parse_actions(&text, path, count)
+}
+
+/// As [`read_actions`], from text (`path` names it in errors, with the 1-based line).
+pub fn parse_actions(text: &str, path: &str, count: usize) -> Result<Vec<Vec<u8>>, Error> {
+    let err = |line: usize, message: String| Error::Parse { path: path.into(), line, message };
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let expected: Vec<String> = (1..=count).map(|i| format!("a{i}")).collect();
+    let (hl, header) = lines.next().ok_or_else(|| err(1, format!("empty file: expected the header {}", expected.join(","))))?;
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    if cols != expected {
+        return Err(err(hl + 1, format!("header `{}`: expected `{}`", header.trim(), expected.join(","))));
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != count {
+            return Err(err(i + 1, format!("{} values: expected {count}", fields.len())));
+        }
+        let mut row = Vec::with_capacity(count);
+        for (c, f) in fields.iter().enumerate() {
+            match f.parse::<u8>() {
+                Ok(v) if v <= 2 => row.push(v),
+                _ => return Err(err(i + 1, format!("a{} = `{f}`: allowed 0 (keep), 1 (increase) or 2 (decrease)", c + 1))),
+            }
+        }
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        return Err(err(hl + 1, "no action rows after the header".into()));
+    }
+    Ok(rows)
+}
+
+#[derive(Serialize)]
+struct InfoJson<'a> {
+    tip_error: f64,
+    tip: [f64; 3],
+    target: [f64; 3],
+    tip_acceleration: f64,
+    forces: &'a [f64],
+    time: f64,
+    sim_steps: u64,
+    episode_step: u64,
+    bonus: bool,
+    blowup: Option<&'a str>,
+}
+
+#[derive(Serialize)]
+struct LineJson<'a> {
+    step: u64,
+    action: &'a [u8],
+    obs: &'a [f64],
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+    info: InfoJson<'a>,
+}
+
+/// One step as a JSON object (one line, no newline).
+pub fn step_json(action: &[u8], r: &StepResult) -> String {
+    let i = &r.info;
+    let line = LineJson {
+        step: i.episode_step,
+        action,
+        obs: &r.obs,
+        reward: r.reward,
+        terminated: r.terminated,
+        truncated: r.truncated,
+        info: InfoJson {
+            tip_error: i.tip_error,
+            tip: i.tip,
+            target: i.target,
+            tip_acceleration: i.tip_acceleration,
+            forces: i.forces(),
+            time: i.time,
+            sim_steps: i.sim_steps,
+            episode_step: i.episode_step,
+            bonus: i.bonus,
+            blowup: i.blowup.as_deref(),
+        },
+    };
+    serde_json::to_string(&line).expect("plain numbers, strings and arrays always serialise")
+}
+
+/// What a rollout did.
+#[derive(Clone, Debug)]
+pub struct RolloutSummary {
+    /// Control steps played.
+    pub steps: usize,
+    /// Rows left unplayed because the episode ended first.
+    pub unplayed: usize,
+    /// Sum of the rewards.
+    pub total_reward: f64,
+    /// The last step.
+    pub last: Option<StepResult>,
+}
+
+/// Resets `env` with `seed`, plays `actions` until they or the episode run out, and writes one
+/// JSON line per control step to `out`.
+pub fn play(env: &mut Env, seed: u64, actions: &[Vec<u8>], out: &mut impl Write) -> Result<RolloutSummary, Error> {
+    env.reset(Some(seed));
+    let mut summary = RolloutSummary { steps: 0, unplayed: 0, total_reward: 0.0, last: None };
+    for (k, a) in actions.iter().enumerate() {
+        let r = env.step(a).map_err(|e| crate::ConfigError::new(format!("actions row {}", k + 1), format!("{a:?}"), e.to_string()))?;
+        writeln!(out, "{}", step_json(a, &r)).map_err(|e| Error::Io { path: "output".into(), message: e.to_string() })?;
+        summary.steps += 1;
+        summary.total_reward += r.reward;
+        let done = r.done();
+        summary.last = Some(r);
+        if done {
+            summary.unplayed = actions.len() - k - 1;
+            break;
+        }
+    }
+    Ok(summary)
+}
+
+/// `softrod rollout`: config (with `key=value` overrides), actions CSV, JSONL output.
+pub fn run(config: &str, overrides: &[String], actions: &str, out: &str, seed: u64) -> Result<RolloutSummary, Error> {
+    let cfg = Config::load(config, overrides)?;
+    let mut env = Env::new(&cfg)?;
+    let rows = read_actions(actions, env.action_space().nvec.len())?;
+    let io = |e: std::io::Error| Error::Io { path: out.into(), message: e.to_string() };
+    let file = std::fs::File::create(out).map_err(io)?;
+    let mut w = std::io::BufWriter::new(file);
+    let summary = play(&mut env, seed, &rows, &mut w).map_err(|e| match e {
+        Error::Io { message, .. } => Error::Io { path: out.into(), message },
+        other => other,
+    })?;
+    w.flush().map_err(io)?;
+    Ok(summary)
+}

@@ -1,0 +1,126 @@
+//! Action and observation spaces (Gymnasium's `MultiDiscrete` and `Box`), and the thesis'
+//! action coding: per actuator 0 = keep, 1 = increase, 2 = decrease, i.e. the command
+//! u = 0, +1, -1 that the force follows for the whole control step (F <- clamp(F + u 1e-5 N, 0, 0.6 N)
+//! once per simulation step).
+
+use super::observation::{Observation, OBS_DIM, OBS_DIRECTION, OBS_SPEED};
+use crate::vec3::V3;
+use std::fmt;
+
+/// Choices per actuator: keep, increase, decrease.
+pub const ACTION_CHOICES: u8 = 3;
+
+/// Gymnasium `MultiDiscrete(nvec)`: entry i takes the values `0..nvec[i]`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MultiDiscrete {
+    pub nvec: Vec<u8>,
+}
+
+/// Gymnasium `Box(low, high, shape = (40,))`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoxSpace {
+    pub low: Observation,
+    pub high: Observation,
+}
+
+/// A rejected action.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ActionError {
+    /// Not one value per actuator.
+    Length { got: usize, expected: usize },
+    /// Entry `index` is outside 0..nvec.
+    Value { index: usize, value: u8, nvec: u8 },
+}
+
+impl fmt::Display for ActionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ActionError::Length { got, expected } => write!(f, "action has {got} values: expected {expected} (one per actuator)"),
+            ActionError::Value { index, value, nvec } => write!(
+                f,
+                "action a{} = {value}: allowed 0..{} (0 = keep, 1 = increase, 2 = decrease)",
+                index + 1,
+                nvec - 1
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ActionError {}
+
+impl MultiDiscrete {
+    /// The thesis space: [3; count].
+    pub fn thesis(count: usize) -> Self {
+        Self { nvec: vec![ACTION_CHOICES; count] }
+    }
+
+    pub fn shape(&self) -> [usize; 1] {
+        [self.nvec.len()]
+    }
+
+    /// Ok when `action` has one value per entry, each below its nvec.
+    pub fn check(&self, action: &[u8]) -> Result<(), ActionError> {
+        if action.len() != self.nvec.len() {
+            return Err(ActionError::Length { got: action.len(), expected: self.nvec.len() });
+        }
+        match action.iter().zip(&self.nvec).position(|(a, n)| a >= n) {
+            Some(index) => Err(ActionError::Value { index, value: action[index], nvec: self.nvec[index] }),
+            None => Ok(()),
+        }
+    }
+
+    pub fn contains(&self, action: &[u8]) -> bool {
+        self.check(action).is_ok()
+    }
+}
+
+/// Thesis coding of one actuator's choice: 0 -> 0 (keep), 1 -> +1 (increase), 2 -> -1 (decrease).
+#[inline]
+pub fn command(choice: u8) -> Option<i8> {
+    match choice {
+        0 => Some(0),
+        1 => Some(1),
+        2 => Some(-1),
+        _ => None,
+    }
+}
+
+/// Decodes a whole action into commands u (`commands.len()` = `action.len()`).
+pub fn decode(action: &[u8], commands: &mut [i8]) -> Result<(), ActionError> {
+    if action.len() != commands.len() {
+        return Err(ActionError::Length { got: action.len(), expected: commands.len() });
+    }
+    for (index, (&a, u)) in action.iter().zip(commands.iter_mut()).enumerate() {
+        *u = command(a).ok_or(ActionError::Value { index, value: a, nvec: ACTION_CHOICES })?;
+    }
+    Ok(())
+}
+
+impl BoxSpace {
+    /// Bounds of the thesis observation: positions (nodes and target) within `radius` of `base`
+    /// on each axis (the simulator stops any node farther than 10 L from the base), speed in
+    /// [0, inf), direction in [-1, 1].
+    pub fn thesis(base: V3, radius: f64) -> Self {
+        let mut low = [0.0; OBS_DIM];
+        let mut high = [0.0; OBS_DIM];
+        for k in 0..OBS_SPEED {
+            low[k] = base[k % 3] - radius;
+            high[k] = base[k % 3] + radius;
+        }
+        low[OBS_SPEED] = 0.0;
+        high[OBS_SPEED] = f64::INFINITY;
+        for k in OBS_DIRECTION..OBS_DIM {
+            low[k] = -1.0;
+            high[k] = 1.0;
+        }
+        Self { low, high }
+    }
+
+    pub fn shape(&self) -> [usize; 1] {
+        [OBS_DIM]
+    }
+
+    pub fn contains(&self, obs: &Observation) -> bool {
+        obs.iter().zip(self.low.iter().zip(&self.high)).all(|(x, (lo, hi))| *lo <= *x && *x <= *hi)
+    }
+}

@@ -1,0 +1,118 @@
+//! N environments stepped in parallel on a rayon thread pool, with auto-reset
+//! (Stable-Baselines3's `VecEnv` semantics).
+//!
+//! - Env i has its own generator, seeded with `seed + i` at `reset(Some(seed))` (and with i at
+//!   construction); environments share nothing mutable except the sampled-target pool, whose
+//!   points depend only on their index. So every number is the same whatever the number of
+//!   threads: run under `pool.install(|| venv.step(..))` to choose the pool, or use the global one.
+//! - When env i's episode ends on a step, its result keeps that step's reward, flags and info,
+//!   `info.final_observation` holds the episode's last observation, and `obs` is the first
+//!   observation of the next episode (env i is reset without a seed: its generator continues).
+
+use super::error::StepError;
+use super::info::{Info, StepResult};
+use super::observation::Observation;
+use super::{Env, TargetMode};
+use crate::config::Config;
+use crate::error::ConfigError;
+use crate::sim::Simulation;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+#[derive(Debug)]
+pub struct VecEnv {
+    envs: Vec<Env>,
+    /// The last step's results, one per env (reused: a step allocates nothing).
+    results: Vec<StepResult>,
+    action_len: usize,
+    ready: bool,
+}
+
+impl VecEnv {
+    /// `num_envs` copies of the environment `cfg` describes, sharing one target pool when
+    /// sampled. Call [`VecEnv::reset`] before stepping.
+    pub fn new(cfg: &Config, num_envs: usize) -> Result<Self, ConfigError> {
+        if num_envs == 0 {
+            return Err(ConfigError::new("num_envs", 0, "at least 1"));
+        }
+        let pool = match cfg.env.target.mode {
+            TargetMode::Sampled => Some(Arc::new(Env::target_pool(cfg, &Simulation::new(cfg)?))),
+            TargetMode::Fixed => None,
+        };
+        let first = Env::with_targets(cfg, pool)?;
+        let envs: Vec<Env> = (0..num_envs)
+            .map(|i| {
+                let mut e = first.clone();
+                e.seed(i as u64);
+                e
+            })
+            .collect();
+        let action_len = first.action_space().nvec.len();
+        Ok(Self { results: Vec::with_capacity(num_envs), envs, action_len, ready: false })
+    }
+
+    pub fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Values per env in the flat action slice of [`VecEnv::step`].
+    pub fn action_len(&self) -> usize {
+        self.action_len
+    }
+
+    pub fn envs(&self) -> &[Env] {
+        &self.envs
+    }
+
+    /// Resets every env in parallel; env i with seed `seed + i` (or continuing its generator).
+    pub fn reset(&mut self, seed: Option<u64>) -> (Vec<Observation>, Vec<Info>) {
+        let out: Vec<(Observation, Info)> = self
+            .envs
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, e)| e.reset(seed.map(|s| s.wrapping_add(i as u64))))
+            .collect();
+        self.results.clear();
+        self.results.extend(out.iter().map(|(obs, info)| StepResult {
+            obs: *obs,
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            info: info.clone(),
+        }));
+        self.ready = true;
+        out.into_iter().unzip()
+    }
+
+    /// One control step of every env: `actions` holds env 0's action, then env 1's, ...
+    /// (`action_len` values each). All actions are checked first; on an error no env moves.
+    pub fn step(&mut self, actions: &[u8]) -> Result<&[StepResult], StepError> {
+        if !self.ready {
+            return Err(StepError::NeedsReset);
+        }
+        let k = self.action_len;
+        if actions.len() != k * self.envs.len() {
+            return Err(super::spaces::ActionError::Length { got: actions.len(), expected: k * self.envs.len() }.into());
+        }
+        for (e, a) in self.envs.iter().zip(actions.chunks_exact(k)) {
+            e.action_space().check(a)?;
+        }
+        self.envs.par_iter_mut().zip(self.results.par_iter_mut()).zip(actions.par_chunks_exact(k)).for_each(
+            |((env, out), a)| {
+                let mut r = env.step(a).expect("actions were checked and every episode is running (auto-reset)");
+                if r.done() {
+                    r.info.final_observation = Some(r.obs);
+                    r.obs = env.reset(None).0;
+                }
+                *out = r;
+            },
+        );
+        Ok(&self.results)
+    }
+
+    /// The last step's results (after `reset`: the first observations, zero rewards; empty
+    /// before the first reset).
+    pub fn results(&self) -> &[StepResult] {
+        &self.results
+    }
+}

@@ -1,0 +1,145 @@
+//! CartPole-v1 from its published equations (Barto, Sutton and Anderson 1983, with the dynamics
+//! as documented for Gymnasium's `CartPole-v1`): a pole hinged on a cart, force +-10 N.
+//!
+//!   temp  = (F + m_p l thdot^2 sin th) / (m_c + m_p)
+//!   thacc = (g sin th - cos th temp) / (l (4/3 - m_p cos^2 th / (m_c + m_p)))
+//!   xacc  = temp - m_p l thacc cos th / (m_c + m_p)
+//!
+//! with g = 9.8, m_c = 1.0, m_p = 0.1, l = 0.5 (half the pole length), explicit Euler with
+//! tau = 0.02 s (positions first, from the old velocities). Observation (x, xdot, th, thdot);
+//! reward 1 every step (including the one that ends the episode); terminated when |x| > 2.4 or
+//! |th| > 12 degrees; truncated after 500 steps; reset draws every state value uniformly from
+//! (-0.05, 0.05). Action 0 pushes left, 1 pushes right.
+
+use super::env::{ActionSpace, Env, Transition};
+use super::error::RlError;
+use super::rng::Rng;
+
+pub const GRAVITY: f64 = 9.8;
+pub const MASS_CART: f64 = 1.0;
+pub const MASS_POLE: f64 = 0.1;
+pub const HALF_LENGTH: f64 = 0.5;
+pub const FORCE_MAG: f64 = 10.0;
+pub const TAU: f64 = 0.02;
+pub const THETA_THRESHOLD: f64 = 12.0 * 2.0 * std::f64::consts::PI / 360.0;
+pub const X_THRESHOLD: f64 = 2.4;
+pub const MAX_EPISODE_STEPS: u64 = 500;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CartPole {
+    /// (x, xdot, theta, thetadot).
+    pub state: [f64; 4],
+    pub steps: u64,
+    ended: bool,
+    rng: Rng,
+}
+
+impl CartPole {
+    /// An env whose first `reset(None)` draws from `Rng::new(seed)`.
+    pub fn new(seed: u64) -> Self {
+        Self { state: [0.0; 4], steps: 0, ended: true, rng: Rng::new(seed) }
+    }
+
+    /// One Euler step of the dynamics under horizontal force `force` (N).
+    pub fn dynamics(state: [f64; 4], force: f64) -> [f64; 4] {
+        let [x, x_dot, theta, theta_dot] = state;
+        let total_mass = MASS_CART + MASS_POLE;
+        let polemass_length = MASS_POLE * HALF_LENGTH;
+        let (sin, cos) = theta.sin_cos();
+        let temp = (force + polemass_length * theta_dot * theta_dot * sin) / total_mass;
+        let theta_acc =
+            (GRAVITY * sin - cos * temp) / (HALF_LENGTH * (4.0 / 3.0 - MASS_POLE * cos * cos / total_mass));
+        let x_acc = temp - polemass_length * theta_acc * cos / total_mass;
+        [x + TAU * x_dot, x_dot + TAU * x_acc, theta + TAU * theta_dot, theta_dot + TAU * theta_acc]
+    }
+}
+
+impl Env for CartPole {
+    fn obs_dim(&self) -> usize {
+        4
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        ActionSpace::Discrete(2)
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RlError> {
+        if let Some(s) = seed {
+            self.rng = Rng::new(s);
+        }
+        for v in &mut self.state {
+            *v = -0.05 + 0.1 * self.rng.uniform();
+        }
+        self.steps = 0;
+        self.ended = false;
+        Ok(self.state.to_vec())
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Transition, RlError> {
+        if self.ended {
+            return Err(RlError::Env("CartPole stepped after its episode ended: call reset".into()));
+        }
+        let force = match action {
+            [a] if *a == 1.0 => FORCE_MAG,
+            [a] if *a == 0.0 => -FORCE_MAG,
+            _ => return Err(RlError::Env(format!("CartPole action {action:?}: expected [0] or [1]"))),
+        };
+        self.state = Self::dynamics(self.state, force);
+        self.steps += 1;
+        let [x, _, theta, _] = self.state;
+        let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x) || !(-THETA_THRESHOLD..=THETA_THRESHOLD).contains(&theta);
+        let truncated = self.steps >= MAX_EPISODE_STEPS;
+        self.ended = terminated || truncated;
+        Ok(Transition { obs: self.state.to_vec(), reward: 1.0, terminated, truncated, info: Vec::new() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_step_by_hand_from_rest() {
+        // From rest, F = +10: temp = 10/1.1; thacc = -temp / (0.5 (4/3 - 0.1/1.1));
+        // positions do not move on the first Euler step.
+        let s = CartPole::dynamics([0.0; 4], 10.0);
+        let temp = 10.0 / 1.1;
+        let thacc = -temp / (0.5 * (4.0 / 3.0 - 0.1 / 1.1));
+        let xacc = temp - 0.05 * thacc / 1.1;
+        assert_eq!(s[0], 0.0);
+        assert_eq!(s[2], 0.0);
+        assert!((s[1] - 0.02 * xacc).abs() < 1e-15);
+        assert!((s[3] - 0.02 * thacc).abs() < 1e-15);
+        assert!(s[1] > 0.0 && s[3] < 0.0, "pushing right tips the pole left");
+    }
+
+    #[test]
+    fn reset_range_termination_and_time_limit() {
+        let mut env = CartPole::new(0);
+        let obs = env.reset(Some(3)).unwrap();
+        assert!(obs.iter().all(|v| v.abs() < 0.05));
+        assert_eq!(env.reset(Some(3)).unwrap(), obs);
+        // Always pushing right: the pole falls (or the cart leaves) long before 500 steps.
+        let mut n = 0;
+        loop {
+            let t = env.step(&[1.0]).unwrap();
+            n += 1;
+            assert_eq!(t.reward, 1.0);
+            if t.terminated {
+                break;
+            }
+        }
+        assert!(n < 100, "{n}");
+        assert!(env.step(&[1.0]).is_err());
+        assert!(env.reset(None).is_ok());
+        assert!(env.step(&[2.0]).is_err());
+        // A balanced pole at rest is an equilibrium only in theory; hold it there to hit the limit.
+        env.reset(Some(1)).unwrap();
+        for i in 1..=MAX_EPISODE_STEPS {
+            env.state = [0.0; 4];
+            let t = env.step(&[(i % 2) as f64]).unwrap();
+            assert!(!t.terminated);
+            assert_eq!(t.truncated, i == MAX_EPISODE_STEPS);
+        }
+    }
+}

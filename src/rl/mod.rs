@@ -1,0 +1,45 @@
+//! Reinforcement learning: PPO on hand-written ndarray MLPs, matching Stable-Baselines3 2.x
+//! (`PPO("MlpPolicy")`) in every default and detail listed in DESIGN.md section 5.
+//!
+//! Read in this order: [`mlp`] (layers, forward/backward) and [`init`] (orthogonal init),
+//! [`distributions`] (MultiDiscrete categorical, diagonal Gaussian), [`policy`] (actor-critic),
+//! [`buffer`] (rollouts, GAE), [`loss`] (clipped surrogate), [`adam`], [`clip_grad`],
+//! [`schedule`], [`ppo`] (the loop), [`checkpoint`]. [`env`] is the trait PPO trains on and
+//! [`cartpole`] a reference task for it; [`robot`] adapts the soft-robot environment and
+//! [`train`] holds `train` / `evaluate` for the command line.
+//!
+//! ```
+//! use softrod::rl::{cartpole::CartPole, env::Vectorized, Ppo, PpoConfig};
+//! use softrod::rl::env::VecEnv;
+//! let mut env = Vectorized::new((0..2).map(CartPole::new).collect(), false);
+//! let cfg = PpoConfig { n_steps: 16, batch_size: 8, n_epochs: 2, total_timesteps: 64, ..PpoConfig::default() };
+//! let mut ppo = Ppo::new(cfg, env.obs_dim(), env.action_space()).unwrap();
+//! ppo.learn(&mut env, |_, _| true).unwrap();
+//! assert_eq!(ppo.counters.num_timesteps, 64);
+//! ```
+
+pub mod adam;
+pub mod buffer;
+pub mod cartpole;
+pub mod checkpoint;
+pub mod clip_grad;
+pub mod distributions;
+pub mod env;
+pub mod error;
+pub mod evaluate;
+pub mod init;
+pub mod loss;
+pub mod mlp;
+pub mod policy;
+pub mod ppo;
+pub mod rng;
+pub mod robot;
+pub mod schedule;
+pub mod train;
+
+pub use checkpoint::Checkpoint;
+pub use env::{ActionSpace, Env, VecEnv, Vectorized};
+pub use error::RlError;
+pub use ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
+pub use schedule::Schedule;
+pub use train::{evaluate, train, EvalReport, Progress, TrainConfig};

@@ -1,0 +1,509 @@
+//! Proximal Policy Optimization as Stable-Baselines3 2.x runs it (the loop of CleanRL's ppo.py):
+//! collect n_steps from every env, compute GAE, then n_epochs passes over freshly shuffled
+//! minibatches of the clipped-surrogate objective, each step clipped to a global gradient norm
+//! and applied by Adam. Schedules (learning rate, clip range) follow progress_remaining.
+//!
+//! Determinism: one [`Rng`] stream drives initialisation, action sampling and minibatch
+//! permutations in a fixed order; nothing here depends on thread count.
+
+use super::adam::Adam;
+use super::buffer::{Minibatch, RolloutBuffer};
+use super::clip_grad::clip_grad_norm;
+use super::env::{ActionSpace, Info, VecEnv};
+use super::error::RlError;
+use super::loss::{normalize_advantages, ppo_loss, LossCoefs, LossTerms};
+use super::mlp::row;
+use super::policy::ActorCritic;
+use super::rng::Rng;
+use super::schedule::{progress_remaining, Schedule};
+use ndarray::{Array2, ArrayView2};
+use serde::{Deserialize, Serialize};
+
+/// Every hyperparameter, defaulting to Stable-Baselines3's PPO (with `MlpPolicy`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Steps per env per rollout (SB3 2048; thesis 60).
+    pub n_steps: usize,
+    /// Minibatch size (SB3 64; thesis 60 / 30 / 20 / 15).
+    pub batch_size: usize,
+    pub n_epochs: usize,
+    pub gamma: f64,
+    pub gae_lambda: f64,
+    pub clip_range: Schedule,
+    pub learning_rate: Schedule,
+    pub ent_coef: f64,
+    pub vf_coef: f64,
+    pub max_grad_norm: f64,
+    pub normalize_advantage: bool,
+    /// Stop an update's epochs once approx_kl > 1.5 target_kl (SB3; off by default).
+    pub target_kl: Option<f64>,
+    /// Adam epsilon (SB3 passes 1e-5 to PyTorch's Adam).
+    pub adam_eps: f64,
+    /// Hidden widths of the policy and value networks (SB3 `net_arch = dict(pi=[64, 64], vf=[64, 64])`).
+    pub policy_net: Vec<usize>,
+    pub value_net: Vec<usize>,
+    /// Initial log standard deviation of a Box policy.
+    pub log_std_init: f64,
+    /// Environment steps of the whole run (sum over envs), as `learn(total_timesteps)`.
+    pub total_timesteps: u64,
+    pub seed: u64,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            n_steps: 2048,
+            batch_size: 64,
+            n_epochs: 10,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip_range: Schedule::Constant(0.2),
+            learning_rate: Schedule::Constant(3e-4),
+            ent_coef: 0.0,
+            vf_coef: 0.5,
+            max_grad_norm: 0.5,
+            normalize_advantage: true,
+            target_kl: None,
+            adam_eps: 1e-5,
+            policy_net: vec![64, 64],
+            value_net: vec![64, 64],
+            log_std_init: 0.0,
+            total_timesteps: 1_000_000,
+            seed: 0,
+        }
+    }
+}
+
+impl PpoConfig {
+    /// rl-baselines3-zoo's tuned CartPole-v1 settings (to be run on 8 envs).
+    pub fn zoo_cartpole() -> Self {
+        Self {
+            n_steps: 32,
+            batch_size: 256,
+            n_epochs: 20,
+            gamma: 0.98,
+            gae_lambda: 0.8,
+            clip_range: Schedule::Linear { linear: 0.2 },
+            learning_rate: Schedule::Linear { linear: 1e-3 },
+            ent_coef: 0.0,
+            total_timesteps: 100_000,
+            ..Self::default()
+        }
+    }
+
+    /// The thesis: SB3 defaults except n_steps = 60 (one episode per update) and `batch_size`.
+    pub fn thesis(batch_size: usize, episodes: u64) -> Self {
+        Self { n_steps: 60, batch_size, total_timesteps: 60 * episodes, ..Self::default() }
+    }
+
+    /// Every field in its allowed range.
+    pub fn validate(&self) -> Result<(), RlError> {
+        let pos_int = "an integer >= 1";
+        if self.n_steps < 1 {
+            return Err(RlError::config("n_steps", self.n_steps, pos_int));
+        }
+        if self.batch_size < 1 {
+            return Err(RlError::config("batch_size", self.batch_size, pos_int));
+        }
+        if self.n_epochs < 1 {
+            return Err(RlError::config("n_epochs", self.n_epochs, pos_int));
+        }
+        if self.total_timesteps < 1 {
+            return Err(RlError::config("total_timesteps", self.total_timesteps, pos_int));
+        }
+        let unit = |name: &str, v: f64| {
+            if (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(RlError::config(name, v, "a number in [0, 1]"))
+            }
+        };
+        unit("gamma", self.gamma)?;
+        unit("gae_lambda", self.gae_lambda)?;
+        let nonneg = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(RlError::config(name, v, "a finite number >= 0"))
+            }
+        };
+        nonneg("ent_coef", self.ent_coef)?;
+        nonneg("vf_coef", self.vf_coef)?;
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(RlError::config(name, v, "a finite number > 0"))
+            }
+        };
+        positive("max_grad_norm", self.max_grad_norm)?;
+        positive("adam_eps", self.adam_eps)?;
+        positive("learning_rate", self.learning_rate.initial())?;
+        positive("clip_range", self.clip_range.initial())?;
+        if let Some(kl) = self.target_kl {
+            positive("target_kl", kl)?;
+        }
+        if !self.log_std_init.is_finite() {
+            return Err(RlError::config("log_std_init", self.log_std_init, "a finite number"));
+        }
+        for (name, net) in [("policy_net", &self.policy_net), ("value_net", &self.value_net)] {
+            if net.iter().any(|&w| w == 0) {
+                return Err(RlError::config(name, format!("{net:?}"), "hidden widths >= 1"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Training counters (SB3's `num_timesteps`, `_n_updates`, ...).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Counters {
+    /// Environment steps so far, summed over envs.
+    pub num_timesteps: u64,
+    /// Rollout + update cycles done.
+    pub iterations: u64,
+    /// Gradient steps done.
+    pub gradient_steps: u64,
+    /// Episodes finished during training.
+    pub episodes: u64,
+    /// Times the vectorised env was reset by the trainer (seed = seed + resets * n_envs).
+    pub env_resets: u64,
+}
+
+/// Where the collector stands between rollouts: SB3's `_last_obs`, `_last_episode_starts`, and
+/// the running returns/lengths of the Monitor wrapper.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RolloutState {
+    pub last_obs: Vec<Vec<f64>>,
+    pub last_episode_starts: Vec<bool>,
+    pub episode_returns: Vec<f64>,
+    pub episode_lengths: Vec<u64>,
+}
+
+/// One finished episode (return = the env's rewards, without the truncation bootstrap).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeRecord {
+    pub env: usize,
+    pub ret: f64,
+    pub length: u64,
+    pub terminated: bool,
+    pub truncated: bool,
+    /// The env's named scalars on the episode's last step.
+    pub info: Info,
+}
+
+/// What one `iterate` did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterationStats {
+    pub episodes: Vec<EpisodeRecord>,
+    /// Loss terms averaged over the gradient steps of this update.
+    pub loss: LossTerms,
+    pub learning_rate: f64,
+    pub clip_range: f64,
+    /// Explained variance of the value predictions (SB3 `train/explained_variance`).
+    pub explained_variance: f64,
+    pub gradient_steps: u64,
+    /// Epochs run (fewer than n_epochs if target_kl stopped the update).
+    pub epochs: usize,
+}
+
+/// A PPO learner: config, policy, optimiser, random stream, counters and collector state.
+#[derive(Clone, Debug)]
+pub struct Ppo {
+    pub config: PpoConfig,
+    pub policy: ActorCritic,
+    pub adam: Adam,
+    pub rng: Rng,
+    pub counters: Counters,
+    /// None until the first rollout resets the env (and after [`Ppo::forget_rollout_state`]).
+    pub rollout: Option<RolloutState>,
+    /// What the learner trains on, as text stored in checkpoints (the trainer puts the
+    /// simulation + environment YAML here so `evaluate` can rebuild the env); opaque to PPO.
+    pub env_config: Option<String>,
+}
+
+/// Loss and dL/dparams of one minibatch (SB3 `train()` inner loop, before clipping).
+pub fn loss_and_grad(policy: &ActorCritic, mb: &Minibatch, coefs: LossCoefs, normalize: bool) -> (LossTerms, Vec<f64>) {
+    let ev = policy.evaluate(mb.obs.view(), mb.actions.view());
+    let adv = mb.advantages.to_vec();
+    let adv = if normalize { normalize_advantages(&adv) } else { adv };
+    let (terms, g) = ppo_loss(
+        ev.log_prob.as_slice().unwrap(),
+        mb.old_log_prob.as_slice().unwrap(),
+        &adv,
+        ev.values.as_slice().unwrap(),
+        mb.returns.as_slice().unwrap(),
+        ev.entropy.as_slice().unwrap(),
+        coefs,
+    );
+    let grad = policy.backward(&ev, mb.actions.view(), &g.d_log_prob, &g.d_value, &g.d_entropy);
+    (terms, grad)
+}
+
+/// 1 - Var(returns - values) / Var(returns) (NaN when the returns are constant).
+fn explained_variance(values: &Array2<f64>, returns: &Array2<f64>) -> f64 {
+    let var = |a: &Array2<f64>| {
+        let m = a.mean().unwrap();
+        a.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / a.len() as f64
+    };
+    let vr = var(returns);
+    if vr == 0.0 {
+        f64::NAN
+    } else {
+        1.0 - var(&(returns - values)) / vr
+    }
+}
+
+fn rows(a: &Array2<f64>) -> Vec<Vec<f64>> {
+    a.rows().into_iter().map(|r| r.to_vec()).collect()
+}
+
+fn from_rows(r: &[Vec<f64>]) -> Array2<f64> {
+    let dim = r.first().map_or(0, Vec::len);
+    Array2::from_shape_vec((r.len(), dim), r.concat()).unwrap()
+}
+
+impl Ppo {
+    /// A fresh learner for envs with `obs_dim` observations and `action_space` actions; the
+    /// policy is drawn from `Rng::new(config.seed)`.
+    pub fn new(config: PpoConfig, obs_dim: usize, action_space: ActionSpace) -> Result<Self, RlError> {
+        config.validate()?;
+        if obs_dim == 0 {
+            return Err(RlError::Mismatch("observation dimension 0".into()));
+        }
+        match &action_space {
+            ActionSpace::Discrete(0) => return Err(RlError::Mismatch("Discrete(0) action space".into())),
+            ActionSpace::MultiDiscrete(n) if n.is_empty() || n.contains(&0) => {
+                return Err(RlError::Mismatch(format!("MultiDiscrete({n:?}) needs entries >= 1")))
+            }
+            ActionSpace::Box { low, high } if low.is_empty() || low.len() != high.len() => {
+                return Err(RlError::Mismatch("Box action space needs low and high of one equal length >= 1".into()))
+            }
+            _ => {}
+        }
+        let mut rng = Rng::new(config.seed);
+        let policy =
+            ActorCritic::new(obs_dim, &action_space, &config.policy_net, &config.value_net, config.log_std_init, &mut rng);
+        let adam = Adam::new(policy.n_params(), config.adam_eps);
+        Ok(Self { config, policy, adam, rng, counters: Counters::default(), rollout: None, env_config: None })
+    }
+
+    /// Errors unless `env` has this learner's observation size and action space.
+    pub fn check_env(&self, env: &dyn VecEnv) -> Result<(), RlError> {
+        if env.obs_dim() != self.policy.obs_dim {
+            return Err(RlError::Mismatch(format!(
+                "the policy takes {} observation values, the env gives {}",
+                self.policy.obs_dim,
+                env.obs_dim()
+            )));
+        }
+        if env.action_space() != self.policy.action_space {
+            return Err(RlError::Mismatch(format!(
+                "the policy acts in {:?}, the env in {:?}",
+                self.policy.action_space,
+                env.action_space()
+            )));
+        }
+        if let Some(r) = &self.rollout {
+            if r.last_obs.len() != env.num_envs() {
+                return Err(RlError::Mismatch(format!(
+                    "the saved rollout state has {} envs, the env {} (call forget_rollout_state to reset)",
+                    r.last_obs.len(),
+                    env.num_envs()
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Drops the collector state, so the next rollout resets the env (use after loading a
+    /// checkpoint into a freshly built env).
+    pub fn forget_rollout_state(&mut self) {
+        self.rollout = None;
+    }
+
+    pub fn progress_remaining(&self) -> f64 {
+        progress_remaining(self.counters.num_timesteps, self.config.total_timesteps)
+    }
+
+    /// True once `total_timesteps` steps have been collected.
+    pub fn done(&self) -> bool {
+        self.counters.num_timesteps >= self.config.total_timesteps
+    }
+
+    /// Box actions are clipped to the space before they reach the env (SB3); others pass.
+    fn env_actions(&self, actions: &Array2<f64>) -> Array2<f64> {
+        match &self.policy.action_space {
+            ActionSpace::Box { low, high } => {
+                let mut a = actions.clone();
+                for mut r in a.rows_mut() {
+                    for (i, v) in r.iter_mut().enumerate() {
+                        *v = v.clamp(low[i], high[i]);
+                    }
+                }
+                a
+            }
+            _ => actions.clone(),
+        }
+    }
+
+    /// Deterministic actions for a batch of observations (argmax per entry, or the clipped mean).
+    pub fn predict(&self, obs: ArrayView2<f64>) -> Array2<f64> {
+        self.env_actions(&self.policy.act(obs, None).actions)
+    }
+
+    /// Deterministic action for one observation.
+    pub fn predict_one(&self, obs: &[f64]) -> Vec<f64> {
+        self.predict(row(obs)).row(0).to_vec()
+    }
+
+    /// One SB3 `learn` iteration: collect a rollout, then update the policy.
+    pub fn iterate(&mut self, env: &mut dyn VecEnv) -> Result<IterationStats, RlError> {
+        self.check_env(env)?;
+        let (buffer, episodes) = self.collect_rollout(env)?;
+        let mut stats = self.update(&buffer);
+        stats.episodes = episodes;
+        self.counters.iterations += 1;
+        Ok(stats)
+    }
+
+    /// Iterates until `total_timesteps`; `on_iteration` sees the learner after each update and
+    /// stops training by returning false.
+    pub fn learn(
+        &mut self,
+        env: &mut dyn VecEnv,
+        mut on_iteration: impl FnMut(&Ppo, &IterationStats) -> bool,
+    ) -> Result<(), RlError> {
+        while !self.done() {
+            let stats = self.iterate(env)?;
+            if !on_iteration(self, &stats) {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// SB3 `collect_rollouts`: n_steps steps of every env with sampled actions.
+    pub fn collect_rollout(&mut self, env: &mut dyn VecEnv) -> Result<(RolloutBuffer, Vec<EpisodeRecord>), RlError> {
+        let n_envs = env.num_envs();
+        if self.rollout.is_none() {
+            let seed = self.config.seed.wrapping_add(self.counters.env_resets.wrapping_mul(n_envs as u64));
+            let obs = env.reset(Some(seed))?;
+            self.counters.env_resets += 1;
+            self.rollout = Some(RolloutState {
+                last_obs: rows(&obs),
+                last_episode_starts: vec![true; n_envs],
+                episode_returns: vec![0.0; n_envs],
+                episode_lengths: vec![0; n_envs],
+            });
+        }
+        let mut st = self.rollout.take().unwrap();
+        let mut last_obs = from_rows(&st.last_obs);
+        let mut buffer = RolloutBuffer::new(self.config.n_steps, n_envs, self.policy.obs_dim, self.policy.action_space.dim());
+        let mut episodes = Vec::new();
+        while !buffer.is_full() {
+            let act = self.policy.act(last_obs.view(), Some(&mut self.rng));
+            let tr = env.step(self.env_actions(&act.actions).view())?;
+            self.counters.num_timesteps += n_envs as u64;
+            let mut rewards = tr.rewards.clone();
+            for e in 0..n_envs {
+                st.episode_returns[e] += tr.rewards[e];
+                st.episode_lengths[e] += 1;
+                let done = tr.terminated[e] || tr.truncated[e];
+                // Time-limit bootstrap: r += gamma V(final observation) when cut, not ended.
+                if tr.truncated[e] && !tr.terminated[e] {
+                    let fin = tr.final_obs[e]
+                        .as_ref()
+                        .ok_or_else(|| RlError::Env(format!("env {e} was truncated without a final observation")))?;
+                    rewards[e] += self.config.gamma * self.policy.values(row(fin))[0];
+                }
+                if done {
+                    episodes.push(EpisodeRecord {
+                        env: e,
+                        ret: st.episode_returns[e],
+                        length: st.episode_lengths[e],
+                        terminated: tr.terminated[e],
+                        truncated: tr.truncated[e],
+                        info: tr.info[e].clone(),
+                    });
+                    st.episode_returns[e] = 0.0;
+                    st.episode_lengths[e] = 0;
+                    self.counters.episodes += 1;
+                }
+            }
+            buffer.add(last_obs.view(), act.actions.view(), &rewards, &st.last_episode_starts, &act.values, &act.log_prob);
+            last_obs = tr.obs;
+            st.last_episode_starts = (0..n_envs).map(|e| tr.terminated[e] || tr.truncated[e]).collect();
+        }
+        let last_values = self.policy.values(last_obs.view());
+        buffer.compute_returns_and_advantage(
+            last_values.as_slice().unwrap(),
+            &st.last_episode_starts,
+            self.config.gamma,
+            self.config.gae_lambda,
+        );
+        st.last_obs = rows(&last_obs);
+        self.rollout = Some(st);
+        Ok((buffer, episodes))
+    }
+
+    /// SB3 `PPO.train`: n_epochs over reshuffled minibatches of the buffer.
+    pub fn update(&mut self, buffer: &RolloutBuffer) -> IterationStats {
+        let progress = self.progress_remaining();
+        let lr = self.config.learning_rate.value(progress);
+        let coefs = LossCoefs {
+            clip_range: self.config.clip_range.value(progress),
+            ent_coef: self.config.ent_coef,
+            vf_coef: self.config.vf_coef,
+        };
+        let mut sum = LossTerms::default();
+        let mut steps = 0u64;
+        let mut epochs = 0;
+        'epochs: for _ in 0..self.config.n_epochs {
+            epochs += 1;
+            let perm = self.rng.permutation(buffer.len());
+            for idx in perm.chunks(self.config.batch_size) {
+                let mb = buffer.minibatch(idx);
+                let (t, mut grad) = loss_and_grad(&self.policy, &mb, coefs, self.config.normalize_advantage);
+                if let Some(kl) = self.config.target_kl {
+                    if t.approx_kl > 1.5 * kl {
+                        break 'epochs;
+                    }
+                }
+                clip_grad_norm(&mut grad, self.config.max_grad_norm);
+                self.adam.step(&mut self.policy.params, &grad, lr);
+                steps += 1;
+                for (s, v) in [
+                    (&mut sum.policy_loss, t.policy_loss),
+                    (&mut sum.value_loss, t.value_loss),
+                    (&mut sum.entropy_loss, t.entropy_loss),
+                    (&mut sum.loss, t.loss),
+                    (&mut sum.approx_kl, t.approx_kl),
+                    (&mut sum.clip_fraction, t.clip_fraction),
+                ] {
+                    *s += v;
+                }
+            }
+        }
+        self.counters.gradient_steps += steps;
+        let n = steps.max(1) as f64;
+        let mean = LossTerms {
+            policy_loss: sum.policy_loss / n,
+            value_loss: sum.value_loss / n,
+            entropy_loss: sum.entropy_loss / n,
+            loss: sum.loss / n,
+            approx_kl: sum.approx_kl / n,
+            clip_fraction: sum.clip_fraction / n,
+        };
+        IterationStats {
+            episodes: Vec::new(),
+            loss: mean,
+            learning_rate: lr,
+            clip_range: coefs.clip_range,
+            explained_variance: explained_variance(&buffer.values, &buffer.returns),
+            gradient_steps: steps,
+            epochs,
+        }
+    }
+}

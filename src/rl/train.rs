@@ -1,0 +1,507 @@
+//! Training and evaluating PPO on the soft robot: the library side of `softrod train` and
+//! `softrod eval`.
+//!
+//! A training config is the simulator's YAML (rod, time, damping, actuation, env; absent means
+//! the thesis model) plus two sections read here:
+//!
+//! ```yaml
+//! ppo:                  # fields absent take the SB3 default, except the thesis run 1B values
+//!   n_steps: 60         #   n_steps 60 (one episode per update), batch_size 60, total 90000 steps
+//!   batch_size: 15      #   (1500 episodes): set batch_size 60 / 30 / 20 / 15 for runs 1B-4
+//!   total_timesteps: 360000
+//!   learning_rate: 3.0e-4        # or {linear: 3.0e-4}
+//!   seed: 0
+//! train:
+//!   n_envs: 1           # parallel environments (rayon); the thesis used 1
+//!   checkpoint_every: 100   # updates between checkpoints (0: only the final one)
+//! ```
+//!
+//! [`train`] writes into the output directory: `config.yaml` (the resolved config),
+//! `learning_curve.csv` (one row per episode: return, length, final tip error, ...),
+//! `updates.csv` (one row per PPO update: losses, KL, clip fraction, explained variance),
+//! `checkpoints/update_NNNNNN.ckpt` and `final.ckpt`. [`evaluate`] runs the deterministic
+//! (argmax) policy of a checkpoint for one episode.
+
+use super::env::VecEnv;
+use super::error::RlError;
+use super::ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
+use super::robot::RobotVecEnv;
+use crate::config::Config;
+use crate::env::Env as RobotEnv;
+use crate::error::Error;
+use crate::vec3::V3;
+use serde::{Deserialize, Serialize};
+use serde_norway::{Mapping, Value};
+use std::collections::VecDeque;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The `train:` section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainOptions {
+    /// Parallel environments (env i reset with seed + i).
+    pub n_envs: usize,
+    /// Updates between checkpoints; 0 saves only the final one.
+    pub checkpoint_every: u64,
+}
+
+impl Default for TrainOptions {
+    fn default() -> Self {
+        Self { n_envs: 1, checkpoint_every: 100 }
+    }
+}
+
+/// Simulator + environment config, PPO hyperparameters and training options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainConfig {
+    pub sim: Config,
+    pub ppo: PpoConfig,
+    pub train: TrainOptions,
+}
+
+/// The `ppo:` defaults of a training file: SB3's, with the thesis run 1B's n_steps = 60,
+/// batch_size = 60 and 1500 episodes.
+pub fn thesis_ppo_defaults() -> PpoConfig {
+    PpoConfig::thesis(60, 1500)
+}
+
+fn yaml_err(source: &str, message: impl ToString) -> RlError {
+    RlError::Softrod(Error::Yaml { source: source.to_string(), message: message.to_string() })
+}
+
+/// Sets `a.b.c = value` (value parsed as YAML) in a mapping, creating mappings on the way.
+fn set_dotted(root: &mut Value, key: &str, value: &str) -> Result<(), String> {
+    let v: Value = serde_norway::from_str(value).map_err(|e| format!("value of `{key}`: {e}"))?;
+    let mut cur = root;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        if !cur.is_mapping() {
+            *cur = Value::Mapping(Mapping::new());
+        }
+        let map = cur.as_mapping_mut().unwrap();
+        let k = Value::String(part.to_string());
+        if i + 1 == parts.len() {
+            map.insert(k, v);
+            return Ok(());
+        }
+        if !map.contains_key(&k) {
+            map.insert(k.clone(), Value::Mapping(Mapping::new()));
+        }
+        cur = map.get_mut(&k).unwrap();
+    }
+    Ok(())
+}
+
+/// `defaults` with the keys of `user` (a mapping, or absent) written over it.
+fn merged<T: Serialize>(defaults: &T, user: Option<Value>, section: &str, source: &str) -> Result<Value, RlError> {
+    let mut base = serde_norway::to_value(defaults).expect("defaults serialise");
+    match user {
+        None | Some(Value::Null) => {}
+        Some(Value::Mapping(m)) => {
+            let b = base.as_mapping_mut().unwrap();
+            for (k, v) in m {
+                b.insert(k, v);
+            }
+        }
+        Some(other) => return Err(yaml_err(source, format!("`{section}` must be a mapping, found {other:?}"))),
+    }
+    Ok(base)
+}
+
+impl TrainConfig {
+    /// The thesis model and MDP with the run 1B PPO settings.
+    pub fn thesis() -> Self {
+        Self { sim: Config::thesis(), ppo: thesis_ppo_defaults(), train: TrainOptions::default() }
+    }
+
+    /// Parses a training config; `overrides` are `key=value` with dotted keys (`ppo.batch_size=30`,
+    /// `train.n_envs=4`, `env.reward.scenario=1`, ...). Everything is validated.
+    pub fn from_yaml(text: &str, source: &str, overrides: &[String]) -> Result<Self, RlError> {
+        let mut root: Value = serde_norway::from_str(text).map_err(|e| yaml_err(source, e))?;
+        if root.is_null() {
+            root = Value::Mapping(Mapping::new());
+        }
+        let map = root.as_mapping_mut().ok_or_else(|| yaml_err(source, "the config must be a mapping"))?;
+        let mut ppo = map.remove("ppo");
+        let mut train = map.remove("train");
+        let mut sim_overrides = Vec::new();
+        for o in overrides {
+            let (key, value) =
+                o.split_once('=').ok_or_else(|| yaml_err(source, format!("override `{o}` is not of the form key=value")))?;
+            let (section, rest) = key.split_once('.').unwrap_or((key, ""));
+            let target = match section {
+                "ppo" => &mut ppo,
+                "train" => &mut train,
+                _ => {
+                    sim_overrides.push(o.clone());
+                    continue;
+                }
+            };
+            let t = target.get_or_insert_with(|| Value::Mapping(Mapping::new()));
+            set_dotted(t, rest, value).map_err(|m| yaml_err(source, m))?;
+        }
+        let sim_text = if map.is_empty() {
+            Config::thesis().to_yaml()
+        } else {
+            serde_norway::to_string(&root).map_err(|e| yaml_err(source, e))?
+        };
+        let sim = Config::from_yaml_with_overrides(&sim_text, source, &sim_overrides)?;
+        let ppo: PpoConfig = serde_norway::from_value(merged(&thesis_ppo_defaults(), ppo, "ppo", source)?)
+            .map_err(|e| yaml_err(source, format!("ppo: {e}")))?;
+        ppo.validate()?;
+        let train: TrainOptions = serde_norway::from_value(merged(&TrainOptions::default(), train, "train", source)?)
+            .map_err(|e| yaml_err(source, format!("train: {e}")))?;
+        if train.n_envs == 0 {
+            return Err(RlError::Config { field: "train.n_envs".into(), value: "0".into(), allowed: "an integer >= 1".into() });
+        }
+        Ok(Self { sim, ppo, train })
+    }
+
+    pub fn load(path: impl AsRef<Path>, overrides: &[String]) -> Result<Self, RlError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| RlError::io(path, e))?;
+        Self::from_yaml(&text, &path.display().to_string(), overrides)
+    }
+
+    /// The whole config as YAML (simulator sections, then `ppo:` and `train:`).
+    pub fn to_yaml(&self) -> String {
+        let mut root: Value = serde_norway::to_value(&self.sim).expect("a Config serialises");
+        let m = root.as_mapping_mut().unwrap();
+        m.insert("ppo".into(), serde_norway::to_value(&self.ppo).expect("PpoConfig serialises"));
+        m.insert("train".into(), serde_norway::to_value(&self.train).expect("TrainOptions serialises"));
+        serde_norway::to_string(&root).expect("YAML value serialises")
+    }
+}
+
+/// What the progress callback sees after every update.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Progress {
+    pub update: u64,
+    pub timesteps: u64,
+    pub total_timesteps: u64,
+    pub episodes: u64,
+    /// Mean return of the last 100 episodes (SB3's `rollout/ep_rew_mean`).
+    pub mean_return: f64,
+    /// Final tip error of the latest episode (m).
+    pub last_tip_error: f64,
+    pub elapsed: Duration,
+    /// Remaining time at the rate of this session.
+    pub eta: Duration,
+    /// The update's statistics.
+    pub stats: IterationStats,
+}
+
+impl Progress {
+    /// A one-line progress bar: `[#####.....] 42% | ep 630 | mean return -1.234 | tip 5.60 mm | ETA 1m05s`.
+    pub fn line(&self) -> String {
+        let frac = (self.timesteps as f64 / self.total_timesteps as f64).min(1.0);
+        let filled = (frac * 20.0).round() as usize;
+        let bar: String = "#".repeat(filled) + &".".repeat(20 - filled);
+        let secs = self.eta.as_secs();
+        format!(
+            "[{bar}] {:3.0}% | ep {} | mean return {:.4} | tip {:.2} mm | ETA {}m{:02}s",
+            frac * 100.0,
+            self.episodes,
+            self.mean_return,
+            self.last_tip_error * 1e3,
+            secs / 60,
+            secs % 60
+        )
+    }
+}
+
+/// The end of a training run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainSummary {
+    pub episodes: u64,
+    pub timesteps: u64,
+    pub mean_return: f64,
+    pub last_tip_error: f64,
+    pub final_checkpoint: PathBuf,
+    pub wall_time: Duration,
+}
+
+const CURVE_HEADER: &str = "episode,timesteps,update,env,return,length,final_tip_error,terminated,truncated";
+const UPDATES_HEADER: &str = "update,timesteps,learning_rate,clip_range,policy_loss,value_loss,entropy_loss,\
+                              approx_kl,clip_fraction,explained_variance,epochs,gradient_steps";
+
+/// Opens a CSV for appending; when resuming keeps only the header and the rows whose first
+/// column is at most `keep_upto` (rows written after the checkpoint are dropped).
+fn open_csv(path: &Path, header: &str, keep_upto: Option<u64>) -> Result<BufWriter<File>, RlError> {
+    let mut kept = String::new();
+    if let (Some(limit), Ok(text)) = (keep_upto, std::fs::read_to_string(path)) {
+        for line in text.lines().skip(1) {
+            let first = line.split(',').next().and_then(|v| v.parse::<u64>().ok());
+            if first.is_some_and(|v| v <= limit) {
+                kept.push_str(line);
+                kept.push('\n');
+            }
+        }
+    }
+    let mut w = BufWriter::new(File::create(path).map_err(|e| RlError::io(path, e))?);
+    write!(w, "{header}\n{kept}").map_err(|e| RlError::io(path, e))?;
+    Ok(w)
+}
+
+/// The named scalar `key` of an episode's last step (NaN when absent).
+fn info_value(e: &EpisodeRecord, key: &str) -> f64 {
+    e.info.iter().find(|(k, _)| *k == key).map_or(f64::NAN, |(_, v)| *v)
+}
+
+/// The config (minus what may change on resume) must match the checkpoint's.
+fn check_resume(ck: &Ppo, cfg: &TrainConfig, env_yaml: &str) -> Result<(), RlError> {
+    let mut saved = ck.config.clone();
+    saved.total_timesteps = cfg.ppo.total_timesteps;
+    if saved != cfg.ppo {
+        return Err(RlError::Mismatch(format!(
+            "the checkpoint was trained with other PPO settings (only total_timesteps may change on resume):\n\
+             checkpoint: {:?}\nconfig:     {:?}",
+            ck.config, cfg.ppo
+        )));
+    }
+    if ck.env_config.as_deref() != Some(env_yaml) {
+        return Err(RlError::Mismatch("the checkpoint was trained on a different simulator/environment config".into()));
+    }
+    Ok(())
+}
+
+/// Trains PPO on the soft robot (`cfg.train.n_envs` environments), writing the learning curve,
+/// the update log and checkpoints into `out_dir`; `resume` continues from a checkpoint of the
+/// same config (fresh environments, the learner's state and counters as saved). `progress` is
+/// called after every update.
+pub fn train(
+    cfg: &TrainConfig,
+    out_dir: &Path,
+    resume: Option<&Path>,
+    mut progress: impl FnMut(&Progress),
+) -> Result<TrainSummary, RlError> {
+    let start = Instant::now();
+    let ck_dir = out_dir.join("checkpoints");
+    std::fs::create_dir_all(&ck_dir).map_err(|e| RlError::io(&ck_dir, e))?;
+    std::fs::write(out_dir.join("config.yaml"), cfg.to_yaml()).map_err(|e| RlError::io(&out_dir.join("config.yaml"), e))?;
+    let env_yaml = cfg.sim.to_yaml();
+    let mut env = RobotVecEnv::new(&cfg.sim, cfg.train.n_envs)?;
+    let mut ppo = match resume {
+        Some(path) => {
+            let mut p = Ppo::load(path)?;
+            check_resume(&p, cfg, &env_yaml).map_err(|e| RlError::checkpoint(path, e.to_string()))?;
+            p.config.total_timesteps = cfg.ppo.total_timesteps;
+            p.forget_rollout_state();
+            p
+        }
+        None => {
+            let mut p = Ppo::new(cfg.ppo.clone(), env.obs_dim(), env.action_space())?;
+            p.env_config = Some(env_yaml.clone());
+            p
+        }
+    };
+    ppo.check_env(&env)?;
+    let keep = resume.map(|_| (ppo.counters.episodes, ppo.counters.iterations));
+    let mut curve = open_csv(&out_dir.join("learning_curve.csv"), CURVE_HEADER, keep.map(|k| k.0))?;
+    let mut updates = open_csv(&out_dir.join("updates.csv"), UPDATES_HEADER, keep.map(|k| k.1))?;
+    let csv_err = |name: &str, e: std::io::Error| RlError::io(&out_dir.join(name), e);
+    let mut recent: VecDeque<f64> = VecDeque::with_capacity(100);
+    let mut last_tip_error = f64::NAN;
+    let steps_at_start = ppo.counters.num_timesteps;
+    while !ppo.done() {
+        let episodes_before = ppo.counters.episodes;
+        let stats = ppo.iterate(&mut env)?;
+        let update = ppo.counters.iterations;
+        for (k, e) in stats.episodes.iter().enumerate() {
+            let tip = info_value(e, "tip_error");
+            last_tip_error = tip;
+            if recent.len() == 100 {
+                recent.pop_front();
+            }
+            recent.push_back(e.ret);
+            writeln!(
+                curve,
+                "{},{},{update},{},{},{},{tip},{},{}",
+                episodes_before + k as u64 + 1,
+                ppo.counters.num_timesteps,
+                e.env,
+                e.ret,
+                e.length,
+                e.terminated as u8,
+                e.truncated as u8
+            )
+            .map_err(|e| csv_err("learning_curve.csv", e))?;
+        }
+        let l = &stats.loss;
+        writeln!(
+            updates,
+            "{update},{},{},{},{},{},{},{},{},{},{},{}",
+            ppo.counters.num_timesteps,
+            stats.learning_rate,
+            stats.clip_range,
+            l.policy_loss,
+            l.value_loss,
+            l.entropy_loss,
+            l.approx_kl,
+            l.clip_fraction,
+            stats.explained_variance,
+            stats.epochs,
+            stats.gradient_steps
+        )
+        .map_err(|e| csv_err("updates.csv", e))?;
+        curve.flush().map_err(|e| csv_err("learning_curve.csv", e))?;
+        updates.flush().map_err(|e| csv_err("updates.csv", e))?;
+        if cfg.train.checkpoint_every > 0 && update % cfg.train.checkpoint_every == 0 {
+            ppo.save(ck_dir.join(format!("update_{update:06}.ckpt")))?;
+        }
+        let elapsed = start.elapsed();
+        let done_here = (ppo.counters.num_timesteps - steps_at_start).max(1) as f64;
+        let left = ppo.config.total_timesteps.saturating_sub(ppo.counters.num_timesteps) as f64;
+        progress(&Progress {
+            update,
+            timesteps: ppo.counters.num_timesteps,
+            total_timesteps: ppo.config.total_timesteps,
+            episodes: ppo.counters.episodes,
+            mean_return: recent.iter().sum::<f64>() / recent.len().max(1) as f64,
+            last_tip_error,
+            elapsed,
+            eta: Duration::from_secs_f64(elapsed.as_secs_f64() * left / done_here),
+            stats,
+        });
+    }
+    let final_checkpoint = out_dir.join("final.ckpt");
+    ppo.save(&final_checkpoint)?;
+    Ok(TrainSummary {
+        episodes: ppo.counters.episodes,
+        timesteps: ppo.counters.num_timesteps,
+        mean_return: recent.iter().sum::<f64>() / recent.len().max(1) as f64,
+        last_tip_error,
+        final_checkpoint,
+        wall_time: start.elapsed(),
+    })
+}
+
+/// One control step of an evaluation episode (step 0 = the reset state, with no action).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalStep {
+    pub step: u64,
+    /// Simulated time at the end of the step (s).
+    pub time: f64,
+    pub action: Option<Vec<u8>>,
+    pub reward: f64,
+    pub tip: V3,
+    pub target: V3,
+    pub tip_error: f64,
+    pub forces: Vec<f64>,
+}
+
+/// The deterministic policy's episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalReport {
+    /// Tip error after the last control step (m).
+    pub final_tip_error: f64,
+    /// Mean tip error over the control steps that end in the last second, (T - 1 s, T] (m).
+    pub mean_tip_error_last_second: f64,
+    /// Sum of rewards.
+    pub ret: f64,
+    pub terminated: bool,
+    /// Why the simulation blew up, if it did.
+    pub blowup: Option<String>,
+    pub trajectory: Vec<EvalStep>,
+}
+
+impl EvalReport {
+    /// `step,time,a1..aK,reward,tip_x,tip_y,tip_z,target_x,target_y,target_z,tip_error,F1..FK`
+    /// (SI units; the actions and reward of step 0 are empty).
+    pub fn write_trajectory_csv(&self, path: impl AsRef<Path>) -> Result<(), RlError> {
+        let path = path.as_ref();
+        let k = self.trajectory.first().map_or(0, |s| s.forces.len());
+        let mut w = BufWriter::new(File::create(path).map_err(|e| RlError::io(path, e))?);
+        let cols = |p: &str| (1..=k).map(|i| format!("{p}{i}")).collect::<Vec<_>>().join(",");
+        let mut text = format!(
+            "step,time,{},reward,tip_x,tip_y,tip_z,target_x,target_y,target_z,tip_error,{}\n",
+            cols("a"),
+            cols("F")
+        );
+        for s in &self.trajectory {
+            let (a, r) = match &s.action {
+                Some(a) => (a.iter().map(u8::to_string).collect::<Vec<_>>().join(","), s.reward.to_string()),
+                None => (vec![""; k].join(","), String::new()),
+            };
+            let f: Vec<String> = s.forces.iter().map(f64::to_string).collect();
+            text += &format!(
+                "{},{},{a},{r},{},{},{},{},{},{},{},{}\n",
+                s.step,
+                s.time,
+                s.tip[0],
+                s.tip[1],
+                s.tip[2],
+                s.target[0],
+                s.target[1],
+                s.target[2],
+                s.tip_error,
+                f.join(",")
+            );
+        }
+        w.write_all(text.as_bytes()).and_then(|_| w.flush()).map_err(|e| RlError::io(path, e))
+    }
+}
+
+/// Runs one episode of `ppo`'s deterministic policy on the env `cfg` describes, reset with `seed`.
+pub fn evaluate_with(ppo: &Ppo, cfg: &Config, seed: u64) -> Result<EvalReport, RlError> {
+    let mut env = RobotEnv::new(cfg)?;
+    let (obs, info) = env.reset(Some(seed));
+    let mut obs = obs.to_vec();
+    let mut trajectory = vec![EvalStep {
+        step: 0,
+        time: info.time,
+        action: None,
+        reward: 0.0,
+        tip: info.tip,
+        target: info.target,
+        tip_error: info.tip_error,
+        forces: info.forces().to_vec(),
+    }];
+    let mut ret = 0.0;
+    let (terminated, blowup) = loop {
+        let action: Vec<u8> = ppo.predict_one(&obs).iter().map(|&a| a as u8).collect();
+        let r = env.step(&action)?;
+        ret += r.reward;
+        trajectory.push(EvalStep {
+            step: r.info.episode_step,
+            time: r.info.time,
+            action: Some(action),
+            reward: r.reward,
+            tip: r.info.tip,
+            target: r.info.target,
+            tip_error: r.info.tip_error,
+            forces: r.info.forces().to_vec(),
+        });
+        if r.done() {
+            break (r.terminated, r.info.blowup.clone());
+        }
+        obs = r.obs.to_vec();
+    };
+    let last = trajectory.last().unwrap();
+    let t_end = last.time;
+    let tail: Vec<f64> = trajectory[1..].iter().filter(|s| s.time > t_end - 1.0 + 1e-6).map(|s| s.tip_error).collect();
+    Ok(EvalReport {
+        final_tip_error: last.tip_error,
+        mean_tip_error_last_second: tail.iter().sum::<f64>() / tail.len() as f64,
+        ret,
+        terminated,
+        blowup,
+        trajectory,
+    })
+}
+
+/// Loads a checkpoint written by [`train`] and evaluates its deterministic policy on the
+/// simulator/environment config stored in it.
+pub fn evaluate(checkpoint: impl AsRef<Path>, seed: u64) -> Result<EvalReport, RlError> {
+    let path = checkpoint.as_ref();
+    let ppo = Ppo::load(path)?;
+    let yaml = ppo
+        .env_config
+        .as_deref()
+        .ok_or_else(|| RlError::checkpoint(path, "holds no simulator/environment config (not written by `train`)"))?;
+    let cfg = Config::from_yaml(yaml, &format!("{} (stored config)", path.display()))?;
+    evaluate_with(&ppo, &cfg, seed)
+}
