@@ -66,7 +66,7 @@ mod tests {
         adam.step(&mut p, &[3.0], 0.01);
         let m1 = 0.1;
         let v1 = 0.001;
-        let p1 = -0.01 / 0.1 * m1 / ((v1 as f64).sqrt() / (0.001f64).sqrt() + 1e-5);
+        let p1 = -0.01 / 0.1 * m1 / (f64::sqrt(v1) / (0.001f64).sqrt() + 1e-5);
         let m2 = 0.9 * m1 + 0.1 * 3.0;
         let v2 = 0.999 * v1 + 0.001 * 9.0;
         let bc1 = 1.0 - 0.81;

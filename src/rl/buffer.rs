@@ -130,7 +130,8 @@ impl RolloutBuffer {
 
     /// GAE advantages and returns = advantages + values.
     pub fn compute_returns_and_advantage(&mut self, last_values: &[f64], last_dones: &[bool], gamma: f64, lambda: f64) {
-        self.advantages = gae(&self.rewards, &self.values, &self.episode_starts, last_values, last_dones, gamma, lambda);
+        self.advantages =
+            gae(&self.rewards, &self.values, &self.episode_starts, last_values, last_dones, gamma, lambda);
         self.returns = &self.advantages + &self.values;
     }
 

@@ -43,12 +43,13 @@ impl CartPole {
     /// One Euler step of the dynamics under horizontal force `force` (N).
     pub fn dynamics(state: [f64; 4], force: f64) -> [f64; 4] {
         let [x, x_dot, theta, theta_dot] = state;
-        let total_mass = MASS_CART + MASS_POLE;
+        let total_mass = MASS_POLE + MASS_CART;
         let polemass_length = MASS_POLE * HALF_LENGTH;
         let (sin, cos) = theta.sin_cos();
-        let temp = (force + polemass_length * theta_dot * theta_dot * sin) / total_mass;
+        // Operations in Gymnasium's order, so the states agree to the last bit.
+        let temp = (force + polemass_length * (theta_dot * theta_dot) * sin) / total_mass;
         let theta_acc =
-            (GRAVITY * sin - cos * temp) / (HALF_LENGTH * (4.0 / 3.0 - MASS_POLE * cos * cos / total_mass));
+            (GRAVITY * sin - cos * temp) / (HALF_LENGTH * (4.0 / 3.0 - MASS_POLE * (cos * cos) / total_mass));
         let x_acc = temp - polemass_length * theta_acc * cos / total_mass;
         [x + TAU * x_dot, x_dot + TAU * x_acc, theta + TAU * theta_dot, theta_dot + TAU * theta_acc]
     }
@@ -87,7 +88,8 @@ impl Env for CartPole {
         self.state = Self::dynamics(self.state, force);
         self.steps += 1;
         let [x, _, theta, _] = self.state;
-        let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x) || !(-THETA_THRESHOLD..=THETA_THRESHOLD).contains(&theta);
+        let terminated =
+            !(-X_THRESHOLD..=X_THRESHOLD).contains(&x) || !(-THETA_THRESHOLD..=THETA_THRESHOLD).contains(&theta);
         let truncated = self.steps >= MAX_EPISODE_STEPS;
         self.ended = terminated || truncated;
         Ok(Transition { obs: self.state.to_vec(), reward: 1.0, terminated, truncated, info: Vec::new() })
@@ -111,6 +113,40 @@ mod tests {
         assert!((s[1] - 0.02 * xacc).abs() < 1e-15);
         assert!((s[3] - 0.02 * thacc).abs() < 1e-15);
         assert!(s[1] > 0.0 && s[3] < 0.0, "pushing right tips the pole left");
+    }
+
+    /// States recorded from Gymnasium 1.4.0's `CartPole-v1` (its float64 `env.unwrapped.state`)
+    /// after setting the state to (0.01, -0.02, 0.03, -0.04) and stepping [1,0,0,1,1,1,0,1,0,0]
+    /// repeated; the episode terminates on step 39.
+    #[test]
+    fn matches_gymnasium_bit_for_bit() {
+        let actions = [1, 0, 0, 1, 1, 1, 0, 1, 0, 0];
+        let want: [(usize, [f64; 4]); 5] = [
+            (0, [0.009600000000000001, 0.17467919574755525, 0.0292, -0.3230687179600081]),
+            (9, [0.03299021819632301, -0.022734986035086113, -0.011773021220865586, 0.020349917456688682]),
+            (19, [0.05594556262943925, -0.019815348525135446, -0.05277838712972747, -0.044112128976076415]),
+            (29, [0.08006097158319188, -0.009763710462219938, -0.11955605617621064, -0.267592495963084]),
+            (38, [0.10305163345147897, 0.20401709483216676, -0.23343329857789105, -0.9949037032487489]),
+        ];
+        let mut env = CartPole::new(0);
+        env.reset(Some(0)).unwrap();
+        env.state = [0.01, -0.02, 0.03, -0.04];
+        for k in 0..39 {
+            let t = env.step(&[actions[k % 10] as f64]).unwrap();
+            assert_eq!(t.terminated, k == 38, "step {k}");
+            if let Some((_, s)) = want.iter().find(|(i, _)| *i == k) {
+                assert_eq!(&env.state, s, "step {k}");
+            }
+        }
+        // Always pushing right from rest: terminated after 9 steps in Gymnasium.
+        env.reset(None).unwrap();
+        env.state = [0.0; 4];
+        let mut n = 0;
+        while !env.step(&[1.0]).unwrap().terminated {
+            n += 1;
+        }
+        assert_eq!(n + 1, 9);
+        assert_eq!(env.state, [0.14065097203306187, 1.7603811257683097, -0.21518604988500967, -2.777886494012814]);
     }
 
     #[test]

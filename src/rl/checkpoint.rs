@@ -47,7 +47,8 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 /// The file's bytes.
 pub fn encode(ck: &Checkpoint) -> Vec<u8> {
     let payload = serde_json::to_vec(ck).expect("a checkpoint always serialises");
-    let mut out = format!("{MAGIC} {VERSION} fnv1a64={:016x} bytes={}\n", fnv1a64(&payload), payload.len()).into_bytes();
+    let mut out =
+        format!("{MAGIC} {VERSION} fnv1a64={:016x} bytes={}\n", fnv1a64(&payload), payload.len()).into_bytes();
     out.extend_from_slice(&payload);
     out
 }
@@ -61,7 +62,8 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, RlError> {
     if fields.first() != Some(&MAGIC) {
         return Err(err(format!("not a softrod PPO checkpoint (the first line does not start with `{MAGIC}`)")));
     }
-    let version: u32 = fields.get(1).and_then(|v| v.parse().ok()).ok_or_else(|| err("unreadable format version".into()))?;
+    let version: u32 =
+        fields.get(1).and_then(|v| v.parse().ok()).ok_or_else(|| err("unreadable format version".into()))?;
     if version != VERSION {
         return Err(err(format!("format version {version}; this build reads version {VERSION}")));
     }
@@ -73,7 +75,10 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, RlError> {
         field("bytes=").and_then(|s| s.parse().ok()).ok_or_else(|| err("header has no readable length".into()))?;
     let payload = &bytes[nl.unwrap() + 1..];
     if payload.len() != len {
-        return Err(err(format!("truncated or padded: the header says {len} bytes of content, the file has {}", payload.len())));
+        return Err(err(format!(
+            "truncated or padded: the header says {len} bytes of content, the file has {}",
+            payload.len()
+        )));
     }
     let found = fnv1a64(payload);
     if found != sum {
@@ -111,8 +116,13 @@ impl Ppo {
     /// The learner a checkpoint describes, after checking that its parts fit together.
     pub fn from_checkpoint(ck: Checkpoint) -> Result<Self, RlError> {
         ck.config.validate()?;
-        let policy =
-            ActorCritic::with_params(ck.obs_dim, &ck.action_space, &ck.config.policy_net, &ck.config.value_net, ck.params)?;
+        let policy = ActorCritic::with_params(
+            ck.obs_dim,
+            &ck.action_space,
+            &ck.config.policy_net,
+            &ck.config.value_net,
+            ck.params,
+        )?;
         let n = policy.n_params();
         if ck.adam.m.len() != n || ck.adam.v.len() != n {
             return Err(RlError::Mismatch(format!(
@@ -128,7 +138,9 @@ impl Ppo {
                 && r.episode_returns.len() == n_envs
                 && r.episode_lengths.len() == n_envs;
             if !ok {
-                return Err(RlError::Mismatch("the collector state does not fit the observation size or env count".into()));
+                return Err(RlError::Mismatch(
+                    "the collector state does not fit the observation size or env count".into(),
+                ));
             }
         }
         Ok(Self {

@@ -63,9 +63,13 @@ impl MultiCategorical {
 
     /// sum_k log p_k[a_k] per row; `actions` hold choice indices as f64.
     pub fn log_prob(&self, st: &CategoricalStats, actions: ArrayView2<f64>) -> Array1<f64> {
-        Array1::from_iter(st.log_p.rows().into_iter().zip(actions.rows()).map(|(lp, a)| {
-            self.segments().zip(a.iter()).map(|((s, _), &ak)| lp[s + ak as usize]).sum::<f64>()
-        }))
+        Array1::from_iter(
+            st.log_p
+                .rows()
+                .into_iter()
+                .zip(actions.rows())
+                .map(|(lp, a)| self.segments().zip(a.iter()).map(|((s, _), &ak)| lp[s + ak as usize]).sum::<f64>()),
+        )
     }
 
     /// sum_k H_k with H_k = -sum_j p_j log p_j, per row.
@@ -113,7 +117,13 @@ impl MultiCategorical {
 
     /// dL/dz from per-row dL/dlog_prob (`d_lp`) and dL/dentropy (`d_ent`):
     /// d log p(a)/dz_j = [j = a] - p_j;  dH_k/dz_j = -p_j (log p_j + H_k)  (j in segment k).
-    pub fn backward(&self, st: &CategoricalStats, actions: ArrayView2<f64>, d_lp: &[f64], d_ent: &[f64]) -> Array2<f64> {
+    pub fn backward(
+        &self,
+        st: &CategoricalStats,
+        actions: ArrayView2<f64>,
+        d_lp: &[f64],
+        d_ent: &[f64],
+    ) -> Array2<f64> {
         let mut dz = Array2::zeros(st.log_p.dim());
         for (i, (lp, mut dr)) in st.log_p.rows().into_iter().zip(dz.rows_mut()).enumerate() {
             for (k, (s, n)) in self.segments().enumerate() {

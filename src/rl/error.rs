@@ -5,14 +5,24 @@ use std::fmt;
 #[derive(Debug)]
 pub enum RlError {
     /// A hyperparameter outside its allowed range: field, value, what is allowed.
-    Config { field: String, value: String, allowed: String },
+    Config {
+        field: String,
+        value: String,
+        allowed: String,
+    },
     /// The environment failed or was misused.
     Env(String),
     /// A checkpoint file could not be used: path and reason.
-    Checkpoint { path: String, reason: String },
+    Checkpoint {
+        path: String,
+        reason: String,
+    },
     /// The checkpoint (or policy) does not fit the environment or config it is used with.
     Mismatch(String),
-    Io { path: String, message: String },
+    Io {
+        path: String,
+        message: String,
+    },
     /// The simulator or its config refused (config error, YAML error, ...).
     Softrod(crate::Error),
 }
@@ -34,7 +44,9 @@ impl RlError {
 impl fmt::Display for RlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            RlError::Config { field, value, allowed } => write!(f, "invalid `ppo.{field}` = {value}: allowed {allowed}"),
+            RlError::Config { field, value, allowed } => {
+                write!(f, "invalid `ppo.{field}` = {value}: allowed {allowed}")
+            }
             RlError::Env(m) => write!(f, "environment: {m}"),
             RlError::Checkpoint { path, reason } => write!(f, "checkpoint {path}: {reason}"),
             RlError::Mismatch(m) => write!(f, "mismatch: {m}"),

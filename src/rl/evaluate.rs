@@ -7,7 +7,12 @@ use super::ppo::{EpisodeRecord, Ppo};
 
 /// `n_episodes` episodes on `env`; the first reset is seeded with `seed`, later ones continue the
 /// env's own random stream.
-pub fn evaluate_policy(ppo: &Ppo, env: &mut dyn Env, n_episodes: usize, seed: u64) -> Result<Vec<EpisodeRecord>, RlError> {
+pub fn evaluate_policy(
+    ppo: &Ppo,
+    env: &mut dyn Env,
+    n_episodes: usize,
+    seed: u64,
+) -> Result<Vec<EpisodeRecord>, RlError> {
     let mut out = Vec::with_capacity(n_episodes);
     for k in 0..n_episodes {
         let mut obs = env.reset(if k == 0 { Some(seed) } else { None })?;

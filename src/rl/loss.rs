@@ -130,7 +130,7 @@ mod tests {
         for (x, y) in g.d_log_prob.iter().zip(want) {
             assert!((x - y).abs() < 1e-15, "{x} vs {y}");
         }
-        assert_eq!(g.d_value, vec![0.5 * 2.0 * 1.0 / 4.0, 0.0, 0.5 * 2.0 * -1.0 / 4.0, 0.5 * 2.0 * 2.0 / 4.0]);
+        assert_eq!(g.d_value, vec![0.5 * 2.0 * 1.0 / 4.0, 0.0, -0.5 * 2.0 / 4.0, 0.5 * 2.0 * 2.0 / 4.0]);
         assert_eq!(g.d_entropy, vec![-0.01 / 4.0; 4]);
         let kl = ((0.5 - 1.5f64.ln()) * 2.0 + (-0.5 - 0.5f64.ln()) * 2.0) / 4.0;
         assert!((t.approx_kl - kl).abs() < 1e-15);

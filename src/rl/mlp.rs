@@ -193,8 +193,10 @@ pub fn row(x: &[f64]) -> ArrayView2<'_, f64> {
 mod tests {
     use super::*;
 
+    type Forward<'a> = dyn Fn(&[f64], ArrayView2<f64>) -> Array2<f64> + 'a;
+
     /// L = sum(c .* f(p, x)) for fixed random c: its gradient is the backward pass of d_out = c.
-    fn objective(f: &dyn Fn(&[f64], ArrayView2<f64>) -> Array2<f64>, p: &[f64], x: &Array2<f64>, c: &Array2<f64>) -> f64 {
+    fn objective(f: &Forward, p: &[f64], x: &Array2<f64>, c: &Array2<f64>) -> f64 {
         (f(p, x.view()) * c).sum()
     }
 

@@ -148,7 +148,7 @@ impl PpoConfig {
             return Err(RlError::config("log_std_init", self.log_std_init, "a finite number"));
         }
         for (name, net) in [("policy_net", &self.policy_net), ("value_net", &self.value_net)] {
-            if net.iter().any(|&w| w == 0) {
+            if net.contains(&0) {
                 return Err(RlError::config(name, format!("{net:?}"), "hidden widths >= 1"));
             }
         }
@@ -283,8 +283,14 @@ impl Ppo {
             _ => {}
         }
         let mut rng = Rng::new(config.seed);
-        let policy =
-            ActorCritic::new(obs_dim, &action_space, &config.policy_net, &config.value_net, config.log_std_init, &mut rng);
+        let policy = ActorCritic::new(
+            obs_dim,
+            &action_space,
+            &config.policy_net,
+            &config.value_net,
+            config.log_std_init,
+            &mut rng,
+        );
         let adam = Adam::new(policy.n_params(), config.adam_eps);
         Ok(Self { config, policy, adam, rng, counters: Counters::default(), rollout: None, env_config: None })
     }
@@ -400,13 +406,15 @@ impl Ppo {
         }
         let mut st = self.rollout.take().unwrap();
         let mut last_obs = from_rows(&st.last_obs);
-        let mut buffer = RolloutBuffer::new(self.config.n_steps, n_envs, self.policy.obs_dim, self.policy.action_space.dim());
+        let mut buffer =
+            RolloutBuffer::new(self.config.n_steps, n_envs, self.policy.obs_dim, self.policy.action_space.dim());
         let mut episodes = Vec::new();
         while !buffer.is_full() {
             let act = self.policy.act(last_obs.view(), Some(&mut self.rng));
             let tr = env.step(self.env_actions(&act.actions).view())?;
             self.counters.num_timesteps += n_envs as u64;
             let mut rewards = tr.rewards.clone();
+            #[allow(clippy::needless_range_loop)] // e indexes six parallel per-env arrays
             for e in 0..n_envs {
                 st.episode_returns[e] += tr.rewards[e];
                 st.episode_lengths[e] += 1;
@@ -432,7 +440,14 @@ impl Ppo {
                     self.counters.episodes += 1;
                 }
             }
-            buffer.add(last_obs.view(), act.actions.view(), &rewards, &st.last_episode_starts, &act.values, &act.log_prob);
+            buffer.add(
+                last_obs.view(),
+                act.actions.view(),
+                &rewards,
+                &st.last_episode_starts,
+                &act.values,
+                &act.log_prob,
+            );
             last_obs = tr.obs;
             st.last_episode_starts = (0..n_envs).map(|e| tr.terminated[e] || tr.truncated[e]).collect();
         }

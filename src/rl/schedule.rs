@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 pub enum Schedule {
     Constant(f64),
     /// initial value * progress_remaining.
-    Linear { linear: f64 },
+    Linear {
+        linear: f64,
+    },
 }
 
 impl Schedule {

@@ -129,8 +129,9 @@ impl TrainConfig {
         let mut train = map.remove("train");
         let mut sim_overrides = Vec::new();
         for o in overrides {
-            let (key, value) =
-                o.split_once('=').ok_or_else(|| yaml_err(source, format!("override `{o}` is not of the form key=value")))?;
+            let (key, value) = o
+                .split_once('=')
+                .ok_or_else(|| yaml_err(source, format!("override `{o}` is not of the form key=value")))?;
             let (section, rest) = key.split_once('.').unwrap_or((key, ""));
             let target = match section {
                 "ppo" => &mut ppo,
@@ -155,7 +156,11 @@ impl TrainConfig {
         let train: TrainOptions = serde_norway::from_value(merged(&TrainOptions::default(), train, "train", source)?)
             .map_err(|e| yaml_err(source, format!("train: {e}")))?;
         if train.n_envs == 0 {
-            return Err(RlError::Config { field: "train.n_envs".into(), value: "0".into(), allowed: "an integer >= 1".into() });
+            return Err(RlError::Config {
+                field: "train.n_envs".into(),
+                value: "0".into(),
+                allowed: "an integer >= 1".into(),
+            });
         }
         Ok(Self { sim, ppo, train })
     }
@@ -281,7 +286,8 @@ pub fn train(
     let start = Instant::now();
     let ck_dir = out_dir.join("checkpoints");
     std::fs::create_dir_all(&ck_dir).map_err(|e| RlError::io(&ck_dir, e))?;
-    std::fs::write(out_dir.join("config.yaml"), cfg.to_yaml()).map_err(|e| RlError::io(&out_dir.join("config.yaml"), e))?;
+    std::fs::write(out_dir.join("config.yaml"), cfg.to_yaml())
+        .map_err(|e| RlError::io(&out_dir.join("config.yaml"), e))?;
     let env_yaml = cfg.sim.to_yaml();
     let mut env = RobotVecEnv::new(&cfg.sim, cfg.train.n_envs)?;
     let mut ppo = match resume {
