@@ -83,16 +83,16 @@ fn check_full_loss_gradient(space: ActionSpace) {
     assert!(terms.clip_fraction > 0.0 && terms.clip_fraction < 1.0, "clip fraction {}", terms.clip_fraction);
     let h = 1e-6;
     let mut worst: f64 = 0.0;
-    for i in 0..grad.len() {
+    for (i, &g) in grad.iter().enumerate() {
         let mut pol = ppo.policy.clone();
         pol.params[i] += h;
         let up = loss_and_grad(&pol, &mb, coefs, true).0.loss;
         pol.params[i] -= 2.0 * h;
         let down = loss_and_grad(&pol, &mb, coefs, true).0.loss;
         let numeric = (up - down) / (2.0 * h);
-        let err = (numeric - grad[i]).abs() / grad[i].abs().max(numeric.abs()).max(1e-3);
+        let err = (numeric - g).abs() / g.abs().max(numeric.abs()).max(1e-3);
         worst = worst.max(err);
-        assert!(err < 1e-5, "parameter {i}: analytic {} numeric {numeric}", grad[i]);
+        assert!(err < 1e-5, "parameter {i}: analytic {g} numeric {numeric}");
     }
     println!("{} parameters, worst relative error {worst:.2e}", grad.len());
 }
@@ -289,7 +289,7 @@ fn checkpoint_round_trip_is_bit_exact_and_resume_continues_the_same_run() {
 }
 
 fn error_text(r: Result<Ppo, softrod::rl::RlError>) -> String {
-    r.err().expect("expected an error").to_string()
+    r.expect_err("expected an error").to_string()
 }
 
 #[test]
@@ -381,8 +381,13 @@ impl softrod::rl::Env for Bandit {
 #[test]
 fn gaussian_policy_learns_a_continuous_bandit() {
     let mut env = Vectorized::new(vec![Bandit; 4], false);
-    let cfg = PpoConfig { n_steps: 64, batch_size: 64, learning_rate: softrod::rl::Schedule::Constant(3e-3),
-        total_timesteps: 4 * 64 * 60, ..PpoConfig::default() };
+    let cfg = PpoConfig {
+        n_steps: 64,
+        batch_size: 64,
+        learning_rate: softrod::rl::Schedule::Constant(3e-3),
+        total_timesteps: 4 * 64 * 60,
+        ..PpoConfig::default()
+    };
     let mut ppo = Ppo::new(cfg, 1, env.action_space()).unwrap();
     assert_eq!(ppo.policy.log_std(), &[0.0]);
     ppo.learn(&mut env, |_, _| true).unwrap();
@@ -431,8 +436,10 @@ mod robot {
         assert_eq!((c.ppo.n_steps, c.ppo.batch_size, c.ppo.total_timesteps), (60, 60, 90_000));
         assert_eq!((c.ppo.n_epochs, c.ppo.gamma, c.ppo.gae_lambda, c.ppo.vf_coef), (10, 0.99, 0.95, 0.5));
         assert_eq!(c.ppo.learning_rate, Schedule::Constant(3e-4));
-        let text = format!("{THESIS_YAML}\nppo:\n  batch_size: 15\n  learning_rate: {{linear: 0.001}}\ntrain:\n  n_envs: 2\n");
-        let c = TrainConfig::from_yaml(&text, "t.yaml", &["ppo.seed=7".into(), "env.reward.scenario=1".into()]).unwrap();
+        let text =
+            format!("{THESIS_YAML}\nppo:\n  batch_size: 15\n  learning_rate: {{linear: 0.001}}\ntrain:\n  n_envs: 2\n");
+        let c =
+            TrainConfig::from_yaml(&text, "t.yaml", &["ppo.seed=7".into(), "env.reward.scenario=1".into()]).unwrap();
         assert_eq!((c.ppo.batch_size, c.ppo.seed, c.train.n_envs, c.sim.env.reward.scenario), (15, 7, 2, 1));
         assert_eq!(c.ppo.learning_rate, Schedule::Linear { linear: 1e-3 });
         assert_eq!(TrainConfig::from_yaml(&c.to_yaml(), "round trip", &[]).unwrap(), c);
@@ -478,7 +485,9 @@ mod robot {
         let csv = dir.join("trajectory.csv");
         rep.write_trajectory_csv(&csv).unwrap();
         let t = std::fs::read_to_string(&csv).unwrap();
-        assert!(t.starts_with("step,time,a1,a2,a3,a4,reward,tip_x,tip_y,tip_z,target_x,target_y,target_z,tip_error,F1,F2,F3,F4\n"));
+        assert!(t.starts_with(
+            "step,time,a1,a2,a3,a4,reward,tip_x,tip_y,tip_z,target_x,target_y,target_z,tip_error,F1,F2,F3,F4\n"
+        ));
         assert_eq!(t.lines().count(), 8);
         // The deterministic policy is the same on every call.
         assert_eq!(evaluate(&s.final_checkpoint, 0).unwrap(), rep);
@@ -537,7 +546,7 @@ fn thesis_run_1b_report() {
         &[format!("ppo.total_timesteps={}", 60 * episodes), format!("ppo.batch_size={batch}")],
     )
     .unwrap();
-    let dir = std::env::temp_dir().join("softrod-ppo-thesis-run");
+    let dir = std::env::temp_dir().join(format!("softrod-ppo-thesis-run-b{batch}-e{episodes}"));
     let mut gradient_steps = 0;
     let t = Instant::now();
     let s = train(&cfg, &dir, None, |p| {
@@ -548,7 +557,11 @@ fn thesis_run_1b_report() {
     })
     .unwrap();
     let wall = t.elapsed().as_secs_f64();
-    println!("{} episodes in {wall:.1} s ({:.3} s/episode); {gradient_steps} gradient steps", s.episodes, wall / s.episodes as f64);
+    println!(
+        "{} episodes in {wall:.1} s ({:.3} s/episode); {gradient_steps} gradient steps",
+        s.episodes,
+        wall / s.episodes as f64
+    );
     let rep = evaluate(&s.final_checkpoint, 0).unwrap();
     println!(
         "deterministic policy: final tip error {:.2} mm, mean over the last second {:.2} mm, return {:.3}",
