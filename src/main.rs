@@ -98,6 +98,8 @@ fn simulate(
     if record_every == 0 {
         return Err(softrod::ConfigError::new("--record-every", 0, "an integer >= 1").into());
     }
+    // Fail before simulating when the output cannot be written.
+    std::fs::File::create(out).map_err(|e| Error::Io { path: out.to_string(), message: e.to_string() })?;
     let mut sim = Simulation::new(&cfg)?;
     let count = sim.actuation.count();
     let rows = io::read_commands(commands, count)?;

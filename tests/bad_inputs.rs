@@ -1,0 +1,87 @@
+//! The bad-input catalogue: each hostile input to the command-line program gives a clear message
+//! that names the field or line, and a non-zero exit, never a panic. The README's table is this
+//! test's output (`cargo test --release --test bad_inputs -- --nocapture`).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("softrod-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(name: &str, text: &str) -> String {
+    let p = dir().join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+fn thesis_yaml() -> String {
+    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/thesis.yaml")).unwrap()
+}
+
+struct Case {
+    input: &'static str,
+    args: Vec<String>,
+    /// Every fragment must appear in stderr.
+    expect: Vec<&'static str>,
+    /// Expected exit status: 2 for errors, 0 for a warning.
+    code: i32,
+}
+
+fn simulate(config: &str, commands: &str, extra: &[&str]) -> Vec<String> {
+    let mut a: Vec<String> = vec!["simulate".into(), "--config".into(), config.into(), "--commands".into(), commands.into()];
+    a.extend(extra.iter().map(|s| s.to_string()));
+    if !extra.contains(&"--out") {
+        a.extend(["--out".into(), dir().join("out.csv").to_str().unwrap().into()]);
+    }
+    a
+}
+
+#[test]
+fn every_bad_input_gives_a_clear_error_and_no_panic() {
+    let good_cfg = write("good.yaml", &thesis_yaml());
+    let cmds = write("cmds.csv", "u1,u2,u3,u4\n0,0,1,0\n");
+    let set = |kv: &str| simulate(&good_cfg, &cmds, &["--set", Box::leak(kv.to_string().into_boxed_str())]);
+    let cases = vec![
+        Case { input: "missing field (`rod.density` absent)", args: simulate(&write("missing.yaml", &thesis_yaml().replace("  density:", "  # density:")), &cmds, &[]), expect: vec!["missing field `density`"], code: 2 },
+        Case { input: "unknown field (`rod.colour`)", args: simulate(&write("unknown.yaml", &thesis_yaml().replace("  length:", "  colour: 3\n  length:")), &cmds, &[]), expect: vec!["unknown field `colour`"], code: 2 },
+        Case { input: "wrong type (`rod.n_elements=abc`)", args: set("rod.n_elements=abc"), expect: vec!["n_elements", "invalid type"], code: 2 },
+        Case { input: "NaN (`rod.length=.nan`)", args: set("rod.length=.nan"), expect: vec!["rod.length", "NaN", "> 0"], code: 2 },
+        Case { input: "infinite (`rod.youngs_modulus=.inf`)", args: set("rod.youngs_modulus=.inf"), expect: vec!["rod.youngs_modulus", "finite"], code: 2 },
+        Case { input: "negative (`rod.radius=-0.009`)", args: set("rod.radius=-0.009"), expect: vec!["rod.radius", "> 0"], code: 2 },
+        Case { input: "zero (`rod.density=0`)", args: set("rod.density=0"), expect: vec!["rod.density", "> 0"], code: 2 },
+        Case { input: "n_elements out of range (`rod.n_elements=1`)", args: set("rod.n_elements=1"), expect: vec!["rod.n_elements", "2..=10000"], code: 2 },
+        Case { input: "zero direction (`rod.direction=[0,0,0]`)", args: set("rod.direction=[0,0,0]"), expect: vec!["rod.direction", "non-zero"], code: 2 },
+        Case { input: "normal not perpendicular (`rod.normal=[0,0.5,1]`)", args: set("rod.normal=[0,0.5,1]"), expect: vec!["rod.normal", "perpendicular"], code: 2 },
+        Case { input: "both `time.dt` and `time.dt_factor`", args: set("time.dt=1e-4"), expect: vec!["`time`", "exactly one"], code: 2 },
+        Case { input: "negative damping (`damping.constant=-1`)", args: set("damping.constant=-1"), expect: vec!["damping.constant", ">= 0"], code: 2 },
+        Case { input: "time step beyond the stability limit (`time.dt_factor=0.3`)", args: set("time.dt_factor=0.3"), expect: vec!["warning: dt", "stability limit", "blow-up"], code: 2 },
+        Case { input: "empty command file", args: simulate(&good_cfg, &write("empty.csv", ""), &[]), expect: vec!["empty.csv:1", "empty file"], code: 2 },
+        Case { input: "command header wrong", args: simulate(&good_cfg, &write("hdr.csv", "a,b,c,d\n0,0,0,0\n"), &[]), expect: vec!["hdr.csv:1", "expected `u1,u2,u3,u4`"], code: 2 },
+        Case { input: "command row too short", args: simulate(&good_cfg, &write("short.csv", "u1,u2,u3,u4\n0,0,1\n"), &[]), expect: vec!["short.csv:2", "3 values: expected 4"], code: 2 },
+        Case { input: "command outside {-1,0,1}", args: simulate(&good_cfg, &write("range.csv", "u1,u2,u3,u4\n0,0,1,0\n0,2,0,0\n"), &[]), expect: vec!["range.csv:3", "u2 = `2`", "-1, 0 or 1"], code: 2 },
+        Case { input: "command not a number", args: simulate(&good_cfg, &write("nan.csv", "u1,u2,u3,u4\n0,x,0,0\n"), &[]), expect: vec!["nan.csv:2", "u2 = `x`"], code: 2 },
+        Case {
+            input: "action outside {0,1,2} (rollout)",
+            args: vec!["rollout".into(), "--config".into(), good_cfg.clone(), "--actions".into(), write("act.csv", "a1,a2,a3,a4\n0,3,0,0\n"), "--out".into(), dir().join("r.jsonl").to_str().unwrap().into()],
+            expect: vec!["act.csv:2", "a2 = `3`"],
+            code: 2,
+        },
+        Case { input: "unwritable output path", args: simulate(&good_cfg, &cmds, &["--out", "/nonexistent-dir/out.csv"]), expect: vec!["/nonexistent-dir/out.csv", "No such file"], code: 2 },
+        Case { input: "missing config file", args: simulate("/nonexistent.yaml", &cmds, &[]), expect: vec!["/nonexistent.yaml", "No such file"], code: 2 },
+    ];
+    println!("| input | message |\n|---|---|");
+    for c in &cases {
+        let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(&c.args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(!err.contains("panicked"), "{}: panicked: {err}", c.input);
+        assert_eq!(o.status.code(), Some(c.code), "{}: {err}", c.input);
+        for e in &c.expect {
+            assert!(err.contains(e), "{}: expected `{e}` in: {err}", c.input);
+        }
+        let first = err.lines().filter(|l| l.starts_with("error") || l.starts_with("warning")).collect::<Vec<_>>().join(" / ");
+        println!("| {} | `{}` |", c.input, first.replace(dir().to_str().unwrap(), "DIR").replace('|', "\\|"));
+    }
+}
