@@ -343,6 +343,40 @@ mod tests {
         assert!(e.to_string().contains("density"), "{e}");
     }
 
+    proptest::proptest! {
+        /// Any valid config survives write -> read unchanged (floats included, bit for bit).
+        #[test]
+        fn valid_configs_round_trip(
+            n in 2usize..500,
+            length in 1e-3f64..10.0,
+            radius in 1e-4f64..0.1,
+            density in 1.0f64..1e4,
+            e in 1e2f64..1e9,
+            g in proptest::option::of(1e2f64..1e9),
+            a in 1e-3f64..0.3,
+            c in 0.0f64..1e3,
+            angle in 0.0f64..360.0,
+            steps in 1u64..5000,
+        ) {
+            let mut cfg = Config::thesis();
+            cfg.rod.n_elements = n;
+            cfg.rod.length = length;
+            cfg.rod.radius = radius;
+            cfg.rod.density = density;
+            cfg.rod.youngs_modulus = e;
+            cfg.rod.shear_modulus = g;
+            cfg.rod.normal = [angle.to_radians().cos(), angle.to_radians().sin(), 0.0];
+            cfg.time.dt_factor = Some(a);
+            cfg.damping.constant = c;
+            cfg.actuation.layout = LayoutKind::Custom;
+            cfg.actuation.angles_deg = Some(vec![angle, angle + 120.0, angle + 240.0]);
+            cfg.actuation.steps_per_control = steps;
+            cfg.validate().unwrap();
+            let back = Config::from_yaml(&cfg.to_yaml(), "round trip").unwrap();
+            proptest::prop_assert_eq!(back, cfg);
+        }
+    }
+
     #[test]
     fn stability_warning_beyond_the_limit() {
         let cfg = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["time.dt_factor=0.2".into()]).unwrap();
