@@ -22,7 +22,6 @@ pub fn kinematic_step(rod: &mut Rod, h: f64) {
     let [wx, wy, wz] = rod.omega.parts();
     let (wx, wy, wz) = (&wx[..n], &wy[..n], &wz[..n]);
     let (sn, c1) = (&mut rod.sin_scratch[..n], &mut rod.one_minus_cos_scratch[..n]);
-    let inv_guarded = &mut rod.inv_angle_scratch[..n];
     let mut beyond = false;
     for k in 0..n {
         let (a, b, c) = (h * wx[k], h * wy[k], h * wz[k]);
@@ -31,7 +30,6 @@ pub fn kinematic_step(rod: &mut Rod, h: f64) {
         let (s, o) = sin_and_one_minus_cos_series(theta);
         sn[k] = s;
         c1[k] = o;
-        inv_guarded[k] = 1.0 / (theta + 1e-14);
     }
     if beyond {
         for k in 0..n {
@@ -50,7 +48,8 @@ pub fn kinematic_step(rod: &mut Rod, h: f64) {
         (&mut q0[..n], &mut q1[..n], &mut q2[..n], &mut q3[..n], &mut q4[..n], &mut q5[..n], &mut q6[..n], &mut q7[..n], &mut q8[..n]);
     for k in 0..n {
         let (a, b, c) = (h * wx[k], h * wy[k], h * wz[k]);
-        let inv = inv_guarded[k];
+        let theta = (a * a + b * b + c * c).sqrt();
+        let inv = 1.0 / (theta + 1e-14);
         let (v0, v1, v2) = (a * inv, b * inv, c * inv);
         let (s, o) = (sn[k], c1[k]);
         // R = exp(-[v]x), entries as PyElastica's _get_rotation_matrix.

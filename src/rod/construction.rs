@@ -214,8 +214,6 @@ impl Rod {
             rotation_scratch: vec![0.0; n - 1],
             sin_scratch: vec![0.0; n],
             one_minus_cos_scratch: vec![0.0; n],
-            inv_angle_scratch: vec![0.0; n],
-            inv_dilatation: vec![0.0; n],
         };
         // As PyElastica's constructor: strains of the initial state (rest strains stay zero).
         super::strains::compute_shear_stretch_strains(&mut rod);

@@ -16,7 +16,6 @@ pub fn compute_internal_forces(rod: &mut Rod) {
     let [rx, ry, rz] = rod.rest_sigma.parts();
     let [kx, ky, kz] = rod.shear_matrix.parts();
     let e = &rod.dilatation[..n];
-    let inv_e = &mut rod.inv_dilatation[..n];
     let [nx_out, ny_out, nz_out] = rod.internal_stress.parts_mut();
     let [gx, gy, gz] = rod.global_stress_padded.parts_mut();
     let (nx_out, ny_out, nz_out) = (&mut nx_out[..n], &mut ny_out[..n], &mut nz_out[..n]);
@@ -31,7 +30,6 @@ pub fn compute_internal_forces(rod: &mut Rod) {
         nz_out[k] = nz;
         // Q^T n / e: column i of Q dotted with n.
         let ie = 1.0 / e[k];
-        inv_e[k] = ie;
         gx[k] = (q[0][k] * nx + q[3][k] * ny + q[6][k] * nz) * ie;
         gy[k] = (q[1][k] * nx + q[4][k] * ny + q[7][k] * nz) * ie;
         gz[k] = (q[2][k] * nx + q[5][k] * ny + q[8][k] * nz) * ie;
@@ -97,7 +95,7 @@ pub fn compute_internal_torques(rod: &mut Rod) {
         [nx, ny, nz],
         [wx, wy, wz],
         [jx, jy, jz],
-        [&rod.rest_lengths, &rod.inv_dilatation, &rod.dilatation_rate],
+        [&rod.rest_lengths, &rod.dilatation, &rod.dilatation_rate],
         [ox, oy, oz],
     );
 }
@@ -124,7 +122,7 @@ fn torque_pass(
     let (nx, ny, nz) = (&s[0][..n], &s[1][..n], &s[2][..n]);
     let (wx, wy, wz) = (&w[0][..n], &w[1][..n], &w[2][..n]);
     let (jx, jy, jz) = (&j[0][..n], &j[1][..n], &j[2][..n]);
-    let (l0, inv_e, de) = (&scalars[0][..n], &scalars[1][..n], &scalars[2][..n]);
+    let (l0, e, de) = (&scalars[0][..n], &scalars[1][..n], &scalars[2][..n]);
     let [ox, oy, oz] = out;
     let (ox, oy, oz) = (&mut ox[..n], &mut oy[..n], &mut oz[..n]);
     for k in 0..n {
@@ -133,7 +131,7 @@ fn torque_pass(
         let sc1 = (pz[k] * nx[k] - px[k] * nz[k]) * l0[k];
         let sc2 = (px[k] * ny[k] - py[k] * nx[k]) * l0[k];
         // J w / e, (J w / e) x w, (J w / e) de/dt / e
-        let ie = inv_e[k];
+        let ie = 1.0 / e[k];
         let (j0, j1, j2) = (jx[k] * wx[k] * ie, jy[k] * wy[k] * ie, jz[k] * wz[k] * ie);
         let tr0 = j1 * wz[k] - j2 * wy[k];
         let tr1 = j2 * wx[k] - j0 * wz[k];

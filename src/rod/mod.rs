@@ -115,10 +115,6 @@ pub struct Rod {
     /// Per element: sin and 1 - cos of the half-step rotation angle.
     pub(crate) sin_scratch: Vec<f64>,
     pub(crate) one_minus_cos_scratch: Vec<f64>,
-    /// Per element: 1 / (theta + 1e-14) of the half-step rotation angle.
-    pub(crate) inv_angle_scratch: Vec<f64>,
-    /// 1 / e_k, from the force kernel for the torque kernel.
-    pub(crate) inv_dilatation: Vec<f64>,
 }
 
 impl Rod {
