@@ -56,6 +56,72 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
     },
+    /// Train PPO on the soft robot: writes config.yaml, learning_curve.csv, updates.csv and
+    /// checkpoints into DIR, with a progress line (episodes, mean return, latest tip error, ETA).
+    Train {
+        /// Training YAML: the simulator sections plus `ppo:` and `train:` (absent: thesis defaults).
+        #[arg(long, default_value = "configs/thesis.yaml")]
+        config: String,
+        /// Output directory.
+        #[arg(long)]
+        out: String,
+        /// Continue from a checkpoint of the same config.
+        #[arg(long)]
+        resume: Option<String>,
+        /// Override a field, e.g. --set ppo.batch_size=15 --set env.reward.scenario=1 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+    },
+    /// Evaluate a checkpoint's deterministic (argmax) policy for one episode.
+    Eval {
+        #[arg(long)]
+        checkpoint: String,
+        /// Reset seed (picks the target when the target is sampled).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Trajectory CSV (step, time, actions, reward, tip, target, tip error, forces).
+        #[arg(long)]
+        out: Option<String>,
+    },
+}
+
+fn train(config: &str, out: &str, resume: Option<&str>, overrides: &[String]) -> Result<(), String> {
+    use softrod::rl::{train::TrainConfig, train as run_training};
+    let cfg = TrainConfig::load(config, overrides).map_err(|e| e.to_string())?;
+    if let Some(w) = cfg.sim.stability_warning() {
+        eprintln!("{w}");
+    }
+    let out_dir = std::path::Path::new(out);
+    std::fs::create_dir_all(out_dir).map_err(|e| format!("{out}: {e}"))?;
+    let summary = run_training(&cfg, out_dir, resume.map(std::path::Path::new), |p| {
+        eprint!("\r{}", p.line());
+    })
+    .map_err(|e| e.to_string())?;
+    eprintln!();
+    println!(
+        "{} episodes, {} steps in {:.0} s; mean return (last 100) {:.4}; latest tip error {:.3} mm; final checkpoint {}",
+        summary.episodes,
+        summary.timesteps,
+        summary.wall_time.as_secs_f64(),
+        summary.mean_return,
+        summary.last_tip_error * 1e3,
+        summary.final_checkpoint.display()
+    );
+    Ok(())
+}
+
+fn eval(checkpoint: &str, seed: u64, out: Option<&str>) -> Result<(), String> {
+    let r = softrod::rl::evaluate(checkpoint, seed).map_err(|e| e.to_string())?;
+    if let Some(path) = out {
+        r.write_trajectory_csv(path).map_err(|e| e.to_string())?;
+    }
+    println!("final tip error: {:.4} mm", r.final_tip_error * 1e3);
+    println!("mean tip error over the last second: {:.4} mm", r.mean_tip_error_last_second * 1e3);
+    println!("return: {:.6}", r.ret);
+    if let Some(b) = &r.blowup {
+        println!("the episode blew up: {b}");
+    }
+    Ok(())
 }
 
 fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrides: &[String]) -> Result<(), Error> {
@@ -139,7 +205,13 @@ fn main() -> ExitCode {
             simulate(&config, &commands, record_every, &out, hold_steps, &overrides, &initial_forces)
         }
         Command::Rollout { config, actions, out, seed, overrides } => rollout(&config, &actions, &out, seed, &overrides),
+        Command::Train { config, out, resume, overrides } => return exit(train(&config, &out, resume.as_deref(), &overrides)),
+        Command::Eval { checkpoint, seed, out } => return exit(eval(&checkpoint, seed, out.as_deref())),
     };
+    exit(r.map_err(|e| e.to_string()))
+}
+
+fn exit(r: Result<(), String>) -> ExitCode {
     match r {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -329,6 +329,19 @@ fn corrupt_and_mismatched_checkpoints_are_clear_errors() {
     ck.config.gamma = 2.0;
     let e = error_text(Ppo::load(write("gamma.ckpt", &softrod::rl::checkpoint::encode(&ck))));
     assert!(e.contains("gamma"), "{e}");
+    // Consistent files describing impossible learners are errors, not panics.
+    let mut ck = ppo.to_checkpoint();
+    ck.action_space = ActionSpace::MultiDiscrete(vec![3, 0]);
+    assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("MultiDiscrete"));
+    let mut ck = ppo.to_checkpoint();
+    ck.config.policy_net = vec![usize::MAX / 2, usize::MAX / 2];
+    assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("too large"));
+    let mut ck = ppo.to_checkpoint();
+    ck.action_space = ActionSpace::Box { low: vec![1.0], high: vec![0.0] };
+    assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("low <= high"));
+    let mut ck = ppo.to_checkpoint();
+    ck.rng = serde_json::from_str(r#"{"s": [0, 0, 0, 0]}"#).unwrap();
+    assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("all zero"));
     // Valid checksum over text that is not the checkpoint schema.
     let payload = b"{\"config\": 3}";
     let mut bad = format!(

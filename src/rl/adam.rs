@@ -1,8 +1,10 @@
 //! Adam (Kingma and Ba 2015) in PyTorch's arrangement, which Stable-Baselines3 uses with
 //! eps = 1e-5 and betas (0.9, 0.999), no weight decay:
 //!
-//!   t += 1;  m = b1 m + (1 - b1) g;  v = b2 v + (1 - b2) g^2
-//!   p -= (lr / (1 - b1^t)) m / (sqrt(v) / sqrt(1 - b2^t) + eps)
+//! ```text
+//! t += 1;  m = b1 m + (1 - b1) g;  v = b2 v + (1 - b2) g^2
+//! p -= (lr / (1 - b1^t)) m / (sqrt(v) / sqrt(1 - b2^t) + eps)
+//! ```
 
 use serde::{Deserialize, Serialize};
 

@@ -1,12 +1,14 @@
 //! The rollout buffer (Stable-Baselines3 `RolloutBuffer`): n_steps x n_envs transitions, their
 //! GAE(lambda) advantages and returns, and minibatches by index.
 //!
-//! GAE (Schulman et al. 2016), backwards over t with episode_start[t] marking that s_t began a
-//! new episode (so s_{t+1} does not follow s_t when episode_start[t+1] = 1):
+//! GAE (Schulman et al. 2016), backwards over t with `episode_start[t]` marking that s_t began a
+//! new episode (so s_{t+1} does not follow s_t when `episode_start[t+1] = 1`):
 //!
-//!   nonterminal = 1 - episode_start[t+1]   (for the last step: 1 - done after the rollout)
-//!   delta_t = r_t + gamma V(s_{t+1}) nonterminal - V(s_t)
-//!   A_t = delta_t + gamma lambda nonterminal A_{t+1};   return_t = A_t + V(s_t)
+//! ```text
+//! nonterminal = 1 - episode_start[t+1]   (for the last step: 1 - done after the rollout)
+//! delta_t = r_t + gamma V(s_{t+1}) nonterminal - V(s_t)
+//! A_t = delta_t + gamma lambda nonterminal A_{t+1};   return_t = A_t + V(s_t)
+//! ```
 //!
 //! A time-limit truncation is not a terminal state: the collector has already added
 //! gamma V(final observation) to that step's reward, so cutting the recursion there is right.

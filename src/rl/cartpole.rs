@@ -1,9 +1,11 @@
 //! CartPole-v1 from its published equations (Barto, Sutton and Anderson 1983, with the dynamics
 //! as documented for Gymnasium's `CartPole-v1`): a pole hinged on a cart, force +-10 N.
 //!
-//!   temp  = (F + m_p l thdot^2 sin th) / (m_c + m_p)
-//!   thacc = (g sin th - cos th temp) / (l (4/3 - m_p cos^2 th / (m_c + m_p)))
-//!   xacc  = temp - m_p l thacc cos th / (m_c + m_p)
+//! ```text
+//! temp  = (F + m_p l thdot^2 sin th) / (m_c + m_p)
+//! thacc = (g sin th - cos th temp) / (l (4/3 - m_p cos^2 th / (m_c + m_p)))
+//! xacc  = temp - m_p l thacc cos th / (m_c + m_p)
+//! ```
 //!
 //! with g = 9.8, m_c = 1.0, m_p = 0.1, l = 0.5 (half the pole length), explicit Euler with
 //! tau = 0.02 s (positions first, from the old velocities). Observation (x, xdot, th, thdot);

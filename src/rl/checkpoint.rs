@@ -5,7 +5,9 @@
 //! File layout: one header line, then compact JSON (f64 values are written shortest-round-trip and
 //! parsed with serde_json's `float_roundtrip`, so every bit survives):
 //!
-//!   softrod-ppo-checkpoint 1 fnv1a64=<16 hex digits> bytes=<payload length>\n<payload>
+//! ```text
+//! softrod-ppo-checkpoint 1 fnv1a64=<16 hex digits> bytes=<payload length>\n<payload>
+//! ```
 //!
 //! The checksum (FNV-1a, 64 bit) and the length catch truncated and damaged files; the version
 //! catches files written by an incompatible build. Every failure names the file and the reason.
@@ -116,6 +118,9 @@ impl Ppo {
     /// The learner a checkpoint describes, after checking that its parts fit together.
     pub fn from_checkpoint(ck: Checkpoint) -> Result<Self, RlError> {
         ck.config.validate()?;
+        if ck.rng.state() == [0; 4] {
+            return Err(RlError::Mismatch("random-stream state is all zero (xoshiro256++ would stay at zero)".into()));
+        }
         let policy = ActorCritic::with_params(
             ck.obs_dim,
             &ck.action_space,

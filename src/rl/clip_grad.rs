@@ -1,7 +1,9 @@
 //! Global gradient-norm clipping over all parameters of both networks (PyTorch's
 //! `clip_grad_norm_`, called by Stable-Baselines3 with max_norm 0.5 before every Adam step):
 //!
-//!   n = sqrt(sum g^2);  g *= min(1, max_norm / (n + 1e-6))
+//! ```text
+//! n = sqrt(sum g^2);  g *= min(1, max_norm / (n + 1e-6))
+//! ```
 
 /// Scales `grad` in place; returns the norm before clipping.
 pub fn clip_grad_norm(grad: &mut [f64], max_norm: f64) -> f64 {

@@ -2,11 +2,11 @@
 //!
 //! - [`MultiCategorical`] (Stable-Baselines3 `MultiCategoricalDistribution`, and `Discrete` as one
 //!   entry): one head of sum(nvec) logits split into independent categoricals;
-//!   log pi(a) = sum_k log softmax(z_k)[a_k], H = sum_k H_k. Deterministic action = argmax per entry.
+//!   `log pi(a) = sum_k log softmax(z_k)[a_k]`, `H = sum_k H_k`. Deterministic action = argmax per entry.
 //! - [`DiagGaussian`] (SB3 `DiagGaussianDistribution`): mean = head output, one state-independent
 //!   log_std parameter per action dimension;
-//!   log pi(a) = sum_i [-(a_i - mu_i)^2 / (2 sigma_i^2) - log sigma_i - log(2 pi) / 2],
-//!   H = sum_i [1/2 + log(2 pi) / 2 + log sigma_i]. Deterministic action = mu.
+//!   `log pi(a) = sum_i [-(a_i - mu_i)^2 / (2 sigma_i^2) - log sigma_i - log(2 pi) / 2]`,
+//!   `H = sum_i [1/2 + log(2 pi) / 2 + log sigma_i]`. Deterministic action = mu.
 //!
 //! Each `backward` turns per-sample dL/dlog_prob and dL/dentropy into dL/dhead (and dL/dlog_std).
 
@@ -61,7 +61,7 @@ impl MultiCategorical {
         CategoricalStats { log_p }
     }
 
-    /// sum_k log p_k[a_k] per row; `actions` hold choice indices as f64.
+    /// `sum_k log p_k[a_k]` per row; `actions` hold choice indices as f64.
     pub fn log_prob(&self, st: &CategoricalStats, actions: ArrayView2<f64>) -> Array1<f64> {
         Array1::from_iter(
             st.log_p

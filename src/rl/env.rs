@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 pub enum ActionSpace {
     /// One choice in 0..n.
     Discrete(usize),
-    /// Entry k in 0..nvec[k].
+    /// Entry k in `0..nvec[k]`.
     MultiDiscrete(Vec<usize>),
     /// Continuous, within [low, high] per dimension (the policy's sample is clipped to it).
     Box { low: Vec<f64>, high: Vec<f64> },

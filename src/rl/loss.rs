@@ -1,12 +1,14 @@
 //! The PPO objective of Stable-Baselines3 (Schulman et al. 2017) on one minibatch of B samples,
 //! and its derivatives with respect to each sample's log pi(a|s), V(s) and entropy:
 //!
-//!   A = (A - mean A) / (std A + 1e-8)       (unbiased std; skipped when B = 1)
-//!   ratio = exp(log pi - log pi_old)
-//!   policy_loss  = -mean(min(A ratio, A clamp(ratio, 1 - c, 1 + c)))
-//!   value_loss   = mean((R - V)^2)                  (no 1/2, no value clipping)
-//!   entropy_loss = -mean(H)
-//!   loss = policy_loss + ent_coef entropy_loss + vf_coef value_loss
+//! ```text
+//! A = (A - mean A) / (std A + 1e-8)       (unbiased std; skipped when B = 1)
+//! ratio = exp(log pi - log pi_old)
+//! policy_loss  = -mean(min(A ratio, A clamp(ratio, 1 - c, 1 + c)))
+//! value_loss   = mean((R - V)^2)                  (no 1/2, no value clipping)
+//! entropy_loss = -mean(H)
+//! loss = policy_loss + ent_coef entropy_loss + vf_coef value_loss
+//! ```
 //!
 //! At a tie of the min (ratio inside the clip range) PyTorch sends half the gradient to each
 //! branch and the clamp passes it, which sums to the unclipped gradient; outside the range the

@@ -4,9 +4,9 @@
 //! Read in this order: [`mlp`] (layers, forward/backward) and [`init`] (orthogonal init),
 //! [`distributions`] (MultiDiscrete categorical, diagonal Gaussian), [`policy`] (actor-critic),
 //! [`buffer`] (rollouts, GAE), [`loss`] (clipped surrogate), [`adam`], [`clip_grad`],
-//! [`schedule`], [`ppo`] (the loop), [`checkpoint`]. [`env`] is the trait PPO trains on and
+//! [`schedule`], [`ppo`] (the loop), [`checkpoint`]. [`env`](mod@env) is the trait PPO trains on and
 //! [`cartpole`] a reference task for it; [`robot`] adapts the soft-robot environment and
-//! [`train`] holds `train` / `evaluate` for the command line.
+//! [`train`](mod@train) holds `train` / `evaluate` for the command line.
 //!
 //! ```
 //! use softrod::rl::{cartpole::CartPole, env::Vectorized, Ppo, PpoConfig};

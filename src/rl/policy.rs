@@ -101,6 +101,7 @@ impl ActorCritic {
         vf_hidden: &[usize],
         params: Vec<f64>,
     ) -> Result<Self, RlError> {
+        Self::check_shape(obs_dim, action_space, pi_hidden, vf_hidden)?;
         let mut ac = Self::shape(obs_dim, action_space, pi_hidden, vf_hidden);
         let want = ac.n_params();
         if params.len() != want {
@@ -112,6 +113,52 @@ impl ActorCritic {
         }
         ac.params = params;
         Ok(ac)
+    }
+
+    /// Errors unless the observation size and action space can make a policy, and the
+    /// parameter count fits in memory addresses (so no arithmetic on a bad file can overflow).
+    pub fn check_shape(
+        obs_dim: usize,
+        action_space: &ActionSpace,
+        pi_hidden: &[usize],
+        vf_hidden: &[usize],
+    ) -> Result<(), RlError> {
+        let bad = |m: String| Err(RlError::Mismatch(m));
+        if obs_dim == 0 {
+            return bad("observation dimension 0".into());
+        }
+        match action_space {
+            ActionSpace::Discrete(0) => return bad("Discrete(0) action space".into()),
+            ActionSpace::MultiDiscrete(n) if n.is_empty() || n.contains(&0) => {
+                return bad(format!("MultiDiscrete({n:?}) needs one or more entries, each >= 1"))
+            }
+            ActionSpace::Box { low, high } => {
+                let ordered = low.iter().zip(high).all(|(l, h)| l <= h);
+                if low.is_empty() || low.len() != high.len() || !ordered {
+                    return bad("a Box action space needs low <= high, of one equal length >= 1 (no NaN)".into());
+                }
+            }
+            _ => {}
+        }
+        let head = match action_space {
+            ActionSpace::Discrete(n) => Some(*n),
+            ActionSpace::MultiDiscrete(n) => n.iter().try_fold(0usize, |s, &k| s.checked_add(k)),
+            ActionSpace::Box { low, .. } => Some(low.len()),
+        };
+        // sum over layers of n_in n_out + n_out, with overflow checks.
+        let count = |hidden: &[usize], out: usize| -> Option<usize> {
+            let mut sizes = vec![obs_dim];
+            sizes.extend_from_slice(hidden);
+            sizes.push(out);
+            sizes.windows(2).try_fold(0usize, |s, w| s.checked_add(w[0].checked_mul(w[1])?.checked_add(w[1])?))
+        };
+        let total = head.and_then(|h| count(pi_hidden, h)?.checked_add(count(vf_hidden, 1)?)?.checked_add(h));
+        if total.is_none_or(|t| t > isize::MAX as usize / 8) {
+            return bad(format!(
+                "the networks (obs {obs_dim}, policy {pi_hidden:?}, value {vf_hidden:?}) are too large"
+            ));
+        }
+        Ok(())
     }
 
     fn shape(obs_dim: usize, action_space: &ActionSpace, pi_hidden: &[usize], vf_hidden: &[usize]) -> Self {

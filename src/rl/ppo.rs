@@ -269,19 +269,7 @@ impl Ppo {
     /// policy is drawn from `Rng::new(config.seed)`.
     pub fn new(config: PpoConfig, obs_dim: usize, action_space: ActionSpace) -> Result<Self, RlError> {
         config.validate()?;
-        if obs_dim == 0 {
-            return Err(RlError::Mismatch("observation dimension 0".into()));
-        }
-        match &action_space {
-            ActionSpace::Discrete(0) => return Err(RlError::Mismatch("Discrete(0) action space".into())),
-            ActionSpace::MultiDiscrete(n) if n.is_empty() || n.contains(&0) => {
-                return Err(RlError::Mismatch(format!("MultiDiscrete({n:?}) needs entries >= 1")))
-            }
-            ActionSpace::Box { low, high } if low.is_empty() || low.len() != high.len() => {
-                return Err(RlError::Mismatch("Box action space needs low and high of one equal length >= 1".into()))
-            }
-            _ => {}
-        }
+        ActorCritic::check_shape(obs_dim, &action_space, &config.policy_net, &config.value_net)?;
         let mut rng = Rng::new(config.seed);
         let policy = ActorCritic::new(
             obs_dim,
