@@ -86,18 +86,33 @@ enum Command {
 }
 
 fn train(config: &str, out: &str, resume: Option<&str>, overrides: &[String]) -> Result<(), String> {
-    use softrod::rl::{train::TrainConfig, train as run_training};
+    use softrod::rl::{train::TrainConfig, train_until};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
     let cfg = TrainConfig::load(config, overrides).map_err(|e| e.to_string())?;
     if let Some(w) = cfg.sim.stability_warning() {
         eprintln!("{w}");
     }
     let out_dir = std::path::Path::new(out);
     std::fs::create_dir_all(out_dir).map_err(|e| format!("{out}: {e}"))?;
-    let summary = run_training(&cfg, out_dir, resume.map(std::path::Path::new), |p| {
+    // Ctrl-C (SIGINT): finish the update in progress, write final.ckpt, exit; --resume continues.
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(|e| format!("installing the Ctrl-C handler: {e}"))?;
+    let summary = train_until(&cfg, out_dir, resume.map(std::path::Path::new), &stop, |p| {
         eprint!("\r{}", p.line());
     })
     .map_err(|e| e.to_string())?;
     eprintln!();
+    if summary.interrupted {
+        println!(
+            "interrupted after {} episodes; checkpoint {} (continue with --resume {})",
+            summary.episodes,
+            summary.final_checkpoint.display(),
+            summary.final_checkpoint.display()
+        );
+        return Ok(());
+    }
     println!(
         "{} episodes, {} steps in {:.0} s; mean return (last 100) {:.4}; latest tip error {:.3} mm; final checkpoint {}",
         summary.episodes,

@@ -42,4 +42,4 @@ pub use env::{ActionSpace, Env, VecEnv, Vectorized};
 pub use error::RlError;
 pub use ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 pub use schedule::Schedule;
-pub use train::{evaluate, train, EvalReport, Progress, TrainConfig};
+pub use train::{evaluate, train, train_until, EvalReport, Progress, TrainConfig};

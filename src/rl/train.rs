@@ -36,6 +36,7 @@ use std::collections::VecDeque;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// The `train:` section.
@@ -227,6 +228,8 @@ pub struct TrainSummary {
     pub last_tip_error: f64,
     pub final_checkpoint: PathBuf,
     pub wall_time: Duration,
+    /// Stopped early by the stop flag (the final checkpoint can be resumed).
+    pub interrupted: bool,
 }
 
 const CURVE_HEADER: &str = "episode,timesteps,update,env,return,length,final_tip_error,terminated,truncated";
@@ -281,6 +284,19 @@ pub fn train(
     cfg: &TrainConfig,
     out_dir: &Path,
     resume: Option<&Path>,
+    progress: impl FnMut(&Progress),
+) -> Result<TrainSummary, RlError> {
+    train_until(cfg, out_dir, resume, &AtomicBool::new(false), progress)
+}
+
+/// [`train`], stopping early when `stop` becomes true (e.g. on Ctrl-C): the update in progress
+/// finishes, `final.ckpt` is written and the summary says `interrupted`. Resuming from that
+/// checkpoint with the same config continues to the same result as an uninterrupted run.
+pub fn train_until(
+    cfg: &TrainConfig,
+    out_dir: &Path,
+    resume: Option<&Path>,
+    stop: &AtomicBool,
     mut progress: impl FnMut(&Progress),
 ) -> Result<TrainSummary, RlError> {
     let start = Instant::now();
@@ -312,7 +328,12 @@ pub fn train(
     let mut recent: VecDeque<f64> = VecDeque::with_capacity(100);
     let mut last_tip_error = f64::NAN;
     let steps_at_start = ppo.counters.num_timesteps;
+    let mut interrupted = false;
     while !ppo.done() {
+        if stop.load(Ordering::SeqCst) {
+            interrupted = true;
+            break;
+        }
         let episodes_before = ppo.counters.episodes;
         let stats = ppo.iterate(&mut env)?;
         let update = ppo.counters.iterations;
@@ -382,6 +403,7 @@ pub fn train(
         last_tip_error,
         final_checkpoint,
         wall_time: start.elapsed(),
+        interrupted,
     })
 }
 
