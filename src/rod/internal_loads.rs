@@ -151,10 +151,11 @@ mod tests {
     fn rest_state_has_zero_internal_loads() {
         let mut rod = Rod::straight(&RodParams::thesis()).unwrap();
         rod.compute_internal_loads();
-        // 1e-14 is added to every length, so the rest strain is -1e-14/l0 ~ -3e-12: loads of
-        // order E A 3e-12 ~ 4e-11 N at most.
+        // The 1e-14 length guard cancels in sigma = e Q t - d3 (e t = dx / l0 up to rounding), so
+        // the rest strain is round-off: a few ulps of 1, times EA = 12.7 N, bounds the forces.
+        let ea = rod.shear_matrix.z[0];
         for f in rod.internal_forces.to_vec() {
-            assert!(f.iter().all(|x| x.abs() < 1e-10), "{f:?}");
+            assert!(f.iter().all(|x| x.abs() <= 4.0 * f64::EPSILON * ea), "{f:?}");
         }
         for t in rod.internal_torques.to_vec() {
             assert!(t.iter().all(|x| x.abs() < 1e-14), "{t:?}");
