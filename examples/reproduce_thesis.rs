@@ -5,15 +5,19 @@
 //!
 //! Stages (names for --only): `axial` (45 Pa, appendix A), `dt` (time-step sweep), `damping`
 //! (damping sweep), `single` (single action, figure 4.2), `ramp` (chapter 3 ramp), `flex`
-//! (n = 30/40/50), and the PPO runs `1`, `2`, `3`, `1B`, `2B`, `3B`, `4` (section 5 of the design).
-//! `--quick` runs every stage shortened (smoke test of a few minutes).
+//! (n = 30/40/50): these run by default (about 15 s). The seven PPO runs of the thesis, `1`, `2`,
+//! `3`, `1B`, `2B`, `3B`, `4` (12000 episodes in all, about 40 CPU-minutes; the runs go in
+//! parallel on the rayon pool), run with `--ppo` or when named in `--only`.
+//! `--quick` shortens every stage (PPO runs: 3 episodes each) as a smoke test.
 
+use softrod::report::{Figure, Series};
 use softrod::{Config, Simulation};
 use std::fmt::Write as _;
 use std::time::Instant;
 
 struct Options {
     quick: bool,
+    ppo: bool,
     only: Option<Vec<String>>,
     out: String,
     seeds: usize,
@@ -21,12 +25,13 @@ struct Options {
 }
 
 fn parse_args() -> Result<Options, String> {
-    let mut o = Options { quick: false, only: None, out: "report".into(), seeds: 1, threads: 0 };
+    let mut o = Options { quick: false, ppo: false, only: None, out: "report".into(), seeds: 1, threads: 0 };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |name: &str| args.next().ok_or_else(|| format!("{name} needs a value"));
         match a.as_str() {
             "--quick" => o.quick = true,
+            "--ppo" => o.ppo = true,
             "--only" => o.only = Some(value("--only")?.split(',').map(|s| s.trim().to_string()).collect()),
             "--out" => o.out = value("--out")?,
             "--seeds" => {
@@ -37,7 +42,7 @@ fn parse_args() -> Result<Options, String> {
             }
             "--threads" => o.threads = value("--threads")?.parse().map_err(|_| "--threads: an integer".to_string())?,
             "--help" | "-h" => {
-                println!("{}", include_str!("reproduce_thesis.rs").lines().take(11).map(|l| l.trim_start_matches("//!")).collect::<Vec<_>>().join("\n"));
+                println!("{}", include_str!("reproduce_thesis.rs").lines().take(13).map(|l| l.trim_start_matches("//!")).collect::<Vec<_>>().join("\n"));
                 std::process::exit(0);
             }
             other => return Err(format!("unknown option `{other}` (see --help)")),
@@ -140,23 +145,40 @@ fn damping(o: &Options, rows: &mut Vec<Row>) {
     }
 }
 
+/// Tip x and z (mm) against time from a recorded simulation, as two figure series.
+fn tip_figure(o: &Options, name: &str, title: &str, sim: &Simulation) {
+    let Some(rec) = &sim.recorder else { return };
+    let x: Vec<(f64, f64)> = rec.samples.iter().map(|s| (s.time, s.tip_position[0] * 1e3)).collect();
+    let z: Vec<(f64, f64)> = rec.samples.iter().map(|s| (s.time, s.tip_position[2] * 1e3)).collect();
+    for (series, axis) in [(x, "x"), (z, "z")] {
+        let fig = Figure::new(format!("{title}: tip {axis}"), "time (s)", format!("tip {axis} (mm)")).with(Series::line("softrod", series));
+        if let Err(e) = fig.save_png(format!("{}/{name}_tip_{axis}.png", o.out)) {
+            eprintln!("warning: figure {name}: {e}");
+        }
+    }
+}
+
 fn single(o: &Options, rows: &mut Vec<Row>) {
     let mut sim = Simulation::new(&Config::thesis()).unwrap();
+    sim.record(100, false);
     sim.control_step(&[0, 0, 1, 0]).unwrap();
     sim.actuation.set_commands(&[]).unwrap();
     sim.run(if o.quick { 10_000 } else { 59_060 }).unwrap();
     let tip = sim.tip();
     let thesis = [0.927e-3, 0.0, 100.07e-3];
+    tip_figure(o, "single_action", "Single action on F3 (fig. 4.2)", &sim);
     let label = format!("tip at {:.2} s", sim.time);
     rows.push(row("single action (fig. 4.2)", &label, "[0.927, 0, 100.07] mm (10.01 s)", mm(tip), format!("{:.3} mm", dist(tip, thesis) * 1e3)));
 }
 
 fn ramp(o: &Options, rows: &mut Vec<Row>) {
     let mut sim = Simulation::new(&Config::thesis()).unwrap();
+    sim.record(100, false);
     sim.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
     sim.run(19_800).unwrap();
     sim.actuation.set_commands(&[]).unwrap();
     sim.run(if o.quick { 1_000 } else { 40_260 }).unwrap();
+    tip_figure(o, "ramp", "F3 ramp to 0.198 N (ch. 3)", &sim);
     let target = [0.0592, 0.0, 0.0783];
     rows.push(row(
         "ramp to 0.198 N (ch. 3)",
@@ -186,6 +208,119 @@ fn flex(o: &Options, rows: &mut Vec<Row>) {
     rows.push(row("flexibility (ch. 3)", "lateral reach grows with n", "yes", if grows { "yes".into() } else { "no".into() }, String::new()));
 }
 
+/// One PPO run of the thesis (DESIGN.md section 5).
+struct PpoRun {
+    name: &'static str,
+    scenario: u8,
+    target: [f64; 3],
+    batch: usize,
+    episodes: u64,
+    thesis_tip_mm: f64,
+    thesis_return: Option<f64>,
+    thesis_mean_return: f64,
+}
+
+const TARGET_A: [f64; 3] = [0.0, -0.0836, 0.0462];
+const TARGET_B: [f64; 3] = [0.0592, 0.0, 0.0783];
+
+const PPO_RUNS: [PpoRun; 7] = [
+    PpoRun { name: "1", scenario: 1, target: TARGET_A, batch: 60, episodes: 500, thesis_tip_mm: 2.03, thesis_return: Some(-2.31), thesis_mean_return: -2.46 },
+    PpoRun { name: "2", scenario: 2, target: TARGET_A, batch: 60, episodes: 500, thesis_tip_mm: 18.0, thesis_return: Some(-2.55), thesis_mean_return: -2.58 },
+    PpoRun { name: "3", scenario: 3, target: TARGET_A, batch: 60, episodes: 500, thesis_tip_mm: 6.0, thesis_return: Some(-1.82), thesis_mean_return: -2.22 },
+    PpoRun { name: "1B", scenario: 3, target: TARGET_B, batch: 60, episodes: 1500, thesis_tip_mm: 5.6, thesis_return: Some(-1.22), thesis_mean_return: -1.30 },
+    PpoRun { name: "2B", scenario: 3, target: TARGET_B, batch: 30, episodes: 1500, thesis_tip_mm: 9.0, thesis_return: Some(-1.11), thesis_mean_return: -1.20 },
+    PpoRun { name: "3B", scenario: 3, target: TARGET_B, batch: 20, episodes: 1500, thesis_tip_mm: 6.0, thesis_return: Some(-1.04), thesis_mean_return: -1.22 },
+    PpoRun { name: "4", scenario: 3, target: TARGET_B, batch: 15, episodes: 6000, thesis_tip_mm: 0.3, thesis_return: None, thesis_mean_return: -1.13 },
+];
+
+/// What one seed of one run gave.
+struct PpoResult {
+    tip_mm: f64,
+    ret: f64,
+    mean_return_last_100: f64,
+}
+
+fn ppo_run(o: &Options, run: &PpoRun, seed: u64) -> Result<PpoResult, String> {
+    use softrod::rl::{evaluate, train, TrainConfig};
+    let episodes = if o.quick { 3 } else { run.episodes };
+    let t = run.target;
+    let overrides = vec![
+        format!("env.reward.scenario={}", run.scenario),
+        format!("env.target.position=[{}, {}, {}]", t[0], t[1], t[2]),
+        format!("ppo.batch_size={}", run.batch),
+        format!("ppo.total_timesteps={}", episodes * 60),
+        format!("ppo.seed={seed}"),
+        "train.checkpoint_every=0".to_string(),
+    ];
+    let cfg = TrainConfig::from_yaml(&Config::thesis().to_yaml(), "thesis", &overrides).map_err(|e| e.to_string())?;
+    let dir = std::path::PathBuf::from(&o.out).join(format!("ppo_run{}_seed{seed}", run.name));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let mut last = Instant::now();
+    let summary = train(&cfg, &dir, None, |p| {
+        if last.elapsed().as_secs_f64() > 30.0 {
+            last = Instant::now();
+            eprintln!("  run {} seed {seed}: {}", run.name, p.line());
+        }
+    })
+    .map_err(|e| e.to_string())?;
+    let eval = evaluate(&summary.final_checkpoint, 0).map_err(|e| e.to_string())?;
+    eval.write_trajectory_csv(dir.join("deterministic_episode.csv")).map_err(|e| e.to_string())?;
+    // Position error against time (x, y, z and norm), as the thesis plots it.
+    let pts = |f: &dyn Fn(&softrod::rl::train::EvalStep) -> f64| eval.trajectory.iter().map(|s| (s.time, f(s) * 1e3)).collect::<Vec<_>>();
+    let fig = Figure::new(format!("Run {} (seed {seed}): deterministic policy", run.name), "time (s)", "position error (mm)")
+        .with(Series::line("x", pts(&|s| s.tip[0] - s.target[0])))
+        .with(Series::line("y", pts(&|s| s.tip[1] - s.target[1])))
+        .with(Series::line("z", pts(&|s| s.tip[2] - s.target[2])))
+        .with(Series::line("norm", pts(&|s| s.tip_error)));
+    let _ = fig.save_png(dir.join("position_error.png"));
+    // Learning curve: one dot per episode and moving averages over 50 and 100 episodes.
+    let returns: Vec<f64> = std::fs::read_to_string(dir.join("learning_curve.csv"))
+        .map_err(|e| e.to_string())?
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(4).and_then(|v| v.parse().ok()))
+        .collect();
+    let dots: Vec<(f64, f64)> = returns.iter().enumerate().map(|(i, r)| ((i + 1) as f64, *r)).collect();
+    let moving = |w: usize| -> Vec<(f64, f64)> {
+        (w..=returns.len()).map(|i| (i as f64, returns[i - w..i].iter().sum::<f64>() / w as f64)).collect()
+    };
+    let fig = Figure::new(format!("Run {} (seed {seed}): learning curve", run.name), "episode", "return")
+        .with(Series::points("episode return", dots))
+        .with(Series::line("mean of 50", moving(50)))
+        .with(Series::line("mean of 100", moving(100)));
+    let _ = fig.save_png(dir.join("learning_curve.png"));
+    Ok(PpoResult { tip_mm: eval.final_tip_error * 1e3, ret: eval.ret, mean_return_last_100: summary.mean_return })
+}
+
+fn ppo_stage(o: &Options, runs: &[&PpoRun], rows: &mut Vec<Row>) {
+    use rayon::prelude::*;
+    let jobs: Vec<(&PpoRun, u64)> = runs.iter().flat_map(|r| (0..o.seeds as u64).map(move |s| (*r, s))).collect();
+    eprintln!("PPO: {} training runs on {} threads", jobs.len(), rayon::current_num_threads());
+    let results: Vec<Result<PpoResult, String>> = jobs.par_iter().map(|(r, s)| ppo_run(o, r, *s)).collect();
+    for run in runs {
+        let mine: Vec<&PpoResult> = jobs.iter().zip(&results).filter(|((r, _), _)| r.name == run.name).filter_map(|(_, x)| x.as_ref().ok()).collect();
+        for ((r, s), x) in jobs.iter().zip(&results) {
+            if let (true, Err(e)) = (r.name == run.name, x) {
+                eprintln!("run {} seed {s}: {e}", r.name);
+            }
+        }
+        if mine.is_empty() {
+            continue;
+        }
+        let mut tips: Vec<f64> = mine.iter().map(|x| x.tip_mm).collect();
+        tips.sort_by(f64::total_cmp);
+        let median = tips[tips.len() / 2];
+        let spread = if tips.len() > 1 { format!(" (min {:.2}, max {:.2}, {} seeds)", tips[0], tips[tips.len() - 1], tips.len()) } else { String::new() };
+        let label = format!("scenario {}, batch {}, {} episodes{}", run.scenario, run.batch, if o.quick { 3 } else { run.episodes }, if o.quick { " (quick)" } else { "" });
+        rows.push(row(&format!("PPO run {}", run.name), &format!("final tip error, {label}"), &format!("{} mm", run.thesis_tip_mm), format!("{median:.2} mm{spread}"), format!("{:+.2} mm", median - run.thesis_tip_mm)));
+        let ret = mine[0].ret;
+        let thesis_ret = run.thesis_return.map_or("n/a".to_string(), |r| format!("{r}"));
+        rows.push(row(&format!("PPO run {}", run.name), "return of the final policy (seed 0)", &thesis_ret, format!("{ret:.3}"), run.thesis_return.map_or(String::new(), |r| format!("{:+.3}", ret - r))));
+        let m = mine[0].mean_return_last_100;
+        rows.push(row(&format!("PPO run {}", run.name), "mean return, last 100 episodes (seed 0)", &format!("{}", run.thesis_mean_return), format!("{m:.3}"), format!("{:+.3}", m - run.thesis_mean_return)));
+    }
+}
+
 fn main() {
     let o = match parse_args() {
         Ok(o) => o,
@@ -208,6 +343,7 @@ fn main() {
     let selected: Vec<&Stage> =
         stages.iter().filter(|s| o.only.as_ref().is_none_or(|only| only.iter().any(|x| x == s.name))).collect();
     let start = Instant::now();
+    std::fs::create_dir_all(&o.out).expect("create the output directory");
     let mut rows = Vec::new();
     for (i, s) in selected.iter().enumerate() {
         let t = Instant::now();
@@ -217,11 +353,25 @@ fn main() {
         let eta = done / (i + 1) as f64 * (selected.len() - i - 1) as f64;
         eprintln!(" {:.1} s (elapsed {:.0} s, ETA {:.0} s)", t.elapsed().as_secs_f64(), done, eta);
     }
-    let _ = o.seeds;
+    let ppo_runs: Vec<&PpoRun> = PPO_RUNS
+        .iter()
+        .filter(|r| match &o.only {
+            Some(only) => only.iter().any(|x| x == r.name),
+            None => o.ppo,
+        })
+        .collect();
+    if !ppo_runs.is_empty() {
+        let t = Instant::now();
+        eprintln!("[PPO] runs {}", ppo_runs.iter().map(|r| r.name).collect::<Vec<_>>().join(", "));
+        ppo_stage(&o, &ppo_runs, &mut rows);
+        eprintln!("[PPO] {:.0} s", t.elapsed().as_secs_f64());
+    }
     std::fs::create_dir_all(&o.out).expect("create the output directory");
     let mut md = String::new();
     writeln!(md, "# softrod vs the thesis\n").unwrap();
-    writeln!(md, "Written by `cargo run --release --example reproduce_thesis{}` in {:.0} s.\n", if o.quick { " -- --quick" } else { "" }, start.elapsed().as_secs_f64()).unwrap();
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let args = if args.is_empty() { String::new() } else { format!(" -- {}", args.join(" ")) };
+    writeln!(md, "Written by `cargo run --release --example reproduce_thesis{args}` in {:.0} s.\n", start.elapsed().as_secs_f64()).unwrap();
     writeln!(md, "| experiment | quantity | thesis | softrod | difference |\n|---|---|---|---|---|").unwrap();
     for r in &rows {
         writeln!(md, "| {} | {} | {} | {} | {} |", r.experiment, r.quantity, r.thesis, r.softrod, r.difference).unwrap();
