@@ -39,6 +39,40 @@ fn simulate(config: &str, commands: &str, extra: &[&str]) -> Vec<String> {
     a
 }
 
+fn eval(checkpoint: &str) -> Vec<String> {
+    vec!["eval".into(), "--checkpoint".into(), checkpoint.into()]
+}
+
+/// A real checkpoint (two episodes of training), written once per test run.
+fn real_checkpoint() -> PathBuf {
+    let out = dir().join("tiny-run");
+    if !out.join("final.ckpt").exists() {
+        let ok = Command::new(env!("CARGO_BIN_EXE_softrod"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["train", "--out"])
+            .arg(&out)
+            .args(["--set", "ppo.total_timesteps=120", "--set", "train.checkpoint_every=0"])
+            .output()
+            .unwrap();
+        assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    }
+    out.join("final.ckpt")
+}
+
+/// The real checkpoint with its format version changed to 2.
+fn other_version() -> String {
+    let text = std::fs::read_to_string(real_checkpoint()).unwrap();
+    let (header, body) = text.split_once('\n').unwrap();
+    let header = header.replacen("softrod-ppo-checkpoint 1", "softrod-ppo-checkpoint 2", 1);
+    write("v2.ckpt", &format!("{header}\n{body}"))
+}
+
+/// The real checkpoint cut in half.
+fn truncated() -> String {
+    let text = std::fs::read_to_string(real_checkpoint()).unwrap();
+    write("cut.ckpt", &text[..text.len() / 2])
+}
+
 #[test]
 fn every_bad_input_gives_a_clear_error_and_no_panic() {
     let good_cfg = write("good.yaml", &thesis_yaml());
@@ -71,6 +105,9 @@ fn every_bad_input_gives_a_clear_error_and_no_panic() {
         },
         Case { input: "unwritable output path", args: simulate(&good_cfg, &cmds, &["--out", "/nonexistent-dir/out.csv"]), expect: vec!["/nonexistent-dir/out.csv", "No such file"], code: 2 },
         Case { input: "missing config file", args: simulate("/nonexistent.yaml", &cmds, &[]), expect: vec!["/nonexistent.yaml", "No such file"], code: 2 },
+        Case { input: "checkpoint that is not one", args: eval(&write("garbage.ckpt", "not a checkpoint")), expect: vec!["garbage.ckpt", "not a softrod PPO checkpoint"], code: 2 },
+        Case { input: "checkpoint from another version", args: eval(&other_version()), expect: vec!["v2.ckpt", "version"], code: 2 },
+        Case { input: "checkpoint truncated", args: eval(&truncated()), expect: vec!["cut.ckpt"], code: 2 },
     ];
     println!("| input | message |\n|---|---|");
     for c in &cases {
