@@ -8,17 +8,36 @@ use std::io::Write;
 /// Reads a command file: header `u1,...,uK` (K = `count`), then one row per control step with
 /// values in {-1, 0, 1}. Blank lines and lines starting with `#` are skipped.
 pub fn read_commands(path: &str, count: usize) -> Result<Vec<Vec<i8>>, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
-    parse_commands(&text, path, count)
+    parse_commands(&read_text(path)?, path, count)
 }
 
 /// As [`read_commands`], from text.
 pub fn parse_commands(text: &str, path: &str, count: usize) -> Result<Vec<Vec<i8>>, Error> {
+    parse_table(text, path, "u", count, |v: i8| (-1..=1).contains(&v), "-1, 0 or 1", "command")
+}
+
+/// Reads a whole file as text; the error names the file.
+pub fn read_text(path: &str) -> Result<String, Error> {
+    std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })
+}
+
+/// A table of small integers: header `{prefix}1,...,{prefix}K`, then rows of K values each
+/// passing `allowed` (described by `allowed_text` in errors). Blank lines and lines starting with
+/// `#` are skipped; errors name the file and the 1-based line. Commands and actions use it.
+pub fn parse_table<T: std::str::FromStr + Copy>(
+    text: &str,
+    path: &str,
+    prefix: &str,
+    count: usize,
+    allowed: impl Fn(T) -> bool,
+    allowed_text: &str,
+    what: &str,
+) -> Result<Vec<Vec<T>>, Error> {
     let err = |line: usize, message: String| Error::Parse { path: path.into(), line, message };
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let expected: Vec<String> = (1..=count).map(|i| format!("u{i}")).collect();
+    let expected: Vec<String> = (1..=count).map(|i| format!("{prefix}{i}")).collect();
     let (hl, header) = lines.next().ok_or_else(|| err(1, format!("empty file: expected the header {}", expected.join(","))))?;
-    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
     if cols != expected {
         return Err(err(hl + 1, format!("header `{}`: expected `{}`", header.trim(), expected.join(","))));
     }
@@ -30,15 +49,15 @@ pub fn parse_commands(text: &str, path: &str, count: usize) -> Result<Vec<Vec<i8
         }
         let mut row = Vec::with_capacity(count);
         for (c, f) in fields.iter().enumerate() {
-            match f.parse::<i8>() {
-                Ok(v) if (-1..=1).contains(&v) => row.push(v),
-                _ => return Err(err(i + 1, format!("u{} = `{f}`: allowed -1, 0 or 1", c + 1))),
+            match f.parse::<T>() {
+                Ok(v) if allowed(v) => row.push(v),
+                _ => return Err(err(i + 1, format!("{prefix}{} = `{f}`: allowed {allowed_text}", c + 1))),
             }
         }
         rows.push(row);
     }
     if rows.is_empty() {
-        return Err(err(hl + 1, "no command rows after the header".into()));
+        return Err(err(hl + 1, format!("no {what} rows after the header")));
     }
     Ok(rows)
 }

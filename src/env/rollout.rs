@@ -16,39 +16,12 @@ use std::io::Write;
 
 /// Reads an actions file (see the module doc) for `count` actuators.
 pub fn read_actions(path: &str, count: usize) -> Result<Vec<Vec<u8>>, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
-    parse_actions(&text, path, count)
+    parse_actions(&crate::io::read_text(path)?, path, count)
 }
 
 /// As [`read_actions`], from text (`path` names it in errors, with the 1-based line).
 pub fn parse_actions(text: &str, path: &str, count: usize) -> Result<Vec<Vec<u8>>, Error> {
-    let err = |line: usize, message: String| Error::Parse { path: path.into(), line, message };
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let expected: Vec<String> = (1..=count).map(|i| format!("a{i}")).collect();
-    let (hl, header) = lines.next().ok_or_else(|| err(1, format!("empty file: expected the header {}", expected.join(","))))?;
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cols != expected {
-        return Err(err(hl + 1, format!("header `{}`: expected `{}`", header.trim(), expected.join(","))));
-    }
-    let mut rows = Vec::new();
-    for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != count {
-            return Err(err(i + 1, format!("{} values: expected {count}", fields.len())));
-        }
-        let mut row = Vec::with_capacity(count);
-        for (c, f) in fields.iter().enumerate() {
-            match f.parse::<u8>() {
-                Ok(v) if v <= 2 => row.push(v),
-                _ => return Err(err(i + 1, format!("a{} = `{f}`: allowed 0 (keep), 1 (increase) or 2 (decrease)", c + 1))),
-            }
-        }
-        rows.push(row);
-    }
-    if rows.is_empty() {
-        return Err(err(hl + 1, "no action rows after the header".into()));
-    }
-    Ok(rows)
+    crate::io::parse_table(text, path, "a", count, |v: u8| v <= 2, "0 (keep), 1 (increase) or 2 (decrease)", "action")
 }
 
 #[derive(Serialize)]
