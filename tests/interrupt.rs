@@ -35,7 +35,7 @@ fn sigint_then_resume_equals_an_uninterrupted_run() {
     assert!(train(&a, None).stderr(Stdio::null()).status().unwrap().success());
 
     let b = out("b");
-    let mut child = train(&b, None).stderr(Stdio::null()).stdout(Stdio::piped()).spawn().unwrap();
+    let child = train(&b, None).stderr(Stdio::null()).stdout(Stdio::piped()).spawn().unwrap();
     let start = Instant::now();
     while episodes(&b) < 5 {
         assert!(start.elapsed() < Duration::from_secs(120), "training did not start");
