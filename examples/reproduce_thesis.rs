@@ -294,9 +294,11 @@ fn ppo_run(o: &Options, run: &PpoRun, seed: u64) -> Result<PpoResult, String> {
 
 fn ppo_stage(o: &Options, runs: &[&PpoRun], rows: &mut Vec<Row>) {
     use rayon::prelude::*;
-    let jobs: Vec<(&PpoRun, u64)> = runs.iter().flat_map(|r| (0..o.seeds as u64).map(move |s| (*r, s))).collect();
+    let mut jobs: Vec<(&PpoRun, u64)> = runs.iter().flat_map(|r| (0..o.seeds as u64).map(move |s| (*r, s))).collect();
+    // Longest runs first, one job per task, so the threads finish together.
+    jobs.sort_by_key(|(r, _)| std::cmp::Reverse(r.episodes));
     eprintln!("PPO: {} training runs on {} threads", jobs.len(), rayon::current_num_threads());
-    let results: Vec<Result<PpoResult, String>> = jobs.par_iter().map(|(r, s)| ppo_run(o, r, *s)).collect();
+    let results: Vec<Result<PpoResult, String>> = jobs.par_iter().with_max_len(1).map(|(r, s)| ppo_run(o, r, *s)).collect();
     for run in runs {
         let mine: Vec<&PpoResult> = jobs.iter().zip(&results).filter(|((r, _), _)| r.name == run.name).filter_map(|(_, x)| x.as_ref().ok()).collect();
         for ((r, s), x) in jobs.iter().zip(&results) {
