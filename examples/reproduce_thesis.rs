@@ -6,7 +6,7 @@
 //! Stages (names for --only): `axial` (45 Pa, appendix A), `dt` (time-step sweep), `damping`
 //! (damping sweep), `single` (single action, figure 4.2), `ramp` (chapter 3 ramp), `flex`
 //! (n = 30/40/50): these run by default (about 15 s). The seven PPO runs of the thesis, `1`, `2`,
-//! `3`, `1B`, `2B`, `3B`, `4` (12000 episodes in all, about 40 CPU-minutes; the runs go in
+//! `3`, `1B`, `2B`, `3B`, `4` (12000 episodes in all, 15 minutes on 2 cores; the runs go in
 //! parallel on the rayon pool), run with `--ppo` or when named in `--only`.
 //! `--quick` shortens every stage (PPO runs: 3 episodes each) as a smoke test.
 

@@ -371,6 +371,8 @@ mod tests {
             cfg.actuation.layout = LayoutKind::Custom;
             cfg.actuation.angles_deg = Some(vec![angle, angle + 120.0, angle + 240.0]);
             cfg.actuation.steps_per_control = steps;
+            // The target must lie within 10 rod lengths of the base: put it on the axis.
+            cfg.env.target.position = [0.0, 0.0, 0.5 * length];
             cfg.validate().unwrap();
             let back = Config::from_yaml(&cfg.to_yaml(), "round trip").unwrap();
             proptest::prop_assert_eq!(back, cfg);
