@@ -15,6 +15,20 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// Uniform integer in 0..n (n >= 1) from a stream of u64 draws, without modulo bias: draws
+/// below 2^64 mod n are rejected, so the accepted range holds a whole number of copies of 0..n.
+/// Shared by [`SplitMix64`] and the PPO generator.
+#[inline]
+pub fn below_by(n: u64, mut next: impl FnMut() -> u64) -> u64 {
+    let reject = n.wrapping_neg() % n;
+    loop {
+        let x = next();
+        if x >= reject {
+            return x % n;
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SplitMix64 {
     state: u64,
@@ -42,13 +56,7 @@ impl SplitMix64 {
     /// rejected, so the accepted range is a whole number of copies of 0..n.
     pub fn below(&mut self, n: u64) -> u64 {
         assert!(n > 0, "below(0)");
-        let reject = n.wrapping_neg() % n;
-        loop {
-            let x = self.next_u64();
-            if x >= reject {
-                return x % n;
-            }
-        }
+        below_by(n, || self.next_u64())
     }
 
     /// Uniform in [0, 1) with 53 random bits.

@@ -3,6 +3,7 @@
 //! Flood, OOPSLA 2014). The state is four u64 words, so a checkpoint stores it exactly and a
 //! resumed run draws the same numbers as an uninterrupted one. Not for cryptography.
 
+use crate::env::rng::{below_by, SplitMix64};
 use serde::{Deserialize, Serialize};
 
 /// xoshiro256++ generator. Every draw of a training run (initial weights, sampled actions,
@@ -12,20 +13,11 @@ pub struct Rng {
     s: [u64; 4],
 }
 
-/// SplitMix64 step: state += golden-ratio increment, output = a 64-bit finaliser of the state.
-fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 impl Rng {
     /// The four state words are four SplitMix64 outputs of `seed` (never all zero).
     pub fn new(seed: u64) -> Self {
-        let mut sm = seed;
-        let s = [splitmix64(&mut sm), splitmix64(&mut sm), splitmix64(&mut sm), splitmix64(&mut sm)];
+        let mut sm = SplitMix64::new(seed);
+        let s = [sm.next_u64(), sm.next_u64(), sm.next_u64(), sm.next_u64()];
         Self { s }
     }
 
@@ -59,13 +51,7 @@ impl Rng {
     /// so the accepted range holds a whole number of copies of 0..n.
     pub fn below(&mut self, n: u64) -> u64 {
         assert!(n > 0, "Rng::below(0)");
-        let reject = n.wrapping_neg() % n;
-        loop {
-            let x = self.next_u64();
-            if x >= reject {
-                return x % n;
-            }
-        }
+        below_by(n, || self.next_u64())
     }
 
     /// Standard normal by Box-Muller: sqrt(-2 ln u1) cos(2 pi u2), u1 in (0, 1], u2 in [0, 1).
@@ -94,9 +80,9 @@ mod tests {
     #[test]
     fn splitmix64_reference_values() {
         // First outputs of SplitMix64 from seed 0 (the reference C implementation).
-        let mut s = 0u64;
-        assert_eq!(splitmix64(&mut s), 0xE220_A839_7B1D_CDAF);
-        assert_eq!(splitmix64(&mut s), 0x6E78_9E6A_A1B9_65F4);
+        let mut s = SplitMix64::new(0);
+        assert_eq!(s.next_u64(), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(s.next_u64(), 0x6E78_9E6A_A1B9_65F4);
     }
 
     #[test]
