@@ -5,6 +5,7 @@
 //! damped about 4 / r0^2 ~ 5e4 times faster than translation: for the thesis rod with c = 0.1 the
 //! bending rates decay at ~4938 1/s, and c >= 10 suppresses bending altogether.
 
+use crate::lanes::Lane;
 use crate::rod::Rod;
 use crate::soa::Vectors;
 
@@ -15,8 +16,6 @@ pub struct AnalyticalLinearDamper {
     rotational: Vectors,
     /// ln of `rotational` (= -c dt m_e / J_ii), for the power with the dilatation.
     log_rotational: Vectors,
-    /// Per-element factor r^e of the axis being damped (scratch).
-    factor: Vec<f64>,
 }
 
 /// Range of the series in [`pow_near_one_series`].
@@ -25,8 +24,10 @@ const POW_SERIES_LIMIT: f64 = 1e-3;
 /// r^e = r exp(d) with d = (e - 1) ln r, by a 6-term series for exp(d): exact to round-off for
 /// |d| < 1e-3 (first omitted term < 2e-21 relative).
 #[inline(always)]
-fn pow_near_one_series(r: f64, d: f64) -> f64 {
-    r * (1.0 + d * (1.0 + d * 0.5 * (1.0 + d * (1.0 / 3.0) * (1.0 + d * 0.25 * (1.0 + d * 0.2)))))
+fn pow_near_one_series<L: Lane>(r: L, d: L) -> L {
+    let c = L::splat;
+    let one = c(1.0);
+    r * (one + d * (one + d * c(0.5) * (one + d * c(1.0 / 3.0) * (one + d * c(0.25) * (one + d * c(0.2))))))
 }
 
 /// r^e from r and ln r, for any e: the series near e = 1, exp(e ln r) elsewhere.
@@ -52,7 +53,24 @@ impl AnalyticalLinearDamper {
             std::array::from_fn(|i| -damping_constant * dt * element_mass[k] * ij[i])
         });
         let rotational = Vectors::from_fn(n, |k| log_rotational.get(k).map(f64::exp));
-        Self { translational: (-damping_constant * dt).exp(), rotational, log_rotational, factor: vec![0.0; n] }
+        Self { translational: (-damping_constant * dt).exp(), rotational, log_rotational }
+    }
+
+    /// The per-step rotational factor r^e of one element (lane), from r = exp(-c dt m_e / J_ii),
+    /// its log and the dilatation e: the series on lanes where it is exact, exp elsewhere.
+    #[inline(always)]
+    pub(crate) fn rotational_factor<L: Lane>(r: L, ln_r: L, e: L) -> L {
+        let d = (e - L::splat(1.0)) * ln_r;
+        if d.abs().all_lt(POW_SERIES_LIMIT) {
+            pow_near_one_series(r, d)
+        } else {
+            r.zip3_map(ln_r, e, pow_near_one)
+        }
+    }
+
+    /// (r, ln r) per axis: the arrays [`Self::rotational_factor`] reads.
+    pub(crate) fn rotational_parts(&self) -> ([&[f64]; 3], [&[f64]; 3]) {
+        (self.rotational.parts(), self.log_rotational.parts())
     }
 
     /// The per-step velocity factor exp(-c dt).
@@ -60,37 +78,21 @@ impl AnalyticalLinearDamper {
         self.translational
     }
 
-    /// v *= exp(-c dt) ; omega_i *= r_i^e (PyElastica: np.power), by the series for e near 1
-    /// on every element, or by exp for all when one is outside its range.
-    #[inline(always)]
-    pub fn dampen_rates(&mut self, rod: &mut Rod) {
+    /// v *= exp(-c dt) ; omega_i *= r_i^e (PyElastica: np.power), with r^e by the series for
+    /// e near 1 where it is exact to round-off. (The stepper fuses this into its kick,
+    /// [`crate::integrator::kick_and_damp`].)
+    pub fn dampen_rates(&self, rod: &mut Rod) {
         let c = self.translational;
         for comp in rod.velocity.parts_mut() {
             for v in comp.iter_mut() {
                 *v *= c;
             }
         }
-        let n = rod.n;
-        let e = &rod.dilatation[..n];
-        let f = &mut self.factor[..n];
+        let (r, l) = self.rotational_parts();
         for axis in 0..3 {
-            let r = &self.rotational.parts()[axis][..n];
-            let l = &self.log_rotational.parts()[axis][..n];
-            let mut beyond = false;
-            for k in 0..n {
-                let d = (e[k] - 1.0) * l[k];
-                beyond |= !(d.abs() < POW_SERIES_LIMIT);
-                f[k] = pow_near_one_series(r[k], d);
-            }
-            if beyond {
-                // Only for strong damping (e.g. c = 1000), where the factor underflows toward 0.
-                for k in 0..n {
-                    f[k] = pow_near_one(r[k], l[k], e[k]);
-                }
-            }
-            let w = &mut rod.omega.parts_mut()[axis][..n];
-            for k in 0..n {
-                w[k] *= f[k];
+            for k in 0..rod.n {
+                let e = rod.dilatation[k];
+                rod.omega.parts_mut()[axis][k] *= Self::rotational_factor(r[axis][k], l[axis][k], e);
             }
         }
     }

@@ -1,85 +1,107 @@
 //! Position Verlet, split as PyElastica splits it: two kinematic half-steps around one
 //! dynamic step. See [`crate::sim::Simulation::step`] for the full sequence.
 
+use crate::damping::AnalyticalLinearDamper;
+use crate::lanes::{at3, for_each_block, in3, out3, Block, In, Lane, Out};
 use crate::rod::Rod;
 use crate::so3::{sin_and_one_minus_cos_series, SERIES_ANGLE};
 
 /// x += h v ; Q <- exp(-h [omega]x) Q, with omega local, so each director turns by |omega| h
 /// about it. The rotation is [`crate::so3::exp_neg_skew`] (PyElastica's Rodrigues map with its
-/// 1e-14 guard) evaluated for all elements at once: the sin / 1 - cos series for every element,
-/// then libm for the rare elements turning faster than the series' range.
-#[inline(always)]
+/// 1e-14 guard) evaluated for all elements at once: the sin / 1 - cos series, or libm for an
+/// element turning faster than the series' range (rare).
 pub fn kinematic_step(rod: &mut Rod, h: f64) {
-    let nn = rod.n + 1;
-    for c in 0..3 {
-        let v = &rod.velocity.parts()[c][..nn];
-        let x = &mut rod.position.parts_mut()[c][..nn];
-        for j in 0..nn {
-            x[j] += h * v[j];
-        }
+    kinematic_step_lanes::<f64>(rod, h);
+}
+
+/// [`kinematic_step`] on lanes of `W`.
+#[inline(always)]
+pub(crate) fn kinematic_step_lanes<W: Lane>(rod: &mut Rod, h: f64) {
+    let (n, nn) = (rod.n, rod.n + 1);
+    let mut drift = Drift { len: nn, h, x: out3(rod.position.parts_mut(), nn), v: in3(rod.velocity.parts(), nn) };
+    for_each_block::<W, _>(&mut drift);
+    let mut turn = Turn { len: n, h, w: in3(rod.omega.parts(), n), q: rod.director.m.each_mut().map(|c| Out::new(c, n)) };
+    for_each_block::<W, _>(&mut turn);
+}
+
+/// x += h v on nodes.
+struct Drift<'a> {
+    len: usize,
+    h: f64,
+    x: [Out<'a>; 3],
+    v: [In<'a>; 3],
+}
+
+impl Block for Drift<'_> {
+    fn len(&self) -> usize {
+        self.len
     }
-    let n = rod.n;
-    let [wx, wy, wz] = rod.omega.parts();
-    let (wx, wy, wz) = (&wx[..n], &wy[..n], &wz[..n]);
-    let (sn, c1) = (&mut rod.sin_scratch[..n], &mut rod.one_minus_cos_scratch[..n]);
-    let mut beyond = false;
-    for k in 0..n {
-        let (a, b, c) = (h * wx[k], h * wy[k], h * wz[k]);
-        let theta = (a * a + b * b + c * c).sqrt();
-        beyond |= theta >= SERIES_ANGLE;
-        let (s, o) = sin_and_one_minus_cos_series(theta);
-        sn[k] = s;
-        c1[k] = o;
-    }
-    if beyond {
-        for k in 0..n {
-            let (a, b, c) = (h * wx[k], h * wy[k], h * wz[k]);
-            let theta = (a * a + b * b + c * c).sqrt();
-            if theta >= SERIES_ANGLE {
-                let (s, co) = theta.sin_cos();
-                sn[k] = s;
-                c1[k] = 1.0 - co;
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, k: usize) {
+        let h = L::splat(self.h);
+        // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            for c in 0..3 {
+                let x = self.x[c].at::<L>(k) + h * self.v[c].at::<L>(k);
+                self.x[c].set(k, x);
             }
         }
     }
-    let q = &mut rod.director.m;
-    let [q0, q1, q2, q3, q4, q5, q6, q7, q8] = q;
-    let (q0, q1, q2, q3, q4, q5, q6, q7, q8) =
-        (&mut q0[..n], &mut q1[..n], &mut q2[..n], &mut q3[..n], &mut q4[..n], &mut q5[..n], &mut q6[..n], &mut q7[..n], &mut q8[..n]);
-    for k in 0..n {
-        let (a, b, c) = (h * wx[k], h * wy[k], h * wz[k]);
+}
+
+/// Q <- exp(-h [omega]x) Q on elements.
+struct Turn<'a> {
+    len: usize,
+    h: f64,
+    w: [In<'a>; 3],
+    q: [Out<'a>; 9],
+}
+
+impl Block for Turn<'_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, k: usize) {
+        // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        let [wx, wy, wz] = unsafe { at3::<L>(&self.w, k) };
+        let h = L::splat(self.h);
+        let (a, b, c) = (h * wx, h * wy, h * wz);
         let theta = (a * a + b * b + c * c).sqrt();
-        let inv = 1.0 / (theta + 1e-14);
+        let (s, o) = if theta.any_ge(SERIES_ANGLE) {
+            let s = theta.map(|t| if t >= SERIES_ANGLE { t.sin() } else { sin_and_one_minus_cos_series(t).0 });
+            let o = theta.map(|t| if t >= SERIES_ANGLE { 1.0 - t.cos() } else { sin_and_one_minus_cos_series(t).1 });
+            (s, o)
+        } else {
+            sin_and_one_minus_cos_series(theta)
+        };
+        let one = L::splat(1.0);
+        let inv = one / (theta + L::splat(1e-14));
         let (v0, v1, v2) = (a * inv, b * inv, c * inv);
-        let (s, o) = (sn[k], c1[k]);
         // R = exp(-[v]x), entries as PyElastica's _get_rotation_matrix.
-        let r00 = 1.0 - o * (v1 * v1 + v2 * v2);
-        let r11 = 1.0 - o * (v0 * v0 + v2 * v2);
-        let r22 = 1.0 - o * (v0 * v0 + v1 * v1);
+        let r00 = one - o * (v1 * v1 + v2 * v2);
+        let r11 = one - o * (v0 * v0 + v2 * v2);
+        let r22 = one - o * (v0 * v0 + v1 * v1);
         let r01 = s * v2 + o * v0 * v1;
         let r10 = -s * v2 + o * v0 * v1;
         let r02 = -s * v1 + o * v0 * v2;
         let r20 = s * v1 + o * v0 * v2;
         let r12 = s * v0 + o * v1 * v2;
         let r21 = -s * v0 + o * v1 * v2;
-        // Q <- R Q, column by column.
-        let (a0, a1, a2) = (q0[k], q3[k], q6[k]);
-        q0[k] = r00 * a0 + r01 * a1 + r02 * a2;
-        q3[k] = r10 * a0 + r11 * a1 + r12 * a2;
-        q6[k] = r20 * a0 + r21 * a1 + r22 * a2;
-        let (a0, a1, a2) = (q1[k], q4[k], q7[k]);
-        q1[k] = r00 * a0 + r01 * a1 + r02 * a2;
-        q4[k] = r10 * a0 + r11 * a1 + r12 * a2;
-        q7[k] = r20 * a0 + r21 * a1 + r22 * a2;
-        let (a0, a1, a2) = (q2[k], q5[k], q8[k]);
-        q2[k] = r00 * a0 + r01 * a1 + r02 * a2;
-        q5[k] = r10 * a0 + r11 * a1 + r12 * a2;
-        q8[k] = r20 * a0 + r21 * a1 + r22 * a2;
+        // Q <- R Q, column by column (column j holds entries j, 3 + j, 6 + j).
+        for j in 0..3 {
+            // SAFETY: as above.
+            unsafe {
+                let (a0, a1, a2) = (self.q[j].at::<L>(k), self.q[3 + j].at::<L>(k), self.q[6 + j].at::<L>(k));
+                self.q[j].set(k, r00 * a0 + r01 * a1 + r02 * a2);
+                self.q[3 + j].set(k, r10 * a0 + r11 * a1 + r12 * a2);
+                self.q[6 + j].set(k, r20 * a0 + r21 * a1 + r22 * a2);
+            }
+        }
     }
 }
 
-/// v += dt a ; omega += dt alpha.
-#[inline(always)]
+/// v += dt a ; omega += dt alpha (no damping; the validation suite's free-rod stepping).
 pub fn dynamic_step(rod: &mut Rod, dt: f64) {
     for c in 0..3 {
         let a = &rod.acceleration.parts()[c];
@@ -89,6 +111,110 @@ pub fn dynamic_step(rod: &mut Rod, dt: f64) {
         let al = &rod.alpha.parts()[c];
         for (w, a) in rod.omega.parts_mut()[c].iter_mut().zip(al.iter()) {
             *w += dt * a;
+        }
+    }
+}
+
+/// The stepper's kick, fused in one pass per grid: a = (F_int + F_ext) / m ;
+/// alpha = J^-1 (tau_int + tau_ext) e ; v <- (v + dt a) exp(-c dt) ;
+/// omega_i <- (omega_i + dt alpha_i) r_i^e (the damper, [`AnalyticalLinearDamper::dampen_rates`]).
+/// Equal, bit for bit, to `update_accelerations`, `dynamic_step`, `dampen_rates` in sequence;
+/// the clamped base's rates are zeroed by the caller afterwards (zero stays zero when damped).
+pub fn kick_and_damp(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper) {
+    kick_and_damp_lanes::<f64>(rod, dt, damper);
+}
+
+/// [`kick_and_damp`] on lanes of `W`.
+#[inline(always)]
+pub(crate) fn kick_and_damp_lanes<W: Lane>(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper) {
+    let (n, nn) = (rod.n, rod.n + 1);
+    let mut nodes = NodeKick {
+        len: nn,
+        dt,
+        damping: damper.translational_factor(),
+        internal: in3(rod.internal_forces.parts(), nn),
+        external: in3(rod.external_forces.parts(), nn),
+        inv_mass: In::new(&rod.inv_mass, nn),
+        acceleration: out3(rod.acceleration.parts_mut(), nn),
+        velocity: out3(rod.velocity.parts_mut(), nn),
+    };
+    for_each_block::<W, _>(&mut nodes);
+    let (r, ln_r) = damper.rotational_parts();
+    let mut elements = ElementKick {
+        len: n,
+        dt,
+        r: in3(r, n),
+        ln_r: in3(ln_r, n),
+        internal: in3(rod.internal_torques.parts(), n),
+        external: in3(rod.external_torques.parts(), n),
+        inv_inertia: in3(rod.inv_inertia.parts(), n),
+        dilatation: In::new(&rod.dilatation, n),
+        alpha: out3(rod.alpha.parts_mut(), n),
+        omega: out3(rod.omega.parts_mut(), n),
+    };
+    for_each_block::<W, _>(&mut elements);
+}
+
+struct NodeKick<'a> {
+    len: usize,
+    dt: f64,
+    damping: f64,
+    internal: [In<'a>; 3],
+    external: [In<'a>; 3],
+    inv_mass: In<'a>,
+    acceleration: [Out<'a>; 3],
+    velocity: [Out<'a>; 3],
+}
+
+impl Block for NodeKick<'_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, j: usize) {
+        // SAFETY: j + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            let (dt, c, im) = (L::splat(self.dt), L::splat(self.damping), self.inv_mass.at::<L>(j));
+            for i in 0..3 {
+                let a = (self.internal[i].at::<L>(j) + self.external[i].at::<L>(j)) * im;
+                self.acceleration[i].set(j, a);
+                let v = (self.velocity[i].at::<L>(j) + dt * a) * c;
+                self.velocity[i].set(j, v);
+            }
+        }
+    }
+}
+
+struct ElementKick<'a> {
+    len: usize,
+    dt: f64,
+    r: [In<'a>; 3],
+    ln_r: [In<'a>; 3],
+    internal: [In<'a>; 3],
+    external: [In<'a>; 3],
+    inv_inertia: [In<'a>; 3],
+    dilatation: In<'a>,
+    alpha: [Out<'a>; 3],
+    omega: [Out<'a>; 3],
+}
+
+impl Block for ElementKick<'_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, k: usize) {
+        // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            let (dt, e) = (L::splat(self.dt), self.dilatation.at::<L>(k));
+            for i in 0..3 {
+                let torque = self.internal[i].at::<L>(k) + self.external[i].at::<L>(k);
+                let alpha = self.inv_inertia[i].at::<L>(k) * torque * e;
+                self.alpha[i].set(k, alpha);
+                let f = AnalyticalLinearDamper::rotational_factor(self.r[i].at::<L>(k), self.ln_r[i].at::<L>(k), e);
+                let w = (self.omega[i].at::<L>(k) + dt * alpha) * f;
+                self.omega[i].set(k, w);
+            }
         }
     }
 }

@@ -27,6 +27,7 @@ pub mod env;
 pub mod error;
 pub mod integrator;
 pub mod io;
+pub mod lanes;
 pub mod report;
 pub mod rl;
 pub mod rod;

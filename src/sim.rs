@@ -5,7 +5,8 @@ use crate::boundary::OneEndFixed;
 use crate::config::Config;
 use crate::damping::AnalyticalLinearDamper;
 use crate::error::{BlowUp, BlowUpReason, ConfigError};
-use crate::integrator::{dynamic_step, kinematic_step};
+use crate::integrator::{kick_and_damp_lanes, kinematic_step_lanes};
+use crate::lanes::Lane;
 use crate::rod::Rod;
 use crate::vec3::{sub, V3};
 
@@ -96,7 +97,7 @@ impl Simulation {
     /// One time step (DESIGN.md section 2):
     /// 1. x, Q half drift; t += dt/2; clamp values. 2. internal loads at the half step.
     /// 3. actuation (forces first follow their commands) and the tip load. 4. v, omega kick.
-    /// 5. clamp rates, then damp. 6. x, Q half drift; t += dt/2; clamp values. 7. record; zero
+    /// 5. damp, clamp rates (the kick and the damping are one fused pass). 6. x, Q half drift; t += dt/2; clamp values. 7. record; zero
     /// external loads. Then a blow-up check: every node finite and within 10 L of the base.
     ///
     /// The kernels are compiled twice, for AVX2 and for baseline x86-64 / other targets, and
@@ -110,32 +111,32 @@ impl Simulation {
                 return self.finish_step();
             }
         }
-        self.step_kernels();
+        self.step_kernels::<f64>();
         self.finish_step()
     }
 
     /// The step without the AVX2 dispatch (baseline instructions); for the same-bits test.
     #[cfg(test)]
     fn step_portable(&mut self) -> Result<(), BlowUp> {
-        self.step_kernels();
+        self.step_kernels::<f64>();
         self.finish_step()
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn step_avx2(&mut self) {
-        self.step_kernels();
+        self.step_kernels::<crate::lanes::Avx2>();
     }
 
     #[inline(always)]
-    fn step_kernels(&mut self) {
+    fn step_kernels<W: Lane>(&mut self) {
         let h = 0.5 * self.dt;
         let rod = &mut self.rod;
-        kinematic_step(rod, h);
+        kinematic_step_lanes::<W>(rod, h);
         self.time += h;
         self.boundary.constrain_values(rod);
 
-        rod.compute_internal_loads();
+        rod.compute_internal_loads_lanes::<W>();
         self.actuation.update_forces();
         self.actuation.apply(rod);
         if self.tip_load != [0.0; 3] {
@@ -144,12 +145,10 @@ impl Simulation {
             rod.external_forces.y[tip] += self.tip_load[1];
             rod.external_forces.z[tip] += self.tip_load[2];
         }
-        rod.update_accelerations();
-        dynamic_step(rod, self.dt);
+        kick_and_damp_lanes::<W>(rod, self.dt, &self.damper);
         self.boundary.constrain_rates(rod);
-        self.damper.dampen_rates(rod);
 
-        kinematic_step(rod, h);
+        kinematic_step_lanes::<W>(rod, h);
         self.time += h;
         self.boundary.constrain_values(rod);
         self.steps += 1;

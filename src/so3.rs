@@ -4,6 +4,7 @@
 //! Conventions (PyElastica's): a director matrix `Q` has the directors d1, d2, d3 as its rows,
 //! so `Q v_global = v_local`. Angular velocities and curvatures are in local components.
 
+use crate::lanes::Lane;
 use crate::vec3::{dot, M3, V3};
 
 /// `exp(-[v]x)`, the matrix that turns a director matrix by the local rotation vector `v`:
@@ -45,14 +46,16 @@ pub const SERIES_ANGLE: f64 = 1e-2;
 
 /// (sin t, 1 - cos t) by their Taylor series; exact to round-off for t < [`SERIES_ANGLE`].
 #[inline(always)]
-pub fn sin_and_one_minus_cos_series(t: f64) -> (f64, f64) {
+pub fn sin_and_one_minus_cos_series<L: Lane>(t: L) -> (L, L) {
     // Multiplications by the reciprocals (not divisions): the rounding of a correction term of
     // relative size t^2 < 1e-4 is invisible in the sum.
+    let c = L::splat;
+    let one = c(1.0);
     let t2 = t * t;
-    let s = t * (1.0 - t2 * (1.0 / 6.0) * (1.0 - t2 * (1.0 / 20.0) * (1.0 - t2 * (1.0 / 42.0) * (1.0 - t2 * (1.0 / 72.0)))));
-    let c1 = 0.5
+    let s = t * (one - t2 * c(1.0 / 6.0) * (one - t2 * c(1.0 / 20.0) * (one - t2 * c(1.0 / 42.0) * (one - t2 * c(1.0 / 72.0)))));
+    let c1 = c(0.5)
         * t2
-        * (1.0 - t2 * (1.0 / 12.0) * (1.0 - t2 * (1.0 / 30.0) * (1.0 - t2 * (1.0 / 56.0) * (1.0 - t2 * (1.0 / 90.0)))));
+        * (one - t2 * c(1.0 / 12.0) * (one - t2 * c(1.0 / 30.0) * (one - t2 * c(1.0 / 56.0) * (one - t2 * c(1.0 / 90.0)))));
     (s, c1)
 }
 
@@ -72,7 +75,7 @@ pub fn sin_and_one_minus_cos(t: f64) -> (f64, f64) {
 /// It converges like (y/2)^k; eight terms are exact to round-off for y < [`THETA_SERIES_LIMIT`]
 /// (theta < 0.14).
 #[inline(always)]
-pub fn theta_over_sin_theta(y: f64) -> f64 {
+pub fn theta_over_sin_theta<L: Lane>(y: L) -> L {
     const C: [f64; 8] = [
         1.0,
         1.0 / 3.0,
@@ -83,9 +86,9 @@ pub fn theta_over_sin_theta(y: f64) -> f64 {
         16.0 / 3003.0,
         16.0 / 6435.0,
     ];
-    let mut acc = C[7];
+    let mut acc = L::splat(C[7]);
     for c in C[..7].iter().rev() {
-        acc = acc * y + c;
+        acc = acc * y + L::splat(*c);
     }
     acc
 }

@@ -211,9 +211,6 @@ impl Rod {
             global_stress_padded: Vectors::zeros(n + 2),
             couple_padded: Vectors::zeros(n + 1),
             transport_padded: Vectors::zeros(n + 1),
-            rotation_scratch: vec![0.0; n - 1],
-            sin_scratch: vec![0.0; n],
-            one_minus_cos_scratch: vec![0.0; n],
         };
         // As PyElastica's constructor: strains of the initial state (rest strains stay zero).
         super::strains::compute_shear_stretch_strains(&mut rod);

@@ -1,44 +1,68 @@
 //! Geometry of the current state: element lengths, tangents, radii, dilatations and their rates.
 
 use super::Rod;
+use crate::lanes::Lane;
 
-/// l_k = |x_(k+1) - x_k| + 1e-14 (PyElastica's guard) ; t_k = (x_(k+1) - x_k) / l_k ;
-/// r_k = sqrt(V_k / (pi l_k)) (volume conserved) ; e_k = l_k / l0_k ;
-/// eps_k = ((l_k + l_(k+1)) / 2) / D0_k ;
-/// de_k/dt = (x_(k+1) - x_k).(v_(k+1) - v_k) / (l_k l0_k), with the numerator expanded as
-/// PyElastica does: x_k.v_k + x_(k+1).v_(k+1) - x_k.v_(k+1) - x_(k+1).v_k.
+/// The geometry of one element (or one lane of elements).
+#[derive(Clone, Copy)]
+pub struct ElementGeometry<L> {
+    pub length: L,
+    pub tangent: [L; 3],
+    pub radius: L,
+    pub dilatation: L,
+    pub dilatation_rate: L,
+}
+
+/// l = |x1 - x0| + 1e-14 (PyElastica's guard) ; t = (x1 - x0) / l ; r = sqrt(V / (pi l))
+/// (volume conserved) ; e = l / l0 ; de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator
+/// expanded as PyElastica does: x0.v0 + x1.v1 - x0.v1 - x1.v0.
 #[inline(always)]
+pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3], volume_over_pi: L, inv_l0: L) -> ElementGeometry<L> {
+    let (dx, dy, dz) = (x1[0] - x0[0], x1[1] - x0[1], x1[2] - x0[2]);
+    let length = (dx * dx + dy * dy + dz * dz).sqrt() + L::splat(1e-14);
+    let il = L::splat(1.0) / length;
+    let (x0v0, x1v1, x0v1, x1v0) = (dot(x0, v0), dot(x1, v1), dot(x0, v1), dot(x1, v0));
+    ElementGeometry {
+        length,
+        tangent: [dx * il, dy * il, dz * il],
+        radius: (volume_over_pi * il).sqrt(),
+        dilatation: length * inv_l0,
+        dilatation_rate: (x0v0 + x1v1 - x0v1 - x1v0) * il * inv_l0,
+    }
+}
+
+#[inline(always)]
+fn dot<L: Lane>(a: [L; 3], b: [L; 3]) -> L {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// eps = ((l_k + l_(k+1)) / 2) / D0_k.
+#[inline(always)]
+pub fn voronoi_dilatation<L: Lane>(l_k: L, l_next: L, inv_d0: L) -> L {
+    L::splat(0.5) * (l_next + l_k) * inv_d0
+}
+
+/// Lengths, tangents, radii, dilatations, their rates and the Voronoi dilatations of the rod
+/// (one element at a time; the stepper computes them inside its fused force pass).
 pub fn compute_geometry(rod: &mut Rod) {
     let n = rod.n;
-    let [x, y, z] = rod.position.parts();
-    let (x, y, z) = (&x[..n + 1], &y[..n + 1], &z[..n + 1]);
-    let [vx, vy, vz] = rod.velocity.parts();
-    let (vx, vy, vz) = (&vx[..n + 1], &vy[..n + 1], &vz[..n + 1]);
-    let (vop, inv_l0) = (&rod.volume_over_pi[..n], &rod.inv_rest_lengths[..n]);
-    let [tx, ty, tz] = rod.tangents.parts_mut();
-    let (tx, ty, tz) = (&mut tx[..n], &mut ty[..n], &mut tz[..n]);
-    let (lengths, radius) = (&mut rod.lengths[..n], &mut rod.radius[..n]);
-    let (dilatation, rate) = (&mut rod.dilatation[..n], &mut rod.dilatation_rate[..n]);
     for k in 0..n {
-        let (dx, dy, dz) = (x[k + 1] - x[k], y[k + 1] - y[k], z[k + 1] - z[k]);
-        let l = (dx * dx + dy * dy + dz * dz).sqrt() + 1e-14;
-        let il = 1.0 / l;
-        lengths[k] = l;
-        tx[k] = dx * il;
-        ty[k] = dy * il;
-        tz[k] = dz * il;
-        radius[k] = (vop[k] * il).sqrt();
-        dilatation[k] = l * inv_l0[k];
-        let x0v0 = x[k] * vx[k] + y[k] * vy[k] + z[k] * vz[k];
-        let x1v1 = x[k + 1] * vx[k + 1] + y[k + 1] * vy[k + 1] + z[k + 1] * vz[k + 1];
-        let x0v1 = x[k] * vx[k + 1] + y[k] * vy[k + 1] + z[k] * vz[k + 1];
-        let x1v0 = x[k + 1] * vx[k] + y[k + 1] * vy[k] + z[k + 1] * vz[k];
-        rate[k] = (x0v0 + x1v1 - x0v1 - x1v0) * il * inv_l0[k];
+        let g = element_geometry(
+            rod.position.get(k),
+            rod.position.get(k + 1),
+            rod.velocity.get(k),
+            rod.velocity.get(k + 1),
+            rod.volume_over_pi[k],
+            rod.inv_rest_lengths[k],
+        );
+        rod.lengths[k] = g.length;
+        rod.tangents.set(k, g.tangent);
+        rod.radius[k] = g.radius;
+        rod.dilatation[k] = g.dilatation;
+        rod.dilatation_rate[k] = g.dilatation_rate;
     }
-    let inv_d0 = &rod.inv_rest_voronoi_lengths[..n - 1];
-    let eps = &mut rod.voronoi_dilatation[..n - 1];
     for k in 0..n - 1 {
-        eps[k] = 0.5 * (lengths[k + 1] + lengths[k]) * inv_d0[k];
+        rod.voronoi_dilatation[k] = voronoi_dilatation(rod.lengths[k], rod.lengths[k + 1], rod.inv_rest_voronoi_lengths[k]);
     }
 }
 

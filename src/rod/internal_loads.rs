@@ -1,44 +1,162 @@
 //! Internal loads: stress and couple from the constitutive law, then node forces and element
 //! torques (Gazzola et al. 2018, as implemented in PyElastica 0.3.3).
+//!
+//! Three fused passes, each one loop over its grid with the quantities kept in registers:
+//! elements (geometry, shear strain, stress, Q^T n / e), Voronoi points (dilatation, curvature,
+//! couple and its transport term), elements again (torques), plus the node difference of the
+//! stress. The per-item physics lives in [`super::geometry`] and [`super::strains`].
 
-use super::strains::{compute_bending_twist_strains, compute_shear_stretch_strains};
+use super::geometry::{element_geometry, voronoi_dilatation};
+use super::strains::{curvature, shear_stretch_strain};
 use super::Rod;
-use crate::calculus::{difference_at, trapezoid_at};
+use crate::lanes::{at3, for_each_block, in3, out3, set3, Block, In, Lane, Out};
 
-/// Strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces F = Delta(Q^T n / e):
-/// F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
+/// Nine read streams of a director matrix (entries row-major), from item `offset`, `len` items.
 #[inline(always)]
+fn director_streams(m: &[Vec<f64>; 9], offset: usize, len: usize) -> [In<'_>; 9] {
+    m.each_ref().map(|c| In::new(&c[offset..], len))
+}
+
+/// Lane `k` of a director matrix.
+/// # Safety
+/// As [`In::at`].
+#[inline(always)]
+unsafe fn at9<L: Lane>(q: &[In<'_>; 9], k: usize) -> [L; 9] {
+    unsafe { [q[0].at(k), q[1].at(k), q[2].at(k), q[3].at(k), q[4].at(k), q[5].at(k), q[6].at(k), q[7].at(k), q[8].at(k)] }
+}
+
+/// Three read streams from item `offset`.
+#[inline(always)]
+fn in3_from(s: [&[f64]; 3], offset: usize, len: usize) -> [In<'_>; 3] {
+    s.map(|c| In::new(&c[offset..], len))
+}
+
+/// Three write streams from item `offset`.
+#[inline(always)]
+fn out3_from(s: [&mut [f64]; 3], offset: usize, len: usize) -> [Out<'_>; 3] {
+    s.map(|c| Out::new(&mut c[offset..], len))
+}
+
+/// Geometry, strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces
+/// F = Delta(Q^T n / e): F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
 pub fn compute_internal_forces(rod: &mut Rod) {
-    compute_shear_stretch_strains(rod);
+    compute_internal_forces_lanes::<f64>(rod);
+}
+
+/// [`compute_internal_forces`] on lanes of `W`.
+#[inline(always)]
+pub(crate) fn compute_internal_forces_lanes<W: Lane>(rod: &mut Rod) {
     let n = rod.n;
-    let q: [&[f64]; 9] = std::array::from_fn(|i| &rod.director.m[i][..n]);
-    let [sx, sy, sz] = rod.sigma.parts();
-    let [rx, ry, rz] = rod.rest_sigma.parts();
-    let [kx, ky, kz] = rod.shear_matrix.parts();
-    let e = &rod.dilatation[..n];
-    let [nx_out, ny_out, nz_out] = rod.internal_stress.parts_mut();
-    let [gx, gy, gz] = rod.global_stress_padded.parts_mut();
-    let (nx_out, ny_out, nz_out) = (&mut nx_out[..n], &mut ny_out[..n], &mut nz_out[..n]);
-    let (gx, gy, gz) = (&mut gx[1..n + 1], &mut gy[1..n + 1], &mut gz[1..n + 1]);
-    let (sx, sy, sz, rx, ry, rz, kx, ky, kz) = (&sx[..n], &sy[..n], &sz[..n], &rx[..n], &ry[..n], &rz[..n], &kx[..n], &ky[..n], &kz[..n]);
-    for k in 0..n {
-        let nx = kx[k] * (sx[k] - rx[k]);
-        let ny = ky[k] * (sy[k] - ry[k]);
-        let nz = kz[k] * (sz[k] - rz[k]);
-        nx_out[k] = nx;
-        ny_out[k] = ny;
-        nz_out[k] = nz;
-        // Q^T n / e: column i of Q dotted with n.
-        let ie = 1.0 / e[k];
-        gx[k] = (q[0][k] * nx + q[3][k] * ny + q[6][k] * nz) * ie;
-        gy[k] = (q[1][k] * nx + q[4][k] * ny + q[7][k] * nz) * ie;
-        gz[k] = (q[2][k] * nx + q[5][k] * ny + q[8][k] * nz) * ie;
+    let mut pass = ElementForcePass {
+        len: n,
+        x0: in3(rod.position.parts(), n),
+        x1: in3_from(rod.position.parts(), 1, n),
+        v0: in3(rod.velocity.parts(), n),
+        v1: in3_from(rod.velocity.parts(), 1, n),
+        q: director_streams(&rod.director.m, 0, n),
+        volume_over_pi: In::new(&rod.volume_over_pi, n),
+        inv_l0: In::new(&rod.inv_rest_lengths, n),
+        rest_sigma: in3(rod.rest_sigma.parts(), n),
+        shear_matrix: in3(rod.shear_matrix.parts(), n),
+        lengths: Out::new(&mut rod.lengths, n),
+        tangents: out3(rod.tangents.parts_mut(), n),
+        radius: Out::new(&mut rod.radius, n),
+        dilatation: Out::new(&mut rod.dilatation, n),
+        dilatation_rate: Out::new(&mut rod.dilatation_rate, n),
+        local_tangent: out3(rod.local_tangent.parts_mut(), n),
+        sigma: out3(rod.sigma.parts_mut(), n),
+        stress: out3(rod.internal_stress.parts_mut(), n),
+        global_stress: out3_from(rod.global_stress_padded.parts_mut(), 1, n),
+    };
+    for_each_block::<W, _>(&mut pass);
+    let g = rod.global_stress_padded.parts();
+    let mut diff = Difference { len: n + 1, lower: in3(g, n + 1), upper: in3_from(g, 1, n + 1), out: out3(rod.internal_forces.parts_mut(), n + 1) };
+    for_each_block::<W, _>(&mut diff);
+}
+
+struct ElementForcePass<'a> {
+    len: usize,
+    /// Positions and velocities of the element's first (x0, v0) and second (x1, v1) node.
+    x0: [In<'a>; 3],
+    x1: [In<'a>; 3],
+    v0: [In<'a>; 3],
+    v1: [In<'a>; 3],
+    q: [In<'a>; 9],
+    volume_over_pi: In<'a>,
+    inv_l0: In<'a>,
+    rest_sigma: [In<'a>; 3],
+    shear_matrix: [In<'a>; 3],
+    lengths: Out<'a>,
+    tangents: [Out<'a>; 3],
+    radius: Out<'a>,
+    dilatation: Out<'a>,
+    dilatation_rate: Out<'a>,
+    local_tangent: [Out<'a>; 3],
+    sigma: [Out<'a>; 3],
+    stress: [Out<'a>; 3],
+    /// Q^T n / e, element k at index k (the padded array from index 1).
+    global_stress: [Out<'a>; 3],
+}
+
+impl Block for ElementForcePass<'_> {
+    fn len(&self) -> usize {
+        self.len
     }
-    for c in 0..3 {
-        let g = &rod.global_stress_padded.parts()[c][..n + 2];
-        let f = &mut rod.internal_forces.parts_mut()[c][..n + 1];
-        for j in 0..n + 1 {
-            f[j] = difference_at(g, j);
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, k: usize) {
+        // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            let g = element_geometry::<L>(
+                at3(&self.x0, k),
+                at3(&self.x1, k),
+                at3(&self.v0, k),
+                at3(&self.v1, k),
+                self.volume_over_pi.at(k),
+                self.inv_l0.at(k),
+            );
+            self.lengths.set(k, g.length);
+            set3(&mut self.tangents, k, g.tangent);
+            self.radius.set(k, g.radius);
+            self.dilatation.set(k, g.dilatation);
+            self.dilatation_rate.set(k, g.dilatation_rate);
+            let q = at9::<L>(&self.q, k);
+            let (qt, sigma) = shear_stretch_strain(&q, g.tangent, g.dilatation);
+            set3(&mut self.local_tangent, k, qt);
+            set3(&mut self.sigma, k, sigma);
+            let (s0, sm) = (at3::<L>(&self.rest_sigma, k), at3::<L>(&self.shear_matrix, k));
+            let stress = [sm[0] * (sigma[0] - s0[0]), sm[1] * (sigma[1] - s0[1]), sm[2] * (sigma[2] - s0[2])];
+            set3(&mut self.stress, k, stress);
+            // Q^T n / e: column i of Q dotted with n.
+            let ie = L::splat(1.0) / g.dilatation;
+            let [nx, ny, nz] = stress;
+            let global = [
+                (q[0] * nx + q[3] * ny + q[6] * nz) * ie,
+                (q[1] * nx + q[4] * ny + q[7] * nz) * ie,
+                (q[2] * nx + q[5] * ny + q[8] * nz) * ie,
+            ];
+            set3(&mut self.global_stress, k, global);
+        }
+    }
+}
+
+/// out_j = p_(j+1) - p_j on a zero-padded array ([`crate::calculus::difference_at`]).
+struct Difference<'a> {
+    len: usize,
+    lower: [In<'a>; 3],
+    upper: [In<'a>; 3],
+    out: [Out<'a>; 3],
+}
+
+impl Block for Difference<'_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, j: usize) {
+        // SAFETY: j + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            let (hi, lo) = (at3::<L>(&self.upper, j), at3::<L>(&self.lower, j));
+            set3(&mut self.out, j, [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]]);
         }
     }
 }
@@ -46,100 +164,151 @@ pub fn compute_internal_forces(rod: &mut Rod) {
 /// Element torques (local):
 /// Delta(tau / eps^3) + A[(kappa x tau) D0 / eps^3] + (Q t x n) l0 + (J w / e) x w + (J w / e) (de/dt) / e,
 /// with tau_k = B_k (kappa_k - kappa0_k). Runs after [`compute_internal_forces`] (it uses n, e,
-/// eps, de/dt and Q t from it).
-#[inline(always)]
+/// de/dt, lengths and Q t from it).
 pub fn compute_internal_torques(rod: &mut Rod) {
-    compute_bending_twist_strains(rod);
-    let n = rod.n;
-    let m = n - 1;
-    {
-        let [kx, ky, kz] = rod.kappa.parts();
-        let [rx, ry, rz] = rod.rest_kappa.parts();
-        let [bx, by, bz] = rod.bend_matrix.parts();
-        let (kx, ky, kz, rx, ry, rz, bx, by, bz) = (&kx[..m], &ky[..m], &kz[..m], &rx[..m], &ry[..m], &rz[..m], &bx[..m], &by[..m], &bz[..m]);
-        let (eps, d0) = (&rod.voronoi_dilatation[..m], &rod.rest_voronoi_lengths[..m]);
-        let [tx, ty, tz] = rod.internal_couple.parts_mut();
-        let (tx, ty, tz) = (&mut tx[..m], &mut ty[..m], &mut tz[..m]);
-        let [ax, ay, az] = rod.couple_padded.parts_mut();
-        let (ax, ay, az) = (&mut ax[1..m + 1], &mut ay[1..m + 1], &mut az[1..m + 1]);
-        let [cx, cy, cz] = rod.transport_padded.parts_mut();
-        let (cx, cy, cz) = (&mut cx[1..m + 1], &mut cy[1..m + 1], &mut cz[1..m + 1]);
-        for k in 0..m {
-            let (t0, t1, t2) = (bx[k] * (kx[k] - rx[k]), by[k] * (ky[k] - ry[k]), bz[k] * (kz[k] - rz[k]));
-            tx[k] = t0;
-            ty[k] = t1;
-            tz[k] = t2;
-            let inv_eps3 = 1.0 / (eps[k] * (eps[k] * eps[k]));
-            ax[k] = t0 * inv_eps3;
-            ay[k] = t1 * inv_eps3;
-            az[k] = t2 * inv_eps3;
-            // (kappa x tau) D0 / eps^3
-            let d = d0[k];
-            cx[k] = (ky[k] * t2 - kz[k] * t1) * d * inv_eps3;
-            cy[k] = (kz[k] * t0 - kx[k] * t2) * d * inv_eps3;
-            cz[k] = (kx[k] * t1 - ky[k] * t0) * d * inv_eps3;
-        }
-    }
-    let [ax, ay, az] = rod.couple_padded.parts();
-    let [cx, cy, cz] = rod.transport_padded.parts();
-    let [px, py, pz] = rod.local_tangent.parts();
-    let [nx, ny, nz] = rod.internal_stress.parts();
-    let [wx, wy, wz] = rod.omega.parts();
-    let [jx, jy, jz] = rod.inertia.parts();
-    let [ox, oy, oz] = rod.internal_torques.parts_mut();
-    torque_pass(
-        n,
-        [ax, ay, az],
-        [cx, cy, cz],
-        [px, py, pz],
-        [nx, ny, nz],
-        [wx, wy, wz],
-        [jx, jy, jz],
-        [&rod.rest_lengths, &rod.dilatation, &rod.dilatation_rate],
-        [ox, oy, oz],
-    );
+    compute_internal_torques_lanes::<f64>(rod);
 }
 
-/// The element pass of the torques. Separate, with slice arguments, so that the compiler knows
-/// the outputs alias no input (Rust `&mut` parameters are `noalias`) and vectorises without
-/// run-time overlap checks.
+/// [`compute_internal_torques`] on lanes of `W`.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn torque_pass(
-    n: usize,
-    a: [&[f64]; 3],
-    c: [&[f64]; 3],
-    p: [&[f64]; 3],
-    s: [&[f64]; 3],
-    w: [&[f64]; 3],
-    j: [&[f64]; 3],
-    scalars: [&[f64]; 3],
-    out: [&mut [f64]; 3],
-) {
-    let (ax, ay, az) = (&a[0][..n + 1], &a[1][..n + 1], &a[2][..n + 1]);
-    let (cx, cy, cz) = (&c[0][..n + 1], &c[1][..n + 1], &c[2][..n + 1]);
-    let (px, py, pz) = (&p[0][..n], &p[1][..n], &p[2][..n]);
-    let (nx, ny, nz) = (&s[0][..n], &s[1][..n], &s[2][..n]);
-    let (wx, wy, wz) = (&w[0][..n], &w[1][..n], &w[2][..n]);
-    let (jx, jy, jz) = (&j[0][..n], &j[1][..n], &j[2][..n]);
-    let (l0, e, de) = (&scalars[0][..n], &scalars[1][..n], &scalars[2][..n]);
-    let [ox, oy, oz] = out;
-    let (ox, oy, oz) = (&mut ox[..n], &mut oy[..n], &mut oz[..n]);
-    for k in 0..n {
-        // (Q t x n) l0
-        let sc0 = (py[k] * nz[k] - pz[k] * ny[k]) * l0[k];
-        let sc1 = (pz[k] * nx[k] - px[k] * nz[k]) * l0[k];
-        let sc2 = (px[k] * ny[k] - py[k] * nx[k]) * l0[k];
-        // J w / e, (J w / e) x w, (J w / e) de/dt / e
-        let ie = 1.0 / e[k];
-        let (j0, j1, j2) = (jx[k] * wx[k] * ie, jy[k] * wy[k] * ie, jz[k] * wz[k] * ie);
-        let tr0 = j1 * wz[k] - j2 * wy[k];
-        let tr1 = j2 * wx[k] - j0 * wz[k];
-        let tr2 = j0 * wy[k] - j1 * wx[k];
-        let de_e = de[k] * ie;
-        ox[k] = difference_at(ax, k) + trapezoid_at(cx, k) + sc0 + tr0 + j0 * de_e;
-        oy[k] = difference_at(ay, k) + trapezoid_at(cy, k) + sc1 + tr1 + j1 * de_e;
-        oz[k] = difference_at(az, k) + trapezoid_at(cz, k) + sc2 + tr2 + j2 * de_e;
+pub(crate) fn compute_internal_torques_lanes<W: Lane>(rod: &mut Rod) {
+    let n = rod.n;
+    let m = n - 1;
+    let mut voronoi = VoronoiPass {
+        len: m,
+        q0: director_streams(&rod.director.m, 0, m),
+        q1: director_streams(&rod.director.m, 1, m),
+        l0: In::new(&rod.lengths, m),
+        l1: In::new(&rod.lengths[1..], m),
+        inv_d0: In::new(&rod.inv_rest_voronoi_lengths, m),
+        d0: In::new(&rod.rest_voronoi_lengths, m),
+        rest_kappa: in3(rod.rest_kappa.parts(), m),
+        bend_matrix: in3(rod.bend_matrix.parts(), m),
+        voronoi_dilatation: Out::new(&mut rod.voronoi_dilatation, m),
+        kappa: out3(rod.kappa.parts_mut(), m),
+        couple: out3(rod.internal_couple.parts_mut(), m),
+        couple_scaled: out3_from(rod.couple_padded.parts_mut(), 1, m),
+        transport: out3_from(rod.transport_padded.parts_mut(), 1, m),
+    };
+    for_each_block::<W, _>(&mut voronoi);
+    let (a, c) = (rod.couple_padded.parts(), rod.transport_padded.parts());
+    let mut torques = TorquePass {
+        len: n,
+        couple_lower: in3(a, n),
+        couple_upper: in3_from(a, 1, n),
+        transport_lower: in3(c, n),
+        transport_upper: in3_from(c, 1, n),
+        local_tangent: in3(rod.local_tangent.parts(), n),
+        stress: in3(rod.internal_stress.parts(), n),
+        omega: in3(rod.omega.parts(), n),
+        inertia: in3(rod.inertia.parts(), n),
+        l0: In::new(&rod.rest_lengths, n),
+        dilatation: In::new(&rod.dilatation, n),
+        dilatation_rate: In::new(&rod.dilatation_rate, n),
+        out: out3(rod.internal_torques.parts_mut(), n),
+    };
+    for_each_block::<W, _>(&mut torques);
+}
+
+struct VoronoiPass<'a> {
+    len: usize,
+    /// Directors and lengths of the elements before (q0, l0) and after (q1, l1) the point.
+    q0: [In<'a>; 9],
+    q1: [In<'a>; 9],
+    l0: In<'a>,
+    l1: In<'a>,
+    inv_d0: In<'a>,
+    d0: In<'a>,
+    rest_kappa: [In<'a>; 3],
+    bend_matrix: [In<'a>; 3],
+    voronoi_dilatation: Out<'a>,
+    kappa: [Out<'a>; 3],
+    couple: [Out<'a>; 3],
+    /// tau / eps^3, Voronoi point k at index k (padded array from index 1).
+    couple_scaled: [Out<'a>; 3],
+    /// (kappa x tau) D0 / eps^3, likewise.
+    transport: [Out<'a>; 3],
+}
+
+impl Block for VoronoiPass<'_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, k: usize) {
+        // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            let inv_d0 = self.inv_d0.at::<L>(k);
+            let eps = voronoi_dilatation(self.l0.at::<L>(k), self.l1.at(k), inv_d0);
+            self.voronoi_dilatation.set(k, eps);
+            let kappa = curvature(&at9::<L>(&self.q0, k), &at9(&self.q1, k), inv_d0);
+            set3(&mut self.kappa, k, kappa);
+            let (k0, bm) = (at3::<L>(&self.rest_kappa, k), at3::<L>(&self.bend_matrix, k));
+            let tau = [bm[0] * (kappa[0] - k0[0]), bm[1] * (kappa[1] - k0[1]), bm[2] * (kappa[2] - k0[2])];
+            set3(&mut self.couple, k, tau);
+            let inv_eps3 = L::splat(1.0) / (eps * (eps * eps));
+            set3(&mut self.couple_scaled, k, [tau[0] * inv_eps3, tau[1] * inv_eps3, tau[2] * inv_eps3]);
+            let d = self.d0.at::<L>(k);
+            let [kx, ky, kz] = kappa;
+            let transport = [
+                (ky * tau[2] - kz * tau[1]) * d * inv_eps3,
+                (kz * tau[0] - kx * tau[2]) * d * inv_eps3,
+                (kx * tau[1] - ky * tau[0]) * d * inv_eps3,
+            ];
+            set3(&mut self.transport, k, transport);
+        }
+    }
+}
+
+struct TorquePass<'a> {
+    len: usize,
+    /// The padded tau / eps^3 and transport arrays at items k (lower) and k + 1 (upper).
+    couple_lower: [In<'a>; 3],
+    couple_upper: [In<'a>; 3],
+    transport_lower: [In<'a>; 3],
+    transport_upper: [In<'a>; 3],
+    local_tangent: [In<'a>; 3],
+    stress: [In<'a>; 3],
+    omega: [In<'a>; 3],
+    inertia: [In<'a>; 3],
+    l0: In<'a>,
+    dilatation: In<'a>,
+    dilatation_rate: In<'a>,
+    out: [Out<'a>; 3],
+}
+
+impl Block for TorquePass<'_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, k: usize) {
+        // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            let [px, py, pz] = at3::<L>(&self.local_tangent, k);
+            let [nx, ny, nz] = at3::<L>(&self.stress, k);
+            let l0 = self.l0.at::<L>(k);
+            // (Q t x n) l0
+            let sc = [(py * nz - pz * ny) * l0, (pz * nx - px * nz) * l0, (px * ny - py * nx) * l0];
+            // J w / e, (J w / e) x w, (J w / e) de/dt / e
+            let ie = L::splat(1.0) / self.dilatation.at::<L>(k);
+            let [wx, wy, wz] = at3::<L>(&self.omega, k);
+            let [jx, jy, jz] = at3::<L>(&self.inertia, k);
+            let (j0, j1, j2) = (jx * wx * ie, jy * wy * ie, jz * wz * ie);
+            let tr = [j1 * wz - j2 * wy, j2 * wx - j0 * wz, j0 * wy - j1 * wx];
+            let de_e = self.dilatation_rate.at::<L>(k) * ie;
+            let jw = [j0, j1, j2];
+            let half = L::splat(0.5);
+            let (au, al) = (at3::<L>(&self.couple_upper, k), at3::<L>(&self.couple_lower, k));
+            let (cu, cl) = (at3::<L>(&self.transport_upper, k), at3::<L>(&self.transport_lower, k));
+            let mut out = [L::splat(0.0); 3];
+            for c in 0..3 {
+                let difference = au[c] - al[c];
+                let trapezoid = half * (cu[c] + cl[c]);
+                out[c] = difference + trapezoid + sc[c] + tr[c] + jw[c] * de_e;
+            }
+            set3(&mut self.out, k, out);
+        }
     }
 }
 

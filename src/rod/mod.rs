@@ -110,11 +110,6 @@ pub struct Rod {
     pub(crate) couple_padded: Vectors,
     /// (kappa x tau) D0 / eps^3 with a zero at both ends (n + 1), averaged onto the elements.
     pub(crate) transport_padded: Vectors,
-    /// Per Voronoi point: 1 - cos(theta) of the relative rotation, then -theta / (2 sin theta).
-    pub(crate) rotation_scratch: Vec<f64>,
-    /// Per element: sin and 1 - cos of the half-step rotation angle.
-    pub(crate) sin_scratch: Vec<f64>,
-    pub(crate) one_minus_cos_scratch: Vec<f64>,
 }
 
 impl Rod {
@@ -150,10 +145,15 @@ impl Rod {
     }
 
     /// Everything the kernels need from the state: geometry, strains, internal forces and torques.
-    #[inline(always)]
     pub fn compute_internal_loads(&mut self) {
-        internal_loads::compute_internal_forces(self);
-        internal_loads::compute_internal_torques(self);
+        self.compute_internal_loads_lanes::<f64>();
+    }
+
+    /// [`Self::compute_internal_loads`] on lanes of `W`.
+    #[inline(always)]
+    pub(crate) fn compute_internal_loads_lanes<W: crate::lanes::Lane>(&mut self) {
+        internal_loads::compute_internal_forces_lanes::<W>(self);
+        internal_loads::compute_internal_torques_lanes::<W>(self);
     }
 
     /// a_j = (F_int + F_ext)_j / m_j ; alpha_k = J^-1 (tau_int + tau_ext)_k e_k.

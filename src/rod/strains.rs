@@ -2,87 +2,73 @@
 
 use super::geometry::compute_geometry;
 use super::Rod;
+use crate::lanes::Lane;
 use crate::so3::{inv_rotate_magnitude, theta_over_sin_theta, THETA_SERIES_LIMIT};
 
-/// sigma_k = e_k Q_k t_k - (0, 0, 1) (local frame), after the geometry; leaves Q_k t_k in
-/// `rod.local_tangent`.
+/// (Q t, sigma) with sigma = e Q t - (0, 0, 1) (local frame); `q` row-major.
 #[inline(always)]
+pub fn shear_stretch_strain<L: Lane>(q: &[L; 9], t: [L; 3], e: L) -> ([L; 3], [L; 3]) {
+    let a = q[0] * t[0] + q[1] * t[1] + q[2] * t[2];
+    let b = q[3] * t[0] + q[4] * t[1] + q[5] * t[2];
+    let c = q[6] * t[0] + q[7] * t[1] + q[8] * t[2];
+    ([a, b, c], [e * a, e * b, e * c - L::splat(1.0)])
+}
+
+/// kappa = inv_rotate(Q_(k+1), Q_k) / D0_k, i.e. Q_(k+1) = exp(-D0 [kappa]x) Q_k (see
+/// [`crate::so3::inv_rotate`]); `a` = Q_k and `b` = Q_(k+1), row-major.
+///
+/// With M = Q_(k+1) Q_k^T (M_ij = row i of Q_(k+1) . row j of Q_k): w = (M21 - M12, M02 - M20,
+/// M10 - M01), y = 1 - cos(theta) = 1 - (trace M - 1) / 2 and kappa = -w theta / (2 sin theta) / D0,
+/// theta / sin(theta) by its series in y, or by libm beyond the series' range (rare).
+#[inline(always)]
+pub fn curvature<L: Lane>(a: &[L; 9], b: &[L; 9], inv_d0: L) -> [L; 3] {
+    let m21 = row(b, 2, a, 1);
+    let m12 = row(b, 1, a, 2);
+    let m02 = row(b, 0, a, 2);
+    let m20 = row(b, 2, a, 0);
+    let m10 = row(b, 1, a, 0);
+    let m01 = row(b, 0, a, 1);
+    let (m00, m11, m22) = (row(b, 0, a, 0), row(b, 1, a, 1), row(b, 2, a, 2));
+    let w = [m21 - m12, m02 - m20, m10 - m01];
+    let trace = Lane::clamp(m00 + m11 + m22, -1.0, 3.0);
+    let half = L::splat(0.5);
+    let y = L::splat(1.0) - (half * trace - half);
+    let magnitude = if y.any_ge(THETA_SERIES_LIMIT) {
+        y.zip_map(trace, |y, tr| if y >= THETA_SERIES_LIMIT { inv_rotate_magnitude(tr) } else { -0.5 * theta_over_sin_theta(y) })
+    } else {
+        L::splat(-0.5) * theta_over_sin_theta(y)
+    };
+    let s = magnitude * inv_d0;
+    [w[0] * s, w[1] * s, w[2] * s]
+}
+
+/// Row i of `m` dotted with row j of `o`.
+#[inline(always)]
+fn row<L: Lane>(m: &[L; 9], i: usize, o: &[L; 9], j: usize) -> L {
+    m[3 * i] * o[3 * j] + m[3 * i + 1] * o[3 * j + 1] + m[3 * i + 2] * o[3 * j + 2]
+}
+
+/// The rows of a director matrix as a `[f64; 9]`.
+#[inline(always)]
+pub(crate) fn director_entries(rod: &Rod, k: usize) -> [f64; 9] {
+    std::array::from_fn(|i| rod.director.m[i][k])
+}
+
+/// sigma_k for every element, after the geometry; leaves Q_k t_k in `rod.local_tangent`.
 pub fn compute_shear_stretch_strains(rod: &mut Rod) {
     compute_geometry(rod);
-    let n = rod.n;
-    let q = &rod.director.m;
-    let [tx, ty, tz] = rod.tangents.parts();
-    let (tx, ty, tz) = (&tx[..n], &ty[..n], &tz[..n]);
-    let e = &rod.dilatation[..n];
-    let [qtx, qty, qtz] = rod.local_tangent.parts_mut();
-    let [sx, sy, sz] = rod.sigma.parts_mut();
-    let (q0, q1, q2, q3, q4, q5, q6, q7, q8) =
-        (&q[0][..n], &q[1][..n], &q[2][..n], &q[3][..n], &q[4][..n], &q[5][..n], &q[6][..n], &q[7][..n], &q[8][..n]);
-    let (qtx, qty, qtz, sx, sy, sz) = (&mut qtx[..n], &mut qty[..n], &mut qtz[..n], &mut sx[..n], &mut sy[..n], &mut sz[..n]);
-    for k in 0..n {
-        let a = q0[k] * tx[k] + q1[k] * ty[k] + q2[k] * tz[k];
-        let b = q3[k] * tx[k] + q4[k] * ty[k] + q5[k] * tz[k];
-        let c = q6[k] * tx[k] + q7[k] * ty[k] + q8[k] * tz[k];
-        qtx[k] = a;
-        qty[k] = b;
-        qtz[k] = c;
-        sx[k] = e[k] * a;
-        sy[k] = e[k] * b;
-        sz[k] = e[k] * c - 1.0;
+    for k in 0..rod.n {
+        let (qt, sigma) = shear_stretch_strain(&director_entries(rod, k), rod.tangents.get(k), rod.dilatation[k]);
+        rod.local_tangent.set(k, qt);
+        rod.sigma.set(k, sigma);
     }
 }
 
-/// kappa_k = inv_rotate(Q_(k+1), Q_k) / D0_k, i.e. Q_(k+1) = exp(-D0 [kappa]x) Q_k
-/// (see [`crate::so3::inv_rotate`], which this computes for all Voronoi points at once).
-#[inline(always)]
+/// kappa_k for every Voronoi point.
 pub fn compute_bending_twist_strains(rod: &mut Rod) {
-    let m = rod.n - 1;
-    let q = &rod.director.m;
-    // Q_k entries a_ij and Q_(k+1) entries b_ij, for k in 0..m.
-    let [a00, a01, a02, a10, a11, a12, a20, a21, a22]: [&[f64]; 9] = std::array::from_fn(|i| &q[i][..m]);
-    let [b00, b01, b02, b10, b11, b12, b20, b21, b22]: [&[f64]; 9] = std::array::from_fn(|i| &q[i][1..m + 1]);
-    let [wx, wy, wz] = rod.kappa.parts_mut();
-    let (wx, wy, wz) = (&mut wx[..m], &mut wy[..m], &mut wz[..m]);
-    let mag = &mut rod.rotation_scratch[..m];
-    // M_ij = d_i(k+1) . d_j(k) = row i of Q_(k+1) . row j of Q_k.
-    // w = (M21 - M12, M02 - M20, M10 - M01); y = 1 - cos(theta) = 1 - (trace M - 1) / 2.
-    let mut beyond = false;
-    for k in 0..m {
-        let m21 = b20[k] * a10[k] + b21[k] * a11[k] + b22[k] * a12[k];
-        let m12 = b10[k] * a20[k] + b11[k] * a21[k] + b12[k] * a22[k];
-        let m02 = b00[k] * a20[k] + b01[k] * a21[k] + b02[k] * a22[k];
-        let m20 = b20[k] * a00[k] + b21[k] * a01[k] + b22[k] * a02[k];
-        let m10 = b10[k] * a00[k] + b11[k] * a01[k] + b12[k] * a02[k];
-        let m01 = b00[k] * a10[k] + b01[k] * a11[k] + b02[k] * a12[k];
-        let m00 = b00[k] * a00[k] + b01[k] * a01[k] + b02[k] * a02[k];
-        let m11 = b10[k] * a10[k] + b11[k] * a11[k] + b12[k] * a12[k];
-        let m22 = b20[k] * a20[k] + b21[k] * a21[k] + b22[k] * a22[k];
-        wx[k] = m21 - m12;
-        wy[k] = m02 - m20;
-        wz[k] = m10 - m01;
-        let trace = (m00 + m11 + m22).clamp(-1.0, 3.0);
-        let y = 1.0 - (0.5 * trace - 0.5);
-        beyond |= y >= THETA_SERIES_LIMIT;
-        // -theta / (2 sin theta) by the series; libm below for larger angles (rare).
-        mag[k] = -0.5 * theta_over_sin_theta(y);
-    }
-    if beyond {
-        for k in 0..m {
-            let m00 = b00[k] * a00[k] + b01[k] * a01[k] + b02[k] * a02[k];
-            let m11 = b10[k] * a10[k] + b11[k] * a11[k] + b12[k] * a12[k];
-            let m22 = b20[k] * a20[k] + b21[k] * a21[k] + b22[k] * a22[k];
-            let trace = (m00 + m11 + m22).clamp(-1.0, 3.0);
-            if 1.0 - (0.5 * trace - 0.5) >= THETA_SERIES_LIMIT {
-                mag[k] = inv_rotate_magnitude(trace);
-            }
-        }
-    }
-    let inv_d0 = &rod.inv_rest_voronoi_lengths[..m];
-    for k in 0..m {
-        let s = mag[k] * inv_d0[k];
-        wx[k] *= s;
-        wy[k] *= s;
-        wz[k] *= s;
+    for k in 0..rod.n - 1 {
+        let kappa = curvature(&director_entries(rod, k), &director_entries(rod, k + 1), rod.inv_rest_voronoi_lengths[k]);
+        rod.kappa.set(k, kappa);
     }
 }
 
