@@ -209,29 +209,7 @@ fn flex(o: &Options, rows: &mut Vec<Row>) {
 }
 
 /// One PPO run of the thesis (DESIGN.md section 5).
-struct PpoRun {
-    name: &'static str,
-    scenario: u8,
-    target: [f64; 3],
-    batch: usize,
-    episodes: u64,
-    thesis_tip_mm: f64,
-    thesis_return: Option<f64>,
-    thesis_mean_return: f64,
-}
-
-const TARGET_A: [f64; 3] = [0.0, -0.0836, 0.0462];
-const TARGET_B: [f64; 3] = [0.0592, 0.0, 0.0783];
-
-const PPO_RUNS: [PpoRun; 7] = [
-    PpoRun { name: "1", scenario: 1, target: TARGET_A, batch: 60, episodes: 500, thesis_tip_mm: 2.03, thesis_return: Some(-2.31), thesis_mean_return: -2.46 },
-    PpoRun { name: "2", scenario: 2, target: TARGET_A, batch: 60, episodes: 500, thesis_tip_mm: 18.0, thesis_return: Some(-2.55), thesis_mean_return: -2.58 },
-    PpoRun { name: "3", scenario: 3, target: TARGET_A, batch: 60, episodes: 500, thesis_tip_mm: 6.0, thesis_return: Some(-1.82), thesis_mean_return: -2.22 },
-    PpoRun { name: "1B", scenario: 3, target: TARGET_B, batch: 60, episodes: 1500, thesis_tip_mm: 5.6, thesis_return: Some(-1.22), thesis_mean_return: -1.30 },
-    PpoRun { name: "2B", scenario: 3, target: TARGET_B, batch: 30, episodes: 1500, thesis_tip_mm: 9.0, thesis_return: Some(-1.11), thesis_mean_return: -1.20 },
-    PpoRun { name: "3B", scenario: 3, target: TARGET_B, batch: 20, episodes: 1500, thesis_tip_mm: 6.0, thesis_return: Some(-1.04), thesis_mean_return: -1.22 },
-    PpoRun { name: "4", scenario: 3, target: TARGET_B, batch: 15, episodes: 6000, thesis_tip_mm: 0.3, thesis_return: None, thesis_mean_return: -1.13 },
-];
+use softrod::rl::{ThesisRun as PpoRun, THESIS_RUNS as PPO_RUNS};
 
 /// What one seed of one run gave.
 struct PpoResult {
@@ -241,18 +219,9 @@ struct PpoResult {
 }
 
 fn ppo_run(o: &Options, run: &PpoRun, seed: u64) -> Result<PpoResult, String> {
-    use softrod::rl::{evaluate, train, TrainConfig};
+    use softrod::rl::{evaluate, train};
     let episodes = if o.quick { 3 } else { run.episodes };
-    let t = run.target;
-    let overrides = vec![
-        format!("env.reward.scenario={}", run.scenario),
-        format!("env.target.position=[{}, {}, {}]", t[0], t[1], t[2]),
-        format!("ppo.batch_size={}", run.batch),
-        format!("ppo.total_timesteps={}", episodes * 60),
-        format!("ppo.seed={seed}"),
-        "train.checkpoint_every=0".to_string(),
-    ];
-    let cfg = TrainConfig::from_yaml(&Config::thesis().to_yaml(), "thesis", &overrides).map_err(|e| e.to_string())?;
+    let cfg = run.train_config(seed, Some(episodes)).map_err(|e| e.to_string())?;
     let dir = std::path::PathBuf::from(&o.out).join(format!("ppo_run{}_seed{seed}", run.name));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let mut last = Instant::now();

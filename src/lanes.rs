@@ -45,6 +45,19 @@ pub trait Lane:
     fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self;
     /// Applies a scalar function of three lanes, lane by lane.
     fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self;
+    /// Runs `body` on its last `rem < WIDTH` items (after the full blocks). By default one at a
+    /// time; a vector type may run one full block ending at `body.len()` that stores only its
+    /// last `rem` lanes (its other lanes recompute items already done, from valid data).
+    /// # Safety
+    /// `rem <= body.len()` and `rem < WIDTH`.
+    #[inline(always)]
+    unsafe fn run_tail<B: Block>(body: &mut B, rem: usize) {
+        let len = body.len();
+        for k in len - rem..len {
+            // SAFETY: k < len.
+            unsafe { body.run::<f64>(k) };
+        }
+    }
 }
 
 impl Lane for f64 {
@@ -123,10 +136,9 @@ pub fn for_each_block<W: Lane, B: Block>(body: &mut B) {
         unsafe { body.run::<W>(k) };
         k += W::WIDTH;
     }
-    while k < len {
-        // SAFETY: k < len.
-        unsafe { body.run::<f64>(k) };
-        k += 1;
+    if k < len {
+        // SAFETY: len - k < WIDTH items remain.
+        unsafe { W::run_tail(body, len - k) };
     }
 }
 
@@ -214,10 +226,12 @@ pub unsafe fn set3<L: Lane>(s: &mut [Out<'_>; 3], k: usize, v: [L; 3]) {
 
 #[cfg(target_arch = "x86_64")]
 pub use avx2::Avx2;
+#[cfg(target_arch = "x86_64")]
+pub use avx512::Avx512;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::Lane;
+    use super::{Block, Lane};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -320,6 +334,342 @@ mod avx2 {
             c.store(&mut z);
             Avx2::load(&std::array::from_fn::<f64, 4, _>(|i| f(x[i], y[i], z[i])))
         }
+        #[inline(always)]
+        unsafe fn run_tail<B: Block>(body: &mut B, rem: usize) {
+            let len = body.len();
+            // SAFETY (all three): len >= 4, so the block len - 4 .. len is in every stream.
+            match (len >= 4, rem) {
+                (true, 1) => unsafe { body.run::<AvxLast<1>>(len - 4) },
+                (true, 2) => unsafe { body.run::<AvxLast<2>>(len - 4) },
+                (true, 3) => unsafe { body.run::<AvxLast<3>>(len - 4) },
+                _ => {
+                    for k in len - rem..len {
+                        // SAFETY: k < len.
+                        unsafe { body.run::<f64>(k) };
+                    }
+                }
+            }
+        }
+    }
+
+    /// An [`Avx2`] lane whose stores write only the last `K` of its four values: the tail
+    /// block of a kernel, placed to end at the last item.
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub struct AvxLast<const K: usize>(Avx2);
+
+    macro_rules! forward {
+        ($tr:ident, $f:ident) => {
+            impl<const K: usize> $tr for AvxLast<K> {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    AvxLast(self.0.$f(o.0))
+                }
+            }
+        };
+    }
+    forward!(Add, add);
+    forward!(Sub, sub);
+    forward!(Mul, mul);
+    forward!(Div, div);
+
+    impl<const K: usize> Neg for AvxLast<K> {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            AvxLast(-self.0)
+        }
+    }
+
+    impl<const K: usize> Lane for AvxLast<K> {
+        const WIDTH: usize = 4;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            AvxLast(Avx2::splat(x))
+        }
+        #[inline(always)]
+        fn load(s: &[f64]) -> Self {
+            AvxLast(Avx2::load(s))
+        }
+        #[inline(always)]
+        fn store(self, s: &mut [f64]) {
+            assert!(s.len() >= 4);
+            unsafe { self.store_ptr(s.as_mut_ptr()) }
+        }
+        #[inline(always)]
+        unsafe fn load_ptr(p: *const f64) -> Self {
+            AvxLast(unsafe { Avx2::load_ptr(p) })
+        }
+        #[inline(always)]
+        unsafe fn store_ptr(self, p: *mut f64) {
+            // Read, blend, write: the first 4 - K values keep what is there (the tail block's
+            // kernels only write; values they recompute there were already written). A blend is
+            // cheaper than a masked store.
+            unsafe {
+                let old = _mm256_loadu_pd(p);
+                let v = match K {
+                    1 => _mm256_blend_pd::<0b1000>(old, (self.0).0),
+                    2 => _mm256_blend_pd::<0b1100>(old, (self.0).0),
+                    _ => _mm256_blend_pd::<0b1110>(old, (self.0).0),
+                };
+                _mm256_storeu_pd(p, v)
+            }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            AvxLast(self.0.sqrt())
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            AvxLast(self.0.abs())
+        }
+        #[inline(always)]
+        fn clamp(self, lo: f64, hi: f64) -> Self {
+            AvxLast(Lane::clamp(self.0, lo, hi))
+        }
+        #[inline(always)]
+        fn any_ge(self, limit: f64) -> bool {
+            self.0.any_ge(limit)
+        }
+        #[inline(always)]
+        fn all_lt(self, limit: f64) -> bool {
+            self.0.all_lt(limit)
+        }
+        #[inline(always)]
+        fn map(self, f: impl Fn(f64) -> f64) -> Self {
+            AvxLast(self.0.map(f))
+        }
+        #[inline(always)]
+        fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+            AvxLast(self.0.zip_map(other.0, f))
+        }
+        #[inline(always)]
+        fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
+            AvxLast(self.0.zip3_map(b.0, c.0, f))
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::{Block, Lane};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    /// Eight `f64` in an AVX-512 register; like [`super::Avx2`], only used inside code compiled
+    /// with AVX-512F enabled on a CPU that has it.
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub struct Avx512(__m512d);
+
+    // SAFETY (all `unsafe` blocks below): `Avx512` values only exist in code that runs after the
+    // CPU was checked for AVX-512F; loads and stores check the slice length or are `unsafe fn`.
+    macro_rules! binary {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl $tr for Avx512 {
+                type Output = Avx512;
+                #[inline(always)]
+                fn $f(self, o: Avx512) -> Avx512 {
+                    Avx512(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binary!(Add, add, _mm512_add_pd);
+    binary!(Sub, sub, _mm512_sub_pd);
+    binary!(Mul, mul, _mm512_mul_pd);
+    binary!(Div, div, _mm512_div_pd);
+
+    impl Neg for Avx512 {
+        type Output = Avx512;
+        #[inline(always)]
+        fn neg(self) -> Avx512 {
+            unsafe { Avx512(_mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(self.0), _mm512_set1_epi64(i64::MIN)))) }
+        }
+    }
+
+    impl Avx512 {
+        #[inline(always)]
+        fn to_array(self) -> [f64; 8] {
+            let mut a = [0.0; 8];
+            unsafe { _mm512_storeu_pd(a.as_mut_ptr(), self.0) };
+            a
+        }
+        #[inline(always)]
+        fn from_array(a: [f64; 8]) -> Self {
+            Avx512(unsafe { _mm512_loadu_pd(a.as_ptr()) })
+        }
+    }
+
+    impl Lane for Avx512 {
+        const WIDTH: usize = 8;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Avx512(unsafe { _mm512_set1_pd(x) })
+        }
+        #[inline(always)]
+        fn load(s: &[f64]) -> Self {
+            assert!(s.len() >= 8);
+            Avx512(unsafe { _mm512_loadu_pd(s.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, s: &mut [f64]) {
+            assert!(s.len() >= 8);
+            unsafe { _mm512_storeu_pd(s.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        unsafe fn load_ptr(p: *const f64) -> Self {
+            Avx512(unsafe { _mm512_loadu_pd(p) })
+        }
+        #[inline(always)]
+        unsafe fn store_ptr(self, p: *mut f64) {
+            unsafe { _mm512_storeu_pd(p, self.0) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Avx512(unsafe { _mm512_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { Avx512(_mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(self.0), _mm512_set1_epi64(i64::MAX)))) }
+        }
+        #[inline(always)]
+        fn clamp(self, lo: f64, hi: f64) -> Self {
+            // As in Avx2: max / min return their second operand when either is NaN.
+            unsafe { Avx512(_mm512_min_pd(_mm512_set1_pd(hi), _mm512_max_pd(_mm512_set1_pd(lo), self.0))) }
+        }
+        #[inline(always)]
+        fn any_ge(self, limit: f64) -> bool {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.0, _mm512_set1_pd(limit)) != 0 }
+        }
+        #[inline(always)]
+        fn all_lt(self, limit: f64) -> bool {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, _mm512_set1_pd(limit)) == 0xff }
+        }
+        #[inline(always)]
+        fn map(self, f: impl Fn(f64) -> f64) -> Self {
+            Avx512::from_array(self.to_array().map(f))
+        }
+        #[inline(always)]
+        fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+            let (a, b) = (self.to_array(), other.to_array());
+            Avx512::from_array(std::array::from_fn(|i| f(a[i], b[i])))
+        }
+        #[inline(always)]
+        fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
+            let (x, y, z) = (self.to_array(), b.to_array(), c.to_array());
+            Avx512::from_array(std::array::from_fn(|i| f(x[i], y[i], z[i])))
+        }
+        #[inline(always)]
+        unsafe fn run_tail<B: Block>(body: &mut B, rem: usize) {
+            let len = body.len();
+            // SAFETY: len >= 8, so the block len - 8 .. len is in every stream.
+            unsafe {
+                match (len >= 8, rem) {
+                    (true, 1) => body.run::<Avx512Last<1>>(len - 8),
+                    (true, 2) => body.run::<Avx512Last<2>>(len - 8),
+                    (true, 3) => body.run::<Avx512Last<3>>(len - 8),
+                    (true, 4) => body.run::<Avx512Last<4>>(len - 8),
+                    (true, 5) => body.run::<Avx512Last<5>>(len - 8),
+                    (true, 6) => body.run::<Avx512Last<6>>(len - 8),
+                    (true, 7) => body.run::<Avx512Last<7>>(len - 8),
+                    _ => {
+                        for k in len - rem..len {
+                            body.run::<f64>(k);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// An [`Avx512`] lane whose stores write only its last `K` values (see `AvxLast`).
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub struct Avx512Last<const K: usize>(Avx512);
+
+    macro_rules! forward {
+        ($tr:ident, $f:ident) => {
+            impl<const K: usize> $tr for Avx512Last<K> {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    Avx512Last(self.0.$f(o.0))
+                }
+            }
+        };
+    }
+    forward!(Add, add);
+    forward!(Sub, sub);
+    forward!(Mul, mul);
+    forward!(Div, div);
+
+    impl<const K: usize> Neg for Avx512Last<K> {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Avx512Last(-self.0)
+        }
+    }
+
+    impl<const K: usize> Lane for Avx512Last<K> {
+        const WIDTH: usize = 8;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Avx512Last(Avx512::splat(x))
+        }
+        #[inline(always)]
+        fn load(s: &[f64]) -> Self {
+            Avx512Last(Avx512::load(s))
+        }
+        #[inline(always)]
+        fn store(self, s: &mut [f64]) {
+            assert!(s.len() >= 8);
+            unsafe { self.store_ptr(s.as_mut_ptr()) }
+        }
+        #[inline(always)]
+        unsafe fn load_ptr(p: *const f64) -> Self {
+            Avx512Last(unsafe { Avx512::load_ptr(p) })
+        }
+        #[inline(always)]
+        unsafe fn store_ptr(self, p: *mut f64) {
+            // A masked store of the last K lanes (AVX-512 masks are cheap).
+            let mask: __mmask8 = (0xffu16 << (8 - K)) as u8;
+            unsafe { _mm512_mask_storeu_pd(p, mask, (self.0).0) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Avx512Last(self.0.sqrt())
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Avx512Last(self.0.abs())
+        }
+        #[inline(always)]
+        fn clamp(self, lo: f64, hi: f64) -> Self {
+            Avx512Last(Lane::clamp(self.0, lo, hi))
+        }
+        #[inline(always)]
+        fn any_ge(self, limit: f64) -> bool {
+            self.0.any_ge(limit)
+        }
+        #[inline(always)]
+        fn all_lt(self, limit: f64) -> bool {
+            self.0.all_lt(limit)
+        }
+        #[inline(always)]
+        fn map(self, f: impl Fn(f64) -> f64) -> Self {
+            Avx512Last(self.0.map(f))
+        }
+        #[inline(always)]
+        fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+            Avx512Last(self.0.zip_map(other.0, f))
+        }
+        #[inline(always)]
+        fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
+            Avx512Last(self.0.zip3_map(b.0, c.0, f))
+        }
     }
 }
 
@@ -362,24 +712,83 @@ mod tests {
         unsafe { check() }
     }
 
+    /// The AVX-512 type likewise, where the CPU has it.
+    #[cfg(target_arch = "x86_64")]
     #[test]
-    fn blocks_cover_every_item_once() {
-        struct Count(Vec<u32>);
-        impl Block for Count {
+    fn avx512_lanes_equal_scalar_lanes() {
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            return;
+        }
+        #[target_feature(enable = "avx512f")]
+        unsafe fn check() {
+            let a = [1.5, -0.0, f64::NAN, 3.0e-300, 2.0, -7.5, 1e-320, 4.0];
+            let b = [0.1, 7.0, -2.0, -1e300, 2.0, 0.0, -3.0, f64::INFINITY];
+            let (va, vb) = (Avx512::load(&a), Avx512::load(&b));
+            let ops: [(Avx512, &dyn Fn(f64, f64) -> f64); 8] = [
+                (va + vb, &|x, y| x + y),
+                (va - vb, &|x, y| x - y),
+                (va * vb, &|x, y| x * y),
+                (va / vb, &|x, y| x / y),
+                (-va, &|x, _| -x),
+                (va.abs().sqrt(), &|x, _| x.abs().sqrt()),
+                (va.clamp(-1.0, 1.0), &|x, _| x.clamp(-1.0, 1.0)),
+                (vb.clamp(-1.0, 3.0), &|_, y| y.clamp(-1.0, 3.0)),
+            ];
+            for (i, (got, want)) in ops.iter().enumerate() {
+                let mut g = [0.0; 8];
+                got.store(&mut g);
+                for l in 0..8 {
+                    assert_eq!(g[l].to_bits(), want(a[l], b[l]).to_bits(), "op {i} lane {l}");
+                }
+            }
+            assert!(!va.any_ge(5.0) && va.any_ge(4.0));
+            assert!(!vb.abs().all_lt(1e301));
+        }
+        unsafe { check() }
+    }
+
+    /// An in-place update x += 1 through the lanes touches every item exactly once, for every
+    /// length (full blocks plus each tail size, including lengths below one block).
+    #[test]
+    fn in_place_blocks_update_every_item_once() {
+        struct Increment<'a>(usize, Out<'a>);
+        impl Block for Increment<'_> {
             fn len(&self) -> usize {
-                self.0.len()
+                self.0
             }
             unsafe fn run<L: Lane>(&mut self, k: usize) {
-                for i in 0..L::WIDTH {
-                    self.0[k + i] += 1;
+                unsafe {
+                    let x = self.1.at::<L>(k) + L::splat(1.0);
+                    self.1.set(k, x);
                 }
             }
         }
-        let mut c = Count(vec![0; 11]);
+        fn check<W: Lane>(len: usize) {
+            let mut v: Vec<f64> = (0..len).map(|i| i as f64).collect();
+            for_each_block::<W, _>(&mut Increment(len, Out::new(&mut v, len)));
+            assert_eq!(v, (0..len).map(|i| i as f64 + 1.0).collect::<Vec<_>>(), "len {len}, width {}", W::WIDTH);
+        }
+        for len in 0..40 {
+            check::<f64>(len);
+        }
         #[cfg(target_arch = "x86_64")]
-        for_each_block::<Avx2, _>(&mut c);
-        #[cfg(not(target_arch = "x86_64"))]
-        for_each_block::<f64, _>(&mut c);
-        assert_eq!(c.0, vec![1; 11]);
+        {
+            #[target_feature(enable = "avx2")]
+            unsafe fn avx2(len: usize) {
+                check::<Avx2>(len);
+            }
+            #[target_feature(enable = "avx512f")]
+            unsafe fn avx512(len: usize) {
+                check::<Avx512>(len);
+            }
+            for len in 0..40 {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    unsafe { avx2(len) };
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    unsafe { avx512(len) };
+                }
+            }
+        }
     }
 }

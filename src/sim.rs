@@ -105,6 +105,11 @@ impl Simulation {
     pub fn step(&mut self) -> Result<(), BlowUp> {
         #[cfg(target_arch = "x86_64")]
         {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F (checked just above).
+                unsafe { self.step_avx512() };
+                return self.finish_step();
+            }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 unsafe { self.step_avx2() };
@@ -115,11 +120,26 @@ impl Simulation {
         self.finish_step()
     }
 
-    /// The step without the AVX2 dispatch (baseline instructions); for the same-bits test.
+    /// The step without the SIMD dispatch (baseline instructions); for the same-bits test.
     #[cfg(test)]
     fn step_portable(&mut self) -> Result<(), BlowUp> {
         self.step_kernels::<f64>();
         self.finish_step()
+    }
+
+    /// The AVX2 step even where AVX-512 is available; for the same-bits test.
+    #[cfg(all(test, target_arch = "x86_64"))]
+    fn step_avx2_only(&mut self) -> Result<(), BlowUp> {
+        assert!(std::arch::is_x86_feature_detected!("avx2"));
+        // SAFETY: checked just above.
+        unsafe { self.step_avx2() };
+        self.finish_step()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn step_avx512(&mut self) {
+        self.step_kernels::<crate::lanes::Avx512>();
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -251,6 +271,34 @@ mod tests {
         assert_eq!(a.rod.velocity, b.rod.velocity);
         assert_eq!(a.rod.director, b.rod.director);
         assert_eq!(a.rod.omega, b.rod.omega);
+    }
+
+    /// The AVX2 path gives the portable bits too (the test above exercises AVX-512 where the
+    /// CPU has it), for every n mod 8 (all tail blocks), with a bending and twisting load.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_and_portable_steps_agree_bitwise_for_every_tail() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        for n in [5usize, 9, 10, 11, 12, 13, 14, 15, 16, 30] {
+            let mut cfg = Config::thesis();
+            cfg.rod.n_elements = n;
+            let mut a = Simulation::new(&cfg).unwrap();
+            a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
+            let (mut b, mut c) = (a.clone(), a.clone());
+            for _ in 0..500 {
+                a.step_avx2_only().unwrap();
+                b.step_portable().unwrap();
+                c.step().unwrap();
+            }
+            for s in [&a, &c] {
+                assert_eq!(s.rod.position, b.rod.position, "n = {n}");
+                assert_eq!(s.rod.director, b.rod.director, "n = {n}");
+                assert_eq!(s.rod.omega, b.rod.omega, "n = {n}");
+                assert_eq!(s.rod.velocity, b.rod.velocity, "n = {n}");
+            }
+        }
     }
 
     #[test]

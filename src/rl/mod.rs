@@ -35,6 +35,7 @@ pub mod ppo;
 pub mod rng;
 pub mod robot;
 pub mod schedule;
+pub mod thesis_runs;
 pub mod train;
 
 pub use checkpoint::Checkpoint;
@@ -42,4 +43,5 @@ pub use env::{ActionSpace, Env, VecEnv, Vectorized};
 pub use error::RlError;
 pub use ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 pub use schedule::Schedule;
+pub use thesis_runs::{thesis_run, ThesisRun, THESIS_RUNS};
 pub use train::{evaluate, train, train_until, EvalReport, Progress, TrainConfig};

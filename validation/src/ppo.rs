@@ -1,0 +1,42 @@
+//! Training the thesis' PPO runs from scratch inside the validation suite.
+
+use softrod::rl::{evaluate, thesis_run, train};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// What one training run gave.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    /// Final tip error of the deterministic policy's episode (mm).
+    pub tip_mm: f64,
+    /// Return of that episode.
+    pub ret: f64,
+    /// Return of every training episode, in order.
+    pub returns: Vec<f64>,
+    /// Wall time of training and evaluation (s).
+    pub wall_s: f64,
+}
+
+impl RunOutcome {
+    /// Mean return of training episodes `range`.
+    pub fn mean_return(&self, range: std::ops::Range<usize>) -> f64 {
+        let r = &self.returns[range];
+        r.iter().sum::<f64>() / r.len() as f64
+    }
+}
+
+/// Trains thesis run `name` with `seed` (for `episodes`, default the thesis' count) in a
+/// temporary directory and evaluates its deterministic policy for one episode.
+pub fn train_thesis_run(name: &str, seed: u64, episodes: Option<u64>) -> RunOutcome {
+    let start = Instant::now();
+    let run = thesis_run(name).unwrap_or_else(|| panic!("no thesis run {name}"));
+    let cfg = run.train_config(seed, episodes).expect("thesis run config");
+    let dir: PathBuf = std::env::temp_dir().join(format!("softrod-validation-run{name}-seed{seed}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temporary directory");
+    let summary = train(&cfg, &dir, None, |_| {}).expect("training");
+    let eval = evaluate(&summary.final_checkpoint, 0).expect("evaluation");
+    let curve = std::fs::read_to_string(dir.join("learning_curve.csv")).expect("learning curve");
+    let returns = curve.lines().skip(1).map(|l| l.split(',').nth(4).and_then(|v| v.parse().ok()).expect("return column")).collect();
+    let _ = std::fs::remove_dir_all(&dir);
+    RunOutcome { tip_mm: eval.final_tip_error * 1e3, ret: eval.ret, returns, wall_s: start.elapsed().as_secs_f64() }
+}
