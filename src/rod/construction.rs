@@ -208,6 +208,7 @@ impl Rod {
             acceleration: Vectors::zeros(n + 1),
             alpha: Vectors::zeros(n),
             local_tangent: Vectors::zeros(n),
+            inv_dilatation: vec![1.0; n],
             global_stress_padded: Vectors::zeros(n + 2),
             couple_padded: Vectors::zeros(n + 1),
             transport_padded: Vectors::zeros(n + 1),

@@ -63,6 +63,7 @@ pub(crate) fn compute_internal_forces_lanes<W: Lane>(rod: &mut Rod) {
         radius: Out::new(&mut rod.radius, n),
         dilatation: Out::new(&mut rod.dilatation, n),
         dilatation_rate: Out::new(&mut rod.dilatation_rate, n),
+        inv_dilatation: Out::new(&mut rod.inv_dilatation, n),
         local_tangent: out3(rod.local_tangent.parts_mut(), n),
         sigma: out3(rod.sigma.parts_mut(), n),
         stress: out3(rod.internal_stress.parts_mut(), n),
@@ -91,6 +92,7 @@ struct ElementForcePass<'a> {
     radius: Out<'a>,
     dilatation: Out<'a>,
     dilatation_rate: Out<'a>,
+    inv_dilatation: Out<'a>,
     local_tangent: [Out<'a>; 3],
     sigma: [Out<'a>; 3],
     stress: [Out<'a>; 3],
@@ -128,6 +130,7 @@ impl Block for ElementForcePass<'_> {
             set3(&mut self.stress, k, stress);
             // Q^T n / e: column i of Q dotted with n.
             let ie = L::splat(1.0) / g.dilatation;
+            self.inv_dilatation.set(k, ie);
             let [nx, ny, nz] = stress;
             let global = [
                 (q[0] * nx + q[3] * ny + q[6] * nz) * ie,
@@ -203,7 +206,7 @@ pub(crate) fn compute_internal_torques_lanes<W: Lane>(rod: &mut Rod) {
         omega: in3(rod.omega.parts(), n),
         inertia: in3(rod.inertia.parts(), n),
         l0: In::new(&rod.rest_lengths, n),
-        dilatation: In::new(&rod.dilatation, n),
+        inv_dilatation: In::new(&rod.inv_dilatation, n),
         dilatation_rate: In::new(&rod.dilatation_rate, n),
         out: out3(rod.internal_torques.parts_mut(), n),
     };
@@ -272,7 +275,8 @@ struct TorquePass<'a> {
     omega: [In<'a>; 3],
     inertia: [In<'a>; 3],
     l0: In<'a>,
-    dilatation: In<'a>,
+    /// 1 / e from the force pass (the same division).
+    inv_dilatation: In<'a>,
     dilatation_rate: In<'a>,
     out: [Out<'a>; 3],
 }
@@ -291,7 +295,7 @@ impl Block for TorquePass<'_> {
             // (Q t x n) l0
             let sc = [(py * nz - pz * ny) * l0, (pz * nx - px * nz) * l0, (px * ny - py * nx) * l0];
             // J w / e, (J w / e) x w, (J w / e) de/dt / e
-            let ie = L::splat(1.0) / self.dilatation.at::<L>(k);
+            let ie = self.inv_dilatation.at::<L>(k);
             let [wx, wy, wz] = at3::<L>(&self.omega, k);
             let [jx, jy, jz] = at3::<L>(&self.inertia, k);
             let (j0, j1, j2) = (jx * wx * ie, jy * wy * ie, jz * wz * ie);

@@ -102,6 +102,8 @@ pub struct Rod {
     pub alpha: Vectors,
 
     // --- scratch of the kernels (kept to avoid allocation) ---
+    /// 1 / e_k, from the force pass, reused by the torque pass.
+    pub(crate) inv_dilatation: Vec<f64>,
     /// Q_k t_k, the tangent in local components (elements).
     pub(crate) local_tangent: Vectors,
     /// Q^T n / e with a zero at both ends (n + 2), differenced into the node forces.
