@@ -195,13 +195,15 @@ impl<'a> Out<'a> {
 /// Three read streams (x, y, z) of `len` items each.
 #[inline(always)]
 pub fn in3(s: [&[f64]; 3], len: usize) -> [In<'_>; 3] {
-    s.map(|c| In::new(c, len))
+    let [x, y, z] = s;
+    [In::new(x, len), In::new(y, len), In::new(z, len)]
 }
 
 /// Three write streams of `len` items each.
 #[inline(always)]
 pub fn out3(s: [&mut [f64]; 3], len: usize) -> [Out<'_>; 3] {
-    s.map(|c| Out::new(c, len))
+    let [x, y, z] = s;
+    [Out::new(x, len), Out::new(y, len), Out::new(z, len)]
 }
 
 /// Lane `k` of three read streams.

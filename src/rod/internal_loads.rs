@@ -14,7 +14,8 @@ use crate::lanes::{at3, for_each_block, in3, out3, set3, Block, In, Lane, Out};
 /// Nine read streams of a director matrix (entries row-major), from item `offset`, `len` items.
 #[inline(always)]
 fn director_streams(m: &[Vec<f64>; 9], offset: usize, len: usize) -> [In<'_>; 9] {
-    m.each_ref().map(|c| In::new(&c[offset..], len))
+    let at = |i: usize| In::new(&m[i][offset..], len);
+    [at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8)]
 }
 
 /// Lane `k` of a director matrix.
@@ -28,13 +29,15 @@ unsafe fn at9<L: Lane>(q: &[In<'_>; 9], k: usize) -> [L; 9] {
 /// Three read streams from item `offset`.
 #[inline(always)]
 fn in3_from(s: [&[f64]; 3], offset: usize, len: usize) -> [In<'_>; 3] {
-    s.map(|c| In::new(&c[offset..], len))
+    let [x, y, z] = s;
+    [In::new(&x[offset..], len), In::new(&y[offset..], len), In::new(&z[offset..], len)]
 }
 
 /// Three write streams from item `offset`.
 #[inline(always)]
 fn out3_from(s: [&mut [f64]; 3], offset: usize, len: usize) -> [Out<'_>; 3] {
-    s.map(|c| Out::new(&mut c[offset..], len))
+    let [x, y, z] = s;
+    [Out::new(&mut x[offset..], len), Out::new(&mut y[offset..], len), Out::new(&mut z[offset..], len)]
 }
 
 /// Geometry, strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces
