@@ -233,7 +233,7 @@ pub use avx512::Avx512;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{Block, Lane};
+    use super::{Block, Lane, Last, TailStore};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -341,9 +341,9 @@ mod avx2 {
             let len = body.len();
             // SAFETY (all three): len >= 4, so the block len - 4 .. len is in every stream.
             match (len >= 4, rem) {
-                (true, 1) => unsafe { body.run::<AvxLast<1>>(len - 4) },
-                (true, 2) => unsafe { body.run::<AvxLast<2>>(len - 4) },
-                (true, 3) => unsafe { body.run::<AvxLast<3>>(len - 4) },
+                (true, 1) => unsafe { body.run::<Last<Avx2, 1>>(len - 4) },
+                (true, 2) => unsafe { body.run::<Last<Avx2, 2>>(len - 4) },
+                (true, 3) => unsafe { body.run::<Last<Avx2, 3>>(len - 4) },
                 _ => {
                     for k in len - rem..len {
                         // SAFETY: k < len.
@@ -354,108 +354,28 @@ mod avx2 {
         }
     }
 
-    /// An [`Avx2`] lane whose stores write only the last `K` of its four values: the tail
-    /// block of a kernel, placed to end at the last item.
-    #[derive(Clone, Copy, Debug)]
-    #[repr(transparent)]
-    pub struct AvxLast<const K: usize>(Avx2);
-
-    macro_rules! forward {
-        ($tr:ident, $f:ident) => {
-            impl<const K: usize> $tr for AvxLast<K> {
-                type Output = Self;
-                #[inline(always)]
-                fn $f(self, o: Self) -> Self {
-                    AvxLast(self.0.$f(o.0))
-                }
-            }
-        };
-    }
-    forward!(Add, add);
-    forward!(Sub, sub);
-    forward!(Mul, mul);
-    forward!(Div, div);
-
-    impl<const K: usize> Neg for AvxLast<K> {
-        type Output = Self;
+    impl TailStore for Avx2 {
         #[inline(always)]
-        fn neg(self) -> Self {
-            AvxLast(-self.0)
-        }
-    }
-
-    impl<const K: usize> Lane for AvxLast<K> {
-        const WIDTH: usize = 4;
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            AvxLast(Avx2::splat(x))
-        }
-        #[inline(always)]
-        fn load(s: &[f64]) -> Self {
-            AvxLast(Avx2::load(s))
-        }
-        #[inline(always)]
-        fn store(self, s: &mut [f64]) {
-            assert!(s.len() >= 4);
-            unsafe { self.store_ptr(s.as_mut_ptr()) }
-        }
-        #[inline(always)]
-        unsafe fn load_ptr(p: *const f64) -> Self {
-            AvxLast(unsafe { Avx2::load_ptr(p) })
-        }
-        #[inline(always)]
-        unsafe fn store_ptr(self, p: *mut f64) {
+        unsafe fn store_last<const K: usize>(self, p: *mut f64) {
             // Read, blend, write: the first 4 - K values keep what is there (the tail block's
             // kernels only write; values they recompute there were already written). A blend is
-            // cheaper than a masked store.
+            // cheaper than a masked store here.
             unsafe {
                 let old = _mm256_loadu_pd(p);
                 let v = match K {
-                    1 => _mm256_blend_pd::<0b1000>(old, (self.0).0),
-                    2 => _mm256_blend_pd::<0b1100>(old, (self.0).0),
-                    _ => _mm256_blend_pd::<0b1110>(old, (self.0).0),
+                    1 => _mm256_blend_pd::<0b1000>(old, self.0),
+                    2 => _mm256_blend_pd::<0b1100>(old, self.0),
+                    _ => _mm256_blend_pd::<0b1110>(old, self.0),
                 };
                 _mm256_storeu_pd(p, v)
             }
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            AvxLast(self.0.sqrt())
-        }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            AvxLast(self.0.abs())
-        }
-        #[inline(always)]
-        fn clamp(self, lo: f64, hi: f64) -> Self {
-            AvxLast(Lane::clamp(self.0, lo, hi))
-        }
-        #[inline(always)]
-        fn any_ge(self, limit: f64) -> bool {
-            self.0.any_ge(limit)
-        }
-        #[inline(always)]
-        fn all_lt(self, limit: f64) -> bool {
-            self.0.all_lt(limit)
-        }
-        #[inline(always)]
-        fn map(self, f: impl Fn(f64) -> f64) -> Self {
-            AvxLast(self.0.map(f))
-        }
-        #[inline(always)]
-        fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-            AvxLast(self.0.zip_map(other.0, f))
-        }
-        #[inline(always)]
-        fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
-            AvxLast(self.0.zip3_map(b.0, c.0, f))
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
-    use super::{Block, Lane};
+    use super::{Block, Lane, Last, TailStore};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -569,13 +489,13 @@ mod avx512 {
             // SAFETY: len >= 8, so the block len - 8 .. len is in every stream.
             unsafe {
                 match (len >= 8, rem) {
-                    (true, 1) => body.run::<Avx512Last<1>>(len - 8),
-                    (true, 2) => body.run::<Avx512Last<2>>(len - 8),
-                    (true, 3) => body.run::<Avx512Last<3>>(len - 8),
-                    (true, 4) => body.run::<Avx512Last<4>>(len - 8),
-                    (true, 5) => body.run::<Avx512Last<5>>(len - 8),
-                    (true, 6) => body.run::<Avx512Last<6>>(len - 8),
-                    (true, 7) => body.run::<Avx512Last<7>>(len - 8),
+                    (true, 1) => body.run::<Last<Avx512, 1>>(len - 8),
+                    (true, 2) => body.run::<Last<Avx512, 2>>(len - 8),
+                    (true, 3) => body.run::<Last<Avx512, 3>>(len - 8),
+                    (true, 4) => body.run::<Last<Avx512, 4>>(len - 8),
+                    (true, 5) => body.run::<Last<Avx512, 5>>(len - 8),
+                    (true, 6) => body.run::<Last<Avx512, 6>>(len - 8),
+                    (true, 7) => body.run::<Last<Avx512, 7>>(len - 8),
                     _ => {
                         for k in len - rem..len {
                             body.run::<f64>(k);
@@ -586,92 +506,109 @@ mod avx512 {
         }
     }
 
-    /// An [`Avx512`] lane whose stores write only its last `K` values (see `AvxLast`).
-    #[derive(Clone, Copy, Debug)]
-    #[repr(transparent)]
-    pub struct Avx512Last<const K: usize>(Avx512);
-
-    macro_rules! forward {
-        ($tr:ident, $f:ident) => {
-            impl<const K: usize> $tr for Avx512Last<K> {
-                type Output = Self;
-                #[inline(always)]
-                fn $f(self, o: Self) -> Self {
-                    Avx512Last(self.0.$f(o.0))
-                }
-            }
-        };
-    }
-    forward!(Add, add);
-    forward!(Sub, sub);
-    forward!(Mul, mul);
-    forward!(Div, div);
-
-    impl<const K: usize> Neg for Avx512Last<K> {
-        type Output = Self;
+    impl TailStore for Avx512 {
         #[inline(always)]
-        fn neg(self) -> Self {
-            Avx512Last(-self.0)
-        }
-    }
-
-    impl<const K: usize> Lane for Avx512Last<K> {
-        const WIDTH: usize = 8;
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Avx512Last(Avx512::splat(x))
-        }
-        #[inline(always)]
-        fn load(s: &[f64]) -> Self {
-            Avx512Last(Avx512::load(s))
-        }
-        #[inline(always)]
-        fn store(self, s: &mut [f64]) {
-            assert!(s.len() >= 8);
-            unsafe { self.store_ptr(s.as_mut_ptr()) }
-        }
-        #[inline(always)]
-        unsafe fn load_ptr(p: *const f64) -> Self {
-            Avx512Last(unsafe { Avx512::load_ptr(p) })
-        }
-        #[inline(always)]
-        unsafe fn store_ptr(self, p: *mut f64) {
+        unsafe fn store_last<const K: usize>(self, p: *mut f64) {
             // A masked store of the last K lanes (AVX-512 masks are cheap).
             let mask: __mmask8 = (0xffu16 << (8 - K)) as u8;
-            unsafe { _mm512_mask_storeu_pd(p, mask, (self.0).0) }
+            unsafe { _mm512_mask_storeu_pd(p, mask, self.0) }
         }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            Avx512Last(self.0.sqrt())
+    }
+}
+
+/// A vector lane type that can store only its last `K` values.
+pub trait TailStore: Lane {
+    /// # Safety
+    /// As [`Lane::store_ptr`].
+    unsafe fn store_last<const K: usize>(self, p: *mut f64);
+}
+
+/// The tail block of a kernel: a `B` lane placed to end at the last item, whose stores write
+/// only its last `K` values (the items not done yet); its other lanes recompute done items from
+/// valid data and are dropped.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub struct Last<B, const K: usize>(B);
+
+macro_rules! forward {
+    ($tr:ident, $f:ident) => {
+        impl<B: TailStore, const K: usize> $tr for Last<B, K> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                Last(self.0.$f(o.0))
+            }
         }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            Avx512Last(self.0.abs())
-        }
-        #[inline(always)]
-        fn clamp(self, lo: f64, hi: f64) -> Self {
-            Avx512Last(Lane::clamp(self.0, lo, hi))
-        }
-        #[inline(always)]
-        fn any_ge(self, limit: f64) -> bool {
-            self.0.any_ge(limit)
-        }
-        #[inline(always)]
-        fn all_lt(self, limit: f64) -> bool {
-            self.0.all_lt(limit)
-        }
-        #[inline(always)]
-        fn map(self, f: impl Fn(f64) -> f64) -> Self {
-            Avx512Last(self.0.map(f))
-        }
-        #[inline(always)]
-        fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-            Avx512Last(self.0.zip_map(other.0, f))
-        }
-        #[inline(always)]
-        fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
-            Avx512Last(self.0.zip3_map(b.0, c.0, f))
-        }
+    };
+}
+forward!(Add, add);
+forward!(Sub, sub);
+forward!(Mul, mul);
+forward!(Div, div);
+
+impl<B: TailStore, const K: usize> Neg for Last<B, K> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Last(-self.0)
+    }
+}
+
+impl<B: TailStore, const K: usize> Lane for Last<B, K> {
+    const WIDTH: usize = B::WIDTH;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Last(B::splat(x))
+    }
+    #[inline(always)]
+    fn load(s: &[f64]) -> Self {
+        Last(B::load(s))
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        assert!(s.len() >= B::WIDTH);
+        // SAFETY: checked just above.
+        unsafe { self.store_ptr(s.as_mut_ptr()) }
+    }
+    #[inline(always)]
+    unsafe fn load_ptr(p: *const f64) -> Self {
+        Last(unsafe { B::load_ptr(p) })
+    }
+    #[inline(always)]
+    unsafe fn store_ptr(self, p: *mut f64) {
+        unsafe { self.0.store_last::<K>(p) }
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Last(self.0.sqrt())
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Last(self.0.abs())
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f64, hi: f64) -> Self {
+        Last(Lane::clamp(self.0, lo, hi))
+    }
+    #[inline(always)]
+    fn any_ge(self, limit: f64) -> bool {
+        self.0.any_ge(limit)
+    }
+    #[inline(always)]
+    fn all_lt(self, limit: f64) -> bool {
+        self.0.all_lt(limit)
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        Last(self.0.map(f))
+    }
+    #[inline(always)]
+    fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        Last(self.0.zip_map(other.0, f))
+    }
+    #[inline(always)]
+    fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
+        Last(self.0.zip3_map(b.0, c.0, f))
     }
 }
 

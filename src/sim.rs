@@ -95,13 +95,17 @@ impl Simulation {
     }
 
     /// One time step (DESIGN.md section 2):
-    /// 1. x, Q half drift; t += dt/2; clamp values. 2. internal loads at the half step.
-    /// 3. actuation (forces first follow their commands) and the tip load. 4. v, omega kick.
-    /// 5. damp, clamp rates (the kick and the damping are one fused pass). 6. x, Q half drift; t += dt/2; clamp values. 7. record; zero
-    /// external loads. Then a blow-up check: every node finite and within 10 L of the base.
     ///
-    /// The kernels are compiled twice, for AVX2 and for baseline x86-64 / other targets, and
-    /// picked at run time. Neither uses fused multiply-add, so both give the same bits.
+    /// 1. x, Q half drift; t += dt/2; clamp values.
+    /// 2. internal loads at the half step.
+    /// 3. actuation (forces first follow their commands) and the tip load.
+    /// 4. v, omega kick and damping (one fused pass), then clamp rates.
+    /// 5. x, Q half drift; t += dt/2; clamp values.
+    /// 6. record; zero external loads; blow-up check (every node finite and within 10 L of the base).
+    ///
+    /// The kernels ([`crate::lanes`]) are compiled three times, for AVX-512 (8 lanes), AVX2
+    /// (4 lanes) and baseline instructions (1 lane), and picked at run time. None uses fused
+    /// multiply-add and each lane does the scalar operations, so all give the same bits (tested).
     pub fn step(&mut self) -> Result<(), BlowUp> {
         #[cfg(target_arch = "x86_64")]
         {

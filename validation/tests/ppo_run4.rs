@@ -1,0 +1,24 @@
+//! Thesis run 4 (scenario 3 reward, target [0.0592, 0, 0.0783], batch 15, n_steps 60, 6000
+//! episodes) trained from scratch; the thesis' best result is its deterministic policy ending
+//! 0.3 mm from the target.
+//!
+//! Not reproduced: over the seeds in `report/run4_seeds/SUMMARY.md` softrod's deterministic
+//! policies end 1.5-18 mm from the target, none within 0.3 mm (the thesis reports one run). The
+//! test is therefore ignored; it pins the best seed found so far and states the thesis' claim,
+//! so it turns into a CI gate (remove the `ignore`) the day a seed or a fix reaches it.
+//! Run it with `cargo test --release -p validation --test ppo_run4 -- --ignored --nocapture`
+//! (about 6 minutes on one core here).
+
+use validation::ppo::train_thesis_run;
+use validation::Check;
+
+/// The best of the seeds tried (report/run4_seeds/SUMMARY.md).
+const PINNED_SEED: u64 = 2;
+
+#[test]
+#[ignore = "the thesis' 0.3 mm is not reached by any seed tried (report/run4_seeds/SUMMARY.md); ~6 min"]
+fn run4_deterministic_policy_ends_within_0_3_mm() {
+    let r = train_thesis_run("4", PINNED_SEED, None);
+    println!("run 4 seed {PINNED_SEED}: final tip error {:.3} mm, return {:.3}, mean return last 100 {:.3}, {:.0} s", r.tip_mm, r.ret, r.mean_return(r.returns.len() - 100..r.returns.len()), r.wall_s);
+    assert!(Check::at_most("run 4: final tip error of the deterministic policy (mm)", r.tip_mm, 0.3).pass);
+}
