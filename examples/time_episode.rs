@@ -34,4 +34,5 @@ fn main() {
     println!("softrod_episode_s={best:.6}");
     println!("softrod_steps_per_s={:.1}", 60060.0 / best);
     println!("final_tip={:.17e},{:.17e},{:.17e}", tip[0], tip[1], tip[2]);
+    println!("softrod_simd={}", softrod::sim::simd_path());
 }

@@ -228,6 +228,39 @@ impl Block for ElementKick<'_> {
 
 #[cfg(test)]
 mod tests {
+    /// The fused kick equals the three separate steps bit for bit, with damping strong enough
+    /// to take the damper's exp branch on some elements.
+    #[test]
+    fn fused_kick_equals_accelerations_then_kick_then_damping() {
+        use crate::damping::AnalyticalLinearDamper;
+        for c in [0.1, 1000.0] {
+            let mut rod = Rod::straight(&RodParams::thesis()).unwrap();
+            for j in 0..rod.n_nodes() {
+                let s = j as f64;
+                rod.position.x[j] += 2e-3 * (0.7 * s).sin();
+                rod.position.z[j] *= 1.0 + 5e-3 * (0.3 * s).cos();
+                rod.velocity.set(j, [0.01 * s, -0.02, 0.003 * s * s]);
+            }
+            for k in 0..rod.n {
+                rod.omega.set(k, [3.0 * (k as f64).cos(), -1.0, 0.5]);
+            }
+            rod.compute_internal_loads();
+            rod.external_forces.z[rod.n] = 0.02;
+            rod.external_torques.x[rod.n - 1] = 1e-4;
+            let dt = 1.6e-4;
+            let damper = AnalyticalLinearDamper::new(&rod, c, dt);
+            let mut separate = rod.clone();
+            super::kick_and_damp(&mut rod, dt, &damper);
+            separate.update_accelerations();
+            super::dynamic_step(&mut separate, dt);
+            damper.dampen_rates(&mut separate);
+            assert_eq!(rod.velocity, separate.velocity, "c = {c}");
+            assert_eq!(rod.omega, separate.omega, "c = {c}");
+            assert_eq!(rod.acceleration, separate.acceleration);
+            assert_eq!(rod.alpha, separate.alpha);
+        }
+    }
+
     use crate::rod::{Rod, RodParams};
     use crate::so3::exp_neg_skew;
     use crate::vec3::matmul;

@@ -61,6 +61,20 @@ pub struct Simulation {
     pub recorder: Option<Recorder>,
 }
 
+/// The instruction set [`Simulation::step`] uses on this CPU: "avx512", "avx2" or "scalar".
+pub fn simd_path() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return "avx512";
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return "avx2";
+        }
+    }
+    "scalar"
+}
+
 /// Blow-up bound: a node farther than this many rod lengths from the base.
 pub const BLOWUP_LENGTHS: f64 = 10.0;
 
