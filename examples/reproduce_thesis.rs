@@ -4,7 +4,8 @@
 //!         [--seeds K] [--threads N]
 //!
 //! Stages (names for --only): `axial` (45 Pa, appendix A), `dt` (time-step sweep), `damping`
-//! (damping sweep), `single` (single action, figure 4.2), `ramp` (chapter 3 ramp), `flex`
+//! (damping sweep), `single` (single action, figure 4.2), `open_loop` (raise F3 x 20, keep: distance
+//! to run 4's target), `ramp` (chapter 3 ramp), `flex`
 //! (n = 30/40/50): these run by default (about 15 s). The seven PPO runs of the thesis, `1`, `2`,
 //! `3`, `1B`, `2B`, `3B`, `4` (12000 episodes in all, 15 minutes on 2 cores; the runs go in
 //! parallel on the rayon pool), run with `--ppo` or when named in `--only`.
@@ -189,6 +190,27 @@ fn ramp(o: &Options, rows: &mut Vec<Row>) {
     ));
 }
 
+/// The thesis' actions can hold the tip far closer than 0.3 mm to run 4's target: raise F3 for
+/// 20 control steps, then keep (an open-loop plan, the best of a small search; see
+/// validation/tests/ppo_run4.rs).
+fn open_loop(o: &Options, rows: &mut Vec<Row>) {
+    let mut sim = Simulation::new(&Config::thesis()).unwrap();
+    sim.record(100, false);
+    let controls = if o.quick { 25 } else { 60 };
+    for c in 0..controls {
+        sim.control_step(&[0, 0, if c < 20 { 1 } else { 0 }, 0]).unwrap();
+    }
+    tip_figure(o, "open_loop", "Open loop: raise F3 for 20 control steps, then keep", &sim);
+    let target = softrod::rl::TARGET_B;
+    rows.push(row(
+        "open-loop plan (run 4's target)",
+        &format!("raise F3 x 20 control steps, keep: tip at {:.2} s", sim.time),
+        "0.3 mm (run 4's PPO policy)",
+        mm(sim.tip()),
+        format!("{:.3} mm from target", dist(sim.tip(), target) * 1e3),
+    ));
+}
+
 fn flex(o: &Options, rows: &mut Vec<Row>) {
     let mut reach = Vec::new();
     for n in [30usize, 40, 50] {
@@ -308,6 +330,7 @@ fn main() {
         Stage { name: "dt", run: dt_sweep },
         Stage { name: "damping", run: damping },
         Stage { name: "single", run: single },
+        Stage { name: "open_loop", run: open_loop },
         Stage { name: "ramp", run: ramp },
         Stage { name: "flex", run: flex },
     ];

@@ -9,8 +9,25 @@
 //! Run it with `cargo test --release -p validation --test ppo_run4 -- --ignored --nocapture`
 //! (about 6 minutes on one core here).
 
+use softrod::rl::thesis_run;
+use softrod::{Config, Simulation};
 use validation::ppo::train_thesis_run;
 use validation::Check;
+
+/// 0.3 mm is within the model's reach with the thesis' actions: "raise F3" for 20 control steps
+/// (F3 = 0.20 N, rate-limited) and then "keep" ends 0.017 mm from run 4's target at 10 s. (A
+/// search over 360 such open-loop plans found no better one; neighbours end 0.16-0.32 mm away.)
+#[test]
+fn run4_target_is_reachable_within_0_3_mm() {
+    let target = thesis_run("4").unwrap().target;
+    let mut sim = Simulation::new(&Config::thesis()).unwrap();
+    for c in 0..60 {
+        sim.control_step(&[0, 0, if c < 20 { 1 } else { 0 }, 0]).unwrap();
+    }
+    let p = sim.tip();
+    let d = ((p[0] - target[0]).powi(2) + (p[1] - target[1]).powi(2) + (p[2] - target[2]).powi(2)).sqrt();
+    assert!(Check::at_most("open-loop plan (raise F3 x 20, keep): final distance to run 4's target (mm)", d * 1e3, 0.3).pass);
+}
 
 /// The best of the seeds tried (report/run4_seeds/SUMMARY.md).
 const PINNED_SEED: u64 = 2;
