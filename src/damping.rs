@@ -18,16 +18,23 @@ pub struct AnalyticalLinearDamper {
     log_rotational: Vectors,
 }
 
-/// Range of the series in [`pow_near_one_series`].
-const POW_SERIES_LIMIT: f64 = 1e-3;
+/// Range of the series in [`pow_near_one_series`]. With c = 0.1 the thesis rod's bending factor
+/// has ln r = -0.82, so the series covers axial strains up to 6 %, which training reaches
+/// (a narrower range sent ~40 % of a training step to libm's exp).
+const POW_SERIES_LIMIT: f64 = 0.05;
 
-/// r^e = r exp(d) with d = (e - 1) ln r, by a 6-term series for exp(d): exact to round-off for
-/// |d| < 1e-3 (first omitted term < 2e-21 relative).
+/// r^e = r exp(d) with d = (e - 1) ln r, by the Taylor series of exp(d) through d^10 / 10!,
+/// nested as 1 + d (1 + d/2 (1 + d/3 (... (1 + d/10)))): exact to round-off for |d| < 0.05
+/// (first omitted term d^11 / 11! < 1.3e-22 relative).
 #[inline(always)]
 fn pow_near_one_series<L: Lane>(r: L, d: L) -> L {
-    let c = L::splat;
-    let one = c(1.0);
-    r * (one + d * (one + d * c(0.5) * (one + d * c(1.0 / 3.0) * (one + d * c(0.25) * (one + d * c(0.2))))))
+    const INV: [f64; 10] = [1.0, 1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0, 1.0 / 5.0, 1.0 / 6.0, 1.0 / 7.0, 1.0 / 8.0, 1.0 / 9.0, 1.0 / 10.0];
+    let one = L::splat(1.0);
+    let mut acc = one;
+    for inv_k in INV.iter().rev() {
+        acc = one + d * L::splat(*inv_k) * acc;
+    }
+    r * acc
 }
 
 /// r^e from r and ln r, for any e: the series near e = 1, exp(e ln r) elsewhere.
@@ -102,6 +109,16 @@ impl AnalyticalLinearDamper {
 mod tests {
     use super::*;
     use crate::rod::RodParams;
+
+    /// The series equals exp(d) to round-off over its whole range.
+    #[test]
+    fn series_is_exp_to_round_off() {
+        for i in -1000..=1000 {
+            let d = POW_SERIES_LIMIT * i as f64 / 1000.0 * 0.999_999;
+            let (got, want) = (pow_near_one_series(1.0, d), d.exp());
+            assert!((got - want).abs() <= 2.0 * f64::EPSILON * want, "d {d}: {got} vs {want}");
+        }
+    }
 
     #[test]
     fn pow_near_one_matches_powf() {
