@@ -6,8 +6,8 @@
 //! Stages (names for --only): `axial` (45 Pa, appendix A), `dt` (time-step sweep), `damping`
 //! (damping sweep), `single` (single action, figure 4.2), `open_loop` (raise F3 x 20, keep: distance
 //! to run 4's target), `ramp` (chapter 3 ramp), `flex`
-//! (n = 30/40/50): these run by default (about 15 s). The seven PPO runs of the thesis, `1`, `2`,
-//! `3`, `1B`, `2B`, `3B`, `4` (12000 episodes in all, 15 minutes on 2 cores; the runs go in
+//! (n = 30/40/50): these run by default (about 3 s). The seven PPO runs of the thesis, `1`, `2`,
+//! `3`, `1B`, `2B`, `3B`, `4` (12000 episodes in all, 9 minutes on 2 cores; the runs go in
 //! parallel on the rayon pool), run with `--ppo` or when named in `--only`.
 //! `--quick` shortens every stage (PPO runs: 3 episodes each) as a smoke test.
 
