@@ -8,7 +8,7 @@
 //! is therefore ignored; it pins the best seed found (2) and states the thesis' claim, so it
 //! turns into a CI gate (remove the `ignore`) the day a seed or a fix reaches it.
 //! Run it with `cargo test --release -p validation --test ppo_run4 -- --ignored --nocapture`
-//! (about 6 minutes on one core here).
+//! (about 7 minutes on one core here).
 
 use softrod::rl::thesis_run;
 use softrod::{Config, Simulation};
@@ -34,7 +34,7 @@ fn run4_target_is_reachable_within_0_3_mm() {
 const PINNED_SEED: u64 = 2;
 
 #[test]
-#[ignore = "the thesis' 0.3 mm is not reached by any seed tried (report/run4_seeds/SUMMARY.md); ~6 min"]
+#[ignore = "the thesis' 0.3 mm is not reached by any seed tried (report/run4_seeds/SUMMARY.md); ~7 min"]
 fn run4_deterministic_policy_ends_within_0_3_mm() {
     let r = train_thesis_run("4", PINNED_SEED, None);
     println!("run 4 seed {PINNED_SEED}: final tip error {:.3} mm, return {:.3}, mean return last 100 {:.3}, {:.0} s", r.tip_mm, r.ret, r.mean_return(r.returns.len() - 100..r.returns.len()), r.wall_s);
