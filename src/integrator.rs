@@ -2,7 +2,7 @@
 //! dynamic step. See [`crate::sim::Simulation::step`] for the full sequence.
 
 use crate::damping::AnalyticalLinearDamper;
-use crate::lanes::{at3, for_each_block, in3, out3, Block, In, Lane, Out};
+use crate::lanes::{at3, for_each_block, in3, out3, out9, Block, In, Lane, Out};
 use crate::rod::Rod;
 use crate::so3::{sin_and_one_minus_cos_series, SERIES_ANGLE};
 
@@ -20,15 +20,8 @@ pub(crate) fn kinematic_step_lanes<W: Lane>(rod: &mut Rod, h: f64) {
     let (n, nn) = (rod.n, rod.n + 1);
     let mut drift = Drift { len: nn, h, x: out3(rod.position.parts_mut(), nn), v: in3(rod.velocity.parts(), nn) };
     for_each_block::<W, _>(&mut drift);
-    let mut turn = Turn { len: n, h, w: in3(rod.omega.parts(), n), q: director_out(&mut rod.director.m, n) };
+    let mut turn = Turn { len: n, h, w: in3(rod.omega.parts(), n), q: out9(&mut rod.director.m, n) };
     for_each_block::<W, _>(&mut turn);
-}
-
-/// Nine write streams of the director entries.
-#[inline(always)]
-fn director_out(m: &mut [Vec<f64>; 9], n: usize) -> [Out<'_>; 9] {
-    let [a, b, c, d, e, f, g, h, i] = m;
-    [Out::new(a, n), Out::new(b, n), Out::new(c, n), Out::new(d, n), Out::new(e, n), Out::new(f, n), Out::new(g, n), Out::new(h, n), Out::new(i, n)]
 }
 
 /// x += h v on nodes.

@@ -22,9 +22,19 @@ pub trait Lane:
     const WIDTH: usize;
     fn splat(x: f64) -> Self;
     /// The first `WIDTH` values of `s` (panics if `s` is shorter).
-    fn load(s: &[f64]) -> Self;
+    #[inline(always)]
+    fn load(s: &[f64]) -> Self {
+        assert!(s.len() >= Self::WIDTH);
+        // SAFETY: checked just above.
+        unsafe { Self::load_ptr(s.as_ptr()) }
+    }
     /// Writes the lane into the first `WIDTH` values of `s` (panics if `s` is shorter).
-    fn store(self, s: &mut [f64]);
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        assert!(s.len() >= Self::WIDTH);
+        // SAFETY: checked just above.
+        unsafe { self.store_ptr(s.as_mut_ptr()) }
+    }
     /// # Safety
     /// `p .. p + WIDTH` must be valid for reads.
     unsafe fn load_ptr(p: *const f64) -> Self;
@@ -65,14 +75,6 @@ impl Lane for f64 {
     #[inline(always)]
     fn splat(x: f64) -> Self {
         x
-    }
-    #[inline(always)]
-    fn load(s: &[f64]) -> Self {
-        s[0]
-    }
-    #[inline(always)]
-    fn store(self, s: &mut [f64]) {
-        s[0] = self;
     }
     #[inline(always)]
     unsafe fn load_ptr(p: *const f64) -> Self {
@@ -206,6 +208,28 @@ pub fn out3(s: [&mut [f64]; 3], len: usize) -> [Out<'_>; 3] {
     [Out::new(x, len), Out::new(y, len), Out::new(z, len)]
 }
 
+/// Nine read streams of the entries of a list of matrices (`Frames::m`), from item `offset`.
+#[inline(always)]
+pub fn in9(m: &[Vec<f64>; 9], offset: usize, len: usize) -> [In<'_>; 9] {
+    let at = |i: usize| In::new(&m[i][offset..], len);
+    [at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8)]
+}
+
+/// Nine write streams of the entries of a list of matrices.
+#[inline(always)]
+pub fn out9(m: &mut [Vec<f64>; 9], len: usize) -> [Out<'_>; 9] {
+    let [a, b, c, d, e, f, g, h, i] = m;
+    [Out::new(a, len), Out::new(b, len), Out::new(c, len), Out::new(d, len), Out::new(e, len), Out::new(f, len), Out::new(g, len), Out::new(h, len), Out::new(i, len)]
+}
+
+/// Lane `k` of nine read streams (a matrix, row-major).
+/// # Safety
+/// As [`In::at`].
+#[inline(always)]
+pub unsafe fn at9<L: Lane>(q: &[In<'_>; 9], k: usize) -> [L; 9] {
+    unsafe { [q[0].at(k), q[1].at(k), q[2].at(k), q[3].at(k), q[4].at(k), q[5].at(k), q[6].at(k), q[7].at(k), q[8].at(k)] }
+}
+
 /// Lane `k` of three read streams.
 /// # Safety
 /// As [`In::at`].
@@ -275,16 +299,6 @@ mod avx2 {
         #[inline(always)]
         fn splat(x: f64) -> Self {
             Avx2(unsafe { _mm256_set1_pd(x) })
-        }
-        #[inline(always)]
-        fn load(s: &[f64]) -> Self {
-            assert!(s.len() >= 4);
-            Avx2(unsafe { _mm256_loadu_pd(s.as_ptr()) })
-        }
-        #[inline(always)]
-        fn store(self, s: &mut [f64]) {
-            assert!(s.len() >= 4);
-            unsafe { _mm256_storeu_pd(s.as_mut_ptr(), self.0) }
         }
         #[inline(always)]
         unsafe fn load_ptr(p: *const f64) -> Self {
@@ -431,16 +445,6 @@ mod avx512 {
             Avx512(unsafe { _mm512_set1_pd(x) })
         }
         #[inline(always)]
-        fn load(s: &[f64]) -> Self {
-            assert!(s.len() >= 8);
-            Avx512(unsafe { _mm512_loadu_pd(s.as_ptr()) })
-        }
-        #[inline(always)]
-        fn store(self, s: &mut [f64]) {
-            assert!(s.len() >= 8);
-            unsafe { _mm512_storeu_pd(s.as_mut_ptr(), self.0) }
-        }
-        #[inline(always)]
         unsafe fn load_ptr(p: *const f64) -> Self {
             Avx512(unsafe { _mm512_loadu_pd(p) })
         }
@@ -559,16 +563,6 @@ impl<B: TailStore, const K: usize> Lane for Last<B, K> {
     #[inline(always)]
     fn splat(x: f64) -> Self {
         Last(B::splat(x))
-    }
-    #[inline(always)]
-    fn load(s: &[f64]) -> Self {
-        Last(B::load(s))
-    }
-    #[inline(always)]
-    fn store(self, s: &mut [f64]) {
-        assert!(s.len() >= B::WIDTH);
-        // SAFETY: checked just above.
-        unsafe { self.store_ptr(s.as_mut_ptr()) }
     }
     #[inline(always)]
     unsafe fn load_ptr(p: *const f64) -> Self {

@@ -9,22 +9,7 @@
 use super::geometry::{element_geometry, voronoi_dilatation};
 use super::strains::{curvature, shear_stretch_strain};
 use super::Rod;
-use crate::lanes::{at3, for_each_block, in3, out3, set3, Block, In, Lane, Out};
-
-/// Nine read streams of a director matrix (entries row-major), from item `offset`, `len` items.
-#[inline(always)]
-fn director_streams(m: &[Vec<f64>; 9], offset: usize, len: usize) -> [In<'_>; 9] {
-    let at = |i: usize| In::new(&m[i][offset..], len);
-    [at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8)]
-}
-
-/// Lane `k` of a director matrix.
-/// # Safety
-/// As [`In::at`].
-#[inline(always)]
-unsafe fn at9<L: Lane>(q: &[In<'_>; 9], k: usize) -> [L; 9] {
-    unsafe { [q[0].at(k), q[1].at(k), q[2].at(k), q[3].at(k), q[4].at(k), q[5].at(k), q[6].at(k), q[7].at(k), q[8].at(k)] }
-}
+use crate::lanes::{at3, at9, for_each_block, in3, in9, out3, set3, Block, In, Lane, Out};
 
 /// Three read streams from item `offset`.
 #[inline(always)]
@@ -56,7 +41,7 @@ pub(crate) fn compute_internal_forces_lanes<W: Lane>(rod: &mut Rod) {
         x1: in3_from(rod.position.parts(), 1, n),
         v0: in3(rod.velocity.parts(), n),
         v1: in3_from(rod.velocity.parts(), 1, n),
-        q: director_streams(&rod.director.m, 0, n),
+        q: in9(&rod.director.m, 0, n),
         volume_over_pi: In::new(&rod.volume_over_pi, n),
         inv_l0: In::new(&rod.inv_rest_lengths, n),
         rest_sigma: in3(rod.rest_sigma.parts(), n),
@@ -182,8 +167,8 @@ pub(crate) fn compute_internal_torques_lanes<W: Lane>(rod: &mut Rod) {
     let m = n - 1;
     let mut voronoi = VoronoiPass {
         len: m,
-        q0: director_streams(&rod.director.m, 0, m),
-        q1: director_streams(&rod.director.m, 1, m),
+        q0: in9(&rod.director.m, 0, m),
+        q1: in9(&rod.director.m, 1, m),
         l0: In::new(&rod.lengths, m),
         l1: In::new(&rod.lengths[1..], m),
         inv_d0: In::new(&rod.inv_rest_voronoi_lengths, m),
