@@ -2,10 +2,10 @@
 //! episodes) trained from scratch; the thesis' best result is its deterministic policy ending
 //! 0.3 mm from the target.
 //!
-//! Not reproduced: over seeds 0-4 (`report/run4_seeds/SUMMARY.md`) softrod's deterministic
-//! policies end 2.65-13.4 mm from the target, none within 0.3 mm (the thesis reports one run),
+//! Not reproduced: over seeds 0-8 (`report/run4_seeds/SUMMARY.md`) softrod's deterministic
+//! policies end 1.28-13.4 mm from the target, none within 0.3 mm (the thesis reports one run),
 //! although the model can get there (`run4_target_is_reachable_within_0_3_mm`). The 0.3 mm test
-//! is therefore ignored; it pins the best seed found (2) and states the thesis' claim, so it
+//! is therefore ignored; it pins the best seed found (5, 1.28 mm) and states the thesis' claim, so it
 //! turns into a CI gate (remove the `ignore`) the day a seed or a fix reaches it.
 //! Run it with `cargo test --release -p validation --test ppo_run4 -- --ignored --nocapture`
 //! (about 7 minutes on one core here).
@@ -31,7 +31,7 @@ fn run4_target_is_reachable_within_0_3_mm() {
 }
 
 /// The best of the seeds tried (report/run4_seeds/SUMMARY.md).
-const PINNED_SEED: u64 = 2;
+const PINNED_SEED: u64 = 5;
 
 #[test]
 #[ignore = "the thesis' 0.3 mm is not reached by any seed tried (report/run4_seeds/SUMMARY.md); ~7 min"]
