@@ -197,15 +197,27 @@ impl<'a> Out<'a> {
 /// Three read streams (x, y, z) of `len` items each.
 #[inline(always)]
 pub fn in3(s: [&[f64]; 3], len: usize) -> [In<'_>; 3] {
+    in3_from(s, 0, len)
+}
+
+/// Three read streams from item `offset`, `len` items each.
+#[inline(always)]
+pub fn in3_from(s: [&[f64]; 3], offset: usize, len: usize) -> [In<'_>; 3] {
     let [x, y, z] = s;
-    [In::new(x, len), In::new(y, len), In::new(z, len)]
+    [In::new(&x[offset..], len), In::new(&y[offset..], len), In::new(&z[offset..], len)]
 }
 
 /// Three write streams of `len` items each.
 #[inline(always)]
 pub fn out3(s: [&mut [f64]; 3], len: usize) -> [Out<'_>; 3] {
+    out3_from(s, 0, len)
+}
+
+/// Three write streams from item `offset`, `len` items each.
+#[inline(always)]
+pub fn out3_from(s: [&mut [f64]; 3], offset: usize, len: usize) -> [Out<'_>; 3] {
     let [x, y, z] = s;
-    [Out::new(x, len), Out::new(y, len), Out::new(z, len)]
+    [Out::new(&mut x[offset..], len), Out::new(&mut y[offset..], len), Out::new(&mut z[offset..], len)]
 }
 
 /// Nine read streams of the entries of a list of matrices (`Frames::m`), from item `offset`.

@@ -9,21 +9,8 @@
 use super::geometry::{element_geometry, voronoi_dilatation};
 use super::strains::{curvature, shear_stretch_strain};
 use super::Rod;
-use crate::lanes::{at3, at9, for_each_block, in3, in9, out3, set3, Block, In, Lane, Out};
-
-/// Three read streams from item `offset`.
-#[inline(always)]
-fn in3_from(s: [&[f64]; 3], offset: usize, len: usize) -> [In<'_>; 3] {
-    let [x, y, z] = s;
-    [In::new(&x[offset..], len), In::new(&y[offset..], len), In::new(&z[offset..], len)]
-}
-
-/// Three write streams from item `offset`.
-#[inline(always)]
-fn out3_from(s: [&mut [f64]; 3], offset: usize, len: usize) -> [Out<'_>; 3] {
-    let [x, y, z] = s;
-    [Out::new(&mut x[offset..], len), Out::new(&mut y[offset..], len), Out::new(&mut z[offset..], len)]
-}
+use crate::calculus::{difference, trapezoid};
+use crate::lanes::{at3, at9, for_each_block, in3, in3_from, in9, out3, out3_from, set3, Block, In, Lane, Out};
 
 /// Geometry, strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces
 /// F = Delta(Q^T n / e): F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
@@ -130,7 +117,7 @@ impl Block for ElementForcePass<'_> {
     }
 }
 
-/// out_j = p_(j+1) - p_j on a zero-padded array ([`crate::calculus::difference_at`]).
+/// out_j = p_(j+1) - p_j on a zero-padded array ([`crate::calculus::difference`]).
 struct Difference<'a> {
     len: usize,
     lower: [In<'a>; 3],
@@ -147,7 +134,7 @@ impl Block for Difference<'_> {
         // SAFETY: j + L::WIDTH <= len, the length of every stream (Block::run's contract).
         unsafe {
             let (hi, lo) = (at3::<L>(&self.upper, j), at3::<L>(&self.lower, j));
-            set3(&mut self.out, j, [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]]);
+            set3(&mut self.out, j, [difference(lo[0], hi[0]), difference(lo[1], hi[1]), difference(lo[2], hi[2])]);
         }
     }
 }
@@ -290,14 +277,11 @@ impl Block for TorquePass<'_> {
             let tr = [j1 * wz - j2 * wy, j2 * wx - j0 * wz, j0 * wy - j1 * wx];
             let de_e = self.dilatation_rate.at::<L>(k) * ie;
             let jw = [j0, j1, j2];
-            let half = L::splat(0.5);
             let (au, al) = (at3::<L>(&self.couple_upper, k), at3::<L>(&self.couple_lower, k));
             let (cu, cl) = (at3::<L>(&self.transport_upper, k), at3::<L>(&self.transport_lower, k));
             let mut out = [L::splat(0.0); 3];
             for c in 0..3 {
-                let difference = au[c] - al[c];
-                let trapezoid = half * (cu[c] + cl[c]);
-                out[c] = difference + trapezoid + sc[c] + tr[c] + jw[c] * de_e;
+                out[c] = difference(al[c], au[c]) + trapezoid(cl[c], cu[c]) + sc[c] + tr[c] + jw[c] * de_e;
             }
             set3(&mut self.out, k, out);
         }
