@@ -4,6 +4,7 @@
 # which runs seeds 0..K-1 with --seeds K), then a markdown summary of the deterministic policies'
 # final tip errors. Usage: scripts/run4_seeds.sh OUT_DIR SEED... (about 6-9 min per seed per core;
 # run two invocations side by side on two cores). `--summary-only OUT_DIR` rewrites the summary.
+# SOFTROD_BIN=path uses a fixed binary (so rebuilding the tree mid-sweep cannot change the runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 summary_only=0
@@ -11,13 +12,14 @@ if [ "${1:-}" = "--summary-only" ]; then summary_only=1; shift; fi
 out=$1; shift
 mkdir -p "$out"
 if [ $summary_only = 0 ]; then
-  cargo build --release --quiet --bin softrod
+  bin=${SOFTROD_BIN:-target/release/softrod}
+  [ -n "${SOFTROD_BIN:-}" ] || cargo build --release --quiet --bin softrod
   for s in "$@"; do
     start=$(date +%s)
-    target/release/softrod train --out "$out/run4_seed$s" --set env.reward.scenario=3 \
+    "$bin" train --out "$out/run4_seed$s" --set env.reward.scenario=3 \
       --set "env.target.position=[0.0592, 0.0, 0.0783]" --set ppo.batch_size=15 \
       --set ppo.total_timesteps=360000 --set ppo.seed=$s --set train.checkpoint_every=0 > "$out/log_$s.txt" 2>&1
-    target/release/softrod eval --checkpoint "$out/run4_seed$s/final.ckpt" >> "$out/log_$s.txt" 2>&1
+    "$bin" eval --checkpoint "$out/run4_seed$s/final.ckpt" >> "$out/log_$s.txt" 2>&1
     echo "wall_s=$(( $(date +%s) - start ))" >> "$out/log_$s.txt"
   done
 fi
@@ -30,18 +32,19 @@ for log in sorted(glob.glob(os.path.join(out, "log_*.txt")), key=lambda p: int(r
     text = open(log, errors="replace").read()
     tip = re.search(r"final tip error: ([0-9.]+) mm", text)
     ret = re.search(r"return: (-?[0-9.]+)", text)
+    last_s = re.search(r"mean tip error over the last second: ([0-9.]+) mm", text)
     if not tip:
         continue
     curve = os.path.join(out, f"run4_seed{seed}", "learning_curve.csv")
     r = [float(x["return"]) for x in csv.DictReader(open(curve))]
-    rows.append((seed, float(tip.group(1)), float(ret.group(1)), sum(r[-100:]) / 100, len(r)))
-tips = sorted(t for _, t, _, _, _ in rows)
+    rows.append((seed, float(tip.group(1)), float(last_s.group(1)) if last_s else float("nan"), float(ret.group(1)), sum(r[-100:]) / 100, len(r)))
+tips = sorted(row[1] for row in rows)
 with open(os.path.join(out, "SUMMARY.md"), "w") as f:
     f.write("# Thesis run 4 over seeds (deterministic policy after 6000 episodes)\n\n")
     f.write("Written by `scripts/run4_seeds.sh`. Thesis: 0.3 mm final tip error, mean return -1.13.\n\n")
-    f.write("| seed | final tip error (mm) | return of the policy | mean return, last 100 episodes |\n|---|---|---|---|\n")
-    for seed, tip, ret, mean, n in rows:
-        f.write(f"| {seed} | {tip:.2f} | {ret:.3f} | {mean:.3f} |\n")
+    f.write("| seed | final tip error (mm) | mean tip error, last second (mm) | return of the policy | mean return, last 100 episodes |\n|---|---|---|---|---|\n")
+    for seed, tip, last, ret, mean, n in rows:
+        f.write(f"| {seed} | {tip:.2f} | {last:.2f} | {ret:.3f} | {mean:.3f} |\n".replace("| nan |", "| n/a |"))
     if tips:
         f.write(f"\n{len(tips)} seeds: median {statistics.median(tips):.2f} mm, min {tips[0]:.2f} mm, max {tips[-1]:.2f} mm; "
                 f"{sum(t <= 0.3 for t in tips)} of {len(tips)} within 0.3 mm, {sum(t <= 1.3 for t in tips)} within 1.3 mm (scenario 3's bonus radius).\n")
