@@ -154,6 +154,19 @@ impl Simulation {
         self.finish_step()
     }
 
+    /// [`Self::run`] on baseline instructions and on AVX2; for the same-bits tests.
+    #[cfg(test)]
+    fn run_portable(&mut self, n: u64) -> Result<(), BlowUp> {
+        self.run_kernels::<f64>(n)
+    }
+
+    #[cfg(all(test, target_arch = "x86_64"))]
+    fn run_avx2_only(&mut self, n: u64) -> Result<(), BlowUp> {
+        assert!(std::arch::is_x86_feature_detected!("avx2"));
+        // SAFETY: checked just above.
+        unsafe { self.run_avx2(n) }
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
     unsafe fn step_avx512(&mut self) {
@@ -244,9 +257,76 @@ impl Simulation {
     }
 
     /// Runs `n` steps with the current commands.
+    ///
+    /// Without a recorder the second half drift of each step and the first of the next are one
+    /// full drift (they use the same v and omega, nothing happens between them): x += dt v,
+    /// Q <- exp(-dt [omega]x) Q. That is the same scheme (position Verlet written as leapfrog),
+    /// equal to [`Self::step`] repeated `n` times up to round-off, with one drift instead of two
+    /// per step. The blow-up check then runs on the half-step positions.
     pub fn run(&mut self, n: u64) -> Result<(), BlowUp> {
-        for _ in 0..n {
-            self.step()?;
+        if self.recorder.is_some() || n < 2 {
+            for _ in 0..n {
+                self.step()?;
+            }
+            return Ok(());
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F (checked just above).
+                return unsafe { self.run_avx512(n) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                return unsafe { self.run_avx2(n) };
+            }
+        }
+        self.run_kernels::<f64>(n)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn run_avx512(&mut self, n: u64) -> Result<(), BlowUp> {
+        self.run_kernels::<crate::lanes::Avx512>(n)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(&mut self, n: u64) -> Result<(), BlowUp> {
+        self.run_kernels::<crate::lanes::Avx2>(n)
+    }
+
+    /// The leapfrog form of `n` steps: half drift, n x (loads, kick, drift), with the last
+    /// drift a half drift.
+    #[inline(always)]
+    fn run_kernels<W: Lane>(&mut self, n: u64) -> Result<(), BlowUp> {
+        let h = 0.5 * self.dt;
+        kinematic_step_lanes::<W>(&mut self.rod, h);
+        self.time += h;
+        self.boundary.constrain_values(&mut self.rod);
+        for i in 0..n {
+            let rod = &mut self.rod;
+            rod.compute_internal_loads_lanes::<W>();
+            self.actuation.update_forces();
+            self.actuation.apply(rod);
+            if self.tip_load != [0.0; 3] {
+                let tip = rod.n;
+                rod.external_forces.x[tip] += self.tip_load[0];
+                rod.external_forces.y[tip] += self.tip_load[1];
+                rod.external_forces.z[tip] += self.tip_load[2];
+            }
+            kick_and_damp_lanes::<W>(rod, self.dt, &self.damper);
+            self.boundary.constrain_rates(rod);
+            rod.zero_external_loads();
+            let last = i + 1 == n;
+            kinematic_step_lanes::<W>(rod, if last { h } else { self.dt });
+            self.time += h;
+            if !last {
+                self.time += h;
+            }
+            self.boundary.constrain_values(rod);
+            self.steps += 1;
+            self.check_blowup()?;
         }
         Ok(())
     }
@@ -319,6 +399,67 @@ mod tests {
         }
     }
 
+    /// `run` (leapfrog: one full drift between kicks) equals `step` repeated (two half drifts)
+    /// to round-off over a thesis episode's worth of steps with every actuator ramping, which
+    /// whips the tip through large bends. Measured: 5e-11 m in position after 60000 steps. The
+    /// bound, 1e-9 m, is 10x below the validation suite's PyElastica bound (1e-8 m), while a
+    /// wrong drift length at either end of a run would be off by ~dt |v| ~ 1e-5 m.
+    #[test]
+    fn run_equals_repeated_steps_to_round_off() {
+        let mut a = Simulation::new(&Config::thesis()).unwrap();
+        a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
+        a.actuation.set_commands(&[1, -1, 1, 1]).unwrap();
+        let mut b = a.clone();
+        for _ in 0..60 {
+            a.run(1000).unwrap();
+            for _ in 0..1000 {
+                b.step().unwrap();
+            }
+        }
+        assert_eq!((a.steps, a.time), (b.steps, b.time));
+        assert!(a.tip()[0].abs() > 0.01, "the run bent the rod");
+        let dx = (0..=a.rod.n).flat_map(|j| (0..3).map(move |i| (j, i)));
+        let worst = dx.map(|(j, i)| (a.rod.position.get(j)[i] - b.rod.position.get(j)[i]).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-9, "max |x_run - x_step| = {worst:e} m");
+        let w = (0..a.rod.n).flat_map(|k| (0..3).map(move |i| (k, i)));
+        let worst_q = w.map(|(k, i)| (a.rod.director.get(k)[i][2] - b.rod.director.get(k)[i][2]).abs()).fold(0.0, f64::max);
+        assert!(worst_q < 1e-8, "max |Q_run - Q_step| = {worst_q:e}");
+    }
+
+    /// `run` gives the same bits on every instruction set, for every tail length.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn run_is_bitwise_equal_on_every_path() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        for n in [5usize, 9, 12, 15, 16, 30] {
+            let mut cfg = Config::thesis();
+            cfg.rod.n_elements = n;
+            let mut a = Simulation::new(&cfg).unwrap();
+            a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
+            let (mut b, mut c) = (a.clone(), a.clone());
+            a.run_avx2_only(500).unwrap();
+            b.run_portable(500).unwrap();
+            c.run(500).unwrap();
+            for s in [&a, &c] {
+                assert_eq!(s.rod.position, b.rod.position, "n = {n}");
+                assert_eq!(s.rod.director, b.rod.director, "n = {n}");
+                assert_eq!(s.rod.omega, b.rod.omega, "n = {n}");
+                assert_eq!(s.rod.velocity, b.rod.velocity, "n = {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn nan_state_is_reported_as_a_blow_up_by_run() {
+        let mut s = Simulation::new(&Config::thesis()).unwrap();
+        s.rod.velocity.x[12] = f64::NAN;
+        let e = s.run(10).unwrap_err();
+        assert!(matches!(e.reason, BlowUpReason::NonFinite { .. }), "{e}");
+        assert_eq!((e.step, s.steps), (1, 1));
+    }
+
     #[test]
     fn recorder_samples_every_k_steps() {
         let mut s = Simulation::new(&Config::thesis()).unwrap();
@@ -339,3 +480,4 @@ mod tests {
         assert_eq!(e.step, 1);
     }
 }
+
