@@ -23,18 +23,32 @@ pub struct AnalyticalLinearDamper {
 /// (a narrower range sent ~40 % of a training step to libm's exp).
 const POW_SERIES_LIMIT: f64 = 0.05;
 
-/// r^e = r exp(d) with d = (e - 1) ln r, by the Taylor series of exp(d) through d^10 / 10!,
-/// nested as 1 + d (1 + d/2 (1 + d/3 (... (1 + d/10)))): exact to round-off for |d| < 0.05
-/// (first omitted term d^11 / 11! < 1.3e-22 relative).
+/// r^e = r exp(d) with d = (e - 1) ln r, by the Taylor series of exp(d) through d^10 / 10!:
+/// exact to round-off for |d| < 0.05 (first omitted term d^11 / 11! < 1.3e-22 relative).
+/// Summed in Estrin's form (pairs c_k + c_(k+1) d, combined with d^2, d^4, d^8), so the chain
+/// of dependent operations is 5 long instead of Horner's 20: the step's kick waits on it.
 #[inline(always)]
 fn pow_near_one_series<L: Lane>(r: L, d: L) -> L {
-    const INV: [f64; 10] = [1.0, 1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0, 1.0 / 5.0, 1.0 / 6.0, 1.0 / 7.0, 1.0 / 8.0, 1.0 / 9.0, 1.0 / 10.0];
-    let one = L::splat(1.0);
-    let mut acc = one;
-    for inv_k in INV.iter().rev() {
-        acc = one + d * L::splat(*inv_k) * acc;
-    }
-    r * acc
+    const C: [f64; 11] = [
+        1.0,
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+    ];
+    let c = L::splat;
+    let (d2, pair) = (d * d, |k: usize| c(C[k]) + c(C[k + 1]) * d);
+    let (d4, low) = (d2 * d2, pair(0) + d2 * pair(2));
+    let d8 = d4 * d4;
+    let mid = pair(4) + d2 * pair(6);
+    let high = pair(8) + d2 * c(C[10]);
+    r * ((low + d4 * mid) + d8 * high)
 }
 
 /// r^e from r and ln r, for any e: the series near e = 1, exp(e ln r) elsewhere.
