@@ -207,25 +207,24 @@ impl Simulation {
 
     /// Recording, zeroing of the external loads, blow-up check.
     fn finish_step(&mut self) -> Result<(), BlowUp> {
-        let rod = &mut self.rod;
+        if self.recorder.as_ref().is_some_and(|rec| self.steps % rec.every == 0) {
+            self.record_sample();
+        }
+        self.rod.zero_external_loads();
+        self.check_blowup()
+    }
+
+    /// Appends the current state to the recorder (if any).
+    fn record_sample(&mut self) {
+        let rod = &self.rod;
         if let Some(rec) = &mut self.recorder {
-            if self.steps % rec.every == 0 {
-                let mut forces = [0.0; MAX_ACTUATORS];
-                forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
-                rec.samples.push(Sample {
-                    step: self.steps,
-                    time: self.time,
-                    tip_position: rod.tip(),
-                    tip_velocity: rod.tip_velocity(),
-                    forces,
-                });
-                if let Some(nodes) = &mut rec.nodes {
-                    nodes.extend((0..rod.n_nodes()).map(|j| rod.position.get(j)));
-                }
+            let mut forces = [0.0; MAX_ACTUATORS];
+            forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
+            rec.samples.push(Sample { step: self.steps, time: self.time, tip_position: rod.tip(), tip_velocity: rod.tip_velocity(), forces });
+            if let Some(nodes) = &mut rec.nodes {
+                nodes.extend((0..rod.n_nodes()).map(|j| rod.position.get(j)));
             }
         }
-        rod.zero_external_loads();
-        self.check_blowup()
     }
 
     fn check_blowup(&self) -> Result<(), BlowUp> {
@@ -258,16 +257,20 @@ impl Simulation {
 
     /// Runs `n` steps with the current commands.
     ///
-    /// Without a recorder the second half drift of each step and the first of the next are one
-    /// full drift (they use the same v and omega, nothing happens between them): x += dt v,
+    /// The second half drift of each step and the first of the next are one full drift (they
+    /// use the same v and omega, nothing happens between them): x += dt v,
     /// Q <- exp(-dt [omega]x) Q. That is the same scheme (position Verlet written as leapfrog),
-    /// equal to [`Self::step`] repeated `n` times up to round-off, with one drift instead of two
-    /// per step. The blow-up check then runs on the half-step positions.
+    /// equal to [`Self::step`] repeated `n` times up to round-off (`run_equals_repeated_steps_to_round_off`),
+    /// with one drift instead of two per step. Between drifts the state is at a half step: the
+    /// blow-up check runs on half-step positions, and a recorder samples the full-step
+    /// positions x + (dt/2) v without storing them, so recording does not change the run.
     pub fn run(&mut self, n: u64) -> Result<(), BlowUp> {
-        if self.recorder.is_some() || n < 2 {
-            for _ in 0..n {
-                self.step()?;
-            }
+        self.run_leapfrog(n)
+    }
+
+    /// [`Self::run`] on the best instruction set.
+    fn run_leapfrog(&mut self, n: u64) -> Result<(), BlowUp> {
+        if n == 0 {
             return Ok(());
         }
         #[cfg(target_arch = "x86_64")]
@@ -318,6 +321,22 @@ impl Simulation {
             kick_and_damp_lanes::<W>(rod, self.dt, &self.damper);
             self.boundary.constrain_rates(rod);
             rod.zero_external_loads();
+            if let Some(rec) = &mut self.recorder {
+                if (self.steps + 1) % rec.every == 0 {
+                    // The full step's x = x_half + h v, as the half drift would leave it.
+                    let full = |j: usize| {
+                        let (x, v) = (rod.position.get(j), rod.velocity.get(j));
+                        [x[0] + h * v[0], x[1] + h * v[1], x[2] + h * v[2]]
+                    };
+                    let mut forces = [0.0; MAX_ACTUATORS];
+                    forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
+                    let (step, time) = (self.steps + 1, self.time + h);
+                    rec.samples.push(Sample { step, time, tip_position: full(rod.n), tip_velocity: rod.tip_velocity(), forces });
+                    if let Some(nodes) = &mut rec.nodes {
+                        nodes.extend((0..rod.n_nodes()).map(full));
+                    }
+                }
+            }
             let last = i + 1 == n;
             kinematic_step_lanes::<W>(rod, if last { h } else { self.dt });
             self.time += h;
@@ -448,6 +467,38 @@ mod tests {
                 assert_eq!(s.rod.omega, b.rod.omega, "n = {n}");
                 assert_eq!(s.rod.velocity, b.rod.velocity, "n = {n}");
             }
+        }
+    }
+
+    /// One leapfrog step is PyElastica's step, bit for bit; a recorder samples what `step`
+    /// would have recorded and leaves the run's bits alone.
+    #[test]
+    fn recording_is_exact_and_does_not_change_the_run() {
+        let mut a = Simulation::new(&Config::thesis()).unwrap();
+        a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
+        let mut b = a.clone();
+        a.run(1).unwrap();
+        b.step().unwrap();
+        assert_eq!((a.rod.position.clone(), a.rod.director.clone(), a.time), (b.rod.position.clone(), b.rod.director.clone(), b.time));
+        let (mut plain, mut recorded) = (a.clone(), a.clone());
+        recorded.record(7, true);
+        plain.run(700).unwrap();
+        recorded.run(700).unwrap();
+        assert_eq!(plain.rod.position, recorded.rod.position);
+        assert_eq!(plain.rod.director, recorded.rod.director);
+        // The samples are the full-step states: compare with stepping to each sample.
+        let rec = recorded.recorder.as_ref().unwrap();
+        assert_eq!(rec.samples.len(), 100);
+        // Each sample equals a run stopped at its step (which ends with a half drift).
+        for (i, sample) in rec.samples.iter().enumerate().step_by(33) {
+            let mut e = a.clone();
+            e.run(sample.step - a.steps).unwrap();
+            assert_eq!(sample.step, e.steps);
+            assert_eq!(sample.time, e.time);
+            assert_eq!(sample.tip_position, e.tip(), "sample {i}");
+            assert_eq!(sample.tip_velocity, e.rod.tip_velocity());
+            let nodes = &rec.nodes.as_ref().unwrap()[i * 31..(i + 1) * 31];
+            assert_eq!(nodes[12], e.rod.position.get(12));
         }
     }
 

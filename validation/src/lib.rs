@@ -168,7 +168,19 @@ impl Scenario {
         Self { config, drive, steps, record_every: 100 }
     }
 
+    /// Runs the scenario with [`Simulation::run`] (leapfrog: one drift between kicks), the
+    /// stepping the environment and training use.
     pub fn run(&self) -> Run {
+        self.run_with(|sim, n| sim.run(n))
+    }
+
+    /// Runs the scenario with [`Simulation::step`] repeated: PyElastica's literal sequence of
+    /// two half drifts per step.
+    pub fn run_step_by_step(&self) -> Run {
+        self.run_with(|sim, n| (0..n).try_for_each(|_| sim.step()))
+    }
+
+    fn run_with(&self, mut advance: impl FnMut(&mut Simulation, u64) -> Result<(), BlowUp>) -> Run {
         let mut sim = Simulation::new(&self.config).expect("valid scenario config");
         sim.record(self.record_every, false);
         let mut blowup = None;
@@ -178,7 +190,10 @@ impl Scenario {
             Drive::TipLoad(f) => sim.tip_load = *f,
             _ => {}
         }
-        for k in 0..self.steps {
+        // From one drive event (a command change) to the next; the recorder samples on the way.
+        let mut k = 0;
+        while k < self.steps {
+            let mut next = self.steps;
             match &self.drive {
                 Drive::CommandFor { u, steps } => {
                     if k == 0 {
@@ -186,19 +201,22 @@ impl Scenario {
                     } else if k == *steps {
                         sim.actuation.set_commands(&[]).unwrap();
                     }
+                    if k < *steps {
+                        next = next.min(*steps);
+                    }
                 }
                 Drive::Schedule(rows) => {
-                    if k % per_control == 0 {
-                        let row = (k / per_control) as usize;
-                        sim.actuation.set_commands(rows.get(row).map(|r| r.as_slice()).unwrap_or(&[])).unwrap();
-                    }
+                    let row = (k / per_control) as usize;
+                    sim.actuation.set_commands(rows.get(row).map(|r| r.as_slice()).unwrap_or(&[])).unwrap();
+                    next = next.min((k / per_control + 1) * per_control);
                 }
                 _ => {}
             }
-            if let Err(b) = sim.step() {
+            if let Err(b) = advance(&mut sim, next - k) {
                 blowup = Some(b);
                 break;
             }
+            k = next;
         }
         let samples = sim.recorder.take().map(|r| r.samples).unwrap_or_default();
         Run { sim, samples, blowup }
@@ -389,13 +407,20 @@ pub fn reference_cases() -> Vec<(String, Scenario, Vec<&'static str>)> {
 /// Every reference trajectory against its PyElastica files (1e-8 m), as a report section.
 pub fn reference_section() -> Section {
     let mut s = Section::new("reference", "PyElastica 0.3.3 reference trajectories (tip every 100 steps)");
-    s.note("Tolerance 1e-8 m (the simulator issue's bound). The two codes do the same arithmetic, so the full-precision files agree to round-off; the shared 9-digit files to their print rounding (5e-11 m).");
-    for (name, scenario, files) in reference_cases() {
-        let run = scenario.run();
-        s.check(Check::holds(&format!("{name}: no blow-up"), run.blowup.is_none(), true));
-        for f in files {
-            let dev = max_tip_deviation(&reference(f), &run.samples);
-            s.check(Check::at_most(&format!("{name} vs {f}: max tip deviation (m)"), dev, 1e-8));
+    s.note("Tolerance 1e-8 m (the simulator issue's bound). The two codes do the same arithmetic, so the full-precision files agree to round-off; the shared 9-digit files to their print rounding (5e-11 m). Every case runs with `Simulation::run` (leapfrog: one full drift between kicks, ~1e-12 m from PyElastica's two half drifts after 60000 steps); the first and the last also with `Simulation::step`, PyElastica's literal sequence (~1e-14 m).");
+    let cases = reference_cases();
+    let last = cases.len() - 1;
+    for (i, (name, scenario, files)) in cases.into_iter().enumerate() {
+        let mut runs = vec![(name.to_string(), scenario.run())];
+        if i == 0 || i == last {
+            runs.push((format!("{name}, step by step"), scenario.run_step_by_step()));
+        }
+        for (name, run) in runs {
+            s.check(Check::holds(&format!("{name}: no blow-up"), run.blowup.is_none(), true));
+            for f in &files {
+                let dev = max_tip_deviation(&reference(f), &run.samples);
+                s.check(Check::at_most(&format!("{name} vs {f}: max tip deviation (m)"), dev, 1e-8));
+            }
         }
     }
     s

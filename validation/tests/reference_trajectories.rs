@@ -2,6 +2,10 @@
 //! whole run. Tolerance 1e-8 m (the simulator issue's bound); the printed deviations show the
 //! real margin (round-off, ~1e-14 m, since the two codes do the same arithmetic).
 //!
+//! Every scenario runs with `Simulation::run` (leapfrog, what the environment uses: ~1e-12 m,
+//! the round-off of one full drift in place of two half drifts, accumulated over 60000 steps);
+//! two also run with `Simulation::step` (PyElastica's literal two half drifts: ~1e-14 m).
+//!
 //! `data/*.full.csv` come from `reference/generate.py` (17 digits); `shared/*.csv` are the
 //! project's shared PyElastica runs (9 digits, so they agree to ~5e-11 m at best).
 
@@ -10,7 +14,10 @@ use validation::{max_tip_deviation, reference, reference_commands, thesis_with, 
 const TOL: f64 = 1e-8;
 
 fn check(name: &str, scenario: Scenario, files: &[&str]) {
-    let run = scenario.run();
+    check_run(name, scenario.run(), files);
+}
+
+fn check_run(name: &str, run: validation::Run, files: &[&str]) {
     assert!(run.blowup.is_none(), "{name}: {:?}", run.blowup);
     for f in files {
         let dev = max_tip_deviation(&reference(f), &run.samples);
@@ -22,6 +29,15 @@ fn check(name: &str, scenario: Scenario, files: &[&str]) {
 fn single_action_thesis() {
     let s = Scenario::new(thesis_with(&[]), Drive::CommandFor { u: vec![0, 0, 1, 0], steps: 1000 }, 60060);
     check("single action", s, &["data/exp4_single_action_thesis.full.csv", "shared/exp4_single_action_thesis.csv"]);
+}
+
+/// PyElastica's own sequence (two half drifts per step) agrees to round-off, ~1e-14 m.
+#[test]
+fn step_by_step_single_action_and_mixed_commands() {
+    let s = Scenario::new(thesis_with(&[]), Drive::CommandFor { u: vec![0, 0, 1, 0], steps: 1000 }, 60060);
+    check_run("single action, step by step", s.run_step_by_step(), &["data/exp4_single_action_thesis.full.csv"]);
+    let s = Scenario::new(thesis_with(&[]), Drive::Schedule(reference_commands("data/mixed_commands.csv")), 60000);
+    check_run("mixed commands, step by step", s.run_step_by_step(), &["data/exp_mixed_n30.full.csv"]);
 }
 
 #[test]
