@@ -211,7 +211,7 @@ impl Simulation {
             self.record_sample();
         }
         self.rod.zero_external_loads();
-        self.check_blowup()
+        self.check_blowup(self.time)
     }
 
     /// Appends the current state to the recorder (if any).
@@ -227,7 +227,8 @@ impl Simulation {
         }
     }
 
-    fn check_blowup(&self) -> Result<(), BlowUp> {
+    /// Every node finite and within the bound of the base; `time` is the one to report.
+    fn check_blowup(&self, time: f64) -> Result<(), BlowUp> {
         let bound2 = self.blowup_radius * self.blowup_radius;
         let [x, y, z] = self.rod.position.parts();
         let mut bad = false;
@@ -249,7 +250,7 @@ impl Simulation {
                 } else {
                     BlowUpReason::NonFinite { node: j }
                 };
-                return Err(BlowUp { step: self.steps, time: self.time, reason });
+                return Err(BlowUp { step: self.steps, time, reason });
             }
         }
         unreachable!("a node failed the bound above")
@@ -264,6 +265,7 @@ impl Simulation {
     /// with one drift instead of two per step. Between drifts the state is at a half step: the
     /// blow-up check runs on half-step positions, and a recorder samples the full-step
     /// positions x + (dt/2) v without storing them, so recording does not change the run.
+    /// After a blow-up error the state is the half-step one the check saw.
     pub fn run(&mut self, n: u64) -> Result<(), BlowUp> {
         self.run_leapfrog(n)
     }
@@ -345,7 +347,8 @@ impl Simulation {
             }
             self.boundary.constrain_values(rod);
             self.steps += 1;
-            self.check_blowup()?;
+            // Reported at the step's end (t - dt/2 while the positions are at a half step).
+            self.check_blowup(if last { self.time } else { self.time - h })?;
         }
         Ok(())
     }
@@ -509,6 +512,7 @@ mod tests {
         let e = s.run(10).unwrap_err();
         assert!(matches!(e.reason, BlowUpReason::NonFinite { .. }), "{e}");
         assert_eq!((e.step, s.steps), (1, 1));
+        assert!((e.time - s.dt).abs() < 1e-18, "reported at the end of step 1: {}", e.time);
     }
 
     #[test]
