@@ -182,11 +182,21 @@ impl Simulation {
     #[inline(always)]
     fn step_kernels<W: Lane>(&mut self) {
         let h = 0.5 * self.dt;
-        let rod = &mut self.rod;
-        kinematic_step_lanes::<W>(rod, h);
+        kinematic_step_lanes::<W>(&mut self.rod, h);
         self.time += h;
-        self.boundary.constrain_values(rod);
+        self.boundary.constrain_values(&mut self.rod);
+        self.kick::<W>();
+        kinematic_step_lanes::<W>(&mut self.rod, h);
+        self.time += h;
+        self.boundary.constrain_values(&mut self.rod);
+        self.steps += 1;
+    }
 
+    /// The dynamic half of a step, at the half-step state: internal loads, actuation (forces
+    /// first follow their commands) and the tip load, the fused kick + damping, clamped rates.
+    #[inline(always)]
+    fn kick<W: Lane>(&mut self) {
+        let rod = &mut self.rod;
         rod.compute_internal_loads_lanes::<W>();
         self.actuation.update_forces();
         self.actuation.apply(rod);
@@ -198,11 +208,6 @@ impl Simulation {
         }
         kick_and_damp_lanes::<W>(rod, self.dt, &self.damper);
         self.boundary.constrain_rates(rod);
-
-        kinematic_step_lanes::<W>(rod, h);
-        self.time += h;
-        self.boundary.constrain_values(rod);
-        self.steps += 1;
     }
 
     /// Recording, zeroing of the external loads, blow-up check.
@@ -310,18 +315,8 @@ impl Simulation {
         self.time += h;
         self.boundary.constrain_values(&mut self.rod);
         for i in 0..n {
+            self.kick::<W>();
             let rod = &mut self.rod;
-            rod.compute_internal_loads_lanes::<W>();
-            self.actuation.update_forces();
-            self.actuation.apply(rod);
-            if self.tip_load != [0.0; 3] {
-                let tip = rod.n;
-                rod.external_forces.x[tip] += self.tip_load[0];
-                rod.external_forces.y[tip] += self.tip_load[1];
-                rod.external_forces.z[tip] += self.tip_load[2];
-            }
-            kick_and_damp_lanes::<W>(rod, self.dt, &self.damper);
-            self.boundary.constrain_rates(rod);
             rod.zero_external_loads();
             if let Some(rec) = &mut self.recorder {
                 if (self.steps + 1) % rec.every == 0 {
@@ -393,11 +388,18 @@ mod tests {
         assert_eq!(a.rod.omega, b.rod.omega);
     }
 
-    /// The AVX2 path gives the portable bits too (the test above exercises AVX-512 where the
-    /// CPU has it), for every n mod 8 (all tail blocks), with a bending and twisting load.
+    fn assert_same_state(a: &Simulation, b: &Simulation, what: &str) {
+        assert_eq!(a.rod.position, b.rod.position, "{what}");
+        assert_eq!(a.rod.director, b.rod.director, "{what}");
+        assert_eq!(a.rod.omega, b.rod.omega, "{what}");
+        assert_eq!(a.rod.velocity, b.rod.velocity, "{what}");
+    }
+
+    /// `step` and `run` give the portable bits on AVX2 too (the test above exercises AVX-512
+    /// where the CPU has it), for every n mod 8 (all tail blocks), bending and twisting.
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn avx2_and_portable_steps_agree_bitwise_for_every_tail() {
+    fn avx2_and_portable_agree_bitwise_for_every_tail() {
         if !std::arch::is_x86_feature_detected!("avx2") {
             return;
         }
@@ -406,18 +408,21 @@ mod tests {
             cfg.rod.n_elements = n;
             let mut a = Simulation::new(&cfg).unwrap();
             a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
+            let start = a.clone();
             let (mut b, mut c) = (a.clone(), a.clone());
             for _ in 0..500 {
                 a.step_avx2_only().unwrap();
                 b.step_portable().unwrap();
                 c.step().unwrap();
             }
-            for s in [&a, &c] {
-                assert_eq!(s.rod.position, b.rod.position, "n = {n}");
-                assert_eq!(s.rod.director, b.rod.director, "n = {n}");
-                assert_eq!(s.rod.omega, b.rod.omega, "n = {n}");
-                assert_eq!(s.rod.velocity, b.rod.velocity, "n = {n}");
-            }
+            assert_same_state(&a, &b, &format!("step, n = {n}, avx2"));
+            assert_same_state(&c, &b, &format!("step, n = {n}, dispatched"));
+            let (mut a, mut b, mut c) = (start.clone(), start.clone(), start);
+            a.run_avx2_only(500).unwrap();
+            b.run_portable(500).unwrap();
+            c.run(500).unwrap();
+            assert_same_state(&a, &b, &format!("run, n = {n}, avx2"));
+            assert_same_state(&c, &b, &format!("run, n = {n}, dispatched"));
         }
     }
 
@@ -446,31 +451,6 @@ mod tests {
         let w = (0..a.rod.n).flat_map(|k| (0..3).map(move |i| (k, i)));
         let worst_q = w.map(|(k, i)| (a.rod.director.get(k)[i][2] - b.rod.director.get(k)[i][2]).abs()).fold(0.0, f64::max);
         assert!(worst_q < 1e-8, "max |Q_run - Q_step| = {worst_q:e}");
-    }
-
-    /// `run` gives the same bits on every instruction set, for every tail length.
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn run_is_bitwise_equal_on_every_path() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            return;
-        }
-        for n in [5usize, 9, 12, 15, 16, 30] {
-            let mut cfg = Config::thesis();
-            cfg.rod.n_elements = n;
-            let mut a = Simulation::new(&cfg).unwrap();
-            a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
-            let (mut b, mut c) = (a.clone(), a.clone());
-            a.run_avx2_only(500).unwrap();
-            b.run_portable(500).unwrap();
-            c.run(500).unwrap();
-            for s in [&a, &c] {
-                assert_eq!(s.rod.position, b.rod.position, "n = {n}");
-                assert_eq!(s.rod.director, b.rod.director, "n = {n}");
-                assert_eq!(s.rod.omega, b.rod.omega, "n = {n}");
-                assert_eq!(s.rod.velocity, b.rod.velocity, "n = {n}");
-            }
-        }
     }
 
     /// One leapfrog step is PyElastica's step, bit for bit; a recorder samples what `step`
