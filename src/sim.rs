@@ -213,21 +213,30 @@ impl Simulation {
     /// Recording, zeroing of the external loads, blow-up check.
     fn finish_step(&mut self) -> Result<(), BlowUp> {
         if self.recorder.as_ref().is_some_and(|rec| self.steps % rec.every == 0) {
-            self.record_sample();
+            self.record_sample(self.steps, self.time, 0.0);
         }
         self.rod.zero_external_loads();
         self.check_blowup(self.time)
     }
 
-    /// Appends the current state to the recorder (if any).
-    fn record_sample(&mut self) {
+    /// Appends the state to the recorder (if any) as sample `step` at `time`, with the node
+    /// positions drifted by `h`: x + h v (`h` = 0: the positions as they are).
+    fn record_sample(&mut self, step: u64, time: f64, h: f64) {
         let rod = &self.rod;
+        let at = |j: usize| {
+            let x = rod.position.get(j);
+            if h == 0.0 {
+                return x;
+            }
+            let v = rod.velocity.get(j);
+            [x[0] + h * v[0], x[1] + h * v[1], x[2] + h * v[2]]
+        };
         if let Some(rec) = &mut self.recorder {
             let mut forces = [0.0; MAX_ACTUATORS];
             forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
-            rec.samples.push(Sample { step: self.steps, time: self.time, tip_position: rod.tip(), tip_velocity: rod.tip_velocity(), forces });
+            rec.samples.push(Sample { step, time, tip_position: at(rod.n), tip_velocity: rod.tip_velocity(), forces });
             if let Some(nodes) = &mut rec.nodes {
-                nodes.extend((0..rod.n_nodes()).map(|j| rod.position.get(j)));
+                nodes.extend((0..rod.n_nodes()).map(at));
             }
         }
     }
@@ -272,11 +281,6 @@ impl Simulation {
     /// positions x + (dt/2) v without storing them, so recording does not change the run.
     /// After a blow-up error the state is the half-step one the check saw.
     pub fn run(&mut self, n: u64) -> Result<(), BlowUp> {
-        self.run_leapfrog(n)
-    }
-
-    /// [`Self::run`] on the best instruction set.
-    fn run_leapfrog(&mut self, n: u64) -> Result<(), BlowUp> {
         if n == 0 {
             return Ok(());
         }
@@ -316,24 +320,12 @@ impl Simulation {
         self.boundary.constrain_values(&mut self.rod);
         for i in 0..n {
             self.kick::<W>();
-            let rod = &mut self.rod;
-            rod.zero_external_loads();
-            if let Some(rec) = &mut self.recorder {
-                if (self.steps + 1) % rec.every == 0 {
-                    // The full step's x = x_half + h v, as the half drift would leave it.
-                    let full = |j: usize| {
-                        let (x, v) = (rod.position.get(j), rod.velocity.get(j));
-                        [x[0] + h * v[0], x[1] + h * v[1], x[2] + h * v[2]]
-                    };
-                    let mut forces = [0.0; MAX_ACTUATORS];
-                    forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
-                    let (step, time) = (self.steps + 1, self.time + h);
-                    rec.samples.push(Sample { step, time, tip_position: full(rod.n), tip_velocity: rod.tip_velocity(), forces });
-                    if let Some(nodes) = &mut rec.nodes {
-                        nodes.extend((0..rod.n_nodes()).map(full));
-                    }
-                }
+            self.rod.zero_external_loads();
+            if self.recorder.as_ref().is_some_and(|rec| (self.steps + 1) % rec.every == 0) {
+                // The full step's x = x_half + h v, as the half drift would leave it.
+                self.record_sample(self.steps + 1, self.time + h, h);
             }
+            let rod = &mut self.rod;
             let last = i + 1 == n;
             kinematic_step_lanes::<W>(rod, if last { h } else { self.dt });
             self.time += h;
