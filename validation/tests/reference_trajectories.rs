@@ -9,7 +9,7 @@
 //! `data/*.full.csv` come from `reference/generate.py` (17 digits); `shared/*.csv` are the
 //! project's shared PyElastica runs (9 digits, so they agree to ~5e-11 m at best).
 
-use validation::{max_tip_deviation, reference, reference_commands, thesis_with, Check, Drive, Scenario};
+use validation::{max_tip_deviation, reference, reference_cases, reference_commands, thesis_with, Check, Drive, Scenario};
 
 const TOL: f64 = 1e-8;
 
@@ -31,13 +31,14 @@ fn single_action_thesis() {
     check("single action", s, &["data/exp4_single_action_thesis.full.csv", "shared/exp4_single_action_thesis.csv"]);
 }
 
-/// PyElastica's own sequence (two half drifts per step) agrees to round-off, ~1e-14 m.
+/// PyElastica's own sequence (two half drifts per step) agrees to round-off, ~1e-14 m: the first
+/// and the last reference case (single action, mixed commands), as in the validation report.
 #[test]
 fn step_by_step_single_action_and_mixed_commands() {
-    let s = Scenario::new(thesis_with(&[]), Drive::CommandFor { u: vec![0, 0, 1, 0], steps: 1000 }, 60060);
-    check_run("single action, step by step", s.run_step_by_step(), &["data/exp4_single_action_thesis.full.csv"]);
-    let s = Scenario::new(thesis_with(&[]), Drive::Schedule(reference_commands("data/mixed_commands.csv")), 60000);
-    check_run("mixed commands, step by step", s.run_step_by_step(), &["data/exp_mixed_n30.full.csv"]);
+    let cases = reference_cases();
+    for (name, scenario, files) in [&cases[0], &cases[cases.len() - 1]] {
+        check_run(&format!("{name}, step by step"), scenario.run_step_by_step(), files);
+    }
 }
 
 #[test]
