@@ -186,7 +186,7 @@ impl Actuation {
         rod.external_forces.y[tip] += total * t[1];
         rod.external_forces.z[tip] += total * t[2];
 
-        let lr = self.lever_arm * rod.radius[last];
+        let lr = self.lever_arm * rod.radius(last);
         let tl = rod.local_tangent.get(last);
         let (s1, s2, s3) = (-tl[1], tl[0], tl[2]);
         let tau_th = [lr * my * s3, -(lr * mx * s3), lr * (mx * s2 - my * s1)];
@@ -228,7 +228,7 @@ mod tests {
     fn thesis_torque_directions_at_rest() {
         let mut rod = Rod::straight(&RodParams::thesis()).unwrap();
         rod.compute_internal_loads();
-        let r = rod.radius[rod.n - 1];
+        let r = rod.radius(rod.n - 1);
         let mut a = thesis();
         a.set_forces(&[0.0, 0.0, 0.1, 0.0]).unwrap();
         a.apply(&mut rod);

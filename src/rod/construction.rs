@@ -193,7 +193,6 @@ impl Rod {
             rest_kappa: Vectors::zeros(n - 1),
             lengths: vec![0.0; n],
             tangents: Vectors::zeros(n),
-            radius: vec![r; n],
             dilatation: vec![0.0; n],
             voronoi_dilatation: vec![0.0; n - 1],
             dilatation_rate: vec![0.0; n],

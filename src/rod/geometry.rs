@@ -1,4 +1,4 @@
-//! Geometry of the current state: element lengths, tangents, radii, dilatations and their rates.
+//! Geometry of the current state: element lengths, tangents, dilatations and their rates.
 
 use super::Rod;
 use crate::lanes::Lane;
@@ -8,16 +8,14 @@ use crate::lanes::Lane;
 pub struct ElementGeometry<L> {
     pub length: L,
     pub tangent: [L; 3],
-    pub radius: L,
     pub dilatation: L,
     pub dilatation_rate: L,
 }
 
-/// l = |x1 - x0| + 1e-14 (PyElastica's guard) ; t = (x1 - x0) / l ; r = sqrt(V / (pi l))
-/// (volume conserved) ; e = l / l0 ; de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator
+/// l = |x1 - x0| + 1e-14 (PyElastica's guard) ; t = (x1 - x0) / l ; e = l / l0 ; de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator
 /// expanded as PyElastica does: x0.v0 + x1.v1 - x0.v1 - x1.v0.
 #[inline(always)]
-pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3], volume_over_pi: L, inv_l0: L) -> ElementGeometry<L> {
+pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3], inv_l0: L) -> ElementGeometry<L> {
     let (dx, dy, dz) = (x1[0] - x0[0], x1[1] - x0[1], x1[2] - x0[2]);
     let length = (dx * dx + dy * dy + dz * dz).sqrt() + L::splat(1e-14);
     let il = L::splat(1.0) / length;
@@ -25,7 +23,6 @@ pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3],
     ElementGeometry {
         length,
         tangent: [dx * il, dy * il, dz * il],
-        radius: (volume_over_pi * il).sqrt(),
         dilatation: length * inv_l0,
         dilatation_rate: (x0v0 + x1v1 - x0v1 - x1v0) * il * inv_l0,
     }
@@ -42,7 +39,7 @@ pub fn voronoi_dilatation<L: Lane>(l_k: L, l_next: L, inv_d0: L) -> L {
     L::splat(0.5) * (l_next + l_k) * inv_d0
 }
 
-/// Lengths, tangents, radii, dilatations, their rates and the Voronoi dilatations of the rod
+/// Lengths, tangents, dilatations, their rates and the Voronoi dilatations of the rod
 /// (one element at a time; the stepper computes them inside its fused force pass).
 pub fn compute_geometry(rod: &mut Rod) {
     let n = rod.n;
@@ -52,12 +49,10 @@ pub fn compute_geometry(rod: &mut Rod) {
             rod.position.get(k + 1),
             rod.velocity.get(k),
             rod.velocity.get(k + 1),
-            rod.volume_over_pi[k],
             rod.inv_rest_lengths[k],
         );
         rod.lengths[k] = g.length;
         rod.tangents.set(k, g.tangent);
-        rod.radius[k] = g.radius;
         rod.dilatation[k] = g.dilatation;
         rod.dilatation_rate[k] = g.dilatation_rate;
     }
@@ -82,7 +77,7 @@ mod tests {
         for k in 0..rod.n {
             assert!((rod.dilatation[k] - 1.01).abs() < 2.0 * guard);
             // Volume conservation: r = r0 / sqrt(e).
-            assert!((rod.radius[k] - 0.009 / 1.01f64.sqrt()).abs() < 0.009 * guard);
+            assert!((rod.radius(k) - 0.009 / 1.01f64.sqrt()).abs() < 0.009 * guard);
             assert!((rod.tangents.z[k] - 1.0).abs() < 2.0 * guard && rod.tangents.x[k] == 0.0);
         }
         for eps in &rod.voronoi_dilatation {

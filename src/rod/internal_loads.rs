@@ -29,13 +29,11 @@ pub(crate) fn compute_internal_forces_lanes<W: Lane>(rod: &mut Rod) {
         v0: in3(rod.velocity.parts(), n),
         v1: in3_from(rod.velocity.parts(), 1, n),
         q: in9(&rod.director.m, 0, n),
-        volume_over_pi: In::new(&rod.volume_over_pi, n),
         inv_l0: In::new(&rod.inv_rest_lengths, n),
         rest_sigma: in3(rod.rest_sigma.parts(), n),
         shear_matrix: in3(rod.shear_matrix.parts(), n),
         lengths: Out::new(&mut rod.lengths, n),
         tangents: out3(rod.tangents.parts_mut(), n),
-        radius: Out::new(&mut rod.radius, n),
         dilatation: Out::new(&mut rod.dilatation, n),
         dilatation_rate: Out::new(&mut rod.dilatation_rate, n),
         inv_dilatation: Out::new(&mut rod.inv_dilatation, n),
@@ -58,13 +56,11 @@ struct ElementForcePass<'a> {
     v0: [In<'a>; 3],
     v1: [In<'a>; 3],
     q: [In<'a>; 9],
-    volume_over_pi: In<'a>,
     inv_l0: In<'a>,
     rest_sigma: [In<'a>; 3],
     shear_matrix: [In<'a>; 3],
     lengths: Out<'a>,
     tangents: [Out<'a>; 3],
-    radius: Out<'a>,
     dilatation: Out<'a>,
     dilatation_rate: Out<'a>,
     inv_dilatation: Out<'a>,
@@ -88,12 +84,10 @@ impl Block for ElementForcePass<'_> {
                 at3(&self.x1, k),
                 at3(&self.v0, k),
                 at3(&self.v1, k),
-                self.volume_over_pi.at(k),
                 self.inv_l0.at(k),
             );
             self.lengths.set(k, g.length);
             set3(&mut self.tangents, k, g.tangent);
-            self.radius.set(k, g.radius);
             self.dilatation.set(k, g.dilatation);
             self.dilatation_rate.set(k, g.dilatation_rate);
             let q = at9::<L>(&self.q, k);

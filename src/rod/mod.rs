@@ -72,8 +72,6 @@ pub struct Rod {
     pub lengths: Vec<f64>,
     /// Unit tangents t_k (global).
     pub tangents: Vectors,
-    /// Current radius r_k = sqrt(V_k / (pi l_k)).
-    pub radius: Vec<f64>,
     /// Dilatation e_k = l_k / l0_k.
     pub dilatation: Vec<f64>,
     /// Voronoi dilatation eps_k = ((l_k + l_(k+1)) / 2) / D0_k.
@@ -138,6 +136,14 @@ impl Rod {
     /// Total mass.
     pub fn total_mass(&self) -> f64 {
         self.mass.iter().sum()
+    }
+
+    /// Current radius of element k, r_k = sqrt(V_k / (pi l_k)) (the volume is conserved), from
+    /// the lengths of the last load computation. Computed where it is needed (the actuation's
+    /// lever arm at the last element) instead of for every element every step.
+    #[inline]
+    pub fn radius(&self, k: usize) -> f64 {
+        (self.volume_over_pi[k] * (1.0 / self.lengths[k])).sqrt()
     }
 
     /// Sets the external loads to zero (PyElastica does this after every step).
