@@ -3,7 +3,7 @@
 # seeds, one `softrod train` + `softrod eval` each (the same config as `reproduce_thesis --only 4`,
 # which runs seeds 0..K-1 with --seeds K), then a markdown summary of the deterministic policies'
 # final tip errors. Usage: scripts/run4_seeds.sh OUT_DIR SEED... (about 6-9 min per seed per core;
-# run two invocations side by side on two cores). `--summary-only OUT_DIR` rewrites the summary.
+# JOBS seeds run at a time, default one per core). `--summary-only OUT_DIR` rewrites the summary.
 # SOFTROD_BIN=path uses a fixed binary (so rebuilding the tree mid-sweep cannot change the runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,14 +14,20 @@ mkdir -p "$out"
 if [ $summary_only = 0 ]; then
   bin=${SOFTROD_BIN:-target/release/softrod}
   [ -n "${SOFTROD_BIN:-}" ] || cargo build --release --quiet --bin softrod
-  for s in "$@"; do
+  run_seed() {
+    local s=$1 start
     start=$(date +%s)
     "$bin" train --out "$out/run4_seed$s" --set env.reward.scenario=3 \
       --set "env.target.position=[0.0592, 0.0, 0.0783]" --set ppo.batch_size=15 \
       --set ppo.total_timesteps=360000 --set ppo.seed=$s --set train.checkpoint_every=0 > "$out/log_$s.txt" 2>&1
     "$bin" eval --checkpoint "$out/run4_seed$s/final.ckpt" >> "$out/log_$s.txt" 2>&1
     echo "wall_s=$(( $(date +%s) - start ))" >> "$out/log_$s.txt"
-  done
+    grep -h "final tip error" "$out/log_$s.txt" | sed "s/^/seed $s: /"
+  }
+  export -f run_seed
+  export bin out
+  # JOBS seeds at a time (default: one per core); each run is single-threaded and deterministic.
+  printf '%s\n' "$@" | xargs -P "${JOBS:-$(nproc)}" -I{} bash -c 'run_seed {}'
 fi
 python3 - "$out" <<'PY'
 import csv, glob, os, re, statistics, sys
