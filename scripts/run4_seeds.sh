@@ -42,14 +42,18 @@ for log in sorted(glob.glob(os.path.join(out, "log_*.txt")), key=lambda p: int(r
     if not tip:
         continue
     curve = os.path.join(out, f"run4_seed{seed}", "learning_curve.csv")
-    r = [float(x["return"]) for x in csv.DictReader(open(curve))]
-    rows.append((seed, float(tip.group(1)), float(last_s.group(1)) if last_s else float("nan"), float(ret.group(1)), sum(r[-100:]) / 100, len(r)))
+    if os.path.exists(curve):
+        r = [float(x["return"]) for x in csv.DictReader(open(curve))]
+        mean100 = sum(r[-100:]) / 100
+    else:  # the curve was not kept: the training log's last line has the same mean
+        mean100 = float(re.search(r"mean return \(last 100\) (-?[0-9.]+)", text).group(1))
+    rows.append((seed, float(tip.group(1)), float(last_s.group(1)) if last_s else float("nan"), float(ret.group(1)), mean100))
 tips = sorted(row[1] for row in rows)
 with open(os.path.join(out, "SUMMARY.md"), "w") as f:
     f.write("# Thesis run 4 over seeds (deterministic policy after 6000 episodes)\n\n")
     f.write("Written by `scripts/run4_seeds.sh`. Thesis: 0.3 mm final tip error, mean return -1.13.\n\n")
     f.write("| seed | final tip error (mm) | mean tip error, last second (mm) | return of the policy | mean return, last 100 episodes |\n|---|---|---|---|---|\n")
-    for seed, tip, last, ret, mean, n in rows:
+    for seed, tip, last, ret, mean in rows:
         f.write(f"| {seed} | {tip:.2f} | {last:.2f} | {ret:.3f} | {mean:.3f} |\n".replace("| nan |", "| n/a |"))
     if tips:
         f.write(f"\n{len(tips)} seeds: median {statistics.median(tips):.2f} mm, min {tips[0]:.2f} mm, max {tips[-1]:.2f} mm; "
