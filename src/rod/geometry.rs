@@ -12,8 +12,10 @@ pub struct ElementGeometry<L> {
     pub dilatation_rate: L,
 }
 
-/// l = |x1 - x0| + 1e-14 (PyElastica's guard) ; t = (x1 - x0) / l ; e = l / l0 ; de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator
-/// expanded as PyElastica does: x0.v0 + x1.v1 - x0.v1 - x1.v0.
+/// l = |x1 - x0| + 1e-14 (PyElastica's guard) ; t = (x1 - x0) / l ; e = l / l0 ;
+/// de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator expanded as PyElastica does:
+/// x0.v0 + x1.v1 - x0.v1 - x1.v0. (The radius, sqrt(V / (pi l)), is [`Rod::radius`]: only the
+/// actuation reads it, at one element.)
 #[inline(always)]
 pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3], inv_l0: L) -> ElementGeometry<L> {
     let (dx, dy, dz) = (x1[0] - x0[0], x1[1] - x0[1], x1[2] - x0[2]);
