@@ -6,7 +6,7 @@ use crate::lanes::{at3, for_each_block, in3, out3, out9, Block, In, Lane, Out};
 use crate::rod::Rod;
 use crate::so3::{sin_and_one_minus_cos_series, SERIES_ANGLE};
 
-/// x += h v ; Q <- exp(-h [omega]x) Q, with omega local, so each director turns by |omega| h
+/// x += h v ; Q <- exp(-h \[omega\]x) Q, with omega local, so each director turns by |omega| h
 /// about it. The rotation is [`crate::so3::exp_neg_skew`] (PyElastica's Rodrigues map with its
 /// 1e-14 guard) evaluated for all elements at once: the sin / 1 - cos series, or libm for an
 /// element turning faster than the series' range (rare).

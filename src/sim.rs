@@ -274,7 +274,7 @@ impl Simulation {
     ///
     /// The second half drift of each step and the first of the next are one full drift (they
     /// use the same v and omega, nothing happens between them): x += dt v,
-    /// Q <- exp(-dt [omega]x) Q. That is the same scheme (position Verlet written as leapfrog),
+    /// Q <- exp(-dt \[omega\]x) Q. That is the same scheme (position Verlet written as leapfrog),
     /// equal to [`Self::step`] repeated `n` times up to round-off (`run_equals_repeated_steps_to_round_off`),
     /// with one drift instead of two per step. Between drifts the state is at a half step: the
     /// blow-up check runs on half-step positions, and a recorder samples the full-step

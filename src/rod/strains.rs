@@ -14,7 +14,7 @@ pub fn shear_stretch_strain<L: Lane>(q: &[L; 9], t: [L; 3], e: L) -> ([L; 3], [L
     ([a, b, c], [e * a, e * b, e * c - L::splat(1.0)])
 }
 
-/// kappa = inv_rotate(Q_(k+1), Q_k) / D0_k, i.e. Q_(k+1) = exp(-D0 [kappa]x) Q_k (see
+/// kappa = inv_rotate(Q_(k+1), Q_k) / D0_k, i.e. Q_(k+1) = exp(-D0 \[kappa\]x) Q_k (see
 /// [`crate::so3::inv_rotate`]); `a` = Q_k and `b` = Q_(k+1), row-major.
 ///
 /// With M = Q_(k+1) Q_k^T (M_ij = row i of Q_(k+1) . row j of Q_k): w = (M21 - M12, M02 - M20,
