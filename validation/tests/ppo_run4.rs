@@ -2,7 +2,7 @@
 //! episodes) trained from scratch; the thesis' best result is its deterministic policy ending
 //! 0.3 mm from the target.
 //!
-//! Not reproduced (strictly): over 64 seeds (0-45, 47-64) of the current code (`report/run4_seeds/SUMMARY.md`)
+//! Not reproduced (strictly): over 107 seeds (0-106) of the current code (`report/run4_seeds/SUMMARY.md`)
 //! the best deterministic policy, seed 5's, ends 0.3056 mm from the target - over the 0.3 mm bound
 //! by 6 um - the next, seed 52's, 0.3455 mm, and none within it (the thesis reports one run). The policies that get close do not
 //! settle; they dither by one force increment around the target (seed 5: 0.21-1.13 mm over the
@@ -34,11 +34,11 @@ fn run4_target_is_reachable_within_0_3_mm() {
     assert!(Check::at_most("open-loop plan (raise F3 x 20, keep): final distance to run 4's target (mm)", d * 1e3, 0.3).pass);
 }
 
-/// The best of the 64 seeds tried (report/run4_seeds/SUMMARY.md): 0.3056 mm.
+/// The best of the 107 seeds tried (report/run4_seeds/SUMMARY.md): 0.3056 mm.
 const PINNED_SEED: u64 = 5;
 
 #[test]
-#[ignore = "the thesis' 0.3 mm is not reached by any of 64 seeds tried (best 0.3056 mm, report/run4_seeds/SUMMARY.md); ~7 min"]
+#[ignore = "the thesis' 0.3 mm is not reached by any of 107 seeds tried (best 0.3056 mm, report/run4_seeds/SUMMARY.md); ~7 min"]
 fn run4_deterministic_policy_ends_within_0_3_mm() {
     let r = train_thesis_run("4", PINNED_SEED, None);
     println!("run 4 seed {PINNED_SEED}: final tip error {:.3} mm, return {:.3}, mean return last 100 {:.3}, {:.0} s", r.tip_mm, r.ret, r.mean_return(r.returns.len() - 100..r.returns.len()), r.wall_s);
