@@ -4,8 +4,8 @@
 //!
 //! Not reproduced (strictly): over 107 seeds (0-106) of the current code (`report/run4_seeds/SUMMARY.md`)
 //! the best deterministic policy, seed 5's, ends 0.3056 mm from the target - over the 0.3 mm bound
-//! by 6 um - the next, seed 52's, 0.3455 mm, and none within it (the thesis reports one run). The policies that get close do not
-//! settle; they dither by one force increment around the target (seed 5: 0.21-1.13 mm over the
+//! by 6 um - the next, seed 52's, 0.3455 mm, and none within it (the thesis reports one run).
+//! The policies that get close do not settle; they dither by one force increment around the target (seed 5: 0.21-1.13 mm over the
 //! last 30 control steps), so the final error is a sample of that dither. The model can get there
 //! (`run4_target_is_reachable_within_0_3_mm`). The 0.3 mm test is therefore ignored; it pins the
 //! best seed found and states the thesis' claim, so it turns into a CI gate (remove the `ignore`)
