@@ -16,6 +16,8 @@ pub struct AnalyticalLinearDamper {
     rotational: Vectors,
     /// ln of `rotational` (= -c dt m_e / J_ii), for the power with the dilatation.
     log_rotational: Vectors,
+    /// J_11 = J_22 on every element (bit for bit), so the two bending factors are one.
+    isotropic_bending: bool,
 }
 
 /// Range of the series in [`pow_near_one_series`]. With c = 0.1 the thesis rod's bending factor
@@ -42,12 +44,15 @@ fn pow_near_one_series<L: Lane>(r: L, d: L) -> L {
         1.0 / 362880.0,
         1.0 / 3628800.0,
     ];
-    let c = L::splat;
-    let (d2, pair) = (d * d, |k: usize| c(C[k]) + c(C[k + 1]) * d);
-    let (d4, low) = (d2 * d2, pair(0) + d2 * pair(2));
+    #[inline(always)]
+    fn pair<L: Lane>(k: usize, d: L) -> L {
+        L::splat(C[k]) + L::splat(C[k + 1]) * d
+    }
+    let d2 = d * d;
+    let (d4, low) = (d2 * d2, pair(0, d) + d2 * pair(2, d));
     let d8 = d4 * d4;
-    let mid = pair(4) + d2 * pair(6);
-    let high = pair(8) + d2 * c(C[10]);
+    let mid = pair(4, d) + d2 * pair(6, d);
+    let high = pair(8, d) + d2 * L::splat(C[10]);
     r * ((low + d4 * mid) + d8 * high)
 }
 
@@ -74,7 +79,9 @@ impl AnalyticalLinearDamper {
             std::array::from_fn(|i| -damping_constant * dt * element_mass[k] * ij[i])
         });
         let rotational = Vectors::from_fn(n, |k| log_rotational.get(k).map(f64::exp));
-        Self { translational: (-damping_constant * dt).exp(), rotational, log_rotational }
+        let [l1, l2, _] = log_rotational.parts();
+        let isotropic_bending = l1.iter().zip(l2).all(|(a, b)| a.to_bits() == b.to_bits());
+        Self { translational: (-damping_constant * dt).exp(), rotational, log_rotational, isotropic_bending }
     }
 
     /// The per-step rotational factor r^e of one element (lane), from r = exp(-c dt m_e / J_ii),
@@ -92,6 +99,11 @@ impl AnalyticalLinearDamper {
     /// (r, ln r) per axis: the arrays [`Self::rotational_factor`] reads.
     pub(crate) fn rotational_parts(&self) -> ([&[f64]; 3], [&[f64]; 3]) {
         (self.rotational.parts(), self.log_rotational.parts())
+    }
+
+    /// Whether the factors about d1 and d2 are equal on every element (a round rod).
+    pub(crate) fn isotropic_bending(&self) -> bool {
+        self.isotropic_bending
     }
 
     /// The per-step velocity factor exp(-c dt).

@@ -64,40 +64,63 @@ impl Block for Turn<'_> {
     #[inline(always)]
     unsafe fn run<L: Lane>(&mut self, k: usize) {
         // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
-        let [wx, wy, wz] = unsafe { at3::<L>(&self.w, k) };
-        let h = L::splat(self.h);
-        let (a, b, c) = (h * wx, h * wy, h * wz);
-        let theta = (a * a + b * b + c * c).sqrt();
-        let (s, o) = if theta.any_ge(SERIES_ANGLE) {
-            let s = theta.map(|t| if t >= SERIES_ANGLE { t.sin() } else { sin_and_one_minus_cos_series(t).0 });
-            let o = theta.map(|t| if t >= SERIES_ANGLE { 1.0 - t.cos() } else { sin_and_one_minus_cos_series(t).1 });
-            (s, o)
-        } else {
-            sin_and_one_minus_cos_series(theta)
-        };
-        let one = L::splat(1.0);
-        let inv = one / (theta + L::splat(1e-14));
-        let (v0, v1, v2) = (a * inv, b * inv, c * inv);
-        // R = exp(-[v]x), entries as PyElastica's _get_rotation_matrix.
-        let r00 = one - o * (v1 * v1 + v2 * v2);
-        let r11 = one - o * (v0 * v0 + v2 * v2);
-        let r22 = one - o * (v0 * v0 + v1 * v1);
-        let r01 = s * v2 + o * v0 * v1;
-        let r10 = -s * v2 + o * v0 * v1;
-        let r02 = -s * v1 + o * v0 * v2;
-        let r20 = s * v1 + o * v0 * v2;
-        let r12 = s * v0 + o * v1 * v2;
-        let r21 = -s * v0 + o * v1 * v2;
-        // Q <- R Q, column by column (column j holds entries j, 3 + j, 6 + j).
-        for j in 0..3 {
-            // SAFETY: as above.
-            unsafe {
-                let (a0, a1, a2) = (self.q[j].at::<L>(k), self.q[3 + j].at::<L>(k), self.q[6 + j].at::<L>(k));
-                self.q[j].set(k, r00 * a0 + r01 * a1 + r02 * a2);
-                self.q[3 + j].set(k, r10 * a0 + r11 * a1 + r12 * a2);
-                self.q[6 + j].set(k, r20 * a0 + r21 * a1 + r22 * a2);
-            }
+        unsafe {
+            let q = turned(L::splat(self.h), at3::<L>(&self.w, k), at9_out(&self.q, k));
+            set9(&mut self.q, k, q);
         }
+    }
+}
+
+/// exp(-h [omega]x) Q for one lane of elements; `q` row-major.
+#[inline(always)]
+fn turned<L: Lane>(h: L, w: [L; 3], q: [L; 9]) -> [L; 9] {
+    let (a, b, c) = (h * w[0], h * w[1], h * w[2]);
+    let theta = (a * a + b * b + c * c).sqrt();
+    let (s, o) = if theta.any_ge(SERIES_ANGLE) {
+        let s = theta.map(|t| if t >= SERIES_ANGLE { t.sin() } else { sin_and_one_minus_cos_series(t).0 });
+        let o = theta.map(|t| if t >= SERIES_ANGLE { 1.0 - t.cos() } else { sin_and_one_minus_cos_series(t).1 });
+        (s, o)
+    } else {
+        sin_and_one_minus_cos_series(theta)
+    };
+    let one = L::splat(1.0);
+    let inv = one / (theta + L::splat(1e-14));
+    let (v0, v1, v2) = (a * inv, b * inv, c * inv);
+    // R = exp(-[v]x), entries as PyElastica's _get_rotation_matrix.
+    let r00 = one - o * (v1 * v1 + v2 * v2);
+    let r11 = one - o * (v0 * v0 + v2 * v2);
+    let r22 = one - o * (v0 * v0 + v1 * v1);
+    let r01 = s * v2 + o * v0 * v1;
+    let r10 = -s * v2 + o * v0 * v1;
+    let r02 = -s * v1 + o * v0 * v2;
+    let r20 = s * v1 + o * v0 * v2;
+    let r12 = s * v0 + o * v1 * v2;
+    let r21 = -s * v0 + o * v1 * v2;
+    // Q <- R Q, column by column (column j holds entries j, 3 + j, 6 + j).
+    let mut out = q;
+    for j in 0..3 {
+        let (a0, a1, a2) = (q[j], q[3 + j], q[6 + j]);
+        out[j] = r00 * a0 + r01 * a1 + r02 * a2;
+        out[3 + j] = r10 * a0 + r11 * a1 + r12 * a2;
+        out[6 + j] = r20 * a0 + r21 * a1 + r22 * a2;
+    }
+    out
+}
+
+/// Lane `k` of nine write streams (read back).
+/// # Safety
+/// As [`crate::lanes::In::at`].
+#[inline(always)]
+unsafe fn at9_out<L: Lane>(q: &[Out<'_>; 9], k: usize) -> [L; 9] {
+    unsafe { [q[0].at(k), q[1].at(k), q[2].at(k), q[3].at(k), q[4].at(k), q[5].at(k), q[6].at(k), q[7].at(k), q[8].at(k)] }
+}
+
+/// # Safety
+/// As [`crate::lanes::In::at`].
+#[inline(always)]
+unsafe fn set9<L: Lane>(q: &mut [Out<'_>; 9], k: usize, v: [L; 9]) {
+    for i in 0..9 {
+        unsafe { q[i].set(k, v[i]) };
     }
 }
 
@@ -121,14 +144,14 @@ pub fn dynamic_step(rod: &mut Rod, dt: f64) {
 /// Equal, bit for bit, to `update_accelerations`, `dynamic_step`, `dampen_rates` in sequence;
 /// the clamped base's rates are zeroed by the caller afterwards (zero stays zero when damped).
 pub fn kick_and_damp(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper) {
-    kick_and_damp_lanes::<f64>(rod, dt, damper);
+    kick_and_damp_lanes::<f64, true>(rod, dt, damper);
 }
 
-/// [`kick_and_damp`] on lanes of `W`.
+/// [`kick_and_damp`] on lanes of `W`; `FULL` false skips storing a and alpha (diagnostics).
 #[inline(always)]
-pub(crate) fn kick_and_damp_lanes<W: Lane>(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper) {
+pub(crate) fn kick_and_damp_lanes<W: Lane, const FULL: bool>(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper) {
     let (n, nn) = (rod.n, rod.n + 1);
-    let mut nodes = NodeKick {
+    let mut nodes = NodeKick::<FULL> {
         len: nn,
         dt,
         damping: damper.translational_factor(),
@@ -140,11 +163,12 @@ pub(crate) fn kick_and_damp_lanes<W: Lane>(rod: &mut Rod, dt: f64, damper: &Anal
     };
     for_each_block::<W, _>(&mut nodes);
     let (r, ln_r) = damper.rotational_parts();
-    let mut elements = ElementKick {
+    let mut elements = ElementKick::<FULL> {
         len: n,
         dt,
         r: in3(r, n),
         ln_r: in3(ln_r, n),
+        isotropic_bending: damper.isotropic_bending(),
         internal: in3(rod.internal_torques.parts(), n),
         external: in3(rod.external_torques.parts(), n),
         inv_inertia: in3(rod.inv_inertia.parts(), n),
@@ -155,7 +179,111 @@ pub(crate) fn kick_and_damp_lanes<W: Lane>(rod: &mut Rod, dt: f64, damper: &Anal
     for_each_block::<W, _>(&mut elements);
 }
 
-struct NodeKick<'a> {
+/// The leapfrog's kick and the full drift after it in one pass per grid (no diagnostics stored):
+/// [`kick_and_damp`] then x += dt v, Q <- exp(-dt [omega]x) Q, the same operations in the same
+/// order. The clamped base is left to the caller: its v and omega are zeroed, x and Q reset
+/// afterwards, which gives the bits of zeroing before the drift (the drift of the base is
+/// overwritten). Returns whether some node might be out of the blow-up bound (`|x - base|^2 <
+/// bound2` failed or is NaN, on the drifted positions before the base is reset): the caller then
+/// runs the exact check.
+#[inline(always)]
+pub(crate) fn kick_drift_lanes<W: Lane>(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper, base: [f64; 3], bound2: f64) -> bool {
+    let (n, nn) = (rod.n, rod.n + 1);
+    let mut nodes = NodeKickDrift {
+        len: nn,
+        dt,
+        damping: damper.translational_factor(),
+        base,
+        bound2,
+        outside: false,
+        internal: in3(rod.internal_forces.parts(), nn),
+        external: in3(rod.external_forces.parts(), nn),
+        inv_mass: In::new(&rod.inv_mass, nn),
+        velocity: out3(rod.velocity.parts_mut(), nn),
+        position: out3(rod.position.parts_mut(), nn),
+    };
+    for_each_block::<W, _>(&mut nodes);
+    let outside = nodes.outside;
+    let (r, ln_r) = damper.rotational_parts();
+    let mut elements = ElementKickTurn {
+        kick: ElementKick::<false> {
+            len: n,
+            dt,
+            r: in3(r, n),
+            ln_r: in3(ln_r, n),
+            isotropic_bending: damper.isotropic_bending(),
+            internal: in3(rod.internal_torques.parts(), n),
+            external: in3(rod.external_torques.parts(), n),
+            inv_inertia: in3(rod.inv_inertia.parts(), n),
+            dilatation: In::new(&rod.dilatation, n),
+            alpha: out3(rod.alpha.parts_mut(), n),
+            omega: out3(rod.omega.parts_mut(), n),
+        },
+        q: out9(&mut rod.director.m, n),
+    };
+    for_each_block::<W, _>(&mut elements);
+    outside
+}
+
+struct NodeKickDrift<'a> {
+    len: usize,
+    dt: f64,
+    damping: f64,
+    base: [f64; 3],
+    bound2: f64,
+    outside: bool,
+    internal: [In<'a>; 3],
+    external: [In<'a>; 3],
+    inv_mass: In<'a>,
+    velocity: [Out<'a>; 3],
+    position: [Out<'a>; 3],
+}
+
+impl Block for NodeKickDrift<'_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, j: usize) {
+        // SAFETY: j + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            let (dt, c, im) = (L::splat(self.dt), L::splat(self.damping), self.inv_mass.at::<L>(j));
+            let mut d2 = L::splat(0.0);
+            for i in 0..3 {
+                let a = (self.internal[i].at::<L>(j) + self.external[i].at::<L>(j)) * im;
+                let v = (self.velocity[i].at::<L>(j) + dt * a) * c;
+                self.velocity[i].set(j, v);
+                let x = self.position[i].at::<L>(j) + dt * v;
+                self.position[i].set(j, x);
+                let d = x - L::splat(self.base[i]);
+                d2 = d2 + d * d;
+            }
+            self.outside |= !d2.all_lt(self.bound2);
+        }
+    }
+}
+
+struct ElementKickTurn<'a> {
+    kick: ElementKick<'a, false>,
+    q: [Out<'a>; 9],
+}
+
+impl Block for ElementKickTurn<'_> {
+    fn len(&self) -> usize {
+        self.kick.len
+    }
+    #[inline(always)]
+    unsafe fn run<L: Lane>(&mut self, k: usize) {
+        // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        unsafe {
+            let w = self.kick.omega_after::<L>(k);
+            let q = turned(L::splat(self.kick.dt), w, at9_out(&self.q, k));
+            set9(&mut self.q, k, q);
+        }
+    }
+}
+
+struct NodeKick<'a, const FULL: bool> {
     len: usize,
     dt: f64,
     damping: f64,
@@ -166,7 +294,7 @@ struct NodeKick<'a> {
     velocity: [Out<'a>; 3],
 }
 
-impl Block for NodeKick<'_> {
+impl<const FULL: bool> Block for NodeKick<'_, FULL> {
     fn len(&self) -> usize {
         self.len
     }
@@ -177,7 +305,9 @@ impl Block for NodeKick<'_> {
             let (dt, c, im) = (L::splat(self.dt), L::splat(self.damping), self.inv_mass.at::<L>(j));
             for i in 0..3 {
                 let a = (self.internal[i].at::<L>(j) + self.external[i].at::<L>(j)) * im;
-                self.acceleration[i].set(j, a);
+                if FULL {
+                    self.acceleration[i].set(j, a);
+                }
                 let v = (self.velocity[i].at::<L>(j) + dt * a) * c;
                 self.velocity[i].set(j, v);
             }
@@ -185,11 +315,13 @@ impl Block for NodeKick<'_> {
     }
 }
 
-struct ElementKick<'a> {
+struct ElementKick<'a, const FULL: bool> {
     len: usize,
     dt: f64,
     r: [In<'a>; 3],
     ln_r: [In<'a>; 3],
+    /// The damper's factors about d1 and d2 are equal on every element.
+    isotropic_bending: bool,
     internal: [In<'a>; 3],
     external: [In<'a>; 3],
     inv_inertia: [In<'a>; 3],
@@ -198,24 +330,45 @@ struct ElementKick<'a> {
     omega: [Out<'a>; 3],
 }
 
-impl Block for ElementKick<'_> {
+impl<const FULL: bool> Block for ElementKick<'_, FULL> {
     fn len(&self) -> usize {
         self.len
     }
     #[inline(always)]
     unsafe fn run<L: Lane>(&mut self, k: usize) {
-        // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+        // SAFETY: as below.
+        unsafe { self.omega_after::<L>(k) };
+    }
+}
+
+impl<const FULL: bool> ElementKick<'_, FULL> {
+    /// Kicks and damps omega on lanes k.., stores it and returns it.
+    /// # Safety
+    /// k + L::WIDTH <= len, the length of every stream (Block::run's contract).
+    #[inline(always)]
+    unsafe fn omega_after<L: Lane>(&mut self, k: usize) -> [L; 3] {
+        let mut out = [L::splat(0.0); 3];
         unsafe {
             let (dt, e) = (L::splat(self.dt), self.dilatation.at::<L>(k));
+            // (No closure here: a closure does not inherit the SIMD target feature, and the
+            // intrinsics inside it would not be inlined.)
+            let (r, ln_r) = (at3::<L>(&self.r, k), at3::<L>(&self.ln_r, k));
+            let f0 = AnalyticalLinearDamper::rotational_factor(r[0], ln_r[0], e);
+            // Equal bending factors (a round cross-section): r_1^e is r_0^e, bit for bit.
+            let f1 = if self.isotropic_bending { f0 } else { AnalyticalLinearDamper::rotational_factor(r[1], ln_r[1], e) };
+            let f = [f0, f1, AnalyticalLinearDamper::rotational_factor(r[2], ln_r[2], e)];
             for i in 0..3 {
                 let torque = self.internal[i].at::<L>(k) + self.external[i].at::<L>(k);
                 let alpha = self.inv_inertia[i].at::<L>(k) * torque * e;
-                self.alpha[i].set(k, alpha);
-                let f = AnalyticalLinearDamper::rotational_factor(self.r[i].at::<L>(k), self.ln_r[i].at::<L>(k), e);
-                let w = (self.omega[i].at::<L>(k) + dt * alpha) * f;
+                if FULL {
+                    self.alpha[i].set(k, alpha);
+                }
+                let w = (self.omega[i].at::<L>(k) + dt * alpha) * f[i];
                 self.omega[i].set(k, w);
+                out[i] = w;
             }
         }
+        out
     }
 }
 

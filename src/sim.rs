@@ -5,7 +5,7 @@ use crate::boundary::OneEndFixed;
 use crate::config::Config;
 use crate::damping::AnalyticalLinearDamper;
 use crate::error::{BlowUp, BlowUpReason, ConfigError};
-use crate::integrator::{kick_and_damp_lanes, kinematic_step_lanes};
+use crate::integrator::{kick_and_damp_lanes, kick_drift_lanes, kinematic_step_lanes};
 use crate::lanes::Lane;
 use crate::rod::Rod;
 use crate::vec3::{sub, V3};
@@ -74,6 +74,10 @@ pub fn simd_path() -> &'static str {
     }
     "scalar"
 }
+
+#[cfg(target_arch = "x86_64")]
+#[doc(hidden)]
+pub mod pass_costs;
 
 /// Blow-up bound: a node farther than this many rod lengths from the base.
 pub const BLOWUP_LENGTHS: f64 = 10.0;
@@ -185,7 +189,7 @@ impl Simulation {
         kinematic_step_lanes::<W>(&mut self.rod, h);
         self.time += h;
         self.boundary.constrain_values(&mut self.rod);
-        self.kick::<W>();
+        self.kick::<W, true>();
         kinematic_step_lanes::<W>(&mut self.rod, h);
         self.time += h;
         self.boundary.constrain_values(&mut self.rod);
@@ -194,10 +198,21 @@ impl Simulation {
 
     /// The dynamic half of a step, at the half-step state: internal loads, actuation (forces
     /// first follow their commands) and the tip load, the fused kick + damping, clamped rates.
+    /// `FULL` false skips the stores only diagnostics read (sigma, kappa, tau, a, alpha): the
+    /// state's bits are the same either way.
     #[inline(always)]
-    fn kick<W: Lane>(&mut self) {
+    fn kick<W: Lane, const FULL: bool>(&mut self) {
+        self.rod.compute_internal_loads_lanes::<W, FULL>();
+        self.apply_external_loads();
+        kick_and_damp_lanes::<W, FULL>(&mut self.rod, self.dt, &self.damper);
+        self.boundary.constrain_rates(&mut self.rod);
+    }
+
+    /// The step's external loads: actuation (forces first follow their commands) and the tip
+    /// load. They act on the tip node and the last element only.
+    #[inline(always)]
+    fn apply_external_loads(&mut self) {
         let rod = &mut self.rod;
-        rod.compute_internal_loads_lanes::<W>();
         self.actuation.update_forces();
         self.actuation.apply(rod);
         if self.tip_load != [0.0; 3] {
@@ -206,8 +221,6 @@ impl Simulation {
             rod.external_forces.y[tip] += self.tip_load[1];
             rod.external_forces.z[tip] += self.tip_load[2];
         }
-        kick_and_damp_lanes::<W>(rod, self.dt, &self.damper);
-        self.boundary.constrain_rates(rod);
     }
 
     /// Recording, zeroing of the external loads, blow-up check.
@@ -319,14 +332,39 @@ impl Simulation {
         self.time += h;
         self.boundary.constrain_values(&mut self.rod);
         for i in 0..n {
-            self.kick::<W>();
-            self.rod.zero_external_loads();
-            if self.recorder.as_ref().is_some_and(|rec| (self.steps + 1) % rec.every == 0) {
+            let last = i + 1 == n;
+            let record = self.recorder.as_ref().is_some_and(|rec| (self.steps + 1) % rec.every == 0);
+            if !last && !record {
+                // The common step: lean loads, then kick and drift fused (same bits as below).
+                self.rod.compute_internal_loads_lanes::<W, false>();
+                self.apply_external_loads();
+                let bound2 = self.blowup_radius * self.blowup_radius;
+                let outside = kick_drift_lanes::<W>(&mut self.rod, self.dt, &self.damper, self.base, bound2);
+                self.boundary.constrain_rates(&mut self.rod);
+                self.boundary.constrain_values(&mut self.rod);
+                self.zero_applied_loads(i == 0);
+                // Two halves, as PyElastica advances time (dt would round differently).
+                self.time += h;
+                self.time += h;
+                self.steps += 1;
+                if outside {
+                    self.check_blowup(self.time - h)?;
+                }
+                continue;
+            }
+            // The diagnostics (strains, couples, accelerations) are stored on the last step, so
+            // after `run` they describe its last step as after `step`.
+            if last {
+                self.kick::<W, true>();
+            } else {
+                self.kick::<W, false>();
+            }
+            self.zero_applied_loads(i == 0);
+            if record {
                 // The full step's x = x_half + h v, as the half drift would leave it.
                 self.record_sample(self.steps + 1, self.time + h, h);
             }
             let rod = &mut self.rod;
-            let last = i + 1 == n;
             kinematic_step_lanes::<W>(rod, if last { h } else { self.dt });
             self.time += h;
             if !last {
@@ -338,6 +376,20 @@ impl Simulation {
             self.check_blowup(if last { self.time } else { self.time - h })?;
         }
         Ok(())
+    }
+
+    /// Zeroes the external loads after a step: all of them after the first step of a run (which
+    /// may carry loads the caller set), afterwards only those the step itself adds
+    /// ([`Self::apply_external_loads`]: the tip node's force, the last element's torque).
+    #[inline(always)]
+    fn zero_applied_loads(&mut self, all: bool) {
+        if all {
+            self.rod.zero_external_loads();
+        } else {
+            let n = self.rod.n;
+            self.rod.external_forces.set(n, [0.0; 3]);
+            self.rod.external_torques.set(n - 1, [0.0; 3]);
+        }
     }
 
     /// Holds the commands `u` for one control step (`steps_per_control` simulation steps).
@@ -477,6 +529,32 @@ mod tests {
         }
     }
 
+    /// The fused kick + drift of `run`'s common steps gives the bits of the separate kick, drift
+    /// and clamps (which `run` takes on every step when it records every step), here through a
+    /// twisting, bending episode with a tip load and on every tail length of the blocks.
+    #[test]
+    fn fused_kick_drift_equals_the_separate_passes_bitwise() {
+        for n in [3usize, 7, 8, 9, 16, 30] {
+            let mut cfg = Config::thesis();
+            cfg.rod.n_elements = n;
+            let mut a = Simulation::new(&cfg).unwrap();
+            a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
+            a.actuation.set_commands(&[1, -1, 1, 1]).unwrap();
+            a.tip_load = [1e-3, -2e-3, 0.0];
+            let mut b = a.clone();
+            b.record(1, false);
+            for _ in 0..4 {
+                a.run(500).unwrap();
+                b.run(500).unwrap();
+            }
+            assert!(a.tip()[0].abs() > 1e-4, "the rod bent");
+            assert_same_state(&a, &b, &format!("n = {n}"));
+            assert_eq!((a.time, a.steps), (b.time, b.steps));
+            assert_eq!(a.rod.kappa, b.rod.kappa);
+            assert_eq!(a.rod.acceleration, b.rod.acceleration);
+        }
+    }
+
     #[test]
     fn nan_state_is_reported_as_a_blow_up_by_run() {
         let mut s = Simulation::new(&Config::thesis()).unwrap();
@@ -507,4 +585,3 @@ mod tests {
         assert_eq!(e.step, 1);
     }
 }
-

@@ -15,14 +15,15 @@ use crate::lanes::{at3, at9, for_each_block, in3, in3_from, in9, out3, out3_from
 /// Geometry, strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces
 /// F = Delta(Q^T n / e): F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
 pub fn compute_internal_forces(rod: &mut Rod) {
-    compute_internal_forces_lanes::<f64>(rod);
+    compute_internal_forces_lanes::<f64, true>(rod);
 }
 
-/// [`compute_internal_forces`] on lanes of `W`.
+/// [`compute_internal_forces`] on lanes of `W`. With `FULL` false it skips the stores that no
+/// later kernel of the step reads (sigma): the stepper's lean steps, see [`crate::sim::Simulation::run`].
 #[inline(always)]
-pub(crate) fn compute_internal_forces_lanes<W: Lane>(rod: &mut Rod) {
+pub(crate) fn compute_internal_forces_lanes<W: Lane, const FULL: bool>(rod: &mut Rod) {
     let n = rod.n;
-    let mut pass = ElementForcePass {
+    let mut pass = ElementForcePass::<FULL> {
         len: n,
         x0: in3(rod.position.parts(), n),
         x1: in3_from(rod.position.parts(), 1, n),
@@ -48,7 +49,7 @@ pub(crate) fn compute_internal_forces_lanes<W: Lane>(rod: &mut Rod) {
     for_each_block::<W, _>(&mut diff);
 }
 
-struct ElementForcePass<'a> {
+struct ElementForcePass<'a, const FULL: bool> {
     len: usize,
     /// Positions and velocities of the element's first (x0, v0) and second (x1, v1) node.
     x0: [In<'a>; 3],
@@ -71,7 +72,7 @@ struct ElementForcePass<'a> {
     global_stress: [Out<'a>; 3],
 }
 
-impl Block for ElementForcePass<'_> {
+impl<const FULL: bool> Block for ElementForcePass<'_, FULL> {
     fn len(&self) -> usize {
         self.len
     }
@@ -93,7 +94,9 @@ impl Block for ElementForcePass<'_> {
             let q = at9::<L>(&self.q, k);
             let (qt, sigma) = shear_stretch_strain(&q, g.tangent, g.dilatation);
             set3(&mut self.local_tangent, k, qt);
-            set3(&mut self.sigma, k, sigma);
+            if FULL {
+                set3(&mut self.sigma, k, sigma);
+            }
             let (s0, sm) = (at3::<L>(&self.rest_sigma, k), at3::<L>(&self.shear_matrix, k));
             let stress = [sm[0] * (sigma[0] - s0[0]), sm[1] * (sigma[1] - s0[1]), sm[2] * (sigma[2] - s0[2])];
             set3(&mut self.stress, k, stress);
@@ -138,15 +141,16 @@ impl Block for Difference<'_> {
 /// with tau_k = B_k (kappa_k - kappa0_k). Runs after [`compute_internal_forces`] (it uses n, e,
 /// de/dt, lengths and Q t from it).
 pub fn compute_internal_torques(rod: &mut Rod) {
-    compute_internal_torques_lanes::<f64>(rod);
+    compute_internal_torques_lanes::<f64, true>(rod);
 }
 
-/// [`compute_internal_torques`] on lanes of `W`.
+/// [`compute_internal_torques`] on lanes of `W`; `FULL` false skips the stores of the Voronoi
+/// dilatation, kappa and tau (read by diagnostics only).
 #[inline(always)]
-pub(crate) fn compute_internal_torques_lanes<W: Lane>(rod: &mut Rod) {
+pub(crate) fn compute_internal_torques_lanes<W: Lane, const FULL: bool>(rod: &mut Rod) {
     let n = rod.n;
     let m = n - 1;
-    let mut voronoi = VoronoiPass {
+    let mut voronoi = VoronoiPass::<FULL> {
         len: m,
         q0: in9(&rod.director.m, 0, m),
         q1: in9(&rod.director.m, 1, m),
@@ -182,7 +186,7 @@ pub(crate) fn compute_internal_torques_lanes<W: Lane>(rod: &mut Rod) {
     for_each_block::<W, _>(&mut torques);
 }
 
-struct VoronoiPass<'a> {
+struct VoronoiPass<'a, const FULL: bool> {
     len: usize,
     /// Directors and lengths of the elements before (q0, l0) and after (q1, l1) the point.
     q0: [In<'a>; 9],
@@ -202,7 +206,7 @@ struct VoronoiPass<'a> {
     transport: [Out<'a>; 3],
 }
 
-impl Block for VoronoiPass<'_> {
+impl<const FULL: bool> Block for VoronoiPass<'_, FULL> {
     fn len(&self) -> usize {
         self.len
     }
@@ -212,12 +216,14 @@ impl Block for VoronoiPass<'_> {
         unsafe {
             let inv_d0 = self.inv_d0.at::<L>(k);
             let eps = voronoi_dilatation(self.l0.at::<L>(k), self.l1.at(k), inv_d0);
-            self.voronoi_dilatation.set(k, eps);
             let kappa = curvature(&at9::<L>(&self.q0, k), &at9(&self.q1, k), inv_d0);
-            set3(&mut self.kappa, k, kappa);
             let (k0, bm) = (at3::<L>(&self.rest_kappa, k), at3::<L>(&self.bend_matrix, k));
             let tau = [bm[0] * (kappa[0] - k0[0]), bm[1] * (kappa[1] - k0[1]), bm[2] * (kappa[2] - k0[2])];
-            set3(&mut self.couple, k, tau);
+            if FULL {
+                self.voronoi_dilatation.set(k, eps);
+                set3(&mut self.kappa, k, kappa);
+                set3(&mut self.couple, k, tau);
+            }
             let inv_eps3 = L::splat(1.0) / (eps * (eps * eps));
             set3(&mut self.couple_scaled, k, [tau[0] * inv_eps3, tau[1] * inv_eps3, tau[2] * inv_eps3]);
             let d = self.d0.at::<L>(k);

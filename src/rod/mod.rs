@@ -154,14 +154,15 @@ impl Rod {
 
     /// Everything the kernels need from the state: geometry, strains, internal forces and torques.
     pub fn compute_internal_loads(&mut self) {
-        self.compute_internal_loads_lanes::<f64>();
+        self.compute_internal_loads_lanes::<f64, true>();
     }
 
-    /// [`Self::compute_internal_loads`] on lanes of `W`.
+    /// [`Self::compute_internal_loads`] on lanes of `W`; `FULL` false leaves the diagnostics
+    /// (sigma, kappa, tau, the Voronoi dilatation) as they were.
     #[inline(always)]
-    pub(crate) fn compute_internal_loads_lanes<W: crate::lanes::Lane>(&mut self) {
-        internal_loads::compute_internal_forces_lanes::<W>(self);
-        internal_loads::compute_internal_torques_lanes::<W>(self);
+    pub(crate) fn compute_internal_loads_lanes<W: crate::lanes::Lane, const FULL: bool>(&mut self) {
+        internal_loads::compute_internal_forces_lanes::<W, FULL>(self);
+        internal_loads::compute_internal_torques_lanes::<W, FULL>(self);
     }
 
     /// a_j = (F_int + F_ext)_j / m_j ; alpha_k = J^-1 (tau_int + tau_ext)_k e_k.

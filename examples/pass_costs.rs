@@ -1,0 +1,22 @@
+//! Where the time of one simulation step goes, pass by pass (AVX-512 kernels, thesis rod,
+//! n = 30, a bent state after 1000 steps of raising F3). Best of many rounds: the machine is shared.
+//!
+//!     cargo run --release --example pass_costs
+
+use softrod::{Config, Simulation};
+
+fn main() {
+    let mut sim = Simulation::new(&Config::thesis()).expect("thesis config");
+    sim.actuation.set_commands(&[0, 0, 1, 0]).expect("commands");
+    sim.run(1000).expect("stable");
+    #[cfg(target_arch = "x86_64")]
+    match softrod::sim::pass_costs::measure(&sim, 200, 300) {
+        Some(rows) => {
+            let step = rows.last().map(|r| r.1).unwrap_or(f64::NAN);
+            for (name, ns) in &rows {
+                println!("{ns:8.1} ns  {:5.1} %  {name}", 100.0 * ns / step);
+            }
+        }
+        None => println!("this CPU has no AVX-512: nothing measured"),
+    }
+}
