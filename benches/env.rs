@@ -1,7 +1,8 @@
 //! Environment steps per second (one env step = one control step = 1000 simulation steps for the
 //! thesis rod): a single `Env`, and `VecEnv` with 2 and 4 envs on local rayon pools of 1 and 2
-//! threads. Actions are a fixed pseudo-random sequence; episodes auto-reset (the single env
-//! resets by hand). Also the cost of a reset (a copy of the initial snapshot).
+//! threads (the timing loop inside the pool). Actions are a fixed pseudo-random sequence;
+//! episodes auto-reset (the single env resets by hand). Also the cost of a reset (a copy of the
+//! initial snapshot).
 //!
 //! Throughput is reported in elements = env steps, so criterion prints env steps per second.
 
@@ -52,10 +53,18 @@ fn vectorised(c: &mut Criterion) {
             let mut rng = SplitMix64::new(2);
             let mut actions = vec![0u8; n * venv.action_len()];
             g.throughput(Throughput::Elements(n as u64));
+            // The timing loop runs inside the pool, as training does (entering the pool every
+            // step would wake its workers every step: examples/vec_env_scaling.rs).
             g.bench_function(format!("{n}_envs_{threads}_threads"), |b| {
-                b.iter(|| {
-                    random_actions(&mut rng, &mut actions);
-                    pool.install(|| black_box(venv.step(&actions).unwrap()[0].reward))
+                b.iter_custom(|iters| {
+                    pool.install(|| {
+                        let start = std::time::Instant::now();
+                        for _ in 0..iters {
+                            random_actions(&mut rng, &mut actions);
+                            black_box(venv.step(&actions).unwrap()[0].reward);
+                        }
+                        start.elapsed()
+                    })
                 })
             });
         }

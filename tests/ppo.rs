@@ -541,7 +541,12 @@ mod robot {
             pool.install(|| train(&small(&["train.n_envs=3"]), &dir, None, |_| {}).unwrap());
             std::fs::read(dir.join("final.ckpt")).unwrap()
         };
-        assert_eq!(run(1, "t1"), run(2, "t2"));
+        let one = run(1, "t1");
+        assert_eq!(one, run(2, "t2"));
+        // Called from outside any pool, `train` runs its loop inside a pool of its own.
+        let dir = out_dir("t_outside");
+        train(&small(&["train.n_envs=3"]), &dir, None, |_| {}).unwrap();
+        assert_eq!(one, std::fs::read(dir.join("final.ckpt")).unwrap());
     }
 }
 

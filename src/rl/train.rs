@@ -284,7 +284,7 @@ pub fn train(
     cfg: &TrainConfig,
     out_dir: &Path,
     resume: Option<&Path>,
-    progress: impl FnMut(&Progress),
+    progress: impl FnMut(&Progress) + Send,
 ) -> Result<TrainSummary, RlError> {
     train_until(cfg, out_dir, resume, &AtomicBool::new(false), progress)
 }
@@ -292,7 +292,30 @@ pub fn train(
 /// [`train`], stopping early when `stop` becomes true (e.g. on Ctrl-C): the update in progress
 /// finishes, `final.ckpt` is written and the summary says `interrupted`. Resuming from that
 /// checkpoint with the same config continues to the same result as an uninterrupted run.
+///
+/// With several environments the whole loop runs on a worker thread of a rayon pool (as many
+/// threads as the current pool), so the caller's thread steps environments too and the workers
+/// stay awake between steps: entering the pool once per step instead cost 1.3-1.8x where the
+/// loop inside gives 1.7-2.0x on 2 cores (`examples/vec_env_scaling.rs`). The numbers do not
+/// depend on it (envs are stepped independently, results gathered by index).
 pub fn train_until(
+    cfg: &TrainConfig,
+    out_dir: &Path,
+    resume: Option<&Path>,
+    stop: &AtomicBool,
+    progress: impl FnMut(&Progress) + Send,
+) -> Result<TrainSummary, RlError> {
+    if cfg.train.n_envs > 1 && rayon::current_thread_index().is_none() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(rayon::current_num_threads())
+            .build()
+            .map_err(|e| RlError::Env(format!("starting the rayon pool: {e}")))?;
+        return pool.install(|| train_loop(cfg, out_dir, resume, stop, progress));
+    }
+    train_loop(cfg, out_dir, resume, stop, progress)
+}
+
+fn train_loop(
     cfg: &TrainConfig,
     out_dir: &Path,
     resume: Option<&Path>,
