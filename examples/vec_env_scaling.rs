@@ -29,15 +29,21 @@ fn time(cfg: &Config, n: usize, steps: usize) -> [f64; 3] {
     let ms = |t: Instant| t.elapsed().as_secs_f64() / steps as f64 * 1e3;
     let mut v = fresh();
     let t = Instant::now();
-    p1.install(|| (0..steps).for_each(|i| drop(v.step(chunk(i)).expect("step"))));
+    p1.install(|| (0..steps).for_each(|i| {
+        v.step(chunk(i)).expect("step");
+    }));
     let one = ms(t);
     let mut v = fresh();
     let t = Instant::now();
-    (0..steps).for_each(|i| p2.install(|| drop(v.step(chunk(i)).expect("step"))));
+    (0..steps).for_each(|i| p2.install(|| {
+        v.step(chunk(i)).expect("step");
+    }));
     let per_step = ms(t);
     let mut v = fresh();
     let t = Instant::now();
-    p2.install(|| (0..steps).for_each(|i| drop(v.step(chunk(i)).expect("step"))));
+    p2.install(|| (0..steps).for_each(|i| {
+        v.step(chunk(i)).expect("step");
+    }));
     [one, per_step, ms(t)]
 }
 
