@@ -12,7 +12,7 @@
 //! the day a seed or a fix reaches it. Any change of the step's or PPO's round-off sends training
 //! elsewhere: re-run `scripts/run4_seeds.sh` and re-pin.
 //! Run it with `cargo test --release -p validation --test ppo_run4 -- --ignored --nocapture`
-//! (about 6-7 minutes on one core here).
+//! (about 5-6 minutes on one core here: 315 s of training on 2026-12-13, 0.30556 mm as before).
 
 use softrod::rl::thesis_run;
 use softrod::{Config, Simulation};
@@ -38,7 +38,7 @@ fn run4_target_is_reachable_within_0_3_mm() {
 const PINNED_SEED: u64 = 5;
 
 #[test]
-#[ignore = "the thesis' 0.3 mm is not reached by any of 107 seeds tried (best 0.3056 mm, report/run4_seeds/SUMMARY.md); ~7 min"]
+#[ignore = "the thesis' 0.3 mm is not reached by any of 107 seeds tried (best 0.3056 mm, report/run4_seeds/SUMMARY.md); ~6 min"]
 fn run4_deterministic_policy_ends_within_0_3_mm() {
     let r = train_thesis_run("4", PINNED_SEED, None);
     println!("run 4 seed {PINNED_SEED}: final tip error {:.3} mm, return {:.3}, mean return last 100 {:.3}, {:.0} s", r.tip_mm, r.ret, r.mean_return(r.returns.len() - 100..r.returns.len()), r.wall_s);
