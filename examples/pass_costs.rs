@@ -1,12 +1,17 @@
 //! Where the time of one simulation step goes, pass by pass (AVX-512 kernels, thesis rod,
-//! n = 30, a bent state after 1000 steps of raising F3). Best of many rounds: the machine is shared.
+//! n = 30 or `--n N`, a bent state after 1000 steps of raising F3). Best of many rounds: the
+//! machine is shared.
 //!
-//!     cargo run --release --example pass_costs
+//!     cargo run --release --example pass_costs [-- --n 30]
 
 use softrod::{Config, Simulation};
 
 fn main() {
-    let mut sim = Simulation::new(&Config::thesis()).expect("thesis config");
+    let mut cfg = Config::thesis();
+    if let Some(n) = std::env::args().skip_while(|a| a != "--n").nth(1).and_then(|s| s.parse().ok()) {
+        cfg.rod.n_elements = n;
+    }
+    let mut sim = Simulation::new(&cfg).expect("a valid number of elements");
     sim.actuation.set_commands(&[0, 0, 1, 0]).expect("commands");
     sim.run(1000).expect("stable");
     #[cfg(target_arch = "x86_64")]
