@@ -150,7 +150,7 @@ pub fn kick_and_damp(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper) {
 /// [`kick_and_damp`] on lanes of `W`; `FULL` false skips storing a and alpha (diagnostics).
 #[inline(always)]
 pub(crate) fn kick_and_damp_lanes<W: Lane, const FULL: bool>(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper) {
-    let (n, nn) = (rod.n, rod.n + 1);
+    let nn = rod.n + 1;
     let mut nodes = NodeKick::<FULL> {
         len: nn,
         dt,
@@ -162,20 +162,7 @@ pub(crate) fn kick_and_damp_lanes<W: Lane, const FULL: bool>(rod: &mut Rod, dt: 
         velocity: out3(rod.velocity.parts_mut(), nn),
     };
     for_each_block::<W, _>(&mut nodes);
-    let (r, ln_r) = damper.rotational_parts();
-    let mut elements = ElementKick::<FULL> {
-        len: n,
-        dt,
-        r: in3(r, n),
-        ln_r: in3(ln_r, n),
-        isotropic_bending: damper.isotropic_bending(),
-        internal: in3(rod.internal_torques.parts(), n),
-        external: in3(rod.external_torques.parts(), n),
-        inv_inertia: in3(rod.inv_inertia.parts(), n),
-        dilatation: In::new(&rod.dilatation, n),
-        alpha: out3(rod.alpha.parts_mut(), n),
-        omega: out3(rod.omega.parts_mut(), n),
-    };
+    let mut elements = ElementKick::<FULL>::new(rod, dt, damper);
     for_each_block::<W, _>(&mut elements);
 }
 
@@ -204,25 +191,20 @@ pub(crate) fn kick_drift_lanes<W: Lane>(rod: &mut Rod, dt: f64, damper: &Analyti
     };
     for_each_block::<W, _>(&mut nodes);
     let outside = nodes.outside;
-    let (r, ln_r) = damper.rotational_parts();
-    let mut elements = ElementKickTurn {
-        kick: ElementKick::<false> {
-            len: n,
-            dt,
-            r: in3(r, n),
-            ln_r: in3(ln_r, n),
-            isotropic_bending: damper.isotropic_bending(),
-            internal: in3(rod.internal_torques.parts(), n),
-            external: in3(rod.external_torques.parts(), n),
-            inv_inertia: in3(rod.inv_inertia.parts(), n),
-            dilatation: In::new(&rod.dilatation, n),
-            alpha: out3(rod.alpha.parts_mut(), n),
-            omega: out3(rod.omega.parts_mut(), n),
-        },
-        q: out9(&mut rod.director.m, n),
-    };
+    // The directors are taken out of the rod while the kick's streams borrow it (no copy).
+    let mut director = std::mem::take(&mut rod.director.m);
+    let mut elements = ElementKickTurn { kick: ElementKick::<false>::new(rod, dt, damper), q: out9(&mut director, n) };
     for_each_block::<W, _>(&mut elements);
+    rod.director.m = director;
     outside
+}
+
+/// One component of a node's kick: a = (F_int + F_ext) / m and v <- (v + dt a) exp(-c dt),
+/// with `im` = 1 / m and `c` = exp(-c dt).
+#[inline(always)]
+fn node_kick<L: Lane>(internal: L, external: L, im: L, v: L, dt: L, c: L) -> (L, L) {
+    let a = (internal + external) * im;
+    (a, (v + dt * a) * c)
 }
 
 struct NodeKickDrift<'a> {
@@ -250,8 +232,7 @@ impl Block for NodeKickDrift<'_> {
             let (dt, c, im) = (L::splat(self.dt), L::splat(self.damping), self.inv_mass.at::<L>(j));
             let mut d2 = L::splat(0.0);
             for i in 0..3 {
-                let a = (self.internal[i].at::<L>(j) + self.external[i].at::<L>(j)) * im;
-                let v = (self.velocity[i].at::<L>(j) + dt * a) * c;
+                let (_, v) = node_kick(self.internal[i].at(j), self.external[i].at(j), im, self.velocity[i].at(j), dt, c);
                 self.velocity[i].set(j, v);
                 let x = self.position[i].at::<L>(j) + dt * v;
                 self.position[i].set(j, x);
@@ -304,11 +285,10 @@ impl<const FULL: bool> Block for NodeKick<'_, FULL> {
         unsafe {
             let (dt, c, im) = (L::splat(self.dt), L::splat(self.damping), self.inv_mass.at::<L>(j));
             for i in 0..3 {
-                let a = (self.internal[i].at::<L>(j) + self.external[i].at::<L>(j)) * im;
+                let (a, v) = node_kick(self.internal[i].at(j), self.external[i].at(j), im, self.velocity[i].at(j), dt, c);
                 if FULL {
                     self.acceleration[i].set(j, a);
                 }
-                let v = (self.velocity[i].at::<L>(j) + dt * a) * c;
                 self.velocity[i].set(j, v);
             }
         }
@@ -341,7 +321,25 @@ impl<const FULL: bool> Block for ElementKick<'_, FULL> {
     }
 }
 
-impl<const FULL: bool> ElementKick<'_, FULL> {
+impl<'a, const FULL: bool> ElementKick<'a, FULL> {
+    fn new(rod: &'a mut Rod, dt: f64, damper: &'a AnalyticalLinearDamper) -> Self {
+        let n = rod.n;
+        let (r, ln_r) = damper.rotational_parts();
+        ElementKick {
+            len: n,
+            dt,
+            r: in3(r, n),
+            ln_r: in3(ln_r, n),
+            isotropic_bending: damper.isotropic_bending(),
+            internal: in3(rod.internal_torques.parts(), n),
+            external: in3(rod.external_torques.parts(), n),
+            inv_inertia: in3(rod.inv_inertia.parts(), n),
+            dilatation: In::new(&rod.dilatation, n),
+            alpha: out3(rod.alpha.parts_mut(), n),
+            omega: out3(rod.omega.parts_mut(), n),
+        }
+    }
+
     /// Kicks and damps omega on lanes k.., stores it and returns it.
     /// # Safety
     /// k + L::WIDTH <= len, the length of every stream (Block::run's contract).

@@ -328,6 +328,7 @@ impl Simulation {
     #[inline(always)]
     fn run_kernels<W: Lane>(&mut self, n: u64) -> Result<(), BlowUp> {
         let h = 0.5 * self.dt;
+        let bound2 = self.blowup_radius * self.blowup_radius;
         kinematic_step_lanes::<W>(&mut self.rod, h);
         self.time += h;
         self.boundary.constrain_values(&mut self.rod);
@@ -338,7 +339,6 @@ impl Simulation {
                 // The common step: lean loads, then kick and drift fused (same bits as below).
                 self.rod.compute_internal_loads_lanes::<W, false>();
                 self.apply_external_loads();
-                let bound2 = self.blowup_radius * self.blowup_radius;
                 let outside = kick_drift_lanes::<W>(&mut self.rod, self.dt, &self.damper, self.base, bound2);
                 self.boundary.constrain_rates(&mut self.rod);
                 self.boundary.constrain_values(&mut self.rod);
