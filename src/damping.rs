@@ -97,8 +97,8 @@ impl AnalyticalLinearDamper {
     }
 
     /// (r, ln r) per axis: the arrays [`Self::rotational_factor`] reads.
-    pub(crate) fn rotational_parts(&self) -> ([&[f64]; 3], [&[f64]; 3]) {
-        (self.rotational.parts(), self.log_rotational.parts())
+    pub(crate) fn rotational_vectors(&self) -> (&Vectors, &Vectors) {
+        (&self.rotational, &self.log_rotational)
     }
 
     /// Whether the factors about d1 and d2 are equal on every element (a round rod).
@@ -121,7 +121,7 @@ impl AnalyticalLinearDamper {
                 *v *= c;
             }
         }
-        let (r, l) = self.rotational_parts();
+        let (r, l) = (self.rotational.parts(), self.log_rotational.parts());
         for axis in 0..3 {
             for k in 0..rod.n {
                 let e = rod.dilatation[k];

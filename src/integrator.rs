@@ -2,6 +2,7 @@
 //! dynamic step. See [`crate::sim::Simulation::step`] for the full sequence.
 
 use crate::damping::AnalyticalLinearDamper;
+use crate::lanes::detached::{input, input3, output3, output9};
 use crate::lanes::{at3, for_each_block, in3, out3, out9, Block, In, Lane, Out};
 use crate::rod::Rod;
 use crate::so3::{sin_and_one_minus_cos_series, SERIES_ANGLE};
@@ -162,8 +163,8 @@ pub(crate) fn kick_and_damp_lanes<W: Lane, const FULL: bool>(rod: &mut Rod, dt: 
         velocity: out3(rod.velocity.parts_mut(), nn),
     };
     for_each_block::<W, _>(&mut nodes);
-    let mut elements = ElementKick::<FULL>::new(rod, dt, damper);
-    for_each_block::<W, _>(&mut elements);
+    // SAFETY: the pass runs at once, while `rod` and `damper` are borrowed.
+    for_each_block::<W, _>(&mut unsafe { ElementKick::<FULL>::new(rod, dt, damper) });
 }
 
 /// The leapfrog's kick and the full drift after it in one pass per grid (no diagnostics stored):
@@ -175,28 +176,54 @@ pub(crate) fn kick_and_damp_lanes<W: Lane, const FULL: bool>(rod: &mut Rod, dt: 
 /// runs the exact check.
 #[inline(always)]
 pub(crate) fn kick_drift_lanes<W: Lane>(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper, base: [f64; 3], bound2: f64) -> bool {
-    let (n, nn) = (rod.n, rod.n + 1);
-    let mut nodes = NodeKickDrift {
-        len: nn,
-        dt,
-        damping: damper.translational_factor(),
-        base,
-        bound2,
-        outside: false,
-        internal: in3(rod.internal_forces.parts(), nn),
-        external: in3(rod.external_forces.parts(), nn),
-        inv_mass: In::new(&rod.inv_mass, nn),
-        velocity: out3(rod.velocity.parts_mut(), nn),
-        position: out3(rod.position.parts_mut(), nn),
-    };
-    for_each_block::<W, _>(&mut nodes);
-    let outside = nodes.outside;
-    // The directors are taken out of the rod while the kick's streams borrow it (no copy).
-    let mut director = std::mem::take(&mut rod.director.m);
-    let mut elements = ElementKickTurn { kick: ElementKick::<false>::new(rod, dt, damper), q: out9(&mut director, n) };
-    for_each_block::<W, _>(&mut elements);
-    rod.director.m = director;
-    outside
+    // SAFETY: the passes run at once, while `rod` and `damper` are borrowed.
+    unsafe { KickDriftPasses::new(rod, dt, damper, base, bound2).run::<W>() }
+}
+
+/// The two passes of [`kick_drift_lanes`] with their streams set up once (as
+/// [`crate::rod::internal_loads::InternalLoadPasses`], for [`crate::sim::Simulation::run`]).
+pub(crate) struct KickDriftPasses<'a> {
+    nodes: NodeKickDrift<'a>,
+    elements: ElementKickTurn<'a>,
+}
+
+impl<'a> KickDriftPasses<'a> {
+    /// # Safety
+    /// As for [`crate::lanes::detached`] streams: while the passes are in use, the arrays of the
+    /// rod and of the damper are neither reallocated nor dropped, and no reference into them is
+    /// alive during [`Self::run`].
+    #[inline(always)]
+    pub(crate) unsafe fn new(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper, base: [f64; 3], bound2: f64) -> Self {
+        let (n, nn) = (rod.n, rod.n + 1);
+        // SAFETY: passed on to the caller.
+        unsafe {
+            let nodes = NodeKickDrift {
+                len: nn,
+                dt,
+                damping: damper.translational_factor(),
+                base,
+                bound2,
+                outside: false,
+                internal: input3(&rod.internal_forces, 0, nn),
+                external: input3(&rod.external_forces, 0, nn),
+                inv_mass: input(&rod.inv_mass, 0, nn),
+                velocity: output3(&mut rod.velocity, 0, nn),
+                position: output3(&mut rod.position, 0, nn),
+            };
+            let elements = ElementKickTurn { kick: ElementKick::new(rod, dt, damper), q: output9(&mut rod.director, n) };
+            Self { nodes, elements }
+        }
+    }
+
+    /// One kick + drift; returns whether some node might be out of the blow-up bound (see
+    /// [`kick_drift_lanes`]).
+    #[inline(always)]
+    pub(crate) fn run<W: Lane>(&mut self) -> bool {
+        self.nodes.outside = false;
+        for_each_block::<W, _>(&mut self.nodes);
+        for_each_block::<W, _>(&mut self.elements);
+        self.nodes.outside
+    }
 }
 
 /// One component of a node's kick: a = (F_int + F_ext) / m and v <- (v + dt a) exp(-c dt),
@@ -322,21 +349,27 @@ impl<const FULL: bool> Block for ElementKick<'_, FULL> {
 }
 
 impl<'a, const FULL: bool> ElementKick<'a, FULL> {
-    fn new(rod: &'a mut Rod, dt: f64, damper: &'a AnalyticalLinearDamper) -> Self {
+    /// # Safety
+    /// As [`KickDriftPasses::new`].
+    #[inline(always)]
+    unsafe fn new(rod: &mut Rod, dt: f64, damper: &AnalyticalLinearDamper) -> Self {
         let n = rod.n;
-        let (r, ln_r) = damper.rotational_parts();
-        ElementKick {
-            len: n,
-            dt,
-            r: in3(r, n),
-            ln_r: in3(ln_r, n),
-            isotropic_bending: damper.isotropic_bending(),
-            internal: in3(rod.internal_torques.parts(), n),
-            external: in3(rod.external_torques.parts(), n),
-            inv_inertia: in3(rod.inv_inertia.parts(), n),
-            dilatation: In::new(&rod.dilatation, n),
-            alpha: out3(rod.alpha.parts_mut(), n),
-            omega: out3(rod.omega.parts_mut(), n),
+        let (r, ln_r) = damper.rotational_vectors();
+        // SAFETY: passed on to the caller.
+        unsafe {
+            ElementKick {
+                len: n,
+                dt,
+                r: input3(r, 0, n),
+                ln_r: input3(ln_r, 0, n),
+                isotropic_bending: damper.isotropic_bending(),
+                internal: input3(&rod.internal_torques, 0, n),
+                external: input3(&rod.external_torques, 0, n),
+                inv_inertia: input3(&rod.inv_inertia, 0, n),
+                dilatation: input(&rod.dilatation, 0, n),
+                alpha: output3(&mut rod.alpha, 0, n),
+                omega: output3(&mut rod.omega, 0, n),
+            }
         }
     }
 

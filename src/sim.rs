@@ -5,7 +5,8 @@ use crate::boundary::OneEndFixed;
 use crate::config::Config;
 use crate::damping::AnalyticalLinearDamper;
 use crate::error::{BlowUp, BlowUpReason, ConfigError};
-use crate::integrator::{kick_and_damp_lanes, kick_drift_lanes, kinematic_step_lanes};
+use crate::integrator::{kick_and_damp_lanes, kinematic_step_lanes, KickDriftPasses};
+use crate::rod::internal_loads::InternalLoadPasses;
 use crate::lanes::Lane;
 use crate::rod::Rod;
 use crate::vec3::{sub, V3};
@@ -332,14 +333,25 @@ impl Simulation {
         kinematic_step_lanes::<W>(&mut self.rod, h);
         self.time += h;
         self.boundary.constrain_values(&mut self.rod);
+        // The common step's passes, their streams set up once for all n steps (~10 % of a
+        // step's instructions when set up every step).
+        // SAFETY: no array of the rod or the damper is reallocated or dropped in this loop, and
+        // the references into them made here between two runs of the passes (boundary
+        // conditions, actuation, the full steps' kernels) end before the next run.
+        let (mut loads, mut kick_drift) = unsafe {
+            (
+                InternalLoadPasses::<false>::new(&mut self.rod),
+                KickDriftPasses::new(&mut self.rod, self.dt, &self.damper, self.base, bound2),
+            )
+        };
         for i in 0..n {
             let last = i + 1 == n;
             let record = self.recorder.as_ref().is_some_and(|rec| (self.steps + 1) % rec.every == 0);
             if !last && !record {
                 // The common step: lean loads, then kick and drift fused (same bits as below).
-                self.rod.compute_internal_loads_lanes::<W, false>();
+                loads.run::<W>();
                 self.apply_external_loads();
-                let outside = kick_drift_lanes::<W>(&mut self.rod, self.dt, &self.damper, self.base, bound2);
+                let outside = kick_drift.run::<W>();
                 self.boundary.constrain_rates(&mut self.rod);
                 self.boundary.constrain_values(&mut self.rod);
                 self.zero_applied_loads(i == 0);

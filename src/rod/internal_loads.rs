@@ -10,7 +10,8 @@ use super::geometry::{element_geometry, voronoi_dilatation};
 use super::strains::{curvature, shear_stretch_strain};
 use super::Rod;
 use crate::calculus::{difference, trapezoid};
-use crate::lanes::{at3, at9, for_each_block, in3, in3_from, in9, out3, out3_from, set3, Block, In, Lane, Out};
+use crate::lanes::detached::{input, input3, input9, output, output3};
+use crate::lanes::{at3, at9, for_each_block, set3, Block, In, Lane, Out};
 
 /// Geometry, strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces
 /// F = Delta(Q^T n / e): F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
@@ -22,31 +23,86 @@ pub fn compute_internal_forces(rod: &mut Rod) {
 /// later kernel of the step reads (sigma): the stepper's lean steps, see [`crate::sim::Simulation::run`].
 #[inline(always)]
 pub(crate) fn compute_internal_forces_lanes<W: Lane, const FULL: bool>(rod: &mut Rod) {
+    // SAFETY: the passes run at once, while `rod` is borrowed.
+    unsafe {
+        for_each_block::<W, _>(&mut force_pass::<FULL>(rod));
+        for_each_block::<W, _>(&mut difference_pass(rod));
+    }
+}
+
+/// The four passes of [`compute_internal_forces`] and [`compute_internal_torques`] with their
+/// streams set up once: [`crate::sim::Simulation::run`] builds them once per call instead of once
+/// per step (the set-up, ~100 pointers taken and lengths checked, was ~10 % of a step's
+/// instructions at n = 30).
+pub(crate) struct InternalLoadPasses<'a, const FULL: bool> {
+    forces: ElementForcePass<'a, FULL>,
+    difference: Difference<'a>,
+    voronoi: VoronoiPass<'a, FULL>,
+    torques: TorquePass<'a>,
+}
+
+impl<'a, const FULL: bool> InternalLoadPasses<'a, FULL> {
+    /// # Safety
+    /// As for [`crate::lanes::detached`] streams: while the passes are in use, the rod's arrays
+    /// are neither reallocated nor dropped, and no reference into them is alive during [`Self::run`].
+    #[inline(always)]
+    pub(crate) unsafe fn new(rod: &mut Rod) -> Self {
+        unsafe { Self { forces: force_pass(rod), difference: difference_pass(rod), voronoi: voronoi_pass(rod), torques: torque_pass(rod) } }
+    }
+
+    /// Stresses, couples, node forces and element torques of the rod's current state.
+    #[inline(always)]
+    pub(crate) fn run<W: Lane>(&mut self) {
+        for_each_block::<W, _>(&mut self.forces);
+        for_each_block::<W, _>(&mut self.difference);
+        for_each_block::<W, _>(&mut self.voronoi);
+        for_each_block::<W, _>(&mut self.torques);
+    }
+}
+
+/// # Safety
+/// As [`InternalLoadPasses::new`].
+#[inline(always)]
+unsafe fn difference_pass<'a>(rod: &mut Rod) -> Difference<'a> {
     let n = rod.n;
-    let mut pass = ElementForcePass::<FULL> {
-        len: n,
-        x0: in3(rod.position.parts(), n),
-        x1: in3_from(rod.position.parts(), 1, n),
-        v0: in3(rod.velocity.parts(), n),
-        v1: in3_from(rod.velocity.parts(), 1, n),
-        q: in9(&rod.director.m, 0, n),
-        inv_l0: In::new(&rod.inv_rest_lengths, n),
-        rest_sigma: in3(rod.rest_sigma.parts(), n),
-        shear_matrix: in3(rod.shear_matrix.parts(), n),
-        lengths: Out::new(&mut rod.lengths, n),
-        tangents: out3(rod.tangents.parts_mut(), n),
-        dilatation: Out::new(&mut rod.dilatation, n),
-        dilatation_rate: Out::new(&mut rod.dilatation_rate, n),
-        inv_dilatation: Out::new(&mut rod.inv_dilatation, n),
-        local_tangent: out3(rod.local_tangent.parts_mut(), n),
-        sigma: out3(rod.sigma.parts_mut(), n),
-        stress: out3(rod.internal_stress.parts_mut(), n),
-        global_stress: out3_from(rod.global_stress_padded.parts_mut(), 1, n),
-    };
-    for_each_block::<W, _>(&mut pass);
-    let g = rod.global_stress_padded.parts();
-    let mut diff = Difference { len: n + 1, lower: in3(g, n + 1), upper: in3_from(g, 1, n + 1), out: out3(rod.internal_forces.parts_mut(), n + 1) };
-    for_each_block::<W, _>(&mut diff);
+    unsafe {
+        Difference {
+            len: n + 1,
+            lower: input3(&rod.global_stress_padded, 0, n + 1),
+            upper: input3(&rod.global_stress_padded, 1, n + 1),
+            out: output3(&mut rod.internal_forces, 0, n + 1),
+        }
+    }
+}
+
+/// # Safety
+/// As [`InternalLoadPasses::new`].
+#[inline(always)]
+unsafe fn force_pass<'a, const FULL: bool>(rod: &mut Rod) -> ElementForcePass<'a, FULL> {
+    let n = rod.n;
+    // SAFETY: the caller keeps the arrays in place and unborrowed while the pass runs.
+    unsafe {
+        ElementForcePass::<FULL> {
+            len: n,
+            x0: input3(&rod.position, 0, n),
+            x1: input3(&rod.position, 1, n),
+            v0: input3(&rod.velocity, 0, n),
+            v1: input3(&rod.velocity, 1, n),
+            q: input9(&rod.director, 0, n),
+            inv_l0: input(&rod.inv_rest_lengths, 0, n),
+            rest_sigma: input3(&rod.rest_sigma, 0, n),
+            shear_matrix: input3(&rod.shear_matrix, 0, n),
+            lengths: output(&mut rod.lengths, 0, n),
+            tangents: output3(&mut rod.tangents, 0, n),
+            dilatation: output(&mut rod.dilatation, 0, n),
+            dilatation_rate: output(&mut rod.dilatation_rate, 0, n),
+            inv_dilatation: output(&mut rod.inv_dilatation, 0, n),
+            local_tangent: output3(&mut rod.local_tangent, 0, n),
+            sigma: output3(&mut rod.sigma, 0, n),
+            stress: output3(&mut rod.internal_stress, 0, n),
+            global_stress: output3(&mut rod.global_stress_padded, 1, n),
+        }
+    }
 }
 
 struct ElementForcePass<'a, const FULL: bool> {
@@ -148,42 +204,63 @@ pub fn compute_internal_torques(rod: &mut Rod) {
 /// dilatation, kappa and tau (read by diagnostics only).
 #[inline(always)]
 pub(crate) fn compute_internal_torques_lanes<W: Lane, const FULL: bool>(rod: &mut Rod) {
+    // SAFETY: the passes run at once, while `rod` is borrowed.
+    unsafe {
+        for_each_block::<W, _>(&mut voronoi_pass::<FULL>(rod));
+        for_each_block::<W, _>(&mut torque_pass(rod));
+    }
+}
+
+/// # Safety
+/// As [`InternalLoadPasses::new`].
+#[inline(always)]
+unsafe fn voronoi_pass<'a, const FULL: bool>(rod: &mut Rod) -> VoronoiPass<'a, FULL> {
     let n = rod.n;
     let m = n - 1;
-    let mut voronoi = VoronoiPass::<FULL> {
-        len: m,
-        q0: in9(&rod.director.m, 0, m),
-        q1: in9(&rod.director.m, 1, m),
-        l0: In::new(&rod.lengths, m),
-        l1: In::new(&rod.lengths[1..], m),
-        inv_d0: In::new(&rod.inv_rest_voronoi_lengths, m),
-        d0: In::new(&rod.rest_voronoi_lengths, m),
-        rest_kappa: in3(rod.rest_kappa.parts(), m),
-        bend_matrix: in3(rod.bend_matrix.parts(), m),
-        voronoi_dilatation: Out::new(&mut rod.voronoi_dilatation, m),
-        kappa: out3(rod.kappa.parts_mut(), m),
-        couple: out3(rod.internal_couple.parts_mut(), m),
-        couple_scaled: out3_from(rod.couple_padded.parts_mut(), 1, m),
-        transport: out3_from(rod.transport_padded.parts_mut(), 1, m),
-    };
-    for_each_block::<W, _>(&mut voronoi);
-    let (a, c) = (rod.couple_padded.parts(), rod.transport_padded.parts());
-    let mut torques = TorquePass {
-        len: n,
-        couple_lower: in3(a, n),
-        couple_upper: in3_from(a, 1, n),
-        transport_lower: in3(c, n),
-        transport_upper: in3_from(c, 1, n),
-        local_tangent: in3(rod.local_tangent.parts(), n),
-        stress: in3(rod.internal_stress.parts(), n),
-        omega: in3(rod.omega.parts(), n),
-        inertia: in3(rod.inertia.parts(), n),
-        l0: In::new(&rod.rest_lengths, n),
-        inv_dilatation: In::new(&rod.inv_dilatation, n),
-        dilatation_rate: In::new(&rod.dilatation_rate, n),
-        out: out3(rod.internal_torques.parts_mut(), n),
-    };
-    for_each_block::<W, _>(&mut torques);
+    // SAFETY: the caller keeps the arrays in place and unborrowed while the pass runs.
+    unsafe {
+        VoronoiPass::<FULL> {
+            len: m,
+            q0: input9(&rod.director, 0, m),
+            q1: input9(&rod.director, 1, m),
+            l0: input(&rod.lengths, 0, m),
+            l1: input(&rod.lengths, 1, m),
+            inv_d0: input(&rod.inv_rest_voronoi_lengths, 0, m),
+            d0: input(&rod.rest_voronoi_lengths, 0, m),
+            rest_kappa: input3(&rod.rest_kappa, 0, m),
+            bend_matrix: input3(&rod.bend_matrix, 0, m),
+            voronoi_dilatation: output(&mut rod.voronoi_dilatation, 0, m),
+            kappa: output3(&mut rod.kappa, 0, m),
+            couple: output3(&mut rod.internal_couple, 0, m),
+            couple_scaled: output3(&mut rod.couple_padded, 1, m),
+            transport: output3(&mut rod.transport_padded, 1, m),
+        }
+    }
+}
+
+/// # Safety
+/// As [`InternalLoadPasses::new`].
+#[inline(always)]
+unsafe fn torque_pass<'a>(rod: &mut Rod) -> TorquePass<'a> {
+    let n = rod.n;
+    // SAFETY: the caller keeps the arrays in place and unborrowed while the pass runs.
+    unsafe {
+        TorquePass {
+            len: n,
+            couple_lower: input3(&rod.couple_padded, 0, n),
+            couple_upper: input3(&rod.couple_padded, 1, n),
+            transport_lower: input3(&rod.transport_padded, 0, n),
+            transport_upper: input3(&rod.transport_padded, 1, n),
+            local_tangent: input3(&rod.local_tangent, 0, n),
+            stress: input3(&rod.internal_stress, 0, n),
+            omega: input3(&rod.omega, 0, n),
+            inertia: input3(&rod.inertia, 0, n),
+            l0: input(&rod.rest_lengths, 0, n),
+            inv_dilatation: input(&rod.inv_dilatation, 0, n),
+            dilatation_rate: input(&rod.dilatation_rate, 0, n),
+            out: output3(&mut rod.internal_torques, 0, n),
+        }
+    }
 }
 
 struct VoronoiPass<'a, const FULL: bool> {
