@@ -46,14 +46,14 @@ fn pow_near_one_series<L: Lane>(r: L, d: L) -> L {
     ];
     #[inline(always)]
     fn pair<L: Lane>(k: usize, d: L) -> L {
-        L::splat(C[k]) + L::splat(C[k + 1]) * d
+        L::splat(C[k + 1]).mul_add(d, L::splat(C[k]))
     }
     let d2 = d * d;
-    let (d4, low) = (d2 * d2, pair(0, d) + d2 * pair(2, d));
+    let (d4, low) = (d2 * d2, d2.mul_add(pair(2, d), pair(0, d)));
     let d8 = d4 * d4;
-    let mid = pair(4, d) + d2 * pair(6, d);
-    let high = pair(8, d) + d2 * L::splat(C[10]);
-    r * ((low + d4 * mid) + d8 * high)
+    let mid = d2.mul_add(pair(6, d), pair(4, d));
+    let high = d2.mul_add(L::splat(C[10]), pair(8, d));
+    r * d8.mul_add(high, d4.mul_add(mid, low))
 }
 
 /// r^e from r and ln r, for any e: the series near e = 1, exp(e ln r) elsewhere.

@@ -5,7 +5,7 @@ use crate::damping::AnalyticalLinearDamper;
 use crate::lanes::detached::{input, input3, output3, output9};
 use crate::lanes::{at3, for_each_block, in3, out3, out9, Block, In, Lane, Out};
 use crate::rod::Rod;
-use crate::so3::{sin_and_one_minus_cos_series, SERIES_ANGLE};
+use crate::so3::exp_neg_skew_lanes;
 
 /// x += h v ; Q <- exp(-h \[omega\]x) Q, with omega local, so each director turns by |omega| h
 /// about it. The rotation is [`crate::so3::exp_neg_skew`] (PyElastica's Rodrigues map with its
@@ -43,7 +43,7 @@ impl Block for Drift<'_> {
         // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
         unsafe {
             for c in 0..3 {
-                let x = self.x[c].at::<L>(k) + h * self.v[c].at::<L>(k);
+                let x = h.mul_add(self.v[c].at::<L>(k), self.x[c].at::<L>(k));
                 self.x[c].set(k, x);
             }
         }
@@ -75,35 +75,14 @@ impl Block for Turn<'_> {
 /// exp(-h [omega]x) Q for one lane of elements; `q` row-major.
 #[inline(always)]
 fn turned<L: Lane>(h: L, w: [L; 3], q: [L; 9]) -> [L; 9] {
-    let (a, b, c) = (h * w[0], h * w[1], h * w[2]);
-    let theta = (a * a + b * b + c * c).sqrt();
-    let (s, o) = if theta.any_ge(SERIES_ANGLE) {
-        let s = theta.map(|t| if t >= SERIES_ANGLE { t.sin() } else { sin_and_one_minus_cos_series(t).0 });
-        let o = theta.map(|t| if t >= SERIES_ANGLE { 1.0 - t.cos() } else { sin_and_one_minus_cos_series(t).1 });
-        (s, o)
-    } else {
-        sin_and_one_minus_cos_series(theta)
-    };
-    let one = L::splat(1.0);
-    let inv = one / (theta + L::splat(1e-14));
-    let (v0, v1, v2) = (a * inv, b * inv, c * inv);
-    // R = exp(-[v]x), entries as PyElastica's _get_rotation_matrix.
-    let r00 = one - o * (v1 * v1 + v2 * v2);
-    let r11 = one - o * (v0 * v0 + v2 * v2);
-    let r22 = one - o * (v0 * v0 + v1 * v1);
-    let r01 = s * v2 + o * v0 * v1;
-    let r10 = -s * v2 + o * v0 * v1;
-    let r02 = -s * v1 + o * v0 * v2;
-    let r20 = s * v1 + o * v0 * v2;
-    let r12 = s * v0 + o * v1 * v2;
-    let r21 = -s * v0 + o * v1 * v2;
+    let [r00, r01, r02, r10, r11, r12, r20, r21, r22] = exp_neg_skew_lanes([h * w[0], h * w[1], h * w[2]]);
     // Q <- R Q, column by column (column j holds entries j, 3 + j, 6 + j).
     let mut out = q;
     for j in 0..3 {
         let (a0, a1, a2) = (q[j], q[3 + j], q[6 + j]);
-        out[j] = r00 * a0 + r01 * a1 + r02 * a2;
-        out[3 + j] = r10 * a0 + r11 * a1 + r12 * a2;
-        out[6 + j] = r20 * a0 + r21 * a1 + r22 * a2;
+        out[j] = r02.mul_add(a2, r01.mul_add(a1, r00 * a0));
+        out[3 + j] = r12.mul_add(a2, r11.mul_add(a1, r10 * a0));
+        out[6 + j] = r22.mul_add(a2, r21.mul_add(a1, r20 * a0));
     }
     out
 }
@@ -130,11 +109,11 @@ pub fn dynamic_step(rod: &mut Rod, dt: f64) {
     for c in 0..3 {
         let a = &rod.acceleration.parts()[c];
         for (v, a) in rod.velocity.parts_mut()[c].iter_mut().zip(a.iter()) {
-            *v += dt * a;
+            *v = Lane::mul_add(dt, *a, *v);
         }
         let al = &rod.alpha.parts()[c];
         for (w, a) in rod.omega.parts_mut()[c].iter_mut().zip(al.iter()) {
-            *w += dt * a;
+            *w = Lane::mul_add(dt, *a, *w);
         }
     }
 }
@@ -231,7 +210,7 @@ impl<'a> KickDriftPasses<'a> {
 #[inline(always)]
 fn node_kick<L: Lane>(internal: L, external: L, im: L, v: L, dt: L, c: L) -> (L, L) {
     let a = (internal + external) * im;
-    (a, (v + dt * a) * c)
+    (a, dt.mul_add(a, v) * c)
 }
 
 struct NodeKickDrift<'a> {
@@ -261,10 +240,10 @@ impl Block for NodeKickDrift<'_> {
             for i in 0..3 {
                 let (_, v) = node_kick(self.internal[i].at(j), self.external[i].at(j), im, self.velocity[i].at(j), dt, c);
                 self.velocity[i].set(j, v);
-                let x = self.position[i].at::<L>(j) + dt * v;
+                let x = dt.mul_add(v, self.position[i].at::<L>(j));
                 self.position[i].set(j, x);
                 let d = x - L::splat(self.base[i]);
-                d2 = d2 + d * d;
+                d2 = d.mul_add(d, d2);
             }
             self.outside |= !d2.all_lt(self.bound2);
         }
@@ -394,7 +373,7 @@ impl<'a, const FULL: bool> ElementKick<'a, FULL> {
                 if FULL {
                     self.alpha[i].set(k, alpha);
                 }
-                let w = (self.omega[i].at::<L>(k) + dt * alpha) * f[i];
+                let w = dt.mul_add(alpha, self.omega[i].at::<L>(k)) * f[i];
                 self.omega[i].set(k, w);
                 out[i] = w;
             }

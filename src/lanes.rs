@@ -1,6 +1,9 @@
 //! SIMD lanes for the element loops: a [`Lane`] is one `f64` or a vector of them, with exactly
-//! the IEEE operations the kernels use (add, sub, mul, div, sqrt, clamp; no fused multiply-add),
-//! so every lane width gives the same bits.
+//! the IEEE operations the kernels use (add, sub, mul, div, sqrt, clamp), so every lane width
+//! gives the same bits. The kernels write each product that feeds a sum as [`Lane::mul_add`]
+//! (or `mul_sub`, `neg_mul_add`): by default a multiply and an add, each rounded, PyElastica's
+//! arithmetic; with the crate feature `fma` one fused multiply-add, rounded once (IEEE
+//! `fusedMultiplyAdd`, so still the same bits on every lane width, but not PyElastica's).
 //!
 //! The kernels are written once, generic over the lane type, as a [`Block`]: a body that
 //! processes the `L::WIDTH` consecutive items starting at index `k`. [`for_each_block`] runs it
@@ -8,7 +11,7 @@
 //! vectorise these loops by itself (too many array streams for its run-time alias checks), hence
 //! explicit lanes.
 //!
-//! [`Avx2`] (`__m256d`, four lanes) is used only from a `#[target_feature(enable = "avx2")]`
+//! [`Avx2`] (`__m256d`, four lanes) is used only from a `#[target_feature(enable = "avx2,fma")]`
 //! function that checked the CPU first (see [`crate::sim::Simulation::step`]).
 
 use std::marker::PhantomData;
@@ -55,6 +58,21 @@ pub trait Lane:
     fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self;
     /// Applies a scalar function of three lanes, lane by lane.
     fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self;
+    /// self * b + c: two roundings, or one with the feature `fma`.
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        self * b + c
+    }
+    /// self * b - c: two roundings, or one with the feature `fma`.
+    #[inline(always)]
+    fn mul_sub(self, b: Self, c: Self) -> Self {
+        self * b - c
+    }
+    /// c - self * b: two roundings, or one with the feature `fma`.
+    #[inline(always)]
+    fn neg_mul_add(self, b: Self, c: Self) -> Self {
+        c - self * b
+    }
     /// Runs `body` on its last `rem < WIDTH` items (after the full blocks). By default one at a
     /// time; a vector type may run one full block ending at `body.len()` that stores only its
     /// last `rem` lanes (its other lanes recompute items already done, from valid data).
@@ -115,6 +133,21 @@ impl Lane for f64 {
     #[inline(always)]
     fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
         f(self, b, c)
+    }
+    #[cfg(feature = "fma")]
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        f64::mul_add(self, b, c)
+    }
+    #[cfg(feature = "fma")]
+    #[inline(always)]
+    fn mul_sub(self, b: Self, c: Self) -> Self {
+        f64::mul_add(self, b, -c)
+    }
+    #[cfg(feature = "fma")]
+    #[inline(always)]
+    fn neg_mul_add(self, b: Self, c: Self) -> Self {
+        f64::mul_add(-self, b, c)
     }
 }
 
@@ -442,6 +475,21 @@ mod avx2 {
             c.store(&mut z);
             Avx2::load(&std::array::from_fn::<f64, 4, _>(|i| f(x[i], y[i], z[i])))
         }
+        #[cfg(feature = "fma")]
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            Avx2(unsafe { _mm256_fmadd_pd(self.0, b.0, c.0) })
+        }
+        #[cfg(feature = "fma")]
+        #[inline(always)]
+        fn mul_sub(self, b: Self, c: Self) -> Self {
+            Avx2(unsafe { _mm256_fmsub_pd(self.0, b.0, c.0) })
+        }
+        #[cfg(feature = "fma")]
+        #[inline(always)]
+        fn neg_mul_add(self, b: Self, c: Self) -> Self {
+            Avx2(unsafe { _mm256_fnmadd_pd(self.0, b.0, c.0) })
+        }
         #[inline(always)]
         unsafe fn run_tail<B: Block>(body: &mut B, rem: usize) {
             let len = body.len();
@@ -579,6 +627,21 @@ mod avx512 {
             let (x, y, z) = (self.to_array(), b.to_array(), c.to_array());
             Avx512::from_array(std::array::from_fn(|i| f(x[i], y[i], z[i])))
         }
+        #[cfg(feature = "fma")]
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            Avx512(unsafe { _mm512_fmadd_pd(self.0, b.0, c.0) })
+        }
+        #[cfg(feature = "fma")]
+        #[inline(always)]
+        fn mul_sub(self, b: Self, c: Self) -> Self {
+            Avx512(unsafe { _mm512_fmsub_pd(self.0, b.0, c.0) })
+        }
+        #[cfg(feature = "fma")]
+        #[inline(always)]
+        fn neg_mul_add(self, b: Self, c: Self) -> Self {
+            Avx512(unsafe { _mm512_fnmadd_pd(self.0, b.0, c.0) })
+        }
         #[inline(always)]
         unsafe fn run_tail<B: Block>(body: &mut B, rem: usize) {
             let len = body.len();
@@ -696,6 +759,18 @@ impl<B: TailStore, const K: usize> Lane for Last<B, K> {
     fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
         Last(self.0.zip3_map(b.0, c.0, f))
     }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        Last(self.0.mul_add(b.0, c.0))
+    }
+    #[inline(always)]
+    fn mul_sub(self, b: Self, c: Self) -> Self {
+        Last(self.0.mul_sub(b.0, c.0))
+    }
+    #[inline(always)]
+    fn neg_mul_add(self, b: Self, c: Self) -> Self {
+        Last(self.0.neg_mul_add(b.0, c.0))
+    }
 }
 
 #[cfg(test)]
@@ -706,10 +781,10 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn avx2_lanes_equal_scalar_lanes() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")) {
             return;
         }
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         unsafe fn check() {
             let a = [1.5, -0.0, f64::NAN, 3.0e-300];
             let b = [0.1, 7.0, -2.0, -1e300];
@@ -798,7 +873,7 @@ mod tests {
         }
         #[cfg(target_arch = "x86_64")]
         {
-            #[target_feature(enable = "avx2")]
+            #[target_feature(enable = "avx2,fma")]
             unsafe fn avx2(len: usize) {
                 check::<Avx2>(len);
             }
@@ -807,7 +882,7 @@ mod tests {
                 check::<Avx512>(len);
             }
             for len in 0..40 {
-                if std::arch::is_x86_feature_detected!("avx2") {
+                if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                     unsafe { avx2(len) };
                 }
                 if std::arch::is_x86_feature_detected!("avx512f") {

@@ -69,7 +69,7 @@ pub fn simd_path() -> &'static str {
         if std::arch::is_x86_feature_detected!("avx512f") {
             return "avx512";
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             return "avx2";
         }
     }
@@ -133,7 +133,7 @@ impl Simulation {
                 unsafe { self.step_avx512() };
                 return self.finish_step();
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 unsafe { self.step_avx2() };
                 return self.finish_step();
@@ -153,7 +153,7 @@ impl Simulation {
     /// The AVX2 step even where AVX-512 is available; for the same-bits test.
     #[cfg(all(test, target_arch = "x86_64"))]
     fn step_avx2_only(&mut self) -> Result<(), BlowUp> {
-        assert!(std::arch::is_x86_feature_detected!("avx2"));
+        assert!(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"));
         // SAFETY: checked just above.
         unsafe { self.step_avx2() };
         self.finish_step()
@@ -167,7 +167,7 @@ impl Simulation {
 
     #[cfg(all(test, target_arch = "x86_64"))]
     fn run_avx2_only(&mut self, n: u64) -> Result<(), BlowUp> {
-        assert!(std::arch::is_x86_feature_detected!("avx2"));
+        assert!(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"));
         // SAFETY: checked just above.
         unsafe { self.run_avx2(n) }
     }
@@ -179,7 +179,7 @@ impl Simulation {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn step_avx2(&mut self) {
         self.step_kernels::<crate::lanes::Avx2>();
     }
@@ -304,7 +304,7 @@ impl Simulation {
                 // SAFETY: the CPU supports AVX-512F (checked just above).
                 return unsafe { self.run_avx512(n) };
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 return unsafe { self.run_avx2(n) };
             }
@@ -319,7 +319,7 @@ impl Simulation {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn run_avx2(&mut self, n: u64) -> Result<(), BlowUp> {
         self.run_kernels::<crate::lanes::Avx2>(n)
     }
@@ -456,7 +456,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn avx2_and_portable_agree_bitwise_for_every_tail() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")) {
             return;
         }
         for n in [5usize, 9, 10, 11, 12, 13, 14, 15, 16, 30] {

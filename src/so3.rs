@@ -13,30 +13,75 @@ use crate::vec3::{dot, M3, V3};
 /// Rodrigues with u = v/(|v| + 1e-14): `exp(-[v]x) = I - sin(t)[u]x + (1 - cos t)[u]x^2`.
 /// The 1e-14 guard and the operation order are PyElastica's (`_get_rotation_matrix`), so a zero
 /// vector gives exactly the identity.
+///
+/// With the feature `fma` (softrod's own arithmetic, not PyElastica's bits), below
+/// [`SERIES_ANGLE`] it is `I - S(t^2)[v]x + O(t^2)[v]x^2` with S = sin t / t and
+/// O = (1 - cos t) / t^2 as series in t^2 = |v|^2: no square root, no division and no guard.
 #[inline(always)]
 pub fn exp_neg_skew(v: V3) -> M3 {
-    let theta = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    let guard = theta + 1e-14;
-    let inv = 1.0 / guard;
-    let (v0, v1, v2) = (v[0] * inv, v[1] * inv, v[2] * inv);
-    let (s, c1) = sin_and_one_minus_cos(theta);
+    let r = exp_neg_skew_lanes::<f64>(v);
+    [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]]
+}
+
+/// [`exp_neg_skew`] on lanes, row-major (the stepper's director update).
+#[inline(always)]
+pub fn exp_neg_skew_lanes<L: Lane>(v: [L; 3]) -> [L; 9] {
+    let [a, b, c] = v;
+    let t2 = c.mul_add(c, b.mul_add(b, a * a));
+    #[cfg(feature = "fma")]
+    {
+        if !t2.any_ge(SERIES_ANGLE * SERIES_ANGLE) {
+            let (s, o) = sinc_and_versine_over_square_series(t2);
+            return rotation_entries(s, o, a, b, c);
+        }
+    }
+    let theta = t2.sqrt();
+    let (s, o) = if theta.any_ge(SERIES_ANGLE) {
+        let s = theta.map(|t| if t >= SERIES_ANGLE { t.sin() } else { sin_and_one_minus_cos_series(t).0 });
+        let o = theta.map(|t| if t >= SERIES_ANGLE { 1.0 - t.cos() } else { sin_and_one_minus_cos_series(t).1 });
+        (s, o)
+    } else {
+        sin_and_one_minus_cos_series(theta)
+    };
+    let inv = L::splat(1.0) / (theta + L::splat(1e-14));
+    rotation_entries(s, o, a * inv, b * inv, c * inv)
+}
+
+/// I - s[u]x + o[u]x^2 (with [u]x^2 = u u^T - |u|^2 I written as PyElastica's
+/// `_get_rotation_matrix` does), row-major.
+#[inline(always)]
+fn rotation_entries<L: Lane>(s: L, o: L, v0: L, v1: L, v2: L) -> [L; 9] {
+    let one = L::splat(1.0);
+    let (o01, o02, o12) = (o * v0 * v1, o * v0 * v2, o * v1 * v2);
     [
-        [
-            1.0 - c1 * (v1 * v1 + v2 * v2),
-            s * v2 + c1 * v0 * v1,
-            -s * v1 + c1 * v0 * v2,
-        ],
-        [
-            -s * v2 + c1 * v0 * v1,
-            1.0 - c1 * (v0 * v0 + v2 * v2),
-            s * v0 + c1 * v1 * v2,
-        ],
-        [
-            s * v1 + c1 * v0 * v2,
-            -s * v0 + c1 * v1 * v2,
-            1.0 - c1 * (v0 * v0 + v1 * v1),
-        ],
+        o.neg_mul_add(v2.mul_add(v2, v1 * v1), one),
+        s.mul_add(v2, o01),
+        s.neg_mul_add(v1, o02),
+        s.neg_mul_add(v2, o01),
+        o.neg_mul_add(v2.mul_add(v2, v0 * v0), one),
+        s.mul_add(v0, o12),
+        s.mul_add(v1, o02),
+        s.neg_mul_add(v0, o12),
+        o.neg_mul_add(v1.mul_add(v1, v0 * v0), one),
     ]
+}
+
+/// (sin t / t, (1 - cos t) / t^2) from t^2 by their Taylor series (4 terms each: the first
+/// omitted, t^8 / 9! and t^8 / 10! against 1 and 1/2, is below 3e-22 relative for
+/// t < [`SERIES_ANGLE`]).
+#[cfg(feature = "fma")]
+#[inline(always)]
+fn sinc_and_versine_over_square_series<L: Lane>(t2: L) -> (L, L) {
+    let c = L::splat;
+    let s = c(-1.0 / 5040.0).mul_add(t2, c(1.0 / 120.0)).mul_add(t2, c(-1.0 / 6.0)).mul_add(t2, c(1.0));
+    let o = c(-1.0 / 40320.0).mul_add(t2, c(1.0 / 720.0)).mul_add(t2, c(-1.0 / 24.0)).mul_add(t2, c(0.5));
+    (s, o)
+}
+
+/// 1 - (t2 a) x: one level of the nested series.
+#[inline(always)]
+fn nest<L: Lane>(t2: L, a: f64, x: L) -> L {
+    (t2 * L::splat(a)).neg_mul_add(x, L::splat(1.0))
 }
 
 /// Below this angle the stepper uses Taylor series for sin and 1 - cos (5 terms each: the first
@@ -52,10 +97,8 @@ pub fn sin_and_one_minus_cos_series<L: Lane>(t: L) -> (L, L) {
     let c = L::splat;
     let one = c(1.0);
     let t2 = t * t;
-    let s = t * (one - t2 * c(1.0 / 6.0) * (one - t2 * c(1.0 / 20.0) * (one - t2 * c(1.0 / 42.0) * (one - t2 * c(1.0 / 72.0)))));
-    let c1 = c(0.5)
-        * t2
-        * (one - t2 * c(1.0 / 12.0) * (one - t2 * c(1.0 / 30.0) * (one - t2 * c(1.0 / 56.0) * (one - t2 * c(1.0 / 90.0)))));
+    let s = t * nest(t2, 1.0 / 6.0, nest(t2, 1.0 / 20.0, nest(t2, 1.0 / 42.0, one - t2 * c(1.0 / 72.0))));
+    let c1 = c(0.5) * t2 * nest(t2, 1.0 / 12.0, nest(t2, 1.0 / 30.0, nest(t2, 1.0 / 56.0, one - t2 * c(1.0 / 90.0))));
     (s, c1)
 }
 
@@ -88,7 +131,7 @@ pub fn theta_over_sin_theta<L: Lane>(y: L) -> L {
     ];
     let mut acc = L::splat(C[7]);
     for c in C[..7].iter().rev() {
-        acc = acc * y + L::splat(*c);
+        acc = acc.mul_add(y, L::splat(*c));
     }
     acc
 }

@@ -2,7 +2,10 @@
 //!
 //! The rod kernels use these instead of a general library so that every sum is evaluated in the
 //! same order as PyElastica's kernels (index 0, 1, 2), which keeps the two simulators equal to
-//! round-off over long runs.
+//! round-off over long runs. Products that feed a sum go through [`Lane::mul_add`], as in the
+//! kernels (fused only with the feature `fma`).
+
+use crate::lanes::Lane;
 
 /// A 3-vector.
 pub type V3 = [f64; 3];
@@ -14,15 +17,15 @@ pub const IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 #[inline(always)]
 pub fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    Lane::mul_add(a[2], b[2], Lane::mul_add(a[1], b[1], a[0] * b[0]))
 }
 
 #[inline(always)]
 pub fn cross(a: V3, b: V3) -> V3 {
     [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
+        Lane::mul_sub(a[1], b[2], a[2] * b[1]),
+        Lane::mul_sub(a[2], b[0], a[0] * b[2]),
+        Lane::mul_sub(a[0], b[1], a[1] * b[0]),
     ]
 }
 
@@ -56,9 +59,9 @@ pub fn matvec(q: &M3, v: V3) -> V3 {
 #[inline(always)]
 pub fn matvec_t(q: &M3, v: V3) -> V3 {
     [
-        q[0][0] * v[0] + q[1][0] * v[1] + q[2][0] * v[2],
-        q[0][1] * v[0] + q[1][1] * v[1] + q[2][1] * v[2],
-        q[0][2] * v[0] + q[1][2] * v[1] + q[2][2] * v[2],
+        dot([q[0][0], q[1][0], q[2][0]], v),
+        dot([q[0][1], q[1][1], q[2][1]], v),
+        dot([q[0][2], q[1][2], q[2][2]], v),
     ]
 }
 
@@ -68,7 +71,7 @@ pub fn matmul(a: &M3, b: &M3) -> M3 {
     let mut out = [[0.0; 3]; 3];
     for i in 0..3 {
         for m in 0..3 {
-            out[i][m] = a[i][0] * b[0][m] + a[i][1] * b[1][m] + a[i][2] * b[2][m];
+            out[i][m] = dot(a[i], [b[0][m], b[1][m], b[2][m]]);
         }
     }
     out

@@ -10,29 +10,39 @@ pub struct ElementGeometry<L> {
     pub tangent: [L; 3],
     pub dilatation: L,
     pub dilatation_rate: L,
+    /// 1 / l.
+    pub inv_length: L,
 }
 
 /// l = |x1 - x0| + 1e-14 (PyElastica's guard) ; t = (x1 - x0) / l ; e = l / l0 ;
 /// de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator expanded as PyElastica does:
-/// x0.v0 + x1.v1 - x0.v1 - x1.v0. (The radius, sqrt(V / (pi l)), is [`Rod::radius`]: only the
+/// x0.v0 + x1.v1 - x0.v1 - x1.v0 (with the feature `fma`: (x1 - x0).(v1 - v0), fewer roundings
+/// and no cancellation between the four products). (The radius, sqrt(V / (pi l)), is [`Rod::radius`]: only the
 /// actuation reads it, at one element.)
 #[inline(always)]
 pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3], inv_l0: L) -> ElementGeometry<L> {
     let (dx, dy, dz) = (x1[0] - x0[0], x1[1] - x0[1], x1[2] - x0[2]);
-    let length = (dx * dx + dy * dy + dz * dz).sqrt() + L::splat(1e-14);
+    let length = dz.mul_add(dz, dy.mul_add(dy, dx * dx)).sqrt() + L::splat(1e-14);
     let il = L::splat(1.0) / length;
-    let (x0v0, x1v1, x0v1, x1v0) = (dot(x0, v0), dot(x1, v1), dot(x0, v1), dot(x1, v0));
+    #[cfg(not(feature = "fma"))]
+    let stretch_rate = {
+        let (x0v0, x1v1, x0v1, x1v0) = (dot(x0, v0), dot(x1, v1), dot(x0, v1), dot(x1, v0));
+        x0v0 + x1v1 - x0v1 - x1v0
+    };
+    #[cfg(feature = "fma")]
+    let stretch_rate = dot([dx, dy, dz], [v1[0] - v0[0], v1[1] - v0[1], v1[2] - v0[2]]);
     ElementGeometry {
         length,
         tangent: [dx * il, dy * il, dz * il],
         dilatation: length * inv_l0,
-        dilatation_rate: (x0v0 + x1v1 - x0v1 - x1v0) * il * inv_l0,
+        dilatation_rate: stretch_rate * il * inv_l0,
+        inv_length: il,
     }
 }
 
 #[inline(always)]
 fn dot<L: Lane>(a: [L; 3], b: [L; 3]) -> L {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    a[2].mul_add(b[2], a[1].mul_add(b[1], a[0] * b[0]))
 }
 
 /// eps = ((l_k + l_(k+1)) / 2) / D0_k.

@@ -90,6 +90,7 @@ unsafe fn force_pass<'a, const FULL: bool>(rod: &mut Rod) -> ElementForcePass<'a
             v1: input3(&rod.velocity, 1, n),
             q: input9(&rod.director, 0, n),
             inv_l0: input(&rod.inv_rest_lengths, 0, n),
+            l0: input(&rod.rest_lengths, 0, n),
             rest_sigma: input3(&rod.rest_sigma, 0, n),
             shear_matrix: input3(&rod.shear_matrix, 0, n),
             lengths: output(&mut rod.lengths, 0, n),
@@ -114,6 +115,9 @@ struct ElementForcePass<'a, const FULL: bool> {
     v1: [In<'a>; 3],
     q: [In<'a>; 9],
     inv_l0: In<'a>,
+    /// l0, for 1 / e = l0 / l with the feature `fma`.
+    #[cfg_attr(not(feature = "fma"), allow(dead_code))]
+    l0: In<'a>,
     rest_sigma: [In<'a>; 3],
     shear_matrix: [In<'a>; 3],
     lengths: Out<'a>,
@@ -156,14 +160,18 @@ impl<const FULL: bool> Block for ElementForcePass<'_, FULL> {
             let (s0, sm) = (at3::<L>(&self.rest_sigma, k), at3::<L>(&self.shear_matrix, k));
             let stress = [sm[0] * (sigma[0] - s0[0]), sm[1] * (sigma[1] - s0[1]), sm[2] * (sigma[2] - s0[2])];
             set3(&mut self.stress, k, stress);
-            // Q^T n / e: column i of Q dotted with n.
+            // Q^T n / e: column i of Q dotted with n. 1 / e is PyElastica's division, or with
+            // the feature `fma` l0 (1 / l) from the tangent's reciprocal (one division less).
+            #[cfg(not(feature = "fma"))]
             let ie = L::splat(1.0) / g.dilatation;
+            #[cfg(feature = "fma")]
+            let ie = self.l0.at::<L>(k) * g.inv_length;
             self.inv_dilatation.set(k, ie);
             let [nx, ny, nz] = stress;
             let global = [
-                (q[0] * nx + q[3] * ny + q[6] * nz) * ie,
-                (q[1] * nx + q[4] * ny + q[7] * nz) * ie,
-                (q[2] * nx + q[5] * ny + q[8] * nz) * ie,
+                q[6].mul_add(nz, q[3].mul_add(ny, q[0] * nx)) * ie,
+                q[7].mul_add(nz, q[4].mul_add(ny, q[1] * nx)) * ie,
+                q[8].mul_add(nz, q[5].mul_add(ny, q[2] * nx)) * ie,
             ];
             set3(&mut self.global_stress, k, global);
         }
@@ -306,9 +314,9 @@ impl<const FULL: bool> Block for VoronoiPass<'_, FULL> {
             let d = self.d0.at::<L>(k);
             let [kx, ky, kz] = kappa;
             let transport = [
-                (ky * tau[2] - kz * tau[1]) * d * inv_eps3,
-                (kz * tau[0] - kx * tau[2]) * d * inv_eps3,
-                (kx * tau[1] - ky * tau[0]) * d * inv_eps3,
+                ky.mul_sub(tau[2], kz * tau[1]) * d * inv_eps3,
+                kz.mul_sub(tau[0], kx * tau[2]) * d * inv_eps3,
+                kx.mul_sub(tau[1], ky * tau[0]) * d * inv_eps3,
             ];
             set3(&mut self.transport, k, transport);
         }
@@ -345,20 +353,20 @@ impl Block for TorquePass<'_> {
             let [nx, ny, nz] = at3::<L>(&self.stress, k);
             let l0 = self.l0.at::<L>(k);
             // (Q t x n) l0
-            let sc = [(py * nz - pz * ny) * l0, (pz * nx - px * nz) * l0, (px * ny - py * nx) * l0];
+            let sc = [py.mul_sub(nz, pz * ny) * l0, pz.mul_sub(nx, px * nz) * l0, px.mul_sub(ny, py * nx) * l0];
             // J w / e, (J w / e) x w, (J w / e) de/dt / e
             let ie = self.inv_dilatation.at::<L>(k);
             let [wx, wy, wz] = at3::<L>(&self.omega, k);
             let [jx, jy, jz] = at3::<L>(&self.inertia, k);
             let (j0, j1, j2) = (jx * wx * ie, jy * wy * ie, jz * wz * ie);
-            let tr = [j1 * wz - j2 * wy, j2 * wx - j0 * wz, j0 * wy - j1 * wx];
+            let tr = [j1.mul_sub(wz, j2 * wy), j2.mul_sub(wx, j0 * wz), j0.mul_sub(wy, j1 * wx)];
             let de_e = self.dilatation_rate.at::<L>(k) * ie;
             let jw = [j0, j1, j2];
             let (au, al) = (at3::<L>(&self.couple_upper, k), at3::<L>(&self.couple_lower, k));
             let (cu, cl) = (at3::<L>(&self.transport_upper, k), at3::<L>(&self.transport_lower, k));
             let mut out = [L::splat(0.0); 3];
             for c in 0..3 {
-                out[c] = difference(al[c], au[c]) + trapezoid(cl[c], cu[c]) + sc[c] + tr[c] + jw[c] * de_e;
+                out[c] = jw[c].mul_add(de_e, difference(al[c], au[c]) + trapezoid(cl[c], cu[c]) + sc[c] + tr[c]);
             }
             set3(&mut self.out, k, out);
         }

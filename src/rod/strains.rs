@@ -8,10 +8,10 @@ use crate::so3::{inv_rotate_magnitude, theta_over_sin_theta, THETA_SERIES_LIMIT}
 /// (Q t, sigma) with sigma = e Q t - (0, 0, 1) (local frame); `q` row-major.
 #[inline(always)]
 pub fn shear_stretch_strain<L: Lane>(q: &[L; 9], t: [L; 3], e: L) -> ([L; 3], [L; 3]) {
-    let a = q[0] * t[0] + q[1] * t[1] + q[2] * t[2];
-    let b = q[3] * t[0] + q[4] * t[1] + q[5] * t[2];
-    let c = q[6] * t[0] + q[7] * t[1] + q[8] * t[2];
-    ([a, b, c], [e * a, e * b, e * c - L::splat(1.0)])
+    let a = q[2].mul_add(t[2], q[1].mul_add(t[1], q[0] * t[0]));
+    let b = q[5].mul_add(t[2], q[4].mul_add(t[1], q[3] * t[0]));
+    let c = q[8].mul_add(t[2], q[7].mul_add(t[1], q[6] * t[0]));
+    ([a, b, c], [e * a, e * b, e.mul_sub(c, L::splat(1.0))])
 }
 
 /// kappa = inv_rotate(Q_(k+1), Q_k) / D0_k, i.e. Q_(k+1) = exp(-D0 \[kappa\]x) Q_k (see
@@ -32,7 +32,7 @@ pub fn curvature<L: Lane>(a: &[L; 9], b: &[L; 9], inv_d0: L) -> [L; 3] {
     let w = [m21 - m12, m02 - m20, m10 - m01];
     let trace = Lane::clamp(m00 + m11 + m22, -1.0, 3.0);
     let half = L::splat(0.5);
-    let y = L::splat(1.0) - (half * trace - half);
+    let y = L::splat(1.0) - half.mul_sub(trace, half);
     let magnitude = if y.any_ge(THETA_SERIES_LIMIT) {
         y.zip_map(trace, |y, tr| if y >= THETA_SERIES_LIMIT { inv_rotate_magnitude(tr) } else { -0.5 * theta_over_sin_theta(y) })
     } else {
@@ -45,7 +45,7 @@ pub fn curvature<L: Lane>(a: &[L; 9], b: &[L; 9], inv_d0: L) -> [L; 3] {
 /// Row i of `m` dotted with row j of `o`.
 #[inline(always)]
 fn row<L: Lane>(m: &[L; 9], i: usize, o: &[L; 9], j: usize) -> L {
-    m[3 * i] * o[3 * j] + m[3 * i + 1] * o[3 * j + 1] + m[3 * i + 2] * o[3 * j + 2]
+    m[3 * i + 2].mul_add(o[3 * j + 2], m[3 * i + 1].mul_add(o[3 * j + 1], m[3 * i] * o[3 * j]))
 }
 
 /// The rows of a director matrix as a `[f64; 9]`.
