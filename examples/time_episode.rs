@@ -3,6 +3,7 @@
 //! observation is copied after every control step. Best of `--reps` (default 5).
 //!
 //!     cargo run --release --example time_episode [-- --reps 5]
+//!     cargo run --release --features fma --example time_episode   # the fused arithmetic
 
 use softrod::{Config, Simulation};
 use std::time::Instant;
@@ -35,4 +36,5 @@ fn main() {
     println!("softrod_steps_per_s={:.1}", 60060.0 / best);
     println!("final_tip={:.17e},{:.17e},{:.17e}", tip[0], tip[1], tip[2]);
     println!("softrod_simd={}", softrod::sim::simd_path());
+    println!("softrod_arithmetic={}", softrod::sim::ARITHMETIC);
 }

@@ -17,6 +17,10 @@
 //! [`calculus`] (grid operators), [`integrator`] (position Verlet), [`boundary`], [`damping`],
 //! [`actuation`], [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files),
 //! [`env`] (the thesis MDP as an RL environment, single and vectorised), [`rl`] (PPO).
+//!
+//! Feature `fma`: fused multiply-add kernels ([`lanes`], [`sim::ARITHMETIC`]), ~20 % faster
+//! where the floating-point ports are the bottleneck; same model and validation gates, not
+//! PyElastica's bits. Off by default.
 
 pub mod actuation;
 pub mod boundary;

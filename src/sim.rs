@@ -62,6 +62,12 @@ pub struct Simulation {
     pub recorder: Option<Recorder>,
 }
 
+/// The arithmetic this build's kernels use: "pyelastica" (a multiply and an add, each rounded, in
+/// PyElastica's order: its results to round-off, the recorded PPO results bit for bit) or "fma"
+/// (the crate feature `fma`: fused multiply-adds and a few shorter formulas, see
+/// [`crate::lanes`]; validated against PyElastica to the same 1e-8 m gate, different bits).
+pub const ARITHMETIC: &str = if cfg!(feature = "fma") { "fma" } else { "pyelastica" };
+
 /// The instruction set [`Simulation::step`] uses on this CPU: "avx512", "avx2" or "scalar".
 pub fn simd_path() -> &'static str {
     #[cfg(target_arch = "x86_64")]
