@@ -194,7 +194,7 @@ pub fn inv_rotate(q_next: &M3, q: &M3) -> V3 {
     let w2 = dot(q_next[1], q[0]) - dot(q_next[0], q[1]);
     let trace = dot(q_next[0], q[0]) + dot(q_next[1], q[1]) + dot(q_next[2], q[2]);
     let trace = trace.clamp(-1.0, 3.0);
-    let y = 1.0 - (0.5 * trace - 0.5);
+    let y = 1.0 - Lane::mul_sub(0.5, trace, 0.5);
     let magnitude = if y < THETA_SERIES_LIMIT {
         // PyElastica's +1e-14 on theta changes theta / sin(theta) by < theta 1e-14 / 3: below round-off.
         -0.5 * theta_over_sin_theta(y)
@@ -208,6 +208,23 @@ pub fn inv_rotate(q_next: &M3, q: &M3) -> V3 {
 mod tests {
     use super::*;
     use crate::vec3::{matmul, matvec, transpose, IDENTITY};
+
+    /// The `fma` build's rotation series are sin t / t and (1 - cos t) / t^2 to round-off on
+    /// their whole range (references: libm's sin, and 2 sin^2(t/2) / t^2, which has no
+    /// cancellation).
+    #[cfg(feature = "fma")]
+    #[test]
+    fn guard_free_rotation_series_are_exact_to_round_off() {
+        for i in 1..=2000 {
+            let t = SERIES_ANGLE * i as f64 / 2000.0;
+            let (s, o) = sinc_and_versine_over_square_series(t * t);
+            let o_ref = 2.0 * (0.5 * t).sin().powi(2) / (t * t);
+            assert!((s - t.sin() / t).abs() <= 2.0 * f64::EPSILON, "t = {t}");
+            assert!((o - o_ref).abs() <= 4.0 * f64::EPSILON * o_ref, "t = {t}");
+        }
+        // t = 0 gives the identity exactly, as PyElastica's guarded map does.
+        assert_eq!(exp_neg_skew([0.0; 3]), IDENTITY);
+    }
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
