@@ -49,6 +49,14 @@ fn pow_near_one_series<L: Lane>(r: L, d: L) -> L {
         L::splat(C[k + 1]).mul_add(d, L::splat(C[k]))
     }
     let d2 = d * d;
+    // The `fma` build stops at d^5 where every |d| < 1e-3 (first omitted term d^6 / 6! < 1.4e-21).
+    #[cfg(feature = "fma")]
+    {
+        if d.abs().all_lt(1e-3) {
+            let d4 = d2 * d2;
+            return r * d4.mul_add(pair(4, d), d2.mul_add(pair(2, d), pair(0, d)));
+        }
+    }
     let (d4, low) = (d2 * d2, d2.mul_add(pair(2, d), pair(0, d)));
     let d8 = d4 * d4;
     let mid = d2.mul_add(pair(6, d), pair(4, d));
@@ -141,6 +149,16 @@ mod tests {
     fn series_is_exp_to_round_off() {
         for i in -1000..=1000 {
             let d = POW_SERIES_LIMIT * i as f64 / 1000.0 * 0.999_999;
+            let (got, want) = (pow_near_one_series(1.0, d), d.exp());
+            assert!((got - want).abs() <= 2.0 * f64::EPSILON * want, "d {d}: {got} vs {want}");
+        }
+    }
+
+    /// Densely where the `fma` build takes its short series (|d| < 1e-3).
+    #[test]
+    fn series_is_exp_to_round_off_near_zero() {
+        for i in -2000..=2000 {
+            let d = 1e-3 * i as f64 / 2000.0 * 0.999_999;
             let (got, want) = (pow_near_one_series(1.0, d), d.exp());
             assert!((got - want).abs() <= 2.0 * f64::EPSILON * want, "d {d}: {got} vs {want}");
         }
