@@ -17,6 +17,14 @@
 use std::marker::PhantomData;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+/// Whether this CPU can run the [`Avx2`] lanes: AVX2 with FMA (every AVX2 CPU has both; the
+/// feature `fma` needs the second).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn has_avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
 /// One or more `f64` processed together.
 pub trait Lane:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
@@ -781,7 +789,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn avx2_lanes_equal_scalar_lanes() {
-        if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")) {
+        if !has_avx2_fma() {
             return;
         }
         #[target_feature(enable = "avx2,fma")]
@@ -882,7 +890,7 @@ mod tests {
                 check::<Avx512>(len);
             }
             for len in 0..40 {
-                if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                if has_avx2_fma() {
                     unsafe { avx2(len) };
                 }
                 if std::arch::is_x86_feature_detected!("avx512f") {

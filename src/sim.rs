@@ -75,7 +75,7 @@ pub fn simd_path() -> &'static str {
         if std::arch::is_x86_feature_detected!("avx512f") {
             return "avx512";
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if crate::lanes::has_avx2_fma() {
             return "avx2";
         }
     }
@@ -139,7 +139,7 @@ impl Simulation {
                 unsafe { self.step_avx512() };
                 return self.finish_step();
             }
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if crate::lanes::has_avx2_fma() {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 unsafe { self.step_avx2() };
                 return self.finish_step();
@@ -159,7 +159,7 @@ impl Simulation {
     /// The AVX2 step even where AVX-512 is available; for the same-bits test.
     #[cfg(all(test, target_arch = "x86_64"))]
     fn step_avx2_only(&mut self) -> Result<(), BlowUp> {
-        assert!(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"));
+        assert!(crate::lanes::has_avx2_fma());
         // SAFETY: checked just above.
         unsafe { self.step_avx2() };
         self.finish_step()
@@ -173,7 +173,7 @@ impl Simulation {
 
     #[cfg(all(test, target_arch = "x86_64"))]
     fn run_avx2_only(&mut self, n: u64) -> Result<(), BlowUp> {
-        assert!(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"));
+        assert!(crate::lanes::has_avx2_fma());
         // SAFETY: checked just above.
         unsafe { self.run_avx2(n) }
     }
@@ -310,7 +310,7 @@ impl Simulation {
                 // SAFETY: the CPU supports AVX-512F (checked just above).
                 return unsafe { self.run_avx512(n) };
             }
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if crate::lanes::has_avx2_fma() {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 return unsafe { self.run_avx2(n) };
             }
@@ -462,7 +462,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn avx2_and_portable_agree_bitwise_for_every_tail() {
-        if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")) {
+        if !crate::lanes::has_avx2_fma() {
             return;
         }
         for n in [5usize, 9, 10, 11, 12, 13, 14, 15, 16, 30] {
