@@ -3,7 +3,7 @@
 
 use crate::damping::AnalyticalLinearDamper;
 use crate::lanes::detached::{input, input3, output3, output9};
-use crate::lanes::{at3, for_each_block, in3, out3, out9, Block, In, Lane, Out};
+use crate::lanes::{at3, dot3, for_each_block, in3, out3, out9, Block, In, Lane, Out};
 use crate::rod::Rod;
 use crate::so3::exp_neg_skew_lanes;
 
@@ -79,10 +79,10 @@ fn turned<L: Lane>(h: L, w: [L; 3], q: [L; 9]) -> [L; 9] {
     // Q <- R Q, column by column (column j holds entries j, 3 + j, 6 + j).
     let mut out = q;
     for j in 0..3 {
-        let (a0, a1, a2) = (q[j], q[3 + j], q[6 + j]);
-        out[j] = r02.mul_add(a2, r01.mul_add(a1, r00 * a0));
-        out[3 + j] = r12.mul_add(a2, r11.mul_add(a1, r10 * a0));
-        out[6 + j] = r22.mul_add(a2, r21.mul_add(a1, r20 * a0));
+        let a = [q[j], q[3 + j], q[6 + j]];
+        out[j] = dot3([r00, r01, r02], a);
+        out[3 + j] = dot3([r10, r11, r12], a);
+        out[6 + j] = dot3([r20, r21, r22], a);
     }
     out
 }

@@ -25,6 +25,19 @@ pub fn has_avx2_fma() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
+/// a . b as (a0 b0 + a1 b1) + a2 b2, PyElastica's order, the products through [`Lane::mul_add`].
+/// Every dot product of the kernels is this one function, so one order holds everywhere.
+#[inline(always)]
+pub fn dot3<L: Lane>(a: [L; 3], b: [L; 3]) -> L {
+    a[2].mul_add(b[2], a[1].mul_add(b[1], a[0] * b[0]))
+}
+
+/// a x b, each component a_i b_j - a_j b_i through [`Lane::mul_sub`].
+#[inline(always)]
+pub fn cross3<L: Lane>(a: [L; 3], b: [L; 3]) -> [L; 3] {
+    [a[1].mul_sub(b[2], a[2] * b[1]), a[2].mul_sub(b[0], a[0] * b[2]), a[0].mul_sub(b[1], a[1] * b[0])]
+}
+
 /// One or more `f64` processed together.
 pub trait Lane:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>

@@ -27,7 +27,7 @@ pub fn exp_neg_skew(v: V3) -> M3 {
 #[inline(always)]
 pub fn exp_neg_skew_lanes<L: Lane>(v: [L; 3]) -> [L; 9] {
     let [a, b, c] = v;
-    let t2 = c.mul_add(c, b.mul_add(b, a * a));
+    let t2 = crate::lanes::dot3(v, v);
     #[cfg(feature = "fma")]
     {
         if !t2.any_ge(SERIES_ANGLE * SERIES_ANGLE) {

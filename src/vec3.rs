@@ -5,7 +5,7 @@
 //! round-off over long runs. Products that feed a sum go through [`Lane::mul_add`], as in the
 //! kernels (fused only with the feature `fma`).
 
-use crate::lanes::Lane;
+use crate::lanes::{cross3, dot3};
 
 /// A 3-vector.
 pub type V3 = [f64; 3];
@@ -17,16 +17,12 @@ pub const IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 #[inline(always)]
 pub fn dot(a: V3, b: V3) -> f64 {
-    Lane::mul_add(a[2], b[2], Lane::mul_add(a[1], b[1], a[0] * b[0]))
+    dot3(a, b)
 }
 
 #[inline(always)]
 pub fn cross(a: V3, b: V3) -> V3 {
-    [
-        Lane::mul_sub(a[1], b[2], a[2] * b[1]),
-        Lane::mul_sub(a[2], b[0], a[0] * b[2]),
-        Lane::mul_sub(a[0], b[1], a[1] * b[0]),
-    ]
+    cross3(a, b)
 }
 
 #[inline(always)]

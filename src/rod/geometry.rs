@@ -1,7 +1,7 @@
 //! Geometry of the current state: element lengths, tangents, dilatations and their rates.
 
 use super::Rod;
-use crate::lanes::Lane;
+use crate::lanes::{dot3 as dot, Lane};
 
 /// The geometry of one element (or one lane of elements).
 #[derive(Clone, Copy)]
@@ -22,7 +22,7 @@ pub struct ElementGeometry<L> {
 #[inline(always)]
 pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3], inv_l0: L) -> ElementGeometry<L> {
     let (dx, dy, dz) = (x1[0] - x0[0], x1[1] - x0[1], x1[2] - x0[2]);
-    let length = dz.mul_add(dz, dy.mul_add(dy, dx * dx)).sqrt() + L::splat(1e-14);
+    let length = dot([dx, dy, dz], [dx, dy, dz]).sqrt() + L::splat(1e-14);
     let il = L::splat(1.0) / length;
     #[cfg(not(feature = "fma"))]
     let stretch_rate = {
@@ -40,10 +40,6 @@ pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3],
     }
 }
 
-#[inline(always)]
-fn dot<L: Lane>(a: [L; 3], b: [L; 3]) -> L {
-    a[2].mul_add(b[2], a[1].mul_add(b[1], a[0] * b[0]))
-}
 
 /// eps = ((l_k + l_(k+1)) / 2) / D0_k.
 #[inline(always)]

@@ -11,7 +11,7 @@ use super::strains::{curvature, shear_stretch_strain};
 use super::Rod;
 use crate::calculus::{difference, trapezoid};
 use crate::lanes::detached::{input, input3, input9, output, output3};
-use crate::lanes::{at3, at9, for_each_block, set3, Block, In, Lane, Out};
+use crate::lanes::{at3, at9, cross3, dot3, for_each_block, set3, Block, In, Lane, Out};
 
 /// Geometry, strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces
 /// F = Delta(Q^T n / e): F_0 = q_0, F_j = q_j - q_(j-1), F_n = -q_(n-1).
@@ -167,11 +167,10 @@ impl<const FULL: bool> Block for ElementForcePass<'_, FULL> {
             #[cfg(feature = "fma")]
             let ie = self.l0.at::<L>(k) * g.inv_length;
             self.inv_dilatation.set(k, ie);
-            let [nx, ny, nz] = stress;
             let global = [
-                q[6].mul_add(nz, q[3].mul_add(ny, q[0] * nx)) * ie,
-                q[7].mul_add(nz, q[4].mul_add(ny, q[1] * nx)) * ie,
-                q[8].mul_add(nz, q[5].mul_add(ny, q[2] * nx)) * ie,
+                dot3([q[0], q[3], q[6]], stress) * ie,
+                dot3([q[1], q[4], q[7]], stress) * ie,
+                dot3([q[2], q[5], q[8]], stress) * ie,
             ];
             set3(&mut self.global_stress, k, global);
         }
@@ -312,12 +311,8 @@ impl<const FULL: bool> Block for VoronoiPass<'_, FULL> {
             let inv_eps3 = L::splat(1.0) / (eps * (eps * eps));
             set3(&mut self.couple_scaled, k, [tau[0] * inv_eps3, tau[1] * inv_eps3, tau[2] * inv_eps3]);
             let d = self.d0.at::<L>(k);
-            let [kx, ky, kz] = kappa;
-            let transport = [
-                ky.mul_sub(tau[2], kz * tau[1]) * d * inv_eps3,
-                kz.mul_sub(tau[0], kx * tau[2]) * d * inv_eps3,
-                kx.mul_sub(tau[1], ky * tau[0]) * d * inv_eps3,
-            ];
+            let kt = cross3(kappa, tau);
+            let transport = [kt[0] * d * inv_eps3, kt[1] * d * inv_eps3, kt[2] * d * inv_eps3];
             set3(&mut self.transport, k, transport);
         }
     }
@@ -349,17 +344,16 @@ impl Block for TorquePass<'_> {
     unsafe fn run<L: Lane>(&mut self, k: usize) {
         // SAFETY: k + L::WIDTH <= len, the length of every stream (Block::run's contract).
         unsafe {
-            let [px, py, pz] = at3::<L>(&self.local_tangent, k);
-            let [nx, ny, nz] = at3::<L>(&self.stress, k);
             let l0 = self.l0.at::<L>(k);
             // (Q t x n) l0
-            let sc = [py.mul_sub(nz, pz * ny) * l0, pz.mul_sub(nx, px * nz) * l0, px.mul_sub(ny, py * nx) * l0];
+            let pn = cross3(at3::<L>(&self.local_tangent, k), at3::<L>(&self.stress, k));
+            let sc = [pn[0] * l0, pn[1] * l0, pn[2] * l0];
             // J w / e, (J w / e) x w, (J w / e) de/dt / e
             let ie = self.inv_dilatation.at::<L>(k);
             let [wx, wy, wz] = at3::<L>(&self.omega, k);
             let [jx, jy, jz] = at3::<L>(&self.inertia, k);
             let (j0, j1, j2) = (jx * wx * ie, jy * wy * ie, jz * wz * ie);
-            let tr = [j1.mul_sub(wz, j2 * wy), j2.mul_sub(wx, j0 * wz), j0.mul_sub(wy, j1 * wx)];
+            let tr = cross3([j0, j1, j2], [wx, wy, wz]);
             let de_e = self.dilatation_rate.at::<L>(k) * ie;
             let jw = [j0, j1, j2];
             let (au, al) = (at3::<L>(&self.couple_upper, k), at3::<L>(&self.couple_lower, k));

@@ -2,15 +2,15 @@
 
 use super::geometry::compute_geometry;
 use super::Rod;
-use crate::lanes::Lane;
+use crate::lanes::{dot3, Lane};
 use crate::so3::{inv_rotate_magnitude, theta_over_sin_theta, THETA_SERIES_LIMIT};
 
 /// (Q t, sigma) with sigma = e Q t - (0, 0, 1) (local frame); `q` row-major.
 #[inline(always)]
 pub fn shear_stretch_strain<L: Lane>(q: &[L; 9], t: [L; 3], e: L) -> ([L; 3], [L; 3]) {
-    let a = q[2].mul_add(t[2], q[1].mul_add(t[1], q[0] * t[0]));
-    let b = q[5].mul_add(t[2], q[4].mul_add(t[1], q[3] * t[0]));
-    let c = q[8].mul_add(t[2], q[7].mul_add(t[1], q[6] * t[0]));
+    let a = dot3([q[0], q[1], q[2]], t);
+    let b = dot3([q[3], q[4], q[5]], t);
+    let c = dot3([q[6], q[7], q[8]], t);
     ([a, b, c], [e * a, e * b, e.mul_sub(c, L::splat(1.0))])
 }
 
@@ -45,7 +45,7 @@ pub fn curvature<L: Lane>(a: &[L; 9], b: &[L; 9], inv_d0: L) -> [L; 3] {
 /// Row i of `m` dotted with row j of `o`.
 #[inline(always)]
 fn row<L: Lane>(m: &[L; 9], i: usize, o: &[L; 9], j: usize) -> L {
-    m[3 * i + 2].mul_add(o[3 * j + 2], m[3 * i + 1].mul_add(o[3 * j + 1], m[3 * i] * o[3 * j]))
+    dot3([m[3 * i], m[3 * i + 1], m[3 * i + 2]], [o[3 * j], o[3 * j + 1], o[3 * j + 2]])
 }
 
 /// The rows of a director matrix as a `[f64; 9]`.
