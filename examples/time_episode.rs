@@ -3,7 +3,7 @@
 //! observation is copied after every control step. Best of `--reps` (default 5).
 //!
 //!     cargo run --release --example time_episode [-- --reps 5]
-//!     cargo run --release --features fma --example time_episode   # the fused arithmetic
+//!     cargo run --release --features pyelastica-bits --example time_episode   # PyElastica's arithmetic
 
 use softrod::{Config, Simulation};
 use std::time::Instant;

@@ -50,7 +50,7 @@ fn pow_near_one_series<L: Lane>(r: L, d: L) -> L {
     }
     let d2 = d * d;
     // The `fma` build stops at d^5 where every |d| < 1e-3 (first omitted term d^6 / 6! < 1.4e-21).
-    #[cfg(feature = "fma")]
+    #[cfg(not(feature = "pyelastica-bits"))]
     {
         if d.abs().all_lt(1e-3) {
             let d4 = d2 * d2;

@@ -1,9 +1,9 @@
 //! SIMD lanes for the element loops: a [`Lane`] is one `f64` or a vector of them, with exactly
 //! the IEEE operations the kernels use (add, sub, mul, div, sqrt, clamp), so every lane width
 //! gives the same bits. The kernels write each product that feeds a sum as [`Lane::mul_add`]
-//! (or `mul_sub`, `neg_mul_add`): by default a multiply and an add, each rounded, PyElastica's
-//! arithmetic; with the crate feature `fma` one fused multiply-add, rounded once (IEEE
-//! `fusedMultiplyAdd`, so still the same bits on every lane width, but not PyElastica's).
+//! (or `mul_sub`, `neg_mul_add`): by default one fused multiply-add, rounded once (IEEE
+//! `fusedMultiplyAdd`, so the same bits on every lane width, but not PyElastica's); with the
+//! feature `pyelastica-bits` a multiply and an add, each rounded, PyElastica's arithmetic.
 //!
 //! The kernels are written once, generic over the lane type, as a [`Block`]: a body that
 //! processes the `L::WIDTH` consecutive items starting at index `k`. [`for_each_block`] runs it
@@ -18,7 +18,7 @@ use std::marker::PhantomData;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Whether this CPU can run the [`Avx2`] lanes: AVX2 with FMA (every AVX2 CPU has both; the
-/// feature `fma` needs the second).
+/// fma arithmetic needs the second).
 #[cfg(target_arch = "x86_64")]
 #[inline]
 pub fn has_avx2_fma() -> bool {
@@ -79,17 +79,17 @@ pub trait Lane:
     fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self;
     /// Applies a scalar function of three lanes, lane by lane.
     fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self;
-    /// self * b + c: two roundings, or one with the feature `fma`.
+    /// self * b + c: two roundings, or one in the default (fma) build.
     #[inline(always)]
     fn mul_add(self, b: Self, c: Self) -> Self {
         self * b + c
     }
-    /// self * b - c: two roundings, or one with the feature `fma`.
+    /// self * b - c: two roundings, or one in the default (fma) build.
     #[inline(always)]
     fn mul_sub(self, b: Self, c: Self) -> Self {
         self * b - c
     }
-    /// c - self * b: two roundings, or one with the feature `fma`.
+    /// c - self * b: two roundings, or one in the default (fma) build.
     #[inline(always)]
     fn neg_mul_add(self, b: Self, c: Self) -> Self {
         c - self * b
@@ -155,17 +155,17 @@ impl Lane for f64 {
     fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
         f(self, b, c)
     }
-    #[cfg(feature = "fma")]
+    #[cfg(not(feature = "pyelastica-bits"))]
     #[inline(always)]
     fn mul_add(self, b: Self, c: Self) -> Self {
         f64::mul_add(self, b, c)
     }
-    #[cfg(feature = "fma")]
+    #[cfg(not(feature = "pyelastica-bits"))]
     #[inline(always)]
     fn mul_sub(self, b: Self, c: Self) -> Self {
         f64::mul_add(self, b, -c)
     }
-    #[cfg(feature = "fma")]
+    #[cfg(not(feature = "pyelastica-bits"))]
     #[inline(always)]
     fn neg_mul_add(self, b: Self, c: Self) -> Self {
         f64::mul_add(-self, b, c)
@@ -496,17 +496,17 @@ mod avx2 {
             c.store(&mut z);
             Avx2::load(&std::array::from_fn::<f64, 4, _>(|i| f(x[i], y[i], z[i])))
         }
-        #[cfg(feature = "fma")]
+        #[cfg(not(feature = "pyelastica-bits"))]
         #[inline(always)]
         fn mul_add(self, b: Self, c: Self) -> Self {
             Avx2(unsafe { _mm256_fmadd_pd(self.0, b.0, c.0) })
         }
-        #[cfg(feature = "fma")]
+        #[cfg(not(feature = "pyelastica-bits"))]
         #[inline(always)]
         fn mul_sub(self, b: Self, c: Self) -> Self {
             Avx2(unsafe { _mm256_fmsub_pd(self.0, b.0, c.0) })
         }
-        #[cfg(feature = "fma")]
+        #[cfg(not(feature = "pyelastica-bits"))]
         #[inline(always)]
         fn neg_mul_add(self, b: Self, c: Self) -> Self {
             Avx2(unsafe { _mm256_fnmadd_pd(self.0, b.0, c.0) })
@@ -648,17 +648,17 @@ mod avx512 {
             let (x, y, z) = (self.to_array(), b.to_array(), c.to_array());
             Avx512::from_array(std::array::from_fn(|i| f(x[i], y[i], z[i])))
         }
-        #[cfg(feature = "fma")]
+        #[cfg(not(feature = "pyelastica-bits"))]
         #[inline(always)]
         fn mul_add(self, b: Self, c: Self) -> Self {
             Avx512(unsafe { _mm512_fmadd_pd(self.0, b.0, c.0) })
         }
-        #[cfg(feature = "fma")]
+        #[cfg(not(feature = "pyelastica-bits"))]
         #[inline(always)]
         fn mul_sub(self, b: Self, c: Self) -> Self {
             Avx512(unsafe { _mm512_fmsub_pd(self.0, b.0, c.0) })
         }
-        #[cfg(feature = "fma")]
+        #[cfg(not(feature = "pyelastica-bits"))]
         #[inline(always)]
         fn neg_mul_add(self, b: Self, c: Self) -> Self {
             Avx512(unsafe { _mm512_fnmadd_pd(self.0, b.0, c.0) })

@@ -18,9 +18,10 @@
 //! [`actuation`], [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files),
 //! [`env`] (the thesis MDP as an RL environment, single and vectorised), [`rl`] (PPO).
 //!
-//! Feature `fma`: fused multiply-add kernels ([`lanes`], [`sim::ARITHMETIC`]), ~20 % faster
-//! where the floating-point ports are the bottleneck; same model and validation gates, not
-//! PyElastica's bits. Off by default.
+//! Arithmetic ([`sim::ARITHMETIC`]): by default the kernels use fused multiply-adds ([`lanes`]),
+//! ~20 % faster where the floating-point ports are the bottleneck, validated against PyElastica
+//! to the same gates. Feature `pyelastica-bits` computes every product and sum as PyElastica
+//! does, each rounded, so the step-by-step sequence follows PyElastica to round-off.
 
 pub mod actuation;
 pub mod boundary;

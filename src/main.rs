@@ -122,6 +122,16 @@ fn train(config: &str, out: &str, resume: Option<&str>, overrides: &[String]) ->
         summary.last_tip_error * 1e3,
         summary.final_checkpoint.display()
     );
+    if let Some(b) = &summary.best {
+        println!(
+            "best snapshot (selected on the evaluation episode, which is the test episode for a fixed target): update {}, episode {}, final tip error {:.4} mm, return {:.4}; {}",
+            b.update,
+            b.episodes,
+            b.final_tip_error * 1e3,
+            b.ret,
+            b.checkpoint.display()
+        );
+    }
     Ok(())
 }
 

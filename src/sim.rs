@@ -62,11 +62,11 @@ pub struct Simulation {
     pub recorder: Option<Recorder>,
 }
 
-/// The arithmetic this build's kernels use: "pyelastica" (a multiply and an add, each rounded, in
-/// PyElastica's order: its results to round-off, the recorded PPO results bit for bit) or "fma"
-/// (the crate feature `fma`: fused multiply-adds and a few shorter formulas, see
-/// [`crate::lanes`]; validated against PyElastica to the same 1e-8 m gate, different bits).
-pub const ARITHMETIC: &str = if cfg!(feature = "fma") { "fma" } else { "pyelastica" };
+/// The arithmetic this build's kernels use: "fma" (the default: fused multiply-adds and a few
+/// shorter formulas, see [`crate::lanes`]; validated against PyElastica to the 1e-8 m gate) or
+/// "pyelastica" (the crate feature `pyelastica-bits`: a multiply and an add, each rounded, in
+/// PyElastica's order, so `Simulation::step` follows PyElastica to round-off, ~1e-14 m).
+pub const ARITHMETIC: &str = if cfg!(feature = "pyelastica-bits") { "pyelastica" } else { "fma" };
 
 /// The instruction set [`Simulation::step`] uses on this CPU: "avx512", "avx2" or "scalar".
 pub fn simd_path() -> &'static str {

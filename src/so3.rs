@@ -14,7 +14,7 @@ use crate::vec3::{dot, M3, V3};
 /// The 1e-14 guard and the operation order are PyElastica's (`_get_rotation_matrix`), so a zero
 /// vector gives exactly the identity.
 ///
-/// With the feature `fma` (softrod's own arithmetic, not PyElastica's bits), below
+/// In the default fma build (softrod's own arithmetic, not PyElastica's bits), below
 /// [`SERIES_ANGLE`] it is `I - S(t^2)[v]x + O(t^2)[v]x^2` with S = sin t / t and
 /// O = (1 - cos t) / t^2 as series in t^2 = |v|^2: no square root, no division and no guard.
 #[inline(always)]
@@ -28,7 +28,7 @@ pub fn exp_neg_skew(v: V3) -> M3 {
 pub fn exp_neg_skew_lanes<L: Lane>(v: [L; 3]) -> [L; 9] {
     let [a, b, c] = v;
     let t2 = crate::lanes::dot3(v, v);
-    #[cfg(feature = "fma")]
+    #[cfg(not(feature = "pyelastica-bits"))]
     {
         if !t2.any_ge(SERIES_ANGLE * SERIES_ANGLE) {
             let (s, o) = sinc_and_versine_over_square_series(t2);
@@ -69,7 +69,7 @@ fn rotation_entries<L: Lane>(s: L, o: L, v0: L, v1: L, v2: L) -> [L; 9] {
 /// (sin t / t, (1 - cos t) / t^2) from t^2 by their Taylor series (4 terms each: the first
 /// omitted, t^8 / 9! and t^8 / 10! against 1 and 1/2, is below 3e-22 relative for
 /// t < [`SERIES_ANGLE`]).
-#[cfg(feature = "fma")]
+#[cfg(not(feature = "pyelastica-bits"))]
 #[inline(always)]
 fn sinc_and_versine_over_square_series<L: Lane>(t2: L) -> (L, L) {
     let c = L::splat;
@@ -212,7 +212,7 @@ mod tests {
     /// The `fma` build's rotation series are sin t / t and (1 - cos t) / t^2 to round-off on
     /// their whole range (references: libm's sin, and 2 sin^2(t/2) / t^2, which has no
     /// cancellation).
-    #[cfg(feature = "fma")]
+    #[cfg(not(feature = "pyelastica-bits"))]
     #[test]
     fn guard_free_rotation_series_are_exact_to_round_off() {
         for i in 1..=2000 {

@@ -3,7 +3,7 @@
 //! The rod kernels use these instead of a general library so that every sum is evaluated in the
 //! same order as PyElastica's kernels (index 0, 1, 2), which keeps the two simulators equal to
 //! round-off over long runs. Products that feed a sum go through [`Lane::mul_add`], as in the
-//! kernels (fused only with the feature `fma`).
+//! kernels (fused only in the default (fma) build).
 
 use crate::lanes::{cross3, dot3};
 

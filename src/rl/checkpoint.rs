@@ -15,6 +15,7 @@
 use super::adam::Adam;
 use super::env::ActionSpace;
 use super::error::RlError;
+use super::obs_norm::ObsNormalizer;
 use super::policy::ActorCritic;
 use super::ppo::{Counters, Ppo, PpoConfig, RolloutState};
 use super::rng::Rng;
@@ -39,6 +40,9 @@ pub struct Checkpoint {
     /// The environment description the learner was trained on (see [`Ppo::env_config`]).
     #[serde(default)]
     pub env_config: Option<String>,
+    /// Running observation statistics, when the learner normalises observations.
+    #[serde(default)]
+    pub obs_norm: Option<ObsNormalizer>,
 }
 
 /// FNV-1a 64-bit hash: h = (h xor byte) * 0x100000001b3 from the offset basis.
@@ -112,6 +116,7 @@ impl Ppo {
             counters: self.counters.clone(),
             rollout: self.rollout.clone(),
             env_config: self.env_config.clone(),
+            obs_norm: self.obs_norm.clone(),
         }
     }
 
@@ -148,7 +153,23 @@ impl Ppo {
                 ));
             }
         }
+        match (&ck.obs_norm, ck.config.normalize_observations) {
+            (None, false) => {}
+            (Some(n), true) if n.dim() == ck.obs_dim && n.is_valid() => {}
+            (Some(_), true) => {
+                return Err(RlError::Mismatch(
+                    "the observation statistics do not fit the observation size or hold invalid values".into(),
+                ))
+            }
+            (_, on) => {
+                return Err(RlError::Mismatch(format!(
+                    "normalize_observations is {on} but the checkpoint {} observation statistics",
+                    if on { "holds no" } else { "holds" }
+                )))
+            }
+        }
         Ok(Self {
+            obs_norm: ck.obs_norm,
             config: ck.config,
             policy,
             adam: ck.adam,

@@ -30,6 +30,7 @@ pub mod evaluate;
 pub mod init;
 pub mod loss;
 pub mod mlp;
+pub mod obs_norm;
 pub mod policy;
 pub mod ppo;
 pub mod rng;

@@ -13,6 +13,7 @@ use super::env::{ActionSpace, Info, VecEnv};
 use super::error::RlError;
 use super::loss::{normalize_advantages, ppo_loss, LossCoefs, LossTerms};
 use super::mlp::row;
+use super::obs_norm::ObsNormalizer;
 use super::policy::ActorCritic;
 use super::rng::Rng;
 use super::schedule::{progress_remaining, Schedule};
@@ -48,6 +49,15 @@ pub struct PpoConfig {
     /// Environment steps of the whole run (sum over envs), as `learn(total_timesteps)`.
     pub total_timesteps: u64,
     pub seed: u64,
+    /// Normalise observations by running mean and variance, as SB3's `VecNormalize(norm_obs=True,
+    /// norm_reward=False)`; frozen at evaluation, stored in checkpoints (see [`super::obs_norm`]).
+    pub normalize_observations: bool,
+    /// Normalised observations are clipped to [-clip, clip] (VecNormalize's `clip_obs`).
+    pub clip_observations: f64,
+    /// On time-limit truncation add gamma V(final observation) to the last reward (SB3 >= 1.1
+    /// with Gymnasium's `truncated`). False treats the time limit as the end of the task, as
+    /// gym's `done = True` without the bootstrap did.
+    pub bootstrap_truncation: bool,
 }
 
 impl Default for PpoConfig {
@@ -71,6 +81,9 @@ impl Default for PpoConfig {
             log_std_init: 0.0,
             total_timesteps: 1_000_000,
             seed: 0,
+            normalize_observations: false,
+            clip_observations: 10.0,
+            bootstrap_truncation: true,
         }
     }
 }
@@ -138,6 +151,7 @@ impl PpoConfig {
             }
         };
         positive("max_grad_norm", self.max_grad_norm)?;
+        positive("clip_observations", self.clip_observations)?;
         positive("adam_eps", self.adam_eps)?;
         positive("learning_rate", self.learning_rate.initial())?;
         positive("clip_range", self.clip_range.initial())?;
@@ -221,6 +235,8 @@ pub struct Ppo {
     /// What the learner trains on, as text stored in checkpoints (the trainer puts the
     /// simulation + environment YAML here so `evaluate` can rebuild the env); opaque to PPO.
     pub env_config: Option<String>,
+    /// Running observation statistics (`config.normalize_observations`), updated while collecting.
+    pub obs_norm: Option<ObsNormalizer>,
 }
 
 /// Loss and dL/dparams of one minibatch (SB3 `train()` inner loop, before clipping).
@@ -280,7 +296,8 @@ impl Ppo {
             &mut rng,
         );
         let adam = Adam::new(policy.n_params(), config.adam_eps);
-        Ok(Self { config, policy, adam, rng, counters: Counters::default(), rollout: None, env_config: None })
+        let obs_norm = config.normalize_observations.then(|| ObsNormalizer::new(obs_dim, config.clip_observations));
+        Ok(Self { config, policy, adam, rng, counters: Counters::default(), rollout: None, env_config: None, obs_norm })
     }
 
     /// Errors unless `env` has this learner's observation size and action space.
@@ -342,9 +359,31 @@ impl Ppo {
         }
     }
 
-    /// Deterministic actions for a batch of observations (argmax per entry, or the clipped mean).
+    /// Deterministic actions for a batch of raw observations (argmax per entry, or the clipped
+    /// mean), normalised with the frozen statistics when the learner normalises.
     pub fn predict(&self, obs: ArrayView2<f64>) -> Array2<f64> {
-        self.env_actions(&self.policy.act(obs, None).actions)
+        let mut o = obs.to_owned();
+        self.normalize(&mut o);
+        self.env_actions(&self.policy.act(o.view(), None).actions)
+    }
+
+    /// With observation normalisation on, normalises the rows of `obs` in place with the current
+    /// statistics; without it, leaves them as they are.
+    pub fn normalize(&self, obs: &mut Array2<f64>) {
+        if let Some(n) = &self.obs_norm {
+            for mut r in obs.rows_mut() {
+                n.apply(r.as_slice_mut().expect("rows of a standard-layout array are contiguous"));
+            }
+        }
+    }
+
+    /// Training side of [`Ppo::normalize`]: merges the rows into the running statistics first
+    /// (VecNormalize updates, then normalises, every batch the envs return).
+    fn update_and_normalize(&mut self, obs: &mut Array2<f64>) {
+        if let Some(n) = &mut self.obs_norm {
+            n.update(obs.rows().into_iter().map(|r| r.to_slice().expect("contiguous rows")));
+        }
+        self.normalize(obs);
     }
 
     /// Deterministic action for one observation.
@@ -383,7 +422,8 @@ impl Ppo {
         let n_envs = env.num_envs();
         if self.rollout.is_none() {
             let seed = self.config.seed.wrapping_add(self.counters.env_resets.wrapping_mul(n_envs as u64));
-            let obs = env.reset(Some(seed))?;
+            let mut obs = env.reset(Some(seed))?;
+            self.update_and_normalize(&mut obs);
             self.counters.env_resets += 1;
             self.rollout = Some(RolloutState {
                 last_obs: rows(&obs),
@@ -399,7 +439,8 @@ impl Ppo {
         let mut episodes = Vec::new();
         while !buffer.is_full() {
             let act = self.policy.act(last_obs.view(), Some(&mut self.rng));
-            let tr = env.step(self.env_actions(&act.actions).view())?;
+            let mut tr = env.step(self.env_actions(&act.actions).view())?;
+            self.update_and_normalize(&mut tr.obs);
             self.counters.num_timesteps += n_envs as u64;
             let mut rewards = tr.rewards.clone();
             #[allow(clippy::needless_range_loop)] // e indexes six parallel per-env arrays
@@ -408,11 +449,13 @@ impl Ppo {
                 st.episode_lengths[e] += 1;
                 let done = tr.terminated[e] || tr.truncated[e];
                 // Time-limit bootstrap: r += gamma V(final observation) when cut, not ended.
-                if tr.truncated[e] && !tr.terminated[e] {
+                if self.config.bootstrap_truncation && tr.truncated[e] && !tr.terminated[e] {
                     let fin = tr.final_obs[e]
                         .as_ref()
                         .ok_or_else(|| RlError::Env(format!("env {e} was truncated without a final observation")))?;
-                    rewards[e] += self.config.gamma * self.policy.values(row(fin))[0];
+                    let mut fin = row(fin).to_owned();
+                    self.normalize(&mut fin);
+                    rewards[e] += self.config.gamma * self.policy.values(fin.view())[0];
                 }
                 if done {
                     episodes.push(EpisodeRecord {

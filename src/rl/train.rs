@@ -47,11 +47,16 @@ pub struct TrainOptions {
     pub n_envs: usize,
     /// Updates between checkpoints; 0 saves only the final one.
     pub checkpoint_every: u64,
+    /// Best-snapshot selection as SB3's `EvalCallback`: every this many updates the deterministic
+    /// policy runs one episode (reset seed 0) and `best.ckpt` keeps the policy with the lowest
+    /// final tip error so far (ties: the higher return). 0: off. With a fixed start and target
+    /// that episode *is* the test episode, so a number from `best.ckpt` is chosen by selection.
+    pub eval_every: u64,
 }
 
 impl Default for TrainOptions {
     fn default() -> Self {
-        Self { n_envs: 1, checkpoint_every: 100 }
+        Self { n_envs: 1, checkpoint_every: 100, eval_every: 0 }
     }
 }
 
@@ -230,9 +235,22 @@ pub struct TrainSummary {
     pub wall_time: Duration,
     /// Stopped early by the stop flag (the final checkpoint can be resumed).
     pub interrupted: bool,
+    /// With `train.eval_every`: the selected snapshot (`best.ckpt`).
+    pub best: Option<BestSnapshot>,
+}
+
+/// The snapshot best-snapshot selection kept.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BestSnapshot {
+    pub update: u64,
+    pub episodes: u64,
+    pub final_tip_error: f64,
+    pub ret: f64,
+    pub checkpoint: PathBuf,
 }
 
 const CURVE_HEADER: &str = "episode,timesteps,update,env,return,length,final_tip_error,terminated,truncated";
+const EVALS_HEADER: &str = "update,episodes,final_tip_error,return,best";
 const UPDATES_HEADER: &str = "update,timesteps,learning_rate,clip_range,policy_loss,value_loss,entropy_loss,\
                               approx_kl,clip_fraction,explained_variance,epochs,gradient_steps";
 
@@ -348,6 +366,12 @@ fn train_loop(
     let mut curve = open_csv(&out_dir.join("learning_curve.csv"), CURVE_HEADER, keep.map(|k| k.0))?;
     let mut updates = open_csv(&out_dir.join("updates.csv"), UPDATES_HEADER, keep.map(|k| k.1))?;
     let csv_err = |name: &str, e: std::io::Error| RlError::io(&out_dir.join(name), e);
+    let mut evals = if cfg.train.eval_every > 0 {
+        Some(open_csv(&out_dir.join("evaluations.csv"), EVALS_HEADER, keep.map(|k| k.1))?)
+    } else {
+        None
+    };
+    let mut best: Option<BestSnapshot> = None;
     let mut recent: VecDeque<f64> = VecDeque::with_capacity(100);
     let mut last_tip_error = f64::NAN;
     let steps_at_start = ppo.counters.num_timesteps;
@@ -402,6 +426,21 @@ fn train_loop(
         if cfg.train.checkpoint_every > 0 && update % cfg.train.checkpoint_every == 0 {
             ppo.save(ck_dir.join(format!("update_{update:06}.ckpt")))?;
         }
+        if let Some(w) = evals.as_mut().filter(|_| update % cfg.train.eval_every == 0) {
+            let r = evaluate_with(&ppo, &cfg.sim, 0)?;
+            let better = best.as_ref().is_none_or(|b| {
+                r.final_tip_error < b.final_tip_error || (r.final_tip_error == b.final_tip_error && r.ret > b.ret)
+            });
+            if better {
+                let checkpoint = out_dir.join("best.ckpt");
+                ppo.save(&checkpoint)?;
+                let (final_tip_error, ret, episodes) = (r.final_tip_error, r.ret, ppo.counters.episodes);
+                best = Some(BestSnapshot { update, episodes, final_tip_error, ret, checkpoint });
+            }
+            writeln!(w, "{update},{},{},{},{}", ppo.counters.episodes, r.final_tip_error, r.ret, better as u8)
+                .and_then(|_| w.flush())
+                .map_err(|e| csv_err("evaluations.csv", e))?;
+        }
         let elapsed = start.elapsed();
         let done_here = (ppo.counters.num_timesteps - steps_at_start).max(1) as f64;
         let left = ppo.config.total_timesteps.saturating_sub(ppo.counters.num_timesteps) as f64;
@@ -427,6 +466,7 @@ fn train_loop(
         final_checkpoint,
         wall_time: start.elapsed(),
         interrupted,
+        best,
     })
 }
 

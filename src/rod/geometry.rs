@@ -16,7 +16,7 @@ pub struct ElementGeometry<L> {
 
 /// l = |x1 - x0| + 1e-14 (PyElastica's guard) ; t = (x1 - x0) / l ; e = l / l0 ;
 /// de/dt = (x1 - x0).(v1 - v0) / (l l0), with the numerator expanded as PyElastica does:
-/// x0.v0 + x1.v1 - x0.v1 - x1.v0 (with the feature `fma`: (x1 - x0).(v1 - v0), fewer roundings
+/// x0.v0 + x1.v1 - x0.v1 - x1.v0 (in the default (fma) build: (x1 - x0).(v1 - v0), fewer roundings
 /// and no cancellation between the four products). (The radius, sqrt(V / (pi l)), is [`Rod::radius`]: only the
 /// actuation reads it, at one element.)
 #[inline(always)]
@@ -24,12 +24,12 @@ pub fn element_geometry<L: Lane>(x0: [L; 3], x1: [L; 3], v0: [L; 3], v1: [L; 3],
     let (dx, dy, dz) = (x1[0] - x0[0], x1[1] - x0[1], x1[2] - x0[2]);
     let length = dot([dx, dy, dz], [dx, dy, dz]).sqrt() + L::splat(1e-14);
     let il = L::splat(1.0) / length;
-    #[cfg(not(feature = "fma"))]
+    #[cfg(feature = "pyelastica-bits")]
     let stretch_rate = {
         let (x0v0, x1v1, x0v1, x1v0) = (dot(x0, v0), dot(x1, v1), dot(x0, v1), dot(x1, v0));
         x0v0 + x1v1 - x0v1 - x1v0
     };
-    #[cfg(feature = "fma")]
+    #[cfg(not(feature = "pyelastica-bits"))]
     let stretch_rate = dot([dx, dy, dz], [v1[0] - v0[0], v1[1] - v0[1], v1[2] - v0[2]]);
     ElementGeometry {
         length,

@@ -115,8 +115,8 @@ struct ElementForcePass<'a, const FULL: bool> {
     v1: [In<'a>; 3],
     q: [In<'a>; 9],
     inv_l0: In<'a>,
-    /// l0, for 1 / e = l0 / l with the feature `fma`.
-    #[cfg_attr(not(feature = "fma"), allow(dead_code))]
+    /// l0, for 1 / e = l0 / l in the default (fma) build.
+    #[cfg_attr(feature = "pyelastica-bits", allow(dead_code))]
     l0: In<'a>,
     rest_sigma: [In<'a>; 3],
     shear_matrix: [In<'a>; 3],
@@ -161,10 +161,10 @@ impl<const FULL: bool> Block for ElementForcePass<'_, FULL> {
             let stress = [sm[0] * (sigma[0] - s0[0]), sm[1] * (sigma[1] - s0[1]), sm[2] * (sigma[2] - s0[2])];
             set3(&mut self.stress, k, stress);
             // Q^T n / e: column i of Q dotted with n. 1 / e is PyElastica's division, or with
-            // the feature `fma` l0 (1 / l) from the tangent's reciprocal (one division less).
-            #[cfg(not(feature = "fma"))]
+            // the default (fma) build l0 (1 / l) from the tangent's reciprocal (one division less).
+            #[cfg(feature = "pyelastica-bits")]
             let ie = L::splat(1.0) / g.dilatation;
-            #[cfg(feature = "fma")]
+            #[cfg(not(feature = "pyelastica-bits"))]
             let ie = self.l0.at::<L>(k) * g.inv_length;
             self.inv_dilatation.set(k, ie);
             let global = [

@@ -1,6 +1,7 @@
 //! softrod against PyElastica 0.3.3, trajectory by trajectory: the tip every 100 steps over the
 //! whole run. Tolerance 1e-8 m (the simulator issue's bound); the printed deviations show the
-//! real margin (round-off, ~1e-14 m, since the two codes do the same arithmetic).
+//! real margin (round-off: ~1e-11 m in the default fused arithmetic, ~1e-14 m with the feature
+//! `pyelastica-bits`, which does PyElastica's arithmetic in its order).
 //!
 //! Every scenario runs with `Simulation::run` (leapfrog, what the environment uses: ~1e-12 m,
 //! the round-off of one full drift in place of two half drifts, accumulated over 60000 steps);
@@ -31,13 +32,36 @@ fn single_action_thesis() {
     check("single action", s, &["data/exp4_single_action_thesis.full.csv", "shared/exp4_single_action_thesis.csv"]);
 }
 
-/// PyElastica's own sequence (two half drifts per step) agrees to round-off, ~1e-14 m: the first
-/// and the last reference case (single action, mixed commands), as in the validation report.
+/// PyElastica's own sequence (two half drifts per step): the first and the last reference case
+/// (single action, mixed commands), as in the validation report.
 #[test]
 fn step_by_step_single_action_and_mixed_commands() {
     let cases = reference_cases();
     for (name, scenario, files) in [&cases[0], &cases[cases.len() - 1]] {
         check_run(&format!("{name}, step by step"), scenario.run_step_by_step(), files);
+    }
+}
+
+/// The round-off cross-check: with PyElastica's arithmetic (feature `pyelastica-bits`) the same
+/// sequence does the same operations in the same order, so the only differences left are libm's
+/// last-bit choices (exp, acos, sqrt) and they stay below 1e-13 m over 60000 steps (measured
+/// ~3e-14 m). Reordering the rounding alone (the fused default build) gives ~6e-12 m, so this
+/// bound tells "the same arithmetic" from "a different one". Compared with the 17-digit files
+/// only; the shared 9-digit files are rounded to 5e-11 m.
+#[test]
+fn step_by_step_round_off_cross_check() {
+    if softrod::sim::ARITHMETIC != "pyelastica" {
+        println!("skipped: this build's arithmetic is {}; run with --features softrod/pyelastica-bits", softrod::sim::ARITHMETIC);
+        return;
+    }
+    let cases = reference_cases();
+    for (name, scenario, files) in [&cases[0], &cases[cases.len() - 1]] {
+        let run = scenario.run_step_by_step();
+        assert!(run.blowup.is_none(), "{name}: {:?}", run.blowup);
+        for f in files.iter().filter(|f| f.ends_with(".full.csv")) {
+            let dev = max_tip_deviation(&reference(f), &run.samples);
+            Check::at_most(&format!("{name}, step by step, PyElastica's arithmetic, vs {f}: max tip deviation (m)"), dev, 1e-13).assert();
+        }
     }
 }
 
