@@ -18,7 +18,7 @@ use std::time::Instant;
 
 struct Options {
     quick: bool,
-    ppo: bool,
+    no_rl: bool,
     only: Option<Vec<String>>,
     out: String,
     seeds: usize,
@@ -26,13 +26,13 @@ struct Options {
 }
 
 fn parse_args() -> Result<Options, String> {
-    let mut o = Options { quick: false, ppo: false, only: None, out: "report".into(), seeds: 1, threads: 0 };
+    let mut o = Options { quick: false, no_rl: false, only: None, out: "report".into(), seeds: 1, threads: 0 };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |name: &str| args.next().ok_or_else(|| format!("{name} needs a value"));
         match a.as_str() {
             "--quick" => o.quick = true,
-            "--ppo" => o.ppo = true,
+            "--no-rl" => o.no_rl = true,
             "--only" => o.only = Some(value("--only")?.split(',').map(|s| s.trim().to_string()).collect()),
             "--out" => o.out = value("--out")?,
             "--seeds" => {
@@ -231,34 +231,69 @@ fn flex(o: &Options, rows: &mut Vec<Row>) {
 }
 
 /// One PPO run of the thesis (DESIGN.md section 5).
-use softrod::rl::{ThesisRun as PpoRun, THESIS_RUNS as PPO_RUNS};
+use softrod::rl::{Recipe, ThesisRun as PpoRun, THESIS_RUNS as PPO_RUNS};
 
 /// What one seed of one run gave.
 struct PpoResult {
     tip_mm: f64,
     ret: f64,
     mean_return_last_100: f64,
+    wall_s: f64,
+    /// The deterministic policy's episode: (time, tip error) after every control step.
+    error_curve: Vec<(f64, f64)>,
 }
 
-fn ppo_run(o: &Options, run: &PpoRun, seed: u64) -> Result<PpoResult, String> {
-    use softrod::rl::{evaluate, train};
-    let episodes = if o.quick { 3 } else { run.episodes };
-    let cfg = run.train_config(seed, Some(episodes)).map_err(|e| e.to_string())?;
-    let dir = std::path::PathBuf::from(&o.out).join(format!("ppo_run{}_seed{seed}", run.name));
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let mut last = Instant::now();
-    let summary = train(&cfg, &dir, None, |p| {
-        if last.elapsed().as_secs_f64() > 30.0 {
-            last = Instant::now();
-            eprintln!("  run {} seed {seed}: {}", run.name, p.line());
+/// Episodes finished over all training jobs, for the progress line.
+struct Tally {
+    done: std::sync::atomic::AtomicU64,
+    total: u64,
+    start: Instant,
+    last_print: std::sync::Mutex<Instant>,
+}
+
+impl Tally {
+    fn add(&self, episodes: u64) {
+        use std::io::IsTerminal;
+        use std::sync::atomic::Ordering;
+        let done = self.done.fetch_add(episodes, Ordering::SeqCst) + episodes;
+        let mut last = self.last_print.lock().unwrap();
+        let terminal = std::io::stderr().is_terminal();
+        if last.elapsed().as_secs_f64() < if terminal { 1.0 } else { 30.0 } && done < self.total {
+            return;
         }
+        *last = Instant::now();
+        let frac = done as f64 / self.total.max(1) as f64;
+        let el = self.start.elapsed().as_secs_f64();
+        let eta = if frac > 0.0 { el * (1.0 - frac) / frac } else { 0.0 };
+        let bar: String = "#".repeat((frac * 30.0) as usize) + &".".repeat(30 - (frac * 30.0) as usize);
+        let line = format!("[PPO] [{bar}] {done}/{} episodes ({:.0} %), {:.0} s, ETA {:.0} m {:02.0} s", self.total, frac * 100.0, el, (eta / 60.0).floor(), eta % 60.0);
+        if terminal {
+            eprint!("\r{line}");
+        } else {
+            eprintln!("{line}");
+        }
+    }
+}
+
+fn ppo_run(o: &Options, run: &PpoRun, recipe: Recipe, seed: u64, tally: &Tally) -> Result<PpoResult, String> {
+    use softrod::rl::{evaluate, train};
+    let start = Instant::now();
+    let episodes = if o.quick { 3 } else { run.episodes };
+    let cfg = run.train_config_with(recipe, seed, Some(episodes)).map_err(|e| e.to_string())?;
+    let dir = std::path::PathBuf::from(&o.out).join(format!("ppo_run{}_{}_seed{seed}", run.name, recipe.name()));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let mut seen = 0;
+    let summary = train(&cfg, &dir, None, |p| {
+        tally.add(p.episodes - seen);
+        seen = p.episodes;
     })
     .map_err(|e| e.to_string())?;
     let eval = evaluate(&summary.final_checkpoint, 0).map_err(|e| e.to_string())?;
     eval.write_trajectory_csv(dir.join("deterministic_episode.csv")).map_err(|e| e.to_string())?;
     // Position error against time (x, y, z and norm), as the thesis plots it.
     let pts = |f: &dyn Fn(&softrod::rl::train::EvalStep) -> f64| eval.trajectory.iter().map(|s| (s.time, f(s) * 1e3)).collect::<Vec<_>>();
-    let fig = Figure::new(format!("Run {} (seed {seed}): deterministic policy", run.name), "time (s)", "position error (mm)")
+    let title = format!("Run {} ({} recipe, seed {seed}): deterministic policy", run.name, recipe.name());
+    let fig = Figure::new(title, "time (s)", "position error (mm)")
         .with(Series::line("x", pts(&|s| s.tip[0] - s.target[0])))
         .with(Series::line("y", pts(&|s| s.tip[1] - s.target[1])))
         .with(Series::line("z", pts(&|s| s.tip[2] - s.target[2])))
@@ -275,43 +310,68 @@ fn ppo_run(o: &Options, run: &PpoRun, seed: u64) -> Result<PpoResult, String> {
     let moving = |w: usize| -> Vec<(f64, f64)> {
         (w..=returns.len()).map(|i| (i as f64, returns[i - w..i].iter().sum::<f64>() / w as f64)).collect()
     };
-    let fig = Figure::new(format!("Run {} (seed {seed}): learning curve", run.name), "episode", "return")
+    let fig = Figure::new(format!("Run {} ({} recipe, seed {seed}): learning curve", run.name, recipe.name()), "episode", "return")
         .with(Series::points("episode return", dots))
         .with(Series::line("mean of 50", moving(50)))
         .with(Series::line("mean of 100", moving(100)));
     let _ = fig.save_png(dir.join("learning_curve.png"));
-    Ok(PpoResult { tip_mm: eval.final_tip_error * 1e3, ret: eval.ret, mean_return_last_100: summary.mean_return })
+    Ok(PpoResult {
+        tip_mm: eval.final_tip_error * 1e3,
+        ret: eval.ret,
+        mean_return_last_100: summary.mean_return,
+        wall_s: start.elapsed().as_secs_f64(),
+        error_curve: pts(&|s| s.tip_error),
+    })
 }
 
-fn ppo_stage(o: &Options, runs: &[&PpoRun], rows: &mut Vec<Row>) {
+/// Every (run, recipe) over the seeds: median / min / max of the final tip error, and seed 0's returns.
+struct PpoSummary {
+    run: &'static PpoRun,
+    recipe: Recipe,
+    results: Vec<PpoResult>,
+}
+
+fn ppo_stage(o: &Options, runs: &[&'static PpoRun], rows: &mut Vec<Row>) -> Vec<PpoSummary> {
     use rayon::prelude::*;
-    let mut jobs: Vec<(&PpoRun, u64)> = runs.iter().flat_map(|r| (0..o.seeds as u64).map(move |s| (*r, s))).collect();
+    let mut jobs: Vec<(&'static PpoRun, Recipe, u64)> = runs
+        .iter()
+        .flat_map(|r| [Recipe::Thesis, Recipe::Tuned].into_iter().flat_map(move |k| (0..o.seeds as u64).map(move |s| (*r, k, s))))
+        .collect();
     // Longest runs first, one job per task, so the threads finish together.
-    jobs.sort_by_key(|(r, _)| std::cmp::Reverse(r.episodes));
-    eprintln!("PPO: {} training runs on {} threads", jobs.len(), rayon::current_num_threads());
-    let results: Vec<Result<PpoResult, String>> = jobs.par_iter().with_max_len(1).map(|(r, s)| ppo_run(o, r, *s)).collect();
-    for run in runs {
-        let mine: Vec<&PpoResult> = jobs.iter().zip(&results).filter(|((r, _), _)| r.name == run.name).filter_map(|(_, x)| x.as_ref().ok()).collect();
-        for ((r, s), x) in jobs.iter().zip(&results) {
-            if let (true, Err(e)) = (r.name == run.name, x) {
-                eprintln!("run {} seed {s}: {e}", r.name);
-            }
+    jobs.sort_by_key(|(r, _, _)| std::cmp::Reverse(r.episodes));
+    let total = jobs.iter().map(|(r, _, _)| if o.quick { 3 } else { r.episodes }).sum();
+    eprintln!("[PPO] {} training runs ({total} episodes) on {} threads", jobs.len(), rayon::current_num_threads());
+    let tally = Tally { done: 0.into(), total, start: Instant::now(), last_print: std::sync::Mutex::new(Instant::now()) };
+    let results: Vec<Result<PpoResult, String>> = jobs.par_iter().with_max_len(1).map(|(r, k, s)| ppo_run(o, r, *k, *s, &tally)).collect();
+    eprintln!();
+    let mut by_run: Vec<PpoSummary> = Vec::new();
+    for ((r, k, s), x) in jobs.into_iter().zip(results) {
+        match x {
+            Err(e) => eprintln!("run {} ({} recipe) seed {s}: {e}", r.name, k.name()),
+            Ok(x) => match by_run.iter_mut().find(|p| p.run.name == r.name && p.recipe == k) {
+                Some(p) => p.results.push(x),
+                None => by_run.push(PpoSummary { run: r, recipe: k, results: vec![x] }),
+            },
         }
-        if mine.is_empty() {
-            continue;
-        }
+    }
+    by_run.sort_by_key(|p| (runs.iter().position(|r| r.name == p.run.name), p.recipe == Recipe::Tuned));
+    for p in &by_run {
+        let (run, mine) = (p.run, &p.results);
         let mut tips: Vec<f64> = mine.iter().map(|x| x.tip_mm).collect();
         tips.sort_by(f64::total_cmp);
         let median = tips[tips.len() / 2];
         let spread = if tips.len() > 1 { format!(" (min {:.2}, max {:.2}, {} seeds)", tips[0], tips[tips.len() - 1], tips.len()) } else { String::new() };
-        let label = format!("scenario {}, batch {}, {} episodes{}", run.scenario, run.batch, if o.quick { 3 } else { run.episodes }, if o.quick { " (quick)" } else { "" });
-        rows.push(row(&format!("PPO run {}", run.name), &format!("final tip error, {label}"), &format!("{} mm", run.thesis_tip_mm), format!("{median:.2} mm{spread}"), format!("{:+.2} mm", median - run.thesis_tip_mm)));
+        let label = format!("{} recipe: scenario {}, batch {}, {} episodes{}", p.recipe.name(), run.scenario, run.batch, if o.quick { 3 } else { run.episodes }, if o.quick { " (quick)" } else { "" });
+        let experiment = format!("PPO run {} ({})", run.name, p.recipe.name());
+        rows.push(row(&experiment, &format!("final tip error, {label}"), &format!("{} mm", run.thesis_tip_mm), format!("{median:.2} mm{spread}"), format!("{:+.2} mm", median - run.thesis_tip_mm)));
         let ret = mine[0].ret;
         let thesis_ret = run.thesis_return.map_or("n/a".to_string(), |r| format!("{r}"));
-        rows.push(row(&format!("PPO run {}", run.name), "return of the final policy (seed 0)", &thesis_ret, format!("{ret:.3}"), run.thesis_return.map_or(String::new(), |r| format!("{:+.3}", ret - r))));
+        rows.push(row(&experiment, "return of the final policy (first seed)", &thesis_ret, format!("{ret:.3}"), run.thesis_return.map_or(String::new(), |r| format!("{:+.3}", ret - r))));
         let m = mine[0].mean_return_last_100;
-        rows.push(row(&format!("PPO run {}", run.name), "mean return, last 100 episodes (seed 0)", &format!("{}", run.thesis_mean_return), format!("{m:.3}"), format!("{:+.3}", m - run.thesis_mean_return)));
+        rows.push(row(&experiment, "mean return, last 100 episodes (first seed)", &format!("{}", run.thesis_mean_return), format!("{m:.3}"), format!("{:+.3}", m - run.thesis_mean_return)));
+        rows.push(row(&experiment, "wall time of training + evaluation (first seed)", "", format!("{:.0} s", mine[0].wall_s), String::new()));
     }
+    by_run
 }
 
 fn main() {
@@ -347,17 +407,17 @@ fn main() {
         let eta = done / (i + 1) as f64 * (selected.len() - i - 1) as f64;
         eprintln!(" {:.1} s (elapsed {:.0} s, ETA {:.0} s)", t.elapsed().as_secs_f64(), done, eta);
     }
-    let ppo_runs: Vec<&PpoRun> = PPO_RUNS
+    let ppo_runs: Vec<&'static PpoRun> = PPO_RUNS
         .iter()
         .filter(|r| match &o.only {
             Some(only) => only.iter().any(|x| x == r.name),
-            None => o.ppo,
+            None => !o.no_rl,
         })
         .collect();
     if !ppo_runs.is_empty() {
         let t = Instant::now();
         eprintln!("[PPO] runs {}", ppo_runs.iter().map(|r| r.name).collect::<Vec<_>>().join(", "));
-        ppo_stage(&o, &ppo_runs, &mut rows);
+        let _summaries = ppo_stage(&o, &ppo_runs, &mut rows);
         eprintln!("[PPO] {:.0} s", t.elapsed().as_secs_f64());
     }
     std::fs::create_dir_all(&o.out).expect("create the output directory");

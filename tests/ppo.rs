@@ -186,9 +186,10 @@ impl softrod::rl::Env for Counter {
 #[test]
 fn gae_through_the_collector_with_and_without_truncation() {
     let (gamma, lambda) = (0.9, 0.5);
-    for truncate in [true, false] {
+    // (truncated by the env, bootstrap_truncation): without the bootstrap a truncation is an end.
+    for (truncate, bootstrap) in [(true, true), (true, false), (false, true)] {
         let mut env = Vectorized::new(vec![Counter { steps: 0, limit: 2, truncate }], false);
-        let cfg = PpoConfig { n_steps: 3, batch_size: 3, gamma, gae_lambda: lambda, ..PpoConfig::default() };
+        let cfg = PpoConfig { n_steps: 3, batch_size: 3, gamma, gae_lambda: lambda, bootstrap_truncation: bootstrap, ..PpoConfig::default() };
         let mut ppo = Ppo::new(cfg, 1, ActionSpace::Discrete(2)).unwrap();
         // Zero weights and value-head bias 0.5: V(s) = 0.5 for every s.
         ppo.policy.params.iter_mut().for_each(|p| *p = 0.0);
@@ -196,7 +197,7 @@ fn gae_through_the_collector_with_and_without_truncation() {
         ppo.policy.params[v_bias] = 0.5;
         let (buf, episodes) = ppo.collect_rollout(&mut env).unwrap();
         // Steps: s0 -> s1, s1 -> end (final obs [2]) and reset to s0, s0 -> s1.
-        let boot = if truncate { gamma * 0.5 } else { 0.0 };
+        let boot = if truncate && bootstrap { gamma * 0.5 } else { 0.0 };
         assert_eq!(buf.rewards.column(0).to_vec(), vec![1.0, 1.0 + boot, 1.0]);
         assert_eq!(buf.episode_starts.column(0).to_vec(), vec![1.0, 0.0, 1.0]);
         let d0 = 1.0 + gamma * 0.5 - 0.5;
@@ -204,7 +205,7 @@ fn gae_through_the_collector_with_and_without_truncation() {
         let d2 = 1.0 + gamma * 0.5 - 0.5; // V(last obs) = 0.5, not done
         let want = [d0 + gamma * lambda * d1, d1, d2];
         for (t, w) in want.iter().enumerate() {
-            assert!((buf.advantages[[t, 0]] - w).abs() < 1e-15, "truncate {truncate} step {t}");
+            assert!((buf.advantages[[t, 0]] - w).abs() < 1e-15, "truncate {truncate} bootstrap {bootstrap} step {t}");
             assert!((buf.returns[[t, 0]] - (w + 0.5)).abs() < 1e-15);
         }
         assert_eq!(episodes.len(), 1);
@@ -286,6 +287,43 @@ fn checkpoint_round_trip_is_bit_exact_and_resume_continues_the_same_run() {
     let mut fresh = Vectorized::new((0..4).map(CartPole::new).collect(), false);
     c.iterate(&mut fresh).unwrap();
     assert_eq!(c.counters.env_resets, 2);
+}
+
+/// Observation normalisation: the statistics count every observation the envs returned (the
+/// reset batch and each step's), the policy acts on normalised inputs, `predict` normalises raw
+/// observations with the frozen statistics, and a checkpoint carries them (resume is bit exact).
+#[test]
+fn normalized_observations_are_counted_applied_and_checkpointed() {
+    let mut env = Vectorized::new((0..4).map(CartPole::new).collect(), false);
+    let cfg = PpoConfig { n_steps: 16, batch_size: 32, n_epochs: 2, normalize_observations: true, ..PpoConfig::zoo_cartpole() };
+    let mut a = Ppo::new(cfg, 4, ActionSpace::Discrete(2)).unwrap();
+    let (buf, _) = a.collect_rollout(&mut env).unwrap();
+    let n = a.obs_norm.as_ref().unwrap();
+    assert!((n.count - (4.0 + 16.0 * 4.0 + 1e-4)).abs() < 1e-9, "count {}", n.count);
+    // The buffer holds normalised observations: bounded by the clip and roughly standardised.
+    assert!(buf.obs.iter().all(|o| o.abs() <= 10.0));
+    let raw = ndarray::array![[0.01, -0.02, 0.03, 0.5]];
+    let mut normed = raw.clone();
+    a.normalize(&mut normed);
+    assert_ne!(raw, normed);
+    assert_eq!(a.predict(raw.view()), a.policy.act(normed.view(), None).actions);
+    a.update(&buf);
+    let path = tmp("normalized.ckpt");
+    a.save(&path).unwrap();
+    let mut b = Ppo::load(&path).unwrap();
+    assert_eq!(a.to_checkpoint(), b.to_checkpoint());
+    let mut env_b = env.clone();
+    for _ in 0..2 {
+        assert_eq!(a.iterate(&mut env).unwrap(), b.iterate(&mut env_b).unwrap());
+    }
+    assert_eq!(a.to_checkpoint(), b.to_checkpoint());
+    // A checkpoint whose switch and statistics disagree is refused.
+    let mut ck = a.to_checkpoint();
+    ck.obs_norm = None;
+    assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("normalize_observations"));
+    let mut ck = a.to_checkpoint();
+    ck.obs_norm.as_mut().unwrap().var[0] = -1.0;
+    assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("observation statistics"));
 }
 
 fn error_text(r: Result<Ppo, softrod::rl::RlError>) -> String {
@@ -531,6 +569,27 @@ mod robot {
         let moved = small(&["ppo.total_timesteps=48", "env.target.position=[0.0, 0.05, 0.08]"]);
         let e = train(&moved, &out_dir("moved"), Some(&d_part.join("final.ckpt")), |_| {}).unwrap_err().to_string();
         assert!(e.contains("different simulator"), "{e}");
+    }
+
+    /// Best-snapshot selection only watches: training with it gives the same final learner, and
+    /// `best.ckpt` holds the snapshot with the lowest final tip error in `evaluations.csv`.
+    #[test]
+    fn best_snapshot_selection_does_not_change_training() {
+        let cfg = small(&["ppo.total_timesteps=48", "ppo.normalize_observations=true"]);
+        let plain = out_dir("plain");
+        train(&cfg, &plain, None, |_| {}).unwrap();
+        let mut watched = cfg.clone();
+        watched.train.eval_every = 1;
+        let dir = out_dir("watched");
+        let s = train(&watched, &dir, None, |_| {}).unwrap();
+        assert_eq!(std::fs::read(plain.join("final.ckpt")).unwrap(), std::fs::read(dir.join("final.ckpt")).unwrap());
+        let evals = std::fs::read_to_string(dir.join("evaluations.csv")).unwrap();
+        let errors: Vec<f64> = evals.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
+        assert_eq!(errors.len(), 8, "one evaluation per update (48 steps, 6 per update)");
+        let best = s.best.expect("a best snapshot");
+        assert_eq!(best.final_tip_error, errors.iter().copied().fold(f64::INFINITY, f64::min));
+        let rep = evaluate(&best.checkpoint, 0).unwrap();
+        assert_eq!(rep.final_tip_error, best.final_tip_error);
     }
 
     #[test]

@@ -44,5 +44,5 @@ pub use env::{ActionSpace, Env, VecEnv, Vectorized};
 pub use error::RlError;
 pub use ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 pub use schedule::Schedule;
-pub use thesis_runs::{thesis_run, ThesisRun, TARGET_A, TARGET_B, THESIS_RUNS};
+pub use thesis_runs::{thesis_run, Recipe, ThesisRun, TARGET_A, TARGET_B, THESIS_RUNS};
 pub use train::{evaluate, train, train_until, EvalReport, Progress, TrainConfig};

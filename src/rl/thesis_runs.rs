@@ -37,12 +37,38 @@ pub fn thesis_run(name: &str) -> Option<ThesisRun> {
     THESIS_RUNS.iter().copied().find(|r| r.name.eq_ignore_ascii_case(name))
 }
 
+/// How a thesis run is trained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Recipe {
+    /// Like for like: Stable-Baselines3's defaults with the thesis' n_steps and batch size.
+    Thesis,
+    /// softrod's tuned recipe, `configs/ppo_tuned.yaml` (the thesis' settings plus its switches).
+    Tuned,
+}
+
+/// The tuned recipe's file, compiled in so the library and the command line use the same one.
+pub const TUNED_RECIPE_YAML: &str = include_str!("../../configs/ppo_tuned.yaml");
+
+impl Recipe {
+    pub fn name(self) -> &'static str {
+        match self {
+            Recipe::Thesis => "thesis",
+            Recipe::Tuned => "tuned",
+        }
+    }
+}
+
 impl ThesisRun {
     /// The training config of this run with `seed`, for `episodes` episodes (the thesis'
     /// count unless given): the thesis model, n_steps 60, one environment, final checkpoint only.
     pub fn train_config(&self, seed: u64, episodes: Option<u64>) -> Result<TrainConfig, RlError> {
+        self.train_config_with(Recipe::Thesis, seed, episodes)
+    }
+
+    /// As [`ThesisRun::train_config`] with the given recipe.
+    pub fn train_config_with(&self, recipe: Recipe, seed: u64, episodes: Option<u64>) -> Result<TrainConfig, RlError> {
         let t = self.target;
-        let overrides = vec![
+        let mut overrides = vec![
             format!("env.reward.scenario={}", self.scenario),
             format!("env.target.position=[{}, {}, {}]", t[0], t[1], t[2]),
             format!("ppo.batch_size={}", self.batch),
@@ -50,6 +76,44 @@ impl ThesisRun {
             format!("ppo.seed={seed}"),
             "train.checkpoint_every=0".to_string(),
         ];
-        TrainConfig::from_yaml(&Config::thesis().to_yaml(), "thesis", &overrides)
+        if recipe == Recipe::Tuned {
+            // The recipe's keys win over the run's (it may set its own batch size or n_envs).
+            overrides.extend(recipe_overrides(TUNED_RECIPE_YAML)?);
+        }
+        TrainConfig::from_yaml(&Config::thesis().to_yaml(), recipe.name(), &overrides)
+    }
+}
+
+/// `section.key=value` overrides from a recipe file's `ppo:` and `train:` sections.
+fn recipe_overrides(yaml: &str) -> Result<Vec<String>, RlError> {
+    let bad = |m: String| RlError::Softrod(crate::error::Error::Yaml { source: "configs/ppo_tuned.yaml".into(), message: m });
+    let root: serde_norway::Value = serde_norway::from_str(yaml).map_err(|e| bad(e.to_string()))?;
+    let mut out = Vec::new();
+    for (section, body) in root.as_mapping().ok_or_else(|| bad("not a mapping".into()))? {
+        let section = section.as_str().ok_or_else(|| bad("a section name is not a string".into()))?;
+        for (key, value) in body.as_mapping().ok_or_else(|| bad(format!("`{section}` is not a mapping")))? {
+            let key = key.as_str().ok_or_else(|| bad(format!("a key of `{section}` is not a string")))?;
+            let value = serde_norway::to_string(value).map_err(|e| bad(e.to_string()))?;
+            out.push(format!("{section}.{key}={}", value.trim_end()));
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tuned recipe parses, keeps the run's MDP and applies every key of its file.
+    #[test]
+    fn tuned_recipe_applies_its_file() {
+        let run = thesis_run("4").unwrap();
+        let tuned = run.train_config_with(Recipe::Tuned, 3, Some(100)).unwrap();
+        let thesis = run.train_config(3, Some(100)).unwrap();
+        assert_eq!(tuned.sim, thesis.sim, "the recipe changes the learner, not the MDP");
+        assert!(tuned.ppo.normalize_observations && !thesis.ppo.normalize_observations);
+        assert_eq!(tuned.ppo.seed, 3);
+        assert_eq!(tuned.ppo.total_timesteps, 6000);
+        assert!(!recipe_overrides(TUNED_RECIPE_YAML).unwrap().is_empty());
     }
 }

@@ -407,7 +407,7 @@ pub fn reference_cases() -> Vec<(String, Scenario, Vec<&'static str>)> {
 /// Every reference trajectory against its PyElastica files (1e-8 m), as a report section.
 pub fn reference_section() -> Section {
     let mut s = Section::new("reference", "PyElastica 0.3.3 reference trajectories (tip every 100 steps)");
-    s.note("Tolerance 1e-8 m (the simulator issue's bound). The two codes do the same arithmetic, so the full-precision files agree to round-off; the shared 9-digit files to their print rounding (5e-11 m). Every case runs with `Simulation::run` (leapfrog: one full drift between kicks, ~1e-12 m from PyElastica's two half drifts after 60000 steps); the first and the last also with `Simulation::step`, PyElastica's literal sequence (~1e-14 m).");
+    s.note(format!("Tolerance 1e-8 m (the simulator issue's bound). This build's arithmetic: `{}`. With the feature `pyelastica-bits` the two codes do the same arithmetic, so the full-precision files agree to round-off (~1e-14 m step by step); the default build fuses multiply-adds (~1e-11 m). The shared 9-digit files agree to their print rounding (5e-11 m). Every case runs with `Simulation::run` (leapfrog: one full drift between kicks, ~1e-12 m from PyElastica's two half drifts after 60000 steps); the first and the last also with `Simulation::step`, PyElastica's literal sequence.", softrod::sim::ARITHMETIC));
     let cases = reference_cases();
     let last = cases.len() - 1;
     for (i, (name, scenario, files)) in cases.into_iter().enumerate() {

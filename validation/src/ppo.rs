@@ -1,6 +1,6 @@
 //! Training the thesis' PPO runs from scratch inside the validation suite.
 
-use softrod::rl::{evaluate, thesis_run, train};
+use softrod::rl::{evaluate, thesis_run, train, Recipe};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -28,10 +28,15 @@ impl RunOutcome {
 /// Trains thesis run `name` with `seed` (for `episodes`, default the thesis' count) in a
 /// temporary directory and evaluates its deterministic policy for one episode.
 pub fn train_thesis_run(name: &str, seed: u64, episodes: Option<u64>) -> RunOutcome {
+    train_thesis_run_with(Recipe::Thesis, name, seed, episodes)
+}
+
+/// [`train_thesis_run`] with the given recipe.
+pub fn train_thesis_run_with(recipe: Recipe, name: &str, seed: u64, episodes: Option<u64>) -> RunOutcome {
     let start = Instant::now();
     let run = thesis_run(name).unwrap_or_else(|| panic!("no thesis run {name}"));
-    let cfg = run.train_config(seed, episodes).expect("thesis run config");
-    let dir: PathBuf = std::env::temp_dir().join(format!("softrod-validation-run{name}-seed{seed}-{}", std::process::id()));
+    let cfg = run.train_config_with(recipe, seed, episodes).expect("thesis run config");
+    let dir: PathBuf = std::env::temp_dir().join(format!("softrod-validation-run{name}-{}-seed{seed}-{}", recipe.name(), std::process::id()));
     std::fs::create_dir_all(&dir).expect("temporary directory");
     let summary = train(&cfg, &dir, None, |_| {}).expect("training");
     let eval = evaluate(&summary.final_checkpoint, 0).expect("evaluation");
