@@ -27,6 +27,7 @@ pub mod actuation;
 pub mod boundary;
 pub mod calculus;
 pub mod config;
+pub mod control;
 pub mod damping;
 pub mod env;
 pub mod error;

@@ -1,0 +1,51 @@
+//! Errors of the controllers and their data files.
+
+use crate::env::StepError;
+use crate::error::ConfigError;
+use std::fmt;
+
+#[derive(Debug)]
+pub enum ControlError {
+    Config(ConfigError),
+    Step(StepError),
+    /// A bad argument (plan length, empty data set, malformed file ...).
+    Input(String),
+    /// smartcore refused to fit or predict.
+    Model(String),
+    Io(std::io::Error),
+}
+
+impl fmt::Display for ControlError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Config(e) => write!(f, "config: {e}"),
+            Self::Step(e) => write!(f, "env step: {e}"),
+            Self::Input(s) => write!(f, "input: {s}"),
+            Self::Model(s) => write!(f, "model: {s}"),
+            Self::Io(e) => write!(f, "io: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for ControlError {}
+
+impl From<ConfigError> for ControlError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+impl From<StepError> for ControlError {
+    fn from(e: StepError) -> Self {
+        Self::Step(e)
+    }
+}
+impl From<std::io::Error> for ControlError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
+}
+impl From<smartcore::error::Failed> for ControlError {
+    fn from(e: smartcore::error::Failed) -> Self {
+        Self::Model(e.to_string())
+    }
+}

@@ -1,0 +1,222 @@
+//! Closed-loop Jacobian control from tip measurements and the controller's own forces only
+//! (no rod equations).
+//!
+//! - Measurement: the tip lags the forces (the rod settles with a time constant of a few control
+//!   steps), so the controller feeds back a first-order lag prediction of the settled tip,
+//!   y_t = p_t + L (p_t - p_t-1), p the measured tip, L the lead in control steps
+//!   (y = p + tau dp/dt is exact for a first-order lag with tau = L).
+//! - Jacobian J (3 x 4, m/N) of y with respect to the forces, from J = 0: probing raises
+//!   actuator i alone on step i (i = 1..4, inside the episode, no undo: it leaves a 0.01 N
+//!   common mode), and Broyden's update J += ((dy - J df) df^T) / (df^T df) after every step
+//!   with |df| >= half a lattice step (on a probe step it sets column i to dy / 0.01 N).
+//! - Control: f* = f + df, df = argmin |J df - (target - y)|^2 + lambda |df|^2 subject to
+//!   0 <= f + df <= f_max, by an active set (clamp the actuators that leave the box and re-solve
+//!   for the rest); each actuator increases / decreases when |f*_i - f_i| >= 0.005 N, else keeps.
+
+use super::lattice::{action_toward, STEP_N};
+use super::plan::{Action, Policy};
+use super::ACTUATORS;
+use crate::env::Info;
+use crate::vec3::V3;
+
+/// Settings of the Jacobian controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JacobianParams {
+    /// Lead L of the settled-tip prediction (control steps); 0 feeds back the raw tip.
+    pub lead: f64,
+    /// Keep updating J by Broyden after probing.
+    pub broyden: bool,
+    /// Tikhonov weight relative to the mean squared column norm of J.
+    pub damping: f64,
+    /// Upper force bound (N).
+    pub max_force: f64,
+}
+
+impl Default for JacobianParams {
+    fn default() -> Self {
+        Self { lead: 4.0, broyden: true, damping: 1e-4, max_force: 0.6 }
+    }
+}
+
+/// The controller state.
+#[derive(Clone, Debug)]
+pub struct JacobianController {
+    pub params: JacobianParams,
+    /// J (rows x, y, z; columns F1..F4), m/N.
+    pub jacobian: [[f64; ACTUATORS]; 3],
+    target: V3,
+    tip_prev: V3,
+    y_prev: V3,
+    f_prev: [f64; ACTUATORS],
+    step: usize,
+}
+
+/// Probe steps at the start of every episode.
+pub const PROBE_STEPS: usize = ACTUATORS;
+
+impl JacobianController {
+    pub fn new(params: JacobianParams) -> Self {
+        Self { params, jacobian: [[0.0; ACTUATORS]; 3], target: [0.0; 3], tip_prev: [0.0; 3], y_prev: [0.0; 3], f_prev: [0.0; ACTUATORS], step: 0 }
+    }
+
+    fn measure(&mut self, tip: V3) -> V3 {
+        let l = self.params.lead;
+        let y = std::array::from_fn(|k| tip[k] + l * (tip[k] - self.tip_prev[k]));
+        self.tip_prev = tip;
+        y
+    }
+
+    /// Broyden's rank-one update with the step (df, dy).
+    fn update(&mut self, df: &[f64; ACTUATORS], dy: &V3) {
+        let dd: f64 = df.iter().map(|v| v * v).sum();
+        if dd < (0.5 * STEP_N).powi(2) {
+            return;
+        }
+        for k in 0..3 {
+            let pred: f64 = (0..ACTUATORS).map(|i| self.jacobian[k][i] * df[i]).sum();
+            let r = (dy[k] - pred) / dd;
+            for i in 0..ACTUATORS {
+                self.jacobian[k][i] += r * df[i];
+            }
+        }
+    }
+}
+
+/// df minimising |J df - e|^2 + lambda |df|^2 with 0 <= f + df <= f_max (active set).
+pub fn constrained_step(j: &[[f64; ACTUATORS]; 3], f: &[f64; ACTUATORS], e: V3, max_force: f64, damping: f64) -> [f64; ACTUATORS] {
+    let mut fixed: [Option<f64>; ACTUATORS] = [None; ACTUATORS]; // fixed df_i
+    let mut df = [0.0; ACTUATORS];
+    for _ in 0..=ACTUATORS {
+        let free: Vec<usize> = (0..ACTUATORS).filter(|&i| fixed[i].is_none()).collect();
+        // Residual after the fixed actuators.
+        let mut r = e;
+        for i in 0..ACTUATORS {
+            if let Some(d) = fixed[i] {
+                for k in 0..3 {
+                    r[k] -= j[k][i] * d;
+                }
+            }
+        }
+        let n = free.len();
+        let mut sol = vec![0.0; n];
+        if n > 0 {
+            // (A^T A + lambda I) x = A^T r.
+            let mut m = vec![vec![0.0; n + 1]; n];
+            let scale = free.iter().map(|&i| (0..3).map(|k| j[k][i] * j[k][i]).sum::<f64>()).sum::<f64>() / n as f64;
+            let lambda = damping * scale + 1e-30;
+            for (a, &ia) in free.iter().enumerate() {
+                for (b, &ib) in free.iter().enumerate() {
+                    m[a][b] = (0..3).map(|k| j[k][ia] * j[k][ib]).sum::<f64>() + if a == b { lambda } else { 0.0 };
+                }
+                m[a][n] = (0..3).map(|k| j[k][ia] * r[k]).sum();
+            }
+            sol = solve(m).unwrap_or(sol);
+        }
+        for (a, &i) in free.iter().enumerate() {
+            df[i] = sol[a];
+        }
+        for i in 0..ACTUATORS {
+            if let Some(d) = fixed[i] {
+                df[i] = d;
+            }
+        }
+        let mut changed = false;
+        for &i in &free {
+            let fi = f[i] + df[i];
+            if !fi.is_finite() {
+                fixed[i] = Some(0.0);
+                changed = true;
+            } else if fi < 0.0 {
+                fixed[i] = Some(-f[i]);
+                changed = true;
+            } else if fi > max_force {
+                fixed[i] = Some(max_force - f[i]);
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    df
+}
+
+/// Gaussian elimination with partial pivoting of an n x (n+1) augmented matrix.
+fn solve(mut m: Vec<Vec<f64>>) -> Option<Vec<f64>> {
+    let n = m.len();
+    for c in 0..n {
+        let p = (c..n).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[p][c].abs() < 1e-300 {
+            return None;
+        }
+        m.swap(c, p);
+        for r in c + 1..n {
+            let k = m[r][c] / m[c][c];
+            for q in c..=n {
+                m[r][q] -= k * m[c][q];
+            }
+        }
+    }
+    let mut x = vec![0.0; n];
+    for r in (0..n).rev() {
+        let s: f64 = (r + 1..n).map(|q| m[r][q] * x[q]).sum();
+        x[r] = (m[r][n] - s) / m[r][r];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+impl Policy for JacobianController {
+    fn reset(&mut self, info: &Info) {
+        self.jacobian = [[0.0; ACTUATORS]; 3];
+        self.target = info.target;
+        self.tip_prev = info.tip;
+        self.y_prev = info.tip;
+        self.f_prev = forces(info);
+        self.step = 0;
+    }
+
+    fn act(&mut self, info: &Info) -> Action {
+        let f = forces(info);
+        if self.step > 0 {
+            let y = self.measure(info.tip);
+            if self.step <= PROBE_STEPS || self.params.broyden {
+                let df = std::array::from_fn(|i| f[i] - self.f_prev[i]);
+                let dy = std::array::from_fn(|k| y[k] - self.y_prev[k]);
+                self.update(&df, &dy);
+            }
+            self.y_prev = y;
+        }
+        self.f_prev = f;
+        self.step += 1;
+        if self.step <= PROBE_STEPS {
+            let mut a = [0; ACTUATORS];
+            a[self.step - 1] = 1;
+            return a;
+        }
+        let e = std::array::from_fn(|k| self.target[k] - self.y_prev[k]);
+        let df = constrained_step(&self.jacobian, &f, e, self.params.max_force, self.params.damping);
+        let fstar: [f64; ACTUATORS] = std::array::from_fn(|i| f[i] + df[i]);
+        action_toward(&f, &fstar)
+    }
+}
+
+fn forces(info: &Info) -> [f64; ACTUATORS] {
+    std::array::from_fn(|i| info.forces().get(i).copied().unwrap_or(0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn active_set_respects_bounds() {
+        // Pure +x bending columns: F3 +x, F4 -x; asking for -x with F4 = 0.6 (max) must lower F3.
+        let j = [[0.0, 0.0, 0.1, -0.1], [-0.1, 0.1, 0.0, 0.0], [0.01, 0.01, 0.01, 0.01]];
+        let f = [0.0, 0.0, 0.2, 0.6];
+        let df = constrained_step(&j, &f, [-0.01, 0.0, 0.0], 0.6, 1e-6);
+        for i in 0..4 {
+            assert!(f[i] + df[i] >= -1e-12 && f[i] + df[i] <= 0.6 + 1e-12, "{df:?}");
+        }
+        assert!(df[2] < -0.05, "{df:?}");
+    }
+}
