@@ -1,1 +1,133 @@
-//! (in progress)
+//! A fixed held-out set of reachable targets, in `data/heldout_targets.csv` at the repository
+//! root (columns x,y,z,k1,k2,k3,k4; m and control steps).
+//!
+//! Target i is the settled tip of the lattice vector k with k_j ~ U{0..=20} drawn from
+//! `SplitMix64::stream(HELDOUT_SEED, i)`: actuator j raised for its first k_j control steps from
+//! rest, then held to the end of the 60-step episode (the env's sampled-target protocol). Tips
+//! are written with 10 decimals (0.1 nm), so the file regenerates byte for byte in the default
+//! build; the `pyelastica-bits` arithmetic differs by round-off (~1e-13 m).
+
+use super::error::ControlError;
+use super::lattice::{ramp_plan, Ramps};
+use super::ACTUATORS;
+use crate::config::Config;
+use crate::env::rng::SplitMix64;
+use crate::sim::Simulation;
+use crate::vec3::V3;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Seed of the held-out set ("HELD").
+pub const HELDOUT_SEED: u64 = 0x4845_4C44;
+pub const HELDOUT_COUNT: usize = 100;
+/// k_j ~ U{0..=HELDOUT_MAX_RAMP}.
+pub const HELDOUT_MAX_RAMP: u32 = 20;
+pub const HELDOUT_FILE: &str = "data/heldout_targets.csv";
+const HEADER: &str = "x,y,z,k1,k2,k3,k4";
+
+/// A reachable target and the lattice vector that reaches it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    pub tip: V3,
+    pub k: Ramps,
+}
+
+/// The path of the held-out file in this repository.
+pub fn default_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(HELDOUT_FILE)
+}
+
+/// k of held-out target i.
+pub fn heldout_ramps(i: usize) -> Ramps {
+    let mut rng = SplitMix64::stream(HELDOUT_SEED, i as u64);
+    std::array::from_fn(|_| rng.below(u64::from(HELDOUT_MAX_RAMP) + 1) as u32)
+}
+
+/// The tip after playing the ramp plan of `k` for one episode of `cfg` from rest.
+pub fn settled_tip(cfg: &Config, k: &Ramps) -> Result<V3, ControlError> {
+    let mut sim = Simulation::new(cfg)?;
+    for a in ramp_plan(k, cfg.env.max_episode_steps as usize) {
+        let u: [i8; ACTUATORS] = a.map(|v| v as i8);
+        sim.control_step(&u).map_err(|e| ControlError::Input(format!("ramp plan {k:?}: {e}")))?;
+    }
+    Ok(sim.tip())
+}
+
+/// [`settled_tip`] of every vector, in parallel, in order.
+pub fn settled_tips(cfg: &Config, ks: &[Ramps]) -> Result<Vec<V3>, ControlError> {
+    ks.par_iter().map(|k| settled_tip(cfg, k)).collect()
+}
+
+/// Simulates the held-out set.
+pub fn generate(cfg: &Config) -> Result<Vec<Target>, ControlError> {
+    let ks: Vec<Ramps> = (0..HELDOUT_COUNT).map(heldout_ramps).collect();
+    let tips = settled_tips(cfg, &ks)?;
+    Ok(ks.into_iter().zip(tips).map(|(k, tip)| Target { tip, k }).collect())
+}
+
+pub fn to_csv(targets: &[Target]) -> String {
+    let mut s = String::from(HEADER);
+    s.push('\n');
+    for t in targets {
+        s.push_str(&format!("{:.10},{:.10},{:.10},{},{},{},{}\n", t.tip[0], t.tip[1], t.tip[2], t.k[0], t.k[1], t.k[2], t.k[3]));
+    }
+    s
+}
+
+pub fn parse_csv(text: &str) -> Result<Vec<Target>, ControlError> {
+    let mut lines = text.lines();
+    if lines.next().map(str::trim) != Some(HEADER) {
+        return Err(ControlError::Input(format!("held-out CSV must start with the header {HEADER}")));
+    }
+    let mut out = Vec::new();
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let bad = |what: &str| ControlError::Input(format!("held-out CSV line {}: {what}", n + 2));
+        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cols.len() != 7 {
+            return Err(bad("expected 7 columns"));
+        }
+        let mut tip = [0.0; 3];
+        for (v, c) in tip.iter_mut().zip(&cols[..3]) {
+            *v = c.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| bad("bad coordinate"))?;
+        }
+        let mut k = [0u32; 4];
+        for (v, c) in k.iter_mut().zip(&cols[3..]) {
+            *v = c.parse().map_err(|_| bad("bad ramp length"))?;
+        }
+        out.push(Target { tip, k });
+    }
+    Ok(out)
+}
+
+pub fn load(path: &Path) -> Result<Vec<Target>, ControlError> {
+    parse_csv(&std::fs::read_to_string(path)?)
+}
+
+/// The held-out set of this repository.
+pub fn load_default() -> Result<Vec<Target>, ControlError> {
+    load(&default_path())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regenerating the set reproduces the committed file (exactly in the default build).
+    #[test]
+    fn heldout_file_regenerates() {
+        let fresh = generate(&Config::thesis()).unwrap();
+        let text = std::fs::read_to_string(default_path()).unwrap();
+        if cfg!(feature = "pyelastica-bits") {
+            let file = parse_csv(&text).unwrap();
+            assert_eq!(file.len(), fresh.len());
+            for (a, b) in file.iter().zip(&fresh) {
+                assert_eq!(a.k, b.k);
+                assert!((0..3).all(|j| (a.tip[j] - b.tip[j]).abs() < 1e-10));
+            }
+        } else {
+            assert_eq!(to_csv(&fresh), text);
+        }
+        assert!(parse_csv("x,y\n").is_err());
+        assert!(parse_csv("x,y,z,k1,k2,k3,k4\n1,2,3,a,0,0,0\n").is_err());
+    }
+}

@@ -1,14 +1,18 @@
 //! Closed-loop Jacobian control from tip measurements and the controller's own forces only
 //! (no rod equations).
 //!
-//! - Measurement: the tip lags the forces (the rod settles with a time constant of a few control
-//!   steps), so the controller feeds back a first-order lag prediction of the settled tip,
-//!   y_t = p_t + L (p_t - p_t-1), p the measured tip, L the lead in control steps
-//!   (y = p + tau dp/dt is exact for a first-order lag with tau = L).
-//! - Jacobian J (3 x 4, m/N) of y with respect to the forces, from J = 0: probing raises
-//!   actuator i alone on step i (i = 1..4, inside the episode, no undo: it leaves a 0.01 N
-//!   common mode), and Broyden's update J += ((dy - J df) df^T) / (df^T df) after every step
-//!   with |df| >= half a lattice step (on a probe step it sets column i to dy / 0.01 N).
+//! - Probing (6 control steps inside the episode, from rest, no undo: it leaves a 0.01 N common
+//!   mode): raise F1 on step 1 and keep on steps 2 and 3, then raise F2, F3, F4 on steps 4, 5, 6.
+//!   The tip lags the forces (the rod settles over many control steps), so each tip increment
+//!   also carries the earlier probes' motion. Assuming one linear impulse response h for all
+//!   actuators, dp_t = sum_i g_i h_(t - t_i + 1): steps 1-3 give the shape h2/h1, h3/h1 (the
+//!   projection on g1) and a geometric tail rho = h3/h2; the later steps are deconvolved for
+//!   g2, g3, g4; the static gain of column i is g_i S / 0.01 N with S = sum_k h_k / h1
+//!   = 1 + h2 + h3 / (1 - rho).
+//! - Measurement: the settled-tip prediction of a geometric tail, y_t = p_t + L (p_t - p_t-1),
+//!   L = rho / (1 - rho) from the probe (or fixed), p the measured tip.
+//! - Broyden's update J += ((dy - J df) df^T) / (df^T df) after every later step with
+//!   |df| >= half a lattice step (the static map stiffens/softens with the forces).
 //! - Control: f* = f + df, df = argmin |J df - (target - y)|^2 + lambda |df|^2 subject to
 //!   0 <= f + df <= f_max, by an active set (clamp the actuators that leave the box and re-solve
 //!   for the rest); each actuator increases / decreases when |f*_i - f_i| >= 0.005 N, else keeps.
@@ -22,8 +26,9 @@ use crate::vec3::V3;
 /// Settings of the Jacobian controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JacobianParams {
-    /// Lead L of the settled-tip prediction (control steps); 0 feeds back the raw tip.
-    pub lead: f64,
+    /// Lead L of the settled-tip prediction (control steps); None: rho / (1 - rho) from the
+    /// probe; Some(0) feeds back the raw tip.
+    pub lead: Option<f64>,
     /// Keep updating J by Broyden after probing.
     pub broyden: bool,
     /// Tikhonov weight relative to the mean squared column norm of J.
@@ -34,7 +39,7 @@ pub struct JacobianParams {
 
 impl Default for JacobianParams {
     fn default() -> Self {
-        Self { lead: 4.0, broyden: true, damping: 1e-4, max_force: 0.6 }
+        Self { lead: None, broyden: true, damping: 1e-4, max_force: 0.6 }
     }
 }
 
@@ -49,18 +54,64 @@ pub struct JacobianController {
     y_prev: V3,
     f_prev: [f64; ACTUATORS],
     step: usize,
+    /// Tip increments of the probe steps.
+    probe: Vec<V3>,
+    /// The lead in use.
+    pub lead: f64,
 }
 
 /// Probe steps at the start of every episode.
-pub const PROBE_STEPS: usize = ACTUATORS;
+pub const PROBE_STEPS: usize = 6;
+/// The probe's action at step s (0-based).
+const PROBE: [Action; PROBE_STEPS] = [[1, 0, 0, 0], [0; 4], [0; 4], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
+
+fn dot(a: &V3, b: &V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Static Jacobian (m/N) and tail ratio rho from the six probe increments (module doc).
+pub fn identify(dp: &[V3]) -> Option<([[f64; ACTUATORS]; 3], f64)> {
+    if dp.len() < PROBE_STEPS {
+        return None;
+    }
+    let n1 = dot(&dp[0], &dp[0]);
+    if !(n1 > 0.0 && n1.is_finite()) {
+        return None;
+    }
+    let (r2, r3) = (dot(&dp[1], &dp[0]) / n1, dot(&dp[2], &dp[0]) / n1);
+    let rho = if r2 > 0.0 { (r3 / r2).clamp(0.0, 0.95) } else { 0.0 };
+    // h_1 = 1, h_2 = r2, h_3 = r3, h_k = r3 rho^(k-3).
+    let h = |k: usize| match k {
+        1 => 1.0,
+        2 => r2,
+        _ => r3 * rho.powi(k as i32 - 3),
+    };
+    let mut g: Vec<V3> = vec![dp[0]];
+    // Probe i (i = 1, 2, 3 for F2, F3, F4) was raised on step 4 + i - 1 (1-based).
+    for i in 1..ACTUATORS {
+        let t = 3 + i; // 1-based step of probe i
+        let mut v = dp[t - 1];
+        for (j, gj) in g.iter().enumerate() {
+            let tj = if j == 0 { 1 } else { 3 + j };
+            let w = h(t - tj + 1);
+            for k in 0..3 {
+                v[k] -= w * gj[k];
+            }
+        }
+        g.push(v);
+    }
+    let s = 1.0 + r2 + r3 / (1.0 - rho);
+    let j = std::array::from_fn(|k| std::array::from_fn(|i| g[i][k] * s / STEP_N));
+    Some((j, rho))
+}
 
 impl JacobianController {
     pub fn new(params: JacobianParams) -> Self {
-        Self { params, jacobian: [[0.0; ACTUATORS]; 3], target: [0.0; 3], tip_prev: [0.0; 3], y_prev: [0.0; 3], f_prev: [0.0; ACTUATORS], step: 0 }
+        Self { params, jacobian: [[0.0; ACTUATORS]; 3], target: [0.0; 3], tip_prev: [0.0; 3], y_prev: [0.0; 3], f_prev: [0.0; ACTUATORS], step: 0, probe: Vec::new(), lead: 0.0 }
     }
 
     fn measure(&mut self, tip: V3) -> V3 {
-        let l = self.params.lead;
+        let l = self.lead;
         let y = std::array::from_fn(|k| tip[k] + l * (tip[k] - self.tip_prev[k]));
         self.tip_prev = tip;
         y
@@ -173,25 +224,36 @@ impl Policy for JacobianController {
         self.y_prev = info.tip;
         self.f_prev = forces(info);
         self.step = 0;
+        self.probe.clear();
+        self.lead = self.params.lead.unwrap_or(0.0);
     }
 
     fn act(&mut self, info: &Info) -> Action {
         let f = forces(info);
-        if self.step > 0 {
+        if self.step > 0 && self.step <= PROBE_STEPS {
+            self.probe.push(std::array::from_fn(|k| info.tip[k] - self.tip_prev[k]));
+        }
+        if self.step == PROBE_STEPS {
+            if let Some((j, rho)) = identify(&self.probe) {
+                self.jacobian = j;
+                self.lead = self.params.lead.unwrap_or(rho / (1.0 - rho));
+            }
+        }
+        if self.step >= PROBE_STEPS {
             let y = self.measure(info.tip);
-            if self.step <= PROBE_STEPS || self.params.broyden {
+            if self.step > PROBE_STEPS && self.params.broyden {
                 let df = std::array::from_fn(|i| f[i] - self.f_prev[i]);
                 let dy = std::array::from_fn(|k| y[k] - self.y_prev[k]);
                 self.update(&df, &dy);
             }
             self.y_prev = y;
+        } else {
+            self.tip_prev = info.tip;
         }
         self.f_prev = f;
         self.step += 1;
         if self.step <= PROBE_STEPS {
-            let mut a = [0; ACTUATORS];
-            a[self.step - 1] = 1;
-            return a;
+            return PROBE[self.step - 1];
         }
         let e = std::array::from_fn(|k| self.target[k] - self.y_prev[k]);
         let df = constrained_step(&self.jacobian, &f, e, self.params.max_force, self.params.damping);
@@ -207,6 +269,23 @@ fn forces(info: &Info) -> [f64; ACTUATORS] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::{config_for, run_policy};
+    use crate::env::Env;
+    use crate::rl::thesis_runs::TARGET_B;
+
+    /// On target B the controller (6 probe steps, then Broyden) ends within 2 mm; measured
+    /// 0.49 mm (the identified probe Jacobian alone misses: Broyden is needed).
+    #[test]
+    fn reaches_target_b() {
+        let cfg = config_for(&crate::Config::thesis(), TARGET_B, 3).unwrap();
+        let mut env = Env::new(&cfg).unwrap();
+        let mut c = JacobianController::new(JacobianParams::default());
+        let (out, actions) = run_policy(&mut env, &mut c).unwrap();
+        assert_eq!(actions.len(), 60);
+        assert_eq!(&actions[..PROBE_STEPS], &PROBE[..]);
+        assert!(out.final_error() < 2e-3, "final error {} m", out.final_error());
+        assert!(c.lead > 0.0 && c.lead < 20.0, "lead {}", c.lead);
+    }
 
     #[test]
     fn active_set_respects_bounds() {

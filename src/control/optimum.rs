@@ -171,15 +171,29 @@ impl Grid<'_> {
         best
     }
 
-    /// Pattern search from the best cached point at spacings 5, 2, 1.
+    /// Pattern search at spacings 5, 2, 1 from each of the three best cached points (the map
+    /// from ramps to the tip folds over at large bends, so the cost has several basins); returns
+    /// the best point found.
     fn refine(&mut self, obj: &Objective) -> Result<(i32, i32), ControlError> {
-        for h in [5, 2, 1] {
-            for _ in 0..20 {
-                let (c, _) = self.best(obj);
-                let pts: Vec<(i32, i32)> = (-1..=1).flat_map(|i| (-1..=1).map(move |j| (c.0 + i * h, c.1 + j * h))).collect();
-                self.eval(&pts)?;
-                if self.best(obj).0 == c {
-                    break;
+        let mut ranked: Vec<(f64, (i32, i32))> = self.cache.iter().map(|(&p, o)| (obj.cost(o), p)).collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let starts: Vec<(i32, i32)> = ranked.iter().take(3).map(|r| r.1).collect();
+        for start in starts {
+            let mut c = start;
+            for h in [5, 2, 1] {
+                for _ in 0..20 {
+                    let pts: Vec<(i32, i32)> = (-1..=1).flat_map(|i| (-1..=1).map(move |j| (c.0 + i * h, c.1 + j * h))).collect();
+                    self.eval(&pts)?;
+                    let r = self.max_ramp;
+                    let next = pts
+                        .iter()
+                        .map(|&(x, y)| (x.clamp(-r, r), y.clamp(-r, r)))
+                        .min_by(|a, b| obj.cost(&self.cache[a]).total_cmp(&obj.cost(&self.cache[b])).then(a.cmp(b)))
+                        .unwrap_or(c);
+                    if obj.cost(&self.cache[&next]) >= obj.cost(&self.cache[&c]) {
+                        break;
+                    }
+                    c = next;
                 }
             }
         }
