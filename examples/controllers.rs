@@ -7,6 +7,7 @@
 //!
 //! --quick: smaller search budgets and training set (a smoke run). --write-heldout: regenerate
 //! data/heldout_targets.csv. --sweep: also print the Jacobian controller's lead sweep.
+//! --skip-optimum: leave out the (slow) optimum search.
 
 use rayon::prelude::*;
 use softrod::control::heldout::{self, Target};
@@ -107,7 +108,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             cem: Some(Cem { iterations: 2, population: 16, elites: 4, keep_probability: 0.97, smoothing: 0.7, seed: 1 }),
         }
     };
-    let results = thesis_optimum(&base, &budget)?;
+    let skip_optimum = args.iter().any(|a| a == "--skip-optimum");
+    let results = if skip_optimum { Vec::new() } else { thesis_optimum(&base, &budget)? };
     println!("optimum search: {:.1} s", t0.elapsed().as_secs_f64());
     for r in &results {
         let set = if r.target == TARGET_A { "A" } else { "B" };

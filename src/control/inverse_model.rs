@@ -4,9 +4,12 @@
 //! moments F3 - F4, F2 - F1 and the sum F1 + .. + F4 act on the rod, so opposite actuators raised
 //! together are one point of the 3-D force space, not many), simulated by the ramp protocol
 //! (each actuator raised k_i control steps from rest, then held to the end of the episode).
-//! Half are drawn like the held-out set (k_i ~ U{0..=20}, canonicalised), half wide
-//! (dx, dy ~ U{-45..=45}, common mode c ~ U{0..=10}) so far targets such as thesis target A are
-//! covered. Vectors whose canonical class is in the held-out set are never sampled.
+//! Half are drawn like the held-out set (k_i ~ U{0..=20}, canonicalised), half wider
+//! (dx, dy ~ U{-WIDE..=WIDE}, common mode c ~ U{0..=6}) so far targets such as thesis target A
+//! (F1 ~ 0.26 N) are covered. WIDE = 28 stays below the bends where the rod curls back (a single
+//! actuator past ~0.35 N moves the tip back toward the axis within the episode), which would make
+//! the inverse map multi-valued. Vectors whose canonical class is in the held-out set are never
+//! sampled.
 //!
 //! Regression: inputs the tip (standardised), outputs y = (F3 - F4, F2 - F1, sum) in N, one
 //! smartcore model per output: k-NN (inverse-distance weights), random forest, ridge on
@@ -28,6 +31,9 @@ use smartcore::neighbors::knn_regressor::{KNNRegressor, KNNRegressorParameters};
 use smartcore::neighbors::KNNWeightFunction;
 use std::collections::BTreeSet;
 
+/// Half-range of the wide half of the training vectors (lattice steps).
+pub const WIDE: i64 = 28;
+
 /// Canonical training vectors (module doc): `n` distinct, none in the canonical classes of
 /// `exclude`. Sample i uses `SplitMix64::stream(seed, i)` until it finds a new vector.
 pub fn training_ramps(n: usize, seed: u64, exclude: &[Ramps]) -> Vec<Ramps> {
@@ -40,9 +46,9 @@ pub fn training_ramps(n: usize, seed: u64, exclude: &[Ramps]) -> Vec<Ramps> {
         let k = if i % 2 == 0 {
             canonical(&std::array::from_fn(|_| r.below(21) as u32))
         } else {
-            let dx = r.below(91) as i64 - 45;
-            let dy = r.below(91) as i64 - 45;
-            from_coords(dx, dy, r.below(11) as i64)
+            let dx = r.below(2 * WIDE as u64 + 1) as i64 - WIDE;
+            let dy = r.below(2 * WIDE as u64 + 1) as i64 - WIDE;
+            from_coords(dx, dy, r.below(7) as i64)
         };
         i += 1;
         if !banned.contains(&k) && seen.insert(k) {
