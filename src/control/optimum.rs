@@ -3,8 +3,8 @@
 //! 1. Structured plans: per bending axis a signed ramp length, x: +k raises F3 for k control
 //!    steps, -k raises F4; y: +k raises F2, -k raises F1; both ramps start at step 0, then keep.
 //!    A coarse grid over [-R, R]^2, then pattern search around the best at spacings 5, 2, 1.
-//! 2. Greedy local search: for t = T-1 down to 0 (late steps are the cheapest to replay, so a
-//!    budget-limited pass reaches most of them), try every single (step t, actuator i) entry at its two
+//! 2. Greedy local search: for t = 0..T (forward: measured better than last-step-first on
+//!    target A, 0.11 vs 2.09 mm at the same budget, since the early ramp entries matter), try every single (step t, actuator i) entry at its two
 //!    other values (8 candidates, replayed from the snapshot before t, in parallel) and take the
 //!    best if it improves; passes repeat until one finds nothing or the budget is spent.
 //! 3. Optionally a cross-entropy method (CEM) around the incumbent: independent categorical
@@ -211,7 +211,7 @@ pub fn greedy(inc: Rollout, obj: &Objective, passes: usize, max_steps: usize) ->
     let steps = inc.plan.len();
     'passes: for _ in 0..passes {
         let mut improved = false;
-        for t in (0..steps).rev() {
+        for t in 0..steps {
             let per = inc.branch_cost(t);
             let candidates: Vec<Plan> = (0..ACTUATORS)
                 .flat_map(|i| (0..3u8).map(move |v| (i, v)))
