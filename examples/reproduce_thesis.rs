@@ -230,7 +230,7 @@ fn flex(o: &Options, rows: &mut Vec<Row>) {
     rows.push(row("flexibility (ch. 3)", "lateral reach grows with n", "yes", if grows { "yes".into() } else { "no".into() }, String::new()));
 }
 
-/// One PPO run of the thesis (DESIGN.md section 5).
+/// One PPO run of the thesis (docs/training.md, "PPO").
 use softrod::rl::{Recipe, ThesisRun as PpoRun, THESIS_RUNS as PPO_RUNS};
 
 /// What one seed of one run gave.

@@ -119,7 +119,7 @@ impl Simulation {
         self.recorder = Some(Recorder::new(every, all_nodes));
     }
 
-    /// One time step (DESIGN.md section 2):
+    /// One time step (docs/model.md):
     ///
     /// 1. x, Q half drift; t += dt/2; clamp values.
     /// 2. internal loads at the half step.

@@ -279,7 +279,7 @@ mod tests {
         }
     }
 
-    /// A constant omega along d3 spins d1 toward d2 (DESIGN.md section 2, step 1).
+    /// A constant omega along d3 spins d1 toward d2 (docs/model.md, "Time stepping").
     #[test]
     fn omega_along_d3_spins_d1_toward_d2() {
         // Directors of the thesis rod: d1 = +y, d2 = -x, d3 = +z.

@@ -1,4 +1,4 @@
-//! The RL environment against the thesis MDP (DESIGN.md section 4, issue 4).
+//! The RL environment against the thesis MDP (docs/model.md, "The environment", issue 4).
 
 use softrod::env::reward::{Reward, RewardScenario};
 use softrod::env::spaces::{self, ActionError};

@@ -7,7 +7,7 @@ use crate::error::ConfigError;
 use crate::sim::BLOWUP_LENGTHS;
 use serde::{Deserialize, Serialize};
 
-/// The MDP around the simulation (DESIGN.md section 4). The control step itself is
+/// The MDP around the simulation (docs/model.md, "The environment"). The control step itself is
 /// `actuation.steps_per_control` simulation steps (1000 in the thesis).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

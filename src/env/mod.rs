@@ -1,5 +1,5 @@
 //! The thesis MDP as a reinforcement-learning environment with Gymnasium semantics
-//! (DESIGN.md section 4).
+//! (docs/model.md, "The environment").
 //!
 //! - Control step: the action is held for `actuation.steps_per_control` simulation steps
 //!   (thesis: 1000 x 1.6667e-4 s = 0.16667 s); an episode is `env.max_episode_steps` control

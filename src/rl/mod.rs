@@ -1,5 +1,5 @@
 //! Reinforcement learning: PPO on hand-written ndarray MLPs, matching Stable-Baselines3 2.x
-//! (`PPO("MlpPolicy")`) in every default and detail listed in DESIGN.md section 5.
+//! (`PPO("MlpPolicy")`) in every default and detail listed in docs/training.md, "PPO".
 //!
 //! Read in this order: [`mlp`] (layers, forward/backward) and [`init`] (orthogonal init),
 //! [`distributions`] (MultiDiscrete categorical, diagonal Gaussian), [`policy`] (actor-critic),

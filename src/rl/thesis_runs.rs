@@ -1,4 +1,4 @@
-//! The seven PPO runs of the thesis (DESIGN.md section 5) and their training configs.
+//! The seven PPO runs of the thesis (docs/training.md, "PPO") and their training configs.
 
 use super::error::RlError;
 use super::train::TrainConfig;
@@ -112,6 +112,7 @@ mod tests {
         let thesis = run.train_config(3, Some(100)).unwrap();
         assert_eq!(tuned.sim, thesis.sim, "the recipe changes the learner, not the MDP");
         assert!(tuned.ppo.normalize_observations && !thesis.ppo.normalize_observations);
+        assert_eq!((tuned.train.n_envs, tuned.ppo.batch_size), (4, 60), "the recipe's keys win over the run's");
         assert_eq!(tuned.ppo.seed, 3);
         assert_eq!(tuned.ppo.total_timesteps, 6000);
         assert!(!recipe_overrides(TUNED_RECIPE_YAML).unwrap().is_empty());

@@ -224,7 +224,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    /// The thesis' printed matrices for the last element (DESIGN.md section 2), to 8 digits.
+    /// The thesis' printed matrices for the last element (docs/model.md), to 8 digits.
     #[test]
     fn thesis_matrices_of_the_last_element() {
         let rod = Rod::straight(&RodParams::thesis()).unwrap();

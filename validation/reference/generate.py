@@ -3,7 +3,7 @@
 
 PyElastica 0.3.3.post2 is used as a library: it builds the rod, does the
 time stepping, the fixed base and the damping.  The only model code in this
-file is the thesis tip actuation (DESIGN.md section 3) and the axial test
+file is the thesis tip actuation (docs/model.md, "Pneumatic actuation") and the axial test
 force, written as PyElastica forcing classes.
 
 Usage (from the repository root):
@@ -54,7 +54,7 @@ YOUNGS_MODULUS = EXP0_EA / AREA  # -> 50000.0 Pa
 DENSITY = EXP0_TOTAL_MASS / (AREA * LENGTH)  # -> 1040.5979 kg/m^3
 SHEAR_MODULUS = YOUNGS_MODULUS / 3.0  # G = E / (2 (1 + 0.5))
 
-# Pneumatic actuation (DESIGN.md section 3)
+# Pneumatic actuation (docs/model.md, "Pneumatic actuation")
 DU = 1e-5  # N added per simulation step per unit command
 FMAX = 0.6  # N, upper clamp of each actuator force
 RAMP_RATE = 0.06  # N/s, = DU / dt at n = 30, a = 0.05 (1e-5 / 1.6667e-4)
