@@ -14,6 +14,7 @@ use softrod::control::heldout::{self, Target};
 use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, InverseModel, InverseModelController, ModelKind};
 use softrod::control::jacobian::{JacobianController, JacobianParams, PROBE_STEPS};
 use softrod::control::lattice::ramp_plan;
+use softrod::control::newton::{NewtonController, NewtonParams};
 use softrod::control::optimum::{thesis_optimum, Budget, Cem, Objective};
 use softrod::control::plan::{evaluate_plan, Outcome};
 use softrod::control::{config_for, run_policy, stats, ControlError, Policy};
@@ -169,9 +170,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t = Instant::now();
         let o = run_on(&base, &set, || JacobianController::new(jp))?;
         rows.push(Row {
-            controller: "Jacobian (probe + Broyden)".to_string(),
+            controller: "Jacobian (probe + Broyden), previous".to_string(),
             set: name.into(),
             budget: format!("{PROBE_STEPS} probe steps/episode"),
+            outcomes: o,
+            wall: t.elapsed(),
+        });
+    }
+    let np = NewtonParams::default();
+    for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
+        let t = Instant::now();
+        let o = run_on(&base, &set, || NewtonController::new(np))?;
+        rows.push(Row {
+            controller: "Jacobian, settled secants (dx, dy, c) + Levenberg".to_string(),
+            set: name.into(),
+            budget: "4 probe steps + holds".into(),
             outcomes: o,
             wall: t.elapsed(),
         });
