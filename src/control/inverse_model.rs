@@ -278,3 +278,219 @@ mod tests {
         assert!(InverseModel::fit(ModelKind::Knn { k: 3 }, &samples[..5]).is_err());
     }
 }
+
+/// Weight of the common mode c in the distance between lattice coordinates (a unit of c moves
+/// the tip about half as far as a unit of dx or dy once the rod is bent, and ~0 at rest).
+pub const C_WEIGHT: f64 = 0.5;
+
+/// A forward model q = (dx, dy, c) -> tip by local linear regression on the nearest samples in
+/// q: tip ~ a + J (q - q0), fitted by least squares on the `neighbours` nearest samples with
+/// weights 1 / (1 + d). Inverted by damped Gauss-Newton on the model from the sample whose tip is
+/// nearest the target; its local J is what the closed-loop refinement steps with.
+pub struct LocalLinear {
+    pub neighbours: usize,
+    q: Vec<[f64; 3]>,
+    tips: Vec<V3>,
+}
+
+fn q_of(k: &Ramps) -> [f64; 3] {
+    let (dx, dy, c) = super::lattice::canonical_coords(k);
+    [dx as f64, dy as f64, c as f64]
+}
+
+impl LocalLinear {
+    pub fn fit(samples: &[Target], neighbours: usize) -> Result<Self, ControlError> {
+        if samples.len() < neighbours.max(8) {
+            return Err(ControlError::Input(format!("{} samples, need at least {}", samples.len(), neighbours.max(8))));
+        }
+        Ok(Self { neighbours: neighbours.max(8), q: samples.iter().map(|s| q_of(&s.k)).collect(), tips: samples.iter().map(|s| s.tip).collect() })
+    }
+
+    /// (predicted tip at q0, J in m per lattice step; columns dx, dy, c).
+    pub fn local(&self, q0: &[f64; 3]) -> (V3, [[f64; 3]; 3]) {
+        let d = |q: &[f64; 3]| ((q[0] - q0[0]).powi(2) + (q[1] - q0[1]).powi(2) + (C_WEIGHT * (q[2] - q0[2])).powi(2)).sqrt();
+        let mut idx: Vec<(f64, usize)> = self.q.iter().enumerate().map(|(i, q)| (d(q), i)).collect();
+        idx.select_nth_unstable_by(self.neighbours - 1, |a, b| a.0.total_cmp(&b.0));
+        idx.truncate(self.neighbours);
+        // Normal equations of [1, q - q0] -> tip (4 unknowns per output), a small ridge on J.
+        let mut m = [[0.0; 4]; 4];
+        let mut rhs = [[0.0; 3]; 4];
+        for &(dist, i) in &idx {
+            let w = 1.0 / (1.0 + dist);
+            let x = [1.0, self.q[i][0] - q0[0], self.q[i][1] - q0[1], self.q[i][2] - q0[2]];
+            for a in 0..4 {
+                for b in 0..4 {
+                    m[a][b] += w * x[a] * x[b];
+                }
+                for o in 0..3 {
+                    rhs[a][o] += w * x[a] * self.tips[i][o];
+                }
+            }
+        }
+        for (a, row) in m.iter_mut().enumerate().skip(1) {
+            row[a] += 1e-3;
+        }
+        let mut sol = [[0.0; 3]; 4];
+        for o in 0..3 {
+            let aug: Vec<Vec<f64>> = (0..4).map(|a| m[a].iter().copied().chain(std::iter::once(rhs[a][o])).collect()).collect();
+            if let Some(x) = solve4(aug) {
+                for a in 0..4 {
+                    sol[a][o] = x[a];
+                }
+            }
+        }
+        let tip = [sol[0][0], sol[0][1], sol[0][2]];
+        let j = std::array::from_fn(|r| std::array::from_fn(|c| sol[c + 1][r]));
+        (tip, j)
+    }
+
+    /// The coordinates the model predicts reach `target` (continuous; c >= 0).
+    pub fn invert(&self, target: V3) -> [f64; 3] {
+        let nearest = (0..self.tips.len())
+            .min_by(|&a, &b| super::plan::distance(self.tips[a], target).total_cmp(&super::plan::distance(self.tips[b], target)))
+            .unwrap_or(0);
+        let mut q = self.q[nearest];
+        for _ in 0..6 {
+            let (tip, j) = self.local(&q);
+            let e: V3 = std::array::from_fn(|k| target[k] - tip[k]);
+            let mut dq = super::newton::damped_step(&j, &e, &[true, true, true], 1e-2);
+            let inf = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if inf > 4.0 {
+                dq = dq.map(|v| v * 4.0 / inf);
+            }
+            q = [q[0] + dq[0], q[1] + dq[1], (q[2] + dq[2]).max(0.0)];
+        }
+        q
+    }
+
+    /// The lattice point near `q` (its 3 x 3 x 3 roundings) the model predicts nearest `target`.
+    pub fn round(&self, q: [f64; 3], target: V3) -> [i64; 3] {
+        let (tip, j) = self.local(&q);
+        let mut best = (f64::INFINITY, [0i64; 3]);
+        for ox in 0..2 {
+            for oy in 0..2 {
+                for oc in 0..2 {
+                    let g = [q[0].floor() as i64 + ox, q[1].floor() as i64 + oy, (q[2].floor() as i64 + oc).max(0)];
+                    let dq = [g[0] as f64 - q[0], g[1] as f64 - q[1], g[2] as f64 - q[2]];
+                    let p: V3 = std::array::from_fn(|r| tip[r] + (0..3).map(|c| j[r][c] * dq[c]).sum::<f64>());
+                    let err = super::plan::distance(p, target);
+                    if err < best.0 {
+                        best = (err, g);
+                    }
+                }
+            }
+        }
+        best.1
+    }
+}
+
+fn solve4(mut m: Vec<Vec<f64>>) -> Option<Vec<f64>> {
+    let n = m.len();
+    for c in 0..n {
+        let p = (c..n).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[p][c].abs() < 1e-300 {
+            return None;
+        }
+        m.swap(c, p);
+        for r in c + 1..n {
+            let k = m[r][c] / m[c][c];
+            for q in c..=n {
+                m[r][q] -= k * m[c][q];
+            }
+        }
+    }
+    let mut x = vec![0.0; n];
+    for r in (0..n).rev() {
+        let s: f64 = (r + 1..n).map(|q| m[r][q] * x[q]).sum();
+        x[r] = (m[r][n] - s) / m[r][r];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Plays the local-linear model in closed loop: drive to the predicted lattice point, hold
+/// `hold` steps, estimate the settled tip (Aitken, newton.rs), step by the model's local J on the
+/// measured miss (damped least squares, rounded to the best neighbour under the local model,
+/// taken if it predicts at least `min_gain` less error), repeat. After `late_step` moves are one
+/// lattice step per coordinate.
+pub struct RefineController<'a> {
+    pub model: &'a LocalLinear,
+    pub hold: usize,
+    pub min_gain: f64,
+    pub late_step: usize,
+    /// Closed-loop correction on (false: play the open-loop prediction only).
+    pub correction: bool,
+    target: V3,
+    goal: [i64; 3],
+    held: Option<usize>,
+    tips: Vec<V3>,
+    step: usize,
+}
+
+impl<'a> RefineController<'a> {
+    pub fn new(model: &'a LocalLinear, correction: bool) -> Self {
+        Self { model, hold: 4, min_gain: 0.2e-3, late_step: 50, correction, target: [0.0; 3], goal: [0; 3], held: None, tips: Vec::new(), step: 0 }
+    }
+}
+
+impl Policy for RefineController<'_> {
+    fn reset(&mut self, info: &Info) {
+        self.target = info.target;
+        self.goal = self.model.round(self.model.invert(info.target), info.target);
+        self.held = None;
+        self.tips = vec![info.tip];
+        self.step = 0;
+    }
+
+    fn act(&mut self, info: &Info) -> Action {
+        self.step += 1;
+        self.tips.push(info.tip);
+        let f = info.forces();
+        let k: Ramps = std::array::from_fn(|i| (f.get(i).copied().unwrap_or(0.0) / STEP_N).round().max(0.0) as u32);
+        let (dx, dy, c) = super::lattice::canonical_coords(&k);
+        let q = [dx, dy, c];
+        if q == self.goal {
+            self.held = Some(self.held.map_or(0, |h| h + 1));
+        } else {
+            self.held = None;
+        }
+        if self.correction && self.held.is_some_and(|h| h >= self.hold) {
+            if let Some(y) = super::newton::aitken(&self.tips[self.tips.len() - 3..]) {
+                let e: V3 = std::array::from_fn(|i| self.target[i] - y[i]);
+                let qf = [q[0] as f64, q[1] as f64, q[2] as f64];
+                let (_, j) = self.model.local(&qf);
+                let late = self.step >= self.late_step;
+                let mut dq = super::newton::damped_step(&j, &e, &[true, true, true], 1e-2);
+                let tr = if late { 1.0 } else { 6.0 };
+                let inf = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if inf > tr {
+                    dq = dq.map(|v| v * tr / inf);
+                }
+                let err = super::plan::distance(y, self.target);
+                let mut best = (err - self.min_gain, q);
+                for ox in -1..=1i64 {
+                    for oy in -1..=1i64 {
+                        for oc in -1..=1i64 {
+                            let d = [dq[0].round() as i64 + ox, dq[1].round() as i64 + oy, dq[2].round() as i64 + oc];
+                            if late && d.iter().any(|v| v.abs() > 1) {
+                                continue;
+                            }
+                            let g = [q[0] + d[0], q[1] + d[1], (q[2] + d[2]).clamp(0, 40)];
+                            let df = [(g[0] - q[0]) as f64, (g[1] - q[1]) as f64, (g[2] - q[2]) as f64];
+                            let p: V3 = std::array::from_fn(|r| (0..3).map(|cc| j[r][cc] * df[cc]).sum::<f64>());
+                            let r = super::plan::distance(e, p);
+                            if r < best.0 {
+                                best = (r, g);
+                            }
+                        }
+                    }
+                }
+                if best.1 != q {
+                    self.goal = best.1;
+                    self.held = None;
+                }
+            }
+        }
+        let g = from_coords(self.goal[0], self.goal[1], self.goal[2]).map(|v| f64::from(v) * STEP_N);
+        action_toward(f, &g)
+    }
+}
