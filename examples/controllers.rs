@@ -11,7 +11,7 @@
 
 use rayon::prelude::*;
 use softrod::control::heldout::{self, Target};
-use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, InverseModel, InverseModelController, ModelKind};
+use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, InverseModel, InverseModelController, LocalLinear, ModelKind, RefineController};
 use softrod::control::jacobian::{JacobianController, JacobianParams, PROBE_STEPS};
 use softrod::control::lattice::ramp_plan;
 use softrod::control::newton::{NewtonController, NewtonParams};
@@ -192,7 +192,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("jacobian done at {:.1} s", t_all.elapsed().as_secs_f64());
 
     // 3. Inverse model.
-    let n_train = if quick { 150 } else { 400 };
+    let n_train = if quick { 300 } else { 1200 };
     let t_data = Instant::now();
     let held_k: Vec<_> = held.iter().map(|t| t.k).collect();
     let ks = training_ramps(n_train, 2024, &held_k);
@@ -241,15 +241,48 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             best = Some((med, kind));
         }
     }
+    // The local-linear forward model (inverted by Gauss-Newton), same protocol.
+    {
+        let ll = LocalLinear::fit(&train, 12)?;
+        let errs: Vec<f64> = val
+            .par_iter()
+            .map(|s| {
+                let q = ll.round(ll.invert(s.tip), s.tip);
+                let k = softrod::control::lattice::from_coords(q[0], q[1], q[2]);
+                let cfg = config_for(&base, s.tip, 3)?;
+                Ok(evaluate_plan(&cfg, &ramp_plan(&k, 60))?.final_error())
+            })
+            .collect::<Result<_, ControlError>>()?;
+        println!(
+            "  local-linear forward model (12 neighbours), inverted: played tip error median {} p90 {} max {} mm",
+            mm(stats::median(&errs)),
+            mm(stats::quantile(&errs, 0.9)),
+            mm(stats::max(&errs))
+        );
+    }
     let (_, kind) = best.ok_or("no model")?;
     println!("  winner on validation: {}", kind.label());
     let model = InverseModel::fit(kind, &samples)?;
-    for correction in [false, true] {
+    for correction in [false] {
         for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
             let t = Instant::now();
             let o = run_on(&base, &set, || InverseModelController::new(&model, correction, 12))?;
             rows.push(Row {
                 controller: format!("inverse model, {}{}", kind.label(), if correction { " + miss correction" } else { "" }),
+                set: name.into(),
+                budget: format!("{} samples ({:.0} s to simulate)", samples.len(), data_wall.as_secs_f64()),
+                outcomes: o,
+                wall: t.elapsed(),
+            });
+        }
+    }
+    let ll = LocalLinear::fit(&samples, 12)?;
+    for correction in [false, true] {
+        for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
+            let t = Instant::now();
+            let o = run_on(&base, &set, || RefineController::new(&ll, correction))?;
+            rows.push(Row {
+                controller: format!("inverse model, local-linear forward model (12 nb){}", if correction { " + settled-miss refinement" } else { "" }),
                 set: name.into(),
                 budget: format!("{} samples ({:.0} s to simulate)", samples.len(), data_wall.as_secs_f64()),
                 outcomes: o,

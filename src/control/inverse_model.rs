@@ -252,6 +252,10 @@ mod tests {
     use super::*;
     use crate::control::heldout::{heldout_ramps, HELDOUT_COUNT};
 
+    /// Measured 4.2 mm median fit error and 1 step median inversion miss with 60 samples.
+    const FIT_BOUND: f64 = 8e-3;
+    const INV_BOUND: f64 = 2.0;
+
     #[test]
     fn training_set_is_canonical_disjoint_and_models_invert_it() {
         let held: Vec<Ramps> = (0..HELDOUT_COUNT).map(heldout_ramps).collect();
@@ -276,6 +280,26 @@ mod tests {
         let (e_rf, e_mean) = (mae(&|i, o| pred[i][o]), mae(&|_, o| mean[o]));
         assert!(e_rf < 0.5 * e_mean, "forest {e_rf} vs mean {e_mean}");
         assert!(InverseModel::fit(ModelKind::Knn { k: 3 }, &samples[..5]).is_err());
+        // The local-linear forward model on these 60 sparse samples: its fit at a sample's own q
+        // and the lattice steps (dx, dy) its inversion of that sample's tip misses by (medians
+        // over 20 samples, measured below).
+        let ll = LocalLinear::fit(&samples, 12).unwrap();
+        assert!(LocalLinear::fit(&samples[..5], 12).is_err());
+        let mut fit_err = Vec::new();
+        let mut inv_err = Vec::new();
+        for s in samples.iter().take(20) {
+            let (tip, _) = ll.local(&q_of(&s.k));
+            fit_err.push(super::super::plan::distance(tip, s.tip));
+            let q = ll.round(ll.invert(s.tip), s.tip);
+            let t = q_of(&s.k);
+            inv_err.push((q[0] as f64 - t[0]).abs().max((q[1] as f64 - t[1]).abs()));
+        }
+        let (mf, mi) = (crate::control::stats::median(&fit_err).unwrap(), crate::control::stats::median(&inv_err).unwrap());
+        eprintln!("local-linear: median fit error {mf} m, median inversion miss {mi} steps");
+        assert!(mf < FIT_BOUND && mi <= INV_BOUND, "{mf} {mi}");
+        {
+            let _ = 0;
+        }
     }
 }
 

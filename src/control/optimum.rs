@@ -202,6 +202,47 @@ impl Grid<'_> {
     }
 }
 
+/// The plan of the structured ramps (kx, ky) whose dominant axis is raised for `u` steps and then
+/// lowered for `d` steps (u - d net), the other axis as in the ramp.
+pub fn overshoot_plan(k: (i32, i32), u: i32, d: i32, steps: usize) -> Plan {
+    let mut p = ramp_plan(&axis_ramps(k.0, k.1), steps);
+    let (along_x, v) = if k.0.abs() >= k.1.abs() { (true, k.0) } else { (false, k.1) };
+    let act = match (along_x, v >= 0) {
+        (true, true) => 2,
+        (true, false) => 3,
+        (false, true) => 1,
+        (false, false) => 0,
+    };
+    for (t, a) in p.iter_mut().enumerate() {
+        let t = t as i32;
+        a[act] = if t < u { 1 } else if t < u + d { 2 } else { 0 };
+    }
+    p
+}
+
+/// Searches the overshoot family around the structured optimum k: u in |k|..=|k|+16, d in
+/// 0..=u-|k|+4 (all in parallel). Returns the best (plan, outcome) and the control steps used.
+fn overshoot(env: &Env, k: (i32, i32), obj: &Objective, steps: usize) -> Result<((Plan, Outcome), usize), ControlError> {
+    let m = k.0.abs().max(k.1.abs());
+    let cands: Vec<(i32, i32)> = (m..=m + 16).flat_map(|u| (0..=(u - m + 4)).map(move |d| (u, d))).filter(|&(u, d)| u - d >= 0 && u + d <= steps as i32).collect();
+    let outs: Vec<Result<(Plan, Outcome), ControlError>> = cands
+        .par_iter()
+        .map(|&(u, d)| {
+            let p = overshoot_plan(k, u, d, steps);
+            super::plan::evaluate_on(&mut env.clone(), &p).map(|o| (p, o))
+        })
+        .collect();
+    let mut best: Option<(Plan, Outcome)> = None;
+    for r in outs {
+        let r = r?;
+        if best.as_ref().is_none_or(|b| obj.cost(&r.1) < obj.cost(&b.1)) {
+            best = Some(r);
+        }
+    }
+    let best = best.ok_or_else(|| ControlError::Input("empty overshoot family".into()))?;
+    Ok((best, cands.len() * steps))
+}
+
 /// Greedy single-entry improvement of `inc` (module doc). Returns the improved rollout and the
 /// control steps simulated.
 pub fn greedy(inc: Rollout, obj: &Objective, passes: usize, max_steps: usize) -> Result<(Rollout, usize), ControlError> {
@@ -336,8 +377,12 @@ pub fn search(base: &Config, target: [f64; 3], objectives: &[Objective], budget:
         let k = grid.refine(obj)?;
         stages.push(Stage { name: "structured refine", cost: grid.best(obj).1, control_steps: grid.control_steps - before });
         let structured_outcome = grid.cache[&k].clone();
-        let inc = Rollout::new(&env, ramp_plan(&axis_ramps(k.0, k.1), steps))?;
-        let mut used = coarse_steps + (grid.control_steps - before) + steps;
+        // Overshoot family: the dominant axis raised u >= |k| steps, then lowered d steps.
+        let (plan0, o_steps) = overshoot(&env, k, obj, steps)?;
+        stages.push(Stage { name: "overshoot ramps", cost: obj.cost(&plan0.1), control_steps: o_steps });
+        let start = if obj.cost(&plan0.1) < obj.cost(&structured_outcome) { plan0.0 } else { ramp_plan(&axis_ramps(k.0, k.1), steps) };
+        let inc = Rollout::new(&env, start)?;
+        let mut used = coarse_steps + (grid.control_steps - before) + steps + o_steps;
         let (inc, g) = greedy(inc, obj, budget.greedy_passes, budget.greedy_steps)?;
         used += g;
         stages.push(Stage { name: "greedy", cost: obj.cost(&inc.outcome), control_steps: g });
@@ -382,6 +427,14 @@ pub fn thesis_optimum(base: &Config, budget: &Budget) -> Result<Vec<SearchResult
 mod tests {
     use super::*;
     use crate::rl::thesis_runs::TARGET_B;
+
+    #[test]
+    fn overshoot_plan_raises_then_lowers_the_dominant_axis() {
+        let p = overshoot_plan((3, -10), 12, 2, 20);
+        assert_eq!(p.len(), 20);
+        assert!(p[..12].iter().all(|a| a[0] == 1) && p[12..14].iter().all(|a| a[0] == 2) && p[14..].iter().all(|a| a[0] == 0));
+        assert!(p[..3].iter().all(|a| a[2] == 1) && p[3..].iter().all(|a| a[2] == 0));
+    }
 
     /// A small search on target B: the greedy stage can only improve the structured plan, and
     /// the structured plan is the known one, F3 raised for 20 steps (kx = 20, ky = 0).
