@@ -9,79 +9,16 @@
 //! data/heldout_targets.csv. --sweep: also print the Jacobian controller's lead sweep.
 //! --skip-optimum: leave out the (slow) optimum search.
 
-use rayon::prelude::*;
 use softrod::control::heldout::{self, Target};
-use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, InverseModel, InverseModelController, LocalLinear, ModelKind, RefineController};
-use softrod::control::jacobian::{JacobianController, JacobianParams, PROBE_STEPS};
-use softrod::control::lattice::ramp_plan;
-use softrod::control::newton::{NewtonController, NewtonParams};
-use softrod::control::optimum::{thesis_optimum, Budget, Cem, Objective};
-use softrod::control::plan::{evaluate_plan, Outcome};
-use softrod::control::{config_for, run_policy, stats, ControlError, Policy};
-use softrod::env::{Env, Reward, RewardScenario};
-use softrod::rl::thesis_runs::{TARGET_A, TARGET_B};
+use softrod::control::report::{baseline_report, ReportOptions};
 use softrod::Config;
-use std::time::{Duration, Instant};
-
-struct Row {
-    controller: String,
-    set: String,
-    outcomes: Vec<Outcome>,
-    budget: String,
-    wall: Duration,
-}
-
-fn mm(v: Option<f64>) -> String {
-    v.map_or("-".into(), |x| format!("{:.3}", x * 1e3))
-}
-
-fn row_line(r: &Row) -> String {
-    let errs: Vec<f64> = r.outcomes.iter().map(Outcome::final_error).collect();
-    let ret = |s| stats::mean(&r.outcomes.iter().map(|o| o.return_under(&Reward::thesis(s))).collect::<Vec<_>>());
-    let times: Vec<f64> = r.outcomes.iter().map(|o| o.time_to_near().map_or(f64::INFINITY, |t| t as f64)).collect();
-    let reached = times.iter().filter(|t| t.is_finite()).count();
-    let t_med = stats::median(&times).map_or("-".into(), |t| if t.is_finite() { format!("{t:.0}") } else { ">60".into() });
-    let f = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.3}"));
-    format!(
-        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} ({}/{}) | {} | {:.1} |",
-        r.controller,
-        r.set,
-        r.outcomes.len(),
-        mm(stats::median(&errs)),
-        mm(stats::quantile(&errs, 0.9)),
-        mm(stats::max(&errs)),
-        f(ret(RewardScenario::Distance)),
-        f(ret(RewardScenario::Progress)),
-        f(ret(RewardScenario::SettleBonus)),
-        t_med,
-        reached,
-        r.outcomes.len(),
-        r.budget,
-        r.wall.as_secs_f64()
-    )
-}
-
-/// Plays a policy made by `make` on each target (in parallel, collected by index).
-fn run_on<P: Policy>(base: &Config, targets: &[[f64; 3]], make: impl Fn() -> P + Sync) -> Result<Vec<Outcome>, ControlError> {
-    targets
-        .par_iter()
-        .map(|&t| {
-            let mut env = Env::new(&config_for(base, t, 3)?)?;
-            let mut p = make();
-            Ok(run_policy(&mut env, &mut p)?.0)
-        })
-        .collect()
-}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let quick = args.iter().any(|a| a == "--quick");
+    let flag = |f: &str| args.iter().any(|a| a == f);
     let base = Config::thesis();
-    let t_all = Instant::now();
     println!("threads: {}", rayon::current_num_threads());
-
-    // Held-out targets.
-    let held: Vec<Target> = if args.iter().any(|a| a == "--write-heldout") || !heldout::default_path().exists() {
+    let held: Vec<Target> = if flag("--write-heldout") || !heldout::default_path().exists() {
         let h = heldout::generate(&base)?;
         if let Some(d) = heldout::default_path().parent() {
             std::fs::create_dir_all(d)?;
@@ -92,222 +29,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         heldout::load_default()?
     };
-    let held_tips: Vec<[f64; 3]> = held.iter().map(|t| t.tip).collect();
-    let thesis = [("A", TARGET_A), ("B", TARGET_B)];
-    let mut rows: Vec<Row> = Vec::new();
-
-    // 1. Optimum search.
-    let t0 = Instant::now();
-    let budget = if quick {
-        Budget { coarse_step: 15, max_ramp: 60, greedy_passes: 1, greedy_steps: 100 * 60, cem: None }
-    } else {
-        Budget {
-            coarse_step: 10,
-            max_ramp: 60,
-            greedy_passes: 2,
-            greedy_steps: 300 * 60,
-            cem: Some(Cem { iterations: 2, population: 16, elites: 4, keep_probability: 0.97, smoothing: 0.7, seed: 1 }),
-        }
-    };
-    let skip_optimum = args.iter().any(|a| a == "--skip-optimum");
-    let results = if skip_optimum { Vec::new() } else { thesis_optimum(&base, &budget)? };
-    println!("optimum search: {:.1} s", t0.elapsed().as_secs_f64());
-    for r in &results {
-        let set = if r.target == TARGET_A { "A" } else { "B" };
-        let stages: Vec<String> = r.stages.iter().map(|s| format!("{} {:.4e} ({} steps)", s.name, s.cost, s.control_steps)).collect();
-        println!(
-            "  target {set} {}: structured (kx, ky) = {:?} d_T {:.4} mm; best d_T {:.4} mm, return s{} {:.4}; {}",
-            r.objective.label(),
-            r.structured,
-            r.structured_outcome.final_error() * 1e3,
-            r.best.final_error() * 1e3,
-            match r.objective {
-                Objective::Return { scenario, .. } => scenario,
-                Objective::FinalError => 3,
-            },
-            match r.objective {
-                Objective::Return { reward, .. } => r.best.return_under(&reward),
-                Objective::FinalError => r.best.return_under(&Reward::thesis(RewardScenario::SettleBonus)),
-            },
-            stages.join(", ")
-        );
-        rows.push(Row {
-            controller: format!("optimum, structured ramps ({})", r.objective.label()),
-            set: set.into(),
-            outcomes: vec![r.structured_outcome.clone()],
-            budget: "(in the row below)".into(),
-            wall: Duration::ZERO,
-        });
-        rows.push(Row {
-            controller: format!("optimum, + greedy{} ({})", if budget.cem.is_some() { " + CEM" } else { "" }, r.objective.label()),
-            set: set.into(),
-            outcomes: vec![r.best.clone()],
-            budget: format!("{:.0} episodes", r.episodes()),
-            wall: r.wall,
-        });
-    }
-
-    // 2. Jacobian controller.
-    if args.iter().any(|a| a == "--sweep") {
-        for lead in [None, Some(0.0), Some(3.0), Some(6.0)] {
-            for broyden in [false, true] {
-                let p = JacobianParams { lead, broyden, ..Default::default() };
-                let o = run_on(&base, &held_tips[..40], || JacobianController::new(p))?;
-                let e: Vec<f64> = o.iter().map(Outcome::final_error).collect();
-                let b = run_on(&base, &[TARGET_A, TARGET_B], || JacobianController::new(p))?;
-                println!(
-                    "  jacobian lead {lead:?} broyden {broyden}: held-out[..40] median {} p90 {} mm; A {} B {} mm",
-                    mm(stats::median(&e)),
-                    mm(stats::quantile(&e, 0.9)),
-                    mm(Some(b[0].final_error())),
-                    mm(Some(b[1].final_error()))
-                );
-            }
-        }
-    }
-    let jp = JacobianParams::default();
-    for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
-        let t = Instant::now();
-        let o = run_on(&base, &set, || JacobianController::new(jp))?;
-        rows.push(Row {
-            controller: "Jacobian (probe + Broyden), previous".to_string(),
-            set: name.into(),
-            budget: format!("{PROBE_STEPS} probe steps/episode"),
-            outcomes: o,
-            wall: t.elapsed(),
-        });
-    }
-    let np = NewtonParams::default();
-    for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
-        let t = Instant::now();
-        let o = run_on(&base, &set, || NewtonController::new(np))?;
-        rows.push(Row {
-            controller: "Jacobian, settled secants (dx, dy, c) + Levenberg".to_string(),
-            set: name.into(),
-            budget: "4 probe steps + holds".into(),
-            outcomes: o,
-            wall: t.elapsed(),
-        });
-    }
-    println!("jacobian done at {:.1} s", t_all.elapsed().as_secs_f64());
-
-    // 3. Inverse model.
-    let n_train = if quick { 300 } else { 1200 };
-    let t_data = Instant::now();
-    let held_k: Vec<_> = held.iter().map(|t| t.k).collect();
-    let ks = training_ramps(n_train, 2024, &held_k);
-    check_disjoint(&ks, &held)?;
-    let samples = make_samples(&base, &ks)?;
-    let data_wall = t_data.elapsed();
-    println!("inverse-model data: {} samples in {:.1} s", samples.len(), data_wall.as_secs_f64());
-    let (train, val): (Vec<(usize, &Target)>, Vec<(usize, &Target)>) = samples.iter().enumerate().partition(|(i, _)| i % 5 != 4);
-    let train: Vec<Target> = train.into_iter().map(|(_, s)| *s).collect();
-    let val: Vec<Target> = val.into_iter().map(|(_, s)| *s).collect();
-    let kinds = [ModelKind::Knn { k: 4 }, ModelKind::RandomForest { trees: 100 }, ModelKind::Ridge { degree: 2 }, ModelKind::Ridge { degree: 3 }];
-    let mut best: Option<(f64, ModelKind)> = None;
-    for kind in kinds {
-        let t = Instant::now();
-        let m = InverseModel::fit(kind, &train)?;
-        let fit_wall = t.elapsed();
-        let pred = m.predict(&val.iter().map(|s| s.tip).collect::<Vec<_>>())?;
-        let rmse: Vec<f64> = (0..3)
-            .map(|o| {
-                (val.iter().zip(&pred).map(|(s, p)| (p[o] - softrod::control::lattice::moment_sum(&s.k)[o]).powi(2)).sum::<f64>() / val.len() as f64).sqrt()
-            })
-            .collect();
-        // Played open loop (ramp to the rounded prediction): the tip error that matters.
-        let errs: Vec<f64> = val
-            .par_iter()
-            .map(|s| {
-                let k = m.predict_ramps(s.tip)?;
-                let cfg = config_for(&base, s.tip, 3)?;
-                Ok(evaluate_plan(&cfg, &ramp_plan(&k, 60))?.final_error())
-            })
-            .collect::<Result<_, ControlError>>()?;
-        let med = stats::median(&errs).unwrap_or(f64::INFINITY);
-        println!(
-            "  {}: validation ({} tips) force RMSE (F3-F4, F2-F1, sum) = ({:.4}, {:.4}, {:.4}) N; played tip error median {} p90 {} max {} mm; fit {:.2} s",
-            kind.label(),
-            val.len(),
-            rmse[0],
-            rmse[1],
-            rmse[2],
-            mm(Some(med)),
-            mm(stats::quantile(&errs, 0.9)),
-            mm(stats::max(&errs)),
-            fit_wall.as_secs_f64()
-        );
-        if best.is_none_or(|(b, _)| med < b) {
-            best = Some((med, kind));
-        }
-    }
-    // The local-linear forward model (inverted by Gauss-Newton), same protocol.
-    {
-        let ll = LocalLinear::fit(&train, 12)?;
-        let errs: Vec<f64> = val
-            .par_iter()
-            .map(|s| {
-                let q = ll.round(ll.invert(s.tip), s.tip);
-                let k = softrod::control::lattice::from_coords(q[0], q[1], q[2]);
-                let cfg = config_for(&base, s.tip, 3)?;
-                Ok(evaluate_plan(&cfg, &ramp_plan(&k, 60))?.final_error())
-            })
-            .collect::<Result<_, ControlError>>()?;
-        println!(
-            "  local-linear forward model (12 neighbours), inverted: played tip error median {} p90 {} max {} mm",
-            mm(stats::median(&errs)),
-            mm(stats::quantile(&errs, 0.9)),
-            mm(stats::max(&errs))
-        );
-    }
-    let (_, kind) = best.ok_or("no model")?;
-    println!("  winner on validation: {}", kind.label());
-    let model = InverseModel::fit(kind, &samples)?;
-    for correction in [false] {
-        for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
-            let t = Instant::now();
-            let o = run_on(&base, &set, || InverseModelController::new(&model, correction, 12))?;
-            rows.push(Row {
-                controller: format!("inverse model, {}{}", kind.label(), if correction { " + miss correction" } else { "" }),
-                set: name.into(),
-                budget: format!("{} samples ({:.0} s to simulate)", samples.len(), data_wall.as_secs_f64()),
-                outcomes: o,
-                wall: t.elapsed(),
-            });
-        }
-    }
-    let ll = LocalLinear::fit(&samples, 12)?;
-    for correction in [false, true] {
-        for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
-            let t = Instant::now();
-            let o = run_on(&base, &set, || RefineController::new(&ll, correction))?;
-            rows.push(Row {
-                controller: format!("inverse model, local-linear forward model (12 nb){}", if correction { " + settled-miss refinement" } else { "" }),
-                set: name.into(),
-                budget: format!("{} samples ({:.0} s to simulate)", samples.len(), data_wall.as_secs_f64()),
-                outcomes: o,
-                wall: t.elapsed(),
-            });
-        }
-    }
-    let _ = thesis;
-
-    let mut table = String::new();
-    table.push_str("| controller | targets | n | final error median (mm) | p90 (mm) | max (mm) | return s1 (mean) | return s2 (mean) | return s3 (mean) | time to 1 mm, median steps (reached) | data / budget | wall (s) |\n");
-    table.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for r in &rows {
-        table.push_str(&row_line(r));
-        table.push('\n');
-    }
-    println!("\n{table}");
-    println!("total wall time {:.1} s", t_all.elapsed().as_secs_f64());
+    let o = ReportOptions { quick: flag("--quick"), skip_optimum: flag("--skip-optimum"), sweep: flag("--sweep") };
+    let r = baseline_report(&base, &held, o, &mut |line| println!("{line}"))?;
+    println!("\n{}", r.table);
+    println!("total wall time {:.1} s", r.wall.as_secs_f64());
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("report/controllers.md");
     let doc = format!(
         "# Controller baselines\n\nGenerated by `cargo run --release --example controllers` ({} threads, total {:.0} s{}).\n\
-         Returns are recomputed from each trajectory under the thesis rewards (scenarios 1, 2, 3).\n\n{table}",
+         Returns are recomputed from each trajectory under the thesis rewards (scenarios 1, 2, 3).\n\n{}",
         rayon::current_num_threads(),
-        t_all.elapsed().as_secs_f64(),
-        if quick { ", --quick" } else { "" }
+        r.wall.as_secs_f64(),
+        if o.quick { ", --quick" } else { "" },
+        r.table
     );
     std::fs::write(&path, doc)?;
     println!("wrote {}", path.display());

@@ -1,16 +1,15 @@
-//! Reproduces the thesis' experiments and writes `report/REPORT.md` (thesis vs softrod).
+//! Reproduces the thesis and writes `report/REPORT.md` (thesis vs softrod) with figures.
 //!
-//!     cargo run --release --example reproduce_thesis [-- --quick] [--only NAME,...] [--out DIR]
-//!         [--seeds K] [--threads N]
+//!     cargo run --release --example reproduce_thesis [-- --quick] [--no-rl] [--only NAME,...]
+//!         [--out DIR] [--seeds K] [--threads N]
 //!
 //! Stages (names for --only): `axial` (45 Pa, appendix A), `dt` (time-step sweep), `damping`
 //! (damping sweep), `single` (single action, figure 4.2), `open_loop` (raise F3 x 20, keep: distance
-//! to run 4's target), `ramp` (chapter 3 ramp), `flex`
-//! (n = 30/40/50): these run by default (about 3 s). The seven PPO runs of the thesis, `1`, `2`,
-//! `3`, `1B`, `2B`, `3B`, `4` (12000 episodes in all, 9 minutes on 2 cores; the runs go in
-//! parallel on the rayon pool), run with `--ppo` or when named in `--only`.
-//! `--quick` shortens every stage (PPO runs: 3 episodes each) as a smoke test.
-
+//! to run 4's target), `ramp` (chapter 3 ramp), `flex` (n = 30/40/50): a few seconds together.
+//! Then the seven PPO runs of the thesis, `1`, `2`, `3`, `1B`, `2B`, `3B`, `4`, each with the
+//! thesis-exact and the tuned recipe (24000 episodes; the runs go in parallel on the rayon pool),
+//! and `controllers` (the optimum search, Jacobian and inverse-model baselines, one figure per
+//! target). `--no-rl` skips the PPO runs, `--quick` shortens every stage as a smoke test.
 use softrod::report::{Figure, Series};
 use softrod::{Config, Simulation};
 use std::fmt::Write as _;
@@ -43,7 +42,7 @@ fn parse_args() -> Result<Options, String> {
             }
             "--threads" => o.threads = value("--threads")?.parse().map_err(|_| "--threads: an integer".to_string())?,
             "--help" | "-h" => {
-                println!("{}", include_str!("reproduce_thesis.rs").lines().take(13).map(|l| l.trim_start_matches("//!")).collect::<Vec<_>>().join("\n"));
+                println!("{}", include_str!("reproduce_thesis.rs").lines().take(12).map(|l| l.trim_start_matches("//!")).collect::<Vec<_>>().join("\n"));
                 std::process::exit(0);
             }
             other => return Err(format!("unknown option `{other}` (see --help)")),
@@ -256,13 +255,13 @@ impl Tally {
         use std::io::IsTerminal;
         use std::sync::atomic::Ordering;
         let done = self.done.fetch_add(episodes, Ordering::SeqCst) + episodes;
-        let mut last = self.last_print.lock().unwrap();
+        let mut last = self.last_print.lock().unwrap_or_else(|e| e.into_inner());
         let terminal = std::io::stderr().is_terminal();
         if last.elapsed().as_secs_f64() < if terminal { 1.0 } else { 30.0 } && done < self.total {
             return;
         }
         *last = Instant::now();
-        let frac = done as f64 / self.total.max(1) as f64;
+        let frac = (done as f64 / self.total.max(1) as f64).min(1.0);
         let el = self.start.elapsed().as_secs_f64();
         let eta = if frac > 0.0 { el * (1.0 - frac) / frac } else { 0.0 };
         let bar: String = "#".repeat((frac * 30.0) as usize) + &".".repeat(30 - (frac * 30.0) as usize);
@@ -339,7 +338,15 @@ fn ppo_stage(o: &Options, runs: &[&'static PpoRun], rows: &mut Vec<Row>) -> Vec<
         .collect();
     // Longest runs first, one job per task, so the threads finish together.
     jobs.sort_by_key(|(r, _, _)| std::cmp::Reverse(r.episodes));
-    let total = jobs.iter().map(|(r, _, _)| if o.quick { 3 } else { r.episodes }).sum();
+    // Episodes each job will run: whole updates of n_steps on every env.
+    let total = jobs
+        .iter()
+        .filter_map(|(r, k, s)| r.train_config_with(*k, *s, Some(if o.quick { 3 } else { r.episodes })).ok())
+        .map(|c| {
+            let per_update = (c.ppo.n_steps * c.train.n_envs) as u64;
+            c.ppo.total_timesteps.div_ceil(per_update) * per_update / c.sim.env.max_episode_steps.max(1)
+        })
+        .sum();
     eprintln!("[PPO] {} training runs ({total} episodes) on {} threads", jobs.len(), rayon::current_num_threads());
     let tally = Tally { done: 0.into(), total, start: Instant::now(), last_print: std::sync::Mutex::new(Instant::now()) };
     let results: Vec<Result<PpoResult, String>> = jobs.par_iter().with_max_len(1).map(|(r, k, s)| ppo_run(o, r, *k, *s, &tally)).collect();
@@ -372,6 +379,58 @@ fn ppo_stage(o: &Options, runs: &[&'static PpoRun], rows: &mut Vec<Row>) -> Vec<
         rows.push(row(&experiment, "wall time of training + evaluation (first seed)", "", format!("{:.0} s", mine[0].wall_s), String::new()));
     }
     by_run
+}
+
+/// The controller comparison: the optimum search, the Jacobian and inverse-model baselines
+/// (`softrod::control::report`, the same code as `examples/controllers.rs`), and one figure per
+/// thesis target with every controller's position error against time, PPO included.
+fn controllers_stage(o: &Options, ppo: &[PpoSummary], md: &mut String) {
+    use softrod::control::optimum::Objective;
+    use softrod::control::report::{baseline_report, ReportOptions};
+    use softrod::control::{error_trajectories, heldout};
+    let base = Config::thesis();
+    let held = match heldout::load_default() {
+        Ok(h) => h,
+        Err(e) => {
+            eprintln!("[controllers] skipped: {e}");
+            return;
+        }
+    };
+    let t = Instant::now();
+    let opts = ReportOptions { quick: o.quick, skip_optimum: o.quick, ..Default::default() };
+    let r = match baseline_report(&base, &held, opts, &mut |line| eprintln!("[controllers] {}", line.trim_start())) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("[controllers] failed: {e}");
+            return;
+        }
+    };
+    writeln!(md, "\n## Controllers\n\nThe optimum (a search over action sequences with the simulator as the model: an upper bound, not model-free), a Jacobian controller and inverse models (tip measurements and their own forces only), on the thesis targets A = [0, -83.6, 46.2] mm and B = [59.2, 0, 78.3] mm and the 100 held-out targets of `data/heldout_targets.csv` ({:.0} s). Returns are recomputed from each trajectory under the three thesis rewards.\n\n{}", r.wall.as_secs_f64(), r.table).unwrap();
+    for (name, target, run) in [("A", softrod::rl::TARGET_A, "1"), ("B", softrod::rl::TARGET_B, "4")] {
+        let mut fig = Figure::new(format!("Target {name}: position error of each controller"), "time (s)", "tip error (mm)");
+        let dt = base.dt() * base.actuation.steps_per_control as f64;
+        if let Some(best) = r.optimum.iter().find(|x| x.target == target && x.objective == Objective::FinalError) {
+            let mut pts = vec![(0.0, best.best.initial_error * 1e3)];
+            pts.extend(best.best.errors.iter().enumerate().map(|(i, d)| ((i + 1) as f64 * dt, d * 1e3)));
+            fig = fig.with(Series::line("optimum (final-error search)", pts));
+        }
+        if let Ok(curves) = error_trajectories(&base, target, Some(&r.local_linear)) {
+            for c in curves {
+                fig = fig.with(Series::line(&c.controller, c.points.iter().map(|(t, d)| (*t, d * 1e3)).collect()));
+            }
+        }
+        for p in ppo.iter().filter(|p| p.run.name == run) {
+            if let Some(first) = p.results.first() {
+                fig = fig.with(Series::line(&format!("PPO run {run}, {} recipe (first seed)", p.recipe.name()), first.error_curve.clone()));
+            }
+        }
+        let file = format!("controllers_target_{name}.png");
+        if let Err(e) = fig.save_png(format!("{}/{file}", o.out)) {
+            eprintln!("warning: figure {file}: {e}");
+        }
+        writeln!(md, "\n![target {name}]({file})").unwrap();
+    }
+    eprintln!("[controllers] {:.0} s", t.elapsed().as_secs_f64());
 }
 
 fn main() {
@@ -414,11 +473,16 @@ fn main() {
             None => !o.no_rl,
         })
         .collect();
+    let mut summaries = Vec::new();
     if !ppo_runs.is_empty() {
         let t = Instant::now();
         eprintln!("[PPO] runs {}", ppo_runs.iter().map(|r| r.name).collect::<Vec<_>>().join(", "));
-        let _summaries = ppo_stage(&o, &ppo_runs, &mut rows);
+        summaries = ppo_stage(&o, &ppo_runs, &mut rows);
         eprintln!("[PPO] {:.0} s", t.elapsed().as_secs_f64());
+    }
+    let mut controllers_md = String::new();
+    if o.only.as_ref().is_none_or(|only| only.iter().any(|x| x == "controllers")) {
+        controllers_stage(&o, &summaries, &mut controllers_md);
     }
     std::fs::create_dir_all(&o.out).expect("create the output directory");
     let mut md = String::new();
@@ -430,6 +494,7 @@ fn main() {
     for r in &rows {
         writeln!(md, "| {} | {} | {} | {} | {} |", r.experiment, r.quantity, r.thesis, r.softrod, r.difference).unwrap();
     }
+    md.push_str(&controllers_md);
     let path = format!("{}/REPORT.md", o.out);
     std::fs::write(&path, &md).expect("write the report");
     println!("{md}");

@@ -15,6 +15,7 @@ pub mod lattice;
 pub mod newton;
 pub mod optimum;
 pub mod plan;
+pub mod report;
 pub mod stats;
 
 pub use error::ControlError;

@@ -20,17 +20,18 @@ fn improvement_check(seed: u64) -> (f64, f64) {
     (last - first, margin)
 }
 
-/// Seed 0, the seed of the report's runs. (Seeds 0, 1, 2 gain 2.8, 2.4, 2.7 against margins
-/// of 0.6-0.8; seed 3 does not learn, see below, so the test pins a seed rather than sampling.)
+/// Seed 0, the seed of the report's runs. In the default (fused) arithmetic seeds 0-4 gain 3.24,
+/// 3.64, 2.56, 3.79 and 3.14 against margins of 0.62, 0.39, 0.71, 0.25 and 0.56 (all five learn;
+/// in PyElastica's arithmetic seed 3 did not), so the test pins a seed rather than sampling.
 #[test]
 fn run1_mean_return_improves_beyond_chance() {
     let (gain, margin) = improvement_check(0);
     assert!(Check::at_least("run 1 (seed 0): mean return last 100 - first 100", gain, margin).pass);
 }
 
-/// The spread of the improvement over seeds (slow: ~5 min). Not every seed learns: seed 3's
-/// policy drifts away from the target from the first episodes (mean return -6.0 -> -5.9,
-/// final policy 96 mm away) and stays there; the test asserts that most seeds learn.
+/// The spread of the improvement over seeds (slow: ~5 min). Not every seed need learn (in
+/// PyElastica's arithmetic seed 3's policy drifted away from the target and stayed there); the
+/// test asserts that most seeds learn.
 #[test]
 #[ignore]
 fn run1_improvement_over_five_seeds() {

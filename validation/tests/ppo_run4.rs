@@ -1,18 +1,15 @@
-//! Thesis run 4 (scenario 3 reward, target [0.0592, 0, 0.0783], batch 15, n_steps 60, 6000
-//! episodes) trained from scratch; the thesis' best result is its deterministic policy ending
-//! 0.3 mm from the target.
+//! Thesis run 4 (scenario 3 reward, target [0.0592, 0, 0.0783] m, 6000 episodes) trained from
+//! scratch; the thesis' best result is its deterministic policy ending 0.3 mm from the target.
 //!
-//! Not reproduced (strictly): over 107 seeds (0-106) of the current code (`report/run4_seeds/SUMMARY.md`)
-//! the best deterministic policy, seed 5's, ends 0.3056 mm from the target - over the 0.3 mm bound
-//! by 6 um - the next, seed 52's, 0.3455 mm, and none within it (the thesis reports one run).
-//! The policies that get close do not settle; they dither by one force increment around the target (seed 5: 0.21-1.13 mm over the
-//! last 30 control steps), so the final error is a sample of that dither. The model can get there
-//! (`run4_target_is_reachable_within_0_3_mm`). The 0.3 mm test is therefore ignored; it pins the
-//! best seed found and states the thesis' claim, so it turns into a CI gate (remove the `ignore`)
-//! the day a seed or a fix reaches it. Any change of the step's or PPO's round-off sends training
-//! elsewhere: re-run `scripts/run4_seeds.sh` and re-pin.
-//! Run it with `cargo test --release -p validation --test ppo_run4 -- --ignored --nocapture`
-//! (about 5-6 minutes on one core here: 315 s of training on 2026-12-13, 0.30556 mm as before).
+//! The thesis-exact recipe (SB3 defaults, n_steps 60, batch 15) does not get there: 0 of 107 seeds
+//! in PyElastica's arithmetic (best 0.3056 mm, median 5.32 mm, `report/run4_seeds/SUMMARY.md`);
+//! in the default (fused) arithmetic seeds 0 and 1 end 4.71 and 1.47 mm away. The tuned recipe
+//! (`configs/ppo_tuned.yaml`: normalised observations, learning rate and clip range decayed
+//! linearly to 0, 4 environments per update, minibatch 60) ends, over seeds 0-4 of the default
+//! arithmetic, 0.099, 0.254, 0.574, 0.090 and 1.238 mm away: 3 of 5 within 0.3 mm with the final
+//! policy (and 5 of 5 with best-snapshot selection, which picks on the test episode itself, so the
+//! gate does not use it). See docs/training.md. The gate pins seed 0 (0.099 mm, return +0.024).
+//! About 4-8 minutes on 2 cores.
 
 use softrod::rl::thesis_run;
 use softrod::{Config, Simulation};
