@@ -357,7 +357,7 @@ impl LocalLinear {
         let mut sol = [[0.0; 3]; 4];
         for o in 0..3 {
             let aug: Vec<Vec<f64>> = (0..4).map(|a| m[a].iter().copied().chain(std::iter::once(rhs[a][o])).collect()).collect();
-            if let Some(x) = solve4(aug) {
+            if let Some(x) = super::linalg::solve_finite(aug) {
                 for a in 0..4 {
                     sol[a][o] = x[a];
                 }
@@ -408,28 +408,6 @@ impl LocalLinear {
     }
 }
 
-fn solve4(mut m: Vec<Vec<f64>>) -> Option<Vec<f64>> {
-    let n = m.len();
-    for c in 0..n {
-        let p = (c..n).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
-        if m[p][c].abs() < 1e-300 {
-            return None;
-        }
-        m.swap(c, p);
-        for r in c + 1..n {
-            let k = m[r][c] / m[c][c];
-            for q in c..=n {
-                m[r][q] -= k * m[c][q];
-            }
-        }
-    }
-    let mut x = vec![0.0; n];
-    for r in (0..n).rev() {
-        let s: f64 = (r + 1..n).map(|q| m[r][q] * x[q]).sum();
-        x[r] = (m[r][n] - s) / m[r][r];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
-}
 
 /// Plays the local-linear model in closed loop: drive to the predicted lattice point, hold
 /// `hold` steps, estimate the settled tip (Aitken, newton.rs), step by the model's local J on the

@@ -163,7 +163,7 @@ pub fn constrained_step(j: &[[f64; ACTUATORS]; 3], f: &[f64; ACTUATORS], e: V3, 
                 }
                 m[a][n] = (0..3).map(|k| j[k][ia] * r[k]).sum();
             }
-            sol = solve(m).unwrap_or(sol);
+            sol = super::linalg::solve_finite(m).unwrap_or(sol);
         }
         for (a, &i) in free.iter().enumerate() {
             df[i] = sol[a];
@@ -194,29 +194,6 @@ pub fn constrained_step(j: &[[f64; ACTUATORS]; 3], f: &[f64; ACTUATORS], e: V3, 
     df
 }
 
-/// Gaussian elimination with partial pivoting of an n x (n+1) augmented matrix.
-fn solve(mut m: Vec<Vec<f64>>) -> Option<Vec<f64>> {
-    let n = m.len();
-    for c in 0..n {
-        let p = (c..n).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
-        if m[p][c].abs() < 1e-300 {
-            return None;
-        }
-        m.swap(c, p);
-        for r in c + 1..n {
-            let k = m[r][c] / m[c][c];
-            for q in c..=n {
-                m[r][q] -= k * m[c][q];
-            }
-        }
-    }
-    let mut x = vec![0.0; n];
-    for r in (0..n).rev() {
-        let s: f64 = (r + 1..n).map(|q| m[r][q] * x[q]).sum();
-        x[r] = (m[r][n] - s) / m[r][r];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
-}
 
 impl Policy for JacobianController {
     fn reset(&mut self, info: &Info) {

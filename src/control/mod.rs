@@ -12,6 +12,7 @@ pub mod heldout;
 pub mod inverse_model;
 pub mod jacobian;
 pub mod lattice;
+pub mod linalg;
 pub mod newton;
 pub mod optimum;
 pub mod plan;

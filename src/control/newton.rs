@@ -128,32 +128,16 @@ pub fn damped_step(j: &[[f64; 3]; 3], e: &V3, use_cols: &[bool; 3], damping: f64
     }
     let scale = cols.iter().map(|&c| (0..3).map(|r| j[r][c] * j[r][c]).sum::<f64>()).sum::<f64>() / n as f64;
     let lambda = damping * scale + 1e-30;
-    let mut m = [[0.0; 4]; 3];
+    let mut m = vec![vec![0.0; n + 1]; n];
     for (a, &ca) in cols.iter().enumerate() {
         for (b, &cb) in cols.iter().enumerate() {
             m[a][b] = (0..3).map(|r| j[r][ca] * j[r][cb]).sum::<f64>() + if a == b { lambda } else { 0.0 };
         }
         m[a][n] = (0..3).map(|r| j[r][ca] * e[r]).sum();
     }
-    // Gaussian elimination with partial pivoting on the n x (n+1) block.
-    for c in 0..n {
-        let p = (c..n).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs())).unwrap_or(c);
-        if m[p][c].abs() < 1e-300 {
-            return out;
-        }
-        m.swap(c, p);
-        for r in c + 1..n {
-            let k = m[r][c] / m[c][c];
-            for q in c..=n {
-                m[r][q] -= k * m[c][q];
-            }
-        }
-    }
-    let mut x = [0.0; 3];
-    for r in (0..n).rev() {
-        let s: f64 = (r + 1..n).map(|q| m[r][q] * x[q]).sum();
-        x[r] = (m[r][n] - s) / m[r][r];
-    }
+    let Some(x) = super::linalg::solve_augmented(m) else {
+        return out;
+    };
     for (a, &c) in cols.iter().enumerate() {
         out[c] = if x[a].is_finite() { x[a] } else { 0.0 };
     }
