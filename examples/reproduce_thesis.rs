@@ -368,7 +368,9 @@ fn ppo_stage(o: &Options, runs: &[&'static PpoRun], rows: &mut Vec<Row>) -> Vec<
         tips.sort_by(f64::total_cmp);
         let median = tips[tips.len() / 2];
         let spread = if tips.len() > 1 { format!(" (min {:.2}, max {:.2}, {} seeds)", tips[0], tips[tips.len() - 1], tips.len()) } else { String::new() };
-        let label = format!("{} recipe: scenario {}, batch {}, {} episodes{}", p.recipe.name(), run.scenario, run.batch, if o.quick { 3 } else { run.episodes }, if o.quick { " (quick)" } else { "" });
+        // The tuned recipe sets its own batch size (and n_envs), so runs 1B-3B are one run there.
+        let batch = run.train_config_with(p.recipe, 0, None).map_or(run.batch, |c| c.ppo.batch_size);
+        let label = format!("{} recipe: scenario {}, batch {batch}, {} episodes{}", p.recipe.name(), run.scenario, if o.quick { 3 } else { run.episodes }, if o.quick { " (quick)" } else { "" });
         let experiment = format!("PPO run {} ({})", run.name, p.recipe.name());
         rows.push(row(&experiment, &format!("final tip error, {label}"), &format!("{} mm", run.thesis_tip_mm), format!("{median:.2} mm{spread}"), format!("{:+.2} mm", median - run.thesis_tip_mm)));
         let ret = mine[0].ret;
