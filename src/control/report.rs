@@ -88,6 +88,23 @@ fn run_on<P: Policy>(base: &Config, targets: &[[f64; 3]], make: impl Fn() -> P +
         .collect()
 }
 
+/// One row per target set (A, B, the held-out targets) for the policy `make` builds.
+fn rows_on_every_set<P: Policy>(
+    base: &Config,
+    held_tips: &[[f64; 3]],
+    controller: &str,
+    budget: &str,
+    make: impl Fn() -> P + Sync,
+) -> Result<Vec<Row>, ControlError> {
+    let mut rows = Vec::new();
+    for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.to_vec())] {
+        let t = Instant::now();
+        let outcomes = run_on(base, &set, &make)?;
+        rows.push(Row { controller: controller.into(), set: name.into(), budget: budget.into(), outcomes, wall: t.elapsed() });
+    }
+    Ok(rows)
+}
+
 /// Runs every baseline on `base` (the thesis model), reporting progress through `log`.
 pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &mut dyn FnMut(String)) -> Result<BaselineReport, ControlError> {
     let quick = o.quick;
@@ -167,29 +184,9 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
         }
     }
     let jp = JacobianParams::default();
-    for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
-        let t = Instant::now();
-        let o = run_on(&base, &set, || JacobianController::new(jp))?;
-        rows.push(Row {
-            controller: "Jacobian (probe + Broyden), previous".to_string(),
-            set: name.into(),
-            budget: format!("{PROBE_STEPS} probe steps/episode"),
-            outcomes: o,
-            wall: t.elapsed(),
-        });
-    }
+    rows.extend(rows_on_every_set(&base, &held_tips, "Jacobian (probe + Broyden), previous", &format!("{PROBE_STEPS} probe steps/episode"), || JacobianController::new(jp))?);
     let np = NewtonParams::default();
-    for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
-        let t = Instant::now();
-        let o = run_on(&base, &set, || NewtonController::new(np))?;
-        rows.push(Row {
-            controller: "Jacobian, settled secants (dx, dy, c) + Levenberg".to_string(),
-            set: name.into(),
-            budget: "4 probe steps + holds".into(),
-            outcomes: o,
-            wall: t.elapsed(),
-        });
-    }
+    rows.extend(rows_on_every_set(&base, &held_tips, "Jacobian, settled secants (dx, dy, c) + Levenberg", "4 probe steps + holds", || NewtonController::new(np))?);
     log(format!("jacobian done at {:.1} s", t_all.elapsed().as_secs_f64()));
 
     // 3. Inverse model.
@@ -265,31 +262,11 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
     log(format!("  winner on validation: {}", kind.label()));
     let model = InverseModel::fit(kind, &samples)?;
     for correction in [false] {
-        for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
-            let t = Instant::now();
-            let o = run_on(&base, &set, || InverseModelController::new(&model, correction, 12))?;
-            rows.push(Row {
-                controller: format!("inverse model, {}{}", kind.label(), if correction { " + miss correction" } else { "" }),
-                set: name.into(),
-                budget: format!("{} samples ({:.0} s to simulate)", samples.len(), data_wall.as_secs_f64()),
-                outcomes: o,
-                wall: t.elapsed(),
-            });
-        }
+        rows.extend(rows_on_every_set(&base, &held_tips, &format!("inverse model, {}{}", kind.label(), if correction { " + miss correction" } else { "" }), &format!("{} samples ({:.0} s to simulate)", samples.len(), data_wall.as_secs_f64()), || InverseModelController::new(&model, correction, 12))?);
     }
     let ll = LocalLinear::fit(&samples, 12)?;
     for correction in [false, true] {
-        for (name, set) in [("A", vec![TARGET_A]), ("B", vec![TARGET_B]), ("held-out", held_tips.clone())] {
-            let t = Instant::now();
-            let o = run_on(&base, &set, || RefineController::new(&ll, correction))?;
-            rows.push(Row {
-                controller: format!("inverse model, local-linear forward model (12 nb){}", if correction { " + settled-miss refinement" } else { "" }),
-                set: name.into(),
-                budget: format!("{} samples ({:.0} s to simulate)", samples.len(), data_wall.as_secs_f64()),
-                outcomes: o,
-                wall: t.elapsed(),
-            });
-        }
+        rows.extend(rows_on_every_set(&base, &held_tips, &format!("inverse model, local-linear forward model (12 nb){}", if correction { " + settled-miss refinement" } else { "" }), &format!("{} samples ({:.0} s to simulate)", samples.len(), data_wall.as_secs_f64()), || RefineController::new(&ll, correction))?);
     }
 
     let mut table = String::new();
