@@ -1,4 +1,4 @@
-//! Where the time of one simulation step goes, pass by pass (AVX-512 kernels, thesis rod,
+//! Where the time of one simulation step goes, pass by pass (the AVX-512 or AVX2 kernels, thesis rod,
 //! n = 30 or `--n N`, a bent state after 1000 steps of raising F3). Best of many rounds: the
 //! machine is shared.
 //!
@@ -16,12 +16,13 @@ fn main() {
     sim.run(1000).expect("stable");
     #[cfg(target_arch = "x86_64")]
     match softrod::sim::pass_costs::measure(&sim, 200, 300) {
-        Some(rows) => {
+        Some((kernels, rows)) => {
+            println!("kernels: {kernels}");
             let step = rows.last().map(|r| r.1).unwrap_or(f64::NAN);
             for (name, ns) in &rows {
                 println!("{ns:8.1} ns  {:5.1} %  {name}", 100.0 * ns / step);
             }
         }
-        None => println!("this CPU has no AVX-512: nothing measured"),
+        None => println!("this CPU has neither AVX-512 nor AVX2 + FMA: nothing measured"),
     }
 }

@@ -15,9 +15,28 @@ pub struct Config {
     pub time: TimeConfig,
     pub damping: DampingConfig,
     pub actuation: ActuationConfig,
+    /// External forcing beyond the actuation (gravity); absent means none, as in the thesis.
+    #[serde(default, skip_serializing_if = "ForcingConfig::is_none")]
+    pub forcing: ForcingConfig,
     /// The RL environment (thesis MDP); absent means the thesis defaults.
     #[serde(default)]
     pub env: EnvConfig,
+}
+
+/// The `forcing:` section: loads added every step before the actuation ([`crate::forcing`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForcingConfig {
+    /// Gravitational acceleration (m/s^2, global), e.g. [0, 0, -9.81]; absent means none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<[f64; 3]>,
+}
+
+impl ForcingConfig {
+    /// No forcing at all (the thesis).
+    pub fn is_none(&self) -> bool {
+        self.gravity.is_none()
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -115,6 +134,7 @@ impl Config {
             },
             time: TimeConfig { dt: None, dt_factor: Some(0.05) },
             damping: DampingConfig { constant: 0.1 },
+            forcing: ForcingConfig::default(),
             actuation: ActuationConfig {
                 layout: LayoutKind::Thesis,
                 angles_deg: None,
@@ -190,6 +210,9 @@ impl Config {
             return Err(ConfigError::new("actuation.max_force", a.max_force, "a finite number > 0 (N)"));
         }
         self.actuation.layout()?.validate()?;
+        if let Some(g) = self.forcing.gravity {
+            crate::forcing::Gravity::new(g)?;
+        }
         self.env.validate(&self.rod)
     }
 

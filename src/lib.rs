@@ -15,7 +15,7 @@
 //!
 //! Map: [`rod`] (state, geometry, strains, internal loads, energy), [`so3`] (rotation maps),
 //! [`calculus`] (grid operators), [`integrator`] (position Verlet), [`boundary`], [`damping`],
-//! [`actuation`], [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files),
+//! [`actuation`], [`forcing`] (gravity and other loads), [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files),
 //! [`env`] (the thesis MDP as an RL environment, single and vectorised), [`rl`] (PPO).
 //!
 //! Arithmetic ([`sim::ARITHMETIC`]): by default the kernels use fused multiply-adds ([`lanes`]),
@@ -31,6 +31,7 @@ pub mod control;
 pub mod damping;
 pub mod env;
 pub mod error;
+pub mod forcing;
 pub mod integrator;
 pub mod io;
 pub mod lanes;

@@ -5,11 +5,13 @@ use crate::boundary::OneEndFixed;
 use crate::config::Config;
 use crate::damping::AnalyticalLinearDamper;
 use crate::error::{BlowUp, BlowUpReason, ConfigError};
+use crate::forcing::{Forcing, Gravity};
 use crate::integrator::{kick_and_damp_lanes, kinematic_step_lanes, KickDriftPasses};
 use crate::rod::internal_loads::InternalLoadPasses;
 use crate::lanes::Lane;
 use crate::rod::Rod;
 use crate::vec3::{sub, V3};
+use std::sync::Arc;
 
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,6 +59,8 @@ pub struct Simulation {
     pub steps_per_control: u64,
     /// A constant extra force on the tip node (global), e.g. for cantilever tests.
     pub tip_load: V3,
+    /// Loads added every step before the actuation, in order ([`Self::add_forcing`]).
+    forcing: Vec<Arc<dyn Forcing>>,
     base: V3,
     blowup_radius: f64,
     pub recorder: Option<Recorder>,
@@ -98,7 +102,12 @@ impl Simulation {
         let actuation = Actuation::new(&cfg.actuation.layout()?, cfg.actuation.rate_per_step, cfg.actuation.max_force)?;
         let damper = AnalyticalLinearDamper::new(&rod, cfg.damping.constant, dt);
         let boundary = OneEndFixed::new(&rod);
+        let mut forcing: Vec<Arc<dyn Forcing>> = Vec::new();
+        if let Some(g) = cfg.forcing.gravity {
+            forcing.push(Arc::new(Gravity::new(g)?));
+        }
         Ok(Self {
+            forcing,
             base: rod.position.get(0),
             blowup_radius: BLOWUP_LENGTHS * cfg.rod.length,
             rod,
@@ -112,6 +121,18 @@ impl Simulation {
             tip_load: [0.0; 3],
             recorder: None,
         })
+    }
+
+    /// Adds a load applied every step from now on, after those added before it and before the
+    /// actuation (PyElastica's `add_forcing_to(rod).using(...)`); see [`crate::forcing`].
+    pub fn add_forcing(&mut self, forcing: impl Forcing + 'static) -> &mut Self {
+        self.forcing.push(Arc::new(forcing));
+        self
+    }
+
+    /// The loads added to this simulation, in the order they act.
+    pub fn forcing(&self) -> &[Arc<dyn Forcing>] {
+        &self.forcing
     }
 
     /// Turns recording on (every `every` steps; with `all_nodes`, all node positions too).
@@ -215,11 +236,15 @@ impl Simulation {
         self.boundary.constrain_rates(&mut self.rod);
     }
 
-    /// The step's external loads: actuation (forces first follow their commands) and the tip
-    /// load. They act on the tip node and the last element only.
+    /// The step's external loads: the forcing ([`Self::add_forcing`]), then the actuation
+    /// (forces first follow their commands) and the tip load. Without forcing they act on the
+    /// tip node and the last element only.
     #[inline(always)]
     fn apply_external_loads(&mut self) {
         let rod = &mut self.rod;
+        for f in &self.forcing {
+            f.apply(rod, self.time);
+        }
         self.actuation.update_forces();
         self.actuation.apply(rod);
         if self.tip_load != [0.0; 3] {
@@ -398,10 +423,11 @@ impl Simulation {
 
     /// Zeroes the external loads after a step: all of them after the first step of a run (which
     /// may carry loads the caller set), afterwards only those the step itself adds
-    /// ([`Self::apply_external_loads`]: the tip node's force, the last element's torque).
+    /// ([`Self::apply_external_loads`]: the tip node's force, the last element's torque), or all
+    /// of them again when some forcing may have loaded any node or element.
     #[inline(always)]
     fn zero_applied_loads(&mut self, all: bool) {
-        if all {
+        if all || !self.forcing.is_empty() {
             self.rod.zero_external_loads();
         } else {
             let n = self.rod.n;
