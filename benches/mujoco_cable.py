@@ -25,13 +25,35 @@ violation.  This script therefore builds two models:
   resisted by the soft edge equality constraints.  Rod elasticity is not
   supported by the ``implicit``/``implicitfast`` integrators in 4.x (compile
   error), so the implicit integrator scanned for it is ``discrete``.
-* ``chain`` -- an explicit rigid-body cable, i.e. what the removed plugin
-  built: 30 cylinder bodies of radius r, length ds and density rho, each
-  joined to its parent at its base by three hinges (two bending, k = E I / ds,
-  one twist, kt = G J / ds), exactly inextensible and unshearable.  It runs
-  under ``Euler``, ``implicitfast`` (and ``discrete``).
+* ``chain`` -- an explicit rigid-body cable in the spirit of the removed
+  composite cable (rigid segments joined at their ends), with MuJoCo joint
+  springs instead of the plugin: 30 cylinder bodies of radius r, length ds
+  and density rho (mass exactly rho pi r^2 L), each joined to its parent at
+  its base by three hinges (two bending, k = E I / ds, one twist,
+  kt = G J / ds); exactly inextensible and unshearable, and it has the
+  segments' rotary inertia, which the point-mass flex lacks.  It runs under
+  ``Euler``, ``implicitfast`` (and ``discrete``).  The tip load is a motor on
+  a tip site with a world refsite, i.e. J_tip^T F at the end of the last
+  segment (checked against mj_applyFT).
 
-Run ``python3 benches/mujoco_cable.py --help`` for the options.
+Clamp: by default (``--clamp ghost``) all 30 segments bend and the base joint
+sits at the origin with the full stiffness E I / ds (flex: a clamp edge of
+length ds inside the wall).  Both models then reduce, for small planar
+bending, to a rigid-link chain whose tip deflection is
+(1 + 3/(2N) + 1/(2N^2)) F L^3/(3 E I), i.e. +5.06 % at N = 30; ``halfcell``
+gives the base joint half a Voronoi cell (+0.06 %), ``firstedge`` clamps the
+first segment (-4.94 %; the first element is held
+rigid, roughly what clamping its directors does in PyElastica).
+
+Damping: flex vertex joints may not carry joint damping in 4.x, so each slide
+dof gets a fixed tendon with damping alpha * m (mass-proportional; twist
+hinges alpha * I_polar); the chain gets joint damping beta * k on every hinge
+(stiffness-proportional).  Both default to critical damping of the first
+bending mode.  The static answer does not depend on the damping, but the
+scan does: implicit joint damping lets the chain pass at very large dt.
+
+Run ``python3 benches/mujoco_cable.py --help`` for the options; ``--quick``
+is a < 30 s smoke test, the full scan takes about 4 minutes on one core.
 """
 
 import argparse
@@ -291,6 +313,14 @@ def build(kind, rod, integrator, dt, damp, clamp):
 # ----------------------------------------------------------------------------
 # running
 
+_MJ_MESSAGES = []
+
+
+def _capture_mujoco_warning(msg):
+    """mju_user_warning handler: keep MuJoCo's warning text instead of printing it."""
+    _MJ_MESSAGES.append(str(msg).strip())
+
+
 def warnings_of(d):
     out = {}
     for k in range(len(d.warning)):
@@ -360,11 +390,13 @@ def simulate(kind, rod, integrator, dt, T, fx, damp, clamp, repeats,
     tip = None
     warn = {}
     for rep in range(max(1, repeats)):
+        del _MJ_MESSAGES[:]
         wall, tip_r, samples_r = run_once(b, d, fx, dt, nstep)
         walls.append(wall)
         if rep == 0:
             tip = tip_r
             samples = samples_r
+            messages = sorted(set(_MJ_MESSAGES))
             warn = warnings_of(d)
             strain = max_edge_strain(b, d, rod) if np.all(np.isfinite(tip)) else float("nan")
             finite = bool(np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
@@ -381,7 +413,7 @@ def simulate(kind, rod, integrator, dt, T, fx, damp, clamp, repeats,
         reasons.append("|tip|>=2L")
     best = min(walls)
     row.update(status="ok" if not reasons else "unstable", stable=not reasons,
-               reasons=reasons, warnings=warn,
+               reasons=reasons, warnings=warn, mujoco_messages=messages,
                tip=[float(v) for v in tip], max_edge_strain=strain, samples=samples,
                wall_best_s=best, wall_all_s=walls, repeats=len(walls),
                wall_per_sim_s=best / (nstep * dt), us_per_step=1e6 * best / nstep)
@@ -432,6 +464,35 @@ def analytic_check(kind, rod, fx, T, dt, damp, clamp):
                 ratio=ratio, rel_err_vs_continuum=ratio - 1.0,
                 discrete_chain_ratio=disc, rel_err_vs_discrete_chain=ratio / disc - 1.0,
                 warnings=warnings_of(d))
+
+
+def _finite_or_none(x):
+    """JSON-safe copy: non-finite floats become null."""
+    if isinstance(x, dict):
+        return {k: _finite_or_none(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite_or_none(v) for v in x]
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
+
+
+NOTES = [
+    "mujoco.elasticity.cable and <composite> were removed in MuJoCo 4.x (4.1.0 changelog, "
+    "Deformables, breaking change 9); 'flex' is their replacement, a 1D flexcomp with "
+    "<elasticity young shear> (discrete elastic rod), 'chain' an explicit rigid-body cable.",
+    "flex: bending k = E I/(l0+l1), torsion kt = G J/(l0+l1) per interior vertex; no shear "
+    "(unshearable by construction); no stretching energy, extension only resisted by the soft "
+    "edge equality constraints (see max_edge_strain).",
+    "flex: rod elasticity is not supported under implicit/implicitfast (compile error); its "
+    "implicit integrator is 'discrete'.",
+    "chain: exactly inextensible and unshearable; stiffness-proportional joint damping is "
+    "implicit under Euler/implicitfast, which keeps it stable far beyond the explicit "
+    "stiffness limit.",
+    "the pass criterion tests only the settled tip at T; traj_err measures the transient.",
+]
 
 
 def traj_error(samples, ref_samples, scale):
@@ -488,6 +549,15 @@ def main(argv=None):
                     help=f'flex edge-equality solimp (default "{EDGE_SOLIMP}")')
     ap.add_argument("--check-fx", type=float, default=1e-5, help="load of the analytical check, N")
     args = ap.parse_args(argv)
+    previous_handler = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(_capture_mujoco_warning)
+    try:
+        return _main(args, ap)
+    finally:
+        mujoco.set_mju_user_warning(previous_handler)
+
+
+def _main(args, ap):
 
     rod = rod_parameters(30)
     damp = dict(flex_alpha=args.alpha if args.alpha is not None else 2.0 * rod["omega1"],
@@ -630,7 +700,10 @@ def main(argv=None):
                               "yes" if r["passes"] else "no", te, st, "%.4g" % r["wall_per_sim_s"],
                               "%.2f" % r["us_per_step"], r["repeats"]))
                 if r["reasons"]:
-                    print("      ", "; ".join(r["reasons"]))
+                    print("      ", "; ".join(r["reasons"] + r["mujoco_messages"][:1]))
+                elif r["max_edge_strain"] > 0.01:
+                    print("       no MuJoCo warning, but the edges stretched by %.0f%%: an unstable "
+                          "step bounded by the edge constraints" % (100 * r["max_edge_strain"]))
             passing = [r for r in rows if r.get("passes")]
             key = f"{kind}/{integ}"
             if passing:
@@ -674,8 +747,9 @@ def main(argv=None):
         for kind in models:
             b = build(kind, rod, "Euler", dts[0], damp, args.clamp)
             result["models"][kind]["xml_example"] = b.info["xml"]
+        result["notes"] = NOTES
         with open(args.json, "w") as f:
-            json.dump(result, f, indent=1, default=float)
+            json.dump(_finite_or_none(result), f, indent=1, allow_nan=False)
         print(f"wrote {args.json}")
     return result
 

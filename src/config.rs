@@ -291,7 +291,9 @@ fn set_dotted(root: &mut serde_norway::Value, assignment: &str) -> Result<(), St
             map.insert(k, value);
             return Ok(());
         }
-        node = map.get_mut(&k).ok_or_else(|| format!("override `{key}`: no section `{}`", parts[..=i].join(".")))?;
+        // A section the document leaves out (e.g. `forcing`) is created; a misspelt one is then
+        // refused by the config's own parsing, which names the unknown field.
+        node = map.entry(k).or_insert_with(|| Value::Mapping(Default::default()));
     }
     Err(format!("override `{assignment}` has an empty key"))
 }

@@ -179,11 +179,14 @@ class Simulator(ea.BaseSystemCollection, ea.Constraints, ea.Forcing, ea.Damping)
 
 
 def run(n=30, a=0.05, c=0.1, nsteps=60000, state=None, axial=None,
-        record_every=100, check_every_step=True, stop_on_blowup=True):
+        record_every=100, check_every_step=True, stop_on_blowup=True,
+        direction=(0.0, 0.0, 1.0), normal=(0.0, 1.0, 0.0), gravity=None):
     """Run one simulation and return a dict with rows and final state.
 
     state: ActuatorState (thesis actuation) or None; axial: (magnitude, along)
-    or None.  A row (step, t, x, y, z, F1..F4) is recorded at every multiple of
+    or None; direction, normal: the rod's rest direction d3 and normal d1;
+    gravity: None or the acceleration (PyElastica's GravityForces, added
+    before the actuation).  A row (step, t, x, y, z, F1..F4) is recorded at every multiple of
     record_every; F is the force used during that step.
     """
     dt = time_step(n, a)
@@ -191,8 +194,8 @@ def run(n=30, a=0.05, c=0.1, nsteps=60000, state=None, axial=None,
     rod = ea.CosseratRod.straight_rod(
         n,
         np.zeros(3),  # start
-        np.array([0.0, 0.0, 1.0]),  # direction d3 = +z
-        np.array([0.0, 1.0, 0.0]),  # normal d1 = +y
+        np.array(direction, dtype=np.float64),  # direction d3 (default +z)
+        np.array(normal, dtype=np.float64),  # normal d1 (default +y)
         LENGTH,
         RADIUS,
         DENSITY,
@@ -203,6 +206,8 @@ def run(n=30, a=0.05, c=0.1, nsteps=60000, state=None, axial=None,
     sim.constrain(rod).using(
         ea.OneEndFixedBC, constrained_position_idx=(0,), constrained_director_idx=(0,)
     )
+    if gravity is not None:
+        sim.add_forcing_to(rod).using(ea.GravityForces, acc_gravity=np.array(gravity, dtype=np.float64))
     if state is None:
         state = ActuatorState()  # idle actuators (F = 0 is still recorded)
     else:
@@ -375,10 +380,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--shared", default=os.path.join(REPO, "..", "shared", "reference", "pyelastica"),
                     help="directory of the shared reference runs (optional)")
+    ap.add_argument("--gravity-only", action="store_true",
+                    help="only the gravity runs (data/gravity.json and their CSVs, ~1 min)")
     ap.add_argument("--long", action="store_true",
                     help="also run the 200 s axial (c=0.1) and two 60 s holds (~2 min more)")
     args = ap.parse_args()
     os.makedirs(DATA, exist_ok=True)
+    gravity_runs()
+    if args.gravity_only:
+        return
     shared = os.path.abspath(args.shared)
     ref = None
     if os.path.exists(os.path.join(shared, "results.json")):
@@ -619,6 +629,44 @@ def main():
     with open(os.path.join(DATA, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     print("wrote %s (%.0f s)" % (os.path.join(DATA, "summary.json"), summary["total_wall_s"]))
+
+
+# --------------------------------------------------------------------------
+# Gravity (PyElastica's GravityForces): three mountings, random commands
+# --------------------------------------------------------------------------
+G_STANDARD = 9.80665  # m/s^2
+
+GRAVITY_RUNS = (
+    # name, rest direction d3, normal d1, command seed
+    ("exp_gravity_upright", (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), 11),
+    ("exp_gravity_horizontal", (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), 12),
+    ("exp_gravity_hanging", (0.0, 0.0, -1.0), (0.0, 1.0, 0.0), 13),
+)
+
+
+def gravity_runs():
+    """The thesis rod under gravity -z (9.80665 m/s^2) mounted upright, horizontal and hanging,
+    each driven by 60 control steps of random commands (numpy default_rng(seed).integers(-1, 2,
+    (60, 4)), written to NAME_commands.csv); the tip every 1000 steps (every control step)."""
+    out = {"gravity": [0.0, 0.0, -G_STANDARD], "runs": {}}
+    for name, d3, d1, seed in GRAVITY_RUNS:
+        cmds = mixed_commands(seed=seed)
+        with open(os.path.join(DATA, name + "_commands.csv"), "w") as f:
+            f.write("u1,u2,u3,u4\n")
+            for row in cmds:
+                f.write(",".join(str(int(v)) for v in row) + "\n")
+        sched = (lambda c: (lambda k: c[(k - 1) // 1000]))(cmds)
+        print("%s ..." % name)
+        res = run(nsteps=60000, state=ActuatorState(commands=sched), record_every=1000,
+                  direction=d3, normal=d1, gravity=(0.0, 0.0, -G_STANDARD))
+        write_traj(name, res["rows"])
+        out["runs"][name] = {"direction": d3, "normal": d1, "command_seed": seed,
+                             "stable": res["stable"], "blowup": res["blowup"],
+                             "final_tip": res["final_tip"], "wall_s": res["wall_s"]}
+        print("  %s: stable %s, tip %s (%.1f s)" % (name, res["stable"], res["final_tip"], res["wall_s"]))
+    out["versions"] = {"pyelastica": PYELASTICA_VERSION, "numpy": np.__version__}
+    with open(os.path.join(DATA, "gravity.json"), "w") as f:
+        json.dump(out, f, indent=1)
 
 
 def _get(d, keys):

@@ -256,6 +256,7 @@ pub fn reference_commands(name: &str) -> Vec<Vec<i8>> {
 
 pub mod cantilever;
 pub mod energy;
+pub mod gravity;
 pub mod invariance;
 pub mod ppo;
 pub mod states;

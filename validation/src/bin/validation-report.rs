@@ -8,7 +8,7 @@ use softrod::report::{Align, Table};
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
-use validation::{cantilever, energy, invariance, reference_section, sweeps, symmetry, Section};
+use validation::{cantilever, energy, gravity, invariance, reference_section, sweeps, symmetry, Section};
 
 type Suite = (&'static str, fn() -> Section);
 
@@ -23,6 +23,9 @@ fn suites() -> Vec<Suite> {
         ("flexibility", sweeps::flexibility),
         ("cantilever", cantilever::static_cantilever),
         ("frequency", cantilever::natural_frequency),
+        ("gravity_reference", gravity::references),
+        ("gravity_cantilever", gravity::self_weight_cantilever),
+        ("gravity_buckling", gravity::self_weight_buckling),
         ("energy_axial", energy::axial_conservation),
         ("energy_budget", energy::budget),
         ("energy_damped", energy::damped_decay),
