@@ -21,6 +21,10 @@ pub struct Config {
     /// The RL environment (thesis MDP); absent means the thesis defaults.
     #[serde(default)]
     pub env: EnvConfig,
+    /// Per-episode model factors and sensor noise ([`crate::env::randomization`]); absent means
+    /// the nominal model every episode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub domain_randomization: Option<crate::env::randomization::DomainRandomization>,
 }
 
 /// The `forcing:` section: loads added every step before the actuation ([`crate::forcing`]).
@@ -135,6 +139,7 @@ impl Config {
             time: TimeConfig { dt: None, dt_factor: Some(0.05) },
             damping: DampingConfig { constant: 0.1 },
             forcing: ForcingConfig::default(),
+            domain_randomization: None,
             actuation: ActuationConfig {
                 layout: LayoutKind::Thesis,
                 angles_deg: None,
@@ -213,7 +218,11 @@ impl Config {
         if let Some(g) = self.forcing.gravity {
             crate::forcing::Gravity::new(g)?;
         }
-        self.env.validate(&self.rod)
+        self.env.validate(&self.rod)?;
+        match &self.domain_randomization {
+            Some(dr) => dr.validate(self),
+            None => Ok(()),
+        }
     }
 
     /// The time step: dt, or a L / n.

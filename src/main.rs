@@ -79,9 +79,18 @@ enum Command {
         /// Reset seed (picks the target when the target is sampled).
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Trajectory CSV (step, time, actions, reward, tip, target, tip error, forces).
+        /// Trajectory CSV (step, time, actions, reward, tip, target, tip error, forces); with
+        /// --models, one row per model (seed, factors, errors, return).
         #[arg(long)]
         out: Option<String>,
+        /// Override a field of the stored config, e.g. --set forcing.gravity=[0,0,-9.81] or
+        /// --set domain_randomization.youngs_modulus=[0.8,1.2] (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Run K episodes, reset with seeds seed..seed+K-1 (each its own randomised model when
+        /// the config has `domain_randomization`), and print the error distribution.
+        #[arg(long, default_value_t = 1)]
+        models: usize,
     },
 }
 
@@ -135,8 +144,12 @@ fn train(config: &str, out: &str, resume: Option<&str>, overrides: &[String]) ->
     Ok(())
 }
 
-fn eval(checkpoint: &str, seed: u64, out: Option<&str>) -> Result<(), String> {
-    let r = softrod::rl::evaluate(checkpoint, seed).map_err(|e| e.to_string())?;
+fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], models: usize) -> Result<(), String> {
+    if models > 1 {
+        return eval_models(checkpoint, seed, out, overrides, models);
+    }
+    let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
+    let r = softrod::rl::train::evaluate_with(&ppo, &cfg, seed).map_err(|e| e.to_string())?;
     if let Some(path) = out {
         r.write_trajectory_csv(path).map_err(|e| e.to_string())?;
     }
@@ -145,6 +158,33 @@ fn eval(checkpoint: &str, seed: u64, out: Option<&str>) -> Result<(), String> {
     println!("return: {:.6}", r.ret);
     if let Some(b) = &r.blowup {
         println!("the episode blew up: {b}");
+    }
+    Ok(())
+}
+
+/// The policy over `models` episodes (randomised models when configured): one line each, then
+/// the distribution of the final tip error.
+fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], models: usize) -> Result<(), String> {
+    let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
+    let runs = softrod::rl::evaluate_models(&ppo, &cfg, seed, models).map_err(|e| e.to_string())?;
+    let mut csv = String::from("seed,youngs_modulus,damping,density,actuator_gain,final_tip_error,mean_tip_error_last_second,return,blowup\n");
+    println!("seed | E factor | damping factor | density factor | gain factor | final tip error (mm) | return");
+    for r in &runs {
+        let (m, e) = (&r.model, &r.report);
+        println!("{} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4}{}", r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, 1e3 * e.final_tip_error, e.ret, if e.blowup.is_some() { " (blew up)" } else { "" });
+        csv.push_str(&format!(
+            "{},{},{},{},{},{:e},{:e},{:e},{}\n",
+            r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, e.final_tip_error, e.mean_tip_error_last_second, e.ret, e.blowup.is_some()
+        ));
+    }
+    let mut errs: Vec<f64> = runs.iter().map(|r| 1e3 * r.report.final_tip_error).collect();
+    errs.sort_by(f64::total_cmp);
+    // Nearest-rank quantiles of the sorted errors.
+    let q = |p: f64| errs[((p * errs.len() as f64).ceil() as usize).clamp(1, errs.len()) - 1];
+    let blowups = runs.iter().filter(|r| r.report.blowup.is_some()).count();
+    println!("{} episodes: final tip error median {:.4} mm, p90 {:.4} mm, max {:.4} mm; {blowups} blew up", runs.len(), q(0.5), q(0.9), q(1.0));
+    if let Some(path) = out {
+        std::fs::write(path, csv).map_err(|e| format!("writing {path}: {e}"))?;
     }
     Ok(())
 }
@@ -231,7 +271,7 @@ fn main() -> ExitCode {
         }
         Command::Rollout { config, actions, out, seed, overrides } => rollout(&config, &actions, &out, seed, &overrides),
         Command::Train { config, out, resume, overrides } => return exit(train(&config, &out, resume.as_deref(), &overrides)),
-        Command::Eval { checkpoint, seed, out } => return exit(eval(&checkpoint, seed, out.as_deref())),
+        Command::Eval { checkpoint, seed, out, overrides, models } => return exit(eval(&checkpoint, seed, out.as_deref(), &overrides, models)),
     };
     exit(r.map_err(|e| e.to_string()))
 }

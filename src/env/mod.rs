@@ -28,6 +28,7 @@ pub mod config;
 pub mod error;
 pub mod info;
 pub mod observation;
+pub mod randomization;
 pub mod reward;
 pub mod rng;
 pub mod rollout;
@@ -39,6 +40,7 @@ pub use config::{EnvConfig, RewardConfig, TargetConfig, TargetMode};
 pub use error::StepError;
 pub use info::{Info, StepResult};
 pub use observation::{node_indices, Observation, OBS_DIM, OBS_NODES};
+pub use randomization::{DomainRandomization, ModelFactors};
 pub use reward::{Reward, RewardScenario, RewardTerms};
 pub use rng::SplitMix64;
 pub use spaces::{ActionError, BoxSpace, MultiDiscrete};
@@ -75,6 +77,19 @@ pub struct Env {
     /// The last observation returned.
     obs: Observation,
     needs_reset: bool,
+    // --- domain randomisation (absent: the nominal model, no noise, no draws) ---
+    randomization: Option<Randomized>,
+}
+
+/// What an environment with a `domain_randomization` section keeps: the nominal config, the
+/// stream of model draws and the noise stream, and the model of the current episode.
+#[derive(Clone, Debug)]
+struct Randomized {
+    nominal: Arc<Config>,
+    section: DomainRandomization,
+    models: SplitMix64,
+    noise: SplitMix64,
+    model: ModelFactors,
 }
 
 impl Env {
@@ -110,6 +125,13 @@ impl Env {
             episode_step: 0,
             obs: [0.0; OBS_DIM],
             needs_reset: true,
+            randomization: cfg.domain_randomization.clone().map(|section| Randomized {
+                nominal: Arc::new(cfg.clone()),
+                models: DomainRandomization::stream(0),
+                noise: SplitMix64::stream(0, 1),
+                model: ModelFactors::NOMINAL,
+                section,
+            }),
             initial,
         })
     }
@@ -123,6 +145,10 @@ impl Env {
     /// Seeds the target generator without resetting.
     pub(crate) fn seed(&mut self, seed: u64) {
         self.rng = SplitMix64::new(seed);
+        if let Some(r) = &mut self.randomization {
+            r.models = DomainRandomization::stream(seed);
+            r.noise = SplitMix64::stream(seed, 1);
+        }
     }
 
     /// Starts an episode: copies the initial state back and picks the target (with `seed`, the
@@ -132,13 +158,20 @@ impl Env {
         if let Some(s) = seed {
             self.seed(s);
         }
-        self.sim = self.initial.clone();
+        self.sim = match &mut self.randomization {
+            None => self.initial.clone(),
+            Some(r) => {
+                r.model = r.section.draw(&mut r.models);
+                // Valid: the section's validation checked the config at both ends of every range.
+                Simulation::new(&randomization::apply(&r.nominal, &r.model)).expect("a randomised model inside the validated ranges")
+            }
+        };
         self.target = self.targets.draw(&mut self.rng);
         self.initial_distance = norm(sub(self.target, self.sim.tip()));
         self.distance = self.initial_distance;
         self.episode_step = 0;
         self.needs_reset = false;
-        observation::observe(&self.sim.rod, &self.nodes, self.target, &mut self.obs);
+        self.observe();
         (self.obs, self.info(self.distance, false, None))
     }
 
@@ -171,8 +204,26 @@ impl Env {
         self.distance = d;
         let truncated = self.episode_step >= self.max_episode_steps;
         self.needs_reset = truncated;
-        observation::observe(&self.sim.rod, &self.nodes, self.target, &mut self.obs);
+        self.observe();
         Ok(StepResult { obs: self.obs, reward: terms.reward, terminated: false, truncated, info: self.info(d, terms.bonus, None) })
+    }
+
+    /// The observation of the current state, with the sensor noise when randomised.
+    fn observe(&mut self) {
+        observation::observe(&self.sim.rod, &self.nodes, self.target, &mut self.obs);
+        if let Some(r) = &mut self.randomization {
+            let sigma = r.section.observation_noise;
+            if sigma > 0.0 {
+                for x in &mut self.obs[..3 * OBS_NODES] {
+                    *x += sigma * randomization::standard_normal(&mut r.noise);
+                }
+            }
+        }
+    }
+
+    /// The model factors of the current episode (nominal without randomisation).
+    pub fn model(&self) -> ModelFactors {
+        self.randomization.as_ref().map(|r| r.model).unwrap_or(ModelFactors::NOMINAL)
     }
 
     fn info(&self, tip_error: f64, bonus: bool, blowup: Option<String>) -> Info {

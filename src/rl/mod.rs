@@ -45,4 +45,4 @@ pub use error::RlError;
 pub use ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 pub use schedule::Schedule;
 pub use thesis_runs::{thesis_run, Recipe, ThesisRun, TARGET_A, TARGET_B, THESIS_RUNS};
-pub use train::{evaluate, train, train_until, EvalReport, Progress, TrainConfig};
+pub use train::{evaluate, evaluate_models, load_policy, train, train_until, EvalReport, ModelEval, Progress, TrainConfig};

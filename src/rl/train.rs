@@ -587,12 +587,39 @@ pub fn evaluate_with(ppo: &Ppo, cfg: &Config, seed: u64) -> Result<EvalReport, R
 /// Loads a checkpoint written by [`train`] and evaluates its deterministic policy on the
 /// simulator/environment config stored in it.
 pub fn evaluate(checkpoint: impl AsRef<Path>, seed: u64) -> Result<EvalReport, RlError> {
+    let (ppo, cfg) = load_policy(checkpoint, &[])?;
+    evaluate_with(&ppo, &cfg, seed)
+}
+
+/// A checkpoint's policy and its stored simulator/environment config with `overrides`
+/// (`key=value`, e.g. `forcing.gravity=[0, 0, -9.81]`: the policy on another model).
+pub fn load_policy(checkpoint: impl AsRef<Path>, overrides: &[String]) -> Result<(Ppo, Config), RlError> {
     let path = checkpoint.as_ref();
     let ppo = Ppo::load(path)?;
     let yaml = ppo
         .env_config
         .as_deref()
         .ok_or_else(|| RlError::checkpoint(path, "holds no simulator/environment config (not written by `train`)"))?;
-    let cfg = Config::from_yaml(yaml, &format!("{} (stored config)", path.display()))?;
-    evaluate_with(&ppo, &cfg, seed)
+    let cfg = Config::from_yaml_with_overrides(yaml, &format!("{} (stored config)", path.display()), overrides)?;
+    Ok((ppo, cfg))
+}
+
+/// One episode of [`evaluate_models`]: its reset seed, the model it ran on, the result.
+#[derive(Clone, Debug)]
+pub struct ModelEval {
+    pub seed: u64,
+    pub model: crate::env::ModelFactors,
+    pub report: EvalReport,
+}
+
+/// The deterministic policy on `k` models: episode i is reset with seed `seed + i`, which
+/// draws its model from the config's `domain_randomization` section (all nominal without one).
+pub fn evaluate_models(ppo: &Ppo, cfg: &Config, seed: u64, k: usize) -> Result<Vec<ModelEval>, RlError> {
+    (0..k as u64)
+        .map(|i| {
+            let s = seed + i;
+            let model = cfg.domain_randomization.as_ref().map(|d| d.model_for_seed(s)).unwrap_or(crate::env::ModelFactors::NOMINAL);
+            Ok(ModelEval { seed: s, model, report: evaluate_with(ppo, cfg, s)? })
+        })
+        .collect()
 }
