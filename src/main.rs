@@ -177,10 +177,8 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
             r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, e.final_tip_error, e.mean_tip_error_last_second, e.ret, e.blowup.is_some()
         ));
     }
-    let mut errs: Vec<f64> = runs.iter().map(|r| 1e3 * r.report.final_tip_error).collect();
-    errs.sort_by(f64::total_cmp);
-    // Nearest-rank quantiles of the sorted errors.
-    let q = |p: f64| errs[((p * errs.len() as f64).ceil() as usize).clamp(1, errs.len()) - 1];
+    let errs: Vec<f64> = runs.iter().map(|r| 1e3 * r.report.final_tip_error).collect();
+    let q = |p: f64| softrod::control::stats::quantile(&errs, p).unwrap_or(f64::NAN);
     let blowups = runs.iter().filter(|r| r.report.blowup.is_some()).count();
     println!("{} episodes: final tip error median {:.4} mm, p90 {:.4} mm, max {:.4} mm; {blowups} blew up", runs.len(), q(0.5), q(0.9), q(1.0));
     if let Some(path) = out {
