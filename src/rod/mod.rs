@@ -146,6 +146,30 @@ impl Rod {
         (self.volume_over_pi[k] * (1.0 / self.lengths[k])).sqrt()
     }
 
+    /// A hash (64-bit FNV-1a) of every bit of the state: positions, velocities, angular
+    /// velocities and directors. Two runs with equal fingerprints have the same state bit for
+    /// bit; an optimisation of the step must leave it unchanged.
+    pub fn fingerprint(&self) -> u64 {
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |xs: &[f64]| {
+            for x in xs {
+                for b in x.to_bits().to_le_bytes() {
+                    h ^= b as u64;
+                    h = h.wrapping_mul(0x100_0000_01b3);
+                }
+            }
+        };
+        for v in [&self.position, &self.velocity, &self.omega] {
+            for c in v.parts() {
+                eat(c);
+            }
+        }
+        for m in &self.director.m {
+            eat(m);
+        }
+        h
+    }
+
     /// Sets the external loads to zero (PyElastica does this after every step).
     pub fn zero_external_loads(&mut self) {
         self.external_forces.fill([0.0; 3]);
