@@ -64,20 +64,27 @@ pub fn parse_table<T: std::str::FromStr + Copy>(
 
 /// Writes samples as `step,t,x,y,z,F1..FK` with full precision (17 significant digits).
 pub fn write_trajectory(path: &str, samples: &[Sample], count: usize) -> Result<(), Error> {
-    let io = |e: std::io::Error| Error::Io { path: path.into(), message: e.to_string() };
-    let file = std::fs::File::create(path).map_err(io)?;
-    let mut w = std::io::BufWriter::new(file);
+    let mut out = Output::create(path, &[])?;
+    write_trajectory_to(&mut out, samples, count)?;
+    out.commit()
+}
+
+/// [`write_trajectory`] into an open [`Output`] (not committed).
+pub fn write_trajectory_to(out: &mut Output, samples: &[Sample], count: usize) -> Result<(), Error> {
     let forces: Vec<String> = (1..=count).map(|i| format!("F{i}")).collect();
-    writeln!(w, "step,t,x,y,z,{}", forces.join(",")).map_err(io)?;
-    for s in samples {
-        write!(w, "{},{:.17e},{:.17e},{:.17e},{:.17e}", s.step, s.time, s.tip_position[0], s.tip_position[1], s.tip_position[2])
-            .map_err(io)?;
-        for f in &s.forces[..count] {
-            write!(w, ",{f:.17e}").map_err(io)?;
+    let r = (|| {
+        let w = out.writer();
+        writeln!(w, "step,t,x,y,z,{}", forces.join(","))?;
+        for s in samples {
+            write!(w, "{},{:.17e},{:.17e},{:.17e},{:.17e}", s.step, s.time, s.tip_position[0], s.tip_position[1], s.tip_position[2])?;
+            for f in &s.forces[..count] {
+                write!(w, ",{f:.17e}")?;
+            }
+            writeln!(w)?;
         }
-        writeln!(w).map_err(io)?;
-    }
-    w.flush().map_err(io)
+        Ok(())
+    })();
+    r.map_err(|e: std::io::Error| out.error(e))
 }
 
 /// A trajectory CSV with a `step,t,x,y,z,...` header, as columns of numbers.
@@ -132,5 +139,85 @@ mod tests {
             let e = parse_commands(text, "c.csv", 4).unwrap_err().to_string();
             assert!(e.contains(msg) && e.starts_with("c.csv:"), "{text:?}: {e}");
         }
+    }
+}
+
+/// An output file that appears only when complete: written to a temporary file beside the target
+/// and renamed over it by [`Output::commit`], so a run that fails leaves whatever was there. A
+/// target that exists and is not a regular file (a FIFO, `/dev/stdout`) is written directly and
+/// opened once. An output that is one of the run's inputs is refused before anything is written.
+pub struct Output {
+    path: std::path::PathBuf,
+    /// The temporary file while uncommitted (None when writing directly).
+    tmp: Option<std::path::PathBuf>,
+    writer: std::io::BufWriter<std::fs::File>,
+}
+
+impl Output {
+    /// Opens `path` for writing; `inputs` are the files the run reads (refused as the output).
+    pub fn create(path: &str, inputs: &[&str]) -> Result<Self, Error> {
+        let io = |p: &std::path::Path, e: std::io::Error| Error::Io { path: p.display().to_string(), message: e.to_string() };
+        let target = std::path::PathBuf::from(path);
+        let existing = std::fs::metadata(&target).ok();
+        if let Some(m) = &existing {
+            for input in inputs {
+                if std::fs::metadata(input).is_ok_and(|i| same_file(m, &i)) {
+                    return Err(Error::Io { path: path.into(), message: format!("is also the input `{input}`: refusing to overwrite an input; choose another output path") });
+                }
+            }
+        }
+        if existing.as_ref().is_some_and(|m| !m.is_file()) {
+            let f = std::fs::OpenOptions::new().write(true).open(&target).map_err(|e| io(&target, e))?;
+            return Ok(Self { path: target, tmp: None, writer: std::io::BufWriter::new(f) });
+        }
+        let name = target.file_name().ok_or_else(|| Error::Io { path: path.into(), message: "not a file path".into() })?;
+        let tmp = target.with_file_name(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+        let f = std::fs::File::create(&tmp).map_err(|e| io(&target, e))?;
+        Ok(Self { path: target, tmp: Some(tmp), writer: std::io::BufWriter::new(f) })
+    }
+
+    /// The buffered writer (for `write!`).
+    pub fn writer(&mut self) -> &mut impl Write {
+        &mut self.writer
+    }
+
+    /// An I/O error on this output, as the crate's error.
+    pub fn error(&self, e: std::io::Error) -> Error {
+        Error::Io { path: self.path.display().to_string(), message: e.to_string() }
+    }
+
+    /// Flushes and moves the file into place.
+    pub fn commit(mut self) -> Result<(), Error> {
+        self.writer.flush().map_err(|e| self.error(e))?;
+        if let Some(tmp) = self.tmp.take() {
+            std::fs::rename(&tmp, &self.path).map_err(|e| {
+                let _ = std::fs::remove_file(&tmp);
+                self.error(e)
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Output {
+    /// An uncommitted output leaves no temporary file behind.
+    fn drop(&mut self) {
+        if let Some(tmp) = self.tmp.take() {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+/// The same file (device and inode on Unix; elsewhere never, the check is then skipped).
+fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        a.dev() == b.dev() && a.ino() == b.ino()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (a, b);
+        false
     }
 }

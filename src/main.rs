@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use softrod::{io, Config, Error, Simulation};
+use std::io::Write;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -182,7 +183,9 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
     let blowups = runs.iter().filter(|r| r.report.blowup.is_some()).count();
     println!("{} episodes: final tip error median {:.4} mm, p90 {:.4} mm, max {:.4} mm; {blowups} blew up", runs.len(), q(0.5), q(0.9), q(1.0));
     if let Some(path) = out {
-        std::fs::write(path, csv).map_err(|e| format!("writing {path}: {e}"))?;
+        let mut o = io::Output::create(path, &[checkpoint]).map_err(|e| e.to_string())?;
+        o.writer().write_all(csv.as_bytes()).map_err(|e| o.error(e).to_string())?;
+        o.commit().map_err(|e| e.to_string())?;
     }
     Ok(())
 }
@@ -227,8 +230,9 @@ fn simulate(
     if record_every == 0 {
         return Err(softrod::ConfigError::new("--record-every", 0, "an integer >= 1").into());
     }
-    // Fail before simulating when the output cannot be written.
-    std::fs::File::create(out).map_err(|e| Error::Io { path: out.to_string(), message: e.to_string() })?;
+    // Fail before simulating when the output cannot be written; the file appears only at the
+    // end (a failed run leaves what was there), and an input named as the output is refused.
+    let mut output = io::Output::create(out, &[config, commands])?;
     let mut sim = Simulation::new(&cfg)?;
     let count = sim.actuation.count();
     let rows = io::read_commands(commands, count)?;
@@ -246,7 +250,9 @@ fn simulate(
         result = sim.run(hold_steps).map_err(Error::from);
     }
     let rec = sim.recorder.take().expect("recording was switched on");
-    io::write_trajectory(out, &rec.samples, count)?;
+    // A blow-up still writes the trajectory up to it, then reports the error.
+    io::write_trajectory_to(&mut output, &rec.samples, count)?;
+    output.commit()?;
     result?;
     let tip = sim.tip();
     eprintln!(

@@ -128,3 +128,37 @@ fn every_bad_input_gives_a_clear_error_and_no_panic() {
         println!("| {} | `{}` |", c.input, first.replace(dir().to_str().unwrap(), "DIR").replace('|', "\\|"));
     }
 }
+
+/// Nothing the user had is destroyed: a failed `simulate` or `rollout` leaves an existing output
+/// as it was (outputs appear only when complete), an input named as the output is refused, and
+/// no temporary file is left behind.
+#[test]
+fn failed_runs_leave_existing_files_alone() {
+    let d = dir().join("keep");
+    std::fs::create_dir_all(&d).unwrap();
+    let cfg = write("keep/good.yaml", &thesis_yaml());
+    let bad = write("keep/bad.csv", "u1,u2,u3,u4\n0,0,9,0\n");
+    let good = write("keep/good.csv", "u1,u2,u3,u4\n0,0,1,0\n");
+    let actions = write("keep/actions.csv", "a1,a2,a3,a4\n0,0,1,0\n");
+    let run = |args: Vec<String>| Command::new(env!("CARGO_BIN_EXE_softrod")).args(&args).output().unwrap();
+    let kept = write("keep/o.csv", "keep\n");
+    // 1. Bad commands: the run fails, o.csv keeps its contents.
+    let o = run(simulate(&cfg, &bad, &["--out", &kept]));
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&kept).unwrap(), "keep\n");
+    // 2. The commands file as the output: refused, the commands intact.
+    let o = run(simulate(&cfg, &good, &["--out", &good]));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is also the input"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&good).unwrap(), "u1,u2,u3,u4\n0,0,1,0\n");
+    // 3. The config as the rollout output: refused, the config intact.
+    let o = run(vec!["rollout".into(), "--config".into(), cfg.clone(), "--actions".into(), actions.clone(), "--out".into(), cfg.clone()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&cfg).unwrap(), thesis_yaml());
+    // 4. A good run replaces o.csv whole.
+    let o = run(simulate(&cfg, &good, &["--out", &kept]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read_to_string(&kept).unwrap().starts_with("step,t,x,y,z"));
+    let leftovers: Vec<_> = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp-")).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}

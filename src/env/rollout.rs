@@ -113,13 +113,12 @@ pub fn run(config: &str, overrides: &[String], actions: &str, out: &str, seed: u
     let cfg = Config::load(config, overrides)?;
     let mut env = Env::new(&cfg)?;
     let rows = read_actions(actions, env.action_space().nvec.len())?;
-    let io = |e: std::io::Error| Error::Io { path: out.into(), message: e.to_string() };
-    let file = std::fs::File::create(out).map_err(io)?;
-    let mut w = std::io::BufWriter::new(file);
-    let summary = play(&mut env, seed, &rows, &mut w).map_err(|e| match e {
+    // The output appears only when the rollout completes; an input named as the output is refused.
+    let mut o = crate::io::Output::create(out, &[config, actions])?;
+    let summary = play(&mut env, seed, &rows, o.writer()).map_err(|e| match e {
         Error::Io { message, .. } => Error::Io { path: out.into(), message },
         other => other,
     })?;
-    w.flush().map_err(io)?;
+    o.commit()?;
     Ok(summary)
 }

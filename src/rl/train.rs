@@ -505,7 +505,7 @@ impl EvalReport {
     pub fn write_trajectory_csv(&self, path: impl AsRef<Path>) -> Result<(), RlError> {
         let path = path.as_ref();
         let k = self.trajectory.first().map_or(0, |s| s.forces.len());
-        let mut w = BufWriter::new(File::create(path).map_err(|e| RlError::io(path, e))?);
+        let mut w = crate::io::Output::create(&path.to_string_lossy(), &[]).map_err(RlError::Softrod)?;
         let cols = |p: &str| (1..=k).map(|i| format!("{p}{i}")).collect::<Vec<_>>().join(",");
         let mut text = format!(
             "step,time,{},reward,tip_x,tip_y,tip_z,target_x,target_y,target_z,tip_error,{}\n",
@@ -532,7 +532,8 @@ impl EvalReport {
                 f.join(",")
             );
         }
-        w.write_all(text.as_bytes()).and_then(|_| w.flush()).map_err(|e| RlError::io(path, e))
+        w.writer().write_all(text.as_bytes()).map_err(|e| RlError::io(path, e))?;
+        w.commit().map_err(RlError::Softrod)
     }
 }
 
