@@ -93,6 +93,20 @@ fn main() {
         .with(Series::line_points("deterministic policy, one episode per g", sweep.clone()));
     fig.save_png("report/robustness_gravity.png").expect("writing report/robustness_gravity.png");
 
+    // Is target B reachable under gravity? The open-loop optimum (search with the simulator as
+    // the model: ramp grid, overshoot ramps, greedy; no CEM) on the thesis model and with gravity.
+    let budget = softrod::control::optimum::Budget { coarse_step: 5, max_ramp: 60, greedy_passes: 1, greedy_steps: 60 * 60, cem: None };
+    let mut reach = Table::new(["model", "target", "open-loop optimum: final tip error (mm)", "its plan's actions (control steps)"]);
+    for (model, gravity) in [("no gravity (the thesis)", None), ("upright, gravity on", Some([0.0, 0.0, -G]))] {
+        for (name, target) in [("B (runs 1B-4)", softrod::rl::TARGET_B), ("A (runs 1-3)", softrod::rl::TARGET_A)] {
+            let mut c = Config::thesis();
+            c.forcing.gravity = gravity;
+            let r = softrod::control::optimum::search(&c, target, &[softrod::control::optimum::Objective::FinalError], &budget).expect("search").remove(0);
+            println!("optimum, {model}, target {name}: {:.3} mm", 1e3 * r.best.final_error());
+            reach.push([model.to_string(), name.to_string(), format!("{:.3}", 1e3 * r.best.final_error()), r.best_plan.len().to_string()]);
+        }
+    }
+
     let mut md = String::from("# Policies on other models than their own\n\n");
     md.push_str("Written by `cargo run --release --example robustness` from the checkpoints in ");
     md.push_str(&format!("`{list}`. Each policy acts deterministically (argmax) from the thesis' initial state on its own target. "));
@@ -110,6 +124,9 @@ fn main() {
         t.push([format!("{g:.4}"), format!("{e:.3}")]);
     }
     md.push_str(&t.to_markdown());
+    md.push_str("\n\nCan the targets be reached with gravity on at all? The open-loop optimum, a search with the simulator as the model \
+        (`softrod::control::optimum`: ramp grid every 5 control steps up to 0.6 N, overshoot ramps, one greedy pass; no CEM, so an upper bound on the best final error):\n\n");
+    md.push_str(&reach.to_markdown());
     md.push('\n');
     std::fs::write("report/robustness.md", md).expect("writing report/robustness.md");
     println!("wrote report/robustness.md and report/robustness_gravity.png");

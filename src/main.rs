@@ -69,6 +69,9 @@ enum Command {
         /// Continue from a checkpoint of the same config.
         #[arg(long)]
         resume: Option<String>,
+        /// Replace a run already in --out (without it, a non-empty --out is refused).
+        #[arg(long)]
+        overwrite: bool,
         /// Override a field, e.g. --set ppo.batch_size=15 --set env.reward.scenario=1 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
@@ -95,7 +98,9 @@ enum Command {
     },
 }
 
-fn train(config: &str, out: &str, resume: Option<&str>, overrides: &[String]) -> Result<(), String> {
+/// `softrod train`. Returns the exit status: 0 when the run completed, 130 / 143 when SIGINT /
+/// SIGTERM cut it short (after the update in progress and a final checkpoint).
+fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrides: &[String]) -> Result<u8, String> {
     use softrod::rl::{train::TrainConfig, train_until};
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::Arc;
@@ -104,24 +109,38 @@ fn train(config: &str, out: &str, resume: Option<&str>, overrides: &[String]) ->
         eprintln!("{w}");
     }
     let out_dir = std::path::Path::new(out);
+    // A run already in --out is neither replaced nor mixed with a new one unless asked.
+    if resume.is_none() && !overwrite {
+        if let Ok(mut entries) = std::fs::read_dir(out_dir) {
+            if entries.next().is_some() {
+                return Err(format!(
+                    "--out {out} is not empty (a previous run?): continue it with --resume {out}/final.ckpt, replace it with --overwrite, or choose another --out"
+                ));
+            }
+        }
+    }
     std::fs::create_dir_all(out_dir).map_err(|e| format!("{out}: {e}"))?;
-    // Ctrl-C (SIGINT): finish the update in progress, write final.ckpt, exit; --resume continues.
+    // SIGINT (Ctrl-C) or SIGTERM: finish the update in progress, write final.ckpt, exit 130 / 143;
+    // --resume continues.
     let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(|e| format!("installing the Ctrl-C handler: {e}"))?;
+    let term = Arc::new(AtomicBool::new(false));
+    for (sig, flag) in [(signal_hook::consts::SIGINT, &stop), (signal_hook::consts::SIGTERM, &stop), (signal_hook::consts::SIGTERM, &term)] {
+        signal_hook::flag::register(sig, flag.clone()).map_err(|e| format!("installing the signal handlers: {e}"))?;
+    }
     let summary = train_until(&cfg, out_dir, resume.map(std::path::Path::new), &stop, |p| {
         eprint!("\r{}", p.line());
     })
     .map_err(|e| e.to_string())?;
     eprintln!();
     if summary.interrupted {
-        println!(
-            "interrupted after {} episodes; checkpoint {} (continue with --resume {})",
+        let (name, code) = if term.load(Ordering::SeqCst) { ("SIGTERM", 143) } else { ("SIGINT", 130) };
+        eprintln!(
+            "interrupted by {name} after {} episodes: the run is incomplete; checkpoint {} (continue with: softrod train --config {config} --out {out} --resume {})",
             summary.episodes,
             summary.final_checkpoint.display(),
             summary.final_checkpoint.display()
         );
-        return Ok(());
+        return Ok(code);
     }
     println!(
         "{} episodes, {} steps in {:.0} s; mean return (last 100) {:.4}; latest tip error {:.3} mm; final checkpoint {}",
@@ -142,7 +161,7 @@ fn train(config: &str, out: &str, resume: Option<&str>, overrides: &[String]) ->
             b.checkpoint.display()
         );
     }
-    Ok(())
+    Ok(0)
 }
 
 fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], models: usize) -> Result<(), String> {
@@ -274,7 +293,12 @@ fn main() -> ExitCode {
             simulate(&config, &commands, record_every, &out, hold_steps, &overrides, &initial_forces)
         }
         Command::Rollout { config, actions, out, seed, overrides } => rollout(&config, &actions, &out, seed, &overrides),
-        Command::Train { config, out, resume, overrides } => return exit(train(&config, &out, resume.as_deref(), &overrides)),
+        Command::Train { config, out, resume, overwrite, overrides } => {
+            return match train(&config, &out, resume.as_deref(), overwrite, &overrides) {
+                Ok(code) => ExitCode::from(code),
+                Err(e) => exit(Err(e)),
+            }
+        }
         Command::Eval { checkpoint, seed, out, overrides, models } => return exit(eval(&checkpoint, seed, out.as_deref(), &overrides, models)),
     };
     exit(r.map_err(|e| e.to_string()))

@@ -1,5 +1,7 @@
-//! Training survives Ctrl-C: SIGINT writes a final checkpoint, and `--resume` continues to a
-//! result bit-identical to an uninterrupted run with the same seed.
+//! Training survives Ctrl-C and SIGTERM: either writes a final checkpoint and exits 130 / 143,
+//! `--resume` continues to a result bit-identical to an uninterrupted run with the same seed,
+//! and the resumed run's summary covers the whole run. A run directory is never replaced
+//! without `--overwrite`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -28,30 +30,48 @@ fn episodes(dir: &Path) -> usize {
     std::fs::read_to_string(dir.join("learning_curve.csv")).map(|t| t.lines().count().saturating_sub(1)).unwrap_or(0)
 }
 
+/// The "mean return (last 100) X" of a run's summary line.
+fn mean_return(stdout: &[u8]) -> String {
+    let s = String::from_utf8_lossy(stdout);
+    let i = s.find("mean return (last 100) ").unwrap_or_else(|| panic!("no summary in {s}")) + 23;
+    s[i..].split(';').next().unwrap().to_string()
+}
+
+/// Starts a run, sends `signal` after 5 episodes, checks the exit status and message; returns
+/// the episodes done.
+#[cfg(unix)]
+fn interrupt(dir: &Path, signal: &str, code: i32) -> usize {
+    let child = train(dir, None).stderr(Stdio::piped()).stdout(Stdio::null()).spawn().unwrap();
+    let start = Instant::now();
+    while episodes(dir) < 5 {
+        assert!(start.elapsed() < Duration::from_secs(120), "training did not start");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let kill = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(code), "exit status after kill {signal}");
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(said.contains("interrupted by") && said.contains("--resume"), "{said}");
+    let stopped_at = episodes(dir);
+    assert!(stopped_at < 30, "stopped at {stopped_at} of 30 episodes");
+    stopped_at
+}
+
 #[cfg(unix)]
 #[test]
 fn sigint_then_resume_equals_an_uninterrupted_run() {
     let a = out("a");
-    assert!(train(&a, None).stderr(Stdio::null()).status().unwrap().success());
+    let full = train(&a, None).stderr(Stdio::null()).output().unwrap();
+    assert!(full.status.success());
 
     let b = out("b");
-    let child = train(&b, None).stderr(Stdio::null()).stdout(Stdio::piped()).spawn().unwrap();
-    let start = Instant::now();
-    while episodes(&b) < 5 {
-        assert!(start.elapsed() < Duration::from_secs(120), "training did not start");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(kill.success());
-    let o = child.wait_with_output().unwrap();
-    assert!(o.status.success());
-    let said = String::from_utf8_lossy(&o.stdout);
-    assert!(said.contains("interrupted after"), "{said}");
-    let stopped_at = episodes(&b);
-    assert!(stopped_at < 30, "stopped at {stopped_at} of 30 episodes");
+    let stopped_at = interrupt(&b, "-INT", 130);
 
     let ck = b.join("final.ckpt");
-    assert!(train(&b, Some(&ck)).stderr(Stdio::null()).status().unwrap().success());
+    let resumed = train(&b, Some(&ck)).stderr(Stdio::null()).output().unwrap();
+    assert!(resumed.status.success());
+    assert_eq!(mean_return(&resumed.stdout), mean_return(&full.stdout), "the resumed summary covers only part of the run");
     // Everything in the checkpoints is equal (weights, Adam moments, RNG, counters) except
     // `env_resets`, which counts resets and is one higher after a resume (fresh environments);
     // the header line carries the checksum of the body, so it differs with it.
@@ -68,4 +88,35 @@ fn sigint_then_resume_equals_an_uninterrupted_run() {
     let curve = |d: &Path| std::fs::read_to_string(d.join("learning_curve.csv")).unwrap();
     assert_eq!(curve(&a), curve(&b), "learning curves differ");
     println!("interrupted at {stopped_at} episodes; resumed to 30; final checkpoints identical ({} bytes)", fa.len());
+}
+
+/// SIGTERM (a scheduler ending a job) writes a checkpoint like SIGINT, exits 143, and the run
+/// resumes from it.
+#[cfg(unix)]
+#[test]
+fn sigterm_writes_a_checkpoint_that_resumes() {
+    let d = out("term");
+    interrupt(&d, "-TERM", 143);
+    let ck = d.join("final.ckpt");
+    assert!(train(&d, Some(&ck)).stderr(Stdio::null()).status().unwrap().success());
+    assert_eq!(episodes(&d), 30);
+}
+
+/// An existing run is not replaced by accident; `--overwrite` replaces it; resuming a finished
+/// run is an error naming `ppo.total_timesteps`.
+#[test]
+fn a_run_directory_is_kept_unless_overwrite() {
+    let d = out("keep");
+    assert!(train(&d, None).stderr(Stdio::null()).status().unwrap().success());
+    let before = std::fs::read_to_string(d.join("learning_curve.csv")).unwrap();
+    let o = train(&d, None).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(said.contains("not empty") && said.contains("--overwrite") && said.contains("--resume"), "{said}");
+    assert_eq!(std::fs::read_to_string(d.join("learning_curve.csv")).unwrap(), before);
+    let o = train(&d, Some(&d.join("final.ckpt"))).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("ppo.total_timesteps"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(d.join("learning_curve.csv")).unwrap(), before, "a refused resume changed the run");
+    assert!(train(&d, None).arg("--overwrite").stderr(Stdio::null()).status().unwrap().success());
 }

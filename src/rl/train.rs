@@ -256,7 +256,7 @@ const UPDATES_HEADER: &str = "update,timesteps,learning_rate,clip_range,policy_l
 
 /// Opens a CSV for appending; when resuming keeps only the header and the rows whose first
 /// column is at most `keep_upto` (rows written after the checkpoint are dropped).
-fn open_csv(path: &Path, header: &str, keep_upto: Option<u64>) -> Result<BufWriter<File>, RlError> {
+fn open_csv(path: &Path, header: &str, keep_upto: Option<u64>) -> Result<(BufWriter<File>, String), RlError> {
     let mut kept = String::new();
     if let (Some(limit), Ok(text)) = (keep_upto, std::fs::read_to_string(path)) {
         for line in text.lines().skip(1) {
@@ -269,7 +269,7 @@ fn open_csv(path: &Path, header: &str, keep_upto: Option<u64>) -> Result<BufWrit
     }
     let mut w = BufWriter::new(File::create(path).map_err(|e| RlError::io(path, e))?);
     write!(w, "{header}\n{kept}").map_err(|e| RlError::io(path, e))?;
-    Ok(w)
+    Ok((w, kept))
 }
 
 /// The named scalar `key` of an episode's last step (NaN when absent).
@@ -362,18 +362,37 @@ fn train_loop(
         }
     };
     ppo.check_env(&env)?;
+    if resume.is_some() && ppo.done() {
+        // Nothing to train: refused before any file of the run is touched.
+        return Err(RlError::config(
+            "ppo.total_timesteps",
+            cfg.ppo.total_timesteps,
+            &format!("more than the checkpoint's {} timesteps, to continue training", ppo.counters.num_timesteps),
+        ));
+    }
     let keep = resume.map(|_| (ppo.counters.episodes, ppo.counters.iterations));
-    let mut curve = open_csv(&out_dir.join("learning_curve.csv"), CURVE_HEADER, keep.map(|k| k.0))?;
-    let mut updates = open_csv(&out_dir.join("updates.csv"), UPDATES_HEADER, keep.map(|k| k.1))?;
+    let (mut curve, kept_episodes) = open_csv(&out_dir.join("learning_curve.csv"), CURVE_HEADER, keep.map(|k| k.0))?;
+    let (mut updates, _) = open_csv(&out_dir.join("updates.csv"), UPDATES_HEADER, keep.map(|k| k.1))?;
     let csv_err = |name: &str, e: std::io::Error| RlError::io(&out_dir.join(name), e);
     let mut evals = if cfg.train.eval_every > 0 {
-        Some(open_csv(&out_dir.join("evaluations.csv"), EVALS_HEADER, keep.map(|k| k.1))?)
+        Some(open_csv(&out_dir.join("evaluations.csv"), EVALS_HEADER, keep.map(|k| k.1))?.0)
     } else {
         None
     };
     let mut best: Option<BestSnapshot> = None;
+    // The summaries cover the whole run: a resumed run starts from the kept episodes' returns.
     let mut recent: VecDeque<f64> = VecDeque::with_capacity(100);
     let mut last_tip_error = f64::NAN;
+    for line in kept_episodes.lines() {
+        let cols: Vec<&str> = line.split(',').collect();
+        if let (Some(r), Some(t)) = (cols.get(4).and_then(|v| v.parse().ok()), cols.get(6).and_then(|v| v.parse().ok())) {
+            if recent.len() == 100 {
+                recent.pop_front();
+            }
+            recent.push_back(r);
+            last_tip_error = t;
+        }
+    }
     let steps_at_start = ppo.counters.num_timesteps;
     let mut interrupted = false;
     while !ppo.done() {
