@@ -497,11 +497,15 @@ fn main() {
         writeln!(md, "| {} | {} | {} | {} | {} |", r.experiment, r.quantity, r.thesis, r.softrod, r.difference).unwrap();
     }
     md.push_str(&controllers_md);
+    md.push_str(BEYOND_THE_THESIS);
     let path = format!("{}/REPORT.md", o.out);
     std::fs::write(&path, &md).expect("write the report");
     println!("{md}");
     eprintln!("wrote {path}");
 }
+
+/// The report's pointer to the work beyond the thesis (its own commands, not rerun here).
+const BEYOND_THE_THESIS: &str = "\n\n## Beyond the thesis\n\nGravity, mounting and model uncertainty: trained policies on the nominal model, with gravity on and on 100 randomised models (final error median / p90), policies retrained with gravity and with domain randomisation, and the open-loop optimum under gravity: [robustness.md](robustness.md) (`cargo run --release --example robustness`). The reachable workspace with and without gravity: ![workspace](workspace_gravity.png) (`cargo run --release --example workspace`). The gravity model's verification (PyElastica runs, self-weight cantilever, buckling): `validation/REPORT.md`.\n";
 
 fn rayon_threads(n: usize) {
     let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();

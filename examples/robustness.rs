@@ -96,14 +96,14 @@ fn main() {
     // Is target B reachable under gravity? The open-loop optimum (search with the simulator as
     // the model: ramp grid, overshoot ramps, greedy; no CEM) on the thesis model and with gravity.
     let budget = softrod::control::optimum::Budget { coarse_step: 5, max_ramp: 60, greedy_passes: 1, greedy_steps: 60 * 60, cem: None };
-    let mut reach = Table::new(["model", "target", "open-loop optimum: final tip error (mm)", "its plan's actions (control steps)"]);
+    let mut reach = Table::new(["model", "target", "open-loop optimum: final tip error (mm)"]);
     for (model, gravity) in [("no gravity (the thesis)", None), ("upright, gravity on", Some([0.0, 0.0, -G]))] {
         for (name, target) in [("B (runs 1B-4)", softrod::rl::TARGET_B), ("A (runs 1-3)", softrod::rl::TARGET_A)] {
             let mut c = Config::thesis();
             c.forcing.gravity = gravity;
             let r = softrod::control::optimum::search(&c, target, &[softrod::control::optimum::Objective::FinalError], &budget).expect("search").remove(0);
             println!("optimum, {model}, target {name}: {:.3} mm", 1e3 * r.best.final_error());
-            reach.push([model.to_string(), name.to_string(), format!("{:.3}", 1e3 * r.best.final_error()), r.best_plan.len().to_string()]);
+            reach.push([model.to_string(), name.to_string(), format!("{:.3}", 1e3 * r.best.final_error())]);
         }
     }
 
