@@ -423,17 +423,22 @@ def simulate(kind, rod, integrator, dt, T, fx, damp, clamp, repeats,
 # ----------------------------------------------------------------------------
 # checks
 
+def run_loaded(kind, rod, fx, T, dt, damp, clamp):
+    """Build the model (Euler), apply the tip force and step to T: (build, data, steps, tip)."""
+    b = build(kind, rod, "Euler", dt, damp, clamp)
+    d = mujoco.MjData(b.model)
+    n = int(round(T / dt))
+    mujoco.mj_resetData(b.model, d)
+    b.force_fn(d, fx)
+    mujoco.mj_step(b.model, d, n)
+    mujoco.mj_kinematics(b.model, d)
+    return b, d, n, b.tip_fn(d)
+
+
 def settle_check(kind, rod, fx, T, dt, damp, clamp, factor):
     """Tip at T vs. the static equilibrium, taken as the tip after factor*T."""
-    b = build(kind, rod, "Euler", dt, damp, clamp)
+    b, d, n1, tip_T = run_loaded(kind, rod, fx, T, dt, damp, clamp)
     m = b.model
-    d = mujoco.MjData(m)
-    n1 = int(round(T / dt))
-    mujoco.mj_resetData(m, d)
-    b.force_fn(d, fx)
-    mujoco.mj_step(m, d, n1)
-    mujoco.mj_kinematics(m, d)
-    tip_T = b.tip_fn(d)
     n2 = int(round((factor - 1.0) * T / dt))
     mujoco.mj_step(m, d, n2)
     mujoco.mj_kinematics(m, d)
@@ -447,15 +452,7 @@ def settle_check(kind, rod, fx, T, dt, damp, clamp, factor):
 
 
 def analytic_check(kind, rod, fx, T, dt, damp, clamp):
-    b = build(kind, rod, "Euler", dt, damp, clamp)
-    m = b.model
-    d = mujoco.MjData(m)
-    n = int(round(T / dt))
-    mujoco.mj_resetData(m, d)
-    b.force_fn(d, fx)
-    mujoco.mj_step(m, d, n)
-    mujoco.mj_kinematics(m, d)
-    tip = b.tip_fn(d)
+    b, d, n, tip = run_loaded(kind, rod, fx, T, dt, damp, clamp)
     delta = analytic_tip_deflection(rod, fx)
     ratio = float(tip[0] / delta)
     disc = discrete_ratio(rod, clamp)
