@@ -162,3 +162,36 @@ fn failed_runs_leave_existing_files_alone() {
     let leftovers: Vec<_> = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp-")).collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+/// Training that goes non-finite stops with an error naming the update and the quantity, keeps
+/// the last finite state as a checkpoint that loads, and writes no final checkpoint; a crafted
+/// checkpoint with a negative Adam second moment is refused on load.
+#[test]
+fn non_finite_training_stops_cleanly() {
+    let out = dir().join("diverged");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_softrod"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["train", "--out"])
+        .arg(&out)
+        .args(["--set", "ppo.learning_rate=1e300", "--set", "ppo.total_timesteps=600", "--set", "train.checkpoint_every=0"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{said}");
+    assert!(said.contains("training diverged at update 1") && said.contains("not finite") && said.contains("last_finite.ckpt"), "{said}");
+    assert!(!out.join("final.ckpt").exists(), "a checkpoint of the non-finite state was written");
+    let e = Command::new(env!("CARGO_BIN_EXE_softrod")).args(eval(out.join("last_finite.ckpt").to_str().unwrap())).output().unwrap();
+    assert!(e.status.success(), "the kept checkpoint does not load: {}", String::from_utf8_lossy(&e.stderr));
+
+    let text = std::fs::read_to_string(real_checkpoint()).unwrap();
+    let body = text.split_once('\n').unwrap().1;
+    let mut v: serde_json::Value = serde_json::from_str(body).unwrap();
+    v["adam"]["v"][0] = serde_json::json!(-1.0);
+    let body = serde_json::to_string(&v).unwrap();
+    let crafted = write("negative_v.ckpt", &format!("softrod-ppo-checkpoint 1 fnv1a64={:016x} bytes={}\n{body}", softrod::rl::checkpoint::fnv1a64(body.as_bytes()), body.len()));
+    let e = Command::new(env!("CARGO_BIN_EXE_softrod")).args(eval(&crafted)).output().unwrap();
+    let said = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(2), "{said}");
+    assert!(said.contains("Adam second moment"), "{said}");
+}

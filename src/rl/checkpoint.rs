@@ -141,6 +141,12 @@ impl Ppo {
                 ck.adam.v.len()
             )));
         }
+        if !policy.params.iter().all(|p| p.is_finite()) || !ck.adam.m.iter().all(|m| m.is_finite()) {
+            return Err(RlError::Mismatch("a policy parameter or an Adam first moment is not finite".into()));
+        }
+        if !ck.adam.v.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            return Err(RlError::Mismatch("an Adam second moment is negative or not finite (they are averages of squares)".into()));
+        }
         if let Some(r) = &ck.rollout {
             let n_envs = r.last_obs.len();
             let ok = r.last_obs.iter().all(|o| o.len() == ck.obs_dim)

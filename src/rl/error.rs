@@ -25,6 +25,9 @@ pub enum RlError {
     },
     /// The simulator or its config refused (config error, YAML error, ...).
     Softrod(crate::Error),
+    /// Training produced a non-finite value: the update, the quantity, and where the last finite
+    /// state was saved.
+    NonFinite { update: u64, quantity: String, kept: String },
 }
 
 impl RlError {
@@ -52,6 +55,9 @@ impl fmt::Display for RlError {
             RlError::Mismatch(m) => write!(f, "mismatch: {m}"),
             RlError::Io { path, message } => write!(f, "{path}: {message}"),
             RlError::Softrod(e) => write!(f, "{e}"),
+            RlError::NonFinite { update, quantity, kept } => {
+                write!(f, "training diverged at update {update}: {quantity} is not finite (a learning rate or clip range too large?); {kept}")
+            }
         }
     }
 }

@@ -272,6 +272,21 @@ fn open_csv(path: &Path, header: &str, keep_upto: Option<u64>) -> Result<(BufWri
     Ok((w, kept))
 }
 
+/// The first non-finite quantity of an update (losses, then the policy's parameters, then the
+/// optimiser's moments), or None when all are finite.
+fn non_finite(ppo: &Ppo, stats: &IterationStats) -> Option<&'static str> {
+    let l = &stats.loss;
+    let checks: [(&'static str, bool); 6] = [
+        ("the policy loss", l.policy_loss.is_finite()),
+        ("the value loss", l.value_loss.is_finite()),
+        ("the entropy loss", l.entropy_loss.is_finite()),
+        ("a policy parameter", ppo.policy.params.iter().all(|p| p.is_finite())),
+        ("an Adam first moment (gradient average)", ppo.adam.m.iter().all(|p| p.is_finite())),
+        ("an Adam second moment", ppo.adam.v.iter().all(|p| p.is_finite() && *p >= 0.0)),
+    ];
+    checks.into_iter().find(|(_, ok)| !ok).map(|(q, _)| q)
+}
+
 /// The named scalar `key` of an episode's last step (NaN when absent).
 fn info_value(e: &EpisodeRecord, key: &str) -> f64 {
     e.info.iter().find(|(k, _)| *k == key).map_or(f64::NAN, |(_, v)| *v)
@@ -365,7 +380,7 @@ fn train_loop(
     if resume.is_some() && ppo.done() {
         // Nothing to train: refused before any file of the run is touched.
         return Err(RlError::config(
-            "ppo.total_timesteps",
+            "total_timesteps",
             cfg.ppo.total_timesteps,
             &format!("more than the checkpoint's {} timesteps, to continue training", ppo.counters.num_timesteps),
         ));
@@ -401,8 +416,19 @@ fn train_loop(
             break;
         }
         let episodes_before = ppo.counters.episodes;
+        // The state before this update: kept when the update goes non-finite.
+        let before = ppo.clone();
         let stats = ppo.iterate(&mut env)?;
         let update = ppo.counters.iterations;
+        if let Some(quantity) = non_finite(&ppo, &stats) {
+            let kept = out_dir.join("last_finite.ckpt");
+            before.save(&kept)?;
+            return Err(RlError::NonFinite {
+                update,
+                quantity: quantity.into(),
+                kept: format!("the state before that update is in {} (no final.ckpt was written)", kept.display()),
+            });
+        }
         for (k, e) in stats.episodes.iter().enumerate() {
             let tip = info_value(e, "tip_error");
             last_tip_error = tip;
