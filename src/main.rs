@@ -233,6 +233,9 @@ fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrides: &[Strin
     Ok(())
 }
 
+/// Most samples `simulate` records (~2 GB in memory).
+const MAX_SAMPLES: u64 = 20_000_000;
+
 fn simulate(
     config: &str,
     commands: &str,
@@ -255,6 +258,16 @@ fn simulate(
     let mut sim = Simulation::new(&cfg)?;
     let count = sim.actuation.count();
     let rows = io::read_commands(commands, count)?;
+    // Bounded before recording: every sample is kept in memory until the file is written.
+    let samples = (rows.len() as u128 * sim.steps_per_control as u128 + hold_steps as u128) / record_every as u128;
+    if samples > MAX_SAMPLES as u128 {
+        return Err(softrod::ConfigError::new(
+            "--record-every",
+            record_every,
+            format!("a value that keeps the recorded samples at most {MAX_SAMPLES} (this run would record {samples}: raise --record-every or shorten --hold-steps)"),
+        )
+        .into());
+    }
     sim.actuation.set_forces(initial_forces)?;
     sim.record(record_every, false);
     let mut result = Ok(());

@@ -39,6 +39,12 @@ fn simulate(config: &str, commands: &str, extra: &[&str]) -> Vec<String> {
     a
 }
 
+/// `train` with one override, into a fresh directory (refused before training starts).
+fn train_set(config: &str, kv: &str) -> Vec<String> {
+    let out = dir().join(format!("train-{}", kv.len()));
+    vec!["train".into(), "--config".into(), config.into(), "--out".into(), out.to_str().unwrap().into(), "--set".into(), kv.into()]
+}
+
 fn eval(checkpoint: &str) -> Vec<String> {
     vec!["eval".into(), "--checkpoint".into(), checkpoint.into()]
 }
@@ -97,6 +103,11 @@ fn every_bad_input_gives_a_clear_error_and_no_panic() {
         Case { input: "randomisation range reversed (`domain_randomization.damping=[2,0.5]`)", args: set("domain_randomization.damping=[2,0.5]"), expect: vec!["domain_randomization.damping", "lo <= hi"], code: 2 },
         Case { input: "randomisation factor too large (`domain_randomization.youngs_modulus=[1,50]`)", args: set("domain_randomization.youngs_modulus=[1,50]"), expect: vec!["domain_randomization.youngs_modulus", "<= 10"], code: 2 },
         Case { input: "negative sensor noise (`domain_randomization.observation_noise=-1`)", args: set("domain_randomization.observation_noise=-1"), expect: vec!["domain_randomization.observation_noise", "[0, 0.01]"], code: 2 },
+        Case { input: "rollout too large (`ppo.n_steps=1000000000`)", args: train_set(&good_cfg, "ppo.n_steps=1000000000"), expect: vec!["ppo.n_steps", "1..=1048576"], code: 2 },
+        Case { input: "network too large (`ppo.policy_net=[100000,100000]`)", args: train_set(&good_cfg, "ppo.policy_net=[100000,100000]"), expect: vec!["ppo.policy_net", "16384"], code: 2 },
+        Case { input: "too many epochs (`ppo.n_epochs=100000`)", args: train_set(&good_cfg, "ppo.n_epochs=100000"), expect: vec!["ppo.n_epochs", "1..=1000"], code: 2 },
+        Case { input: "too many environments (`train.n_envs=1000000`)", args: train_set(&good_cfg, "train.n_envs=1000000"), expect: vec!["`train.n_envs`", "1..=1024"], code: 2 },
+        Case { input: "recording too large (`--hold-steps 1000000000 --record-every 1`)", args: simulate(&good_cfg, &cmds, &["--hold-steps", "1000000000", "--record-every", "1"]), expect: vec!["--record-every", "20000000"], code: 2 },
         Case { input: "time step beyond the stability limit (`time.dt_factor=0.3`)", args: set("time.dt_factor=0.3"), expect: vec!["warning: dt", "stability limit", "blow-up"], code: 2 },
         Case { input: "empty command file", args: simulate(&good_cfg, &write("empty.csv", ""), &[]), expect: vec!["empty.csv:1", "empty file"], code: 2 },
         Case { input: "command header wrong", args: simulate(&good_cfg, &write("hdr.csv", "a,b,c,d\n0,0,0,0\n"), &[]), expect: vec!["hdr.csv:1", "expected `u1,u2,u3,u4`"], code: 2 },

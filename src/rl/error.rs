@@ -48,7 +48,9 @@ impl fmt::Display for RlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RlError::Config { field, value, allowed } => {
-                write!(f, "invalid `ppo.{field}` = {value}: allowed {allowed}")
+                // A bare name is a `ppo:` field; a dotted one names its section itself.
+                let prefix = if field.contains('.') { "" } else { "ppo." };
+                write!(f, "invalid `{prefix}{field}` = {value}: allowed {allowed}")
             }
             RlError::Env(m) => write!(f, "environment: {m}"),
             RlError::Checkpoint { path, reason } => write!(f, "checkpoint {path}: {reason}"),

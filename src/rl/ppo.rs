@@ -110,17 +110,19 @@ impl PpoConfig {
         Self { n_steps: 60, batch_size, total_timesteps: 60 * episodes, ..Self::default() }
     }
 
-    /// Every field in its allowed range.
+    /// Every field in its allowed range; sizes bounded so that the buffers and networks they
+    /// allocate fit in memory (an error naming the field, never an allocation failure).
     pub fn validate(&self) -> Result<(), RlError> {
         let pos_int = "an integer >= 1";
-        if self.n_steps < 1 {
-            return Err(RlError::config("n_steps", self.n_steps, pos_int));
+        let rollout = format!("an integer in 1..={MAX_ROLLOUT} (the rollout buffer holds n_steps x n_envs samples)");
+        if !(1..=MAX_ROLLOUT).contains(&self.n_steps) {
+            return Err(RlError::config("n_steps", self.n_steps, &rollout));
         }
-        if self.batch_size < 1 {
-            return Err(RlError::config("batch_size", self.batch_size, pos_int));
+        if !(1..=MAX_ROLLOUT).contains(&self.batch_size) {
+            return Err(RlError::config("batch_size", self.batch_size, &rollout));
         }
-        if self.n_epochs < 1 {
-            return Err(RlError::config("n_epochs", self.n_epochs, pos_int));
+        if !(1..=MAX_EPOCHS).contains(&self.n_epochs) {
+            return Err(RlError::config("n_epochs", self.n_epochs, &format!("an integer in 1..={MAX_EPOCHS}")));
         }
         if self.total_timesteps < 1 {
             return Err(RlError::config("total_timesteps", self.total_timesteps, pos_int));
@@ -162,13 +164,29 @@ impl PpoConfig {
             return Err(RlError::config("log_std_init", self.log_std_init, "a finite number"));
         }
         for (name, net) in [("policy_net", &self.policy_net), ("value_net", &self.value_net)] {
-            if net.contains(&0) {
-                return Err(RlError::config(name, format!("{net:?}"), "hidden widths >= 1"));
+            let weights: u128 = net.windows(2).map(|w| w[0] as u128 * w[1] as u128).sum();
+            if net.contains(&0) || net.len() > MAX_LAYERS || net.iter().any(|&w| w > MAX_WIDTH) || weights > MAX_HIDDEN_WEIGHTS as u128 {
+                return Err(RlError::config(
+                    name,
+                    format!("{net:?}"),
+                    &format!("at most {MAX_LAYERS} hidden widths, each in 1..={MAX_WIDTH}, with at most {MAX_HIDDEN_WEIGHTS} weights between hidden layers (memory)"),
+                ));
             }
         }
         Ok(())
     }
 }
+
+/// Most samples of one rollout (n_steps x n_envs): ~0.4 GB of buffer with the thesis observation.
+pub const MAX_ROLLOUT: usize = 1 << 20;
+/// Most epochs per update.
+pub const MAX_EPOCHS: usize = 1000;
+/// Most hidden layers of a network.
+pub const MAX_LAYERS: usize = 16;
+/// Widest hidden layer.
+pub const MAX_WIDTH: usize = 16384;
+/// Most weights between hidden layers (16.8 M: ~0.5 GB with gradients and Adam's two moments).
+pub const MAX_HIDDEN_WEIGHTS: usize = 1 << 24;
 
 /// Training counters (SB3's `num_timesteps`, `_n_updates`, ...).
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -68,6 +68,9 @@ pub struct TrainConfig {
     pub train: TrainOptions,
 }
 
+/// Most parallel environments (each holds a simulation; far beyond what one machine steps usefully).
+pub const MAX_ENVS: usize = 1024;
+
 /// The `ppo:` defaults of a training file: SB3's, with the thesis run 1B's n_steps = 60,
 /// batch_size = 60 and 1500 episodes.
 pub fn thesis_ppo_defaults() -> PpoConfig {
@@ -161,11 +164,15 @@ impl TrainConfig {
         ppo.validate()?;
         let train: TrainOptions = serde_norway::from_value(merged(&TrainOptions::default(), train, "train", source)?)
             .map_err(|e| yaml_err(source, format!("train: {e}")))?;
-        if train.n_envs == 0 {
+        if !(1..=MAX_ENVS).contains(&train.n_envs) || train.n_envs * ppo.n_steps > super::ppo::MAX_ROLLOUT {
             return Err(RlError::Config {
                 field: "train.n_envs".into(),
-                value: "0".into(),
-                allowed: "an integer >= 1".into(),
+                value: train.n_envs.to_string(),
+                allowed: format!(
+                    "an integer in 1..={MAX_ENVS} with n_envs x ppo.n_steps <= {} (the rollout buffer; n_steps = {})",
+                    super::ppo::MAX_ROLLOUT,
+                    ppo.n_steps
+                ),
             });
         }
         Ok(Self { sim, ppo, train })
