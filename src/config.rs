@@ -154,6 +154,7 @@ impl Config {
 
     /// Parses YAML text (`source` names it in errors) and validates it.
     pub fn from_yaml(text: &str, source: &str) -> Result<Self, Error> {
+        check_yaml_limits(text, source)?;
         let cfg: Config = serde_norway::from_str(text)
             .map_err(|e| Error::Yaml { source: source.to_string(), message: e.to_string() })?;
         cfg.validate()?;
@@ -172,6 +173,10 @@ impl Config {
             return Self::from_yaml(text, source);
         }
         let yaml_err = |m: String| Error::Yaml { source: source.to_string(), message: m };
+        check_yaml_limits(text, source)?;
+        for o in overrides {
+            check_yaml_limits(o, "--set")?;
+        }
         let mut root: serde_norway::Value = serde_norway::from_str(text).map_err(|e| yaml_err(e.to_string()))?;
         for o in overrides {
             set_dotted(&mut root, o).map_err(|m| yaml_err(m))?;
@@ -280,6 +285,45 @@ impl ActuationConfig {
             )),
         }
     }
+}
+
+/// Largest config text accepted (bytes): a config is a few kilobytes.
+pub const MAX_YAML_BYTES: usize = 1 << 20;
+/// Deepest nesting accepted (flow brackets, or block levels by indentation and `- ` items): the
+/// config's own depth is 4, and the YAML parser's time grows with the square of the depth.
+pub const MAX_YAML_DEPTH: usize = 64;
+
+/// Refuses config text beyond [`MAX_YAML_BYTES`] or nested beyond [`MAX_YAML_DEPTH`], before it
+/// reaches the parser.
+pub fn check_yaml_limits(text: &str, source: &str) -> Result<(), Error> {
+    let err = |m: String| Error::Yaml { source: source.to_string(), message: m };
+    if text.len() > MAX_YAML_BYTES {
+        return Err(err(format!("{} bytes: a config is at most {MAX_YAML_BYTES} bytes", text.len())));
+    }
+    let (mut flow, mut deepest, mut line_no) = (0usize, 0usize, 0usize);
+    for line in text.lines() {
+        line_no += 1;
+        let indent = line.len() - line.trim_start_matches([' ', '\t']).len();
+        let items = line.trim_start().split_inclusive("- ").take_while(|p| *p == "- ").count();
+        let mut quoted = None;
+        for c in line.chars() {
+            match (quoted, c) {
+                (None, '#') => break,
+                (None, '\'' | '"') => quoted = Some(c),
+                (Some(q), c) if c == q => quoted = None,
+                (None, '[' | '{') => flow += 1,
+                (None, ']' | '}') => flow = flow.saturating_sub(1),
+                _ => {}
+            }
+            deepest = deepest.max(flow);
+        }
+        // Block depth: one level per two columns of indentation and per leading `- `.
+        let block = indent / 2 + items;
+        if deepest.max(block) > MAX_YAML_DEPTH {
+            return Err(err(format!("line {line_no}: nested deeper than {MAX_YAML_DEPTH} levels (a config is 4 deep)")));
+        }
+    }
+    Ok(())
 }
 
 /// Sets `a.b.c=value` in a YAML tree; the value is parsed as YAML.

@@ -15,8 +15,20 @@ pub struct ConfigError {
 
 impl ConfigError {
     pub fn new(field: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
-        Self { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+        Self { field: field.into(), value: cut(value.to_string()), allowed: allowed.into() }
     }
+}
+
+/// Longest value or parser message quoted whole in an error; a longer one is cut, with its size.
+pub const MAX_QUOTED: usize = 500;
+
+/// `text`, or its first [`MAX_QUOTED`] characters and its length when longer.
+pub fn cut(text: String) -> String {
+    if text.chars().count() <= MAX_QUOTED {
+        return text;
+    }
+    let head: String = text.chars().take(MAX_QUOTED).collect();
+    format!("{head}... ({} bytes in all)", text.len())
 }
 
 impl fmt::Display for ConfigError {
@@ -81,7 +93,7 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::Config(e) => write!(f, "config: {e}"),
-            Error::Yaml { source, message } => write!(f, "config {source}: {message}"),
+            Error::Yaml { source, message } => write!(f, "config {}: {}", cut(source.clone()), cut(message.clone())),
             Error::Io { path, message } => write!(f, "{path}: {message}"),
             Error::Parse { path, line, message } => write!(f, "{path}:{line}: {message}"),
             Error::BlowUp(b) => write!(f, "{b}"),

@@ -49,8 +49,14 @@ fn eval(checkpoint: &str) -> Vec<String> {
     vec!["eval".into(), "--checkpoint".into(), checkpoint.into()]
 }
 
-/// A real checkpoint (two episodes of training), written once per test run.
+/// A real checkpoint (two episodes of training), written once per test run (the tests that use
+/// it run in parallel: the first trains, the others wait for it).
 fn real_checkpoint() -> PathBuf {
+    static ONCE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    ONCE.get_or_init(train_tiny_run).clone()
+}
+
+fn train_tiny_run() -> PathBuf {
     let out = dir().join("tiny-run");
     if !out.join("final.ckpt").exists() {
         let ok = Command::new(env!("CARGO_BIN_EXE_softrod"))
@@ -108,6 +114,9 @@ fn every_bad_input_gives_a_clear_error_and_no_panic() {
         Case { input: "too many epochs (`ppo.n_epochs=100000`)", args: train_set(&good_cfg, "ppo.n_epochs=100000"), expect: vec!["ppo.n_epochs", "1..=1000"], code: 2 },
         Case { input: "too many environments (`train.n_envs=1000000`)", args: train_set(&good_cfg, "train.n_envs=1000000"), expect: vec!["`train.n_envs`", "1..=1024"], code: 2 },
         Case { input: "recording too large (`--hold-steps 1000000000 --record-every 1`)", args: simulate(&good_cfg, &cmds, &["--hold-steps", "1000000000", "--record-every", "1"]), expect: vec!["--record-every", "20000000"], code: 2 },
+        Case { input: "nesting too deep (`rod.start` = 100000 nested lists)", args: simulate(&write("deep.yaml", &thesis_yaml().replace("  start: [0.0, 0.0, 0.0]", &format!("  start: {}{}", "[".repeat(100_000), "]".repeat(100_000)))), &cmds, &[]), expect: vec!["nested deeper than 64"], code: 2 },
+        Case { input: "a 50 MB value (`rod.length` = 50 MB string)", args: simulate(&write("long.yaml", &thesis_yaml().replace("  length: 0.1", &format!("  length: {}", "a".repeat(50_000_000)))), &cmds, &[]), expect: vec!["bytes: a config is at most 1048576 bytes"], code: 2 },
+        Case { input: "a long value is cut in the message (`rod.length` = 100 KB string)", args: simulate(&write("long2.yaml", &thesis_yaml().replace("  length: 0.1", &format!("  length: {}", "a".repeat(100_000)))), &cmds, &[]), expect: vec!["rod.length", "bytes in all"], code: 2 },
         Case { input: "time step beyond the stability limit (`time.dt_factor=0.3`)", args: set("time.dt_factor=0.3"), expect: vec!["warning: dt", "stability limit", "blow-up"], code: 2 },
         Case { input: "empty command file", args: simulate(&good_cfg, &write("empty.csv", ""), &[]), expect: vec!["empty.csv:1", "empty file"], code: 2 },
         Case { input: "command header wrong", args: simulate(&good_cfg, &write("hdr.csv", "a,b,c,d\n0,0,0,0\n"), &[]), expect: vec!["hdr.csv:1", "expected `u1,u2,u3,u4`"], code: 2 },

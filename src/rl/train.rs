@@ -129,6 +129,10 @@ impl TrainConfig {
     /// Parses a training config; `overrides` are `key=value` with dotted keys (`ppo.batch_size=30`,
     /// `train.n_envs=4`, `env.reward.scenario=1`, ...). Everything is validated.
     pub fn from_yaml(text: &str, source: &str, overrides: &[String]) -> Result<Self, RlError> {
+        crate::config::check_yaml_limits(text, source)?;
+        for o in overrides {
+            crate::config::check_yaml_limits(o, "--set")?;
+        }
         let mut root: Value = serde_norway::from_str(text).map_err(|e| yaml_err(source, e))?;
         if root.is_null() {
             root = Value::Mapping(Mapping::new());
