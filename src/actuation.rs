@@ -149,13 +149,12 @@ impl Actuation {
         if f.len() > self.count {
             return Err(ConfigError::new("forces", format!("{} values", f.len()), format!("at most {}", self.count)));
         }
-        if let Some(bad) = f.iter().find(|x| !x.is_finite()) {
-            return Err(ConfigError::new("forces", bad, "finite forces (N)"));
+        // Out of range is an error, not a silent clamp: a force the actuators cannot make.
+        if let Some(bad) = f.iter().find(|x| !(x.is_finite() && (0.0..=self.max_force).contains(*x))) {
+            return Err(ConfigError::new("forces", bad, format!("forces in [0, {}] N (actuation.max_force)", self.max_force)));
         }
         self.forces = [0.0; MAX_ACTUATORS];
-        for (d, s) in self.forces.iter_mut().zip(f) {
-            *d = s.clamp(0.0, self.max_force);
-        }
+        self.forces[..f.len()].copy_from_slice(f);
         Ok(())
     }
 

@@ -268,7 +268,7 @@ fn simulate(
         )
         .into());
     }
-    sim.actuation.set_forces(initial_forces)?;
+    sim.actuation.set_forces(initial_forces).map_err(|e| softrod::ConfigError::new("--initial-forces", e.value, e.allowed))?;
     sim.record(record_every, false);
     let mut result = Ok(());
     for u in &rows {
