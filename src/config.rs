@@ -111,6 +111,8 @@ pub struct ActuationConfig {
 /// Empirical stability limit of a in dt = a L / n at the thesis damping (PyElastica reference:
 /// a = 0.14 stable, 0.15 unstable at c = 0.1).
 pub const STABLE_DT_FACTOR: f64 = 0.14;
+/// The same limit as a Courant number on the axial wave: 0.14 s/m x sqrt(E / rho) of the thesis rod.
+pub const STABLE_COURANT: f64 = 0.9704;
 
 fn finite_in(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), ConfigError> {
     if v.is_finite() && v > lo && v <= hi {
@@ -239,14 +241,18 @@ impl Config {
         }
     }
 
-    /// A warning when dt exceeds the empirical stability limit dt ~ 0.14 L / n.
+    /// A warning when dt exceeds the stability limit of position Verlet on this rod: the axial
+    /// wave crossing one element, dt < C (L / n) / sqrt(E / rho), with C calibrated on the thesis
+    /// rod (PyElastica and softrod are stable at a = dt n / L = 0.14 and blow up at 0.15 with
+    /// E = 50 kPa, rho = 1040.6 kg/m^3: C = 0.14 s/m x sqrt(E / rho) = 0.9704).
     pub fn stability_warning(&self) -> Option<String> {
-        let limit = STABLE_DT_FACTOR * self.rod.length / self.rod.n_elements as f64;
+        let wave_speed = (self.rod.youngs_modulus / self.rod.density).sqrt();
+        let limit = STABLE_COURANT * (self.rod.length / self.rod.n_elements as f64) / wave_speed;
         let dt = self.dt();
         (dt > limit).then(|| {
             format!(
-                "warning: dt = {dt:.4e} s exceeds the stability limit dt ~ {STABLE_DT_FACTOR} L/n = {limit:.4e} s \
-                 (PyElastica and softrod blow up at a = 0.15 with c = 0.1); expect a blow-up"
+                "warning: dt = {dt:.4e} s exceeds the stability limit dt ~ {STABLE_COURANT:.2} (L/n) / sqrt(E/rho) = {limit:.4e} s \
+                 (axial wave speed {wave_speed:.4} m/s; the thesis rod blows up at a = dt n / L = 0.15 with c = 0.1); expect a blow-up"
             )
         })
     }

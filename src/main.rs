@@ -210,6 +210,9 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
 }
 
 fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrides: &[String]) -> Result<(), Error> {
+    if let Some(w) = Config::load(config, overrides).ok().and_then(|c| c.stability_warning()) {
+        eprintln!("{w}");
+    }
     let s = softrod::env::rollout::run(config, overrides, actions, out, seed)?;
     let last = s.last.as_ref().expect("an actions file has at least one row");
     let i = &last.info;

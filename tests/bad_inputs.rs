@@ -120,6 +120,7 @@ fn every_bad_input_gives_a_clear_error_and_no_panic() {
         Case { input: "initial force above the maximum (`--initial-forces 100,0,0,0`)", args: simulate(&good_cfg, &cmds, &["--initial-forces", "100,0,0,0"]), expect: vec!["--initial-forces", "[0, 0.6] N"], code: 2 },
         Case { input: "negative initial force (`--initial-forces -0.1,0,0,0`)", args: simulate(&good_cfg, &cmds, &["--initial-forces=-0.1,0,0,0"]), expect: vec!["--initial-forces", "-0.1", "[0, 0.6] N"], code: 2 },
         Case { input: "time step beyond the stability limit (`time.dt_factor=0.3`)", args: set("time.dt_factor=0.3"), expect: vec!["warning: dt", "stability limit", "blow-up"], code: 2 },
+        Case { input: "a stiffer material at the thesis dt (`rod.youngs_modulus=1e9`)", args: set("rod.youngs_modulus=1e9"), expect: vec!["warning: dt", "sqrt(E/rho)", "blow-up"], code: 2 },
         Case { input: "empty command file", args: simulate(&good_cfg, &write("empty.csv", ""), &[]), expect: vec!["empty.csv:1", "empty file"], code: 2 },
         Case { input: "command header wrong", args: simulate(&good_cfg, &write("hdr.csv", "a,b,c,d\n0,0,0,0\n"), &[]), expect: vec!["hdr.csv:1", "expected `u1,u2,u3,u4`"], code: 2 },
         Case { input: "command row too short", args: simulate(&good_cfg, &write("short.csv", "u1,u2,u3,u4\n0,0,1\n"), &[]), expect: vec!["short.csv:2", "3 values: expected 4"], code: 2 },
