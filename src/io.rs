@@ -33,6 +33,8 @@ pub fn parse_table<T: std::str::FromStr + Copy>(
     allowed_text: &str,
     what: &str,
 ) -> Result<Vec<Vec<T>>, Error> {
+    // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the header.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let err = |line: usize, message: String| Error::Parse { path: path.into(), line, message };
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let expected: Vec<String> = (1..=count).map(|i| format!("{prefix}{i}")).collect();

@@ -218,3 +218,12 @@ fn non_finite_training_stops_cleanly() {
     assert_eq!(e.status.code(), Some(2), "{said}");
     assert!(said.contains("Adam second moment"), "{said}");
 }
+
+/// A UTF-8 byte-order mark before a command file's header is accepted (spreadsheets write one).
+#[test]
+fn a_byte_order_mark_is_accepted() {
+    let cfg = write("bom.yaml", &thesis_yaml());
+    let cmds = write("bom.csv", "\u{feff}u1,u2,u3,u4\n0,0,1,0\n");
+    let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(simulate(&cfg, &cmds, &[])).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
