@@ -433,10 +433,10 @@ mod tests {
         fn valid_configs_round_trip(
             n in 2usize..500,
             length in 1e-3f64..10.0,
-            radius in 1e-4f64..0.1,
+            radius_ratio in 1e-3f64..1.0,
             density in 1.0f64..1e4,
             e in 1e2f64..1e9,
-            g in proptest::option::of(1e2f64..1e9),
+            g_ratio in proptest::option::of(0.34f64..10.0),
             a in 1e-3f64..0.3,
             c in 0.0f64..1e3,
             angle in 0.0f64..360.0,
@@ -445,10 +445,10 @@ mod tests {
             let mut cfg = Config::thesis();
             cfg.rod.n_elements = n;
             cfg.rod.length = length;
-            cfg.rod.radius = radius;
+            cfg.rod.radius = radius_ratio * length;
             cfg.rod.density = density;
             cfg.rod.youngs_modulus = e;
-            cfg.rod.shear_modulus = g;
+            cfg.rod.shear_modulus = g_ratio.map(|r| r * e);
             cfg.rod.normal = [angle.to_radians().cos(), angle.to_radians().sin(), 0.0];
             cfg.time.dt_factor = Some(a);
             cfg.damping.constant = c;
@@ -466,6 +466,11 @@ mod tests {
     #[test]
     fn stability_warning_beyond_the_limit() {
         let cfg = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["time.dt_factor=0.2".into()]).unwrap();
-        assert!(cfg.stability_warning().unwrap().contains("0.14"));
+        assert!(cfg.stability_warning().unwrap().contains("sqrt(E/rho) = 4.6664e-4 s"));
+        // The thesis dt is inside the limit; a 20x stiffer material at that dt is not.
+        assert!(Config::thesis().stability_warning().is_none());
+        let mut stiff = Config::thesis();
+        stiff.rod.youngs_modulus *= 20.0;
+        assert!(stiff.stability_warning().is_some());
     }
 }

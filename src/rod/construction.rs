@@ -87,9 +87,26 @@ impl RodParams {
         positive_finite("rod.youngs_modulus", self.youngs_modulus, "Pa")?;
         if let Some(g) = self.shear_modulus {
             positive_finite("rod.shear_modulus", g, "Pa")?;
+            // G = E / (2 (1 + nu)): an isotropic solid has nu in (-1, 0.5].
+            let ratio = g / self.youngs_modulus;
+            if !(MIN_SHEAR_RATIO..=MAX_SHEAR_RATIO).contains(&ratio) {
+                return Err(ConfigError::new(
+                    "rod.shear_modulus",
+                    format!("{g} (G/E = {ratio:.4e})"),
+                    format!("G/E in [{MIN_SHEAR_RATIO}, {MAX_SHEAR_RATIO}] (Poisson's ratio E/(2G) - 1 from 0.505 down to -0.95)"),
+                ));
+            }
         }
-        if !self.start.iter().all(|x| x.is_finite()) {
-            return Err(ConfigError::new("rod.start", format!("{:?}", self.start), "a finite 3-vector"));
+        if self.radius > self.length {
+            return Err(ConfigError::new("rod.radius", self.radius, format!("at most rod.length = {} m (the rod model is for slender rods)", self.length)));
+        }
+        let far = MAX_START_LENGTHS * self.length;
+        if !self.start.iter().all(|x| x.is_finite() && x.abs() <= far) {
+            return Err(ConfigError::new(
+                "rod.start",
+                format!("{:?}", self.start),
+                format!("a finite 3-vector within {MAX_START_LENGTHS} rod lengths ({far} m) of the origin (farther, round-off of the coordinates eats the strains)"),
+            ));
         }
         let d = unit("rod.direction", self.direction)?;
         let p = unit("rod.normal", self.normal)?;
@@ -104,6 +121,13 @@ impl RodParams {
         Ok(())
     }
 }
+
+/// Smallest and largest G / E accepted: Poisson's ratio from 0.505 (incompressible, with a margin
+/// for rounding) down to -0.95.
+pub const MIN_SHEAR_RATIO: f64 = 0.3322;
+pub const MAX_SHEAR_RATIO: f64 = 10.0;
+/// Farthest base from the origin, in rod lengths: there the coordinates' round-off is 2e-13 L.
+pub const MAX_START_LENGTHS: f64 = 1000.0;
 
 /// numpy.linspace(a, b, num) for one component, with numpy's rounding (so rest lengths match).
 fn linspace(a: f64, b: f64, num: usize) -> Vec<f64> {
