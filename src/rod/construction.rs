@@ -92,7 +92,7 @@ impl RodParams {
             if !(MIN_SHEAR_RATIO..=MAX_SHEAR_RATIO).contains(&ratio) {
                 return Err(ConfigError::new(
                     "rod.shear_modulus",
-                    format!("{g} (G/E = {ratio:.4e})"),
+                    format!("{g:e} (G/E = {ratio:.4e})"),
                     format!("G/E in [{MIN_SHEAR_RATIO}, {MAX_SHEAR_RATIO}] (Poisson's ratio E/(2G) - 1 from 0.505 down to -0.95)"),
                 ));
             }
