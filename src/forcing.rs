@@ -68,22 +68,6 @@ impl Forcing for Gravity {
     }
 }
 
-/// A constant force on the tip node (global), e.g. a cantilever's end load.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EndpointForce {
-    /// N, global.
-    pub force: V3,
-}
-
-impl Forcing for EndpointForce {
-    fn apply(&self, rod: &mut Rod, _time: f64) {
-        let tip = rod.n;
-        rod.external_forces.x[tip] += self.force[0];
-        rod.external_forces.y[tip] += self.force[1];
-        rod.external_forces.z[tip] += self.force[2];
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -373,7 +373,9 @@ fn corrupt_and_mismatched_checkpoints_are_clear_errors() {
     assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("MultiDiscrete"));
     let mut ck = ppo.to_checkpoint();
     ck.config.policy_net = vec![usize::MAX / 2, usize::MAX / 2];
-    assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("too large"));
+    // Refused by the config's size bound (which names the field and the bound) before any allocation.
+    let e = Ppo::from_checkpoint(ck).unwrap_err().to_string();
+    assert!(e.contains("ppo.policy_net") && e.contains("16384"), "{e}");
     let mut ck = ppo.to_checkpoint();
     ck.action_space = ActionSpace::Box { low: vec![1.0], high: vec![0.0] };
     assert!(Ppo::from_checkpoint(ck).unwrap_err().to_string().contains("low <= high"));

@@ -283,6 +283,14 @@ fn open_csv(path: &Path, header: &str, keep_upto: Option<u64>) -> Result<(BufWri
     Ok((w, kept))
 }
 
+/// Appends a return to the window of the last 100 (the summaries' "mean return (last 100)").
+fn push_last_100(recent: &mut VecDeque<f64>, r: f64) {
+    if recent.len() == 100 {
+        recent.pop_front();
+    }
+    recent.push_back(r);
+}
+
 /// The first non-finite quantity of an update (losses, then the policy's parameters, then the
 /// optimiser's moments), or None when all are finite.
 fn non_finite(ppo: &Ppo, stats: &IterationStats) -> Option<&'static str> {
@@ -412,10 +420,7 @@ fn train_loop(
     for line in kept_episodes.lines() {
         let cols: Vec<&str> = line.split(',').collect();
         if let (Some(r), Some(t)) = (cols.get(4).and_then(|v| v.parse().ok()), cols.get(6).and_then(|v| v.parse().ok())) {
-            if recent.len() == 100 {
-                recent.pop_front();
-            }
-            recent.push_back(r);
+            push_last_100(&mut recent, r);
             last_tip_error = t;
         }
     }
@@ -443,10 +448,7 @@ fn train_loop(
         for (k, e) in stats.episodes.iter().enumerate() {
             let tip = info_value(e, "tip_error");
             last_tip_error = tip;
-            if recent.len() == 100 {
-                recent.pop_front();
-            }
-            recent.push_back(e.ret);
+            push_last_100(&mut recent, e.ret);
             writeln!(
                 curve,
                 "{},{},{update},{},{},{},{tip},{},{}",
