@@ -113,9 +113,17 @@ impl Beam {
 /// The settled tip deflection of the clamped rod with n elements under a transverse tip load f
 /// (global +x), damping c, after t seconds.
 pub fn settled_deflection(n: usize, f: f64, c: f64, t: f64) -> f64 {
-    let cfg = thesis_with(&[&format!("rod.n_elements={n}"), &format!("damping.constant={c}")]);
+    settled_tip_x(n, c, t, &[], [f, 0.0, 0.0])
+}
+
+/// The tip's x after t seconds of the clamped thesis rod with n elements, damping c, the extra
+/// config `overrides` (e.g. gravity) and the constant tip load `tip_load`.
+pub fn settled_tip_x(n: usize, c: f64, t: f64, overrides: &[&str], tip_load: [f64; 3]) -> f64 {
+    let mut all = vec![format!("rod.n_elements={n}"), format!("damping.constant={c}")];
+    all.extend(overrides.iter().map(|o| o.to_string()));
+    let cfg = thesis_with(&all.iter().map(String::as_str).collect::<Vec<_>>());
     let mut sim = Simulation::new(&cfg).expect("valid");
-    sim.tip_load = [f, 0.0, 0.0];
+    sim.tip_load = tip_load;
     sim.run((t / cfg.dt()).round() as u64).expect("stable");
     sim.tip()[0]
 }

@@ -83,10 +83,7 @@ pub fn continuum_self_weight_deflection(beam: &Beam, g: f64) -> f64 {
 /// The settled tip deflection (along +x) of the upright thesis rod with n elements under a
 /// transverse gravity g along +x (the horizontal cantilever, turned), damping c, after t seconds.
 fn settled_self_weight_deflection(n: usize, g: f64, c: f64, t: f64) -> f64 {
-    let cfg = thesis_with(&[&format!("rod.n_elements={n}"), &format!("damping.constant={c}"), &format!("forcing.gravity=[{g:e}, 0, 0]")]);
-    let mut sim = Simulation::new(&cfg).expect("valid");
-    sim.run((t / cfg.dt()).round() as u64).expect("stable");
-    sim.tip()[0]
+    crate::cantilever::settled_tip_x(n, c, t, &[&format!("forcing.gravity=[{g:e}, 0, 0]")], [0.0; 3])
 }
 
 /// The cantilever sagging under its own weight, small deflection, n = 10 .. 160.
