@@ -82,6 +82,39 @@ fn observation_has_40_values_in_the_documented_order() {
 }
 
 #[test]
+fn observation_extras_append_forces_over_max_and_progress_after_the_thesis_values() {
+    let mut plain = env(&[]);
+    let mut rich = env(&["env.observation.forces=true", "env.observation.time=true"]);
+    assert_eq!((plain.obs_dim(), rich.obs_dim()), (40, 45));
+    assert_eq!(rich.observation_space().shape(), [45]);
+    let (o0, _) = rich.reset(Some(0));
+    assert_eq!(&o0[40..], &[0.0; 5], "zero forces and progress 0 at reset");
+    plain.reset(Some(0));
+    let max = rich.simulation().actuation.max_force;
+    let actions = [[1u8, 0, 1, 0], [1, 0, 1, 0], [2, 1, 0, 0], [0, 0, 0, 1]];
+    for (k, a) in actions.iter().enumerate() {
+        let p = plain.step(a).unwrap();
+        let r = rich.step(a).unwrap();
+        let thesis: Vec<u64> = r.obs[..40].iter().map(|x| x.to_bits()).collect();
+        assert_eq!(thesis, p.obs.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "the extras leave the thesis values alone");
+        let f = r.info.forces();
+        for i in 0..4 {
+            assert_eq!(r.obs[40 + i], f[i] / max, "force {i}, step {k}");
+        }
+        assert_eq!(r.obs[44], (k + 1) as f64 / 60.0);
+        assert!(rich.observation_space().contains(&r.obs));
+        assert!(!plain.observation_space().contains(&r.obs), "a 45-value observation is not in the 40-value space");
+    }
+    // After one increase and one decrease F1 is back to 0.01 N; F3 stays at 0.02 N, F4 at 0.01 N.
+    assert!((rich.simulation().actuation.forces()[0] - 0.01).abs() < 1e-12);
+    // Forces alone: 44 values, the time left out.
+    assert_eq!(env(&["env.observation.forces=true"]).obs_dim(), 44);
+    assert_eq!(env(&["env.observation.time=true"]).obs_dim(), 41);
+    let bad = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["env.observation.velocity=true".to_string()]);
+    assert!(bad.unwrap_err().to_string().contains("velocity"));
+}
+
+#[test]
 fn node_indices_for_30_40_and_50_elements() {
     let expect = |n: usize| -> [usize; 11] { std::array::from_fn(|i| i * n / 10) };
     assert_eq!(node_indices(30), [0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30]);
@@ -90,7 +123,7 @@ fn node_indices_for_30_40_and_50_elements() {
     for n in [30usize, 40, 50] {
         let e = env(&[&format!("rod.n_elements={n}")]);
         assert_eq!(*e.node_indices(), expect(n));
-        let mut obs = [0.0; OBS_DIM];
+        let mut obs = softrod::env::Observation::zeros(OBS_DIM);
         softrod::env::observation::observe(&e.simulation().rod, e.node_indices(), e.target(), &mut obs);
         assert_observation_of(&e, &obs);
         // Equidistant: node i n / 10 is at z = 0.01 i whatever n.
@@ -273,7 +306,8 @@ fn reset_restores_the_initial_state() {
     }
     assert!(e.simulation().time > 0.0);
     let (obs, info) = e.reset(Some(3));
-    assert_eq!(obs.map(f64::to_bits), obs0.map(f64::to_bits));
+    let bits = |o: &softrod::env::Observation| o.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&obs), bits(&obs0));
     assert_eq!(info, info0);
     assert_eq!((e.simulation().steps, e.simulation().time, e.episode_step()), (0, 0.0, 0));
     assert_eq!(e.simulation().actuation.forces(), &[0.0; 4]);

@@ -16,6 +16,18 @@ pub struct EnvConfig {
     pub max_episode_steps: u64,
     pub reward: RewardConfig,
     pub target: TargetConfig,
+    pub observation: ObservationConfig,
+}
+
+/// What the observation holds beyond the thesis' 40 values (both off in the thesis; see
+/// [`crate::env::observation`] for the layout and why).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObservationConfig {
+    /// Append each actuator's force F_i / F_max.
+    pub forces: bool,
+    /// Append the episode's progress k / K.
+    pub time: bool,
 }
 
 /// Reward scenario and its constants (thesis eqs. 4.1, 4.2, 4.3).
@@ -86,7 +98,12 @@ impl Default for TargetConfig {
 impl EnvConfig {
     /// The thesis MDP: 60 control steps, reward scenario 3, target [0.0592, 0, 0.0783] m.
     pub fn thesis() -> Self {
-        Self { max_episode_steps: 60, reward: RewardConfig::default(), target: TargetConfig::default() }
+        Self {
+            max_episode_steps: 60,
+            reward: RewardConfig::default(),
+            target: TargetConfig::default(),
+            observation: ObservationConfig::default(),
+        }
     }
 
     /// Checks every field; `rod` gives the workspace bound (targets within 10 L of the base,

@@ -7,7 +7,8 @@
 //! - Action: `MultiDiscrete([3, 3, 3, 3])`, per actuator 0 = keep, 1 = increase, 2 = decrease,
 //!   i.e. the command u = 0, +1, -1 of F <- clamp(F + u 1e-5 N, 0, 0.6 N) per simulation step
 //!   ([`spaces`]). A whole control step of increase adds 0.01 N.
-//! - Observation: 40 values, 11 node positions, target, tip speed, tip direction ([`observation`]).
+//! - Observation: 40 values, 11 node positions, target, tip speed, tip direction; optionally the
+//!   forces and the time (`env.observation`, not in the thesis) ([`observation`]).
 //! - Reward: thesis eq. 4.1, 4.2 or 4.3 by `env.reward.scenario` ([`reward`]).
 //! - A blow-up (non-finite state, or a node farther than 10 L from the base) ends the episode:
 //!   `terminated = true`, reward = `env.reward.blowup_penalty` (-500), `info.blowup` = the reason.
@@ -36,10 +37,10 @@ pub mod spaces;
 pub mod target;
 pub mod vec_env;
 
-pub use config::{EnvConfig, RewardConfig, TargetConfig, TargetMode};
+pub use config::{EnvConfig, ObservationConfig, RewardConfig, TargetConfig, TargetMode};
 pub use error::StepError;
 pub use info::{Info, StepResult};
-pub use observation::{node_indices, Observation, OBS_DIM, OBS_NODES};
+pub use observation::{node_indices, Observation, OBS_DIM, OBS_MAX, OBS_NODES};
 pub use randomization::{DomainRandomization, ModelFactors};
 pub use reward::{Reward, RewardScenario, RewardTerms};
 pub use rng::SplitMix64;
@@ -63,6 +64,7 @@ pub struct Env {
     reward: Reward,
     max_episode_steps: u64,
     nodes: [usize; OBS_NODES],
+    extras: observation::Extras,
     targets: TargetSource,
     rng: SplitMix64,
     action_space: MultiDiscrete,
@@ -110,20 +112,22 @@ impl Env {
             TargetMode::Sampled => TargetSource::Sampled(pool.unwrap_or_else(|| Arc::new(Self::target_pool(cfg, &initial)))),
         };
         let count = initial.actuation.count();
+        let extras = observation::Extras { forces: if e.observation.forces { count } else { 0 }, time: e.observation.time };
         Ok(Self {
             sim: initial.clone(),
             reward,
             max_episode_steps: e.max_episode_steps,
             nodes: node_indices(initial.rod.n),
+            extras,
             targets,
             rng: SplitMix64::new(0),
             action_space: MultiDiscrete::thesis(count),
-            observation_space: BoxSpace::thesis(cfg.rod.start, BLOWUP_LENGTHS * cfg.rod.length),
+            observation_space: BoxSpace::with_extras(cfg.rod.start, BLOWUP_LENGTHS * cfg.rod.length, extras),
             target: e.target.position,
             initial_distance: 0.0,
             distance: 0.0,
             episode_step: 0,
-            obs: [0.0; OBS_DIM],
+            obs: Observation::zeros(extras.len()),
             needs_reset: true,
             randomization: cfg.domain_randomization.clone().map(|section| Randomized {
                 nominal: Arc::new(cfg.clone()),
@@ -211,6 +215,9 @@ impl Env {
     /// The observation of the current state, with the sensor noise when randomised.
     fn observe(&mut self) {
         observation::observe(&self.sim.rod, &self.nodes, self.target, &mut self.obs);
+        let a = &self.sim.actuation;
+        let progress = self.episode_step as f64 / self.max_episode_steps as f64;
+        observation::observe_extras(self.extras, a.forces(), a.max_force, progress, &mut self.obs);
         if let Some(r) = &mut self.randomization {
             let sigma = r.section.observation_noise;
             if sigma > 0.0 {
@@ -248,6 +255,11 @@ impl Env {
 
     pub fn action_space(&self) -> &MultiDiscrete {
         &self.action_space
+    }
+
+    /// Values per observation: 40, plus the extras `env.observation` asks for.
+    pub fn obs_dim(&self) -> usize {
+        self.extras.len()
     }
 
     pub fn observation_space(&self) -> &BoxSpace {

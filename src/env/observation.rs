@@ -1,4 +1,4 @@
-//! The thesis observation (40 values), in this order:
+//! The observation. The thesis' 40 values, in this order:
 //!
 //! | index  | value                                                        |
 //! |--------|--------------------------------------------------------------|
@@ -7,16 +7,32 @@
 //! | 36     | tip speed \|v_n\|                                            |
 //! | 37..40 | tip velocity direction v_n / \|v_n\| (zeros when \|v_n\| = 0) |
 //!
-//! All global, SI units. `round` is Python's (ties to even), as the thesis code would compute it;
-//! for n a multiple of 10 (the thesis' 30, 40 and 50) the indices are exact: i n / 10.
+//! then, only when `env.observation` asks for them (not in the thesis):
+//!
+//! | index        | value                                                   |
+//! |--------------|---------------------------------------------------------|
+//! | 40..40+m     | `forces: true`: the actuator forces F_i / F_max, in [0, 1] (m actuators) |
+//! | next         | `time: true`: the episode's progress k / K (control step k of K), in [0, 1] |
+//!
+//! Why the extras: the node positions of a rod still swinging toward its rest shape do not tell
+//! which force level drives it, and the time limit is not in the thesis observation, so the thesis
+//! MDP is only partially observed; both extras make it Markov (forces, positions and velocities
+//! are the whole state the policy acts on, as in Pardo et al. 2018 for the time limit).
+//!
+//! All positions global, SI units. `round` is Python's (ties to even), as the thesis code would
+//! compute it; for n a multiple of 10 (the thesis' 30, 40 and 50) the indices are exact: i n / 10.
 
+use crate::actuation::MAX_ACTUATORS;
 use crate::rod::Rod;
 use crate::vec3::{norm, V3};
+use std::ops::{Deref, DerefMut};
 
 /// Nodes sampled along the rod.
 pub const OBS_NODES: usize = 11;
-/// Observation length: 11 x 3 positions + 3 target + 1 speed + 3 direction.
+/// The thesis observation's length: 11 x 3 positions + 3 target + 1 speed + 3 direction.
 pub const OBS_DIM: usize = 3 * OBS_NODES + 3 + 1 + 3;
+/// Longest observation: the thesis' 40, a force per actuator and the time.
+pub const OBS_MAX: usize = OBS_DIM + MAX_ACTUATORS + 1;
 /// Offset of the target in the observation.
 pub const OBS_TARGET: usize = 3 * OBS_NODES;
 /// Offset of the tip speed.
@@ -24,8 +40,63 @@ pub const OBS_SPEED: usize = OBS_TARGET + 3;
 /// Offset of the tip velocity direction.
 pub const OBS_DIRECTION: usize = OBS_SPEED + 1;
 
-/// One observation (fixed size: building it allocates nothing).
-pub type Observation = [f64; OBS_DIM];
+/// One observation: `len()` values (40 for the thesis MDP) in a fixed-size buffer, so building
+/// one allocates nothing. It dereferences to the slice of its values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    values: [f64; OBS_MAX],
+    len: usize,
+}
+
+impl Observation {
+    /// `len` zeros (`len` at most [`OBS_MAX`]).
+    pub fn zeros(len: usize) -> Self {
+        assert!(len <= OBS_MAX, "an observation has at most {OBS_MAX} values");
+        Self { values: [0.0; OBS_MAX], len }
+    }
+
+    /// The values of `s` (at most [`OBS_MAX`]).
+    pub fn from_slice(s: &[f64]) -> Self {
+        let mut o = Self::zeros(s.len());
+        o.copy_from_slice(s);
+        o
+    }
+}
+
+impl Deref for Observation {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+}
+
+impl DerefMut for Observation {
+    fn deref_mut(&mut self) -> &mut [f64] {
+        &mut self.values[..self.len]
+    }
+}
+
+impl<'a> IntoIterator for &'a Observation {
+    type Item = &'a f64;
+    type IntoIter = std::slice::Iter<'a, f64>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+/// What the observation holds beyond the thesis' 40 values (the `env.observation` section).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Extras {
+    /// Actuators whose forces are observed (0: none).
+    pub forces: usize,
+    pub time: bool,
+}
+
+impl Extras {
+    pub fn len(&self) -> usize {
+        OBS_DIM + self.forces + self.time as usize
+    }
+}
 
 /// Python's round(i n / 10) in integers: ties go to the even neighbour.
 pub fn node_index(i: usize, n: usize) -> usize {
@@ -42,7 +113,7 @@ pub fn node_indices(n: usize) -> [usize; OBS_NODES] {
     std::array::from_fn(|i| node_index(i, n))
 }
 
-/// Writes the observation of `rod` with `target` into `out`.
+/// Writes the thesis observation of `rod` with `target` into `out[..40]`.
 #[inline]
 pub fn observe(rod: &Rod, nodes: &[usize; OBS_NODES], target: V3, out: &mut Observation) {
     for (k, &j) in nodes.iter().enumerate() {
@@ -56,6 +127,19 @@ pub fn observe(rod: &Rod, nodes: &[usize; OBS_NODES], target: V3, out: &mut Obse
     let unit = |c: f64| (c / speed).clamp(-1.0, 1.0);
     let dir = if speed > 0.0 { [unit(v[0]), unit(v[1]), unit(v[2])] } else { [0.0; 3] };
     out[OBS_DIRECTION..OBS_DIM].copy_from_slice(&dir);
+}
+
+/// Writes the extras after the thesis' 40 values: forces / `max_force`, then `progress`.
+#[inline]
+pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, progress: f64, out: &mut Observation) {
+    let mut k = OBS_DIM;
+    for &f in &forces[..extras.forces] {
+        out[k] = f / max_force;
+        k += 1;
+    }
+    if extras.time {
+        out[k] = progress;
+    }
 }
 
 #[cfg(test)]

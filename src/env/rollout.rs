@@ -4,7 +4,7 @@
 //! Actions file: CSV with the header `a1,...,aK` (K actuators), then one row per control step with
 //! values in {0, 1, 2} (thesis coding: keep, increase, decrease). Blank lines and lines starting
 //! with `#` are skipped. Output: one JSON object per control step,
-//! `{"step", "action", "obs" (40), "reward", "terminated", "truncated", "info": {"tip_error",
+//! `{"step", "action", "obs" (40, more with `env.observation`), "reward", "terminated", "truncated", "info": {"tip_error",
 //! "tip", "target", "tip_acceleration", "forces", "time", "sim_steps", "episode_step", "bonus",
 //! "blowup"}}`, numbers in shortest round-trip form (non-finite ones as null).
 

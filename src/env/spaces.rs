@@ -3,7 +3,7 @@
 //! u = 0, +1, -1 that the force follows for the whole control step (F <- clamp(F + u 1e-5 N, 0, 0.6 N)
 //! once per simulation step).
 
-use super::observation::{Observation, OBS_DIM, OBS_DIRECTION, OBS_SPEED};
+use super::observation::{Extras, Observation, OBS_DIM, OBS_DIRECTION, OBS_SPEED};
 use crate::vec3::V3;
 use std::fmt;
 
@@ -16,7 +16,7 @@ pub struct MultiDiscrete {
     pub nvec: Vec<u8>,
 }
 
-/// Gymnasium `Box(low, high, shape = (40,))`.
+/// Gymnasium `Box(low, high, shape = (n,))`: n = 40 for the thesis observation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoxSpace {
     pub low: Observation,
@@ -101,8 +101,13 @@ impl BoxSpace {
     /// on each axis (the simulator stops any node farther than 10 L from the base), speed in
     /// [0, inf), direction in [-1, 1].
     pub fn thesis(base: V3, radius: f64) -> Self {
-        let mut low = [0.0; OBS_DIM];
-        let mut high = [0.0; OBS_DIM];
+        Self::with_extras(base, radius, Extras::default())
+    }
+
+    /// The thesis bounds, then [0, 1] for each extra (forces / F_max, progress).
+    pub(crate) fn with_extras(base: V3, radius: f64, extras: Extras) -> Self {
+        let mut low = Observation::zeros(extras.len());
+        let mut high = Observation::zeros(extras.len());
         for k in 0..OBS_SPEED {
             low[k] = base[k % 3] - radius;
             high[k] = base[k % 3] + radius;
@@ -113,14 +118,19 @@ impl BoxSpace {
             low[k] = -1.0;
             high[k] = 1.0;
         }
+        for h in &mut high[OBS_DIM..] {
+            *h = 1.0;
+        }
         Self { low, high }
     }
 
     pub fn shape(&self) -> [usize; 1] {
-        [OBS_DIM]
+        [self.low.len()]
     }
 
     pub fn contains(&self, obs: &Observation) -> bool {
-        obs.iter().zip(self.low.iter().zip(&self.high)).all(|(x, (lo, hi))| *lo <= *x && *x <= *hi)
+        obs.len() == self.low.len()
+            && obs
+                .iter().zip(self.low.iter().zip(self.high.iter())).all(|(x, (lo, hi))| *lo <= *x && *x <= *hi)
     }
 }

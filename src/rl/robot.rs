@@ -1,5 +1,5 @@
 //! The soft-robot environment of [`crate::env`] (thesis MDP: MultiDiscrete [3, 3, 3, 3] actions,
-//! 40 observations, 60 control steps) behind the [`VecEnv`] and [`Env`] traits PPO trains on.
+//! 40 observations (more with `env.observation`), 60 control steps) behind the [`VecEnv`] and [`Env`] traits PPO trains on.
 //!
 //! Each step reports the named scalars `tip_error` (m), `time` (s), `bonus` (0/1) and
 //! `blowup` (0/1); the trainer keeps those of an episode's last step.
@@ -7,7 +7,7 @@
 use super::env::{ActionSpace, Env, Info, Transition, VecEnv, VecTransition};
 use super::error::RlError;
 use crate::config::Config;
-use crate::env::{self as robot, StepResult, OBS_DIM};
+use crate::env::{self as robot, StepResult};
 use ndarray::{Array2, ArrayView2};
 
 /// Converts one f64 action row (choice indices) to the env's u8 coding, checking each entry.
@@ -42,6 +42,7 @@ fn space(nvec: &[u8]) -> ActionSpace {
 pub struct RobotVecEnv {
     pub inner: robot::VecEnv,
     nvec: Vec<u8>,
+    obs_dim: usize,
     flat: Vec<u8>,
 }
 
@@ -49,7 +50,8 @@ impl RobotVecEnv {
     pub fn new(cfg: &Config, num_envs: usize) -> Result<Self, RlError> {
         let inner = robot::VecEnv::new(cfg, num_envs)?;
         let nvec = inner.envs()[0].action_space().nvec.clone();
-        Ok(Self { inner, nvec, flat: Vec::new() })
+        let obs_dim = inner.envs()[0].obs_dim();
+        Ok(Self { inner, nvec, obs_dim, flat: Vec::new() })
     }
 }
 
@@ -59,7 +61,7 @@ impl VecEnv for RobotVecEnv {
     }
 
     fn obs_dim(&self) -> usize {
-        OBS_DIM
+        self.obs_dim
     }
 
     fn action_space(&self) -> ActionSpace {
@@ -68,7 +70,7 @@ impl VecEnv for RobotVecEnv {
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Array2<f64>, RlError> {
         let (obs, _) = self.inner.reset(seed);
-        Ok(Array2::from_shape_fn((obs.len(), OBS_DIM), |(i, j)| obs[i][j]))
+        Ok(Array2::from_shape_fn((obs.len(), self.obs_dim), |(i, j)| obs[i][j]))
     }
 
     fn step(&mut self, actions: ArrayView2<f64>) -> Result<VecTransition, RlError> {
@@ -78,7 +80,7 @@ impl VecEnv for RobotVecEnv {
         }
         let res = self.inner.step(&self.flat)?;
         Ok(VecTransition {
-            obs: Array2::from_shape_fn((res.len(), OBS_DIM), |(i, j)| res[i].obs[j]),
+            obs: Array2::from_shape_fn((res.len(), self.obs_dim), |(i, j)| res[i].obs[j]),
             rewards: res.iter().map(|r| r.reward).collect(),
             terminated: res.iter().map(|r| r.terminated).collect(),
             truncated: res.iter().map(|r| r.truncated).collect(),
@@ -105,7 +107,7 @@ impl RobotEnv {
 
 impl Env for RobotEnv {
     fn obs_dim(&self) -> usize {
-        OBS_DIM
+        self.inner.obs_dim()
     }
 
     fn action_space(&self) -> ActionSpace {
