@@ -311,22 +311,91 @@ pub fn check_yaml_limits(text: &str, source: &str) -> Result<(), Error> {
         line_no += 1;
         let indent = line.len() - line.trim_start_matches([' ', '\t']).len();
         let items = line.trim_start().split_inclusive("- ").take_while(|p| *p == "- ").count();
-        let mut quoted = None;
-        for c in line.chars() {
-            match (quoted, c) {
-                (None, '#') => break,
-                (None, '\'' | '"') => quoted = Some(c),
-                (Some(q), c) if c == q => quoted = None,
-                (None, '[' | '{') => flow += 1,
-                (None, ']' | '}') => flow = flow.saturating_sub(1),
-                _ => {}
-            }
-            deepest = deepest.max(flow);
-        }
+        let (after, peak) = flow_depth(line, flow);
+        (flow, deepest) = (after, deepest.max(peak));
         // Block depth: one level per two columns of indentation and per leading `- `.
         let block = indent / 2 + items;
         if deepest.max(block) > MAX_YAML_DEPTH {
             return Err(err(format!("line {line_no}: nested deeper than {MAX_YAML_DEPTH} levels (a config is 4 deep)")));
+        }
+        if line[..indent].contains('\t') {
+            return Err(err(format!("line {line_no}: a tab in the indentation (YAML indents with spaces)")));
+        }
+    }
+    check_duplicate_keys(text).map_err(err)
+}
+
+/// Open flow brackets (`[`, `{`) after `line` and the most open within it, starting from
+/// `depth`; quoted text and comments skipped.
+fn flow_depth(line: &str, mut depth: usize) -> (usize, usize) {
+    let (mut quoted, mut peak) = (None, depth);
+    for c in line.chars() {
+        match (quoted, c) {
+            (None, '#') => break,
+            (None, '\'' | '"') => quoted = Some(c),
+            (Some(q), c) if c == q => quoted = None,
+            (None, '[' | '{') => depth += 1,
+            (None, ']' | '}') => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        peak = peak.max(depth);
+    }
+    (depth, peak)
+}
+
+/// The key of a block-mapping line (`key: value` or `key:`), if it is one: the text before the
+/// first `:` that ends the line or is followed by a space, unless that text holds a quote, a
+/// flow bracket or a comment.
+fn block_key(rest: &str) -> Option<&str> {
+    let b = rest.as_bytes();
+    let colon = (0..b.len()).find(|&i| b[i] == b':' && (i + 1 == b.len() || b[i + 1] == b' '))?;
+    let key = rest[..colon].trim();
+    let plain = !key.is_empty() && !key.contains(['"', '\'', '[', ']', '{', '}', '#']);
+    plain.then_some(key)
+}
+
+/// Refuses a key that appears twice in one block mapping, naming both lines. (The YAML parser
+/// refuses it too, but reports the line where the mapping starts, not the duplicate.) Flow
+/// collections and block scalars (`|`, `>`) are left to the parser.
+fn check_duplicate_keys(text: &str) -> Result<(), String> {
+    // One scope per open block mapping: its indentation and its keys with their lines.
+    let mut scopes: Vec<(usize, Vec<(&str, usize)>)> = Vec::new();
+    let mut block_scalar: Option<usize> = None;
+    let mut flow = 0usize;
+    for (i, line) in text.lines().enumerate() {
+        let flow_at_start = flow;
+        flow = flow_depth(line, flow).0;
+        let trimmed = line.trim_start_matches(' ');
+        let mut indent = line.len() - trimmed.len();
+        if trimmed.is_empty() || trimmed.starts_with('#') || flow_at_start > 0 {
+            continue;
+        }
+        if let Some(k) = block_scalar {
+            if indent > k {
+                continue;
+            }
+            block_scalar = None;
+        }
+        let mut rest = trimmed;
+        let mut item = false;
+        while let Some(r) = rest.strip_prefix("- ") {
+            (rest, indent, item) = (r.trim_start_matches(' '), indent + 2 + (r.len() - r.trim_start_matches(' ').len()), true);
+        }
+        let Some(key) = block_key(rest) else { continue };
+        while scopes.last().is_some_and(|(k, _)| *k > indent || (item && *k == indent)) {
+            scopes.pop();
+        }
+        if scopes.last().map(|(k, _)| *k) != Some(indent) {
+            scopes.push((indent, Vec::new()));
+        }
+        let keys = &mut scopes.last_mut().expect("a scope was pushed").1;
+        if let Some((_, first)) = keys.iter().find(|(k, _)| *k == key) {
+            return Err(format!("line {}: duplicate key `{key}` (first at line {first})", i + 1));
+        }
+        keys.push((key, i + 1));
+        let value = rest[rest.find(':').map_or(rest.len(), |c| c + 1)..].trim();
+        if value.starts_with('|') || value.starts_with('>') {
+            block_scalar = Some(indent);
         }
     }
     Ok(())
@@ -425,6 +494,25 @@ mod tests {
         let text = THESIS_YAML.replace("  density:", "  # density:");
         let e = Config::from_yaml(&text, "t").unwrap_err();
         assert!(e.to_string().contains("density"), "{e}");
+    }
+
+    #[test]
+    fn duplicate_keys_and_tab_indentation_are_named_by_line() {
+        // A whole section twice: the second `rod:` is line k + 1 of the doubled text.
+        let rod = THESIS_YAML.lines().position(|l| l.starts_with("rod:")).unwrap() + 1;
+        let twice = format!("{THESIS_YAML}\nrod:\n  length: 0.2\n");
+        let dup = THESIS_YAML.lines().count() + 2;
+        let e = Config::from_yaml(&twice, "t").unwrap_err().to_string();
+        assert!(e.contains(&format!("line {dup}: duplicate key `rod` (first at line {rod})")), "{e}");
+        // A field twice inside a section.
+        let e = check_duplicate_keys("rod:\n  length: 0.1\n  radius: 0.009\n  length: 0.2\n").unwrap_err();
+        assert_eq!(e, "line 4: duplicate key `length` (first at line 2)");
+        // The same key in sibling sections, list items and flow or block scalars is fine.
+        let ok = "a:\n  x: 1\nb:\n  x: 2\nl:\n  - x: 1\n    y: 2\n  - x: 3\nf: {x: 1,\n  x: 2}\ns: |\n  x: 1\n  x: 2\n";
+        assert_eq!(check_duplicate_keys(ok), Ok(()));
+        let e = Config::from_yaml("\trod:\n  length: 0.1\n", "t").unwrap_err().to_string();
+        assert!(e.contains("line 1: a tab in the indentation"), "{e}");
+        assert!(Config::from_yaml(&THESIS_YAML.replace("rod:", "rod:\t# tab after the key"), "t").is_ok());
     }
 
     proptest::proptest! {

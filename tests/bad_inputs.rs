@@ -93,6 +93,8 @@ fn every_bad_input_gives_a_clear_error_and_no_panic() {
     let cases = vec![
         Case { input: "missing field (`rod.density` absent)", args: simulate(&write("missing.yaml", &thesis_yaml().replace("  density:", "  # density:")), &cmds, &[]), expect: vec!["missing field `density`"], code: 2 },
         Case { input: "unknown field (`rod.colour`)", args: simulate(&write("unknown.yaml", &thesis_yaml().replace("  length:", "  colour: 3\n  length:")), &cmds, &[]), expect: vec!["unknown field `colour`"], code: 2 },
+        Case { input: "duplicate section (`rod:` twice)", args: simulate(&write("dup.yaml", &format!("{}\nrod:\n  length: 0.2\n", thesis_yaml())), &cmds, &[]), expect: vec!["duplicate key `rod`", "first at line"], code: 2 },
+        Case { input: "tab indentation (file starts with a tab)", args: simulate(&write("tab.yaml", &format!("\t{}", thesis_yaml())), &cmds, &[]), expect: vec!["line 1: a tab in the indentation"], code: 2 },
         Case { input: "wrong type (`rod.n_elements=abc`)", args: set("rod.n_elements=abc"), expect: vec!["n_elements", "invalid type"], code: 2 },
         Case { input: "NaN (`rod.length=.nan`)", args: set("rod.length=.nan"), expect: vec!["rod.length", "NaN", "> 0"], code: 2 },
         Case { input: "infinite (`rod.youngs_modulus=.inf`)", args: set("rod.youngs_modulus=.inf"), expect: vec!["rod.youngs_modulus", "finite"], code: 2 },
