@@ -181,7 +181,7 @@ impl Config {
         }
         let mut root: serde_norway::Value = serde_norway::from_str(text).map_err(|e| yaml_err(e.to_string()))?;
         for o in overrides {
-            set_dotted(&mut root, o).map_err(|m| yaml_err(m))?;
+            set_dotted(&mut root, o, "").map_err(yaml_err)?;
         }
         // Back through text so that type errors carry the field path and the overridden key.
         let text = serde_norway::to_string(&root).map_err(|e| yaml_err(e.to_string()))?;
@@ -401,29 +401,38 @@ fn check_duplicate_keys(text: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// Sets `a.b.c=value` in a YAML tree; the value is parsed as YAML.
-fn set_dotted(root: &mut serde_norway::Value, assignment: &str) -> Result<(), String> {
+/// Applies one `--set` assignment `a.b.c=value` to a YAML tree; the value is parsed as YAML.
+/// Sections the tree leaves out are created (a misspelt one is then refused by the config's own
+/// parsing, which names the unknown field); a key path through a value that is not a section is
+/// an error. The simulator config and the training config (`ppo.`, `train.`) both set keys so;
+/// `prefix` is the path of `root` in the whole config (messages name the whole key).
+pub(crate) fn set_dotted(root: &mut serde_norway::Value, assignment: &str, prefix: &str) -> Result<(), String> {
     use serde_norway::Value;
     let (key, value) = assignment
         .split_once('=')
-        .ok_or_else(|| format!("override `{assignment}` is not of the form key=value"))?;
-    let value: Value = serde_norway::from_str(value).map_err(|e| format!("override `{key}`: value: {e}"))?;
+        .ok_or_else(|| format!("override `{prefix}{assignment}` is not of the form key=value"))?;
+    let shown = format!("{prefix}{}", key.trim());
+    let value: Value = serde_norway::from_str(value).map_err(|e| format!("override `{shown}`: value: {e}"))?;
     let parts: Vec<&str> = key.trim().split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("override `{prefix}{assignment}` has an empty key"));
+    }
+    if root.is_null() {
+        *root = Value::Mapping(Default::default());
+    }
     let mut node = root;
     for (i, part) in parts.iter().enumerate() {
         let map = node
             .as_mapping_mut()
-            .ok_or_else(|| format!("override `{key}`: `{}` is not a section", parts[..i].join(".")))?;
+            .ok_or_else(|| format!("override `{shown}`: `{prefix}{}` is not a section", parts[..i].join(".")))?;
         let k = Value::String(part.to_string());
         if i + 1 == parts.len() {
             map.insert(k, value);
             return Ok(());
         }
-        // A section the document leaves out (e.g. `forcing`) is created; a misspelt one is then
-        // refused by the config's own parsing, which names the unknown field.
         node = map.entry(k).or_insert_with(|| Value::Mapping(Default::default()));
     }
-    Err(format!("override `{assignment}` has an empty key"))
+    unreachable!("the key has at least one part")
 }
 
 #[cfg(test)]
@@ -461,6 +470,23 @@ mod tests {
         assert!(e.to_string().contains("nope"), "{e}");
         let e = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["bogus.x=1".into()]).unwrap_err();
         assert!(e.to_string().contains("bogus"), "{e}");
+    }
+
+    #[test]
+    fn one_set_dotted_for_the_simulator_and_the_training_sections() {
+        let mut root: serde_norway::Value = serde_norway::from_str("a:\n  b: 1\n").unwrap();
+        set_dotted(&mut root, "a.c.d=[1, 2]", "").unwrap();
+        assert_eq!(serde_norway::to_string(&root).unwrap(), "a:\n  b: 1\n  c:\n    d:\n    - 1\n    - 2\n");
+        assert_eq!(set_dotted(&mut root, "a.b.x=1", "").unwrap_err(), "override `a.b.x`: `a.b` is not a section");
+        assert_eq!(set_dotted(&mut root, "a..b=1", "").unwrap_err(), "override `a..b=1` has an empty key");
+        let mut ppo = serde_norway::Value::Null;
+        assert_eq!(set_dotted(&mut ppo, "n_steps", "ppo.").unwrap_err(), "override `ppo.n_steps` is not of the form key=value");
+        assert!(set_dotted(&mut ppo, "n_steps=[", "ppo.").unwrap_err().starts_with("override `ppo.n_steps`: value:"));
+        set_dotted(&mut ppo, "n_steps=30", "ppo.").unwrap();
+        let e = crate::rl::TrainConfig::from_yaml("", "t", &["ppo.learning_rate.linear=[".into()]).unwrap_err().to_string();
+        assert!(e.contains("override `ppo.learning_rate.linear`: value:"), "{e}");
+        let t = crate::rl::TrainConfig::from_yaml("", "t", &["ppo.learning_rate={linear: 1.0e-4}".into(), "train.n_envs=2".into()]).unwrap();
+        assert_eq!((t.ppo.learning_rate, t.train.n_envs), (crate::rl::Schedule::Linear { linear: 1e-4 }, 2));
     }
 
     #[test]

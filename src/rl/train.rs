@@ -81,29 +81,6 @@ fn yaml_err(source: &str, message: impl ToString) -> RlError {
     RlError::Softrod(Error::Yaml { source: source.to_string(), message: message.to_string() })
 }
 
-/// Sets `a.b.c = value` (value parsed as YAML) in a mapping, creating mappings on the way.
-fn set_dotted(root: &mut Value, key: &str, value: &str) -> Result<(), String> {
-    let v: Value = serde_norway::from_str(value).map_err(|e| format!("value of `{key}`: {e}"))?;
-    let mut cur = root;
-    let parts: Vec<&str> = key.split('.').collect();
-    for (i, part) in parts.iter().enumerate() {
-        if !cur.is_mapping() {
-            *cur = Value::Mapping(Mapping::new());
-        }
-        let map = cur.as_mapping_mut().unwrap();
-        let k = Value::String(part.to_string());
-        if i + 1 == parts.len() {
-            map.insert(k, v);
-            return Ok(());
-        }
-        if !map.contains_key(&k) {
-            map.insert(k.clone(), Value::Mapping(Mapping::new()));
-        }
-        cur = map.get_mut(&k).unwrap();
-    }
-    Ok(())
-}
-
 /// `defaults` with the keys of `user` (a mapping, or absent) written over it.
 fn merged<T: Serialize>(defaults: &T, user: Option<Value>, section: &str, source: &str) -> Result<Value, RlError> {
     let mut base = serde_norway::to_value(defaults).expect("defaults serialise");
@@ -142,20 +119,17 @@ impl TrainConfig {
         let mut train = map.remove("train");
         let mut sim_overrides = Vec::new();
         for o in overrides {
-            let (key, value) = o
-                .split_once('=')
-                .ok_or_else(|| yaml_err(source, format!("override `{o}` is not of the form key=value")))?;
-            let (section, rest) = key.split_once('.').unwrap_or((key, ""));
-            let target = match section {
-                "ppo" => &mut ppo,
-                "train" => &mut train,
+            // `ppo.x=v` and `train.x=v` go to those sections; everything else is the simulator's.
+            let (target, prefix) = match o.split_once('.').map(|(section, _)| section) {
+                Some("ppo") => (&mut ppo, "ppo."),
+                Some("train") => (&mut train, "train."),
                 _ => {
                     sim_overrides.push(o.clone());
                     continue;
                 }
             };
             let t = target.get_or_insert_with(|| Value::Mapping(Mapping::new()));
-            set_dotted(t, rest, value).map_err(|m| yaml_err(source, m))?;
+            crate::config::set_dotted(t, &o[prefix.len()..], prefix).map_err(|m| yaml_err(source, m))?;
         }
         let sim_text = if map.is_empty() {
             Config::thesis().to_yaml()
