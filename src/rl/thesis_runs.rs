@@ -110,8 +110,12 @@ mod tests {
         let run = thesis_run("4").unwrap();
         let tuned = run.train_config_with(Recipe::Tuned, 3, Some(100)).unwrap();
         let thesis = run.train_config(3, Some(100)).unwrap();
-        assert_eq!(tuned.sim, thesis.sim, "the recipe changes the learner, not the MDP");
+        let mut observed = tuned.sim.clone();
+        assert!(observed.env.observation.forces && observed.env.observation.time && !thesis.sim.env.observation.forces);
+        observed.env.observation = thesis.sim.env.observation;
+        assert_eq!(observed, thesis.sim, "the recipe changes the learner and what it observes, not the dynamics, reward or target");
         assert!(tuned.ppo.normalize_observations && !thesis.ppo.normalize_observations);
+        assert_eq!((tuned.ppo.ent_coef, thesis.ppo.ent_coef), (0.01, 0.0));
         assert_eq!((tuned.train.n_envs, tuned.ppo.batch_size), (4, 60), "the recipe's keys win over the run's");
         assert_eq!(tuned.ppo.seed, 3);
         assert_eq!(tuned.ppo.total_timesteps, 6000);

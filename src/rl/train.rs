@@ -81,17 +81,29 @@ fn yaml_err(source: &str, message: impl ToString) -> RlError {
     RlError::Softrod(Error::Yaml { source: source.to_string(), message: message.to_string() })
 }
 
+/// Writes `over` onto `base`: mappings key by key (recursively), anything else replaced.
+fn overlay(base: &mut Value, over: Value) {
+    match (base, over) {
+        (Value::Mapping(b), Value::Mapping(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => overlay(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
 /// `defaults` with the keys of `user` (a mapping, or absent) written over it.
 fn merged<T: Serialize>(defaults: &T, user: Option<Value>, section: &str, source: &str) -> Result<Value, RlError> {
     let mut base = serde_norway::to_value(defaults).expect("defaults serialise");
     match user {
         None | Some(Value::Null) => {}
-        Some(Value::Mapping(m)) => {
-            let b = base.as_mapping_mut().unwrap();
-            for (k, v) in m {
-                b.insert(k, v);
-            }
-        }
+        Some(m @ Value::Mapping(_)) => overlay(&mut base, m),
         Some(other) => return Err(yaml_err(source, format!("`{section}` must be a mapping, found {other:?}"))),
     }
     Ok(base)
@@ -104,7 +116,9 @@ impl TrainConfig {
     }
 
     /// Parses a training config; `overrides` are `key=value` with dotted keys (`ppo.batch_size=30`,
-    /// `train.n_envs=4`, `env.reward.scenario=1`, ...). Everything is validated.
+    /// `train.n_envs=4`, `env.reward.scenario=1`, ...). A file with a `rod:` section describes the
+    /// whole model; a file without one is a recipe over the thesis model, its simulator keys
+    /// written over the thesis config. Everything is validated.
     pub fn from_yaml(text: &str, source: &str, overrides: &[String]) -> Result<Self, RlError> {
         crate::config::check_yaml_limits(text, source)?;
         for o in overrides {
@@ -131,11 +145,17 @@ impl TrainConfig {
             let t = target.get_or_insert_with(|| Value::Mapping(Mapping::new()));
             crate::config::set_dotted(t, &o[prefix.len()..], prefix).map_err(|m| yaml_err(source, m))?;
         }
-        let sim_text = if map.is_empty() {
-            Config::thesis().to_yaml()
+        // A file with a `rod:` section describes the whole model; one without is a recipe over
+        // the thesis model (e.g. `env: {observation: {forces: true}}`): its keys are written over
+        // the thesis config, section by section.
+        let sim_root = if map.contains_key("rod") {
+            root
         } else {
-            serde_norway::to_string(&root).map_err(|e| yaml_err(source, e))?
+            let mut base = serde_norway::to_value(Config::thesis()).expect("a Config serialises");
+            overlay(&mut base, root);
+            base
         };
+        let sim_text = serde_norway::to_string(&sim_root).map_err(|e| yaml_err(source, e))?;
         let sim = Config::from_yaml_with_overrides(&sim_text, source, &sim_overrides)?;
         let ppo: PpoConfig = serde_norway::from_value(merged(&thesis_ppo_defaults(), ppo, "ppo", source)?)
             .map_err(|e| yaml_err(source, format!("ppo: {e}")))?;
@@ -655,4 +675,24 @@ pub fn evaluate_models(ppo: &Ppo, cfg: &Config, seed: u64, k: usize) -> Result<V
             Ok(ModelEval { seed: s, model, report: evaluate_with(ppo, cfg, s)? })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A training file without `rod:` is a recipe over the thesis model; with one it is the whole model.
+    #[test]
+    fn a_recipe_file_is_written_over_the_thesis_model() {
+        let t = TrainConfig::from_yaml("env:\n  observation:\n    forces: true\nppo:\n  ent_coef: 0.01\n", "r", &[]).unwrap();
+        let mut expect = Config::thesis();
+        expect.env.observation.forces = true;
+        assert_eq!(t.sim, expect);
+        assert_eq!(t.ppo.ent_coef, 0.01);
+        assert_eq!(t.ppo.n_steps, thesis_ppo_defaults().n_steps, "ppo keys the file leaves out keep their defaults");
+        let e = TrainConfig::from_yaml("rod:\n  length: 0.2\n", "r", &[]).unwrap_err().to_string();
+        assert!(e.contains("missing field"), "a whole-model file must be whole: {e}");
+        let e = TrainConfig::from_yaml("env:\n  observation:\n    colour: 1\n", "r", &[]).unwrap_err().to_string();
+        assert!(e.contains("unknown field `colour`"), "{e}");
+    }
 }

@@ -4,11 +4,12 @@
 //! The thesis-exact recipe (SB3 defaults, n_steps 60, batch 15) does not get there: 0 of 107 seeds
 //! in PyElastica's arithmetic (best 0.3056 mm, median 5.32 mm, `report/run4_seeds/SUMMARY.md`);
 //! in the default (fused) arithmetic seeds 0 and 1 end 4.71 and 1.47 mm away. The tuned recipe
-//! (`configs/ppo_tuned.yaml`: normalised observations, learning rate and clip range decayed
-//! linearly to 0, 4 environments per update, minibatch 60) ends, over seeds 0-4 of the default
-//! arithmetic, 0.099, 0.254, 0.574, 0.090 and 1.238 mm away: 3 of 5 within 0.3 mm with the final
-//! policy (and 5 of 5 with best-snapshot selection, which picks on the test episode itself, so the
-//! gate does not use it). See docs/training.md. The gate pins seed 0 (0.099 mm, return +0.024).
+//! (`configs/ppo_tuned.yaml`: the actuator forces and the episode progress appended to the
+//! observation, normalised observations, entropy coefficient 0.01, learning rate and clip range
+//! decayed linearly to 0, 4 environments per update, minibatch 60) ends, over seeds 0-4 of the
+//! default arithmetic, 0.118, 0.117, 0.125, 0.124 and 0.084 mm away: 5 of 5 within 0.3 mm with
+//! the final policy, no snapshot selection. See docs/training.md. The gate pins seed 0
+//! (0.118 mm, return +0.098).
 //! About 4-8 minutes on 2 cores.
 
 use softrod::rl::thesis_run;

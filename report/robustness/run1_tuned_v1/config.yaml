@@ -1,0 +1,77 @@
+rod:
+  n_elements: 30
+  length: 0.1
+  radius: 0.009
+  density: 1040.5979
+  youngs_modulus: 50000.0
+  start:
+  - 0.0
+  - 0.0
+  - 0.0
+  direction:
+  - 0.0
+  - 0.0
+  - 1.0
+  normal:
+  - 0.0
+  - 1.0
+  - 0.0
+time:
+  dt_factor: 0.05
+damping:
+  constant: 0.1
+actuation:
+  layout: thesis
+  lever_arm: 0.5
+  rate_per_step: 0.00001
+  max_force: 0.6
+  steps_per_control: 1000
+env:
+  max_episode_steps: 60
+  reward:
+    scenario: 1
+    blowup_penalty: -500.0
+    bonus_radius: 0.0013
+    bonus_max_acceleration: 0.0035
+    acceleration_weight: 0.1
+  target:
+    mode: fixed
+    position:
+    - 0.0
+    - -0.0836
+    - 0.0462
+    pool_size: 256
+    max_ramp_steps: 20
+    pool_seed: 0
+ppo:
+  n_steps: 60
+  batch_size: 60
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range:
+    linear: 0.2
+  learning_rate:
+    linear: 0.0003
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  normalize_advantage: true
+  target_kl: null
+  adam_eps: 0.00001
+  policy_net:
+  - 64
+  - 64
+  value_net:
+  - 64
+  - 64
+  log_std_init: 0.0
+  total_timesteps: 30000
+  seed: 0
+  normalize_observations: true
+  clip_observations: 10.0
+  bootstrap_truncation: true
+train:
+  n_envs: 4
+  checkpoint_every: 0
+  eval_every: 0
