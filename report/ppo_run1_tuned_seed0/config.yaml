@@ -43,6 +43,9 @@ env:
     pool_size: 256
     max_ramp_steps: 20
     pool_seed: 0
+  observation:
+    forces: true
+    time: true
 ppo:
   n_steps: 60
   batch_size: 60
@@ -53,7 +56,7 @@ ppo:
     linear: 0.2
   learning_rate:
     linear: 0.0003
-  ent_coef: 0.0
+  ent_coef: 0.01
   vf_coef: 0.5
   max_grad_norm: 0.5
   normalize_advantage: true

@@ -43,6 +43,9 @@ env:
     pool_size: 256
     max_ramp_steps: 20
     pool_seed: 0
+  observation:
+    forces: false
+    time: false
 ppo:
   n_steps: 60
   batch_size: 30
