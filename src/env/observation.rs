@@ -15,9 +15,9 @@
 //! | next         | `time: true`: the episode's progress k / K (control step k of K), in [0, 1] |
 //!
 //! Why the extras: the node positions of a rod still swinging toward its rest shape do not tell
-//! which force level drives it, and the time limit is not in the thesis observation, so the thesis
-//! MDP is only partially observed; both extras make it Markov (forces, positions and velocities
-//! are the whole state the policy acts on, as in Pardo et al. 2018 for the time limit).
+//! which force level drives it, and the time limit is not in the thesis observation (Pardo et al.
+//! 2018 on time limits), so the thesis MDP is partially observed. The extras show two of the hidden
+//! variables; the velocities of the inner nodes and the directors stay unobserved.
 //!
 //! All positions global, SI units. `round` is Python's (ties to even), as the thesis code would
 //! compute it; for n a multiple of 10 (the thesis' 30, 40 and 50) the indices are exact: i n / 10.
