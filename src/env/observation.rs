@@ -54,13 +54,6 @@ impl Observation {
         assert!(len <= OBS_MAX, "an observation has at most {OBS_MAX} values");
         Self { values: [0.0; OBS_MAX], len }
     }
-
-    /// The values of `s` (at most [`OBS_MAX`]).
-    pub fn from_slice(s: &[f64]) -> Self {
-        let mut o = Self::zeros(s.len());
-        o.copy_from_slice(s);
-        o
-    }
 }
 
 impl Deref for Observation {

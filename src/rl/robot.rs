@@ -42,7 +42,6 @@ fn space(nvec: &[u8]) -> ActionSpace {
 pub struct RobotVecEnv {
     pub inner: robot::VecEnv,
     nvec: Vec<u8>,
-    obs_dim: usize,
     flat: Vec<u8>,
 }
 
@@ -50,8 +49,7 @@ impl RobotVecEnv {
     pub fn new(cfg: &Config, num_envs: usize) -> Result<Self, RlError> {
         let inner = robot::VecEnv::new(cfg, num_envs)?;
         let nvec = inner.envs()[0].action_space().nvec.clone();
-        let obs_dim = inner.envs()[0].obs_dim();
-        Ok(Self { inner, nvec, obs_dim, flat: Vec::new() })
+        Ok(Self { inner, nvec, flat: Vec::new() })
     }
 }
 
@@ -61,7 +59,7 @@ impl VecEnv for RobotVecEnv {
     }
 
     fn obs_dim(&self) -> usize {
-        self.obs_dim
+        self.inner.envs()[0].obs_dim()
     }
 
     fn action_space(&self) -> ActionSpace {
@@ -70,7 +68,7 @@ impl VecEnv for RobotVecEnv {
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Array2<f64>, RlError> {
         let (obs, _) = self.inner.reset(seed);
-        Ok(Array2::from_shape_fn((obs.len(), self.obs_dim), |(i, j)| obs[i][j]))
+        Ok(Array2::from_shape_fn((obs.len(), self.obs_dim()), |(i, j)| obs[i][j]))
     }
 
     fn step(&mut self, actions: ArrayView2<f64>) -> Result<VecTransition, RlError> {
@@ -78,9 +76,10 @@ impl VecEnv for RobotVecEnv {
         for r in actions.rows() {
             to_choices(r.as_slice().expect("contiguous action rows"), &self.nvec, &mut self.flat)?;
         }
+        let dim = self.obs_dim();
         let res = self.inner.step(&self.flat)?;
         Ok(VecTransition {
-            obs: Array2::from_shape_fn((res.len(), self.obs_dim), |(i, j)| res[i].obs[j]),
+            obs: Array2::from_shape_fn((res.len(), dim), |(i, j)| res[i].obs[j]),
             rewards: res.iter().map(|r| r.reward).collect(),
             terminated: res.iter().map(|r| r.terminated).collect(),
             truncated: res.iter().map(|r| r.truncated).collect(),
