@@ -422,6 +422,41 @@ fn vec_env_matches_independent_envs_and_auto_resets() {
     assert_eq!(v.step(&[0; 7]).unwrap_err(), StepError::Action(ActionError::Length { got: 7, expected: 8 }));
 }
 
+/// Next-step auto-reset (Gymnasium's default, RLlib's convention): the step that ends an episode
+/// returns its last observation; the next step resets that env, ignores its action, pays 0.
+#[test]
+fn vec_env_next_step_autoreset_matches_independent_envs() {
+    let cfg = sampled(&[]);
+    let n = 2;
+    let mut v = VecEnv::new(&cfg, n).unwrap().with_autoreset(softrod::env::AutoReset::NextStep);
+    v.reset(Some(3));
+    let mut singles: Vec<Env> = (0..n).map(|_| Env::new(&cfg).unwrap()).collect();
+    for (i, e) in singles.iter_mut().enumerate() {
+        e.reset(Some(3 + i as u64));
+    }
+    let mut rng = softrod::env::SplitMix64::new(9);
+    let (mut ends, mut resets) = (0, 0);
+    for _ in 0..13 {
+        let actions: Vec<u8> = (0..4 * n).map(|_| rng.below(3) as u8).collect();
+        let results = v.step(&actions).unwrap().to_vec();
+        for (i, e) in singles.iter_mut().enumerate() {
+            let r = if e.needs_reset() {
+                resets += 1;
+                let (obs, info) = e.reset(None);
+                StepResult { obs, reward: 0.0, terminated: false, truncated: false, info }
+            } else {
+                let r = e.step(&actions[4 * i..4 * i + 4]).unwrap();
+                ends += r.done() as usize;
+                r
+            };
+            assert!(results[i].info.final_observation.is_none());
+            assert_eq!(bits(&results[i]), bits(&r), "env {i}");
+        }
+    }
+    // 5-step episodes: steps 1-5 end on 5, step 6 resets, steps 7-11 end on 11, step 12 resets.
+    assert_eq!((ends, resets), (2 * n, 2 * n));
+}
+
 #[test]
 fn env_section_loads_with_thesis_defaults_and_names_bad_fields() {
     let cfg = Config::from_yaml(THESIS_YAML, "thesis.yaml").unwrap();

@@ -46,7 +46,7 @@ pub use reward::{Reward, RewardScenario, RewardTerms};
 pub use rng::SplitMix64;
 pub use spaces::{ActionError, BoxSpace, MultiDiscrete};
 pub use target::{TargetPool, TargetSource};
-pub use vec_env::VecEnv;
+pub use vec_env::{AutoReset, VecEnv};
 
 use crate::actuation::MAX_ACTUATORS;
 use crate::config::Config;

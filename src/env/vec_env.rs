@@ -11,6 +11,10 @@
 //! - When env i's episode ends on a step, its result keeps that step's reward, flags and info,
 //!   `info.final_observation` holds the episode's last observation, and `obs` is the first
 //!   observation of the next episode (env i is reset without a seed: its generator continues).
+//!   This is [`AutoReset::SameStep`], the default. [`AutoReset::NextStep`] (Gymnasium's default,
+//!   which RLlib expects) returns the last observation itself, and resets env i on the *next*
+//!   step instead of stepping it: that step's action for env i is ignored, its reward is 0 and
+//!   its flags are false.
 
 use super::error::StepError;
 use super::info::{Info, StepResult};
@@ -22,6 +26,16 @@ use crate::sim::Simulation;
 use rayon::prelude::*;
 use std::sync::Arc;
 
+/// When an env whose episode has ended is reset (Gymnasium's `AutoresetMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AutoReset {
+    /// In the step that ends the episode; the last observation goes to `info.final_observation`.
+    #[default]
+    SameStep,
+    /// In the following step, which then only resets that env.
+    NextStep,
+}
+
 #[derive(Debug)]
 pub struct VecEnv {
     envs: Vec<Env>,
@@ -29,6 +43,7 @@ pub struct VecEnv {
     results: Vec<StepResult>,
     action_len: usize,
     ready: bool,
+    autoreset: AutoReset,
 }
 
 impl VecEnv {
@@ -51,7 +66,17 @@ impl VecEnv {
             })
             .collect();
         let action_len = first.action_space().nvec.len();
-        Ok(Self { results: Vec::with_capacity(num_envs), envs, action_len, ready: false })
+        Ok(Self { results: Vec::with_capacity(num_envs), envs, action_len, ready: false, autoreset: AutoReset::SameStep })
+    }
+
+    /// Chooses the auto-reset mode (default [`AutoReset::SameStep`]).
+    pub fn with_autoreset(mut self, mode: AutoReset) -> Self {
+        self.autoreset = mode;
+        self
+    }
+
+    pub fn autoreset(&self) -> AutoReset {
+        self.autoreset
     }
 
     pub fn num_envs(&self) -> usize {
@@ -100,10 +125,16 @@ impl VecEnv {
         for (e, a) in self.envs.iter().zip(actions.chunks_exact(k)) {
             e.action_space().check(a)?;
         }
+        let mode = self.autoreset;
         self.envs.par_iter_mut().zip(self.results.par_iter_mut()).zip(actions.par_chunks_exact(k)).for_each(
             |((env, out), a)| {
+                if mode == AutoReset::NextStep && env.needs_reset() {
+                    let (obs, info) = env.reset(None);
+                    *out = StepResult { obs, reward: 0.0, terminated: false, truncated: false, info };
+                    return;
+                }
                 let mut r = env.step(a).expect("actions were checked and every episode is running (auto-reset)");
-                if r.done() {
+                if r.done() && mode == AutoReset::SameStep {
                     r.info.final_observation = Some(r.obs);
                     r.obs = env.reset(None).0;
                 }

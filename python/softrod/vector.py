@@ -1,0 +1,102 @@
+"""``ThesisVectorEnv``: N thesis environments stepped together on Rust threads (``softrod::VecEnv``)
+with the GIL released, as a ``gymnasium.vector.VectorEnv``.
+
+Auto-reset: ``autoreset_mode`` is ``AutoresetMode.SAME_STEP`` by default (Stable-Baselines3's
+convention and the Rust ``VecEnv``'s): the step that ends an episode returns the first
+observation of the next one, the last observation in ``info["final_obs"]`` (mask
+``info["_final_obs"]``), and the step's own info (it describes the final state) in ``info`` and
+in ``info["final_info"]``. ``AutoresetMode.NEXT_STEP`` (Gymnasium's default, which RLlib uses)
+returns the last observation itself and resets that env on the following step, whose action
+for it is ignored (reward 0, flags false).
+
+Env i is seeded with ``seed + i`` by ``reset(seed=seed)``; every number is the same whatever
+``num_threads`` is.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from . import _native
+from ._config import check_actions, check_seed, resolve
+
+_INFO_KEYS = ("tip_error", "tip", "target", "tip_acceleration", "forces", "time", "episode_step", "bonus", "blow_up")
+
+
+class ThesisVectorEnv(gym.vector.VectorEnv):
+    """``ThesisVectorEnv(num_envs, config=None, run=None, num_threads=0, autoreset_mode=SAME_STEP,
+    **overrides)``; ``config``, ``run`` and ``overrides`` as for :class:`softrod.ThesisEnv`;
+    ``num_threads`` = 0 uses one thread per core."""
+
+    def __init__(
+        self,
+        num_envs: int,
+        config: Any = None,
+        run: Optional[str] = None,
+        num_threads: int = 0,
+        autoreset_mode: AutoresetMode = AutoresetMode.SAME_STEP,
+        **overrides: Any,
+    ):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int):
+            raise TypeError(f"num_envs: expected an int, got {type(num_envs).__name__}")
+        if isinstance(num_threads, bool) or not isinstance(num_threads, int) or num_threads < 0:
+            raise ValueError(f"num_threads = {num_threads!r}: allowed an integer in 0..=1024 (0: one per core)")
+        mode = AutoresetMode(autoreset_mode)
+        if mode == AutoresetMode.DISABLED:
+            raise ValueError("autoreset_mode: allowed SAME_STEP or NEXT_STEP")
+        text, source, sets = resolve(config, run, overrides)
+        native_mode = "same_step" if mode == AutoresetMode.SAME_STEP else "next_step"
+        self._venv = _native.VecEnv(text, source, sets, num_envs, num_threads, native_mode)
+        probe = _native.Env(text, source, sets)
+        self.num_envs = num_envs
+        self.metadata = {"autoreset_mode": mode, "render_modes": []}
+        self.single_action_space = gym.spaces.MultiDiscrete(np.asarray(probe.nvec, dtype=np.int64))
+        self.single_observation_space = gym.spaces.Box(probe.obs_low, probe.obs_high, dtype=np.float64)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self._nvec = list(probe.nvec)
+        self.config_yaml = _native.resolve_config(text, source, sets)
+
+    @property
+    def num_threads(self) -> int:
+        return self._venv.num_threads
+
+    def _infos(self, b: dict) -> dict:
+        n = self.num_envs
+        mask = np.ones(n, dtype=bool)
+        info: dict = {}
+        for k in _INFO_KEYS:
+            v = b[k]
+            info[k] = np.array(v, dtype=object) if k == "blow_up" else v
+            info["_" + k] = mask
+        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP:
+            done = b["has_final"]
+            final_obs = np.full(n, None, dtype=object)
+            for i in np.flatnonzero(done):
+                final_obs[i] = b["final_obs"][i]
+            info["final_obs"] = final_obs
+            info["_final_obs"] = done
+            info["final_info"] = {k: info[k] for k in _INFO_KEYS} | {"_" + k: done for k in _INFO_KEYS}
+            info["_final_info"] = done
+        return info
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """Resets every env; env i with ``seed + i`` (or continuing its generator)."""
+        seed = check_seed(seed)
+        if options:
+            raise ValueError(f"options: {sorted(options)} not supported")
+        super().reset(seed=seed)
+        b = self._venv.reset(seed)
+        info = {k: b[k] for k in _INFO_KEYS if k != "blow_up"}
+        info.update({"_" + k: np.ones(self.num_envs, dtype=bool) for k in list(info)})
+        return b["obs"], info
+
+    def step(self, actions):
+        a = check_actions(actions, self._nvec, batch=self.num_envs)
+        b = self._venv.step(a)
+        return b["obs"], b["reward"], b["terminated"], b["truncated"], self._infos(b)

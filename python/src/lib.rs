@@ -1,0 +1,492 @@
+//! `softrod._native`: the Rust side of the Python package. Thin wrappers over `softrod::Env`,
+//! `softrod::VecEnv` and `softrod::Simulation` that move numbers in and out as numpy arrays.
+//! The Gymnasium classes (`softrod.ThesisEnv`, `softrod.ThesisVectorEnv`) are written in Python
+//! on top of these (python/softrod/).
+//!
+//! Errors: a bad config or action raises `ValueError` with the message of the Rust error (it
+//! names the field and the allowed range); a simulation blow-up raises `softrod.BlowUpError`
+//! from `Simulation` and ends the episode (`terminated`, `info["blow_up"]`) in the envs. No
+//! input reaches a Rust panic: every value is checked by the Rust API before it is used.
+
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use softrod::env::{AutoReset, Info, StepResult};
+use softrod::rl::TrainConfig;
+use softrod::Config;
+
+create_exception!(_native, BlowUpError, PyRuntimeError, "The simulation left its valid range (a node non-finite or farther than 10 rod lengths from the base).");
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The config a YAML text describes, with `key=value` overrides. A text without a `rod:` section
+/// is a recipe over the thesis model (as `softrod train` reads it); `ppo:` and `train:` sections
+/// are checked and ignored here.
+fn config(yaml: &str, source: &str, overrides: Vec<String>) -> PyResult<Config> {
+    TrainConfig::from_yaml(yaml, source, &overrides).map(|t| t.sim).map_err(value_error)
+}
+
+/// The thesis config as YAML (the base that partial configs are written over).
+#[pyfunction]
+fn thesis_yaml() -> String {
+    Config::thesis().to_yaml()
+}
+
+/// The config after parsing, overlaying and validating, as YAML (what the envs will use).
+#[pyfunction]
+#[pyo3(signature = (yaml, source, overrides))]
+fn resolve_config(yaml: &str, source: &str, overrides: Vec<String>) -> PyResult<String> {
+    Ok(config(yaml, source, overrides)?.to_yaml())
+}
+
+/// The thesis' PPO runs: (name, reward scenario, target (m), batch size, episodes, thesis tip error (mm)).
+#[pyfunction]
+fn thesis_runs() -> Vec<(&'static str, u8, [f64; 3], usize, u64, f64)> {
+    softrod::rl::THESIS_RUNS.iter().map(|r| (r.name, r.scenario, r.target, r.batch, r.episodes, r.thesis_tip_mm)).collect()
+}
+
+/// Reference for the tests: `softrod::VecEnv` stepped through `actions` (T, N, k) in one Rust
+/// loop on `num_threads` threads, no Python in between; returns the observations (T + 1, N, d)
+/// after reset(seed) and after every step, and the rewards (T, N).
+#[pyfunction]
+#[pyo3(signature = (yaml, source, overrides, seed, actions, num_threads=1, autoreset="same_step"))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn reference_vec_rollout<'py>(
+    py: Python<'py>,
+    yaml: &str,
+    source: &str,
+    overrides: Vec<String>,
+    seed: u64,
+    actions: numpy::PyReadonlyArray3<'py, u8>,
+    num_threads: usize,
+    autoreset: &str,
+) -> PyResult<(Bound<'py, PyArray3<f64>>, Bound<'py, PyArray2<f64>>)> {
+    let [t, n, k] = [actions.shape()[0], actions.shape()[1], actions.shape()[2]];
+    let cfg = config(yaml, source, overrides)?;
+    let mut venv = softrod::VecEnv::new(&cfg, n).map_err(value_error)?.with_autoreset(autoreset_mode(autoreset)?);
+    let d = venv.envs()[0].obs_dim();
+    let a: Vec<u8> = actions.as_array().iter().copied().collect();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(num_threads).build().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let (obs, rew) = pool.install(|| -> PyResult<(Vec<f64>, Vec<f64>)> {
+        let mut obs = Vec::with_capacity((t + 1) * n * d);
+        let mut rew = Vec::with_capacity(t * n);
+        for o in venv.reset(Some(seed)).0 {
+            obs.extend_from_slice(&o);
+        }
+        for step in a.chunks_exact(n * k) {
+            for r in venv.step(step).map_err(value_error)? {
+                obs.extend_from_slice(&r.obs);
+                rew.push(r.reward);
+            }
+        }
+        Ok((obs, rew))
+    })?;
+    Ok((obs.into_pyarray(py).reshape([t + 1, n, d])?, rew.into_pyarray(py).reshape([t, n])?))
+}
+
+/// "fma" (the default build) or "pyelastica" (feature `pyelastica-bits`).
+#[pyfunction]
+fn arithmetic() -> &'static str {
+    softrod::sim::ARITHMETIC
+}
+
+fn v3<'py>(py: Python<'py>, v: [f64; 3]) -> Bound<'py, PyArray1<f64>> {
+    v.to_vec().into_pyarray(py)
+}
+
+/// Gymnasium's info dict for one env.
+fn info_dict<'py>(py: Python<'py>, info: &Info) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("tip_error", info.tip_error)?;
+    d.set_item("tip", v3(py, info.tip))?;
+    d.set_item("target", v3(py, info.target))?;
+    d.set_item("tip_acceleration", info.tip_acceleration)?;
+    d.set_item("forces", info.forces().to_vec().into_pyarray(py))?;
+    d.set_item("time", info.time)?;
+    d.set_item("sim_steps", info.sim_steps)?;
+    d.set_item("episode_step", info.episode_step)?;
+    d.set_item("bonus", info.bonus)?;
+    d.set_item("blow_up", info.blowup.clone())?;
+    Ok(d)
+}
+
+/// Node positions (n+1, 3) of a simulation.
+fn positions<'py>(py: Python<'py>, sim: &softrod::Simulation) -> Bound<'py, PyArray2<f64>> {
+    let rod = &sim.rod;
+    let rows: Vec<Vec<f64>> = (0..=rod.n).map(|i| rod.position.get(i).to_vec()).collect();
+    PyArray2::from_vec2(py, &rows).expect("rows of 3")
+}
+
+/// Directors (n, 3, 3): row i of element k's matrix is its director d_{i+1} in global axes.
+fn directors<'py>(py: Python<'py>, sim: &softrod::Simulation) -> Bound<'py, PyArray3<f64>> {
+    let rod = &sim.rod;
+    let mats: Vec<Vec<Vec<f64>>> = (0..rod.n).map(|k| rod.director.get(k).iter().map(|r| r.to_vec()).collect()).collect();
+    PyArray3::from_vec3(py, &mats).expect("3 x 3 matrices")
+}
+
+/// One thesis environment (`softrod::Env`).
+#[pyclass(module = "softrod._native")]
+struct Env {
+    env: softrod::Env,
+}
+
+#[pymethods]
+impl Env {
+    #[new]
+    #[pyo3(signature = (yaml, source, overrides))]
+    fn new(yaml: &str, source: &str, overrides: Vec<String>) -> PyResult<Self> {
+        let cfg = config(yaml, source, overrides)?;
+        Ok(Self { env: softrod::Env::new(&cfg).map_err(value_error)? })
+    }
+
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.env.obs_dim()
+    }
+
+    #[getter]
+    fn nvec(&self) -> Vec<u32> {
+        self.env.action_space().nvec.iter().map(|&v| v as u32).collect()
+    }
+
+    #[getter]
+    fn obs_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.env.observation_space().low.to_vec().into_pyarray(py)
+    }
+
+    #[getter]
+    fn obs_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.env.observation_space().high.to_vec().into_pyarray(py)
+    }
+
+    #[getter]
+    fn max_episode_steps(&self) -> u64 {
+        self.env.max_episode_steps()
+    }
+
+    #[getter]
+    fn needs_reset(&self) -> bool {
+        self.env.needs_reset()
+    }
+
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
+        let (obs, info) = self.env.reset(seed);
+        Ok((obs.to_vec().into_pyarray(py), info_dict(py, &info)?))
+    }
+
+    /// (obs, reward, terminated, truncated, info).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(&mut self, py: Python<'py>, action: Vec<u8>) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool, Bound<'py, PyDict>)> {
+        let r: StepResult = self.env.step(&action).map_err(value_error)?;
+        Ok((r.obs.to_vec().into_pyarray(py), r.reward, r.terminated, r.truncated, info_dict(py, &r.info)?))
+    }
+
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        positions(py, self.env.simulation())
+    }
+
+    fn directors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        directors(py, self.env.simulation())
+    }
+
+    fn target<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        v3(py, self.env.target())
+    }
+
+    #[getter]
+    fn rod_length(&self) -> f64 {
+        let rod = &self.env.simulation().rod;
+        rod.rest_lengths.iter().sum()
+    }
+}
+
+/// N environments stepped on a thread pool of their own, the GIL released (`softrod::VecEnv`:
+/// auto-reset in the same step, the episode's last observation returned beside the next first).
+#[pyclass(module = "softrod._native")]
+struct VecEnv {
+    venv: softrod::VecEnv,
+    pool: rayon::ThreadPool,
+    actions: Vec<u8>,
+}
+
+/// What one vector step hands back, as arrays over the envs.
+struct Batch {
+    obs: Vec<f64>,
+    reward: Vec<f64>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    tip_error: Vec<f64>,
+    tip: Vec<f64>,
+    target: Vec<f64>,
+    tip_acceleration: Vec<f64>,
+    forces: Vec<f64>,
+    time: Vec<f64>,
+    episode_step: Vec<u64>,
+    bonus: Vec<bool>,
+    blow_up: Vec<Option<String>>,
+    final_obs: Vec<f64>,
+    has_final: Vec<bool>,
+}
+
+impl Batch {
+    fn gather(results: &[StepResult], obs_dim: usize, actuators: usize) -> Self {
+        let n = results.len();
+        let mut b = Batch {
+            obs: Vec::with_capacity(n * obs_dim),
+            reward: Vec::with_capacity(n),
+            terminated: Vec::with_capacity(n),
+            truncated: Vec::with_capacity(n),
+            tip_error: Vec::with_capacity(n),
+            tip: Vec::with_capacity(3 * n),
+            target: Vec::with_capacity(3 * n),
+            tip_acceleration: Vec::with_capacity(n),
+            forces: Vec::with_capacity(actuators * n),
+            time: Vec::with_capacity(n),
+            episode_step: Vec::with_capacity(n),
+            bonus: Vec::with_capacity(n),
+            blow_up: Vec::with_capacity(n),
+            final_obs: vec![0.0; n * obs_dim],
+            has_final: Vec::with_capacity(n),
+        };
+        for (i, r) in results.iter().enumerate() {
+            b.obs.extend_from_slice(&r.obs);
+            b.reward.push(r.reward);
+            b.terminated.push(r.terminated);
+            b.truncated.push(r.truncated);
+            let info = &r.info;
+            b.tip_error.push(info.tip_error);
+            b.tip.extend_from_slice(&info.tip);
+            b.target.extend_from_slice(&info.target);
+            b.tip_acceleration.push(info.tip_acceleration);
+            b.forces.extend_from_slice(info.forces());
+            b.time.push(info.time);
+            b.episode_step.push(info.episode_step);
+            b.bonus.push(info.bonus);
+            b.blow_up.push(info.blowup.clone());
+            b.has_final.push(info.final_observation.is_some());
+            if let Some(f) = &info.final_observation {
+                b.final_obs[i * obs_dim..(i + 1) * obs_dim].copy_from_slice(f);
+            }
+        }
+        b
+    }
+
+    fn into_py<'py>(self, py: Python<'py>, n: usize, obs_dim: usize, actuators: usize) -> PyResult<Bound<'py, PyDict>> {
+        let shaped = |v: Vec<f64>, cols: usize| v.into_pyarray(py).reshape([n, cols]);
+        let d = PyDict::new(py);
+        d.set_item("obs", shaped(self.obs, obs_dim)?)?;
+        d.set_item("reward", self.reward.into_pyarray(py))?;
+        d.set_item("terminated", self.terminated.into_pyarray(py))?;
+        d.set_item("truncated", self.truncated.into_pyarray(py))?;
+        d.set_item("tip_error", self.tip_error.into_pyarray(py))?;
+        d.set_item("tip", shaped(self.tip, 3)?)?;
+        d.set_item("target", shaped(self.target, 3)?)?;
+        d.set_item("tip_acceleration", self.tip_acceleration.into_pyarray(py))?;
+        d.set_item("forces", shaped(self.forces, actuators)?)?;
+        d.set_item("time", self.time.into_pyarray(py))?;
+        d.set_item("episode_step", self.episode_step.into_pyarray(py))?;
+        d.set_item("bonus", self.bonus.into_pyarray(py))?;
+        d.set_item("blow_up", self.blow_up)?;
+        d.set_item("final_obs", shaped(self.final_obs, obs_dim)?)?;
+        d.set_item("has_final", self.has_final.into_pyarray(py))?;
+        Ok(d)
+    }
+}
+
+fn autoreset_mode(name: &str) -> PyResult<AutoReset> {
+    match name {
+        "same_step" => Ok(AutoReset::SameStep),
+        "next_step" => Ok(AutoReset::NextStep),
+        other => Err(PyValueError::new_err(format!("autoreset = {other:?}: allowed \"same_step\" or \"next_step\""))),
+    }
+}
+
+impl VecEnv {
+    fn dims(&self) -> (usize, usize, usize) {
+        let e = &self.venv.envs()[0];
+        (self.venv.num_envs(), e.obs_dim(), self.venv.action_len())
+    }
+}
+
+#[pymethods]
+impl VecEnv {
+    /// `num_threads` = 0: one per core.
+    #[new]
+    #[pyo3(signature = (yaml, source, overrides, num_envs, num_threads=0, autoreset="same_step"))]
+    fn new(yaml: &str, source: &str, overrides: Vec<String>, num_envs: usize, num_threads: usize, autoreset: &str) -> PyResult<Self> {
+        let mode = autoreset_mode(autoreset)?;
+        if !(1..=softrod::rl::train::MAX_ENVS).contains(&num_envs) {
+            return Err(PyValueError::new_err(format!(
+                "num_envs = {num_envs}: allowed an integer in 1..={}",
+                softrod::rl::train::MAX_ENVS
+            )));
+        }
+        if num_threads > 1024 {
+            return Err(PyValueError::new_err(format!("num_threads = {num_threads}: allowed an integer in 0..=1024 (0: one per core)")));
+        }
+        let cfg = config(yaml, source, overrides)?;
+        let venv = softrod::VecEnv::new(&cfg, num_envs).map_err(value_error)?.with_autoreset(mode);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(num_threads)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("thread pool: {e}")))?;
+        let actions = Vec::with_capacity(num_envs * venv.action_len());
+        Ok(Self { venv, pool, actions })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.venv.num_envs()
+    }
+
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.venv.envs()[0].obs_dim()
+    }
+
+    #[getter]
+    fn autoreset(&self) -> &'static str {
+        match self.venv.autoreset() {
+            AutoReset::SameStep => "same_step",
+            AutoReset::NextStep => "next_step",
+        }
+    }
+
+    #[getter]
+    fn num_threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyDict>> {
+        let (n, obs_dim, k) = self.dims();
+        let (venv, pool) = (&mut self.venv, &self.pool);
+        py.detach(|| pool.install(|| venv.reset(seed)));
+        Batch::gather(self.venv.results(), obs_dim, k).into_py(py, n, obs_dim, k)
+    }
+
+    /// `actions`: (num_envs, actuators) integers in {0, 1, 2}.
+    fn step<'py>(&mut self, py: Python<'py>, actions: PyReadonlyArray2<'py, u8>) -> PyResult<Bound<'py, PyDict>> {
+        let (n, obs_dim, k) = self.dims();
+        if actions.shape() != [n, k] {
+            return Err(PyValueError::new_err(format!("actions: shape {:?}, expected ({n}, {k})", actions.shape())));
+        }
+        self.actions.clear();
+        self.actions.extend(actions.as_array().iter().copied());
+        let (venv, pool, a) = (&mut self.venv, &self.pool, &self.actions);
+        py.detach(|| pool.install(|| venv.step(a).map(|_| ()))).map_err(value_error)?;
+        Batch::gather(self.venv.results(), obs_dim, k).into_py(py, n, obs_dim, k)
+    }
+}
+
+/// The simulator alone (`softrod::Simulation`), for work without RL.
+#[pyclass(module = "softrod._native")]
+struct Simulation {
+    sim: softrod::Simulation,
+}
+
+fn blow_up(e: softrod::BlowUp) -> PyErr {
+    BlowUpError::new_err(e.to_string())
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    #[pyo3(signature = (yaml, source, overrides))]
+    fn new(yaml: &str, source: &str, overrides: Vec<String>) -> PyResult<Self> {
+        let cfg = config(yaml, source, overrides)?;
+        Ok(Self { sim: softrod::Simulation::new(&cfg).map_err(value_error)? })
+    }
+
+    /// One time step (dt).
+    fn step(&mut self) -> PyResult<()> {
+        self.sim.step().map_err(blow_up)
+    }
+
+    /// `n` time steps, the GIL released.
+    fn run(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        let sim = &mut self.sim;
+        py.detach(|| sim.run(n)).map_err(blow_up)
+    }
+
+    /// Holds the commands `u` (each -1, 0 or +1) for one control step.
+    fn control_step(&mut self, py: Python<'_>, u: Vec<i8>) -> PyResult<()> {
+        let sim = &mut self.sim;
+        match py.detach(|| sim.control_step(&u)) {
+            Ok(()) => Ok(()),
+            Err(softrod::Error::BlowUp(b)) => Err(blow_up(b)),
+            Err(e) => Err(value_error(e)),
+        }
+    }
+
+    fn set_forces(&mut self, forces: Vec<f64>) -> PyResult<()> {
+        self.sim.actuation.set_forces(&forces).map_err(value_error)
+    }
+
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.sim.actuation.forces().to_vec().into_pyarray(py)
+    }
+
+    fn tip<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        v3(py, self.sim.tip())
+    }
+
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        positions(py, &self.sim)
+    }
+
+    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let rod = &self.sim.rod;
+        let rows: Vec<Vec<f64>> = (0..=rod.n).map(|i| rod.velocity.get(i).to_vec()).collect();
+        PyArray2::from_vec2(py, &rows).expect("rows of 3")
+    }
+
+    fn directors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        directors(py, &self.sim)
+    }
+
+    #[getter]
+    fn time(&self) -> f64 {
+        self.sim.time
+    }
+
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.sim.steps
+    }
+
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.sim.dt
+    }
+
+    #[getter]
+    fn steps_per_control(&self) -> u64 {
+        self.sim.steps_per_control
+    }
+
+    #[getter]
+    fn n_elements(&self) -> usize {
+        self.sim.rod.n
+    }
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Env>()?;
+    m.add_class::<VecEnv>()?;
+    m.add_class::<Simulation>()?;
+    m.add("BlowUpError", m.py().get_type::<BlowUpError>())?;
+    m.add_function(wrap_pyfunction!(thesis_yaml, m)?)?;
+    m.add_function(wrap_pyfunction!(resolve_config, m)?)?;
+    m.add_function(wrap_pyfunction!(arithmetic, m)?)?;
+    m.add_function(wrap_pyfunction!(thesis_runs, m)?)?;
+    m.add_function(wrap_pyfunction!(reference_vec_rollout, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
