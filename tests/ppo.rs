@@ -7,7 +7,7 @@ use softrod::rl::evaluate::{evaluate_policy, mean_return};
 use softrod::rl::loss::LossCoefs;
 use softrod::rl::ppo::loss_and_grad;
 use softrod::rl::rng::Rng;
-use softrod::rl::{ActionSpace, Ppo, PpoConfig, VecEnv, Vectorized};
+use softrod::rl::{ActionSpace, Ppo, PpoConfig, VecEnvironment, Vectorized};
 use std::time::Instant;
 
 /// Trains zoo CartPole (8 envs) with `seed`; returns the deterministic mean return over 20
@@ -159,7 +159,7 @@ struct Counter {
     truncate: bool,
 }
 
-impl softrod::rl::Env for Counter {
+impl softrod::rl::Environment for Counter {
     fn obs_dim(&self) -> usize {
         1
     }
@@ -409,7 +409,7 @@ fn corrupt_and_mismatched_checkpoints_are_clear_errors() {
 #[derive(Clone)]
 struct Bandit;
 
-impl softrod::rl::Env for Bandit {
+impl softrod::rl::Environment for Bandit {
     fn obs_dim(&self) -> usize {
         1
     }

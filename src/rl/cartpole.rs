@@ -13,7 +13,7 @@
 //! |th| > 12 degrees; truncated after 500 steps; reset draws every state value uniformly from
 //! (-0.05, 0.05). Action 0 pushes left, 1 pushes right.
 
-use super::env::{ActionSpace, Env, Transition};
+use super::env::{ActionSpace, Environment, Transition};
 use super::error::RlError;
 use super::rng::Rng;
 
@@ -57,7 +57,7 @@ impl CartPole {
     }
 }
 
-impl Env for CartPole {
+impl Environment for CartPole {
     fn obs_dim(&self) -> usize {
         4
     }

@@ -51,7 +51,7 @@ pub struct Transition {
 }
 
 /// A single environment (Gymnasium `Env`).
-pub trait Env: Send {
+pub trait Environment: Send {
     fn obs_dim(&self) -> usize;
     fn action_space(&self) -> ActionSpace;
     /// Starts an episode; `Some(seed)` reseeds the env's own random stream first.
@@ -73,7 +73,7 @@ pub struct VecTransition {
 }
 
 /// A vectorised environment (SB3 `VecEnv`).
-pub trait VecEnv {
+pub trait VecEnvironment {
     fn num_envs(&self) -> usize;
     fn obs_dim(&self) -> usize;
     fn action_space(&self) -> ActionSpace;
@@ -83,7 +83,7 @@ pub trait VecEnv {
     fn step(&mut self, actions: ArrayView2<f64>) -> Result<VecTransition, RlError>;
 }
 
-/// Any `Env`, cloned n times, stepped in order or on the rayon pool. Each env is independent and
+/// Any `Environment`, cloned n times, stepped in order or on the rayon pool. Each env is independent and
 /// the results are gathered by index, so both ways give bit-identical transitions.
 #[derive(Clone, Debug)]
 pub struct Vectorized<E> {
@@ -92,7 +92,7 @@ pub struct Vectorized<E> {
     pub parallel: bool,
 }
 
-impl<E: Env> Vectorized<E> {
+impl<E: Environment> Vectorized<E> {
     pub fn new(envs: Vec<E>, parallel: bool) -> Self {
         assert!(!envs.is_empty(), "a vectorised env needs at least one env");
         Self { envs, parallel }
@@ -101,7 +101,7 @@ impl<E: Env> Vectorized<E> {
 
 /// Steps one env and auto-resets it when its episode ended: (transition with the reset
 /// observation, the final observation if the episode ended).
-fn step_one<E: Env>(env: &mut E, action: &[f64]) -> Result<(Transition, Option<Vec<f64>>), RlError> {
+fn step_one<E: Environment>(env: &mut E, action: &[f64]) -> Result<(Transition, Option<Vec<f64>>), RlError> {
     let mut t = env.step(action)?;
     if t.terminated || t.truncated {
         let first = env.reset(None)?;
@@ -120,7 +120,7 @@ fn stack(rows: &[Vec<f64>], dim: usize) -> Array2<f64> {
     a
 }
 
-impl<E: Env> VecEnv for Vectorized<E> {
+impl<E: Environment> VecEnvironment for Vectorized<E> {
     fn num_envs(&self) -> usize {
         self.envs.len()
     }

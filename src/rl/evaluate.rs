@@ -1,7 +1,7 @@
 //! Deterministic evaluation (SB3 `evaluate_policy(deterministic=True)`): run whole episodes with
 //! the argmax (or mean) action and report each episode's return.
 
-use super::env::Env;
+use super::env::Environment;
 use super::error::RlError;
 use super::ppo::{EpisodeRecord, Ppo};
 
@@ -9,7 +9,7 @@ use super::ppo::{EpisodeRecord, Ppo};
 /// env's own random stream.
 pub fn evaluate_policy(
     ppo: &Ppo,
-    env: &mut dyn Env,
+    env: &mut dyn Environment,
     n_episodes: usize,
     seed: u64,
 ) -> Result<Vec<EpisodeRecord>, RlError> {

@@ -4,13 +4,13 @@
 //! Read in this order: [`mlp`] (layers, forward/backward) and [`init`] (orthogonal init),
 //! [`distributions`] (MultiDiscrete categorical, diagonal Gaussian), [`policy`] (actor-critic),
 //! [`buffer`] (rollouts, GAE), [`loss`] (clipped surrogate), [`adam`], [`clip_grad`],
-//! [`schedule`], [`ppo`] (the loop), [`checkpoint`]. [`env`](mod@env) is the trait PPO trains on and
+//! [`schedule`], [`ppo`] (the loop), [`checkpoint`]. [`env`](mod@env) holds the traits PPO trains on ([`Environment`], [`VecEnvironment`]; named apart from the robot's [`crate::Env`] and [`crate::VecEnv`]) and
 //! [`cartpole`] a reference task for it; [`robot`] adapts the soft-robot environment and
 //! [`train`](mod@train) holds `train` / `evaluate` for the command line.
 //!
 //! ```
 //! use softrod::rl::{cartpole::CartPole, env::Vectorized, Ppo, PpoConfig};
-//! use softrod::rl::env::VecEnv;
+//! use softrod::rl::env::VecEnvironment;
 //! let mut env = Vectorized::new((0..2).map(CartPole::new).collect(), false);
 //! let cfg = PpoConfig { n_steps: 16, batch_size: 8, n_epochs: 2, total_timesteps: 64, ..PpoConfig::default() };
 //! let mut ppo = Ppo::new(cfg, env.obs_dim(), env.action_space()).unwrap();
@@ -40,7 +40,7 @@ pub mod thesis_runs;
 pub mod train;
 
 pub use checkpoint::Checkpoint;
-pub use env::{ActionSpace, Env, VecEnv, Vectorized};
+pub use env::{ActionSpace, Environment, VecEnvironment, Vectorized};
 pub use error::RlError;
 pub use ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 pub use schedule::Schedule;

@@ -9,7 +9,7 @@
 use super::adam::Adam;
 use super::buffer::{Minibatch, RolloutBuffer};
 use super::clip_grad::clip_grad_norm;
-use super::env::{ActionSpace, Info, VecEnv};
+use super::env::{ActionSpace, Info, VecEnvironment};
 use super::error::RlError;
 use super::loss::{normalize_advantages, ppo_loss, LossCoefs, LossTerms};
 use super::mlp::row;
@@ -319,7 +319,7 @@ impl Ppo {
     }
 
     /// Errors unless `env` has this learner's observation size and action space.
-    pub fn check_env(&self, env: &dyn VecEnv) -> Result<(), RlError> {
+    pub fn check_env(&self, env: &dyn VecEnvironment) -> Result<(), RlError> {
         if env.obs_dim() != self.policy.obs_dim {
             return Err(RlError::Mismatch(format!(
                 "the policy takes {} observation values, the env gives {}",
@@ -410,7 +410,7 @@ impl Ppo {
     }
 
     /// One SB3 `learn` iteration: collect a rollout, then update the policy.
-    pub fn iterate(&mut self, env: &mut dyn VecEnv) -> Result<IterationStats, RlError> {
+    pub fn iterate(&mut self, env: &mut dyn VecEnvironment) -> Result<IterationStats, RlError> {
         self.check_env(env)?;
         let (buffer, episodes) = self.collect_rollout(env)?;
         let mut stats = self.update(&buffer);
@@ -423,7 +423,7 @@ impl Ppo {
     /// stops training by returning false.
     pub fn learn(
         &mut self,
-        env: &mut dyn VecEnv,
+        env: &mut dyn VecEnvironment,
         mut on_iteration: impl FnMut(&Ppo, &IterationStats) -> bool,
     ) -> Result<(), RlError> {
         while !self.done() {
@@ -436,7 +436,7 @@ impl Ppo {
     }
 
     /// SB3 `collect_rollouts`: n_steps steps of every env with sampled actions.
-    pub fn collect_rollout(&mut self, env: &mut dyn VecEnv) -> Result<(RolloutBuffer, Vec<EpisodeRecord>), RlError> {
+    pub fn collect_rollout(&mut self, env: &mut dyn VecEnvironment) -> Result<(RolloutBuffer, Vec<EpisodeRecord>), RlError> {
         let n_envs = env.num_envs();
         if self.rollout.is_none() {
             let seed = self.config.seed.wrapping_add(self.counters.env_resets.wrapping_mul(n_envs as u64));

@@ -1,10 +1,10 @@
 //! The soft-robot environment of [`crate::env`] (thesis MDP: MultiDiscrete [3, 3, 3, 3] actions,
-//! 40 observations (more with `env.observation`), 60 control steps) behind the [`VecEnv`] and [`Env`] traits PPO trains on.
+//! 40 observations (more with `env.observation`), 60 control steps) behind the [`VecEnvironment`] and [`Environment`] traits PPO trains on.
 //!
 //! Each step reports the named scalars `tip_error` (m), `time` (s), `bonus` (0/1) and
 //! `blowup` (0/1); the trainer keeps those of an episode's last step.
 
-use super::env::{ActionSpace, Env, Info, Transition, VecEnv, VecTransition};
+use super::env::{ActionSpace, Environment, Info, Transition, VecEnvironment, VecTransition};
 use super::error::RlError;
 use crate::config::Config;
 use crate::env::{self as robot, StepResult};
@@ -37,7 +37,7 @@ fn space(nvec: &[u8]) -> ActionSpace {
     ActionSpace::MultiDiscrete(nvec.iter().map(|&n| n as usize).collect())
 }
 
-/// [`crate::env::VecEnv`] (rayon-parallel, auto-reset) as a PPO [`VecEnv`].
+/// [`crate::env::VecEnv`] (rayon-parallel, auto-reset) as a PPO [`VecEnvironment`].
 #[derive(Debug)]
 pub struct RobotVecEnv {
     pub inner: robot::VecEnv,
@@ -53,7 +53,7 @@ impl RobotVecEnv {
     }
 }
 
-impl VecEnv for RobotVecEnv {
+impl VecEnvironment for RobotVecEnv {
     fn num_envs(&self) -> usize {
         self.inner.num_envs()
     }
@@ -89,7 +89,7 @@ impl VecEnv for RobotVecEnv {
     }
 }
 
-/// One [`crate::env::Env`] as a PPO [`Env`] (for evaluation).
+/// One [`crate::env::Env`] as a PPO [`Environment`] (for evaluation).
 #[derive(Clone, Debug)]
 pub struct RobotEnv {
     pub inner: robot::Env,
@@ -104,7 +104,7 @@ impl RobotEnv {
     }
 }
 
-impl Env for RobotEnv {
+impl Environment for RobotEnv {
     fn obs_dim(&self) -> usize {
         self.inner.obs_dim()
     }

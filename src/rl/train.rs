@@ -22,7 +22,7 @@
 //! `checkpoints/update_NNNNNN.ckpt` and `final.ckpt`. [`evaluate`] runs the deterministic
 //! (argmax) policy of a checkpoint for one episode.
 
-use super::env::VecEnv;
+use super::env::VecEnvironment;
 use super::error::RlError;
 use super::ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 use super::robot::RobotVecEnv;
