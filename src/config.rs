@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
-    pub rod: RodConfig,
+    pub rod: RodParams,
     pub time: TimeConfig,
     pub damping: DampingConfig,
     pub actuation: ActuationConfig,
@@ -41,26 +41,6 @@ impl ForcingConfig {
     pub fn is_none(&self) -> bool {
         self.gravity.is_none()
     }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RodConfig {
-    pub n_elements: usize,
-    /// m
-    pub length: f64,
-    /// m
-    pub radius: f64,
-    /// kg/m^3
-    pub density: f64,
-    /// Pa
-    pub youngs_modulus: f64,
-    /// Pa; absent means E / 3.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shear_modulus: Option<f64>,
-    pub start: [f64; 3],
-    pub direction: [f64; 3],
-    pub normal: [f64; 3],
 }
 
 /// Exactly one of `dt` (s) and `dt_factor` (a in dt = a L / n).
@@ -125,19 +105,8 @@ fn finite_in(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), Co
 impl Config {
     /// The thesis model (same as `configs/thesis.yaml`).
     pub fn thesis() -> Self {
-        let p = RodParams::thesis();
         Self {
-            rod: RodConfig {
-                n_elements: p.n_elements,
-                length: p.length,
-                radius: p.radius,
-                density: p.density,
-                youngs_modulus: p.youngs_modulus,
-                shear_modulus: p.shear_modulus,
-                start: p.start,
-                direction: p.direction,
-                normal: p.normal,
-            },
+            rod: RodParams::thesis(),
             time: TimeConfig { dt: None, dt_factor: Some(0.05) },
             damping: DampingConfig { constant: 0.1 },
             forcing: ForcingConfig::default(),
@@ -194,7 +163,7 @@ impl Config {
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
-        self.rod.params().validate()?;
+        self.rod.validate()?;
         match (self.time.dt, self.time.dt_factor) {
             (Some(dt), None) => finite_in("time.dt", dt, 0.0, 1.0, "s")?,
             (None, Some(a)) => finite_in("time.dt_factor", a, 0.0, 10.0, "(a in dt = a L / n)")?,
@@ -255,22 +224,6 @@ impl Config {
                  (axial wave speed {wave_speed:.4} m/s; the thesis rod blows up at a = dt n / L = 0.15 with c = 0.1); expect a blow-up"
             )
         })
-    }
-}
-
-impl RodConfig {
-    pub fn params(&self) -> RodParams {
-        RodParams {
-            n_elements: self.n_elements,
-            length: self.length,
-            radius: self.radius,
-            density: self.density,
-            youngs_modulus: self.youngs_modulus,
-            shear_modulus: self.shear_modulus,
-            start: self.start,
-            direction: self.direction,
-            normal: self.normal,
-        }
     }
 }
 

@@ -97,7 +97,7 @@ impl Simulation {
     /// Builds the simulation a config describes (validated first).
     pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        let rod = Rod::straight(&cfg.rod.params())?;
+        let rod = Rod::straight(&cfg.rod)?;
         let dt = cfg.dt();
         let actuation = Actuation::new(&cfg.actuation.layout()?, cfg.actuation.rate_per_step, cfg.actuation.max_force)?;
         let damper = AnalyticalLinearDamper::new(&rod, cfg.damping.constant, dt);

@@ -2,7 +2,7 @@
 //! Every field has the thesis value as its default, so a config file without an `env:`
 //! section (or with only some of its fields) describes the thesis MDP.
 
-use crate::config::RodConfig;
+use crate::rod::RodParams;
 use crate::error::ConfigError;
 use crate::sim::BLOWUP_LENGTHS;
 use serde::{Deserialize, Serialize};
@@ -108,7 +108,7 @@ impl EnvConfig {
 
     /// Checks every field; `rod` gives the workspace bound (targets within 10 L of the base,
     /// the blow-up bound, so the observation bounds hold).
-    pub fn validate(&self, rod: &RodConfig) -> Result<(), ConfigError> {
+    pub fn validate(&self, rod: &RodParams) -> Result<(), ConfigError> {
         let s = self.max_episode_steps;
         if !(1..=10_000_000).contains(&s) {
             return Err(ConfigError::new("env.max_episode_steps", s, "an integer in 1..=10000000"));

@@ -4,13 +4,15 @@ use super::Rod;
 use crate::error::ConfigError;
 use crate::soa::{Frames, Vectors};
 use crate::vec3::{cross, norm, scale, V3};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Shear correction factor for a circular cross-section (Kaneko 1975), as PyElastica hard-codes it.
 pub const SHEAR_CORRECTION: f64 = 27.0 / 28.0;
 
-/// Geometry and material of a straight, uniform rod.
-#[derive(Clone, Debug, PartialEq)]
+/// Geometry and material of a straight, uniform rod (the `rod:` section of the YAML config).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RodParams {
     pub n_elements: usize,
     /// Rod length L (m).
@@ -21,7 +23,8 @@ pub struct RodParams {
     pub density: f64,
     /// Young's modulus E (Pa).
     pub youngs_modulus: f64,
-    /// Shear modulus G (Pa); None means E / 3 (Poisson ratio 0.5).
+    /// Shear modulus G (Pa); None (absent in YAML) means E / 3 (Poisson ratio 0.5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shear_modulus: Option<f64>,
     /// Base position (m).
     pub start: V3,
