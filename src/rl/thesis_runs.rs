@@ -76,28 +76,31 @@ impl ThesisRun {
             format!("ppo.seed={seed}"),
             "train.checkpoint_every=0".to_string(),
         ];
-        if recipe == Recipe::Tuned {
-            // The recipe's keys win over the run's (it may set its own batch size or n_envs).
-            overrides.extend(recipe_overrides(TUNED_RECIPE_YAML)?);
+        match recipe {
+            Recipe::Thesis => TrainConfig::from_yaml(&Config::thesis().to_yaml(), recipe.name(), &overrides),
+            Recipe::Tuned => {
+                // The recipe file is read as `softrod train --config` reads it; its own keys win over
+                // the run's (it sets its batch size: 60 over run 4's 15), so those run keys are dropped.
+                let source = "configs/ppo_tuned.yaml";
+                let file: serde_norway::Value = serde_norway::from_str(TUNED_RECIPE_YAML)
+                    .map_err(|e| RlError::Softrod(crate::error::Error::Yaml { source: source.into(), message: e.to_string() }))?;
+                overrides.retain(|o| !sets_key(&file, o.split('=').next().unwrap_or("")));
+                TrainConfig::from_yaml(TUNED_RECIPE_YAML, source, &overrides)
+            }
         }
-        TrainConfig::from_yaml(&Config::thesis().to_yaml(), recipe.name(), &overrides)
     }
 }
 
-/// `section.key=value` overrides from a recipe file's `ppo:` and `train:` sections.
-fn recipe_overrides(yaml: &str) -> Result<Vec<String>, RlError> {
-    let bad = |m: String| RlError::Softrod(crate::error::Error::Yaml { source: "configs/ppo_tuned.yaml".into(), message: m });
-    let root: serde_norway::Value = serde_norway::from_str(yaml).map_err(|e| bad(e.to_string()))?;
-    let mut out = Vec::new();
-    for (section, body) in root.as_mapping().ok_or_else(|| bad("not a mapping".into()))? {
-        let section = section.as_str().ok_or_else(|| bad("a section name is not a string".into()))?;
-        for (key, value) in body.as_mapping().ok_or_else(|| bad(format!("`{section}` is not a mapping")))? {
-            let key = key.as_str().ok_or_else(|| bad(format!("a key of `{section}` is not a string")))?;
-            let value = serde_norway::to_string(value).map_err(|e| bad(e.to_string()))?;
-            out.push(format!("{section}.{key}={}", value.trim_end()));
+/// `root` (a YAML mapping) has a value at the dotted `key`.
+fn sets_key(root: &serde_norway::Value, key: &str) -> bool {
+    let mut node = root;
+    for part in key.split('.') {
+        match node.get(part) {
+            Some(v) => node = v,
+            None => return false,
         }
     }
-    Ok(out)
+    true
 }
 
 #[cfg(test)]
@@ -119,6 +122,7 @@ mod tests {
         assert_eq!((tuned.train.n_envs, tuned.ppo.batch_size), (4, 60), "the recipe's keys win over the run's");
         assert_eq!(tuned.ppo.seed, 3);
         assert_eq!(tuned.ppo.total_timesteps, 6000);
-        assert!(!recipe_overrides(TUNED_RECIPE_YAML).unwrap().is_empty());
+        let file: serde_norway::Value = serde_norway::from_str(TUNED_RECIPE_YAML).unwrap();
+        assert!(sets_key(&file, "ppo.batch_size") && sets_key(&file, "env.observation.forces") && !sets_key(&file, "ppo.seed"));
     }
 }
