@@ -25,6 +25,43 @@ pub fn has_avx2_fma() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
+/// The instruction set the kernels run on: the one place the CPU's features are read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// AVX-512F: the [`Avx512`] lanes (8 per vector).
+    Avx512,
+    /// AVX2 with FMA: the [`Avx2`] lanes (4).
+    Avx2,
+    /// Baseline instructions: `f64`, one lane.
+    Scalar,
+}
+
+impl Isa {
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Avx512 => "avx512",
+            Isa::Avx2 => "avx2",
+            Isa::Scalar => "scalar",
+        }
+    }
+}
+
+/// This CPU's best: AVX-512F, else AVX2 + FMA, else baseline (std caches the CPUID query, so a
+/// call per step costs an atomic load).
+#[inline]
+pub fn isa() -> Isa {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return Isa::Avx512;
+        }
+        if has_avx2_fma() {
+            return Isa::Avx2;
+        }
+    }
+    Isa::Scalar
+}
+
 /// a . b as (a0 b0 + a1 b1) + a2 b2, PyElastica's order, the products through [`Lane::mul_add`].
 /// Every dot product of the kernels is this one function, so one order holds everywhere.
 #[inline(always)]

@@ -74,16 +74,7 @@ pub const ARITHMETIC: &str = if cfg!(feature = "pyelastica-bits") { "pyelastica"
 
 /// The instruction set [`Simulation::step`] uses on this CPU: "avx512", "avx2" or "scalar".
 pub fn simd_path() -> &'static str {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            return "avx512";
-        }
-        if crate::lanes::has_avx2_fma() {
-            return "avx2";
-        }
-    }
-    "scalar"
+    crate::lanes::isa().name()
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -150,23 +141,19 @@ impl Simulation {
     /// 6. record; zero external loads; blow-up check (every node finite and within 10 L of the base).
     ///
     /// The kernels ([`crate::lanes`]) are compiled three times, for AVX-512 (8 lanes), AVX2
-    /// (4 lanes) and baseline instructions (1 lane), and picked at run time. None uses fused
-    /// multiply-add and each lane does the scalar operations, so all give the same bits (tested).
+    /// (4 lanes) and baseline instructions (1 lane), and picked at run time ([`crate::lanes::isa`]).
+    /// Each lane does the scalar operations in the same order (fused multiply-adds in the default
+    /// build, separately rounded ones with `pyelastica-bits`), so all give the same bits (tested).
     pub fn step(&mut self) -> Result<(), BlowUp> {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU supports AVX-512F (checked just above).
-                unsafe { self.step_avx512() };
-                return self.finish_step();
-            }
-            if crate::lanes::has_avx2_fma() {
-                // SAFETY: the CPU supports AVX2 (checked just above).
-                unsafe { self.step_avx2() };
-                return self.finish_step();
-            }
+        match crate::lanes::isa() {
+            // SAFETY: `isa()` found AVX-512F on this CPU.
+            #[cfg(target_arch = "x86_64")]
+            crate::lanes::Isa::Avx512 => unsafe { self.step_avx512() },
+            // SAFETY: `isa()` found AVX2 and FMA on this CPU.
+            #[cfg(target_arch = "x86_64")]
+            crate::lanes::Isa::Avx2 => unsafe { self.step_avx2() },
+            _ => self.step_kernels::<f64>(),
         }
-        self.step_kernels::<f64>();
         self.finish_step()
     }
 
@@ -329,18 +316,15 @@ impl Simulation {
         if n == 0 {
             return Ok(());
         }
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU supports AVX-512F (checked just above).
-                return unsafe { self.run_avx512(n) };
-            }
-            if crate::lanes::has_avx2_fma() {
-                // SAFETY: the CPU supports AVX2 (checked just above).
-                return unsafe { self.run_avx2(n) };
-            }
+        match crate::lanes::isa() {
+            // SAFETY: `isa()` found AVX-512F on this CPU.
+            #[cfg(target_arch = "x86_64")]
+            crate::lanes::Isa::Avx512 => unsafe { self.run_avx512(n) },
+            // SAFETY: `isa()` found AVX2 and FMA on this CPU.
+            #[cfg(target_arch = "x86_64")]
+            crate::lanes::Isa::Avx2 => unsafe { self.run_avx2(n) },
+            _ => self.run_kernels::<f64>(n),
         }
-        self.run_kernels::<f64>(n)
     }
 
     #[cfg(target_arch = "x86_64")]

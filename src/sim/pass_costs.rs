@@ -76,12 +76,10 @@ fn passes() -> Option<(&'static str, [(&'static str, Pass, f64); 6])> {
             ]
         };
     }
-    if std::arch::is_x86_feature_detected!("avx512f") {
-        Some(("avx512", table!(avx512)))
-    } else if crate::lanes::has_avx2_fma() {
-        Some(("avx2", table!(avx2)))
-    } else {
-        None
+    match crate::lanes::isa() {
+        crate::lanes::Isa::Avx512 => Some(("avx512", table!(avx512))),
+        crate::lanes::Isa::Avx2 => Some(("avx2", table!(avx2))),
+        crate::lanes::Isa::Scalar => None,
     }
 }
 
