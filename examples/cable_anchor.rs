@@ -39,7 +39,7 @@ fn run(cfg: &Config, dt: f64, fx: f64, t_end: f64) -> Row {
             Ok(s) => s,
             Err(e) => return Row { dt, outcome: Err(e.to_string()), samples, wall_per_sim_s: f64::NAN },
         };
-        sim.tip_load = [fx, 0.0, 0.0];
+        sim.add_forcing(softrod::forcing::TipForce::new([fx, 0.0, 0.0]).unwrap());
         samples.clear();
         let start = Instant::now();
         let mut r = Ok(());

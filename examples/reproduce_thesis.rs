@@ -96,7 +96,7 @@ fn axial(o: &Options, rows: &mut Vec<Row>) {
     let cfg = cfg_with(&["damping.constant=1".into()]);
     let mut sim = Simulation::new(&cfg).unwrap();
     let f = 0.01145;
-    sim.tip_load = [0.0, 0.0, f];
+    sim.add_forcing(softrod::forcing::TipForce::new([0.0, 0.0, f]).unwrap());
     let seconds = if o.quick { 10.0 } else { 40.0 };
     sim.run((seconds / sim.dt).round() as u64).unwrap();
     let growth = sim.tip()[2] - cfg.rod.length;
@@ -505,7 +505,7 @@ fn main() {
 }
 
 /// The report's pointer to the work beyond the thesis (its own commands, not rerun here).
-const BEYOND_THE_THESIS: &str = "\n\n## Beyond the thesis\n\nGravity, mounting and model uncertainty: trained policies on the nominal model, with gravity on and on 100 randomised models (final error median / p90), policies retrained with gravity and with domain randomisation, and the open-loop optimum under gravity: [robustness.md](robustness.md) (`cargo run --release --example robustness`). The reachable workspace with and without gravity: ![workspace](workspace_gravity.png) (`cargo run --release --example workspace`). The gravity model's verification (PyElastica runs, self-weight cantilever, buckling): `validation/REPORT.md`.\n";
+const BEYOND_THE_THESIS: &str = "\n\n## Beyond the thesis\n\nGravity, mounting and model uncertainty: trained policies on the nominal model, with gravity on and on 100 randomised models (final error median / p90), policies retrained with gravity and with domain randomisation, and the open-loop optimum under gravity: [robustness.md](robustness.md) (`cargo run --release --example robustness`). The reachable workspace with and without gravity: ![workspace](workspace_gravity.png) (`cargo run --release --example workspace`). The gravity model's verification (PyElastica runs, self-weight cantilever, buckling): `validation/REPORT.md`.\n\nIs softrod's PPO faithful to Stable-Baselines3? SB3's PPO trained on the Python package's `softrod.ThesisEnv` against softrod's own PPO, seeds 0-4 each, thesis and tuned recipes: [sb3_vs_softrod.md](sb3_vs_softrod.md) (`python/benchmarks/sb3_compare.sh`).\n";
 
 fn rayon_threads(n: usize) {
     let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();

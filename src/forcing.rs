@@ -19,9 +19,56 @@ use crate::vec3::V3;
 
 /// A load that acts on the rod every step. Implementations are stateless (`&self`): a load
 /// that depends on time takes it from `time`, the simulated time at the half step.
+///
+/// Adding a new one (docs/extending.md): a struct, `apply` adding to the load arrays, and
+/// `footprint` if it writes only the tip; then `sim.add_forcing(MyLoad { .. })`.
 pub trait Forcing: Send + Sync + std::fmt::Debug {
     /// Adds this load to `rod.external_forces` and / or `rod.external_torques`.
     fn apply(&self, rod: &mut Rod, time: f64);
+
+    /// What `apply` writes; the simulation zeroes exactly the union of its forcings' footprints
+    /// (and the actuation's, the tip) after every step of `run`. Default: anywhere.
+    fn footprint(&self) -> Footprint {
+        Footprint::Anywhere
+    }
+}
+
+/// The part of the rod a load writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Footprint {
+    /// The tip node's force and the last element's torque (the actuation, a tip force).
+    Tip,
+    /// Any node's force and any element's torque.
+    Anywhere,
+}
+
+/// A constant force on the tip node (N, global), e.g. a cantilever's load or a weight hung on the tip.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TipForce {
+    pub force: V3,
+}
+
+impl TipForce {
+    /// Each component finite.
+    pub fn new(force: V3) -> Result<Self, ConfigError> {
+        if !force.iter().all(|c| c.is_finite()) {
+            return Err(ConfigError::new("tip force", format!("{force:?}"), "three finite numbers (N)"));
+        }
+        Ok(Self { force })
+    }
+}
+
+impl Forcing for TipForce {
+    fn apply(&self, rod: &mut Rod, _time: f64) {
+        let tip = rod.n;
+        rod.external_forces.x[tip] += self.force[0];
+        rod.external_forces.y[tip] += self.force[1];
+        rod.external_forces.z[tip] += self.force[2];
+    }
+
+    fn footprint(&self) -> Footprint {
+        Footprint::Tip
+    }
 }
 
 /// Largest gravitational acceleration accepted, m/s^2 (100 g: beyond it a rod of this

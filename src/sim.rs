@@ -5,7 +5,7 @@ use crate::boundary::OneEndFixed;
 use crate::config::Config;
 use crate::damping::AnalyticalLinearDamper;
 use crate::error::{BlowUp, BlowUpReason, ConfigError};
-use crate::forcing::{Forcing, Gravity};
+use crate::forcing::{Footprint, Forcing, Gravity};
 use crate::integrator::{kick_and_damp_lanes, kinematic_step_lanes, KickDriftPasses};
 use crate::rod::internal_loads::InternalLoadPasses;
 use crate::lanes::Lane;
@@ -57,10 +57,10 @@ pub struct Simulation {
     pub steps: u64,
     /// Simulation steps per control step.
     pub steps_per_control: u64,
-    /// A constant extra force on the tip node (global), e.g. for cantilever tests.
-    pub tip_load: V3,
     /// Loads added every step before the actuation, in order ([`Self::add_forcing`]).
     forcing: Vec<Arc<dyn Forcing>>,
+    /// Some forcing writes beyond the tip ([`Footprint::Anywhere`]): `run` then zeroes every load.
+    loads_anywhere: bool,
     base: V3,
     blowup_radius: f64,
     pub recorder: Option<Recorder>,
@@ -98,6 +98,7 @@ impl Simulation {
             forcing.push(Arc::new(Gravity::new(g)?));
         }
         Ok(Self {
+            loads_anywhere: forcing.iter().any(|f| f.footprint() == Footprint::Anywhere),
             forcing,
             base: rod.position.get(0),
             blowup_radius: BLOWUP_LENGTHS * cfg.rod.length,
@@ -109,7 +110,6 @@ impl Simulation {
             time: 0.0,
             steps: 0,
             steps_per_control: cfg.actuation.steps_per_control,
-            tip_load: [0.0; 3],
             recorder: None,
         })
     }
@@ -117,8 +117,15 @@ impl Simulation {
     /// Adds a load applied every step from now on, after those added before it and before the
     /// actuation (PyElastica's `add_forcing_to(rod).using(...)`); see [`crate::forcing`].
     pub fn add_forcing(&mut self, forcing: impl Forcing + 'static) -> &mut Self {
+        self.loads_anywhere |= forcing.footprint() == Footprint::Anywhere;
         self.forcing.push(Arc::new(forcing));
         self
+    }
+
+    /// Removes every load added so far (the config's gravity too); the actuation stays.
+    pub fn clear_forcing(&mut self) {
+        self.forcing.clear();
+        self.loads_anywhere = false;
     }
 
     /// The loads added to this simulation, in the order they act.
@@ -224,8 +231,7 @@ impl Simulation {
     }
 
     /// The step's external loads: the forcing ([`Self::add_forcing`]), then the actuation
-    /// (forces first follow their commands) and the tip load. Without forcing they act on the
-    /// tip node and the last element only.
+    /// (forces first follow their commands), which writes the tip node and the last element.
     #[inline(always)]
     fn apply_external_loads(&mut self) {
         let rod = &mut self.rod;
@@ -234,12 +240,6 @@ impl Simulation {
         }
         self.actuation.update_forces();
         self.actuation.apply(rod);
-        if self.tip_load != [0.0; 3] {
-            let tip = rod.n;
-            rod.external_forces.x[tip] += self.tip_load[0];
-            rod.external_forces.y[tip] += self.tip_load[1];
-            rod.external_forces.z[tip] += self.tip_load[2];
-        }
     }
 
     /// Recording, zeroing of the external loads, blow-up check.
@@ -406,12 +406,12 @@ impl Simulation {
     }
 
     /// Zeroes the external loads after a step: all of them after the first step of a run (which
-    /// may carry loads the caller set), afterwards only those the step itself adds
-    /// ([`Self::apply_external_loads`]: the tip node's force, the last element's torque), or all
-    /// of them again when some forcing may have loaded any node or element.
+    /// may carry loads the caller set), afterwards exactly the footprint of what the step adds:
+    /// the tip node's force and the last element's torque (the actuation, [`Footprint::Tip`]
+    /// forcing), or everything when some forcing is [`Footprint::Anywhere`].
     #[inline(always)]
     fn zero_applied_loads(&mut self, all: bool) {
-        if all || !self.forcing.is_empty() {
+        if all || self.loads_anywhere {
             self.rod.zero_external_loads();
         } else {
             let n = self.rod.n;
@@ -568,7 +568,7 @@ mod tests {
             let mut a = Simulation::new(&cfg).unwrap();
             a.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
             a.actuation.set_commands(&[1, -1, 1, 1]).unwrap();
-            a.tip_load = [1e-3, -2e-3, 0.0];
+            a.add_forcing(crate::forcing::TipForce::new([1e-3, -2e-3, 0.0]).unwrap());
             let mut b = a.clone();
             b.record(1, false);
             for _ in 0..4 {

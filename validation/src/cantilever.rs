@@ -3,6 +3,7 @@
 
 use crate::{observed_order, thesis_with, Check, Section};
 use softrod::report::{Figure, Series};
+use softrod::forcing::TipForce;
 use softrod::Simulation;
 use std::f64::consts::PI;
 
@@ -123,7 +124,7 @@ pub fn settled_tip_x(n: usize, c: f64, t: f64, overrides: &[&str], tip_load: [f6
     all.extend(overrides.iter().map(|o| o.to_string()));
     let cfg = thesis_with(&all.iter().map(String::as_str).collect::<Vec<_>>());
     let mut sim = Simulation::new(&cfg).expect("valid");
-    sim.tip_load = tip_load;
+    sim.add_forcing(TipForce::new(tip_load).expect("finite"));
     sim.run((t / cfg.dt()).round() as u64).expect("stable");
     sim.tip()[0]
 }
@@ -189,9 +190,9 @@ pub fn measured_frequency(n: usize, t: f64) -> (f64, usize) {
     let cfg = thesis_with(&[&format!("rod.n_elements={n}"), "damping.constant=0"]);
     let dt = cfg.dt();
     let mut sim = Simulation::new(&cfg).expect("valid");
-    sim.tip_load = [1e-5, 0.0, 0.0];
+    sim.add_forcing(TipForce::new([1e-5, 0.0, 0.0]).expect("finite"));
     sim.run((0.2865 / dt).round() as u64).expect("stable");
-    sim.tip_load = [0.0; 3];
+    sim.clear_forcing();
     let mut crossings = Vec::new();
     let mut prev = (sim.time, sim.tip()[0]);
     for _ in 0..(t / dt).round() as u64 {

@@ -5,6 +5,7 @@
 use crate::cantilever::Beam;
 use crate::{max_tip_deviation, observed_order, reference, reference_commands, thesis_with, Check, Drive, Scenario, Section};
 use softrod::report::{Figure, Series};
+use softrod::forcing::TipForce;
 use softrod::Simulation;
 
 /// Standard gravity (m/s^2), as the reference runs use it.
@@ -147,7 +148,7 @@ pub fn column_under_self_weight(n: usize, factor: f64, f: f64, t: f64) -> (f64, 
     let g = factor * GREENHILL * beam.ei() / (beam.rho * beam.area() * beam.l.powi(3));
     let cfg = thesis_with(&[&format!("rod.n_elements={n}"), &format!("forcing.gravity=[0, 0, {:e}]", -g)]);
     let mut sim = Simulation::new(&cfg).expect("valid");
-    sim.tip_load = [f, 0.0, 0.0];
+    sim.add_forcing(TipForce::new([f, 0.0, 0.0]).expect("finite"));
     let every = (0.1 / cfg.dt()).round() as u64;
     let mut curve = vec![(0.0, 0.0)];
     for _ in 0..(t / 0.1).round() as u64 {

@@ -187,7 +187,9 @@ impl Scenario {
         let per_control = sim.steps_per_control;
         match &self.drive {
             Drive::ConstantForces(f) => sim.actuation.set_forces(f).unwrap(),
-            Drive::TipLoad(f) => sim.tip_load = *f,
+            Drive::TipLoad(f) => {
+                sim.add_forcing(softrod::forcing::TipForce::new(*f).expect("a finite tip load"));
+            }
             _ => {}
         }
         // From one drive event (a command change) to the next; the recorder samples on the way.
