@@ -52,14 +52,13 @@ class ThesisVectorEnv(gym.vector.VectorEnv):
         text, source, sets = resolve(config, run, overrides)
         native_mode = "same_step" if mode == AutoresetMode.SAME_STEP else "next_step"
         self._venv = _native.VecEnv(text, source, sets, num_envs, num_threads, native_mode)
-        probe = _native.Env(text, source, sets)
         self.num_envs = num_envs
         self.metadata = {"autoreset_mode": mode, "render_modes": []}
-        self.single_action_space = gym.spaces.MultiDiscrete(np.asarray(probe.nvec, dtype=np.int64))
-        self.single_observation_space = gym.spaces.Box(probe.obs_low, probe.obs_high, dtype=np.float64)
+        self.single_action_space = gym.spaces.MultiDiscrete(np.asarray(self._venv.nvec, dtype=np.int64))
+        self.single_observation_space = gym.spaces.Box(self._venv.obs_low, self._venv.obs_high, dtype=np.float64)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
-        self._nvec = list(probe.nvec)
+        self._nvec = list(self._venv.nvec)
         self.config_yaml = _native.resolve_config(text, source, sets)
 
     @property

@@ -350,6 +350,21 @@ impl VecEnv {
     }
 
     #[getter]
+    fn nvec(&self) -> Vec<u32> {
+        self.venv.envs()[0].action_space().nvec.iter().map(|&v| v as u32).collect()
+    }
+
+    #[getter]
+    fn obs_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.venv.envs()[0].observation_space().low.to_vec().into_pyarray(py)
+    }
+
+    #[getter]
+    fn obs_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.venv.envs()[0].observation_space().high.to_vec().into_pyarray(py)
+    }
+
+    #[getter]
     fn autoreset(&self) -> &'static str {
         match self.venv.autoreset() {
             AutoReset::SameStep => "same_step",
