@@ -95,6 +95,14 @@ enum Command {
         /// the config has `domain_randomization`), and print the error distribution.
         #[arg(long, default_value_t = 1)]
         models: usize,
+        /// Reaching: one episode per target of this CSV (header x,y,z[,k1..k4], e.g.
+        /// data/heldout_targets.csv); --out gets one row per target, stdout the median / p90 / max.
+        #[arg(long, conflicts_with_all = ["models", "paths"])]
+        targets: Option<String>,
+        /// Tracking: one episode per moving-target path of this CSV (e.g. data/heldout_paths.csv,
+        /// at env.target.path_speed); --out gets one row per path (RMS, max, final error).
+        #[arg(long, conflicts_with = "models")]
+        paths: Option<String>,
     },
 }
 
@@ -178,6 +186,49 @@ fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], mo
     println!("return: {:.6}", r.ret);
     if let Some(b) = &r.blowup {
         println!("the episode blew up: {b}");
+    }
+    Ok(())
+}
+
+enum Set<'a> {
+    Targets(&'a str),
+    Paths(&'a str),
+}
+
+/// `softrod eval --targets FILE` / `--paths FILE`: the deterministic policy on every target or path.
+fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides: &[String]) -> Result<(), String> {
+    use softrod::control::goal::{self, Controller};
+    let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
+    let controller = Controller::Ppo(&ppo);
+    let e = |x: softrod::control::ControlError| x.to_string();
+    let mut csv;
+    match set {
+        Set::Targets(file) => {
+            let targets = goal::load_targets(std::path::Path::new(file)).map_err(e)?;
+            let tracks = goal::reach(&cfg, &controller, &targets).map_err(e)?;
+            csv = String::from("target,x,y,z,final_tip_error,steps_to_1mm,return,blowup\n");
+            for (i, (t, tr)) in targets.iter().zip(&tracks).enumerate() {
+                let near = tr.time_to_near().map_or(String::new(), |s| s.to_string());
+                csv.push_str(&format!("{i},{},{},{},{:e},{near},{:e},{}\n", t[0], t[1], t[2], tr.final_error(), tr.ret, tr.blowup.is_some()));
+            }
+            let (m, p90, max) = goal::summary(&tracks.iter().map(|t| 1e3 * t.final_error()).collect::<Vec<_>>());
+            let within = tracks.iter().filter(|t| t.final_error() <= 1e-3).count();
+            println!("{} targets: final tip error median {m:.4} mm, p90 {p90:.4} mm, max {max:.4} mm; {within} within 1 mm", tracks.len());
+        }
+        Set::Paths(file) => {
+            let paths = goal::load_paths(std::path::Path::new(file), cfg.env.target.path_speed).map_err(e)?;
+            let tracks = goal::track(&cfg, &controller, &paths).map_err(e)?;
+            csv = String::from("path,rms_error,max_error,final_error,return,blowup\n");
+            for (i, tr) in tracks.iter().enumerate() {
+                csv.push_str(&format!("{i},{:e},{:e},{:e},{:e},{}\n", tr.rms_error(), tr.max_error(), tr.final_error(), tr.ret, tr.blowup.is_some()));
+            }
+            let (rm, _, rmax) = goal::summary(&tracks.iter().map(|t| 1e3 * t.rms_error()).collect::<Vec<_>>());
+            let (_, _, mmax) = goal::summary(&tracks.iter().map(|t| 1e3 * t.max_error()).collect::<Vec<_>>());
+            println!("{} paths at {} m/s: RMS tracking error median {rm:.4} mm (worst path {rmax:.4} mm); max error {mmax:.4} mm", tracks.len(), cfg.env.target.path_speed);
+        }
+    }
+    if let Some(path) = out {
+        std::fs::write(path, csv).map_err(|err| format!("{path}: {err}"))?;
     }
     Ok(())
 }
@@ -315,7 +366,9 @@ fn main() -> ExitCode {
                 Err(e) => exit(Err(e)),
             }
         }
-        Command::Eval { checkpoint, seed, out, overrides, models } => return exit(eval(&checkpoint, seed, out.as_deref(), &overrides, models)),
+        Command::Eval { checkpoint, targets: Some(t), out, overrides, .. } => return exit(eval_set(&checkpoint, Set::Targets(&t), out.as_deref(), &overrides)),
+        Command::Eval { checkpoint, paths: Some(p), out, overrides, .. } => return exit(eval_set(&checkpoint, Set::Paths(&p), out.as_deref(), &overrides)),
+        Command::Eval { checkpoint, seed, out, overrides, models, .. } => return exit(eval(&checkpoint, seed, out.as_deref(), &overrides, models)),
     };
     exit(r.map_err(|e| e.to_string()))
 }

@@ -343,7 +343,7 @@ fn sampled_targets_are_seeded_and_exactly_reachable() {
     assert!(distinct > 0, "{targets:?}");
     let pool = match e.targets() {
         TargetSource::Sampled(p) => p.clone(),
-        TargetSource::Fixed(_) => unreachable!(),
+        _ => unreachable!(),
     };
     // Playing a point's ramp plan reaches it exactly at the end of the episode.
     for s in [1u64, 2] {
@@ -359,6 +359,63 @@ fn sampled_targets_are_seeded_and_exactly_reachable() {
         assert!(r.truncated);
         assert_eq!(r.info.tip_error, 0.0, "plan {:?}", &k[..4]);
     }
+}
+
+#[test]
+fn excluded_pool_never_draws_a_heldout_class() {
+    use softrod::env::lattice::{canonical, Ramps};
+    let cfg = config(&["env.target.mode=sampled", "env.target.pool_size=2000", "env.target.exclude_heldout=true"]);
+    let e = Env::new(&cfg).unwrap();
+    let TargetSource::Sampled(pool) = e.targets().clone() else { unreachable!() };
+    let banned = softrod::env::target::heldout_classes();
+    let plain = softrod::env::TargetPool::new(e.simulation(), 2000, 60, 20, 0);
+    let class = |k: [u64; 8]| -> Ramps { canonical(&std::array::from_fn(|j| k[j] as u32)) };
+    let mut hits = 0;
+    for i in 0..2000 {
+        assert!(!banned.contains(&class(pool.ramp_steps(i))), "point {i}");
+        // Without the exclusion the same draws do hit held-out classes now and then; the
+        // excluding pool changes exactly those draws.
+        if banned.contains(&class(plain.ramp_steps(i))) {
+            hits += 1;
+        } else {
+            assert_eq!(pool.ramp_steps(i), plain.ramp_steps(i));
+        }
+    }
+    assert!(hits > 0, "2000 draws of 21^4 vectors hit some of the 100 held-out classes");
+}
+
+#[test]
+fn a_moving_target_follows_its_path_and_the_reward_uses_it() {
+    let cfg = config(&["env.target.mode=path", "env.target.path_pool_size=3", "env.observation.error=true", "env.reward.scenario=1"]);
+    let mut e = Env::new(&cfg).unwrap();
+    let (obs, info) = e.reset(Some(2));
+    assert_eq!(obs.len(), 43);
+    // Every path starts at the rest tip, so the episode starts on target.
+    assert!(info.tip_error < 1e-12, "{}", info.tip_error);
+    let TargetSource::Moving(pool) = e.targets().clone() else { unreachable!() };
+    assert!((0..3).all(|p| pool.path(p).at(0.0) == info.target));
+    let spc = cfg.actuation.steps_per_control as f64;
+    let dt = spc * e.simulation().dt;
+    // The env's time of control step k: k x steps_per_control x dt, in that order.
+    let sim_dt = e.simulation().dt;
+    let t = |k: u64| k as f64 * spc * sim_dt;
+    // Which path this episode drew: the one whose position after the first step is the target.
+    let first = e.step(&[0, 0, 0, 0]).unwrap();
+    let path = (0..3).map(|p| pool.path(p)).find(|p| p.at(t(1)) == first.info.target).expect("a path of the pool");
+    let mut moved = 0.0f64;
+    for k in 2..=10u64 {
+        let r = e.step(&[0, 0, 0, 0]).unwrap();
+        let want = path.at(t(k));
+        assert_eq!(r.info.target, want, "step {k}");
+        assert_eq!(&r.obs[33..36], &want[..]);
+        let err: Vec<f64> = (0..3).map(|j| want[j] - r.info.tip[j]).collect();
+        assert_eq!(&r.obs[40..43], &err[..]);
+        assert_eq!(r.reward, -r.info.tip_error);
+        moved = moved.max(r.info.tip_error);
+    }
+    // Held at rest, the tip stays and the target walks away at about path_speed.
+    let speed = cfg.env.target.path_speed;
+    assert!(moved > 0.1 * speed * 10.0 * dt && moved < 1.01 * speed * 10.0 * dt, "{moved}");
 }
 
 /// Steps a VecEnv on a local pool of `threads` threads with a fixed random action sequence.

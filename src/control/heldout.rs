@@ -1,7 +1,7 @@
 //! A fixed held-out set of reachable targets, in `data/heldout_targets.csv` at the repository
 //! root (columns x,y,z,k1,k2,k3,k4; m and control steps).
 //!
-//! Target i is the settled tip of the lattice vector k with k_j ~ U{0..=20} drawn from
+//! Target i is the tip at the end of the episode (not yet settled: it still creeps) of the lattice vector k with k_j ~ U{0..=20} drawn from
 //! `SplitMix64::stream(HELDOUT_SEED, i)`: actuator j raised for its first k_j control steps from
 //! rest, then held to the end of the 60-step episode (the env's sampled-target protocol). Tips
 //! are written with 10 decimals (0.1 nm), so the file regenerates byte for byte in the default
@@ -11,17 +11,12 @@ use super::error::ControlError;
 use super::lattice::{ramp_plan, Ramps};
 use super::ACTUATORS;
 use crate::config::Config;
-use crate::env::rng::SplitMix64;
 use crate::sim::Simulation;
 use crate::vec3::V3;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// Seed of the held-out set ("HELD").
-pub const HELDOUT_SEED: u64 = 0x4845_4C44;
-pub const HELDOUT_COUNT: usize = 100;
-/// k_j ~ U{0..=HELDOUT_MAX_RAMP}.
-pub const HELDOUT_MAX_RAMP: u32 = 20;
+pub use crate::env::target::{heldout_ramps, HELDOUT_COUNT, HELDOUT_MAX_RAMP, HELDOUT_SEED};
 pub const HELDOUT_FILE: &str = "data/heldout_targets.csv";
 const HEADER: &str = "x,y,z,k1,k2,k3,k4";
 
@@ -35,12 +30,6 @@ pub struct Target {
 /// The path of the held-out file in this repository.
 pub fn default_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(HELDOUT_FILE)
-}
-
-/// k of held-out target i.
-pub fn heldout_ramps(i: usize) -> Ramps {
-    let mut rng = SplitMix64::stream(HELDOUT_SEED, i as u64);
-    std::array::from_fn(|_| rng.below(u64::from(HELDOUT_MAX_RAMP) + 1) as u32)
 }
 
 /// The tip after playing the ramp plan of `k` for one episode of `cfg` from rest.

@@ -444,6 +444,12 @@ impl Policy for RefineController<'_> {
     }
 
     fn act(&mut self, info: &Info) -> Action {
+        if info.target != self.target {
+            // A moving target: re-aim the model at where it is now.
+            self.target = info.target;
+            self.goal = self.model.round(self.model.invert(info.target), info.target);
+            self.held = None;
+        }
         self.step += 1;
         self.tips.push(info.tip);
         let f = info.forces();

@@ -208,6 +208,8 @@ impl Policy for JacobianController {
     }
 
     fn act(&mut self, info: &Info) -> Action {
+        // A moving target: aim at where it is now (a fixed one never changes).
+        self.target = info.target;
         let f = forces(info);
         if self.step > 0 && self.step <= PROBE_STEPS {
             self.probe.push(std::array::from_fn(|k| info.tip[k] - self.tip_prev[k]));

@@ -1,49 +1,16 @@
-//! The force lattice: a control step of increase adds rate x steps_per_control = 0.01 N, so
-//! from rest every reachable force is F_i = 0.01 k_i N. Ramp plans, and the canonical form of a
-//! lattice vector under the 4 -> 3 force map.
-//!
-//! The tip load depends on the forces only through the two bending moments (F3 - F4, F1 - F2)
-//! and the axial sum (actuation.rs), so raising two opposite actuators together only stretches
-//! the rod. A vector k = (k1, k2, k3, k4) is therefore described by (dx, dy, c) with
-//! dx = k3 - k4, dy = k2 - k1 and c = min(k1, k2) + min(k3, k4) the opposite pairs' common
-//! mode (sum = |dx| + |dy| + 2c); its canonical representative puts ceil(c/2) on the x pair
-//! and floor(c/2) on the y pair.
+//! Ramp plans and force targets on the force lattice ([`crate::env::lattice`]: F_i = 0.01 k_i N
+//! from rest, and the canonical form of a lattice vector under the 4 -> 3 force map).
 
 use super::plan::{Action, Plan};
+pub use crate::env::lattice::{canonical, canonical_coords, from_coords, Ramps, K_MAX};
 
 /// Force per lattice step (N): 1e-5 N per simulation step x 1000 steps.
 pub const STEP_N: f64 = 0.01;
-/// Highest lattice index (0.6 N).
-pub const K_MAX: i64 = 60;
-
-/// Ramp lengths k = (k1, k2, k3, k4) in control steps.
-pub type Ramps = [u32; 4];
 
 /// Each actuator raised for its first k_i control steps, then held, over `steps` steps (the
 /// protocol of the env's sampled targets).
 pub fn ramp_plan(k: &Ramps, steps: usize) -> Plan {
     (0..steps).map(|t| std::array::from_fn(|i| u8::from((t as u32) < k[i]))).collect()
-}
-
-/// (dx, dy, c) of a lattice vector (module doc).
-pub fn canonical_coords(k: &Ramps) -> (i64, i64, i64) {
-    let [k1, k2, k3, k4] = k.map(i64::from);
-    (k3 - k4, k2 - k1, k1.min(k2) + k3.min(k4))
-}
-
-/// The canonical representative of (dx, dy, c): ceil(c/2) common mode on the x pair, floor(c/2)
-/// on the y pair, clamped to the lattice 0..=K_MAX.
-pub fn from_coords(dx: i64, dy: i64, c: i64) -> Ramps {
-    let c = c.max(0);
-    let (cx, cy) = ((c + 1) / 2, c / 2);
-    let clamp = |v: i64| v.clamp(0, K_MAX) as u32;
-    [clamp(cy + (-dy).max(0)), clamp(cy + dy.max(0)), clamp(cx + dx.max(0)), clamp(cx + (-dx).max(0))]
-}
-
-/// The canonical representative of `k` (same moments and axial sum).
-pub fn canonical(k: &Ramps) -> Ramps {
-    let (dx, dy, c) = canonical_coords(k);
-    from_coords(dx, dy, c)
 }
 
 /// The lattice vector nearest to the moment / sum coordinates (F3 - F4, F2 - F1, sum) in N.

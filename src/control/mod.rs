@@ -8,6 +8,7 @@
 //! index, so the numbers do not depend on the thread count.
 
 pub mod error;
+pub mod goal;
 pub mod heldout;
 pub mod inverse_model;
 pub mod jacobian;

@@ -248,6 +248,8 @@ impl Policy for NewtonController {
     }
 
     fn act(&mut self, info: &Info) -> Action {
+        // A moving target: aim at where it is now (a fixed one never changes).
+        self.target = info.target;
         self.step += 1;
         self.tips.push(info.tip);
         let f = info.forces();

@@ -28,6 +28,8 @@ pub struct ObservationConfig {
     pub forces: bool,
     /// Append the episode's progress k / K.
     pub time: bool,
+    /// Append the tip error vector target - tip (m): the goal-conditioned tasks' feedback signal.
+    pub error: bool,
 }
 
 /// Reward scenario and its constants (thesis eqs. 4.1, 4.2, 4.3).
@@ -54,6 +56,9 @@ pub enum TargetMode {
     Fixed,
     /// Drawn at reset from a pool of reachable tips (see [`crate::env::target`]).
     Sampled,
+    /// Moving along a smooth path through reachable tips, one path per episode (see
+    /// [`crate::env::target`]).
+    Path,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -68,6 +73,18 @@ pub struct TargetConfig {
     pub max_ramp_steps: u64,
     /// Sampled: seed of the pool (the reset seed picks among its points).
     pub pool_seed: u64,
+    /// Sampled: never draw a target of the held-out set's lattice classes (`data/heldout_targets.csv`).
+    pub exclude_heldout: bool,
+    /// Path: number of paths in the pool, each computed once on first use.
+    pub path_pool_size: usize,
+    /// Path: waypoints after the start (the rest tip).
+    pub path_waypoints: usize,
+    /// Path: each waypoint moves every actuator's lattice index by U{-path_step..=path_step}.
+    pub path_step: u64,
+    /// Path: target speed (m/s).
+    pub path_speed: f64,
+    /// Path: seed of the path pool.
+    pub path_seed: u64,
 }
 
 /// The thesis' target of the mini-batch runs 1B-4 (m).
@@ -91,7 +108,19 @@ impl Default for TargetConfig {
     fn default() -> Self {
         // 20 control steps x 0.01 N = 0.2 N: the force range of the thesis' targets
         // (its ramp to 0.198 N reaches [0.0583, 0, 0.0791] m).
-        Self { mode: TargetMode::Fixed, position: THESIS_TARGET, pool_size: 256, max_ramp_steps: 20, pool_seed: 0 }
+        Self {
+            mode: TargetMode::Fixed,
+            position: THESIS_TARGET,
+            pool_size: 256,
+            max_ramp_steps: 20,
+            pool_seed: 0,
+            exclude_heldout: false,
+            path_pool_size: 256,
+            path_waypoints: 8,
+            path_step: 4,
+            path_speed: 0.005,
+            path_seed: 1,
+        }
     }
 }
 
@@ -142,7 +171,19 @@ impl EnvConfig {
         if !(1..=1_000_000).contains(&t.pool_size) {
             return Err(ConfigError::new("env.target.pool_size", t.pool_size, "an integer in 1..=1000000"));
         }
-        if t.mode == TargetMode::Sampled && t.max_ramp_steps > s {
+        if !(1..=1_000_000).contains(&t.path_pool_size) {
+            return Err(ConfigError::new("env.target.path_pool_size", t.path_pool_size, "an integer in 1..=1000000"));
+        }
+        if !(1..=1000).contains(&t.path_waypoints) {
+            return Err(ConfigError::new("env.target.path_waypoints", t.path_waypoints, "an integer in 1..=1000"));
+        }
+        if !(1..=20).contains(&t.path_step) {
+            return Err(ConfigError::new("env.target.path_step", t.path_step, "an integer in 1..=20 (lattice steps)"));
+        }
+        if !(t.path_speed.is_finite() && t.path_speed > 0.0 && t.path_speed <= 1.0) {
+            return Err(ConfigError::new("env.target.path_speed", t.path_speed, "a number in (0, 1] m/s"));
+        }
+        if t.mode != TargetMode::Fixed && t.max_ramp_steps > s {
             return Err(ConfigError::new(
                 "env.target.max_ramp_steps",
                 t.max_ramp_steps,

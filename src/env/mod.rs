@@ -12,7 +12,8 @@
 //! - Reward: thesis eq. 4.1, 4.2 or 4.3 by `env.reward.scenario` ([`reward`]).
 //! - A blow-up (non-finite state, or a node farther than 10 L from the base) ends the episode:
 //!   `terminated = true`, reward = `env.reward.blowup_penalty` (-500), `info.blowup` = the reason.
-//! - Target: fixed, or drawn at reset from reachable tips ([`target`]).
+//! - Target: fixed, drawn at reset from reachable tips, or moving along a path through them
+//!   ([`target`]).
 //!
 //! ```
 //! use softrod::{Config, env::Env};
@@ -28,6 +29,7 @@
 pub mod config;
 pub mod error;
 pub mod info;
+pub mod lattice;
 pub mod observation;
 pub mod randomization;
 pub mod reward;
@@ -45,7 +47,7 @@ pub use randomization::{DomainRandomization, ModelFactors};
 pub use reward::{Reward, RewardScenario, RewardTerms};
 pub use rng::SplitMix64;
 pub use spaces::{ActionError, BoxSpace, MultiDiscrete};
-pub use target::{TargetPool, TargetSource};
+pub use target::{PathPool, PathSpec, TargetPath, TargetPool, TargetSource};
 pub use vec_env::{AutoReset, VecEnv};
 
 use crate::actuation::MAX_ACTUATORS;
@@ -71,6 +73,10 @@ pub struct Env {
     observation_space: BoxSpace,
     // --- the episode ---
     target: V3,
+    /// The pool point of a sampled target (for [`Env::expert_action`]).
+    pool_index: Option<usize>,
+    /// The path of a moving target.
+    path: Option<Arc<target::TargetPath>>,
     /// d0: tip error at reset.
     initial_distance: f64,
     /// d after the last control step (d_prev of the next).
@@ -97,22 +103,20 @@ struct Randomized {
 impl Env {
     /// The environment a config describes (validated first). Call [`Env::reset`] before stepping.
     /// With `env.target.mode: sampled` the environment gets its own target pool.
+    /// Clones share the pool.
     pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
-        Self::with_targets(cfg, None)
-    }
-
-    /// As [`Env::new`], sharing `pool` (when sampled) instead of building a new one.
-    pub(crate) fn with_targets(cfg: &Config, pool: Option<Arc<TargetPool>>) -> Result<Self, ConfigError> {
         let initial = Simulation::new(cfg)?;
         let e = &cfg.env;
         let reward = Reward::from_config(&e.reward)
             .ok_or_else(|| ConfigError::new("env.reward.scenario", e.reward.scenario, "1, 2 or 3"))?;
         let targets = match e.target.mode {
             TargetMode::Fixed => TargetSource::Fixed(e.target.position),
-            TargetMode::Sampled => TargetSource::Sampled(pool.unwrap_or_else(|| Arc::new(Self::target_pool(cfg, &initial)))),
+            TargetMode::Sampled => TargetSource::Sampled(Arc::new(Self::target_pool(cfg, &initial))),
+            TargetMode::Path => TargetSource::Moving(Arc::new(Self::path_pool(cfg, &initial))),
         };
         let count = initial.actuation.count();
-        let extras = observation::Extras { forces: if e.observation.forces { count } else { 0 }, time: e.observation.time };
+        let o = &e.observation;
+        let extras = observation::Extras { forces: if o.forces { count } else { 0 }, time: o.time, error: o.error };
         Ok(Self {
             sim: initial.clone(),
             reward,
@@ -124,6 +128,8 @@ impl Env {
             action_space: MultiDiscrete::thesis(count),
             observation_space: BoxSpace::with_extras(cfg.rod.start, BLOWUP_LENGTHS * cfg.rod.length, extras),
             target: e.target.position,
+            pool_index: None,
+            path: None,
             initial_distance: 0.0,
             distance: 0.0,
             episode_step: 0,
@@ -143,7 +149,61 @@ impl Env {
     /// The pool a sampled-target config describes.
     pub(crate) fn target_pool(cfg: &Config, initial: &Simulation) -> TargetPool {
         let t = &cfg.env.target;
-        TargetPool::new(initial, t.pool_size, cfg.env.max_episode_steps, t.max_ramp_steps, t.pool_seed)
+        let pool = TargetPool::new(initial, t.pool_size, cfg.env.max_episode_steps, t.max_ramp_steps, t.pool_seed);
+        if t.exclude_heldout {
+            pool.excluding(target::heldout_classes())
+        } else {
+            pool
+        }
+    }
+
+    /// The path pool a moving-target config describes.
+    pub(crate) fn path_pool(cfg: &Config, initial: &Simulation) -> PathPool {
+        let t = &cfg.env.target;
+        let spec = PathSpec { waypoints: t.path_waypoints, step: t.path_step, max_ramp_steps: t.max_ramp_steps, speed: t.path_speed, seed: t.path_seed };
+        PathPool::new(initial, t.path_pool_size, cfg.env.max_episode_steps, spec)
+    }
+
+    /// Offset of the error vector target - tip in the observation (when observed).
+    pub fn error_offset(&self) -> Option<usize> {
+        self.extras.error.then(|| self.extras.error_offset())
+    }
+
+    /// The pool point of the current episode's target (sampled targets).
+    pub fn pool_index(&self) -> Option<usize> {
+        self.pool_index
+    }
+
+    /// Replaces where the targets come from (for evaluation on a given target or path); the
+    /// next reset draws from it.
+    pub fn set_targets(&mut self, targets: TargetSource) {
+        self.targets = targets;
+        self.needs_reset = true;
+    }
+
+    /// The action of the lattice expert of a sampled target: per actuator, toward the force
+    /// 0.01 k_j N of the balanced representative of the target's lattice vector (increase or decrease when at least
+    /// half a step away, else keep). It reaches the target open loop: the demonstrations of
+    /// the imitation warm start. None for other targets or actuator counts.
+    pub fn expert_action(&self) -> Option<[u8; MAX_ACTUATORS]> {
+        let (TargetSource::Sampled(pool), Some(i)) = (&self.targets, self.pool_index) else {
+            return None;
+        };
+        let k = pool.expert_ramps(i)?;
+        let a = &self.sim.actuation;
+        let step = a.rate * self.sim.steps_per_control as f64;
+        let mut out = [0u8; MAX_ACTUATORS];
+        for (j, &f) in a.forces().iter().enumerate().take(4) {
+            let goal = f64::from(k[j]) * step;
+            out[j] = if goal - f >= 0.5 * step {
+                1
+            } else if f - goal >= 0.5 * step {
+                2
+            } else {
+                0
+            };
+        }
+        Some(out)
     }
 
     /// Seeds the target generator without resetting.
@@ -170,7 +230,10 @@ impl Env {
                 Simulation::new(&randomization::apply(&r.nominal, &r.model)).expect("a randomised model inside the validated ranges")
             }
         };
-        self.target = self.targets.draw(&mut self.rng);
+        let drawn = self.targets.draw(&mut self.rng);
+        self.target = drawn.position;
+        self.pool_index = drawn.pool_index;
+        self.path = drawn.path;
         self.initial_distance = norm(sub(self.target, self.sim.tip()));
         self.distance = self.initial_distance;
         self.episode_step = 0;
@@ -197,6 +260,10 @@ impl Env {
         self.episode_step += 1;
 
         let d_prev = self.distance;
+        if let Some(path) = &self.path {
+            // The moving target at the end of this control step.
+            self.target = path.at(self.episode_step as f64 * self.sim.steps_per_control as f64 * self.sim.dt);
+        }
         let d = norm(sub(self.target, self.sim.tip()));
         if let Err(blowup) = outcome {
             self.needs_reset = true;
@@ -217,7 +284,8 @@ impl Env {
         observation::observe(&self.sim.rod, &self.nodes, self.target, &mut self.obs);
         let a = &self.sim.actuation;
         let progress = self.episode_step as f64 / self.max_episode_steps as f64;
-        observation::observe_extras(self.extras, a.forces(), a.max_force, progress, &mut self.obs);
+        let error = sub(self.target, self.sim.tip());
+        observation::observe_extras(self.extras, a.forces(), a.max_force, progress, error, &mut self.obs);
         if let Some(r) = &mut self.randomization {
             let sigma = r.section.observation_noise;
             if sigma > 0.0 {

@@ -13,6 +13,7 @@
 //! |--------------|---------------------------------------------------------|
 //! | 40..40+m     | `forces: true`: the actuator forces F_i / F_max, in [0, 1] (m actuators) |
 //! | next         | `time: true`: the episode's progress k / K (control step k of K), in [0, 1] |
+//! | next 3       | `error: true`: the tip error vector target - tip (m)    |
 //!
 //! Why the extras: the node positions of a rod still swinging toward its rest shape do not tell
 //! which force level drives it, and the time limit is not in the thesis observation (Pardo et al.
@@ -31,8 +32,8 @@ use std::ops::{Deref, DerefMut};
 pub const OBS_NODES: usize = 11;
 /// The thesis observation's length: 11 x 3 positions + 3 target + 1 speed + 3 direction.
 pub const OBS_DIM: usize = 3 * OBS_NODES + 3 + 1 + 3;
-/// Longest observation: the thesis' 40, a force per actuator and the time.
-pub const OBS_MAX: usize = OBS_DIM + MAX_ACTUATORS + 1;
+/// Longest observation: the thesis' 40, a force per actuator, the time and the error vector.
+pub const OBS_MAX: usize = OBS_DIM + MAX_ACTUATORS + 1 + 3;
 /// Offset of the target in the observation.
 pub const OBS_TARGET: usize = 3 * OBS_NODES;
 /// Offset of the tip speed.
@@ -83,10 +84,16 @@ pub(crate) struct Extras {
     /// Actuators whose forces are observed (0: none).
     pub forces: usize,
     pub time: bool,
+    pub error: bool,
 }
 
 impl Extras {
     pub fn len(&self) -> usize {
+        OBS_DIM + self.forces + self.time as usize + 3 * self.error as usize
+    }
+
+    /// Offset of the error vector (when observed).
+    pub fn error_offset(&self) -> usize {
         OBS_DIM + self.forces + self.time as usize
     }
 }
@@ -122,9 +129,10 @@ pub fn observe(rod: &Rod, nodes: &[usize; OBS_NODES], target: V3, out: &mut Obse
     out[OBS_DIRECTION..OBS_DIM].copy_from_slice(&dir);
 }
 
-/// Writes the extras after the thesis' 40 values: forces / `max_force`, then `progress`.
+/// Writes the extras after the thesis' 40 values: forces / `max_force`, `progress`, then
+/// `target - tip`.
 #[inline]
-pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, progress: f64, out: &mut Observation) {
+pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, progress: f64, error: V3, out: &mut Observation) {
     let mut k = OBS_DIM;
     for &f in &forces[..extras.forces] {
         out[k] = f / max_force;
@@ -132,6 +140,10 @@ pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, pro
     }
     if extras.time {
         out[k] = progress;
+        k += 1;
+    }
+    if extras.error {
+        out[k..k + 3].copy_from_slice(&error);
     }
 }
 

@@ -104,7 +104,7 @@ impl BoxSpace {
         Self::with_extras(base, radius, Extras::default())
     }
 
-    /// The thesis bounds, then [0, 1] for each extra (forces / F_max, progress).
+    /// The thesis bounds, then [0, 1] for forces / F_max and progress, +-2 radius for the error.
     pub(crate) fn with_extras(base: V3, radius: f64, extras: Extras) -> Self {
         let mut low = Observation::zeros(extras.len());
         let mut high = Observation::zeros(extras.len());
@@ -118,8 +118,16 @@ impl BoxSpace {
             low[k] = -1.0;
             high[k] = 1.0;
         }
-        for h in &mut high[OBS_DIM..] {
+        for h in &mut high[OBS_DIM..extras.error_offset()] {
             *h = 1.0;
+        }
+        if extras.error {
+            // Tip and target both lie within `radius` of the base.
+            let e = extras.error_offset();
+            for k in e..e + 3 {
+                low[k] = -2.0 * radius;
+                high[k] = 2.0 * radius;
+            }
         }
         Self { low, high }
     }

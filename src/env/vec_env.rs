@@ -19,12 +19,10 @@
 use super::error::StepError;
 use super::info::{Info, StepResult};
 use super::observation::Observation;
-use super::{Env, TargetMode};
+use super::Env;
 use crate::config::Config;
 use crate::error::ConfigError;
-use crate::sim::Simulation;
 use rayon::prelude::*;
-use std::sync::Arc;
 
 /// When an env whose episode has ended is reset (Gymnasium's `AutoresetMode`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -53,11 +51,8 @@ impl VecEnv {
         if num_envs == 0 {
             return Err(ConfigError::new("num_envs", 0, "at least 1"));
         }
-        let pool = match cfg.env.target.mode {
-            TargetMode::Sampled => Some(Arc::new(Env::target_pool(cfg, &Simulation::new(cfg)?))),
-            TargetMode::Fixed => None,
-        };
-        let first = Env::with_targets(cfg, pool)?;
+        // The clones share the first env's target or path pool.
+        let first = Env::new(cfg)?;
         let envs: Vec<Env> = (0..num_envs)
             .map(|i| {
                 let mut e = first.clone();

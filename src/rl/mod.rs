@@ -27,6 +27,7 @@ pub mod distributions;
 pub mod env;
 pub mod error;
 pub mod evaluate;
+pub mod imitation;
 pub mod init;
 pub mod loss;
 pub mod mlp;

@@ -24,6 +24,7 @@
 
 use super::env::VecEnvironment;
 use super::error::RlError;
+use super::imitation::{warm_start, DemoSpec, ImitationOptions};
 use super::ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 use super::robot::RobotVecEnv;
 use crate::config::Config;
@@ -52,11 +53,13 @@ pub struct TrainOptions {
     /// final tip error so far (ties: the higher return). 0: off. With a fixed start and target
     /// that episode *is* the test episode, so a number from `best.ckpt` is chosen by selection.
     pub eval_every: u64,
+    /// Imitation warm start before PPO (goal-conditioned reaching; off by default).
+    pub imitation: ImitationOptions,
 }
 
 impl Default for TrainOptions {
     fn default() -> Self {
-        Self { n_envs: 1, checkpoint_every: 100, eval_every: 0 }
+        Self { n_envs: 1, checkpoint_every: 100, eval_every: 0, imitation: ImitationOptions::default() }
     }
 }
 
@@ -172,6 +175,18 @@ impl TrainConfig {
                     ppo.n_steps
                 ),
             });
+        }
+        train.imitation.validate()?;
+        let four = sim.actuation.layout()?.angles_deg.len() == 4;
+        if train.imitation.demonstrations > 0 && !four {
+            return Err(RlError::config("train.imitation.demonstrations", train.imitation.demonstrations, "0 unless the actuation has the thesis' 4 actuators"));
+        }
+        if train.imitation.rounds > 0 && (sim.env.target.mode != crate::env::TargetMode::Sampled || !four) {
+            return Err(RlError::config(
+                "train.imitation.rounds",
+                train.imitation.rounds,
+                "0 unless env.target.mode is sampled with the thesis' 4 actuators (the expert is the pool's lattice vector)",
+            ));
         }
         Ok(Self { sim, ppo, train })
     }
@@ -386,6 +401,20 @@ fn train_loop(
         None => {
             let mut p = Ppo::new(cfg.ppo.clone(), env.obs_dim(), env.action_space())?;
             p.env_config = Some(env_yaml.clone());
+            let im = &cfg.train.imitation;
+            if im.rounds > 0 || im.demonstrations > 0 {
+                let path = out_dir.join("imitation.csv");
+                let log = File::create(&path).map_err(|e| RlError::io(&path, e))?;
+                let ck = out_dir.join("imitation.ckpt");
+                // Demonstrations are relabelled, so their env needs no target pool.
+                let mut fixed = cfg.sim.clone();
+                fixed.env.target.mode = crate::env::TargetMode::Fixed;
+                let mut demo_env = crate::env::VecEnv::new(&fixed, cfg.train.n_envs)?;
+                let t = &cfg.sim.env.target;
+                let banned = if t.exclude_heldout { crate::env::target::heldout_classes() } else { Default::default() };
+                let demo = DemoSpec { max_ramp_steps: t.max_ramp_steps, seed: cfg.ppo.seed, banned };
+                warm_start(&mut p, &mut env.inner, &mut demo_env, &demo, im, BufWriter::new(log), stop, |p, _| p.save(&ck))?;
+            }
             p
         }
     };

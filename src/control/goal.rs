@@ -1,0 +1,287 @@
+//! Goal-conditioned evaluation: one controller on a set of targets (reaching) and on a set of
+//! moving-target paths (tracking), each episode on its own env, in parallel, results by index.
+//!
+//! - Reaching, per target: the final tip error d_T (the thesis' measure), the control steps to
+//!   first reach 1 mm, and the return. Summary: median / p90 / max of d_T.
+//! - Tracking, per path: the RMS and the max over the episode's control steps t = 1..T of
+//!   |target(t) - tip(t)|, the target moving during the episode. Summary: median and max of each.
+//!
+//! Files. Targets: CSV with the header `x,y,z` (m), optionally followed by `k1,k2,k3,k4` (the
+//! held-out set `data/heldout_targets.csv` has them). Paths: CSV `path,waypoint,x,y,z,k1,k2,k3,k4`,
+//! one row per waypoint in order; the target moves through the waypoints' x,y,z at the config's
+//! `env.target.path_speed` ([`crate::env::TargetPath`]). `data/heldout_paths.csv` is generated
+//! by [`heldout_paths`].
+
+use super::error::ControlError;
+use super::plan::{Action, Policy};
+use super::stats::quantile;
+use crate::config::Config;
+use crate::env::target::{path_ramps, path_through, PathSpec, HELDOUT_PATH_COUNT, HELDOUT_PATH_SEED};
+use crate::env::{Env, Info, Observation, TargetMode, TargetPath, TargetSource};
+use crate::rl::Ppo;
+use crate::sim::Simulation;
+use crate::vec3::V3;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Something that acts from the observation and the info: a PPO policy or a baseline.
+pub enum Controller<'a> {
+    /// The deterministic (argmax) policy of a learner.
+    Ppo(&'a Ppo),
+    /// A closed-loop baseline; `make` builds a fresh one per episode.
+    Baseline(&'a (dyn Fn() -> Box<dyn Policy + 'a> + Sync)),
+}
+
+/// One episode's trajectory: (time s, tip, target) after reset and after every control step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    pub time: Vec<f64>,
+    pub tip: Vec<V3>,
+    pub target: Vec<V3>,
+    pub ret: f64,
+    pub blowup: Option<String>,
+}
+
+impl Track {
+    /// |target - tip| at step t.
+    pub fn error(&self, t: usize) -> f64 {
+        super::plan::distance(self.tip[t], self.target[t])
+    }
+
+    pub fn final_error(&self) -> f64 {
+        self.error(self.tip.len() - 1)
+    }
+
+    /// RMS of the error over the control steps 1..=T.
+    pub fn rms_error(&self) -> f64 {
+        let n = self.tip.len() - 1;
+        ((1..=n).map(|t| self.error(t).powi(2)).sum::<f64>() / n.max(1) as f64).sqrt()
+    }
+
+    pub fn max_error(&self) -> f64 {
+        (1..self.tip.len()).map(|t| self.error(t)).fold(0.0, f64::max)
+    }
+
+    /// First control step with error <= 1 mm.
+    pub fn time_to_near(&self) -> Option<usize> {
+        (1..self.tip.len()).find(|&t| self.error(t) <= super::NEAR)
+    }
+}
+
+/// Plays one episode of `controller` on `env` from reset (seed 0).
+pub fn play(env: &mut Env, controller: &Controller) -> Result<Track, ControlError> {
+    let (obs, info) = env.reset(Some(0));
+    let mut baseline = match controller {
+        Controller::Baseline(make) => Some(make()),
+        Controller::Ppo(_) => None,
+    };
+    if let Some(b) = baseline.as_mut() {
+        b.reset(&info);
+    }
+    let mut track = Track { time: vec![info.time], tip: vec![info.tip], target: vec![info.target], ret: 0.0, blowup: None };
+    let (mut obs, mut info): (Observation, Info) = (obs, info);
+    loop {
+        let a: Action = match (controller, baseline.as_mut()) {
+            (Controller::Ppo(p), _) => {
+                let v = p.predict_one(&obs);
+                std::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0) as u8)
+            }
+            (_, Some(b)) => b.act(&info),
+            _ => unreachable!("a baseline controller has its policy"),
+        };
+        let r = env.step(&a[..env.action_space().nvec.len()])?;
+        track.ret += r.reward;
+        track.time.push(r.info.time);
+        track.tip.push(r.info.tip);
+        track.target.push(r.info.target);
+        if r.done() {
+            track.blowup = r.info.blowup.clone();
+            return Ok(track);
+        }
+        obs = r.obs;
+        info = r.info;
+    }
+}
+
+/// `cfg` with fixed targets (the env of a reaching evaluation).
+fn fixed(cfg: &Config) -> Result<Config, ControlError> {
+    let mut c = cfg.clone();
+    c.env.target.mode = TargetMode::Fixed;
+    c.validate()?;
+    Ok(c)
+}
+
+/// The controller on every target (parallel, in order).
+pub fn reach(cfg: &Config, controller: &Controller, targets: &[V3]) -> Result<Vec<Track>, ControlError> {
+    let base = Env::new(&fixed(cfg)?)?;
+    targets
+        .par_iter()
+        .map(|&t| {
+            let mut env = base.clone();
+            env.set_targets(TargetSource::Fixed(t));
+            play(&mut env, controller)
+        })
+        .collect()
+}
+
+/// The controller on every path (parallel, in order).
+pub fn track(cfg: &Config, controller: &Controller, paths: &[Arc<TargetPath>]) -> Result<Vec<Track>, ControlError> {
+    let base = Env::new(&fixed(cfg)?)?;
+    paths
+        .par_iter()
+        .map(|p| {
+            let mut env = base.clone();
+            env.set_targets(TargetSource::Path(p.clone()));
+            play(&mut env, controller)
+        })
+        .collect()
+}
+
+/// median, p90, max.
+pub fn summary(values: &[f64]) -> (f64, f64, f64) {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let q = |p| quantile(&v, p).unwrap_or(f64::NAN);
+    (q(0.5), q(0.9), v.last().copied().unwrap_or(f64::NAN))
+}
+
+fn parse_f(c: &str, line: usize, what: &str) -> Result<f64, ControlError> {
+    c.trim().parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| ControlError::Input(format!("line {line}: bad {what} {c:?}")))
+}
+
+/// Reads a targets CSV (`x,y,z[,k1,k2,k3,k4]`).
+pub fn load_targets(path: &Path) -> Result<Vec<V3>, ControlError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))?;
+    let mut lines = text.lines();
+    if !lines.next().is_some_and(|h| h.trim().starts_with("x,y,z")) {
+        return Err(ControlError::Input(format!("{}: the first line must be the header x,y,z[,...]", path.display())));
+    }
+    let mut out = Vec::new();
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let cols: Vec<&str> = line.split(',').collect();
+        if cols.len() < 3 {
+            return Err(ControlError::Input(format!("{} line {}: expected at least 3 columns", path.display(), n + 2)));
+        }
+        out.push([parse_f(cols[0], n + 2, "x")?, parse_f(cols[1], n + 2, "y")?, parse_f(cols[2], n + 2, "z")?]);
+    }
+    if out.is_empty() {
+        return Err(ControlError::Input(format!("{}: no targets", path.display())));
+    }
+    Ok(out)
+}
+
+const PATH_HEADER: &str = "path,waypoint,x,y,z,k1,k2,k3,k4";
+
+/// The held-out paths: path p is [`path_ramps`] of `HELDOUT_PATH_SEED` with the config's
+/// waypoint count, step and ramp bound, through the ramp tips of `cfg`.
+pub fn heldout_paths(cfg: &Config) -> Result<Vec<TargetPath>, ControlError> {
+    let t = &cfg.env.target;
+    let spec = PathSpec { waypoints: t.path_waypoints, step: t.path_step, max_ramp_steps: t.max_ramp_steps, speed: t.path_speed, seed: HELDOUT_PATH_SEED };
+    let initial = Simulation::new(cfg)?;
+    let steps = cfg.env.max_episode_steps;
+    Ok((0..HELDOUT_PATH_COUNT)
+        .into_par_iter()
+        .map(|p| path_through(&initial, path_ramps(&spec, p, initial.actuation.count()), steps, spec.speed))
+        .collect())
+}
+
+/// The default held-out paths file of this repository.
+pub fn default_paths_file() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/heldout_paths.csv")
+}
+
+pub fn paths_to_csv(paths: &[TargetPath]) -> String {
+    let mut s = format!("{PATH_HEADER}\n");
+    for (p, path) in paths.iter().enumerate() {
+        for (w, x) in path.waypoints().iter().enumerate() {
+            let k = path.ramps.get(w).copied().unwrap_or([0; 4]);
+            s.push_str(&format!("{p},{w},{:.10},{:.10},{:.10},{},{},{},{}\n", x[0], x[1], x[2], k[0], k[1], k[2], k[3]));
+        }
+    }
+    s
+}
+
+/// Reads a paths CSV; the target moves at `speed` m/s.
+pub fn load_paths(path: &Path, speed: f64) -> Result<Vec<Arc<TargetPath>>, ControlError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))?;
+    let mut lines = text.lines();
+    if !lines.next().is_some_and(|h| h.trim().starts_with("path,waypoint,x,y,z")) {
+        return Err(ControlError::Input(format!("{}: the first line must be the header {PATH_HEADER}", path.display())));
+    }
+    let mut groups: Vec<(usize, Vec<V3>)> = Vec::new();
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let cols: Vec<&str> = line.split(',').collect();
+        let bad = |what: &str| ControlError::Input(format!("{} line {}: {what}", path.display(), n + 2));
+        if cols.len() < 5 {
+            return Err(bad("expected at least 5 columns"));
+        }
+        let id: usize = cols[0].trim().parse().map_err(|_| bad("bad path number"))?;
+        let x = [parse_f(cols[2], n + 2, "x")?, parse_f(cols[3], n + 2, "y")?, parse_f(cols[4], n + 2, "z")?];
+        match groups.last_mut() {
+            Some((g, pts)) if *g == id => pts.push(x),
+            _ => groups.push((id, vec![x])),
+        }
+    }
+    if groups.is_empty() {
+        return Err(ControlError::Input(format!("{}: no paths", path.display())));
+    }
+    Ok(groups.into_iter().map(|(_, pts)| Arc::new(TargetPath::new(&pts, Vec::new(), speed))).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regenerating the held-out paths reproduces the committed file (default build; the
+    /// pyelastica-bits arithmetic differs by round-off).
+    #[test]
+    fn heldout_paths_file_regenerates() {
+        let fresh = paths_to_csv(&heldout_paths(&Config::thesis()).unwrap());
+        let text = std::fs::read_to_string(default_paths_file()).unwrap();
+        if cfg!(feature = "pyelastica-bits") {
+            let a = load_paths(&default_paths_file(), 0.005).unwrap();
+            let dir = std::env::temp_dir().join(format!("softrod-paths-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            std::fs::write(dir.join("p.csv"), &fresh).unwrap();
+            let b = load_paths(&dir.join("p.csv"), 0.005).unwrap();
+            for (p, q) in a.iter().zip(&b) {
+                for (x, y) in p.waypoints().iter().zip(q.waypoints()) {
+                    assert!(super::super::plan::distance(*x, *y) < 1e-9);
+                }
+            }
+        } else {
+            assert_eq!(fresh, text, "data/heldout_paths.csv is stale: regenerate it with `cargo run --release --example goal_conditioned -- --write-paths`");
+        }
+    }
+
+    /// The lattice expert on pool targets: its plan (the balanced representative of the drawn
+    /// class) ends near the target but not on it, because at step 60 the tip still creeps (the
+    /// drawn plan and the representative ramp differently; measured 0.1-10 mm of motion between
+    /// steps 60 and 120). Checked: the drawn plan itself reproduces the target bit for bit, and
+    /// the expert removes most of the initial error.
+    #[test]
+    fn expert_reaches_pool_targets() {
+        let mut cfg = Config::thesis();
+        cfg.env.target.mode = TargetMode::Sampled;
+        cfg.env.target.pool_size = 8;
+        let mut env = Env::new(&cfg).unwrap();
+        let TargetSource::Sampled(pool) = env.targets().clone() else { unreachable!() };
+        let init = Simulation::new(&cfg).unwrap();
+        let mut errors = Vec::new();
+        for seed in 0..6 {
+            let (_, info) = env.reset(Some(seed));
+            let i = env.pool_index().unwrap();
+            assert_eq!(crate::env::target::ramp_tip(&init, &pool.ramp_steps(i), 60), info.target);
+            loop {
+                let a = env.expert_action().unwrap();
+                let r = env.step(&a[..4]).unwrap();
+                if r.done() {
+                    errors.push(r.info.tip_error / info.tip_error.max(1e-12));
+                    break;
+                }
+            }
+        }
+        assert!(errors.iter().all(|&e| e < 0.1), "final / initial error: {errors:?}");
+    }
+}

@@ -1,0 +1,427 @@
+//! Imitation warm start for goal-conditioned reaching, before PPO: hindsight demonstrations,
+//! then DAgger (Ross et al. 2011).
+//!
+//! **Demonstrations.** A ramp plan (actuator j raised for its first k_j control steps, then
+//! held) ends at some tip T; relabelled with T as the target, its episode is an exact
+//! demonstration of reaching T (the actions are the plan, the target and error entries of each
+//! observation are rewritten, the rewards recomputed). k is drawn as the sampled-target pool
+//! draws it (k_j ~ U{0..=max_ramp_steps}, never a held-out class with `exclude_heldout`) and
+//! replaced by its balanced class representative ([`crate::env::lattice::balanced`]), so the
+//! label is a function of the target. One demonstration costs one episode.
+//!
+//! **DAgger.** With sampled targets every training target is the tip of a known lattice vector
+//! k, so an expert exists: per actuator, move the force toward 0.01 k_j N of its balanced
+//! representative ([`crate::Env::expert_action`]). DAgger rounds:
+//!
+//! ```text
+//! round r: at each step each env plays the expert's action with probability beta^r, else
+//! the learner's deterministic (argmax) action (round 0: the expert only)
+//! every visited state is labelled with the expert's action; the data set D grows
+//! Adam on minibatches drawn from all of D (epochs x the round's new samples):
+//!   loss = -mean log pi(a_expert | s) + vf_coef mean (V(s) - G)^2
+//! ```
+//!
+//! G is the discounted return-to-go of the episode the state was in (under the rewards of the
+//! action taken), so the value network starts near the learner's own values when PPO takes
+//! over. Because the learner acts from round 1 on, D holds the states the learner's own
+//! mistakes lead to (a force off by a step, the tip settled beside the target), labelled with
+//! the correction: with the tip error in the observation, that is a feedback law, not only an
+//! inverse model. Observation statistics are updated with every round's states (as PPO's
+//! collector does) and D is normalised with the current ones.
+
+use super::clip_grad::clip_grad_norm;
+use super::error::RlError;
+use super::ppo::Ppo;
+use super::rng::Rng;
+use super::adam::Adam;
+use crate::env::lattice::{balanced, canonical, Ramps};
+use crate::env::{SplitMix64, VecEnv, OBS_NODES};
+use crate::env::observation::OBS_TARGET;
+use crate::vec3::V3;
+use ndarray::{Array2, ArrayView2};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+
+/// The `train.imitation:` section (off with `rounds: 0`, the default).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ImitationOptions {
+    /// DAgger rounds (0: no warm start).
+    pub rounds: usize,
+    /// Episodes collected per round (spread over the envs; rounded up to a multiple of them).
+    pub episodes_per_round: usize,
+    /// Samples drawn from D to train on after each round, per new sample (the cost of a round
+    /// does not grow with D).
+    pub epochs: usize,
+    pub batch_size: usize,
+    pub learning_rate: f64,
+    /// Weight of the value regression on the returns-to-go.
+    pub vf_coef: f64,
+    /// The expert acts with probability beta^round (DAgger's mixing; 0: the learner only from
+    /// round 1 on).
+    pub beta: f64,
+    /// Hindsight ramp-plan demonstrations collected before the rounds (0: none).
+    pub demonstrations: usize,
+    /// Passes over the demonstrations before the first round.
+    pub demo_epochs: usize,
+}
+
+impl Default for ImitationOptions {
+    fn default() -> Self {
+        Self { rounds: 0, episodes_per_round: 64, epochs: 2, batch_size: 256, learning_rate: 1e-3, vf_coef: 0.5, beta: 0.5, demonstrations: 0, demo_epochs: 10 }
+    }
+}
+
+impl ImitationOptions {
+    pub fn validate(&self) -> Result<(), RlError> {
+        let bad = |f: &str, v: String, allowed: &str| Err(RlError::config(&format!("train.imitation.{f}"), v, allowed));
+        if self.rounds > 100_000 {
+            return bad("rounds", self.rounds.to_string(), "an integer in 0..=100000");
+        }
+        if !(1..=1_000_000).contains(&self.episodes_per_round) {
+            return bad("episodes_per_round", self.episodes_per_round.to_string(), "an integer in 1..=1000000");
+        }
+        if !(1..=1000).contains(&self.epochs) {
+            return bad("epochs", self.epochs.to_string(), "an integer in 1..=1000");
+        }
+        if !(1..=1_000_000).contains(&self.batch_size) {
+            return bad("batch_size", self.batch_size.to_string(), "an integer in 1..=1000000");
+        }
+        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0 && self.learning_rate <= 1.0) {
+            return bad("learning_rate", self.learning_rate.to_string(), "a number in (0, 1]");
+        }
+        if self.demonstrations > 10_000_000 {
+            return bad("demonstrations", self.demonstrations.to_string(), "an integer in 0..=10000000");
+        }
+        if !(1..=10_000).contains(&self.demo_epochs) {
+            return bad("demo_epochs", self.demo_epochs.to_string(), "an integer in 1..=10000");
+        }
+        if !(0.0..=1.0).contains(&self.beta) {
+            return bad("beta", self.beta.to_string(), "a number in [0, 1]");
+        }
+        if !(self.vf_coef.is_finite() && self.vf_coef >= 0.0) {
+            return bad("vf_coef", self.vf_coef.to_string(), "a finite number >= 0");
+        }
+        Ok(())
+    }
+}
+
+/// One round's summary (a row of `imitation.csv`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoundStats {
+    pub round: usize,
+    pub samples: usize,
+    /// Mean final tip error (m) of the round's episodes, under whoever acted.
+    pub final_tip_error: f64,
+    /// Mean -log pi(a_expert | s) over D after training.
+    pub bc_loss: f64,
+    /// Fraction of actuator decisions in D where the learner's argmax is the expert's.
+    pub agreement: f64,
+    pub env_steps: u64,
+}
+
+/// The labelled data set D.
+struct Dataset {
+    obs: Vec<f64>,
+    actions: Vec<f64>,
+    returns: Vec<f64>,
+    obs_dim: usize,
+    act_dim: usize,
+}
+
+impl Dataset {
+    fn len(&self) -> usize {
+        self.returns.len()
+    }
+
+    fn rows(&self, idx: &[usize], ppo: &Ppo) -> (Array2<f64>, Array2<f64>, Vec<f64>) {
+        let mut o = Array2::from_shape_fn((idx.len(), self.obs_dim), |(r, c)| self.obs[idx[r] * self.obs_dim + c]);
+        ppo.normalize(&mut o);
+        let a = Array2::from_shape_fn((idx.len(), self.act_dim), |(r, c)| self.actions[idx[r] * self.act_dim + c]);
+        (o, a, idx.iter().map(|&i| self.returns[i]).collect())
+    }
+}
+
+/// Runs the warm start on `env` (sampled targets), training `ppo`'s networks in place; writes one
+/// line per round to `log` (CSV with a header). Returns the rounds' statistics.
+/// `on_round` sees the learner after each round (the trainer saves a checkpoint there); `stop`
+/// ends the rounds early (Ctrl-C).
+pub fn warm_start(
+    ppo: &mut Ppo,
+    env: &mut VecEnv,
+    demo_env: &mut VecEnv,
+    demo: &DemoSpec,
+    opts: &ImitationOptions,
+    mut log: impl Write,
+    stop: &std::sync::atomic::AtomicBool,
+    mut on_round: impl FnMut(&Ppo, &RoundStats) -> Result<(), RlError>,
+) -> Result<Vec<RoundStats>, RlError> {
+    let n = env.num_envs();
+    let act_dim = env.action_len();
+    let obs_dim = env.envs()[0].obs_dim();
+    let steps = env.envs()[0].max_episode_steps() as usize;
+    let gamma = ppo.config.gamma;
+    let mut rng = Rng::new(ppo.config.seed ^ 0x4441_4747_4552); // "DAGGER"
+    let mut adam = Adam::new(ppo.policy.n_params(), ppo.config.adam_eps);
+    let mut data = Dataset { obs: Vec::new(), actions: Vec::new(), returns: Vec::new(), obs_dim, act_dim };
+    let mut out = Vec::with_capacity(opts.rounds);
+    let mut env_steps = 0u64;
+    writeln!(log, "round,samples,env_steps,final_tip_error,bc_loss,agreement").map_err(|e| RlError::Env(e.to_string()))?;
+    if opts.demonstrations > 0 {
+        env_steps += demonstrations(demo_env, demo, opts.demonstrations, gamma, &mut data)?;
+        if let Some(norm) = &mut ppo.obs_norm {
+            norm.update(data.obs.chunks(obs_dim));
+        }
+        fit(ppo, &mut adam, &mut rng, &data, opts, opts.demo_epochs);
+        let (bc_loss, agreement) = diagnostics(ppo, &data);
+        let s = RoundStats { round: 0, samples: data.len(), final_tip_error: 0.0, bc_loss, agreement, env_steps };
+        writeln!(log, "demonstrations,{},{},0,{},{}", s.samples, s.env_steps, s.bc_loss, s.agreement)
+            .and_then(|_| log.flush())
+            .map_err(|e| RlError::Env(e.to_string()))?;
+        on_round(ppo, &s)?;
+    }
+    let per_env = opts.episodes_per_round.div_ceil(n);
+    for round in 0..opts.rounds {
+        if stop.load(std::sync::atomic::Ordering::SeqCst) {
+            break;
+        }
+        // --- collect: per_env whole episodes in every env ---
+        let before = data.len();
+        let (first, _) = env.reset(Some(ppo.config.seed.wrapping_add(1_000_003 * round as u64)));
+        let mut obs: Vec<Vec<f64>> = first.iter().map(|o| o.to_vec()).collect();
+        let mut traj: Vec<Vec<(Vec<f64>, [u8; 4], f64)>> = vec![Vec::new(); n];
+        let mut tip_errors = Vec::new();
+        let mut actions = vec![0u8; n * act_dim];
+        for _ in 0..per_env * steps {
+            let experts: Vec<[u8; 4]> = env
+                .envs()
+                .iter()
+                .map(|e| e.expert_action().map(|a| [a[0], a[1], a[2], a[3]]))
+                .collect::<Option<_>>()
+                .ok_or_else(|| RlError::Env("the imitation warm start needs env.target.mode: sampled with 4 actuators".into()))?;
+            let beta = opts.beta.powi(round as i32);
+            let learner = if round == 0 {
+                None
+            } else {
+                let mut o = Array2::from_shape_fn((n, obs_dim), |(i, j)| obs[i][j]);
+                ppo.normalize(&mut o);
+                Some(ppo.policy.act(o.view(), None).actions)
+            };
+            for (i, e) in experts.iter().enumerate() {
+                let expert_acts = learner.is_none() || rng.uniform() < beta;
+                for j in 0..act_dim {
+                    actions[i * act_dim + j] = match &learner {
+                        Some(l) if !expert_acts => l[[i, j]] as u8,
+                        _ => e[j],
+                    };
+                }
+            }
+            let res = env.step(&actions)?;
+            env_steps += n as u64;
+            for (i, r) in res.iter().enumerate() {
+                traj[i].push((std::mem::replace(&mut obs[i], r.obs.to_vec()), experts[i], r.reward));
+                if r.terminated || r.truncated {
+                    tip_errors.push(r.info.tip_error);
+                    // Returns-to-go of the finished episode, then into D.
+                    let mut g = 0.0;
+                    let mut rets = vec![0.0; traj[i].len()];
+                    for (t, (_, _, rew)) in traj[i].iter().enumerate().rev() {
+                        g = rew + gamma * g;
+                        rets[t] = g;
+                    }
+                    for ((o, a, _), g) in traj[i].drain(..).zip(rets) {
+                        data.obs.extend_from_slice(&o);
+                        data.actions.extend(a[..act_dim].iter().map(|&x| f64::from(x)));
+                        data.returns.push(g);
+                    }
+                }
+            }
+        }
+        if let Some(norm) = &mut ppo.obs_norm {
+            norm.update(data.obs[before * obs_dim..].chunks(obs_dim));
+        }
+        // --- train on D: `epochs` x (new samples) draws from all of D, so a round costs the same
+        // however large D has grown ---
+        let draws = opts.epochs * (data.len() - before);
+        for _ in 0..draws.div_ceil(opts.batch_size) {
+            let idx: Vec<usize> = (0..opts.batch_size).map(|_| rng.below(data.len() as u64) as usize).collect();
+            step(ppo, &mut adam, &data, &idx, opts);
+        }
+        let (bc_loss, agreement) = diagnostics(ppo, &data);
+        let s = RoundStats {
+            round,
+            samples: data.len(),
+            final_tip_error: tip_errors.iter().sum::<f64>() / tip_errors.len().max(1) as f64,
+            bc_loss,
+            agreement,
+            env_steps,
+        };
+        writeln!(log, "{},{},{},{},{},{}", s.round, s.samples, s.env_steps, s.final_tip_error, s.bc_loss, s.agreement)
+            .and_then(|_| log.flush())
+            .map_err(|e| RlError::Env(e.to_string()))?;
+        if !s.bc_loss.is_finite() {
+            return Err(RlError::NonFinite { update: round as u64, quantity: "imitation loss".into(), kept: "no checkpoint was written".into() });
+        }
+        on_round(ppo, &s)?;
+        out.push(s);
+    }
+    Ok(out)
+}
+
+/// `epochs` passes of minibatch Adam over D.
+fn fit(ppo: &mut Ppo, adam: &mut Adam, rng: &mut Rng, data: &Dataset, opts: &ImitationOptions, epochs: usize) {
+    for _ in 0..epochs {
+        let perm = rng.permutation(data.len());
+        for idx in perm.chunks(opts.batch_size) {
+            step(ppo, adam, data, idx, opts);
+        }
+    }
+}
+
+/// One Adam step on the minibatch `idx` of D.
+fn step(ppo: &mut Ppo, adam: &mut Adam, data: &Dataset, idx: &[usize], opts: &ImitationOptions) {
+    let (o, a, g) = data.rows(idx, ppo);
+    let (_, mut grad) = bc_loss_and_grad(ppo, o.view(), a.view(), &g, opts.vf_coef);
+    clip_grad_norm(&mut grad, ppo.config.max_grad_norm);
+    adam.step(&mut ppo.policy.params, &grad, opts.learning_rate);
+}
+
+/// Mean -log pi(a_expert | s) over D and the fraction of actuator decisions where the argmax
+/// is the expert's.
+fn diagnostics(ppo: &Ppo, data: &Dataset) -> (f64, f64) {
+    let (mut loss, mut agree) = (0.0, 0usize);
+    for idx in (0..data.len()).collect::<Vec<_>>().chunks(4096) {
+        let (o, a, g) = data.rows(idx, ppo);
+        loss += bc_loss_and_grad(ppo, o.view(), a.view(), &g, 0.0).0 * idx.len() as f64;
+        let mode = ppo.policy.act(o.view(), None).actions;
+        agree += mode.iter().zip(a.iter()).filter(|(x, y)| x == y).count();
+    }
+    (loss / data.len().max(1) as f64, agree as f64 / (data.len() * data.act_dim).max(1) as f64)
+}
+
+/// Where the demonstrations' lattice vectors come from (the sampled-target pool's protocol).
+#[derive(Clone, Debug)]
+pub struct DemoSpec {
+    pub max_ramp_steps: u64,
+    pub seed: u64,
+    /// Lattice classes never demonstrated (the held-out set's, with `exclude_heldout`).
+    pub banned: std::collections::BTreeSet<Ramps>,
+}
+
+/// Plays `count` balanced ramp plans on `env` (any target: every observation is relabelled)
+/// and appends them to D; returns the env steps taken.
+fn demonstrations(env: &mut VecEnv, spec: &DemoSpec, count: usize, gamma: f64, data: &mut Dataset) -> Result<u64, RlError> {
+    let n = env.num_envs();
+    let steps = env.envs()[0].max_episode_steps() as usize;
+    let error_at = env.envs()[0].error_offset();
+    let reward = env.envs()[0].reward().clone();
+    let tip_at = 3 * (OBS_NODES - 1);
+    let mut env_steps = 0;
+    let mut actions = vec![0u8; n * data.act_dim];
+    for batch in 0..count.div_ceil(n) {
+        let ks: Vec<Ramps> = (0..n)
+            .map(|i| {
+                let idx = (batch * n + i) as u64;
+                (0..1000u64)
+                    .map(|attempt| {
+                        let mut r = SplitMix64::stream(spec.seed ^ 0x44454D4F, idx + (attempt << 40)); // "DEMO"
+                        balanced(&std::array::from_fn(|_| r.below(spec.max_ramp_steps + 1) as u32))
+                    })
+                    .find(|k| !spec.banned.contains(&canonical(k)))
+                    .unwrap_or([0; 4])
+            })
+            .collect();
+        let (first, _) = env.reset(Some(batch as u64));
+        let mut obs: Vec<Vec<f64>> = first.iter().map(|o| o.to_vec()).collect();
+        // Per env: (observation before the step, action, tip and |a_tip| after it).
+        let mut traj: Vec<Vec<(Vec<f64>, [u8; 4], V3, f64)>> = vec![Vec::with_capacity(steps); n];
+        let mut ok = vec![true; n];
+        for t in 0..steps {
+            for (i, k) in ks.iter().enumerate() {
+                for j in 0..data.act_dim {
+                    actions[i * data.act_dim + j] = u8::from((t as u32) < k[j]);
+                }
+            }
+            let res = env.step(&actions)?;
+            env_steps += n as u64;
+            for (i, r) in res.iter().enumerate() {
+                let a: [u8; 4] = std::array::from_fn(|j| actions[i * data.act_dim + j]);
+                traj[i].push((std::mem::replace(&mut obs[i], r.obs.to_vec()), a, r.info.tip, r.info.tip_acceleration));
+                ok[i] &= !r.terminated;
+            }
+        }
+        for (_, tr) in traj.into_iter().enumerate().filter(|(i, _)| ok[*i]) {
+            let goal = tr.last().map(|s| s.2).unwrap_or([0.0; 3]);
+            let d0 = crate::vec3::norm(crate::vec3::sub(goal, [tr[0].0[tip_at], tr[0].0[tip_at + 1], tr[0].0[tip_at + 2]]));
+            let mut rewards = Vec::with_capacity(tr.len());
+            let mut d_prev = d0;
+            for (_, _, tip, acc) in &tr {
+                let d = crate::vec3::norm(crate::vec3::sub(goal, *tip));
+                rewards.push(reward.evaluate(d, d_prev, d0, *acc).reward);
+                d_prev = d;
+            }
+            let mut g = 0.0;
+            let mut rets = vec![0.0; tr.len()];
+            for t in (0..tr.len()).rev() {
+                g = rewards[t] + gamma * g;
+                rets[t] = g;
+            }
+            for ((mut o, a, _, _), g) in tr.into_iter().zip(rets) {
+                o[OBS_TARGET..OBS_TARGET + 3].copy_from_slice(&goal);
+                if let Some(e) = error_at {
+                    for k in 0..3 {
+                        o[e + k] = goal[k] - o[tip_at + k];
+                    }
+                }
+                data.obs.extend_from_slice(&o);
+                data.actions.extend(a[..data.act_dim].iter().map(|&x| f64::from(x)));
+                data.returns.push(g);
+            }
+        }
+    }
+    Ok(env_steps)
+}
+
+/// -mean log pi(a | s) + vf_coef mean (V(s) - G)^2 and its gradient (the policy's behaviour
+/// cloning loss; `vf_coef` 0 leaves the value network alone).
+pub fn bc_loss_and_grad(ppo: &Ppo, obs: ArrayView2<f64>, actions: ArrayView2<f64>, returns: &[f64], vf_coef: f64) -> (f64, Vec<f64>) {
+    let b = returns.len() as f64;
+    let ev = ppo.policy.evaluate(obs, actions);
+    let loss = -ev.log_prob.sum() / b;
+    let d_log_prob = vec![-1.0 / b; returns.len()];
+    let d_value: Vec<f64> = ev.values.iter().zip(returns).map(|(v, g)| vf_coef * 2.0 * (v - g) / b).collect();
+    let d_entropy = vec![0.0; returns.len()];
+    let grad = ppo.policy.backward(&ev, actions, &d_log_prob, &d_value, &d_entropy);
+    (loss, grad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::ActionSpace;
+
+    /// The gradient of the behaviour-cloning loss matches central differences.
+    #[test]
+    fn bc_gradient_matches_finite_differences() {
+        let cfg = crate::rl::PpoConfig { policy_net: vec![5], value_net: vec![4], ..Default::default() };
+        let mut ppo = Ppo::new(cfg, 3, ActionSpace::MultiDiscrete(vec![3, 3])).unwrap();
+        let obs = Array2::from_shape_fn((4, 3), |(i, j)| ((i * 3 + j) as f64 * 0.37).sin());
+        let act = Array2::from_shape_fn((4, 2), |(i, j)| ((i + 2 * j) % 3) as f64);
+        let g = [0.5, -1.0, 0.2, 2.0];
+        let (_, grad) = bc_loss_and_grad(&ppo, obs.view(), act.view(), &g, 0.7);
+        let loss = |p: &Ppo| {
+            let ev = p.policy.evaluate(obs.view(), act.view());
+            -ev.log_prob.sum() / 4.0 + 0.7 * ev.values.iter().zip(&g).map(|(v, r)| (v - r) * (v - r)).sum::<f64>() / 4.0
+        };
+        for k in (0..ppo.policy.n_params()).step_by(3) {
+            let p0 = ppo.policy.params[k];
+            ppo.policy.params[k] = p0 + 1e-6;
+            let up = loss(&ppo);
+            ppo.policy.params[k] = p0 - 1e-6;
+            let down = loss(&ppo);
+            ppo.policy.params[k] = p0;
+            let fd = (up - down) / 2e-6;
+            assert!((fd - grad[k]).abs() < 1e-6 * (1.0 + fd.abs()), "param {k}: {fd} vs {}", grad[k]);
+        }
+    }
+}
