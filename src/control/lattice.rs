@@ -30,13 +30,7 @@ pub fn moment_sum(k: &Ramps) -> [f64; 3] {
 /// The action that moves force `f` toward `target` by at most one lattice step: increase or
 /// decrease when they differ by at least half a step, else keep.
 pub fn toward(f: f64, target: f64) -> u8 {
-    if target - f >= 0.5 * STEP_N {
-        1
-    } else if f - target >= 0.5 * STEP_N {
-        2
-    } else {
-        0
-    }
+    crate::env::lattice::toward_by(f, target, STEP_N)
 }
 
 /// Per actuator [`toward`].

@@ -36,6 +36,18 @@ pub fn canonical(k: &Ramps) -> Ramps {
 }
 
 
+/// The action that moves force `f` toward `target` by at most one lattice step of `step` N:
+/// 1 (increase) or 2 (decrease) when they differ by at least half a step, else 0 (keep).
+pub fn toward_by(f: f64, target: f64, step: f64) -> u8 {
+    if target - f >= 0.5 * step {
+        1
+    } else if f - target >= 0.5 * step {
+        2
+    } else {
+        0
+    }
+}
+
 /// The representative of `k`'s class whose longest ramp is shortest: the common mode c split
 /// between the pairs so that cx + |dx| and cy + |dy| are as equal as c allows (at most the
 /// longest ramp of `k` itself). The expert plays it: a shorter ramp leaves longer to settle.

@@ -194,14 +194,7 @@ impl Env {
         let step = a.rate * self.sim.steps_per_control as f64;
         let mut out = [0u8; MAX_ACTUATORS];
         for (j, &f) in a.forces().iter().enumerate().take(4) {
-            let goal = f64::from(k[j]) * step;
-            out[j] = if goal - f >= 0.5 * step {
-                1
-            } else if f - goal >= 0.5 * step {
-                2
-            } else {
-                0
-            };
+            out[j] = lattice::toward_by(f, f64::from(k[j]) * step, step);
         }
         Some(out)
     }
