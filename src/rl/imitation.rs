@@ -223,12 +223,7 @@ pub fn warm_start(
                 if r.terminated || r.truncated {
                     tip_errors.push(r.info.tip_error);
                     // Returns-to-go of the finished episode, then into D.
-                    let mut g = 0.0;
-                    let mut rets = vec![0.0; traj[i].len()];
-                    for (t, (_, _, rew)) in traj[i].iter().enumerate().rev() {
-                        g = rew + gamma * g;
-                        rets[t] = g;
-                    }
+                    let rets = returns_to_go(traj[i].iter().map(|s| s.2), gamma);
                     for ((o, a, _), g) in traj[i].drain(..).zip(rets) {
                         data.obs.extend_from_slice(&o);
                         data.actions.extend(a[..act_dim].iter().map(|&x| f64::from(x)));
@@ -266,6 +261,17 @@ pub fn warm_start(
         out.push(s);
     }
     Ok(out)
+}
+
+/// G_t = r_t + gamma G_(t+1) over one episode's rewards (G after the last step is 0).
+fn returns_to_go(rewards: impl DoubleEndedIterator<Item = f64> + ExactSizeIterator, gamma: f64) -> Vec<f64> {
+    let mut rets = vec![0.0; rewards.len()];
+    let mut g = 0.0;
+    for (t, r) in rewards.enumerate().rev() {
+        g = r + gamma * g;
+        rets[t] = g;
+    }
+    rets
 }
 
 /// `epochs` passes of minibatch Adam over D.
@@ -360,12 +366,7 @@ fn demonstrations(env: &mut VecEnv, spec: &DemoSpec, count: usize, gamma: f64, d
                 rewards.push(reward.evaluate(d, d_prev, d0, *acc).reward);
                 d_prev = d;
             }
-            let mut g = 0.0;
-            let mut rets = vec![0.0; tr.len()];
-            for t in (0..tr.len()).rev() {
-                g = rewards[t] + gamma * g;
-                rets[t] = g;
-            }
+            let rets = returns_to_go(rewards.into_iter(), gamma);
             for ((mut o, a, _, _), g) in tr.into_iter().zip(rets) {
                 o[OBS_TARGET..OBS_TARGET + 3].copy_from_slice(&goal);
                 if let Some(e) = error_at {
