@@ -10,6 +10,10 @@
 //! thesis-exact and the tuned recipe (24000 episodes; the runs go in parallel on the rayon pool),
 //! and `controllers` (the optimum search, Jacobian and inverse-model baselines, one figure per
 //! target). `--no-rl` skips the PPO runs, `--quick` shortens every stage as a smoke test.
+//! Every trained policy's deterministic episode is recorded (`episode.rec.jsonl`) and animated
+//! (`animation.gif`) next to its position-error figure. `--animations` only re-records and
+//! re-animates the policies already in --out (their `final.ckpt`) and updates REPORT.md's
+//! animations section.
 use softrod::report::{Figure, Series};
 use softrod::{Config, Simulation};
 use std::fmt::Write as _;
@@ -22,16 +26,18 @@ struct Options {
     out: String,
     seeds: usize,
     threads: usize,
+    animations: bool,
 }
 
 fn parse_args() -> Result<Options, String> {
-    let mut o = Options { quick: false, no_rl: false, only: None, out: "report".into(), seeds: 1, threads: 0 };
+    let mut o = Options { quick: false, no_rl: false, only: None, out: "report".into(), seeds: 1, threads: 0, animations: false };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |name: &str| args.next().ok_or_else(|| format!("{name} needs a value"));
         match a.as_str() {
             "--quick" => o.quick = true,
             "--no-rl" => o.no_rl = true,
+            "--animations" => o.animations = true,
             "--only" => o.only = Some(value("--only")?.split(',').map(|s| s.trim().to_string()).collect()),
             "--out" => o.out = value("--out")?,
             "--seeds" => {
@@ -42,7 +48,7 @@ fn parse_args() -> Result<Options, String> {
             }
             "--threads" => o.threads = value("--threads")?.parse().map_err(|_| "--threads: an integer".to_string())?,
             "--help" | "-h" => {
-                println!("{}", include_str!("reproduce_thesis.rs").lines().take(12).map(|l| l.trim_start_matches("//!")).collect::<Vec<_>>().join("\n"));
+                println!("{}", include_str!("reproduce_thesis.rs").lines().take(16).map(|l| l.trim_start_matches("//!")).collect::<Vec<_>>().join("\n"));
                 std::process::exit(0);
             }
             other => return Err(format!("unknown option `{other}` (see --help)")),
@@ -288,6 +294,7 @@ fn ppo_run(o: &Options, run: &PpoRun, recipe: Recipe, seed: u64, tally: &Tally) 
     })
     .map_err(|e| e.to_string())?;
     let eval = evaluate(&summary.final_checkpoint, 0).map_err(|e| e.to_string())?;
+    record_and_animate(&summary.final_checkpoint, &dir)?;
     eval.write_trajectory_csv(dir.join("deterministic_episode.csv")).map_err(|e| e.to_string())?;
     // Position error against time (x, y, z and norm), as the thesis plots it.
     let pts = |f: &dyn Fn(&softrod::rl::train::EvalStep) -> f64| eval.trajectory.iter().map(|s| (s.time, f(s) * 1e3)).collect::<Vec<_>>();
@@ -321,6 +328,88 @@ fn ppo_run(o: &Options, run: &PpoRun, recipe: Recipe, seed: u64, tally: &Tally) 
         wall_s: start.elapsed().as_secs_f64(),
         error_curve: pts(&|s| s.tip_error),
     })
+}
+
+/// Records the checkpoint's deterministic episode (reset seed 0) to `dir/episode.rec.jsonl` and
+/// draws it to `dir/animation.gif` and its last frame to `dir/animation_last.png`; returns the
+/// recorded final tip error (m).
+fn record_and_animate(checkpoint: &std::path::Path, dir: &std::path::Path) -> Result<f64, String> {
+    use softrod::recording::{EnvRecorder, Recording};
+    use softrod::visual::{animate_gif, frame_png, AnimateOptions};
+    let (ppo, cfg) = softrod::rl::load_policy(checkpoint, &[]).map_err(|e| e.to_string())?;
+    let path = dir.join("episode.rec.jsonl");
+    let file = std::io::BufWriter::new(std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?);
+    let mut rec: Option<EnvRecorder<_>> = None;
+    let mut file = Some(file);
+    softrod::rl::train::evaluate_observed(&ppo, &cfg, 0, &mut |env| {
+        if rec.is_none() {
+            let f = file.take().expect("taken once");
+            rec = Some(EnvRecorder::new(f, "eval", env, 1).map_err(|e| softrod::Error::Io { path: "episode.rec.jsonl".into(), message: e.to_string() })?);
+        }
+        rec.as_mut().expect("created above").observe(env)
+    })
+    .map_err(|e| e.to_string())?;
+    rec.expect("the episode was observed").finish().map_err(|e| e.to_string())?;
+    let r = Recording::read(&path.to_string_lossy()).map_err(|e| e.to_string())?;
+    let opts = AnimateOptions { width: 720, ..Default::default() };
+    animate_gif(&r, &dir.join("animation.gif"), &opts).map_err(|e| e.to_string())?;
+    frame_png(&r, r.frames.len() - 1, &dir.join("animation_last.png"), &opts).map_err(|e| e.to_string())?;
+    Ok(r.frames.last().and_then(|f| f.tip_error).unwrap_or(f64::NAN))
+}
+
+/// REPORT.md's animations section: each (run, recipe)'s first-seed policy, as `--out` holds them.
+fn animations_section(out: &str) -> String {
+    let mut md = String::from("\n## Animations\n\nEach trained policy's deterministic episode (first seed), recorded every control step and drawn by `softrod animate` (front, side and top views; the actuator forces as arrows; time and tip error on each frame). Open a recording in 3-D with `softrod view DIR/episode.rec.jsonl`.\n\n| run | thesis recipe | tuned recipe |\n|---|---|---|\n");
+    for run in PPO_RUNS {
+        let cell = |recipe: &str| {
+            let dir = format!("ppo_run{}_{recipe}_seed0", run.name);
+            if std::path::Path::new(out).join(&dir).join("animation.gif").exists() {
+                format!("[animation]({dir}/animation.gif)")
+            } else {
+                "-".to_string()
+            }
+        };
+        writeln!(md, "| {} | {} | {} |", run.name, cell("thesis"), cell("tuned")).unwrap();
+    }
+    md.push_str("\nRun 4, thesis recipe:\n\n![run 4 policy, thesis recipe](ppo_run4_thesis_seed0/animation.gif)\n");
+    md
+}
+
+/// `--animations`: re-records and re-animates every first-seed policy in `out`, and puts the
+/// animations section into `out/REPORT.md` (before the controllers section), replacing an old one.
+fn animations_only(o: &Options) {
+    for run in PPO_RUNS {
+        for recipe in ["thesis", "tuned"] {
+            let dir = std::path::Path::new(&o.out).join(format!("ppo_run{}_{recipe}_seed0", run.name));
+            let ckpt = dir.join("final.ckpt");
+            if !ckpt.exists() {
+                continue;
+            }
+            match record_and_animate(&ckpt, &dir) {
+                Ok(e) => eprintln!("{}: final tip error {:.4} mm; wrote animation.gif", dir.display(), e * 1e3),
+                Err(e) => eprintln!("{}: {e}", dir.display()),
+            }
+        }
+    }
+    let path = format!("{}/REPORT.md", o.out);
+    let Ok(old) = std::fs::read_to_string(&path) else {
+        eprintln!("no {path}: run the whole reproduction first");
+        return;
+    };
+    let section = animations_section(&o.out);
+    let section = section.trim_end_matches('\n');
+    let body = match old.find("\n## Animations\n") {
+        Some(a) => {
+            let end = old[a + 1..].find("\n## ").map_or(old.len(), |b| a + 1 + b);
+            format!("{}{section}{}", &old[..a], &old[end..])
+        }
+        None => match old.find("\n## Controllers") {
+            Some(c) => format!("{}{section}{}", &old[..c], &old[c..]),
+            None => format!("{old}{section}\n"),
+        },
+    };
+    std::fs::write(&path, body).expect("write the report");
+    eprintln!("updated the animations section of {path}");
 }
 
 /// Every (run, recipe) over the seeds: median / min / max of the final tip error, and seed 0's returns.
@@ -446,6 +535,10 @@ fn main() {
     if o.threads > 0 {
         rayon_threads(o.threads);
     }
+    if o.animations {
+        animations_only(&o);
+        return;
+    }
     let stages = [
         Stage { name: "axial", run: axial },
         Stage { name: "dt", run: dt_sweep },
@@ -495,6 +588,9 @@ fn main() {
     writeln!(md, "| experiment | quantity | thesis | softrod | difference |\n|---|---|---|---|---|").unwrap();
     for r in &rows {
         writeln!(md, "| {} | {} | {} | {} | {} |", r.experiment, r.quantity, r.thesis, r.softrod, r.difference).unwrap();
+    }
+    if !summaries.is_empty() {
+        md.push_str(&animations_section(&o.out));
     }
     md.push_str(&controllers_md);
     md.push_str(BEYOND_THE_THESIS);

@@ -116,6 +116,16 @@ impl Actuation {
         })
     }
 
+    /// Each actuator's direction (cos phi_i, sin phi_i) in the thesis frame.
+    pub fn directions(&self) -> &[(f64, f64)] {
+        &self.dirs[..self.count]
+    }
+
+    /// Lever arm as a fraction of the current radius.
+    pub fn lever_arm(&self) -> f64 {
+        self.lever_arm
+    }
+
     /// Number of actuators.
     pub fn count(&self) -> usize {
         self.count

@@ -35,6 +35,7 @@ pub mod forcing;
 pub mod integrator;
 pub mod io;
 pub mod lanes;
+pub mod recording;
 pub mod report;
 pub mod rl;
 pub mod rod;
@@ -42,6 +43,7 @@ pub mod sim;
 pub mod so3;
 pub mod soa;
 pub mod vec3;
+pub mod visual;
 
 pub use actuation::{ActuatorLayout, Actuation};
 pub use config::Config;

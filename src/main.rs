@@ -37,6 +37,13 @@ enum Command {
         /// Initial actuator forces in N, comma separated (default all zero).
         #[arg(long, value_delimiter = ',')]
         initial_forces: Vec<f64>,
+        /// Also record the whole rod (nodes, directors, radii, forces) to this JSON Lines file
+        /// (for `softrod animate` / `softrod view`; docs/visualisation.md).
+        #[arg(long)]
+        record_rod: Option<String>,
+        /// Simulation steps between two rod frames (default: one control step).
+        #[arg(long)]
+        rod_every: Option<u64>,
     },
     /// Play a fixed action sequence through the RL environment (thesis coding per actuator:
     /// 0 = keep, 1 = increase, 2 = decrease) and write one JSON line per control step.
@@ -56,6 +63,8 @@ enum Command {
         /// Override a config field, e.g. --set env.reward.scenario=1 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        #[command(flatten)]
+        record: RecordArgs,
     },
     /// Train PPO on the soft robot: writes config.yaml, learning_curve.csv, updates.csv and
     /// checkpoints into DIR, with a progress line (episodes, mean return, latest tip error, ETA).
@@ -103,7 +112,96 @@ enum Command {
         /// at env.target.path_speed); --out gets one row per path (RMS, max, final error).
         #[arg(long, conflicts_with = "models")]
         paths: Option<String>,
+        #[command(flatten)]
+        record: RecordArgs,
     },
+    /// Draw a recording (from --record / --record-rod) as an animated GIF, or one frame as a PNG:
+    /// the rod as a tube with its cross-section frames, the target, the actuator forces as arrows,
+    /// front, side and top views, time and tip error on every frame.
+    Animate {
+        /// The recording (JSON Lines).
+        file: String,
+        /// Output: .gif (animation) or .png (one frame, see --frame).
+        #[arg(long)]
+        out: String,
+        /// For a .png: the frame to draw, 0-based, or `last`.
+        #[arg(long, default_value = "last")]
+        frame: String,
+        /// Image width in pixels.
+        #[arg(long, default_value_t = 960)]
+        width: u32,
+        /// Most frames in the GIF (longer recordings are subsampled evenly).
+        #[arg(long, default_value_t = 150)]
+        max_frames: usize,
+        /// Playback speed relative to simulated time.
+        #[arg(long, default_value_t = 1.0)]
+        speed: f64,
+    },
+    /// Write a self-contained HTML viewer of a recording (3-D view with orbit, play, scrub and
+    /// speed controls, tip error plot) and open it where a browser exists.
+    View {
+        /// The recording (JSON Lines).
+        file: String,
+        /// Output HTML (default: the recording's name with .html).
+        #[arg(long)]
+        out: Option<String>,
+        /// Only write the page; do not try to open a browser.
+        #[arg(long)]
+        no_open: bool,
+    },
+}
+
+/// Recording the whole rod from `rollout` and `eval`.
+#[derive(clap::Args)]
+struct RecordArgs {
+    /// Record the whole rod (nodes, directors, radii, forces, target) to this JSON Lines file, for
+    /// `softrod animate` / `softrod view` (docs/visualisation.md).
+    #[arg(long)]
+    record: Option<String>,
+    /// Control steps between two recorded frames (the last step is always recorded).
+    #[arg(long, default_value_t = 1, requires = "record")]
+    record_every: u64,
+}
+
+impl RecordArgs {
+    /// An observer that records the env after the reset and every step, created on its first call.
+    fn observer(&self, source: &'static str) -> Result<Option<EnvRecording>, String> {
+        let Some(path) = &self.record else { return Ok(None) };
+        if self.record_every == 0 {
+            return Err(softrod::ConfigError::new("--record-every", 0, "an integer >= 1 (control steps)").to_string());
+        }
+        let file = std::fs::File::create(path).map_err(|e| format!("--record {path}: {e}"))?;
+        Ok(Some(EnvRecording { path: path.clone(), file: Some(std::io::BufWriter::new(file)), rec: None, every: self.record_every, source }))
+    }
+}
+
+/// A recording being written from an env.
+struct EnvRecording {
+    path: String,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+    rec: Option<softrod::recording::EnvRecorder<std::io::BufWriter<std::fs::File>>>,
+    every: u64,
+    source: &'static str,
+}
+
+impl EnvRecording {
+    fn observe(&mut self, env: &softrod::Env) -> Result<(), Error> {
+        let io = |p: &str, e: std::io::Error| Error::Io { path: p.into(), message: e.to_string() };
+        if self.rec.is_none() {
+            let file = self.file.take().expect("the file is taken once");
+            self.rec = Some(softrod::recording::EnvRecorder::new(file, self.source, env, self.every).map_err(|e| io(&self.path, e))?);
+        }
+        self.rec.as_mut().expect("created above").observe(env)
+    }
+
+    fn finish(self) -> Result<(), String> {
+        if let Some(r) = self.rec {
+            r.finish().map_err(|e| format!("{}: {e}", self.path))?;
+            let frames = softrod::recording::Recording::read(&self.path).map(|r| r.frames.len()).unwrap_or(0);
+            eprintln!("recorded {frames} frames to {} (softrod animate / softrod view)", self.path);
+        }
+        Ok(())
+    }
 }
 
 /// `softrod train`. Returns the exit status: 0 when the run completed, 130 / 143 when SIGINT /
@@ -172,12 +270,23 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
     Ok(0)
 }
 
-fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], models: usize) -> Result<(), String> {
+fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], models: usize, record: &RecordArgs) -> Result<(), String> {
     if models > 1 {
+        if record.record.is_some() {
+            return Err("--record records one episode: it does not go with --models".into());
+        }
         return eval_models(checkpoint, seed, out, overrides, models);
     }
     let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
-    let r = softrod::rl::train::evaluate_with(&ppo, &cfg, seed).map_err(|e| e.to_string())?;
+    let mut recording = record.observer("eval")?;
+    let r = softrod::rl::train::evaluate_observed(&ppo, &cfg, seed, &mut |env| match recording.as_mut() {
+        Some(rec) => rec.observe(env),
+        None => Ok(()),
+    })
+    .map_err(|e| e.to_string())?;
+    if let Some(rec) = recording {
+        rec.finish()?;
+    }
     if let Some(path) = out {
         r.write_trajectory_csv(path).map_err(|e| e.to_string())?;
     }
@@ -260,11 +369,19 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
     Ok(())
 }
 
-fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrides: &[String]) -> Result<(), Error> {
+fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrides: &[String], record: &RecordArgs) -> Result<(), String> {
     if let Some(w) = Config::load(config, overrides).ok().and_then(|c| c.stability_warning()) {
         eprintln!("{w}");
     }
-    let s = softrod::env::rollout::run(config, overrides, actions, out, seed)?;
+    let mut recording = record.observer("rollout")?;
+    let s = softrod::env::rollout::run_observed(config, overrides, actions, out, seed, &mut |env| match recording.as_mut() {
+        Some(rec) => rec.observe(env),
+        None => Ok(()),
+    })
+    .map_err(|e| e.to_string())?;
+    if let Some(rec) = recording {
+        rec.finish()?;
+    }
     let last = s.last.as_ref().expect("an actions file has at least one row");
     let i = &last.info;
     let end = if last.terminated {
@@ -289,6 +406,8 @@ fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrides: &[Strin
 
 /// Most samples `simulate` records (~2 GB in memory).
 const MAX_SAMPLES: u64 = 20_000_000;
+/// Most whole-rod frames `simulate --record-rod` records (~7 KB each for the thesis rod in the file).
+const MAX_ROD_FRAMES: u64 = 200_000;
 
 fn simulate(
     config: &str,
@@ -298,6 +417,8 @@ fn simulate(
     hold_steps: u64,
     overrides: &[String],
     initial_forces: &[f64],
+    record_rod: Option<&str>,
+    rod_every: Option<u64>,
 ) -> Result<(), Error> {
     let cfg = Config::load(config, overrides)?;
     if let Some(w) = cfg.stability_warning() {
@@ -324,6 +445,29 @@ fn simulate(
     }
     sim.actuation.set_forces(initial_forces).map_err(|e| softrod::ConfigError::new("--initial-forces", e.value, e.allowed))?;
     sim.record(record_every, false);
+    // The whole rod, every `rod_every` steps, sampled inside `run` (the trajectory keeps its
+    // bits) and written after the run with the initial state as frame 0.
+    let rod = match record_rod {
+        Some(path) => {
+            let every = rod_every.unwrap_or(sim.steps_per_control);
+            if every == 0 {
+                return Err(softrod::ConfigError::new("--rod-every", 0, "an integer >= 1 (simulation steps)").into());
+            }
+            let frames = (rows.len() as u128 * sim.steps_per_control as u128 + hold_steps as u128) / every as u128;
+            if frames > MAX_ROD_FRAMES as u128 {
+                return Err(softrod::ConfigError::new("--rod-every", every, format!("a value that keeps the rod frames at most {MAX_ROD_FRAMES} (this run would record {frames})")).into());
+            }
+            let io = |e: std::io::Error| Error::Io { path: path.into(), message: e.to_string() };
+            let file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+            let mut w = softrod::recording::Writer::new(file, &softrod::recording::Header::new("simulate", &sim, every)).map_err(io)?;
+            w.frame(&sim, None).map_err(io)?;
+            if let Some(r) = sim.recorder.take() {
+                sim.recorder = Some(r.with_rod(every));
+            }
+            Some((path, w))
+        }
+        None => None,
+    };
     let mut result = Ok(());
     for u in &rows {
         result = sim.control_step(u);
@@ -334,6 +478,15 @@ fn simulate(
     if result.is_ok() && hold_steps > 0 {
         sim.actuation.set_commands(&[])?;
         result = sim.run(hold_steps).map_err(Error::from);
+    }
+    if let Some((path, mut w)) = rod {
+        let io = |e: std::io::Error| Error::Io { path: path.into(), message: e.to_string() };
+        for s in &sim.recorder.as_ref().expect("recording was switched on").rod {
+            w.sample(s).map_err(io)?;
+        }
+        let frames = w.frames();
+        w.finish().map_err(io)?;
+        eprintln!("recorded {frames} rod frames to {path}");
     }
     let rec = sim.recorder.take().expect("recording was switched on");
     // A blow-up still writes the trajectory up to it, then reports the error.
@@ -356,21 +509,64 @@ fn simulate(
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.command {
-        Command::Simulate { config, commands, record_every, out, hold_steps, overrides, initial_forces } => {
-            simulate(&config, &commands, record_every, &out, hold_steps, &overrides, &initial_forces)
+        Command::Simulate { config, commands, record_every, out, hold_steps, overrides, initial_forces, record_rod, rod_every } => {
+            simulate(&config, &commands, record_every, &out, hold_steps, &overrides, &initial_forces, record_rod.as_deref(), rod_every)
         }
-        Command::Rollout { config, actions, out, seed, overrides } => rollout(&config, &actions, &out, seed, &overrides),
+        Command::Rollout { config, actions, out, seed, overrides, record } => return exit(rollout(&config, &actions, &out, seed, &overrides, &record)),
+        Command::Animate { file, out, frame, width, max_frames, speed } => return exit(animate(&file, &out, &frame, width, max_frames, speed)),
+        Command::View { file, out, no_open } => return exit(view(&file, out.as_deref(), no_open)),
         Command::Train { config, out, resume, overwrite, overrides } => {
             return match train(&config, &out, resume.as_deref(), overwrite, &overrides) {
                 Ok(code) => ExitCode::from(code),
                 Err(e) => exit(Err(e)),
             }
         }
+        Command::Eval { record: RecordArgs { record: Some(_), .. }, targets: Some(_), .. } | Command::Eval { record: RecordArgs { record: Some(_), .. }, paths: Some(_), .. } => {
+            return exit(Err("--record records one episode: it does not go with --targets or --paths".into()))
+        }
         Command::Eval { checkpoint, targets: Some(t), out, overrides, .. } => return exit(eval_set(&checkpoint, Set::Targets(&t), out.as_deref(), &overrides)),
         Command::Eval { checkpoint, paths: Some(p), out, overrides, .. } => return exit(eval_set(&checkpoint, Set::Paths(&p), out.as_deref(), &overrides)),
-        Command::Eval { checkpoint, seed, out, overrides, models, .. } => return exit(eval(&checkpoint, seed, out.as_deref(), &overrides, models)),
+        Command::Eval { checkpoint, seed, out, overrides, models, record, .. } => return exit(eval(&checkpoint, seed, out.as_deref(), &overrides, models, &record)),
     };
     exit(r.map_err(|e| e.to_string()))
+}
+
+/// `softrod animate`: a GIF of the recording, or one frame as a PNG.
+fn animate(file: &str, out: &str, frame: &str, width: u32, max_frames: usize, speed: f64) -> Result<(), String> {
+    use softrod::visual::{animate_gif, frame_png, AnimateOptions};
+    let rec = softrod::recording::Recording::read(file).map_err(|e| e.to_string())?;
+    let opts = AnimateOptions { width, max_frames, speed };
+    let path = std::path::Path::new(out);
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("gif") => {
+            let n = animate_gif(&rec, path, &opts).map_err(|e| e.to_string())?;
+            eprintln!("wrote {n} frames ({:.2} s of simulated time) to {out}", rec.frames.last().map_or(0.0, |f| f.time) - rec.frames[0].time);
+        }
+        Some("png") => {
+            let i = match frame {
+                "last" => rec.frames.len() - 1,
+                s => s.parse::<usize>().map_err(|_| format!("--frame = {s}: allowed a frame number 0..{} or `last`", rec.frames.len()))?,
+            };
+            frame_png(&rec, i, path, &opts).map_err(|e| e.to_string())?;
+            eprintln!("wrote frame {i} (t = {:.4} s) to {out}", rec.frames[i].time);
+        }
+        _ => return Err(format!("--out = {out}: allowed a .gif (animation) or .png (one frame) file name")),
+    }
+    Ok(())
+}
+
+/// `softrod view`: the HTML viewer page, opened where a browser exists.
+fn view(file: &str, out: Option<&str>, no_open: bool) -> Result<(), String> {
+    let out = out.map(std::path::PathBuf::from).unwrap_or_else(|| std::path::Path::new(file).with_extension("html"));
+    if out == std::path::Path::new(file) {
+        return Err(format!("--out {}: the page would overwrite the recording; name another file", out.display()));
+    }
+    let frames = softrod::visual::write_viewer(file, &out).map_err(|e| e.to_string())?;
+    eprintln!("wrote the viewer of {frames} frames to {}", out.display());
+    if !no_open && !softrod::visual::open_in_browser(&out) {
+        eprintln!("no desktop browser found: open {} in a browser", out.display());
+    }
+    Ok(())
 }
 
 fn exit(r: Result<(), String>) -> ExitCode {

@@ -26,18 +26,46 @@ pub struct Sample {
     pub forces: [f64; MAX_ACTUATORS],
 }
 
-/// Records a sample every `every` steps, and optionally all node positions.
+/// The whole rod at one step (for [`crate::recording`]): full-step node positions and directors,
+/// the radii (from the element lengths of the step's load computation), the actuator forces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RodSample {
+    pub step: u64,
+    pub time: f64,
+    pub positions: Vec<V3>,
+    /// Row-major director matrices (rows d1, d2, d3).
+    pub directors: Vec<[f64; 9]>,
+    pub radii: Vec<f64>,
+    pub forces: Vec<f64>,
+}
+
+/// Records a sample every `every` steps, optionally all node positions, and optionally the
+/// whole rod every `rod_every` steps.
 #[derive(Clone, Debug)]
 pub struct Recorder {
     pub every: u64,
     pub samples: Vec<Sample>,
     /// When set, the node positions of each sample, `n + 1` per sample, concatenated.
     pub nodes: Option<Vec<V3>>,
+    /// Steps between whole-rod samples; 0: none.
+    pub rod_every: u64,
+    pub rod: Vec<RodSample>,
 }
 
 impl Recorder {
     pub fn new(every: u64, all_nodes: bool) -> Self {
-        Self { every: every.max(1), samples: Vec::new(), nodes: all_nodes.then(Vec::new) }
+        Self { every: every.max(1), samples: Vec::new(), nodes: all_nodes.then(Vec::new), rod_every: 0, rod: Vec::new() }
+    }
+
+    /// Also samples the whole rod every `rod_every` steps (0: never).
+    pub fn with_rod(mut self, rod_every: u64) -> Self {
+        self.rod_every = rod_every;
+        self
+    }
+
+    /// Whether step `s` is sampled (tip or whole rod).
+    fn due(&self, s: u64) -> bool {
+        s % self.every == 0 || (self.rod_every > 0 && s % self.rod_every == 0)
     }
 }
 
@@ -244,7 +272,7 @@ impl Simulation {
 
     /// Recording, zeroing of the external loads, blow-up check.
     fn finish_step(&mut self) -> Result<(), BlowUp> {
-        if self.recorder.as_ref().is_some_and(|rec| self.steps % rec.every == 0) {
+        if self.recorder.as_ref().is_some_and(|rec| rec.due(self.steps)) {
             self.record_sample(self.steps, self.time, 0.0);
         }
         self.rod.zero_external_loads();
@@ -264,11 +292,29 @@ impl Simulation {
             [x[0] + h * v[0], x[1] + h * v[1], x[2] + h * v[2]]
         };
         if let Some(rec) = &mut self.recorder {
-            let mut forces = [0.0; MAX_ACTUATORS];
-            forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
-            rec.samples.push(Sample { step, time, tip_position: at(rod.n), tip_velocity: rod.tip_velocity(), forces });
-            if let Some(nodes) = &mut rec.nodes {
-                nodes.extend((0..rod.n_nodes()).map(at));
+            if step % rec.every == 0 {
+                let mut forces = [0.0; MAX_ACTUATORS];
+                forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
+                rec.samples.push(Sample { step, time, tip_position: at(rod.n), tip_velocity: rod.tip_velocity(), forces });
+                if let Some(nodes) = &mut rec.nodes {
+                    nodes.extend((0..rod.n_nodes()).map(at));
+                }
+            }
+            if rec.rod_every > 0 && step % rec.rod_every == 0 {
+                // The full step's Q = exp(-h [omega]x) Q_half, as the half drift would leave it.
+                let director = |k: usize| {
+                    let q = rod.director_of(k);
+                    let q = if h == 0.0 { q } else { crate::vec3::matmul(&crate::so3::exp_neg_skew(crate::vec3::scale(rod.omega.get(k), h)), &q) };
+                    [q[0][0], q[0][1], q[0][2], q[1][0], q[1][1], q[1][2], q[2][0], q[2][1], q[2][2]]
+                };
+                rec.rod.push(RodSample {
+                    step,
+                    time,
+                    positions: (0..rod.n_nodes()).map(at).collect(),
+                    directors: (0..rod.n).map(director).collect(),
+                    radii: (0..rod.n).map(|k| rod.radius(k)).collect(),
+                    forces: self.actuation.forces().to_vec(),
+                });
             }
         }
     }
@@ -361,7 +407,7 @@ impl Simulation {
         };
         for i in 0..n {
             let last = i + 1 == n;
-            let record = self.recorder.as_ref().is_some_and(|rec| (self.steps + 1) % rec.every == 0);
+            let record = self.recorder.as_ref().is_some_and(|rec| rec.due(self.steps + 1));
             if !last && !record {
                 // The common step: lean loads, then kick and drift fused (same bits as below).
                 loads.run::<W>();

@@ -6,6 +6,7 @@ pneumatic soft continuum robot, as Gymnasium environments.
   ``vectorization_mode="vector_entry_point"`` gives the native vector env).
 - :class:`ThesisVectorEnv`: N robots on Rust threads (``gymnasium.vector.VectorEnv``).
 - :class:`Simulation`: the simulator alone.
+- :func:`load_recording`: a whole-rod recording of ``softrod rollout / eval --record`` as numpy arrays.
 """
 
 import gymnasium as _gym
@@ -14,9 +15,10 @@ from ._native import BlowUpError, __version__, arithmetic
 from ._config import THESIS_RUNS
 from .env import ThesisEnv
 from .simulation import Simulation
+from .recording import Recording, load_recording
 from .vector import ThesisVectorEnv
 
-__all__ = ["ThesisEnv", "ThesisVectorEnv", "Simulation", "BlowUpError", "THESIS_RUNS", "arithmetic", "__version__"]
+__all__ = ["ThesisEnv", "ThesisVectorEnv", "Simulation", "Recording", "load_recording", "BlowUpError", "THESIS_RUNS", "arithmetic", "__version__"]
 
 
 def _register() -> None:

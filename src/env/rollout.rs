@@ -91,11 +91,24 @@ pub struct RolloutSummary {
 /// Resets `env` with `seed`, plays `actions` until they or the episode run out, and writes one
 /// JSON line per control step to `out`.
 pub fn play(env: &mut Env, seed: u64, actions: &[Vec<u8>], out: &mut impl Write) -> Result<RolloutSummary, Error> {
+    play_observed(env, seed, actions, out, &mut |_| Ok(()))
+}
+
+/// As [`play`], calling `observe` after the reset and after every step (a recording, for one).
+pub fn play_observed(
+    env: &mut Env,
+    seed: u64,
+    actions: &[Vec<u8>],
+    out: &mut impl Write,
+    observe: &mut dyn FnMut(&Env) -> Result<(), Error>,
+) -> Result<RolloutSummary, Error> {
     env.reset(Some(seed));
+    observe(env)?;
     let mut summary = RolloutSummary { steps: 0, unplayed: 0, total_reward: 0.0, last: None };
     for (k, a) in actions.iter().enumerate() {
         let r = env.step(a).map_err(|e| crate::ConfigError::new(format!("actions row {}", k + 1), format!("{a:?}"), e.to_string()))?;
         writeln!(out, "{}", step_json(a, &r)).map_err(|e| Error::Io { path: "output".into(), message: e.to_string() })?;
+        observe(env)?;
         summary.steps += 1;
         summary.total_reward += r.reward;
         let done = r.done();
@@ -110,12 +123,24 @@ pub fn play(env: &mut Env, seed: u64, actions: &[Vec<u8>], out: &mut impl Write)
 
 /// `softrod rollout`: config (with `key=value` overrides), actions CSV, JSONL output.
 pub fn run(config: &str, overrides: &[String], actions: &str, out: &str, seed: u64) -> Result<RolloutSummary, Error> {
+    run_observed(config, overrides, actions, out, seed, &mut |_: &Env| Ok(()))
+}
+
+/// As [`run`], calling `observe` after the reset and after every step (a recording, for one).
+pub fn run_observed<F: FnMut(&Env) -> Result<(), Error>>(
+    config: &str,
+    overrides: &[String],
+    actions: &str,
+    out: &str,
+    seed: u64,
+    observe: &mut F,
+) -> Result<RolloutSummary, Error> {
     let cfg = Config::load(config, overrides)?;
     let mut env = Env::new(&cfg)?;
     let rows = read_actions(actions, env.action_space().nvec.len())?;
     // The output appears only when the rollout completes; an input named as the output is refused.
     let mut o = crate::io::Output::create(out, &[config, actions])?;
-    let summary = play(&mut env, seed, &rows, o.writer()).map_err(|e| match e {
+    let summary = play_observed(&mut env, seed, &rows, o.writer(), observe).map_err(|e| match e {
         Error::Io { message, .. } => Error::Io { path: out.into(), message },
         other => other,
     })?;

@@ -620,8 +620,20 @@ impl EvalReport {
 
 /// Runs one episode of `ppo`'s deterministic policy on the env `cfg` describes, reset with `seed`.
 pub fn evaluate_with(ppo: &Ppo, cfg: &Config, seed: u64) -> Result<EvalReport, RlError> {
+    evaluate_observed(ppo, cfg, seed, &mut |_| Ok(()))
+}
+
+/// As [`evaluate_with`], calling `observe` after the reset and after every step (a recording,
+/// for one: [`crate::recording::EnvRecorder::observe`]).
+pub fn evaluate_observed(
+    ppo: &Ppo,
+    cfg: &Config,
+    seed: u64,
+    observe: &mut dyn FnMut(&RobotEnv) -> Result<(), Error>,
+) -> Result<EvalReport, RlError> {
     let mut env = RobotEnv::new(cfg)?;
     let (obs, info) = env.reset(Some(seed));
+    observe(&env)?;
     let mut obs = obs.to_vec();
     let mut trajectory = vec![EvalStep {
         step: 0,
@@ -637,6 +649,7 @@ pub fn evaluate_with(ppo: &Ppo, cfg: &Config, seed: u64) -> Result<EvalReport, R
     let (terminated, blowup) = loop {
         let action: Vec<u8> = ppo.predict_one(&obs).iter().map(|&a| a as u8).collect();
         let r = env.step(&action)?;
+        observe(&env)?;
         ret += r.reward;
         trajectory.push(EvalStep {
             step: r.info.episode_step,

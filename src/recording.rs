@@ -1,0 +1,409 @@
+//! Whole-rod recordings: node positions, directors, radii, actuator forces and the target at a
+//! chosen interval, in one self-describing file (`simulate --record-rod`, `rollout --record`,
+//! `eval --record`; read by `softrod animate`, `softrod view` and the Python package's
+//! `softrod.load_recording`).
+//!
+//! Format: JSON Lines. The first line is the [`Header`] (`"format": "softrod-recording"`, a
+//! version, the rod's size, the time step, the actuator layout, the units); every further line is
+//! one [`Frame`]. Why JSON Lines: any language reads it without a schema library (Python's `json`,
+//! the browser's `JSON.parse`), a cut-short run still leaves every frame written before the cut,
+//! numbers are written in shortest round-trip form (they read back bit for bit), and the size is
+//! modest (the 30-element thesis rod is ~7 KB a frame: 0.44 MB for a 60-step episode recorded
+//! every control step).
+//! A binary format would be ~3x smaller, but would need a reader in each language.
+
+use crate::error::Error;
+use crate::sim::Simulation;
+use crate::vec3::V3;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+
+/// The `format` field of every recording's header.
+pub const FORMAT: &str = "softrod-recording";
+/// The version this build writes and reads.
+pub const VERSION: u32 = 1;
+
+/// The first line: what the frames hold and how to read them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// [`VERSION`].
+    pub version: u32,
+    /// What wrote it: `simulate`, `rollout` or `eval`.
+    pub source: String,
+    /// Elements n (n + 1 nodes).
+    pub n_elements: usize,
+    /// Rest length of the rod (m).
+    pub length: f64,
+    /// Simulation time step (s).
+    pub dt: f64,
+    /// Simulation steps between two frames.
+    pub every_steps: u64,
+    /// Each actuator's direction (cos phi, sin phi) in the thesis frame (D1, D2) = (-d2, d1) of the
+    /// last element; actuator i sits at lever_arm * r from the axis there and pushes along d3.
+    pub actuators: Vec<[f64; 2]>,
+    /// Lever arm as a fraction of the last element's radius.
+    pub lever_arm: f64,
+    /// Upper clamp of each actuator force (N).
+    pub max_force: f64,
+    /// Units and layout of the frame fields, for a reader without this documentation.
+    pub fields: Vec<(String, String)>,
+}
+
+impl Header {
+    /// The header of a recording of `sim` every `every_steps` steps, written by `source`.
+    pub fn new(source: &str, sim: &Simulation, every_steps: u64) -> Self {
+        let a = &sim.actuation;
+        let rod = &sim.rod;
+        let field = |k: &str, v: &str| (k.to_string(), v.to_string());
+        Self {
+            format: FORMAT.into(),
+            version: VERSION,
+            source: source.into(),
+            n_elements: rod.n,
+            length: rod.rest_lengths.iter().sum(),
+            dt: sim.dt,
+            every_steps,
+            actuators: a.directions().iter().map(|&(c, s)| [c, s]).collect(),
+            lever_arm: a.lever_arm(),
+            max_force: a.max_force,
+            fields: vec![
+                field("step", "simulation steps completed"),
+                field("time", "s"),
+                field("positions", "m, n+1 nodes x [x, y, z], global frame"),
+                field("directors", "n elements x [d1 | d2 | d3] (row-major 3x3: rows are the directors in global components)"),
+                field("radii", "m, n elements, current radius"),
+                field("forces", "N, one per actuator"),
+                field("target", "m, [x, y, z] or null (no target)"),
+                field("tip_error", "m, |tip - target| or null"),
+            ],
+        }
+    }
+}
+
+/// One recorded instant.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    pub step: u64,
+    pub time: f64,
+    pub positions: Vec<V3>,
+    pub directors: Vec<[f64; 9]>,
+    pub radii: Vec<f64>,
+    pub forces: Vec<f64>,
+    pub target: Option<V3>,
+    pub tip_error: Option<f64>,
+}
+
+impl Frame {
+    /// The tip (last node).
+    pub fn tip(&self) -> V3 {
+        *self.positions.last().unwrap_or(&[0.0; 3])
+    }
+
+    /// Overwrites `self` with `sim`'s state (reusing the buffers: no allocation once they are sized).
+    fn fill(&mut self, sim: &Simulation, target: Option<V3>) {
+        let rod = &sim.rod;
+        self.step = sim.steps;
+        self.time = sim.time;
+        self.positions.clear();
+        self.positions.extend((0..rod.n_nodes()).map(|i| rod.position.get(i)));
+        self.directors.clear();
+        self.directors.extend((0..rod.n).map(|k| {
+            let q = rod.director_of(k);
+            [q[0][0], q[0][1], q[0][2], q[1][0], q[1][1], q[1][2], q[2][0], q[2][1], q[2][2]]
+        }));
+        self.radii.clear();
+        self.radii.extend((0..rod.n).map(|k| rod.radius(k)));
+        self.forces.clear();
+        self.forces.extend_from_slice(sim.actuation.forces());
+        self.target = target;
+        let tip = rod.tip();
+        self.tip_error = target.map(|t| crate::vec3::norm(crate::vec3::sub(tip, t)));
+    }
+
+    fn is_finite(&self) -> bool {
+        self.positions.iter().flatten().chain(self.directors.iter().flatten()).chain(&self.radii).all(|x| x.is_finite())
+    }
+}
+
+/// Writes a recording: the header at creation, then one line per [`Writer::frame`].
+pub struct Writer<W: Write> {
+    out: W,
+    frame: Frame,
+    frames: usize,
+    every_steps: u64,
+}
+
+impl<W: Write> Writer<W> {
+    /// Writes `header` to `out`.
+    pub fn new(mut out: W, header: &Header) -> std::io::Result<Self> {
+        serde_json::to_writer(&mut out, header)?;
+        out.write_all(b"\n")?;
+        Ok(Self { out, frame: Frame::default(), frames: 0, every_steps: header.every_steps })
+    }
+
+    /// Simulation steps between frames, as the header says.
+    pub fn every_steps(&self) -> u64 {
+        self.every_steps
+    }
+
+    /// Appends `sim`'s current state (and `target`, when there is one) as a frame. A state with a
+    /// non-finite value (a blow-up) is not written: returns `Ok(false)`.
+    pub fn frame(&mut self, sim: &Simulation, target: Option<V3>) -> std::io::Result<bool> {
+        self.frame.fill(sim, target);
+        self.write_frame()
+    }
+
+    /// Fills the frame buffer from `sim` without writing it ([`Self::write_staged`] writes it).
+    fn stage(&mut self, sim: &Simulation, target: Option<V3>) {
+        self.frame.fill(sim, target);
+    }
+
+    /// Writes the frame last staged.
+    fn write_staged(&mut self) -> std::io::Result<bool> {
+        self.write_frame()
+    }
+
+    /// Appends a whole-rod sample taken inside [`Simulation::run`] (see
+    /// [`crate::sim::Recorder::with_rod`]: sampling there leaves the run's bits unchanged, which
+    /// stopping the run on every frame would not). Non-finite samples are skipped, as in [`Self::frame`].
+    pub fn sample(&mut self, s: &crate::sim::RodSample) -> std::io::Result<bool> {
+        let f = &mut self.frame;
+        f.step = s.step;
+        f.time = s.time;
+        f.positions.clone_from(&s.positions);
+        f.directors.clone_from(&s.directors);
+        f.radii.clone_from(&s.radii);
+        f.forces.clone_from(&s.forces);
+        f.target = None;
+        f.tip_error = None;
+        self.write_frame()
+    }
+
+    fn write_frame(&mut self) -> std::io::Result<bool> {
+        if !self.frame.is_finite() {
+            return Ok(false);
+        }
+        serde_json::to_writer(&mut self.out, &self.frame)?;
+        self.out.write_all(b"\n")?;
+        self.frames += 1;
+        Ok(true)
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Flushes and returns the output.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+/// A recording read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recording {
+    pub header: Header,
+    pub frames: Vec<Frame>,
+}
+
+impl Recording {
+    /// Reads a recording file.
+    pub fn read(path: &str) -> Result<Self, Error> {
+        Self::parse(&crate::io::read_text(path)?, path)
+    }
+
+    /// Parses a recording's text (`path` names it in errors, with the 1-based line).
+    pub fn parse(text: &str, path: &str) -> Result<Self, Error> {
+        let err = |line: usize, message: String| Error::Parse { path: path.into(), line, message };
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let (i, first) = lines.next().ok_or_else(|| err(1, "empty file: a recording starts with its header line".into()))?;
+        let format = serde_json::from_str::<serde_json::Value>(first)
+            .ok()
+            .and_then(|v| v.get("format").and_then(|f| f.as_str()).map(str::to_string));
+        if format.as_deref() != Some(FORMAT) {
+            return Err(err(i + 1, format!("not a softrod recording: the first line must be a JSON header with \"format\": \"{FORMAT}\"")));
+        }
+        let header: Header = serde_json::from_str(first).map_err(|e| err(i + 1, format!("header: {e}")))?;
+        if header.version != VERSION {
+            return Err(err(i + 1, format!("recording version {} (this build reads version {VERSION})", header.version)));
+        }
+        let (n, k) = (header.n_elements, header.actuators.len());
+        let mut frames = Vec::new();
+        for (i, l) in lines {
+            let f: Frame = serde_json::from_str(l).map_err(|e| err(i + 1, format!("frame: {e}")))?;
+            if f.positions.len() != n + 1 || f.directors.len() != n || f.radii.len() != n || f.forces.len() != k {
+                return Err(err(
+                    i + 1,
+                    format!(
+                        "frame sizes: {} positions, {} directors, {} radii, {} forces (the header says {} nodes, {n} elements, {k} actuators)",
+                        f.positions.len(),
+                        f.directors.len(),
+                        f.radii.len(),
+                        f.forces.len(),
+                        n + 1
+                    ),
+                ));
+            }
+            frames.push(f);
+        }
+        if frames.is_empty() {
+            return Err(err(1, "the recording has a header but no frames".into()));
+        }
+        Ok(Self { header, frames })
+    }
+}
+
+/// Records an [`Env`](crate::env::Env) episode every `every` control steps (and its last step):
+/// call [`EnvRecorder::observe`] after the reset and after every step.
+pub struct EnvRecorder<W: Write> {
+    writer: Writer<W>,
+    every: u64,
+    /// The last observed state is staged but not yet written (it is written by `finish`, so a
+    /// rollout that stops before the episode ends still has its last step).
+    pending: bool,
+}
+
+impl<W: Write> EnvRecorder<W> {
+    /// Writes the header for `env`'s simulation, written by `source`.
+    pub fn new(out: W, source: &str, env: &crate::env::Env, every_control_steps: u64) -> std::io::Result<Self> {
+        let every = every_control_steps.max(1);
+        let sim = env.simulation();
+        let writer = Writer::new(out, &Header::new(source, sim, every * sim.steps_per_control))?;
+        Ok(Self { writer, every, pending: false })
+    }
+
+    /// Writes a frame when the episode step is a multiple of the interval or the episode ended;
+    /// otherwise keeps it for [`Self::finish`] (the last step is always recorded).
+    pub fn observe(&mut self, env: &crate::env::Env) -> Result<(), Error> {
+        self.writer.stage(env.simulation(), Some(env.target()));
+        self.pending = true;
+        if env.episode_step() % self.every == 0 || env.needs_reset() {
+            self.flush_pending()?;
+        }
+        Ok(())
+    }
+
+    fn flush_pending(&mut self) -> Result<(), Error> {
+        if std::mem::take(&mut self.pending) {
+            self.writer.write_staged().map_err(|e| Error::Io { path: "recording".into(), message: e.to_string() })?;
+        }
+        Ok(())
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.writer.frames()
+    }
+
+    /// Writes the last observed step if it is not written yet, flushes, and returns the output.
+    pub fn finish(mut self) -> Result<W, Error> {
+        self.flush_pending()?;
+        self.writer.finish().map_err(|e| Error::Io { path: "recording".into(), message: e.to_string() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Config;
+
+    fn sim() -> Simulation {
+        let mut cfg = Config::thesis();
+        cfg.rod.n_elements = 8;
+        Simulation::new(&cfg).unwrap()
+    }
+
+    /// What is written reads back bit for bit, and recording leaves the trajectory unchanged.
+    #[test]
+    fn round_trip_and_no_effect_on_the_state() {
+        let mut a = sim();
+        let mut b = sim();
+        let mut w = Writer::new(Vec::new(), &Header::new("simulate", &a, 300)).unwrap();
+        w.frame(&a, Some([0.0, 0.01, 0.09])).unwrap();
+        a.recorder = Some(crate::sim::Recorder::new(1000, false).with_rod(300));
+        a.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
+        b.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
+        a.run(1000).unwrap();
+        b.run(1000).unwrap();
+        assert_eq!(a.rod.fingerprint(), b.rod.fingerprint(), "sampling the rod inside run leaves its bits");
+        for s in &a.recorder.as_ref().unwrap().rod {
+            w.sample(s).unwrap();
+        }
+        w.frame(&a, Some([0.0, 0.01, 0.09])).unwrap();
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        let r = Recording::parse(&text, "mem").unwrap();
+        assert_eq!(r.frames.iter().map(|f| f.step).collect::<Vec<_>>(), [0, 300, 600, 900, 1000]);
+        assert_eq!(r.header.n_elements, 8);
+        assert_eq!(r.header.actuators.len(), 4);
+        let last = r.frames.last().unwrap();
+        assert_eq!(last.positions, a.rod.position.to_vec());
+        assert_eq!(last.forces, a.actuation.forces());
+        let e = crate::vec3::norm(crate::vec3::sub(a.tip(), [0.0, 0.01, 0.09]));
+        assert_eq!(last.tip_error, Some(e));
+        // A sample inside the run is the full step's state: against 900 separate steps, equal to
+        // the run's round-off (run is leapfrog, step is two half drifts: 1e-12 m is ~1e-10 of
+        // the rod length, far above round-off accumulation over 900 steps, far below any motion).
+        let mut c = sim();
+        c.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
+        for _ in 0..900 {
+            c.step().unwrap();
+        }
+        let at900 = &r.frames[3];
+        for (p, q) in at900.positions.iter().zip(c.rod.position.to_vec()) {
+            assert!(crate::vec3::norm(crate::vec3::sub(*p, q)) < 1e-12, "{p:?} vs {q:?}");
+        }
+        for k in 0..8 {
+            let q = c.rod.director_of(k);
+            for i in 0..9 {
+                assert!((at900.directors[k][i] - q[i / 3][i % 3]).abs() < 1e-12);
+            }
+        }
+        // The directors are rotations: rows orthonormal to round-off.
+        for q in &at900.directors {
+            for i in 0..3 {
+                for j in 0..3 {
+                    let d: f64 = (0..3).map(|k| q[3 * i + k] * q[3 * j + k]).sum();
+                    assert!((d - f64::from(u8::from(i == j))).abs() < 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bad_files_say_what_is_wrong() {
+        let e = Recording::parse("", "r.jsonl").unwrap_err().to_string();
+        assert!(e.contains("r.jsonl:1") && e.contains("header"), "{e}");
+        let e = Recording::parse("{\"step\": 1}\n", "r.jsonl").unwrap_err().to_string();
+        assert!(e.contains("not a softrod recording"), "{e}");
+        let s = sim();
+        let mut w = Writer::new(Vec::new(), &Header::new("simulate", &s, 1)).unwrap();
+        w.frame(&s, None).unwrap();
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        let header = text.lines().next().unwrap();
+        let e = Recording::parse(header, "r.jsonl").unwrap_err().to_string();
+        assert!(e.contains("no frames"), "{e}");
+        let cut = format!("{header}\n{}\n", &text.lines().nth(1).unwrap()[..40]);
+        let e = Recording::parse(&cut, "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:2: frame"), "{e}");
+        let v2 = text.replace("\"version\":1", "\"version\":2");
+        let e = Recording::parse(&v2, "r.jsonl").unwrap_err().to_string();
+        assert!(e.contains("version 2"), "{e}");
+        let wrong = text.replace("\"n_elements\":8", "\"n_elements\":9");
+        let e = Recording::parse(&wrong, "r.jsonl").unwrap_err().to_string();
+        assert!(e.contains("frame sizes"), "{e}");
+    }
+
+    /// A blown-up state is not written as NaN.
+    #[test]
+    fn non_finite_states_are_skipped() {
+        let mut s = sim();
+        let mut w = Writer::new(Vec::new(), &Header::new("simulate", &s, 1)).unwrap();
+        s.rod.position.x[3] = f64::NAN;
+        assert!(!w.frame(&s, None).unwrap());
+        assert_eq!(w.frames(), 0);
+    }
+}

@@ -1,0 +1,37 @@
+//! Seeing the robot move: a recording ([`crate::recording`]) drawn as an animated GIF or a PNG
+//! frame ([`animate`], `softrod animate`) and as a self-contained 3-D HTML viewer ([`viewer`],
+//! `softrod view`). See docs/visualisation.md.
+
+pub mod animate;
+pub mod viewer;
+
+pub use animate::{animate_gif, frame_png, AnimateOptions};
+pub use viewer::{open_in_browser, write_viewer};
+
+/// A drawing could not be made or written, or an option is out of range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisualError {
+    pub message: String,
+}
+
+impl VisualError {
+    pub(crate) fn new(m: impl std::fmt::Display) -> Self {
+        Self { message: m.to_string() }
+    }
+
+    pub(crate) fn draw(e: impl std::fmt::Display) -> Self {
+        Self::new(format!("drawing: {e}"))
+    }
+
+    pub(crate) fn option(field: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> Self {
+        Self::new(format!("{field} = {value}: allowed {allowed}"))
+    }
+}
+
+impl std::fmt::Display for VisualError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for VisualError {}
