@@ -33,14 +33,13 @@ fn recording(c: &mut Criterion) {
     let mut env = Env::new(&cfg).unwrap();
     let mut g = c.benchmark_group("recording");
     g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(8));
-    g.bench_function("episode_without_recording", |b| {
-        let mut rng = SplitMix64::new(3);
-        b.iter(|| black_box(episode(&mut env, &mut rng, |_| {})))
-    });
+    // Both lines play the same episode every iteration (the same action sequence): the step's
+    // cost varies with the state, so different episodes would not compare.
+    g.bench_function("episode_without_recording", |b| b.iter(|| black_box(episode(&mut env, &mut SplitMix64::new(3), |_| {}))));
     let path = std::env::temp_dir().join(format!("softrod-bench-recording-{}.jsonl", std::process::id()));
     g.bench_function("episode_recorded_every_control_step", |b| {
-        let mut rng = SplitMix64::new(3);
         b.iter(|| {
+            let mut rng = SplitMix64::new(3);
             let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
             let mut rec = EnvRecorder::new(file, "bench", &env, 1).unwrap();
             let ret = episode(&mut env, &mut rng, |e| rec.observe(e).unwrap());

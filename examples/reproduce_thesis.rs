@@ -359,7 +359,7 @@ fn record_and_animate(checkpoint: &std::path::Path, dir: &std::path::Path) -> Re
 
 /// REPORT.md's animations section: each (run, recipe)'s first-seed policy, as `--out` holds them.
 fn animations_section(out: &str) -> String {
-    let mut md = String::from("\n## Animations\n\nEach trained policy's deterministic episode (first seed), recorded every control step and drawn by `softrod animate` (front, side and top views; the actuator forces as arrows; time and tip error on each frame). Open a recording in 3-D with `softrod view DIR/episode.rec.jsonl`.\n\n| run | thesis recipe | tuned recipe |\n|---|---|---|\n");
+    let mut md = String::from("\n## Animations\n\nEach trained policy's deterministic episode (first seed), recorded every control step and drawn by `softrod animate` (front, side and top views; the actuator forces as arrows; time and tip error on each frame). Open a recording in 3-D with `softrod view DIR/episode.rec.jsonl` (run 4's two are committed; the command below writes all of them).\n\n| run | thesis recipe | tuned recipe |\n|---|---|---|\n");
     for run in PPO_RUNS {
         let cell = |recipe: &str| {
             let dir = format!("ppo_run{}_{recipe}_seed0", run.name);
@@ -371,7 +371,7 @@ fn animations_section(out: &str) -> String {
         };
         writeln!(md, "| {} | {} | {} |", run.name, cell("thesis"), cell("tuned")).unwrap();
     }
-    md.push_str("\nRun 4, thesis recipe:\n\n![run 4 policy, thesis recipe](ppo_run4_thesis_seed0/animation.gif)\n");
+    md.push_str("\nRun 4, thesis recipe (`cargo run --release --example reproduce_thesis -- --animations` remakes every animation from the checkpoints here):\n\n![run 4 policy, thesis recipe](ppo_run4_thesis_seed0/animation.gif)\n");
     md
 }
 
@@ -397,7 +397,6 @@ fn animations_only(o: &Options) {
         return;
     };
     let section = animations_section(&o.out);
-    let section = section.trim_end_matches('\n');
     let body = match old.find("\n## Animations\n") {
         Some(a) => {
             let end = old[a + 1..].find("\n## ").map_or(old.len(), |b| a + 1 + b);
@@ -405,7 +404,7 @@ fn animations_only(o: &Options) {
         }
         None => match old.find("\n## Controllers") {
             Some(c) => format!("{}{section}{}", &old[..c], &old[c..]),
-            None => format!("{old}{section}\n"),
+            None => format!("{old}{section}"),
         },
     };
     std::fs::write(&path, body).expect("write the report");
