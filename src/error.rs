@@ -2,6 +2,9 @@
 
 use std::fmt;
 
+/// Blow-up bound: a node farther than this many rod lengths from the base.
+pub const BLOWUP_LENGTHS: f64 = 10.0;
+
 /// A configuration value outside its allowed range.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConfigError {

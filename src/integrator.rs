@@ -2,7 +2,8 @@
 //! dynamic step. See [`crate::sim::Simulation::step`] for the full sequence.
 
 use crate::damping::AnalyticalLinearDamper;
-use crate::lanes::detached::{input, input3, output3, output9};
+use crate::lanes::detached::input;
+use crate::soa::detached::{input3, output3, output9};
 use crate::lanes::{at3, dot3, for_each_block, in3, out3, out9, Block, In, Lane, Out};
 use crate::rod::Rod;
 use crate::so3::exp_neg_skew_lanes;

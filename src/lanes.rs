@@ -336,7 +336,6 @@ pub fn out9(m: &mut [Vec<f64>; 9], len: usize) -> [Out<'_>; 9] {
 /// its buffer is alive while a pass reads or writes through the stream.
 pub mod detached {
     use super::{In, Out};
-    use crate::soa::{Frames, Vectors};
     use std::marker::PhantomData;
 
     /// Items `offset .. offset + len` of `v`, read.
@@ -360,49 +359,6 @@ pub mod detached {
         Out { p: unsafe { v.as_mut_ptr().add(offset) }, _slice: PhantomData }
     }
 
-    /// The x, y, z streams of `v` from item `offset`.
-    /// # Safety
-    /// See the [module](self).
-    #[inline(always)]
-    pub unsafe fn input3<'a>(v: &Vectors, offset: usize, len: usize) -> [In<'a>; 3] {
-        unsafe { [input(&v.x, offset, len), input(&v.y, offset, len), input(&v.z, offset, len)] }
-    }
-
-    /// # Safety
-    /// See the [module](self).
-    #[inline(always)]
-    pub unsafe fn output3<'a>(v: &mut Vectors, offset: usize, len: usize) -> [Out<'a>; 3] {
-        unsafe { [output(&mut v.x, offset, len), output(&mut v.y, offset, len), output(&mut v.z, offset, len)] }
-    }
-
-    /// The nine entry streams of a list of matrices from item `offset`.
-    /// # Safety
-    /// See the [module](self).
-    #[inline(always)]
-    pub unsafe fn input9<'a>(f: &Frames, offset: usize, len: usize) -> [In<'a>; 9] {
-        let at = |i: usize| unsafe { input(&f.m[i], offset, len) };
-        [at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8)]
-    }
-
-    /// # Safety
-    /// See the [module](self).
-    #[inline(always)]
-    pub unsafe fn output9<'a>(f: &mut Frames, len: usize) -> [Out<'a>; 9] {
-        let [a, b, c, d, e, g, h, i, j] = &mut f.m;
-        unsafe {
-            [
-                output(a, 0, len),
-                output(b, 0, len),
-                output(c, 0, len),
-                output(d, 0, len),
-                output(e, 0, len),
-                output(g, 0, len),
-                output(h, 0, len),
-                output(i, 0, len),
-                output(j, 0, len),
-            ]
-        }
-    }
 }
 
 /// Lane `k` of nine read streams (a matrix, row-major).

@@ -38,6 +38,7 @@ pub mod lanes;
 pub mod recording;
 pub mod report;
 pub mod rl;
+pub mod rng;
 pub mod rod;
 pub mod sim;
 pub mod so3;

@@ -109,8 +109,7 @@ pub fn simd_path() -> &'static str {
 #[doc(hidden)]
 pub mod pass_costs;
 
-/// Blow-up bound: a node farther than this many rod lengths from the base.
-pub const BLOWUP_LENGTHS: f64 = 10.0;
+pub use crate::error::BLOWUP_LENGTHS;
 
 impl Simulation {
     /// Builds the simulation a config describes (validated first).

@@ -102,6 +102,58 @@ impl Frames {
     }
 }
 
+/// Kernel streams over whole component arrays ([`crate::lanes::detached`] streams, one per
+/// component): the storage side of the kernels, so `lanes` needs nothing of this module.
+pub mod detached {
+    use super::{Frames, Vectors};
+    use crate::lanes::detached::{input, output};
+    use crate::lanes::{In, Out};
+
+    /// The x, y, z streams of `v` from item `offset`.
+    /// # Safety
+    /// See [`crate::lanes::detached`].
+    #[inline(always)]
+    pub unsafe fn input3<'a>(v: &Vectors, offset: usize, len: usize) -> [In<'a>; 3] {
+        unsafe { [input(&v.x, offset, len), input(&v.y, offset, len), input(&v.z, offset, len)] }
+    }
+
+    /// # Safety
+    /// See [`crate::lanes::detached`].
+    #[inline(always)]
+    pub unsafe fn output3<'a>(v: &mut Vectors, offset: usize, len: usize) -> [Out<'a>; 3] {
+        unsafe { [output(&mut v.x, offset, len), output(&mut v.y, offset, len), output(&mut v.z, offset, len)] }
+    }
+
+    /// The nine entry streams of a list of matrices from item `offset`.
+    /// # Safety
+    /// See [`crate::lanes::detached`].
+    #[inline(always)]
+    pub unsafe fn input9<'a>(f: &Frames, offset: usize, len: usize) -> [In<'a>; 9] {
+        let at = |i: usize| unsafe { input(&f.m[i], offset, len) };
+        [at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8)]
+    }
+
+    /// # Safety
+    /// See [`crate::lanes::detached`].
+    #[inline(always)]
+    pub unsafe fn output9<'a>(f: &mut Frames, len: usize) -> [Out<'a>; 9] {
+        let [a, b, c, d, e, g, h, i, j] = &mut f.m;
+        unsafe {
+            [
+                output(a, 0, len),
+                output(b, 0, len),
+                output(c, 0, len),
+                output(d, 0, len),
+                output(e, 0, len),
+                output(g, 0, len),
+                output(h, 0, len),
+                output(i, 0, len),
+                output(j, 0, len),
+            ]
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

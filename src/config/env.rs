@@ -4,7 +4,7 @@
 
 use crate::rod::RodParams;
 use crate::error::ConfigError;
-use crate::sim::BLOWUP_LENGTHS;
+use crate::error::BLOWUP_LENGTHS;
 use serde::{Deserialize, Serialize};
 
 /// The MDP around the simulation (docs/model.md, "The environment"). The control step itself is

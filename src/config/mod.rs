@@ -3,7 +3,10 @@
 //! value and the allowed range.
 
 use crate::actuation::ActuatorLayout;
-use crate::env::EnvConfig;
+pub mod env;
+pub mod randomization;
+
+use env::EnvConfig;
 use crate::error::{ConfigError, Error};
 use crate::rod::construction::RodParams;
 use serde::{Deserialize, Serialize};
@@ -24,7 +27,7 @@ pub struct Config {
     /// Per-episode model factors and sensor noise ([`crate::env::randomization`]); absent means
     /// the nominal model every episode.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub domain_randomization: Option<crate::env::randomization::DomainRandomization>,
+    pub domain_randomization: Option<randomization::DomainRandomization>,
 }
 
 /// The `forcing:` section: loads added every step before the actuation ([`crate::forcing`]).
@@ -392,7 +395,7 @@ pub(crate) fn set_dotted(root: &mut serde_norway::Value, assignment: &str, prefi
 mod tests {
     use super::*;
 
-    const THESIS_YAML: &str = include_str!("../configs/thesis.yaml");
+    const THESIS_YAML: &str = include_str!("../../configs/thesis.yaml");
 
     #[test]
     fn thesis_yaml_is_the_thesis_config() {

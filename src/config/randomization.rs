@@ -13,7 +13,7 @@
 //!   observation_noise: 1.0e-4    # m, standard deviation on each observed node coordinate
 //! ```
 
-use super::rng::SplitMix64;
+use crate::rng::SplitMix64;
 use crate::config::Config;
 use crate::error::ConfigError;
 use serde::{Deserialize, Serialize};

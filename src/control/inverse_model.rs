@@ -20,7 +20,7 @@ use super::heldout::{settled_tips, Target};
 use super::lattice::{action_toward, canonical, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
 use super::plan::{Action, Policy};
 use crate::config::Config;
-use crate::env::rng::SplitMix64;
+use crate::rng::SplitMix64;
 use crate::env::Info;
 use crate::vec3::V3;
 use smartcore::ensemble::random_forest_regressor::{RandomForestRegressor, RandomForestRegressorParameters};

@@ -18,7 +18,7 @@ use super::lattice::{ramp_plan, Ramps};
 use super::plan::{Outcome, Plan, Rollout};
 use super::{config_for, ACTUATORS};
 use crate::config::Config;
-use crate::env::rng::SplitMix64;
+use crate::rng::SplitMix64;
 use crate::env::{Env, Reward};
 use rayon::prelude::*;
 use std::collections::BTreeMap;

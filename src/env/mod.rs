@@ -26,14 +26,14 @@
 //! assert!(r.reward < 0.0 && !r.terminated && !r.truncated);
 //! ```
 
-pub mod config;
+pub use crate::config::env as config;
 pub mod error;
 pub mod info;
 pub mod lattice;
 pub mod observation;
-pub mod randomization;
+pub use crate::config::randomization;
 pub mod reward;
-pub mod rng;
+pub use crate::rng;
 pub mod rollout;
 pub mod spaces;
 pub mod target;

@@ -3,7 +3,7 @@
 //! Flood, OOPSLA 2014). The state is four u64 words, so a checkpoint stores it exactly and a
 //! resumed run draws the same numbers as an uninterrupted one. Not for cryptography.
 
-use crate::env::rng::{below_by, SplitMix64};
+use crate::rng::{below_by, SplitMix64};
 use serde::{Deserialize, Serialize};
 
 /// xoshiro256++ generator. Every draw of a training run (initial weights, sampled actions,

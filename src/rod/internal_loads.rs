@@ -10,7 +10,8 @@ use super::geometry::{element_geometry, voronoi_dilatation};
 use super::strains::{curvature, shear_stretch_strain};
 use super::Rod;
 use crate::calculus::{difference, trapezoid};
-use crate::lanes::detached::{input, input3, input9, output, output3};
+use crate::lanes::detached::{input, output};
+use crate::soa::detached::{input3, input9, output3};
 use crate::lanes::{at3, at9, cross3, dot3, for_each_block, set3, Block, In, Lane, Out};
 
 /// Geometry, strains, n_k = S_k (sigma_k - sigma0_k) (local), and the node forces
