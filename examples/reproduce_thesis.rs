@@ -197,7 +197,7 @@ fn ramp(o: &Options, rows: &mut Vec<Row>) {
 
 /// The thesis' actions can hold the tip far closer than 0.3 mm to run 4's target: raise F3 for
 /// 20 control steps, then keep (an open-loop plan, the best of a small search; see
-/// validation/tests/ppo_run4.rs).
+/// validation/tests/suite/ppo_run4.rs).
 fn open_loop(o: &Options, rows: &mut Vec<Row>) {
     let mut sim = Simulation::new(&Config::thesis()).unwrap();
     sim.record(100, false);

@@ -1,6 +1,6 @@
 //! Prints a hash of every bit of the rod state after a fixed bending-and-twisting run, and the
 //! time per step. Used to check that an optimisation of the step leaves its results unchanged
-//! bit for bit: run it before and after, the hashes must agree (`tests/fingerprint.rs` pins the
+//! bit for bit: run it before and after, the hashes must agree (`tests/integration/fingerprint.rs` pins the
 //! 3000-step hash of each arithmetic).
 //!
 //!     cargo run --release --example state_fingerprint [-- STEPS]

@@ -9,7 +9,7 @@ import softrod
 def test_single_action_matches_pyelastica():
     """Raise F3 for one control step, hold to 10.01 s: PyElastica 0.3.3 puts the tip at
     x = 0.0009259887681060778, z = 0.10007195299149499 m. The project's gate on PyElastica
-    agreement is 1e-8 m (validation/tests/thesis_numbers.rs checks the same run in Rust)."""
+    agreement is 1e-8 m (validation/tests/suite/thesis_numbers.rs checks the same run in Rust)."""
     sim = softrod.Simulation()
     sim.control_step([0, 0, 1, 0])
     assert sim.forces[2] == pytest.approx(0.01, abs=1e-15)

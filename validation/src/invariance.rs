@@ -1,6 +1,6 @@
 //! Frame invariance: a rigid rotation and translation of a deformed, moving state leaves the
 //! strains, energies, local torques and load magnitudes unchanged and rotates the (global)
-//! internal forces with it. The property tests (tests/invariance.rs) draw random rotations;
+//! internal forces with it. The property tests (tests/suite/invariance.rs) draw random rotations;
 //! the report runs a fixed sample of them.
 //!
 //! Tolerances come from a round-off analysis of the transform (eps = 2^-52 ~ 2.2e-16):

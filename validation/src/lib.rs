@@ -366,7 +366,7 @@ pub fn observed_order(e1: f64, h1: f64, e2: f64, h2: f64) -> f64 {
     (e1 / e2).ln() / (h1 / h2).ln()
 }
 
-/// The reference trajectories (as `tests/reference_trajectories.rs` runs them, for the report):
+/// The reference trajectories (as `tests/suite/reference_trajectories.rs` runs them, for the report):
 /// name, scenario, reference files.
 pub fn reference_cases() -> Vec<(String, Scenario, Vec<&'static str>)> {
     let mut v = vec![

@@ -22,7 +22,7 @@ fn zoo_cartpole(seed: u64, parallel: bool) -> (f64, Ppo) {
 }
 
 #[test]
-#[ignore = "five full CartPole runs: cargo test --release --test ppo -- --ignored --nocapture"]
+#[ignore = "five full CartPole runs: cargo test --release --test integration ppo:: -- --ignored --nocapture"]
 fn cartpole_five_seeds_report() {
     let mut reached = 0;
     for seed in 0..5 {
@@ -456,7 +456,7 @@ mod robot {
     use softrod::rl::train::{evaluate, train, TrainConfig};
     use softrod::rl::{Ppo, Schedule};
 
-    const THESIS_YAML: &str = include_str!("../configs/thesis.yaml");
+    const THESIS_YAML: &str = include_str!("../../configs/thesis.yaml");
 
     /// The thesis model with short control steps and episodes, so a run takes well under a second.
     fn small(extra: &[&str]) -> TrainConfig {
@@ -614,13 +614,13 @@ mod robot {
 /// The thesis run 1B (batch SOFTROD_BATCH, default 60) on the real model for SOFTROD_EPISODES
 /// episodes (default 20): time per episode and the deterministic policy's tip error.
 #[test]
-#[ignore = "minutes: SOFTROD_EPISODES=200 cargo test --release --test ppo thesis_run -- --ignored --nocapture"]
+#[ignore = "minutes: SOFTROD_EPISODES=200 cargo test --release --test integration ppo::thesis_run -- --ignored --nocapture"]
 fn thesis_run_1b_report() {
     use softrod::rl::train::{evaluate, train, TrainConfig};
     let episodes: u64 = std::env::var("SOFTROD_EPISODES").ok().and_then(|v| v.parse().ok()).unwrap_or(20);
     let batch: String = std::env::var("SOFTROD_BATCH").unwrap_or_else(|_| "60".into());
     let cfg = TrainConfig::from_yaml(
-        include_str!("../configs/thesis.yaml"),
+        include_str!("../../configs/thesis.yaml"),
         "thesis.yaml",
         &[format!("ppo.total_timesteps={}", 60 * episodes), format!("ppo.batch_size={batch}")],
     )

@@ -1,6 +1,6 @@
 //! The bad-input catalogue: each hostile input to the command-line program gives a clear message
 //! that names the field or line, and a non-zero exit, never a panic. The README's table is this
-//! test's output (`cargo test --release --test bad_inputs -- --nocapture`).
+//! test's output (`cargo test --release --test integration bad_inputs:: -- --nocapture`).
 
 use std::path::PathBuf;
 use std::process::Command;

@@ -7,7 +7,7 @@ use softrod::vec3::{norm, sub, V3};
 use softrod::{Config, Error};
 use std::process::Command;
 
-const THESIS_YAML: &str = include_str!("../configs/thesis.yaml");
+const THESIS_YAML: &str = include_str!("../../configs/thesis.yaml");
 const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/validation/reference/shared/exp4_single_action_thesis.csv");
 
 fn config(overrides: &[&str]) -> Config {

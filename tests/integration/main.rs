@@ -1,0 +1,12 @@
+//! The integration tests, in one binary (one link instead of one per file: the test suite
+//! builds faster). Each module is one concern; run one with e.g.
+//! `cargo test --release --test integration cli::`.
+
+mod bad_inputs;
+mod cli;
+mod env;
+mod fingerprint;
+mod forcing;
+mod interrupt;
+mod ppo;
+mod visual;
