@@ -311,13 +311,6 @@ pub fn out3_from(s: [&mut [f64]; 3], offset: usize, len: usize) -> [Out<'_>; 3] 
     [Out::new(&mut x[offset..], len), Out::new(&mut y[offset..], len), Out::new(&mut z[offset..], len)]
 }
 
-/// Nine read streams of the entries of a list of matrices (`Frames::m`), from item `offset`.
-#[inline(always)]
-pub fn in9(m: &[Vec<f64>; 9], offset: usize, len: usize) -> [In<'_>; 9] {
-    let at = |i: usize| In::new(&m[i][offset..], len);
-    [at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8)]
-}
-
 /// Nine write streams of the entries of a list of matrices.
 #[inline(always)]
 pub fn out9(m: &mut [Vec<f64>; 9], len: usize) -> [Out<'_>; 9] {

@@ -18,7 +18,7 @@
 //! [`actuation`], [`forcing`] (gravity and other loads), [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files),
 //! [`env`] (the thesis MDP as an RL environment, single and vectorised), [`rl`] (PPO).
 //!
-//! Arithmetic ([`sim::ARITHMETIC`]): by default the kernels use fused multiply-adds ([`lanes`]),
+//! Arithmetic ([`sim::ARITHMETIC`]): by default the kernels use fused multiply-adds (`src/lanes.rs`),
 //! ~20 % faster where the floating-point ports are the bottleneck, validated against PyElastica
 //! to the same gates. Feature `pyelastica-bits` computes every product and sum as PyElastica
 //! does, each rounded, so the step-by-step sequence follows PyElastica to round-off.
@@ -34,7 +34,7 @@ pub mod error;
 pub mod forcing;
 pub mod integrator;
 pub mod io;
-pub mod lanes;
+pub(crate) mod lanes;
 pub mod recording;
 pub mod report;
 pub mod rl;
@@ -42,7 +42,7 @@ pub mod rng;
 pub mod rod;
 pub mod sim;
 pub mod so3;
-pub mod soa;
+mod soa;
 pub mod vec3;
 pub mod visual;
 
@@ -52,3 +52,4 @@ pub use env::{Env, EnvConfig, Info, Observation, StepResult, VecEnv};
 pub use error::{BlowUp, BlowUpReason, ConfigError, Error};
 pub use rod::{Rod, RodParams};
 pub use sim::Simulation;
+pub use soa::{Frames, Vectors};

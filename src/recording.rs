@@ -11,6 +11,7 @@
 //! modest (the 30-element thesis rod is ~7 KB a frame: 0.44 MB for a 60-step episode recorded
 //! every control step).
 //! A binary format would be ~3x smaller, but would need a reader in each language.
+#![warn(missing_docs)]
 
 use crate::error::Error;
 use crate::sim::Simulation;
@@ -85,13 +86,21 @@ impl Header {
 /// One recorded instant.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
+    /// Simulation steps done.
     pub step: u64,
+    /// Simulated time (s).
     pub time: f64,
+    /// Node positions (m), n + 1.
     pub positions: Vec<V3>,
+    /// Director matrices, row-major (rows d1, d2, d3), n.
     pub directors: Vec<[f64; 9]>,
+    /// Current element radii (m), n.
     pub radii: Vec<f64>,
+    /// Actuator forces (N).
     pub forces: Vec<f64>,
+    /// The target (m), if there is one.
     pub target: Option<V3>,
+    /// |tip - target| (m), if there is a target.
     pub tip_error: Option<f64>,
 }
 
@@ -206,7 +215,9 @@ impl<W: Write> Writer<W> {
 /// A recording read back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Recording {
+    /// The header line.
     pub header: Header,
+    /// The frames, in order.
     pub frames: Vec<Frame>,
 }
 

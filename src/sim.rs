@@ -1,4 +1,5 @@
 //! A simulation: rod + actuation + damping + boundary condition + time stepping + recording.
+#![warn(missing_docs)]
 
 use crate::actuation::{Actuation, MAX_ACTUATORS};
 use crate::boundary::OneEndFixed;
@@ -20,7 +21,9 @@ pub struct Sample {
     pub step: u64,
     /// Simulated time (s).
     pub time: f64,
+    /// Tip position (m).
     pub tip_position: V3,
+    /// Tip velocity (m/s).
     pub tip_velocity: V3,
     /// Actuator forces during the last step (first `count` entries used).
     pub forces: [f64; MAX_ACTUATORS],
@@ -30,12 +33,17 @@ pub struct Sample {
 /// the radii (from the element lengths of the step's load computation), the actuator forces.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RodSample {
+    /// Steps completed.
     pub step: u64,
+    /// Simulated time (s).
     pub time: f64,
+    /// Node positions (m).
     pub positions: Vec<V3>,
     /// Row-major director matrices (rows d1, d2, d3).
     pub directors: Vec<[f64; 9]>,
+    /// Element radii (m).
     pub radii: Vec<f64>,
+    /// Actuator forces (N).
     pub forces: Vec<f64>,
 }
 
@@ -43,16 +51,20 @@ pub struct RodSample {
 /// whole rod every `rod_every` steps.
 #[derive(Clone, Debug)]
 pub struct Recorder {
+    /// Steps between tip samples.
     pub every: u64,
+    /// The tip samples.
     pub samples: Vec<Sample>,
     /// When set, the node positions of each sample, `n + 1` per sample, concatenated.
     pub nodes: Option<Vec<V3>>,
     /// Steps between whole-rod samples; 0: none.
     pub rod_every: u64,
+    /// The whole-rod samples.
     pub rod: Vec<RodSample>,
 }
 
 impl Recorder {
+    /// Samples every `every` steps (with `all_nodes`, every node's position too).
     pub fn new(every: u64, all_nodes: bool) -> Self {
         Self { every: every.max(1), samples: Vec::new(), nodes: all_nodes.then(Vec::new), rod_every: 0, rod: Vec::new() }
     }
@@ -73,7 +85,9 @@ impl Recorder {
 /// (recording, when on, appends to preallocated-on-growth vectors every `every` steps).
 #[derive(Clone, Debug)]
 pub struct Simulation {
+    /// The rod's state.
     pub rod: Rod,
+    /// The actuators.
     pub actuation: Actuation,
     damper: AnalyticalLinearDamper,
     boundary: OneEndFixed,
@@ -91,6 +105,7 @@ pub struct Simulation {
     loads_anywhere: bool,
     base: V3,
     blowup_radius: f64,
+    /// Samples of the run, when on ([`Self::record`]).
     pub recorder: Option<Recorder>,
 }
 

@@ -104,7 +104,7 @@ impl Frames {
 
 /// Kernel streams over whole component arrays ([`crate::lanes::detached`] streams, one per
 /// component): the storage side of the kernels, so `lanes` needs nothing of this module.
-pub mod detached {
+pub(crate) mod detached {
     use super::{Frames, Vectors};
     use crate::lanes::detached::{input, output};
     use crate::lanes::{In, Out};

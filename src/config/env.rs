@@ -14,8 +14,11 @@ use serde::{Deserialize, Serialize};
 pub struct EnvConfig {
     /// Control steps per episode; the episode is truncated after this many (thesis: 60 = 10 s).
     pub max_episode_steps: u64,
+    /// The reward (`env.reward`).
     pub reward: RewardConfig,
+    /// Where the target comes from (`env.target`).
     pub target: TargetConfig,
+    /// What the observation holds beyond the thesis' 40 values (`env.observation`).
     pub observation: ObservationConfig,
 }
 
@@ -63,7 +66,9 @@ pub enum TargetMode {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+/// The `env.target:` section: the mode and its parameters.
 pub struct TargetConfig {
+    /// Fixed, sampled at reset, or a moving path.
     pub mode: TargetMode,
     /// The fixed target (m, global).
     pub position: [f64; 3],

@@ -1,6 +1,7 @@
 //! YAML configuration. `configs/thesis.yaml` holds the thesis values; [`Config::thesis`] is the
 //! same in code. Every field is checked by [`Config::validate`]; an error names the field, the
 //! value and the allowed range.
+#![warn(missing_docs)]
 
 use crate::actuation::ActuatorLayout;
 pub mod env;
@@ -13,10 +14,15 @@ use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+/// The whole model: rod, time step, damping, actuation, environment, forcing, randomisation (the YAML file's sections; docs/model.md).
 pub struct Config {
+    /// The rod's geometry and material (`rod:`).
     pub rod: RodParams,
+    /// The time step (`time:`).
     pub time: TimeConfig,
+    /// The damping (`damping:`).
     pub damping: DampingConfig,
+    /// The actuators (`actuation:`).
     pub actuation: ActuationConfig,
     /// External forcing beyond the actuation (gravity); absent means none, as in the thesis.
     #[serde(default, skip_serializing_if = "ForcingConfig::is_none")]
@@ -51,13 +57,16 @@ impl ForcingConfig {
 #[serde(deny_unknown_fields)]
 pub struct TimeConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Time step in seconds (exclusive with `dt_factor`).
     pub dt: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Time step as a fraction a of L / n: dt = a L / n (exclusive with `dt`).
     pub dt_factor: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+/// The `damping:` section: PyElastica's analytical linear damper.
 pub struct DampingConfig {
     /// PyElastica `AnalyticalLinearDamper` damping_constant c (1/s).
     pub constant: f64,
@@ -65,6 +74,7 @@ pub struct DampingConfig {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+/// Which actuator layout `actuation.layout` names.
 pub enum LayoutKind {
     /// Four chambers at 90 degrees (the thesis model).
     Thesis,
@@ -76,7 +86,9 @@ pub enum LayoutKind {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+/// The `actuation:` section: layout, lever arm, rate limit, clamp, control step.
 pub struct ActuationConfig {
+    /// `thesis`, `three_chamber` or `custom` (with `angles_deg`).
     pub layout: LayoutKind,
     /// Actuator angles in the thesis frame (degrees), only with `layout: custom`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -165,6 +177,7 @@ impl Config {
         serde_norway::to_string(self).expect("a Config always serialises")
     }
 
+    /// Checks every field's range; the error names the field and what is allowed.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.rod.validate()?;
         match (self.time.dt, self.time.dt_factor) {
@@ -231,6 +244,7 @@ impl Config {
 }
 
 impl ActuationConfig {
+    /// The actuator layout the section describes (checked).
     pub fn layout(&self) -> Result<ActuatorLayout, ConfigError> {
         let preset = |l: ActuatorLayout| ActuatorLayout { lever_arm: self.lever_arm, ..l };
         match (self.layout, &self.angles_deg) {

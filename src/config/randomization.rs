@@ -23,12 +23,16 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct DomainRandomization {
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Range of the factor on Young's (and the shear) modulus.
     pub youngs_modulus: Option<[f64; 2]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Range of the factor on the damping constant.
     pub damping: Option<[f64; 2]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Range of the factor on the density.
     pub density: Option<[f64; 2]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Range of the factor on every actuator force (rate and clamp).
     pub actuator_gain: Option<[f64; 2]>,
     /// m, standard deviation of the noise on each observed node coordinate (0: none).
     #[serde(default)]
@@ -38,9 +42,13 @@ pub struct DomainRandomization {
 /// The factors of one randomised model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelFactors {
+    /// Factor on Young's and the shear modulus.
     pub youngs_modulus: f64,
+    /// Factor on the damping constant.
     pub damping: f64,
+    /// Factor on the density.
     pub density: f64,
+    /// Factor on the actuator forces.
     pub actuator_gain: f64,
 }
 

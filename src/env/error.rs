@@ -4,6 +4,7 @@ use super::spaces::ActionError;
 use std::fmt;
 
 #[derive(Clone, Debug, PartialEq, Eq)]
+/// Why [`crate::env::Env::step`] refused to step.
 pub enum StepError {
     /// The action is not in the action space.
     Action(ActionError),

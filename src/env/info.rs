@@ -11,11 +11,13 @@ pub struct Info {
     pub tip_error: f64,
     /// Tip position x_n (m).
     pub tip: V3,
+    /// The target (m, global).
     pub target: V3,
     /// |a_tip|, the tip node's acceleration from the last simulation step (m/s^2).
     pub tip_acceleration: f64,
     /// Actuator forces F_i (N); the first `actuators` entries are used.
     pub forces: [f64; MAX_ACTUATORS],
+    /// Actuators in use (the first `actuators` entries of the force array).
     pub actuators: usize,
     /// Simulated time since reset (s).
     pub time: f64,
@@ -43,12 +45,15 @@ impl Info {
 /// The result of one control step (Gymnasium's 5-tuple).
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepResult {
+    /// The observation after the step (after an auto-reset: the next episode's first).
     pub obs: Observation,
+    /// The step's reward.
     pub reward: f64,
     /// A real end: the simulation blew up.
     pub terminated: bool,
     /// The time limit (max_episode_steps control steps) was reached.
     pub truncated: bool,
+    /// Diagnostics of the step.
     pub info: Info,
 }
 

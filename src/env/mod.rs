@@ -25,6 +25,7 @@
 //! assert!((r.info.forces()[2] - 0.01).abs() < 1e-12);
 //! assert!(r.reward < 0.0 && !r.terminated && !r.truncated);
 //! ```
+#![warn(missing_docs)]
 
 pub use crate::config::env as config;
 pub mod error;
@@ -314,6 +315,7 @@ impl Env {
         }
     }
 
+    /// `MultiDiscrete([3; K])`: keep, increase or decrease per actuator.
     pub fn action_space(&self) -> &MultiDiscrete {
         &self.action_space
     }
@@ -323,6 +325,7 @@ impl Env {
         self.extras.len()
     }
 
+    /// The observation bounds (`Box`).
     pub fn observation_space(&self) -> &BoxSpace {
         &self.observation_space
     }
@@ -342,14 +345,17 @@ impl Env {
         self.target
     }
 
+    /// Where the targets come from.
     pub fn targets(&self) -> &TargetSource {
         &self.targets
     }
 
+    /// The reward function.
     pub fn reward(&self) -> &Reward {
         &self.reward
     }
 
+    /// Control steps per episode (then `truncated`).
     pub fn max_episode_steps(&self) -> u64 {
         self.max_episode_steps
     }

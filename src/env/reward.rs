@@ -12,6 +12,7 @@
 use super::config::RewardConfig;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The thesis' reward equations.
 pub enum RewardScenario {
     /// Eq. 4.1: the distance alone.
     Distance,
@@ -36,6 +37,7 @@ impl RewardScenario {
 /// The reward function with its constants.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reward {
+    /// Which equation.
     pub scenario: RewardScenario,
     /// Reward of a control step that blows up.
     pub blowup_penalty: f64,
@@ -50,6 +52,7 @@ pub struct Reward {
 /// What one control step earned.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RewardTerms {
+    /// The reward.
     pub reward: f64,
     /// Scenario 3's bonus was paid.
     pub bonus: bool,

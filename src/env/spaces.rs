@@ -13,13 +13,16 @@ pub const ACTION_CHOICES: u8 = 3;
 /// Gymnasium `MultiDiscrete(nvec)`: entry i takes the values `0..nvec[i]`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct MultiDiscrete {
+    /// Choices per dimension (3 per actuator: keep, increase, decrease).
     pub nvec: Vec<u8>,
 }
 
 /// Gymnasium `Box(low, high, shape = (n,))`: n = 40 for the thesis observation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoxSpace {
+    /// Lower bounds.
     pub low: Observation,
+    /// Upper bounds.
     pub high: Observation,
 }
 
@@ -27,9 +30,21 @@ pub struct BoxSpace {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ActionError {
     /// Not one value per actuator.
-    Length { got: usize, expected: usize },
+    Length {
+        /// Values given.
+        got: usize,
+        /// Values expected (one per actuator).
+        expected: usize,
+    },
     /// Entry `index` is outside 0..nvec.
-    Value { index: usize, value: u8, nvec: u8 },
+    Value {
+        /// Which entry.
+        index: usize,
+        /// Its value.
+        value: u8,
+        /// Its number of choices.
+        nvec: u8,
+    },
 }
 
 impl fmt::Display for ActionError {
@@ -54,6 +69,7 @@ impl MultiDiscrete {
         Self { nvec: vec![ACTION_CHOICES; count] }
     }
 
+    /// `[K]`, K actuators.
     pub fn shape(&self) -> [usize; 1] {
         [self.nvec.len()]
     }
@@ -69,6 +85,7 @@ impl MultiDiscrete {
         }
     }
 
+    /// Whether `action` has one value per dimension, each below its `nvec`.
     pub fn contains(&self, action: &[u8]) -> bool {
         self.check(action).is_ok()
     }
@@ -132,10 +149,12 @@ impl BoxSpace {
         Self { low, high }
     }
 
+    /// `[obs_dim]`.
     pub fn shape(&self) -> [usize; 1] {
         [self.low.len()]
     }
 
+    /// Whether every entry lies within its bounds.
     pub fn contains(&self, obs: &Observation) -> bool {
         obs.len() == self.low.len()
             && obs

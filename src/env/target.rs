@@ -115,10 +115,12 @@ impl TargetPool {
         self
     }
 
+    /// Targets in the pool.
     pub fn len(&self) -> usize {
         self.points.len()
     }
 
+    /// Whether the pool has no target.
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
@@ -189,6 +191,7 @@ impl TargetPath {
         *self.times.last().unwrap_or(&0.0)
     }
 
+    /// The tips the path passes through, in order.
     pub fn waypoints(&self) -> &[V3] {
         &self.points
     }
@@ -218,10 +221,15 @@ impl TargetPath {
 /// Parameters of the random-walk paths (module doc).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PathSpec {
+    /// Waypoints per path.
     pub waypoints: usize,
+    /// Lattice step between waypoints (control steps of increase).
     pub step: u64,
+    /// Most control steps of a waypoint's ramp plan.
     pub max_ramp_steps: u64,
+    /// Target speed along the path (m/s).
     pub speed: f64,
+    /// Seed of the path draws.
     pub seed: u64,
 }
 
@@ -275,14 +283,17 @@ pub struct PathPool {
 }
 
 impl PathPool {
+    /// `size` paths for episodes of `episode_steps` control steps, from the rest state `initial`.
     pub fn new(initial: &Simulation, size: usize, episode_steps: u64, spec: PathSpec) -> Self {
         Self { initial: initial.clone(), episode_steps, spec, paths: (0..size).map(|_| OnceLock::new()).collect() }
     }
 
+    /// Paths in the pool.
     pub fn len(&self) -> usize {
         self.paths.len()
     }
 
+    /// Whether the pool has no path.
     pub fn is_empty(&self) -> bool {
         self.paths.is_empty()
     }
@@ -301,6 +312,7 @@ impl PathPool {
 /// Where an environment's targets come from.
 #[derive(Clone, Debug)]
 pub enum TargetSource {
+    /// One target for every episode.
     Fixed(V3),
     /// Shared by the environments of a vectorised environment.
     Sampled(Arc<TargetPool>),

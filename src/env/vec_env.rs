@@ -15,6 +15,7 @@
 //!   which RLlib expects) returns the last observation itself, and resets env i on the *next*
 //!   step instead of stepping it: that step's action for env i is ignored, its reward is 0 and
 //!   its flags are false.
+#![warn(missing_docs)]
 
 use super::error::StepError;
 use super::info::{Info, StepResult};
@@ -35,6 +36,7 @@ pub enum AutoReset {
 }
 
 #[derive(Debug)]
+/// N environments stepped in parallel with auto-reset (see the module doc).
 pub struct VecEnv {
     envs: Vec<Env>,
     /// The last step's results, one per env (reused: a step allocates nothing).
@@ -70,10 +72,12 @@ impl VecEnv {
         self
     }
 
+    /// The auto-reset mode.
     pub fn autoreset(&self) -> AutoReset {
         self.autoreset
     }
 
+    /// Number of environments.
     pub fn num_envs(&self) -> usize {
         self.envs.len()
     }
@@ -83,6 +87,7 @@ impl VecEnv {
         self.action_len
     }
 
+    /// The environments.
     pub fn envs(&self) -> &[Env] {
         &self.envs
     }

@@ -5,6 +5,7 @@
 //!
 //! Determinism: one [`Rng`] stream drives initialisation, action sampling and minibatch
 //! permutations in a fixed order; nothing here depends on thread count.
+#![warn(missing_docs)]
 
 use super::adam::Adam;
 use super::buffer::{Minibatch, RolloutBuffer};
@@ -28,14 +29,23 @@ pub struct PpoConfig {
     pub n_steps: usize,
     /// Minibatch size (SB3 64; thesis 60 / 30 / 20 / 15).
     pub batch_size: usize,
+    /// Passes over the rollout per update.
     pub n_epochs: usize,
+    /// Discount factor.
     pub gamma: f64,
+    /// GAE lambda.
     pub gae_lambda: f64,
+    /// Clip range of the probability ratio (constant or linear decay).
     pub clip_range: Schedule,
+    /// Adam's learning rate (constant or linear decay).
     pub learning_rate: Schedule,
+    /// Entropy coefficient.
     pub ent_coef: f64,
+    /// Value-loss coefficient.
     pub vf_coef: f64,
+    /// Gradient clipping by global norm.
     pub max_grad_norm: f64,
+    /// Normalise the advantages per minibatch.
     pub normalize_advantage: bool,
     /// Stop an update's epochs once approx_kl > 1.5 target_kl (SB3; off by default).
     pub target_kl: Option<f64>,
@@ -43,11 +53,13 @@ pub struct PpoConfig {
     pub adam_eps: f64,
     /// Hidden widths of the policy and value networks (SB3 `net_arch = dict(pi=[64, 64], vf=[64, 64])`).
     pub policy_net: Vec<usize>,
+    /// Hidden layer widths of the value network.
     pub value_net: Vec<usize>,
     /// Initial log standard deviation of a Box policy.
     pub log_std_init: f64,
     /// Environment steps of the whole run (sum over envs), as `learn(total_timesteps)`.
     pub total_timesteps: u64,
+    /// Seed of the weights and the sampling.
     pub seed: u64,
     /// Normalise observations by running mean and variance, as SB3's `VecNormalize(norm_obs=True,
     /// norm_reward=False)`; frozen at evaluation, stored in checkpoints (see [`super::obs_norm`]).
@@ -207,19 +219,28 @@ pub struct Counters {
 /// the running returns/lengths of the Monitor wrapper.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RolloutState {
+    /// Each env's last observation.
     pub last_obs: Vec<Vec<f64>>,
+    /// Whether each env's last observation starts an episode.
     pub last_episode_starts: Vec<bool>,
+    /// Return so far of each env's running episode.
     pub episode_returns: Vec<f64>,
+    /// Length so far of each env's running episode.
     pub episode_lengths: Vec<u64>,
 }
 
 /// One finished episode (return = the env's rewards, without the truncation bootstrap).
 #[derive(Clone, Debug, PartialEq)]
 pub struct EpisodeRecord {
+    /// Which env.
     pub env: usize,
+    /// Undiscounted return.
     pub ret: f64,
+    /// Steps.
     pub length: u64,
+    /// Ended by the MDP.
     pub terminated: bool,
+    /// Ended by the time limit.
     pub truncated: bool,
     /// The env's named scalars on the episode's last step.
     pub info: Info,
@@ -228,13 +249,17 @@ pub struct EpisodeRecord {
 /// What one `iterate` did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IterationStats {
+    /// Episodes that ended during the rollout.
     pub episodes: Vec<EpisodeRecord>,
     /// Loss terms averaged over the gradient steps of this update.
     pub loss: LossTerms,
+    /// Learning rate of this update.
     pub learning_rate: f64,
+    /// Clip range of this update.
     pub clip_range: f64,
     /// Explained variance of the value predictions (SB3 `train/explained_variance`).
     pub explained_variance: f64,
+    /// Minibatch gradient steps taken.
     pub gradient_steps: u64,
     /// Epochs run (fewer than n_epochs if target_kl stopped the update).
     pub epochs: usize,
@@ -243,10 +268,15 @@ pub struct IterationStats {
 /// A PPO learner: config, policy, optimiser, random stream, counters and collector state.
 #[derive(Clone, Debug)]
 pub struct Ppo {
+    /// The hyperparameters.
     pub config: PpoConfig,
+    /// The policy and value networks.
     pub policy: ActorCritic,
+    /// The optimiser's state.
     pub adam: Adam,
+    /// The random stream (sampling, minibatch shuffles).
     pub rng: Rng,
+    /// Steps, updates and episodes so far.
     pub counters: Counters,
     /// None until the first rollout resets the env (and after [`Ppo::forget_rollout_state`]).
     pub rollout: Option<RolloutState>,
@@ -352,6 +382,7 @@ impl Ppo {
         self.rollout = None;
     }
 
+    /// 1 at the start of training, 0 at the end (SB3's `_current_progress_remaining`).
     pub fn progress_remaining(&self) -> f64 {
         progress_remaining(self.counters.num_timesteps, self.config.total_timesteps)
     }

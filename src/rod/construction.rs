@@ -14,6 +14,7 @@ pub const SHEAR_CORRECTION: f64 = 27.0 / 28.0;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RodParams {
+    /// Number of elements n.
     pub n_elements: usize,
     /// Rod length L (m).
     pub length: f64,
@@ -128,6 +129,7 @@ impl RodParams {
 /// Smallest and largest G / E accepted: Poisson's ratio from 0.505 (incompressible, with a margin
 /// for rounding) down to -0.95.
 pub const MIN_SHEAR_RATIO: f64 = 0.3322;
+/// Largest shear-to-Young's modulus ratio accepted (G = E/3 for an incompressible material).
 pub const MAX_SHEAR_RATIO: f64 = 10.0;
 /// Farthest base from the origin, in rod lengths: there the coordinates' round-off is 2e-13 L.
 pub const MAX_START_LENGTHS: f64 = 1000.0;

@@ -18,6 +18,7 @@ pub struct Energies {
 }
 
 impl Energies {
+    /// The sum of the terms.
     pub fn total(&self) -> f64 {
         self.translational + self.rotational + self.bending + self.shear
     }

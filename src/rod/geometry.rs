@@ -6,9 +6,13 @@ use crate::lanes::{dot3 as dot, Lane};
 /// The geometry of one element (or one lane of elements).
 #[derive(Clone, Copy)]
 pub struct ElementGeometry<L> {
+    /// Current length l.
     pub length: L,
+    /// Unit tangent t = (x_(k+1) - x_k) / l.
     pub tangent: [L; 3],
+    /// Dilatation e = l / l0.
     pub dilatation: L,
+    /// Rate of dilatation.
     pub dilatation_rate: L,
     /// 1 / l.
     pub inv_length: L,

@@ -8,6 +8,7 @@
 //!
 //! Files: [`construction`] (straight rod), [`geometry`] (lengths, tangents, dilatations),
 //! [`strains`] (sigma, kappa), [`internal_loads`] (stresses, forces, torques), [`energy`].
+#![warn(missing_docs)]
 
 pub mod construction;
 pub mod energy;

@@ -1,6 +1,7 @@
 //! Seeing the robot move: a recording ([`crate::recording`]) drawn as an animated GIF or a PNG
 //! frame ([`animate`], `softrod animate`) and as a self-contained 3-D HTML viewer ([`viewer`],
 //! `softrod view`). See docs/visualisation.md.
+#![warn(missing_docs)]
 
 pub mod animate;
 pub mod viewer;
@@ -11,6 +12,7 @@ pub use viewer::{open_in_browser, write_viewer};
 /// A drawing could not be made or written, or an option is out of range.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VisualError {
+    /// What went wrong, naming the option or file.
     pub message: String,
 }
 
