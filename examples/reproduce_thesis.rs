@@ -248,35 +248,19 @@ struct PpoResult {
     error_curve: Vec<(f64, f64)>,
 }
 
-/// Episodes finished over all training jobs, for the progress line.
+/// Episodes finished over all training jobs, for the progress bar (indicatif on a terminal,
+/// plain lines in a log: `softrod::progress`).
 struct Tally {
     done: std::sync::atomic::AtomicU64,
-    total: u64,
-    start: Instant,
-    last_print: std::sync::Mutex<Instant>,
+    bar: std::sync::Mutex<softrod::progress::Bar>,
 }
 
 impl Tally {
     fn add(&self, episodes: u64) {
-        use std::io::IsTerminal;
         use std::sync::atomic::Ordering;
         let done = self.done.fetch_add(episodes, Ordering::SeqCst) + episodes;
-        let mut last = self.last_print.lock().unwrap_or_else(|e| e.into_inner());
-        let terminal = std::io::stderr().is_terminal();
-        if last.elapsed().as_secs_f64() < if terminal { 1.0 } else { 30.0 } && done < self.total {
-            return;
-        }
-        *last = Instant::now();
-        let frac = (done as f64 / self.total.max(1) as f64).min(1.0);
-        let el = self.start.elapsed().as_secs_f64();
-        let eta = if frac > 0.0 { el * (1.0 - frac) / frac } else { 0.0 };
-        let bar: String = "#".repeat((frac * 30.0) as usize) + &".".repeat(30 - (frac * 30.0) as usize);
-        let line = format!("[PPO] [{bar}] {done}/{} episodes ({:.0} %), {:.0} s, ETA {:.0} m {:02.0} s", self.total, frac * 100.0, el, (eta / 60.0).floor(), eta % 60.0);
-        if terminal {
-            eprint!("\r{line}");
-        } else {
-            eprintln!("{line}");
-        }
+        let mut bar = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        bar.set(done, &format!("{done} episodes"));
     }
 }
 
@@ -436,9 +420,9 @@ fn ppo_stage(o: &Options, runs: &[&'static PpoRun], rows: &mut Vec<Row>) -> Vec<
         })
         .sum();
     eprintln!("[PPO] {} training runs ({total} episodes) on {} threads", jobs.len(), rayon::current_num_threads());
-    let tally = Tally { done: 0.into(), total, start: Instant::now(), last_print: std::sync::Mutex::new(Instant::now()) };
+    let tally = Tally { done: 0.into(), bar: std::sync::Mutex::new(softrod::progress::Bar::new("[PPO]", total)) };
     let results: Vec<Result<PpoResult, String>> = jobs.par_iter().with_max_len(1).map(|(r, k, s)| ppo_run(o, r, *k, *s, &tally)).collect();
-    eprintln!();
+    tally.bar.lock().unwrap_or_else(|e| e.into_inner()).finish();
     let mut by_run: Vec<PpoSummary> = Vec::new();
     for ((r, k, s), x) in jobs.into_iter().zip(results) {
         match x {

@@ -20,9 +20,13 @@ run_seed() {
   ret=$(sed -n 's/^return: \(-\?[0-9.]*\).*/\1/p' "$log" | tail -1)
   mean=$(python3 -c "import csv,sys; r=[float(x['return']) for x in csv.DictReader(open('$out/seed$s/learning_curve.csv'))]; print('%.4f %d' % (sum(r[-100:])/min(100,len(r)), len(r)))")
   printf '%s\t%s\t%s\t%s\t%s\n' "$s" "$tip" "$ret" "$mean" "$(( $(date +%s) - start ))" | tr ' ' '\t' >> "$out/results.tsv"
-  echo "seed $s: $tip mm"
+  # Progress: seeds done of the sweep, elapsed time and an ETA at the rate so far.
+  local done total el
+  done=$(wc -l < "$out/results.tsv"); total=$(wc -w <<< "$seeds"); el=$(( $(date +%s) - sweep_start ))
+  echo "seed $s: $tip mm | $done/$total seeds | ${el} s elapsed, ETA $(( el * (total - done) / done )) s"
 }
 sets=("$@")
-export -f run_seed; export bin out
+sweep_start=$(date +%s)
+export -f run_seed; export bin out seeds sweep_start
 # bash arrays do not export: pass the sets through a file
 for s in $seeds; do echo "$s"; done | xargs -P "${JOBS:-$(nproc)}" -I{} bash -c 'mapfile -t sets < "$out/recipe.txt"; run_seed {}'

@@ -35,6 +35,7 @@ pub mod forcing;
 pub mod integrator;
 pub mod io;
 pub(crate) mod lanes;
+pub mod progress;
 pub mod recording;
 pub mod report;
 pub mod rl;

@@ -233,11 +233,12 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
     for (sig, flag) in [(signal_hook::consts::SIGINT, &stop), (signal_hook::consts::SIGTERM, &stop), (signal_hook::consts::SIGTERM, &term)] {
         signal_hook::flag::register(sig, flag.clone()).map_err(|e| format!("installing the signal handlers: {e}"))?;
     }
+    let mut bar = softrod::progress::Bar::new("[train]", cfg.ppo.total_timesteps);
     let summary = train_until(&cfg, out_dir, resume.map(std::path::Path::new), &stop, |p| {
-        eprint!("\r{}", p.line());
+        bar.set(p.timesteps, &format!("ep {} | mean return {:.4} | tip {:.2} mm", p.episodes, p.mean_return, p.last_tip_error * 1e3));
     })
     .map_err(|e| e.to_string())?;
-    eprintln!();
+    bar.finish();
     if summary.interrupted {
         let (name, code) = if term.load(Ordering::SeqCst) { ("SIGTERM", 143) } else { ("SIGINT", 130) };
         eprintln!(
