@@ -18,7 +18,7 @@
 //! [`actuation`], [`forcing`] (gravity and other loads), [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files),
 //! [`env`] (the thesis MDP as an RL environment, single and vectorised), [`rl`] (PPO).
 //!
-//! Arithmetic ([`sim::ARITHMETIC`]): by default the kernels use fused multiply-adds (`src/lanes.rs`),
+//! Arithmetic ([`sim::ARITHMETIC`]): by default the kernels use fused multiply-adds (`src/lanes/`),
 //! ~20 % faster where the floating-point ports are the bottleneck, validated against PyElastica
 //! to the same gates. Feature `pyelastica-bits` computes every product and sum as PyElastica
 //! does, each rounded, so the step-by-step sequence follows PyElastica to round-off.

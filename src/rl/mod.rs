@@ -5,8 +5,10 @@
 //! [`distributions`] (MultiDiscrete categorical, diagonal Gaussian), [`policy`] (actor-critic),
 //! [`buffer`] (rollouts, GAE), [`loss`] (clipped surrogate), [`adam`], [`clip_grad`],
 //! [`schedule`], [`ppo`] (the loop), [`checkpoint`]. [`env`](mod@env) holds the traits PPO trains on ([`Environment`], [`VecEnvironment`]; named apart from the robot's [`crate::Env`] and [`crate::VecEnv`]) and
-//! [`cartpole`] a reference task for it; [`robot`] adapts the soft-robot environment and
-//! [`train`](mod@train) holds `train` / `evaluate` for the command line.
+//! [`cartpole`] a reference task for it. Everything above is generic PPO and knows nothing of
+//! the robot. [`robot`] is the robot-specific training: the environment adapters, `train` /
+//! `evaluate` for the command line ([`train`](mod@train)), the thesis runs ([`thesis_runs`]) and
+//! the imitation warm start ([`imitation`]); it uses the generic part, never the other way.
 //!
 //! ```
 //! use softrod::rl::{cartpole::CartPole, env::Vectorized, Ppo, PpoConfig};
@@ -27,7 +29,6 @@ pub mod distributions;
 pub mod env;
 pub mod error;
 pub mod evaluate;
-pub mod imitation;
 pub mod init;
 pub mod loss;
 pub mod mlp;
@@ -36,9 +37,8 @@ pub mod policy;
 pub mod ppo;
 pub mod rng;
 pub mod robot;
+pub use robot::{imitation, thesis_runs, train};
 pub mod schedule;
-pub mod thesis_runs;
-pub mod train;
 
 pub use checkpoint::Checkpoint;
 pub use env::{ActionSpace, Environment, VecEnvironment, Vectorized};

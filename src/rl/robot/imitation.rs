@@ -29,11 +29,11 @@
 //! inverse model. Observation statistics are updated with every round's states (as PPO's
 //! collector does) and D is normalised with the current ones.
 
-use super::clip_grad::clip_grad_norm;
-use super::error::RlError;
-use super::ppo::Ppo;
-use super::rng::Rng;
-use super::adam::Adam;
+use crate::rl::clip_grad::clip_grad_norm;
+use crate::rl::error::RlError;
+use crate::rl::ppo::Ppo;
+use crate::rl::rng::Rng;
+use crate::rl::adam::Adam;
 use crate::env::lattice::{balanced, canonical, Ramps};
 use crate::env::{SplitMix64, VecEnv, OBS_NODES};
 use crate::env::observation::OBS_TARGET;

@@ -1,11 +1,17 @@
-//! The soft-robot environment of [`crate::env`] (thesis MDP: MultiDiscrete [3, 3, 3, 3] actions,
+//! Robot-specific training: [`train`] (the `softrod train` / `eval` loop, its config and
+//! files), [`thesis_runs`] (the thesis' seven runs and the two recipes), [`imitation`] (the
+//! lattice-expert warm start), and here the adapters of the soft-robot environment of [`crate::env`] (thesis MDP: MultiDiscrete [3, 3, 3, 3] actions,
 //! 40 observations (more with `env.observation`), 60 control steps) behind the [`VecEnvironment`] and [`Environment`] traits PPO trains on.
 //!
 //! Each step reports the named scalars `tip_error` (m), `time` (s), `bonus` (0/1) and
 //! `blowup` (0/1); the trainer keeps those of an episode's last step.
 
-use super::env::{ActionSpace, Environment, Info, Transition, VecEnvironment, VecTransition};
-use super::error::RlError;
+pub mod imitation;
+pub mod thesis_runs;
+pub mod train;
+
+use crate::rl::env::{ActionSpace, Environment, Info, Transition, VecEnvironment, VecTransition};
+use crate::rl::error::RlError;
 use crate::config::Config;
 use crate::env::{self as robot, StepResult};
 use ndarray::{Array2, ArrayView2};

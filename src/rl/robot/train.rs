@@ -22,11 +22,11 @@
 //! `checkpoints/update_NNNNNN.ckpt` and `final.ckpt`. [`evaluate`] runs the deterministic
 //! (argmax) policy of a checkpoint for one episode.
 
-use super::env::VecEnvironment;
-use super::error::RlError;
+use crate::rl::env::VecEnvironment;
+use crate::rl::error::RlError;
 use super::imitation::{warm_start, DemoSpec, ImitationOptions};
-use super::ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
-use super::robot::RobotVecEnv;
+use crate::rl::ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
+use super::RobotVecEnv;
 use crate::config::Config;
 use crate::env::Env as RobotEnv;
 use crate::error::Error;
@@ -165,13 +165,13 @@ impl TrainConfig {
         ppo.validate()?;
         let train: TrainOptions = serde_norway::from_value(merged(&TrainOptions::default(), train, "train", source)?)
             .map_err(|e| yaml_err(source, format!("train: {e}")))?;
-        if !(1..=MAX_ENVS).contains(&train.n_envs) || train.n_envs * ppo.n_steps > super::ppo::MAX_ROLLOUT {
+        if !(1..=MAX_ENVS).contains(&train.n_envs) || train.n_envs * ppo.n_steps > crate::rl::ppo::MAX_ROLLOUT {
             return Err(RlError::Config {
                 field: "train.n_envs".into(),
                 value: train.n_envs.to_string(),
                 allowed: format!(
                     "an integer in 1..={MAX_ENVS} with n_envs x ppo.n_steps <= {} (the rollout buffer; n_steps = {})",
-                    super::ppo::MAX_ROLLOUT,
+                    crate::rl::ppo::MAX_ROLLOUT,
                     ppo.n_steps
                 ),
             });

@@ -1,6 +1,6 @@
 //! The seven PPO runs of the thesis (docs/training.md, "PPO") and their training configs.
 
-use super::error::RlError;
+use crate::rl::error::RlError;
 use super::train::TrainConfig;
 use crate::config::Config;
 
@@ -47,7 +47,7 @@ pub enum Recipe {
 }
 
 /// The tuned recipe's file, compiled in so the library and the command line use the same one.
-pub const TUNED_RECIPE_YAML: &str = include_str!("../../configs/ppo_tuned.yaml");
+pub const TUNED_RECIPE_YAML: &str = include_str!("../../../configs/ppo_tuned.yaml");
 
 impl Recipe {
     pub fn name(self) -> &'static str {
