@@ -24,6 +24,7 @@
 //! does, each rounded, so the step-by-step sequence follows PyElastica to round-off.
 
 pub mod actuation;
+pub mod autoreset;
 pub mod boundary;
 pub mod calculus;
 pub mod config;

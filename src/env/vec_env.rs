@@ -25,18 +25,37 @@ use crate::config::Config;
 use crate::error::ConfigError;
 use rayon::prelude::*;
 
-/// When an env whose episode has ended is reset (Gymnasium's `AutoresetMode`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum AutoReset {
-    /// In the step that ends the episode; the last observation goes to `info.final_observation`.
-    #[default]
-    SameStep,
-    /// In the following step, which then only resets that env.
-    NextStep,
+pub use crate::autoreset::AutoReset;
+
+/// The auto-reset rule sees an [`Env`] this way.
+impl crate::autoreset::Episodic for Env {
+    type Action = [u8];
+    type Obs = (Observation, Info);
+    type Out = StepResult;
+    type Error = StepError;
+    fn needs_reset(&self) -> bool {
+        Env::needs_reset(self)
+    }
+    fn step_env(&mut self, action: &[u8]) -> Result<StepResult, StepError> {
+        self.step(action)
+    }
+    fn reset_env(&mut self) -> Result<(Observation, Info), StepError> {
+        Ok(self.reset(None))
+    }
+    fn done(out: &StepResult) -> bool {
+        out.done()
+    }
+    fn with_next_episode(out: &mut StepResult, first: (Observation, Info)) {
+        out.info.final_observation = Some(out.obs);
+        out.obs = first.0;
+    }
+    fn reset_only((obs, info): (Observation, Info)) -> StepResult {
+        StepResult { obs, reward: 0.0, terminated: false, truncated: false, info }
+    }
 }
 
-#[derive(Debug)]
 /// N environments stepped in parallel with auto-reset (see the module doc).
+#[derive(Debug)]
 pub struct VecEnv {
     envs: Vec<Env>,
     /// The last step's results, one per env (reused: a step allocates nothing).
@@ -128,17 +147,7 @@ impl VecEnv {
         let mode = self.autoreset;
         self.envs.par_iter_mut().zip(self.results.par_iter_mut()).zip(actions.par_chunks_exact(k)).for_each(
             |((env, out), a)| {
-                if mode == AutoReset::NextStep && env.needs_reset() {
-                    let (obs, info) = env.reset(None);
-                    *out = StepResult { obs, reward: 0.0, terminated: false, truncated: false, info };
-                    return;
-                }
-                let mut r = env.step(a).expect("actions were checked and every episode is running (auto-reset)");
-                if r.done() && mode == AutoReset::SameStep {
-                    r.info.final_observation = Some(r.obs);
-                    r.obs = env.reset(None).0;
-                }
-                *out = r;
+                *out = crate::autoreset::step(mode, env, a).expect("actions were checked and every episode is running (auto-reset)");
             },
         );
         Ok(&self.results)

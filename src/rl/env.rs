@@ -99,17 +99,40 @@ impl<E: Environment> Vectorized<E> {
     }
 }
 
+/// The auto-reset rule ([`crate::autoreset`]) sees an [`Environment`] this way: same-step
+/// resets only (the generic trait has no "episode ended" query); the result carries the final
+/// observation when the episode ended.
+struct AutoResetting<'a, E>(&'a mut E);
+
+impl<E: Environment> crate::autoreset::Episodic for AutoResetting<'_, E> {
+    type Action = [f64];
+    type Obs = Vec<f64>;
+    type Out = (Transition, Option<Vec<f64>>);
+    type Error = RlError;
+    fn needs_reset(&self) -> bool {
+        false
+    }
+    fn step_env(&mut self, action: &[f64]) -> Result<Self::Out, RlError> {
+        Ok((self.0.step(action)?, None))
+    }
+    fn reset_env(&mut self) -> Result<Vec<f64>, RlError> {
+        self.0.reset(None)
+    }
+    fn done((t, _): &Self::Out) -> bool {
+        t.terminated || t.truncated
+    }
+    fn with_next_episode((t, last): &mut Self::Out, first: Vec<f64>) {
+        *last = Some(std::mem::replace(&mut t.obs, first));
+    }
+    fn reset_only(_: Vec<f64>) -> Self::Out {
+        unreachable!("needs_reset is false: no next-step reset")
+    }
+}
+
 /// Steps one env and auto-resets it when its episode ended: (transition with the reset
 /// observation, the final observation if the episode ended).
 fn step_one<E: Environment>(env: &mut E, action: &[f64]) -> Result<(Transition, Option<Vec<f64>>), RlError> {
-    let mut t = env.step(action)?;
-    if t.terminated || t.truncated {
-        let first = env.reset(None)?;
-        let last = std::mem::replace(&mut t.obs, first);
-        Ok((t, Some(last)))
-    } else {
-        Ok((t, None))
-    }
+    crate::autoreset::step(crate::autoreset::AutoReset::SameStep, &mut AutoResetting(env), action)
 }
 
 fn stack(rows: &[Vec<f64>], dim: usize) -> Array2<f64> {
