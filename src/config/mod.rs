@@ -199,14 +199,9 @@ impl Config {
         if !(1..=10_000_000).contains(&s) {
             return Err(ConfigError::new("actuation.steps_per_control", s, "an integer in 1..=10000000"));
         }
+        // One actuation validation: the one `Actuation::new` does (layout, rate, clamp).
         let a = &self.actuation;
-        if !(a.rate_per_step.is_finite() && a.rate_per_step >= 0.0) {
-            return Err(ConfigError::new("actuation.rate_per_step", a.rate_per_step, "a finite number >= 0 (N per step)"));
-        }
-        if !(a.max_force.is_finite() && a.max_force > 0.0) {
-            return Err(ConfigError::new("actuation.max_force", a.max_force, "a finite number > 0 (N)"));
-        }
-        self.actuation.layout()?.validate()?;
+        crate::actuation::Actuation::new(&a.layout()?, a.rate_per_step, a.max_force)?;
         if let Some(g) = self.forcing.gravity {
             crate::forcing::Gravity::new(g)?;
         }
