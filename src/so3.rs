@@ -25,7 +25,7 @@ pub fn exp_neg_skew(v: V3) -> M3 {
 
 /// [`exp_neg_skew`] on lanes, row-major (the stepper's director update).
 #[inline(always)]
-pub fn exp_neg_skew_lanes<L: Lane>(v: [L; 3]) -> [L; 9] {
+pub(crate) fn exp_neg_skew_lanes<L: Lane>(v: [L; 3]) -> [L; 9] {
     let [a, b, c] = v;
     let t2 = crate::lanes::dot3(v, v);
     #[cfg(not(feature = "pyelastica-bits"))]
@@ -91,7 +91,7 @@ pub const SERIES_ANGLE: f64 = 1e-2;
 
 /// (sin t, 1 - cos t) by their Taylor series; exact to round-off for t < [`SERIES_ANGLE`].
 #[inline(always)]
-pub fn sin_and_one_minus_cos_series<L: Lane>(t: L) -> (L, L) {
+pub(crate) fn sin_and_one_minus_cos_series<L: Lane>(t: L) -> (L, L) {
     // Multiplications by the reciprocals (not divisions): the rounding of a correction term of
     // relative size t^2 < 1e-4 is invisible in the sum.
     let c = L::splat;
@@ -118,7 +118,7 @@ pub fn sin_and_one_minus_cos(t: f64) -> (f64, f64) {
 /// It converges like (y/2)^k; eight terms are exact to round-off for y < [`THETA_SERIES_LIMIT`]
 /// (theta < 0.14).
 #[inline(always)]
-pub fn theta_over_sin_theta<L: Lane>(y: L) -> L {
+pub(crate) fn theta_over_sin_theta<L: Lane>(y: L) -> L {
     const C: [f64; 8] = [
         1.0,
         1.0 / 3.0,
