@@ -355,24 +355,32 @@ mod tests {
         assert_eq!(last.forces, a.actuation.forces());
         let e = crate::vec3::norm(crate::vec3::sub(a.tip(), [0.0, 0.01, 0.09]));
         assert_eq!(last.tip_error, Some(e));
-        // A sample inside the run is the full step's state: against 900 separate steps, equal to
-        // the run's round-off (run is leapfrog, step is two half drifts: 1e-12 m is ~1e-10 of
-        // the rod length, far above round-off accumulation over 900 steps, far below any motion).
+        // A sample inside the run is the full step's state, not the half step's: against 900
+        // separate steps it agrees to the run-vs-step round-off the simulation's own test allows
+        // (1e-9 m, 1e-8 on Q), while a half-step sample would be off by h |v| and h |omega|,
+        // measured here as well above those bounds.
         let mut c = sim();
         c.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
         for _ in 0..900 {
             c.step().unwrap();
         }
         let at900 = &r.frames[3];
-        for (p, q) in at900.positions.iter().zip(c.rod.position.to_vec()) {
-            assert!(crate::vec3::norm(crate::vec3::sub(*p, q)) < 1e-12, "{p:?} vs {q:?}");
+        let h = 0.5 * c.dt;
+        let (mut dx, mut hv) = (0.0f64, 0.0f64);
+        for (j, (p, q)) in at900.positions.iter().zip(c.rod.position.to_vec()).enumerate() {
+            dx = dx.max(crate::vec3::norm(crate::vec3::sub(*p, q)));
+            hv = hv.max(h * crate::vec3::norm(c.rod.velocity.get(j)));
         }
+        assert!(dx < 1e-9 && hv > 1e-8, "sample vs steps {dx:e} m; a half step moves the tip {hv:e} m");
+        let (mut dq, mut hw) = (0.0f64, 0.0f64);
         for k in 0..8 {
             let q = c.rod.director_of(k);
             for i in 0..9 {
-                assert!((at900.directors[k][i] - q[i / 3][i % 3]).abs() < 1e-12);
+                dq = dq.max((at900.directors[k][i] - q[i / 3][i % 3]).abs());
             }
+            hw = hw.max(h * crate::vec3::norm(c.rod.omega.get(k)));
         }
+        assert!(dq < 1e-8 && hw > 1e-7, "sample vs steps {dq:e} on Q; a half step turns {hw:e} rad");
         // The directors are rotations: rows orthonormal to round-off.
         for q in &at900.directors {
             for i in 0..3 {
