@@ -196,8 +196,8 @@ impl EnvRecording {
 
     fn finish(self) -> Result<(), String> {
         if let Some(r) = self.rec {
+            let frames = r.frames();
             r.finish().map_err(|e| format!("{}: {e}", self.path))?;
-            let frames = softrod::recording::Recording::read(&self.path).map(|r| r.frames.len()).unwrap_or(0);
             eprintln!("recorded {frames} frames to {} (softrod animate / softrod view)", self.path);
         }
         Ok(())

@@ -305,9 +305,9 @@ impl<W: Write> EnvRecorder<W> {
         Ok(())
     }
 
-    /// Frames written so far.
+    /// Frames the recording holds once finished: those written and the pending last step.
     pub fn frames(&self) -> usize {
-        self.writer.frames()
+        self.writer.frames() + usize::from(self.pending)
     }
 
     /// Writes the last observed step if it is not written yet, flushes, and returns the output.
