@@ -541,7 +541,7 @@ fn animate(file: &str, out: &str, frame: &str, width: u32, max_frames: usize, sp
     match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
         Some("gif") => {
             let n = animate_gif(&rec, path, &opts).map_err(|e| e.to_string())?;
-            eprintln!("wrote {n} frames ({:.2} s of simulated time) to {out}", rec.frames.last().map_or(0.0, |f| f.time) - rec.frames[0].time);
+            eprintln!("wrote {n} frames ({:.2} s of simulated time) to {out}", rec.frames.last().map_or(0.0, |f| f.rod.time) - rec.frames[0].rod.time);
         }
         Some("png") => {
             let i = match frame {
@@ -549,7 +549,7 @@ fn animate(file: &str, out: &str, frame: &str, width: u32, max_frames: usize, sp
                 s => s.parse::<usize>().map_err(|_| format!("--frame = {s}: allowed a frame number 0..{} or `last`", rec.frames.len()))?,
             };
             frame_png(&rec, i, path, &opts).map_err(|e| e.to_string())?;
-            eprintln!("wrote frame {i} (t = {:.4} s) to {out}", rec.frames[i].time);
+            eprintln!("wrote frame {i} (t = {:.4} s) to {out}", rec.frames[i].rod.time);
         }
         _ => return Err(format!("--out = {out}: allowed a .gif (animation) or .png (one frame) file name")),
     }

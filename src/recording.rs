@@ -14,7 +14,7 @@
 #![warn(missing_docs)]
 
 use crate::error::Error;
-use crate::sim::Simulation;
+use crate::sim::{RodSample, Simulation};
 use crate::vec3::V3;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -83,21 +83,12 @@ impl Header {
     }
 }
 
-/// One recorded instant.
+/// One recorded instant: the rod (its fields flattened into the frame's JSON object) and the target.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
-    /// Simulation steps done.
-    pub step: u64,
-    /// Simulated time (s).
-    pub time: f64,
-    /// Node positions (m), n + 1.
-    pub positions: Vec<V3>,
-    /// Director matrices, row-major (rows d1, d2, d3), n.
-    pub directors: Vec<[f64; 9]>,
-    /// Current element radii (m), n.
-    pub radii: Vec<f64>,
-    /// Actuator forces (N).
-    pub forces: Vec<f64>,
+    /// Step, time, positions, directors, radii, forces.
+    #[serde(flatten)]
+    pub rod: RodSample,
     /// The target (m), if there is one.
     pub target: Option<V3>,
     /// |tip - target| (m), if there is a target.
@@ -107,32 +98,19 @@ pub struct Frame {
 impl Frame {
     /// The tip (last node).
     pub fn tip(&self) -> V3 {
-        *self.positions.last().unwrap_or(&[0.0; 3])
+        *self.rod.positions.last().unwrap_or(&[0.0; 3])
     }
 
     /// Overwrites `self` with `sim`'s state (reusing the buffers: no allocation once they are sized).
     fn fill(&mut self, sim: &Simulation, target: Option<V3>) {
-        let rod = &sim.rod;
-        self.step = sim.steps;
-        self.time = sim.time;
-        self.positions.clear();
-        self.positions.extend((0..rod.n_nodes()).map(|i| rod.position.get(i)));
-        self.directors.clear();
-        self.directors.extend((0..rod.n).map(|k| {
-            let q = rod.director_of(k);
-            [q[0][0], q[0][1], q[0][2], q[1][0], q[1][1], q[1][2], q[2][0], q[2][1], q[2][2]]
-        }));
-        self.radii.clear();
-        self.radii.extend((0..rod.n).map(|k| rod.radius(k)));
-        self.forces.clear();
-        self.forces.extend_from_slice(sim.actuation.forces());
+        self.rod.fill(&sim.rod, sim.actuation.forces(), sim.steps, sim.time, 0.0);
         self.target = target;
-        let tip = rod.tip();
-        self.tip_error = target.map(|t| crate::vec3::norm(crate::vec3::sub(tip, t)));
+        self.tip_error = target.map(|t| crate::vec3::norm(crate::vec3::sub(sim.rod.tip(), t)));
     }
 
     fn is_finite(&self) -> bool {
-        self.positions.iter().flatten().chain(self.directors.iter().flatten()).chain(&self.radii).all(|x| x.is_finite())
+        let r = &self.rod;
+        r.positions.iter().flatten().chain(r.directors.iter().flatten()).chain(&r.radii).all(|x| x.is_finite())
     }
 }
 
@@ -177,16 +155,10 @@ impl<W: Write> Writer<W> {
     /// Appends a whole-rod sample taken inside [`Simulation::run`] (see
     /// [`crate::sim::Recorder::with_rod`]: sampling there leaves the run's bits unchanged, which
     /// stopping the run on every frame would not). Non-finite samples are skipped, as in [`Self::frame`].
-    pub fn sample(&mut self, s: &crate::sim::RodSample) -> std::io::Result<bool> {
-        let f = &mut self.frame;
-        f.step = s.step;
-        f.time = s.time;
-        f.positions.clone_from(&s.positions);
-        f.directors.clone_from(&s.directors);
-        f.radii.clone_from(&s.radii);
-        f.forces.clone_from(&s.forces);
-        f.target = None;
-        f.tip_error = None;
+    pub fn sample(&mut self, s: &RodSample) -> std::io::Result<bool> {
+        self.frame.rod.clone_from(s);
+        self.frame.target = None;
+        self.frame.tip_error = None;
         self.write_frame()
     }
 
@@ -246,15 +218,15 @@ impl Recording {
         let mut frames = Vec::new();
         for (i, l) in lines {
             let f: Frame = serde_json::from_str(l).map_err(|e| err(i + 1, format!("frame: {e}")))?;
-            if f.positions.len() != n + 1 || f.directors.len() != n || f.radii.len() != n || f.forces.len() != k {
+            if f.rod.positions.len() != n + 1 || f.rod.directors.len() != n || f.rod.radii.len() != n || f.rod.forces.len() != k {
                 return Err(err(
                     i + 1,
                     format!(
                         "frame sizes: {} positions, {} directors, {} radii, {} forces (the header says {} nodes, {n} elements, {k} actuators)",
-                        f.positions.len(),
-                        f.directors.len(),
-                        f.radii.len(),
-                        f.forces.len(),
+                        f.rod.positions.len(),
+                        f.rod.directors.len(),
+                        f.rod.radii.len(),
+                        f.rod.forces.len(),
                         n + 1
                     ),
                 ));
@@ -347,12 +319,12 @@ mod tests {
         w.frame(&a, Some([0.0, 0.01, 0.09])).unwrap();
         let text = String::from_utf8(w.finish().unwrap()).unwrap();
         let r = Recording::parse(&text, "mem").unwrap();
-        assert_eq!(r.frames.iter().map(|f| f.step).collect::<Vec<_>>(), [0, 300, 600, 900, 1000]);
+        assert_eq!(r.frames.iter().map(|f| f.rod.step).collect::<Vec<_>>(), [0, 300, 600, 900, 1000]);
         assert_eq!(r.header.n_elements, 8);
         assert_eq!(r.header.actuators.len(), 4);
         let last = r.frames.last().unwrap();
-        assert_eq!(last.positions, a.rod.position.to_vec());
-        assert_eq!(last.forces, a.actuation.forces());
+        assert_eq!(last.rod.positions, a.rod.position.to_vec());
+        assert_eq!(last.rod.forces, a.actuation.forces());
         let e = crate::vec3::norm(crate::vec3::sub(a.tip(), [0.0, 0.01, 0.09]));
         assert_eq!(last.tip_error, Some(e));
         // A sample inside the run is the full step's state, not the half step's: against 900
@@ -367,7 +339,7 @@ mod tests {
         let at900 = &r.frames[3];
         let h = 0.5 * c.dt;
         let (mut dx, mut hv) = (0.0f64, 0.0f64);
-        for (j, (p, q)) in at900.positions.iter().zip(c.rod.position.to_vec()).enumerate() {
+        for (j, (p, q)) in at900.rod.positions.iter().zip(c.rod.position.to_vec()).enumerate() {
             dx = dx.max(crate::vec3::norm(crate::vec3::sub(*p, q)));
             hv = hv.max(h * crate::vec3::norm(c.rod.velocity.get(j)));
         }
@@ -376,13 +348,13 @@ mod tests {
         for k in 0..8 {
             let q = c.rod.director_of(k);
             for i in 0..9 {
-                dq = dq.max((at900.directors[k][i] - q[i / 3][i % 3]).abs());
+                dq = dq.max((at900.rod.directors[k][i] - q[i / 3][i % 3]).abs());
             }
             hw = hw.max(h * crate::vec3::norm(c.rod.omega.get(k)));
         }
         assert!(dq < 1e-8 && hw > 1e-7, "sample vs steps {dq:e} on Q; a half step turns {hw:e} rad");
         // The directors are rotations: rows orthonormal to round-off.
-        for q in &at900.directors {
+        for q in &at900.rod.directors {
             for i in 0..3 {
                 for j in 0..3 {
                     let d: f64 = (0..3).map(|k| q[3 * i + k] * q[3 * j + k]).sum();

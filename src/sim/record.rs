@@ -3,7 +3,9 @@
 
 use super::Simulation;
 use crate::actuation::MAX_ACTUATORS;
+use crate::rod::Rod;
 use crate::vec3::V3;
+use serde::{Deserialize, Serialize};
 
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,7 +24,8 @@ pub struct Sample {
 
 /// The whole rod at one step (for [`crate::recording`]): full-step node positions and directors,
 /// the radii (from the element lengths of the step's load computation), the actuator forces.
-#[derive(Clone, Debug, PartialEq)]
+/// Also the rod part of every [`crate::recording::Frame`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RodSample {
     /// Steps completed.
     pub step: u64,
@@ -77,40 +80,52 @@ impl Simulation {
     /// positions drifted by `h`: x + h v (`h` = 0: the positions as they are).
     pub(super) fn record_sample(&mut self, step: u64, time: f64, h: f64) {
         let rod = &self.rod;
-        let at = |j: usize| {
-            let x = rod.position.get(j);
-            if h == 0.0 {
-                return x;
-            }
-            let v = rod.velocity.get(j);
-            [x[0] + h * v[0], x[1] + h * v[1], x[2] + h * v[2]]
-        };
         if let Some(rec) = &mut self.recorder {
             if step % rec.every == 0 {
                 let mut forces = [0.0; MAX_ACTUATORS];
                 forces[..self.actuation.count()].copy_from_slice(self.actuation.forces());
-                rec.samples.push(Sample { step, time, tip_position: at(rod.n), tip_velocity: rod.tip_velocity(), forces });
+                rec.samples.push(Sample { step, time, tip_position: drifted(rod, rod.n, h), tip_velocity: rod.tip_velocity(), forces });
                 if let Some(nodes) = &mut rec.nodes {
-                    nodes.extend((0..rod.n_nodes()).map(at));
+                    nodes.extend((0..rod.n_nodes()).map(|j| drifted(rod, j, h)));
                 }
             }
             if rec.rod_every > 0 && step % rec.rod_every == 0 {
-                // The full step's Q = exp(-h [omega]x) Q_half, as the half drift would leave it.
-                let director = |k: usize| {
-                    let q = rod.director_of(k);
-                    let q = if h == 0.0 { q } else { crate::vec3::matmul(&crate::so3::exp_neg_skew(crate::vec3::scale(rod.omega.get(k), h)), &q) };
-                    [q[0][0], q[0][1], q[0][2], q[1][0], q[1][1], q[1][2], q[2][0], q[2][1], q[2][2]]
-                };
-                rec.rod.push(RodSample {
-                    step,
-                    time,
-                    positions: (0..rod.n_nodes()).map(at).collect(),
-                    directors: (0..rod.n).map(director).collect(),
-                    radii: (0..rod.n).map(|k| rod.radius(k)).collect(),
-                    forces: self.actuation.forces().to_vec(),
-                });
+                let mut s = RodSample::default();
+                s.fill(rod, self.actuation.forces(), step, time, h);
+                rec.rod.push(s);
             }
         }
     }
+}
 
+/// Node `j`'s position drifted by `h`: x + h v (`h` = 0: as it is).
+fn drifted(rod: &Rod, j: usize, h: f64) -> V3 {
+    let x = rod.position.get(j);
+    if h == 0.0 {
+        return x;
+    }
+    let v = rod.velocity.get(j);
+    [x[0] + h * v[0], x[1] + h * v[1], x[2] + h * v[2]]
+}
+
+impl RodSample {
+    /// Overwrites `self` with `rod`'s state drifted by `h` (x + h v, Q <- exp(-h [omega]x) Q: the
+    /// full step's state seen from a half step; `h` = 0: the state as it is) and `forces`,
+    /// reusing the buffers.
+    pub(crate) fn fill(&mut self, rod: &Rod, forces: &[f64], step: u64, time: f64, h: f64) {
+        self.step = step;
+        self.time = time;
+        self.positions.clear();
+        self.positions.extend((0..rod.n_nodes()).map(|j| drifted(rod, j, h)));
+        self.directors.clear();
+        self.directors.extend((0..rod.n).map(|k| {
+            let q = rod.director_of(k);
+            let q = if h == 0.0 { q } else { crate::vec3::matmul(&crate::so3::exp_neg_skew(crate::vec3::scale(rod.omega.get(k), h)), &q) };
+            [q[0][0], q[0][1], q[0][2], q[1][0], q[1][1], q[1][2], q[2][0], q[2][1], q[2][2]]
+        }));
+        self.radii.clear();
+        self.radii.extend((0..rod.n).map(|k| rod.radius(k)));
+        self.forces.clear();
+        self.forces.extend_from_slice(forces);
+    }
 }

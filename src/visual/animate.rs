@@ -86,11 +86,11 @@ const VIEWS: [View; 3] = [
 fn arrows(rec: &Recording, f: &Frame) -> Vec<(V3, V3)> {
     let h = &rec.header;
     let n = h.n_elements;
-    let (q, r, tip) = (f.directors[n - 1], f.radii[n - 1], f.tip());
+    let (q, r, tip) = (f.rod.directors[n - 1], f.rod.radii[n - 1], f.tip());
     let (d1, d2, d3) = ([q[0], q[1], q[2]], [q[3], q[4], q[5]], [q[6], q[7], q[8]]);
     h.actuators
         .iter()
-        .zip(&f.forces)
+        .zip(&f.rod.forces)
         .map(|(&[c, s], &force)| {
             // Thesis frame: D1 = -d2, D2 = d1.
             let at = add(tip, scale(add(scale(d2, -c), scale(d1, s)), h.lever_arm * r));
@@ -118,8 +118,8 @@ impl Layout {
             }
         };
         for f in &rec.frames {
-            let rmax = f.radii.iter().cloned().fold(0.0, f64::max);
-            for p in &f.positions {
+            let rmax = f.rod.radii.iter().cloned().fold(0.0, f64::max);
+            for p in &f.rod.positions {
                 eat(*p, rmax);
             }
             if let Some(t) = f.target {
@@ -169,15 +169,15 @@ fn draw_frame(root: &Area, rec: &Recording, layout: &Layout, i: usize) -> Result
     let font = |size: f64| (FONT, size).into_font();
     // Header: time, tip error (or tip), forces.
     let status = match (f.tip_error, f.target) {
-        (Some(err), Some(_)) => format!("t = {:.3} s    tip error = {:.4} mm", f.time, err * 1e3),
+        (Some(err), Some(_)) => format!("t = {:.3} s    tip error = {:.4} mm", f.rod.time, err * 1e3),
         _ => {
             let t = f.tip();
-            format!("t = {:.3} s    tip = [{:.2}, {:.2}, {:.2}] mm", f.time, t[0] * 1e3, t[1] * 1e3, t[2] * 1e3)
+            format!("t = {:.3} s    tip = [{:.2}, {:.2}, {:.2}] mm", f.rod.time, t[0] * 1e3, t[1] * 1e3, t[2] * 1e3)
         }
     };
     root.draw(&Text::new(status, (10, 8), font(18.0).color(&BLACK))).map_err(e)?;
     let mut x = 10;
-    for (k, force) in f.forces.iter().enumerate() {
+    for (k, force) in f.rod.forces.iter().enumerate() {
         let s = format!("F{} = {:.4} N", k + 1, force);
         root.draw(&Text::new(s.clone(), (x, 30), font(13.0).color(&ACTUATOR_COLOURS[k % 8]))).map_err(e)?;
         x += 14 + 7 * s.len() as i32;
@@ -195,16 +195,16 @@ fn draw_frame(root: &Area, rec: &Recording, layout: &Layout, i: usize) -> Result
         root.draw(&PathElement::new(vec![(bx, by), (bx + bar.round() as i32, by)], BLACK.stroke_width(2))).map_err(e)?;
         root.draw(&Text::new("1 cm", (bx + bar.round() as i32 + 6, by - 7), font(12.0).color(&BLACK))).map_err(e)?;
         // The clamped base.
-        let base = ip(layout.px(k, f.positions[0]));
-        let r0 = (f.radii[0] * layout.scale * 1.6).max(4.0) as i32;
+        let base = ip(layout.px(k, f.rod.positions[0]));
+        let r0 = (f.rod.radii[0] * layout.scale * 1.6).max(4.0) as i32;
         root.draw(&Rectangle::new([(base.0 - r0, base.1 - 2), (base.0 + r0, base.1 + 2)], RGBColor(60, 60, 60).filled())).map_err(e)?;
         // Elements, far first.
         let mut order: Vec<usize> = (0..n).collect();
-        let depth = |j: usize| (view.depth)(scale(add(f.positions[j], f.positions[j + 1]), 0.5));
+        let depth = |j: usize| (view.depth)(scale(add(f.rod.positions[j], f.rod.positions[j + 1]), 0.5));
         order.sort_by(|&a, &b| depth(b).total_cmp(&depth(a)));
         for &j in &order {
-            let (a, b) = (layout.px(k, f.positions[j]), layout.px(k, f.positions[j + 1]));
-            let r = f.radii[j] * layout.scale;
+            let (a, b) = (layout.px(k, f.rod.positions[j]), layout.px(k, f.rod.positions[j + 1]));
+            let r = f.rod.radii[j] * layout.scale;
             // Shade by height along the rod: base darker, tip lighter.
             let shade = 0.55 + 0.45 * (j as f64 / n.max(1) as f64);
             let fill = RGBColor((70.0 * shade) as u8, (150.0 * shade) as u8, (160.0 * shade + 40.0) as u8);
@@ -220,10 +220,10 @@ fn draw_frame(root: &Area, rec: &Recording, layout: &Layout, i: usize) -> Result
         }
         // Cross-section rings (the half facing the eye) and d1 ticks, over the tube, far first.
         for &j in &order {
-            let q = f.directors[j];
+            let q = f.rod.directors[j];
             let (d1, d2) = ([q[0], q[1], q[2]], [q[3], q[4], q[5]]);
-            let c = scale(add(f.positions[j], f.positions[j + 1]), 0.5);
-            let r = f.radii[j];
+            let c = scale(add(f.rod.positions[j], f.rod.positions[j + 1]), 0.5);
+            let r = f.rod.radii[j];
             let at = |th: f64| add(scale(d1, th.cos()), scale(d2, th.sin()));
             let mut arc: Vec<(i32, i32)> = Vec::new();
             for s in 0..=32 {
@@ -347,7 +347,7 @@ pub fn animate_gif(rec: &Recording, out: &Path, opts: &AnimateOptions) -> Result
         // Delay until the next shown frame at the chosen speed, in GIF's centiseconds (>= 2:
         // browsers slow shorter delays down); the last frame is held for 2 s.
         let delay = match frames.get(c + 1) {
-            Some(&next) => ((rec.frames[next].time - rec.frames[i].time) / opts.speed * 100.0).round().clamp(2.0, 6000.0) as u16,
+            Some(&next) => ((rec.frames[next].rod.time - rec.frames[i].rod.time) / opts.speed * 100.0).round().clamp(2.0, 6000.0) as u16,
             None => 200,
         };
         let frame = gif::Frame { width: w as u16, height: h as u16, delay, buffer: std::borrow::Cow::Borrowed(&idx), ..gif::Frame::default() };

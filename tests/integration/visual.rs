@@ -59,8 +59,8 @@ fn a_rollout_recording_holds_the_rollout() {
     assert_eq!(r.header.n_elements, 30);
     assert_eq!(r.header.every_steps, 1000);
     assert_eq!(r.frames.len(), 21, "the reset and 20 steps");
-    assert_eq!(r.frames[0].step, 0);
-    assert_eq!(r.frames[0].forces, [0.0; 4]);
+    assert_eq!(r.frames[0].rod.step, 0);
+    assert_eq!(r.frames[0].rod.forces, [0.0; 4]);
     for (f, l) in r.frames[1..].iter().zip(&lines) {
         let info = &l["info"];
         let v = |x: &serde_json::Value| x.as_f64().unwrap();
@@ -68,13 +68,13 @@ fn a_rollout_recording_holds_the_rollout() {
         assert_eq!(f.tip().to_vec(), tip);
         assert_eq!(f.tip_error, Some(v(&info["tip_error"])));
         assert_eq!(f.target.unwrap().to_vec(), info["target"].as_array().unwrap().iter().map(v).collect::<Vec<_>>());
-        assert_eq!(f.forces, info["forces"].as_array().unwrap().iter().map(v).collect::<Vec<_>>());
-        assert_eq!(f.time, v(&info["time"]));
+        assert_eq!(f.rod.forces, info["forces"].as_array().unwrap().iter().map(v).collect::<Vec<_>>());
+        assert_eq!(f.rod.time, v(&info["time"]));
     }
     // Every 3rd control step, and the last.
     let (rec3, _) = rollout_recording("every3", 3);
     let r3 = Recording::read(rec3.to_str().unwrap()).unwrap();
-    let steps: Vec<u64> = r3.frames.iter().map(|f| f.step / 1000).collect();
+    let steps: Vec<u64> = r3.frames.iter().map(|f| f.rod.step / 1000).collect();
     assert_eq!(steps, [0, 3, 6, 9, 12, 15, 18, 20]);
     assert_eq!(r3.frames.last(), r.frames.last());
 }
@@ -99,16 +99,16 @@ fn simulate_records_the_rod_without_changing_the_run() {
     assert_eq!(std::fs::read(&plain).unwrap(), std::fs::read(&recorded).unwrap());
     let r = Recording::read(rod.to_str().unwrap()).unwrap();
     assert_eq!(r.header.source, "simulate");
-    let steps: Vec<u64> = r.frames.iter().map(|f| f.step).collect();
+    let steps: Vec<u64> = r.frames.iter().map(|f| f.rod.step).collect();
     assert_eq!(steps, [0, 350, 700, 1050, 1400, 1750, 2100]);
     assert!(r.frames.iter().all(|f| f.target.is_none() && f.tip_error.is_none()));
     // Every frame's tip is the tip CSV's row of that step (both sampled inside `run`).
     let csv = std::fs::read_to_string(&plain).unwrap();
     let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     for f in &r.frames[1..] {
-        let row = rows.iter().find(|row| row[0] == f.step as f64).unwrap();
-        assert_eq!(f.tip().to_vec(), row[2..5].to_vec(), "step {}", f.step);
-        assert_eq!(f.forces, row[5..9].to_vec());
+        let row = rows.iter().find(|row| row[0] == f.rod.step as f64).unwrap();
+        assert_eq!(f.tip().to_vec(), row[2..5].to_vec(), "step {}", f.rod.step);
+        assert_eq!(f.rod.forces, row[5..9].to_vec());
     }
 }
 
@@ -280,7 +280,7 @@ fn the_viewer_plays_the_recording_in_headless_chromium() {
     let text = v["tip_error_text"].as_str().unwrap();
     let shown: f64 = text.trim_end_matches(" mm").parse().unwrap_or_else(|_| panic!("tip error text {text:?}"));
     assert!((shown - want).abs() <= 5e-4 * want, "the page shows {shown} mm, the recording holds {want} mm");
-    assert_eq!(v["time_text"].as_str().unwrap(), format!("{:.4}", r.frames.last().unwrap().time));
+    assert_eq!(v["time_text"].as_str().unwrap(), format!("{:.4}", r.frames.last().unwrap().rod.time));
     // A screenshot of the scrubbed page.
     let shot = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/viewer-screenshot.png");
     let _ = std::fs::remove_file(&shot);
