@@ -1,18 +1,10 @@
 //! The `softrod simulate` command end to end.
 
 use std::path::PathBuf;
-use std::process::Command;
-
-fn softrod() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_softrod"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
+use super::common::softrod;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("softrod-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    super::common::tmp("cli", name)
 }
 
 fn rows(path: &std::path::Path) -> Vec<Vec<f64>> {

@@ -5,7 +5,6 @@ use softrod::env::spaces::{self, ActionError};
 use softrod::env::{node_indices, Env, Observation, StepError, StepResult, TargetSource, VecEnv, OBS_DIM};
 use softrod::vec3::{norm, sub, V3};
 use softrod::{Config, Error};
-use std::process::Command;
 
 const THESIS_YAML: &str = include_str!("../../configs/thesis.yaml");
 const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/validation/reference/shared/exp4_single_action_thesis.csv");
@@ -568,7 +567,7 @@ fn actions_csv_parses_and_rejects_bad_rows_by_line() {
 }
 
 fn softrod_cli(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_softrod")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
+    super::common::softrod().args(args).output().unwrap()
 }
 
 #[test]

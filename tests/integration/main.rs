@@ -4,6 +4,7 @@
 
 mod bad_inputs;
 mod cli;
+mod common;
 mod env;
 mod fingerprint;
 mod forcing;

@@ -247,9 +247,7 @@ fn same_seed_same_bits_on_1_and_2_threads() {
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("softrod-ppo-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    super::common::tmp("ppo-test", name)
 }
 
 #[test]

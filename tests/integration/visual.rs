@@ -5,18 +5,11 @@
 
 use softrod::recording::Recording;
 use std::path::{Path, PathBuf};
+use super::common::softrod;
 use std::process::{Command, Output};
 
-fn softrod() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_softrod"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("softrod-visual-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    super::common::tmp("visual", name)
 }
 
 fn ok(o: Output) -> Output {
