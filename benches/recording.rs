@@ -41,7 +41,7 @@ fn recording(c: &mut Criterion) {
         b.iter(|| {
             let mut rng = SplitMix64::new(3);
             let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
-            let mut rec = EnvRecorder::new(file, "bench", &env, 1).unwrap();
+            let mut rec = EnvRecorder::new(file, "bench", 1);
             let ret = episode(&mut env, &mut rng, |e| rec.observe(e).unwrap());
             rec.finish().unwrap();
             black_box(ret)

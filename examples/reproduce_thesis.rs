@@ -323,17 +323,9 @@ fn record_and_animate(checkpoint: &std::path::Path, dir: &std::path::Path) -> Re
     let (ppo, cfg) = softrod::rl::load_policy(checkpoint, &[]).map_err(|e| e.to_string())?;
     let path = dir.join("episode.rec.jsonl");
     let file = std::io::BufWriter::new(std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?);
-    let mut rec: Option<EnvRecorder<_>> = None;
-    let mut file = Some(file);
-    softrod::rl::train::evaluate_observed(&ppo, &cfg, 0, &mut |env| {
-        if rec.is_none() {
-            let f = file.take().expect("taken once");
-            rec = Some(EnvRecorder::new(f, "eval", env, 1).map_err(|e| softrod::Error::Io { path: "episode.rec.jsonl".into(), message: e.to_string() })?);
-        }
-        rec.as_mut().expect("created above").observe(env)
-    })
-    .map_err(|e| e.to_string())?;
-    rec.expect("the episode was observed").finish().map_err(|e| e.to_string())?;
+    let mut rec = EnvRecorder::new(file, "eval", 1);
+    softrod::rl::train::evaluate_observed(&ppo, &cfg, 0, &mut |env| rec.observe(env)).map_err(|e| e.to_string())?;
+    rec.finish().map_err(|e| e.to_string())?;
     let r = Recording::read(&path.to_string_lossy()).map_err(|e| e.to_string())?;
     let opts = AnimateOptions { width: 720, ..Default::default() };
     animate_gif(&r, &dir.join("animation.gif"), &opts).map_err(|e| e.to_string())?;

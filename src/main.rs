@@ -171,35 +171,28 @@ impl RecordArgs {
             return Err(softrod::ConfigError::new("--record-every", 0, "an integer >= 1 (control steps)").to_string());
         }
         let file = std::fs::File::create(path).map_err(|e| format!("--record {path}: {e}"))?;
-        Ok(Some(EnvRecording { path: path.clone(), file: Some(std::io::BufWriter::new(file)), rec: None, every: self.record_every, source }))
+        Ok(Some(EnvRecording { path: path.clone(), rec: softrod::recording::EnvRecorder::new(std::io::BufWriter::new(file), source, self.record_every) }))
     }
 }
 
 /// A recording being written from an env.
 struct EnvRecording {
     path: String,
-    file: Option<std::io::BufWriter<std::fs::File>>,
-    rec: Option<softrod::recording::EnvRecorder<std::io::BufWriter<std::fs::File>>>,
-    every: u64,
-    source: &'static str,
+    rec: softrod::recording::EnvRecorder<std::io::BufWriter<std::fs::File>>,
 }
 
 impl EnvRecording {
     fn observe(&mut self, env: &softrod::Env) -> Result<(), Error> {
-        let io = |p: &str, e: std::io::Error| Error::Io { path: p.into(), message: e.to_string() };
-        if self.rec.is_none() {
-            let file = self.file.take().expect("the file is taken once");
-            self.rec = Some(softrod::recording::EnvRecorder::new(file, self.source, env, self.every).map_err(|e| io(&self.path, e))?);
-        }
-        self.rec.as_mut().expect("created above").observe(env)
+        self.rec.observe(env).map_err(|e| match e {
+            Error::Io { message, .. } => Error::Io { path: self.path.clone(), message },
+            other => other,
+        })
     }
 
     fn finish(self) -> Result<(), String> {
-        if let Some(r) = self.rec {
-            let frames = r.frames();
-            r.finish().map_err(|e| format!("{}: {e}", self.path))?;
-            eprintln!("recorded {frames} frames to {} (softrod animate / softrod view)", self.path);
-        }
+        let frames = self.rec.frames();
+        self.rec.finish().map_err(|e| format!("{}: {e}", self.path))?;
+        eprintln!("recorded {frames} frames to {} (softrod animate / softrod view)", self.path);
         Ok(())
     }
 }

@@ -241,28 +241,43 @@ impl Recording {
 }
 
 /// Records an [`Env`](crate::env::Env) episode every `every` control steps (and its last step):
-/// call [`EnvRecorder::observe`] after the reset and after every step.
+/// call [`EnvRecorder::observe`] after the reset and after every step. The header is written at
+/// the first observation, when the env (and so the rod) is known: a caller whose env is built
+/// inside a loop it does not own (`rl::train::evaluate_observed`) needs no env to make one.
 pub struct EnvRecorder<W: Write> {
-    writer: Writer<W>,
+    /// The output until the first observation writes the header.
+    out: Option<W>,
+    writer: Option<Writer<W>>,
+    source: String,
     every: u64,
     /// The last observed state is staged but not yet written (it is written by `finish`, so a
     /// rollout that stops before the episode ends still has its last step).
     pending: bool,
 }
 
+fn io_error(e: std::io::Error) -> Error {
+    Error::Io { path: "recording".into(), message: e.to_string() }
+}
+
 impl<W: Write> EnvRecorder<W> {
-    /// Writes the header for `env`'s simulation, written by `source`.
-    pub fn new(out: W, source: &str, env: &crate::env::Env, every_control_steps: u64) -> std::io::Result<Self> {
-        let every = every_control_steps.max(1);
-        let sim = env.simulation();
-        let writer = Writer::new(out, &Header::new(source, sim, every * sim.steps_per_control))?;
-        Ok(Self { writer, every, pending: false })
+    /// A recording written by `source` to `out`, a frame every `every_control_steps`.
+    pub fn new(out: W, source: &str, every_control_steps: u64) -> Self {
+        Self { out: Some(out), writer: None, source: source.into(), every: every_control_steps.max(1), pending: false }
     }
 
     /// Writes a frame when the episode step is a multiple of the interval or the episode ended;
     /// otherwise keeps it for [`Self::finish`] (the last step is always recorded).
     pub fn observe(&mut self, env: &crate::env::Env) -> Result<(), Error> {
-        self.writer.stage(env.simulation(), Some(env.target()));
+        let sim = env.simulation();
+        let writer = match &mut self.writer {
+            Some(w) => w,
+            None => {
+                let out = self.out.take().expect("the output waits for the first observation");
+                let header = Header::new(&self.source, sim, self.every * sim.steps_per_control);
+                self.writer.insert(Writer::new(out, &header).map_err(io_error)?)
+            }
+        };
+        writer.stage(sim, Some(env.target()));
         self.pending = true;
         if env.episode_step() % self.every == 0 || env.needs_reset() {
             self.flush_pending()?;
@@ -272,20 +287,27 @@ impl<W: Write> EnvRecorder<W> {
 
     fn flush_pending(&mut self) -> Result<(), Error> {
         if std::mem::take(&mut self.pending) {
-            self.writer.write_staged().map_err(|e| Error::Io { path: "recording".into(), message: e.to_string() })?;
+            if let Some(w) = &mut self.writer {
+                w.write_staged().map_err(io_error)?;
+            }
         }
         Ok(())
     }
 
     /// Frames the recording holds once finished: those written and the pending last step.
     pub fn frames(&self) -> usize {
-        self.writer.frames() + usize::from(self.pending)
+        self.writer.as_ref().map_or(0, Writer::frames) + usize::from(self.pending)
     }
 
-    /// Writes the last observed step if it is not written yet, flushes, and returns the output.
+    /// Writes the last observed step if it is not written yet, flushes, and returns the output
+    /// (untouched when nothing was observed).
     pub fn finish(mut self) -> Result<W, Error> {
         self.flush_pending()?;
-        self.writer.finish().map_err(|e| Error::Io { path: "recording".into(), message: e.to_string() })
+        match (self.writer, self.out) {
+            (Some(w), _) => w.finish().map_err(io_error),
+            (None, Some(out)) => Ok(out),
+            (None, None) => unreachable!("the output is either waiting or in the writer"),
+        }
     }
 }
 
