@@ -1,7 +1,10 @@
-# One policy for every target: goal-conditioned reaching (docs/training.md, "Goal-conditioned").
-# Targets are drawn from reachable tips (lattice ramps, forces up to 0.2 N), never one of the
-# held-out set's lattice classes; the policy also sees its forces, the time and the error vector.
-# Training: a DAgger warm start from the lattice expert, then PPO from that policy.
+# One policy for every target: goal-conditioned reaching and tracking (docs/training.md,
+# "Goal-conditioned"). Targets are drawn from reachable tips (lattice ramps, forces up to 0.2 N),
+# never one of the held-out set's lattice classes; 4 of the 8 envs draw moving targets instead.
+# The policy sees its forces, the time, the error vector and the goal encoding (the force steps
+# the lattice-table inverse model asks for). Training: hindsight demonstrations, then DAgger
+# rounds against the lattice expert (the encoder's lattice vector on moving targets); no PPO
+# (PPO fine-tuning from this policy made it worse: docs/training.md).
 env:
   target:
     mode: sampled
@@ -11,6 +14,7 @@ env:
     forces: true
     time: true
     error: true                    # target - tip
+    goal_lattice: true             # (0.01 N k - F) / F_max, k from the goal encoder
 ppo:
   normalize_observations: true
   policy_net: [128, 128]
@@ -20,14 +24,15 @@ ppo:
   ent_coef: 0.0
   n_steps: 60
   batch_size: 240
-  total_timesteps: 120000
+  total_timesteps: 0               # no PPO updates: the imitation policy is the final one
 train:
   n_envs: 8
+  moving_envs: 4                   # envs 0-3 follow moving targets (env.target.path_*)
   checkpoint_every: 0
   imitation:
-    demonstrations: 6000           # hindsight ramp plans (one episode each)
+    demonstrations: 2000           # hindsight ramp plans (one episode each)
     demo_epochs: 10
-    rounds: 40                     # DAgger rounds on pool targets, the expert mixed in with p = beta^round
+    rounds: 6                      # DAgger rounds, the expert mixed in with p = beta^round
     episodes_per_round: 256
     epochs: 4
     beta: 0.5

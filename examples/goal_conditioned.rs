@@ -4,12 +4,16 @@
 //!
 //!     cargo run --release --example goal_conditioned -- --checkpoint RUN/final.ckpt [--label TEXT]
 //!     cargo run --release --example goal_conditioned -- --write-paths      (regenerates the paths file)
+//!     cargo run --release --example goal_conditioned -- --write-table      (regenerates data/lattice_tips.csv)
 //!
-//! The baselines (src/control): the probe + Broyden Jacobian, the settled-secant Jacobian and the
-//! local-linear inverse model with settled-miss refinement (1200 training samples, disjoint from
-//! the held-out classes), all re-aiming at the current target every control step when it moves.
+//! The baselines (src/control): the goal encoder played directly (the lattice table's inverse
+//! model that the policy observes, with no network), the probe + Broyden Jacobian, the
+//! settled-secant Jacobian and the local-linear inverse model with settled-miss refinement (1200
+//! training samples, disjoint from the held-out classes), all re-aiming at the current target
+//! every control step when it moves.
 //! Every controller sees the same targets and paths and the thesis model (no gravity).
 
+use softrod::control::encoder::EncoderController;
 use softrod::control::goal::{self, Controller, Track};
 use softrod::control::heldout;
 use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, LocalLinear, RefineController};
@@ -31,6 +35,15 @@ fn main() {
         for (p, path) in paths.iter().enumerate() {
             println!("path {p}: {} waypoints, {:.1} s at {} m/s", path.waypoints().len(), path.duration(), thesis.env.target.path_speed);
         }
+        return;
+    }
+    if args.iter().any(|a| a == "--write-table") {
+        let held = heldout::load_default().expect("held-out targets");
+        let held_k: Vec<_> = held.iter().map(|t| t.k).collect();
+        let t0 = Instant::now();
+        let rows = softrod::control::table::generate(&thesis, heldout::HELDOUT_MAX_RAMP, &held_k).expect("lattice table");
+        std::fs::write(softrod::control::table::default_path(), heldout::to_csv(&rows)).expect("writing data/lattice_tips.csv");
+        println!("{} classes in {:.1} s", rows.len(), t0.elapsed().as_secs_f64());
         return;
     }
     let checkpoint = arg("--checkpoint").expect("--checkpoint RUN/final.ckpt");
@@ -55,8 +68,11 @@ fn main() {
     let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Policy>;
     let newton = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Policy>;
     let inverse = || Box::new(RefineController::new(&model, true)) as Box<dyn Policy + '_>;
+    let encoder = softrod::env::goal_encoder::GoalEncoder::shared().expect("goal encoder");
+    let encoded = || Box::new(EncoderController::new(encoder)) as Box<dyn Policy + '_>;
     let rows: Vec<(String, Controller, &Config)> = vec![
         (label.clone(), Controller::Ppo(&ppo), &cfg),
+        (format!("goal encoder alone (lattice table, {} classes; no network)", encoder.len()), Controller::Baseline(&encoded), &base),
         ("Jacobian (probe + Broyden)".into(), Controller::Baseline(&jac), &base),
         ("Jacobian (settled secants + Levenberg)".into(), Controller::Baseline(&newton), &base),
         ("inverse model (local-linear, 1200 samples) + settled-miss refinement".into(), Controller::Baseline(&inverse), &base),
@@ -120,5 +136,12 @@ fn main() {
     writeln!(md, "![path 0](goal_tracking_path0.png) ![path 0 error](goal_tracking_error_path0.png)").unwrap();
     writeln!(md, "\nHow the policy was trained, the expert's floor (0.14 mm median on pool targets) and what this table says: [docs/training.md](../docs/training.md#goal-conditioned-reaching-and-tracking).").unwrap();
     std::fs::write(&out_md, &md).expect("writing the table");
+    // The same table and figures in REPORT.md, next to it (replaced in place).
+    let report = std::path::Path::new(&out_md).with_file_name("REPORT.md");
+    if let Ok(old) = std::fs::read_to_string(&report) {
+        let new = softrod::report::sections::splice(&old, softrod::report::sections::GOAL_HEADING, &softrod::report::sections::goal_section(&md));
+        std::fs::write(&report, new).expect("updating REPORT.md");
+        eprintln!("updated the goal-conditioned section of {}", report.display());
+    }
     println!("{md}");
 }

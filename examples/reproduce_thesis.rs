@@ -569,6 +569,10 @@ fn main() {
     }
     md.push_str(&controllers_md);
     md.push_str(BEYOND_THE_THESIS);
+    // The goal-conditioned table and figures, when their report exists (its own command).
+    if let Ok(goal) = std::fs::read_to_string(format!("{}/goal_conditioned.md", o.out)) {
+        md = softrod::report::sections::splice(&md, softrod::report::sections::GOAL_HEADING, &softrod::report::sections::goal_section(&goal));
+    }
     let path = format!("{}/REPORT.md", o.out);
     std::fs::write(&path, &md).expect("write the report");
     println!("{md}");

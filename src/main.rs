@@ -242,15 +242,20 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
         );
         return Ok(code);
     }
-    println!(
-        "{} episodes, {} steps in {:.0} s; mean return (last 100) {:.4}; latest tip error {:.3} mm; final checkpoint {}",
-        summary.episodes,
-        summary.timesteps,
-        summary.wall_time.as_secs_f64(),
-        summary.mean_return,
-        summary.last_tip_error * 1e3,
-        summary.final_checkpoint.display()
-    );
+    if summary.episodes == 0 {
+        // ppo.total_timesteps: 0 (the imitation policy is the final one): no PPO statistics.
+        println!("no PPO episodes (ppo.total_timesteps = 0) in {:.0} s; final checkpoint {}", summary.wall_time.as_secs_f64(), summary.final_checkpoint.display());
+    } else {
+        println!(
+            "{} episodes, {} steps in {:.0} s; mean return (last 100) {:.4}; latest tip error {:.3} mm; final checkpoint {}",
+            summary.episodes,
+            summary.timesteps,
+            summary.wall_time.as_secs_f64(),
+            summary.mean_return,
+            summary.last_tip_error * 1e3,
+            summary.final_checkpoint.display()
+        );
+    }
     if let Some(b) = &summary.best {
         println!(
             "best snapshot (selected on the evaluation episode, which is the test episode for a fixed target): update {}, episode {}, final tip error {:.4} mm, return {:.4}; {}",

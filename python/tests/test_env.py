@@ -38,6 +38,19 @@ def test_spaces_follow_the_config():
     assert softrod.ThesisEnv(env__observation__time=True).observation_space.shape == (41,)
 
 
+def test_goal_encoding_is_observed_and_checked():
+    """The goal encoding (4 values) asks, at reset, for the forces of the encoder's lattice vector."""
+    env = softrod.ThesisEnv(config=str(_repo() / "configs" / "goal_reaching.yaml"))
+    assert env.observation_space.shape == (52,)
+    check_env(env)
+    obs, info = env.reset(seed=0)
+    goal = obs[48:52]
+    assert np.all(goal >= 0.0) and np.all(goal <= 1.0), "from rest every step left is an increase"
+    assert np.allclose(goal * 0.6 / 0.01, np.round(goal * 0.6 / 0.01)), "whole lattice steps of 0.01 N"
+    with pytest.raises(ValueError, match="goal_lattice"):
+        softrod.ThesisEnv(env__observation__goal_lattice=True, actuation__layout="three_chamber")
+
+
 def _repo():
     import pathlib
 

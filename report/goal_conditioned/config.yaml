@@ -53,6 +53,7 @@ env:
     forces: true
     time: true
     error: true
+    goal_lattice: true
 ppo:
   n_steps: 60
   batch_size: 240
@@ -76,7 +77,7 @@ ppo:
   - 128
   - 128
   log_std_init: 0.0
-  total_timesteps: 120000
+  total_timesteps: 0
   seed: 0
   normalize_observations: true
   clip_observations: 10.0
@@ -86,12 +87,13 @@ train:
   checkpoint_every: 0
   eval_every: 0
   imitation:
-    rounds: 40
+    rounds: 6
     episodes_per_round: 256
     epochs: 4
     batch_size: 256
     learning_rate: 0.001
     vf_coef: 0.5
     beta: 0.5
-    demonstrations: 6000
+    demonstrations: 2000
     demo_epochs: 10
+  moving_envs: 4

@@ -201,7 +201,19 @@ impl Config {
         }
         // One actuation validation: the one `Actuation::new` does (layout, rate, clamp).
         let a = &self.actuation;
-        crate::actuation::Actuation::new(&a.layout()?, a.rate_per_step, a.max_force)?;
+        let layout = a.layout()?;
+        crate::actuation::Actuation::new(&layout, a.rate_per_step, a.max_force)?;
+        if self.env.observation.goal_lattice {
+            // The encoder's table is the thesis actuators' 0.01 N lattice.
+            let step = a.rate_per_step * s as f64;
+            if layout.angles_deg.len() != 4 || (step - crate::env::lattice::STEP_N).abs() > 1e-12 {
+                return Err(ConfigError::new(
+                    "env.observation.goal_lattice",
+                    format!("true with {} actuators and a {step} N lattice step", layout.angles_deg.len()),
+                    "the thesis' 4 actuators and rate_per_step x steps_per_control = 0.01 N",
+                ));
+            }
+        }
         if let Some(g) = self.forcing.gravity {
             crate::forcing::Gravity::new(g)?;
         }

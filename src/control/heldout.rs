@@ -18,14 +18,9 @@ use std::path::{Path, PathBuf};
 
 pub use crate::env::target::{heldout_ramps, HELDOUT_COUNT, HELDOUT_MAX_RAMP, HELDOUT_SEED};
 pub const HELDOUT_FILE: &str = "data/heldout_targets.csv";
-const HEADER: &str = "x,y,z,k1,k2,k3,k4";
 
 /// A reachable target and the lattice vector that reaches it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Target {
-    pub tip: V3,
-    pub k: Ramps,
-}
+pub use crate::env::lattice::LatticeTip as Target;
 
 /// The path of the held-out file in this repository.
 pub fn default_path() -> PathBuf {
@@ -55,37 +50,11 @@ pub fn generate(cfg: &Config) -> Result<Vec<Target>, ControlError> {
 }
 
 pub fn to_csv(targets: &[Target]) -> String {
-    let mut s = String::from(HEADER);
-    s.push('\n');
-    for t in targets {
-        s.push_str(&format!("{:.10},{:.10},{:.10},{},{},{},{}\n", t.tip[0], t.tip[1], t.tip[2], t.k[0], t.k[1], t.k[2], t.k[3]));
-    }
-    s
+    crate::env::lattice::to_csv(targets)
 }
 
 pub fn parse_csv(text: &str) -> Result<Vec<Target>, ControlError> {
-    let mut lines = text.lines();
-    if lines.next().map(str::trim) != Some(HEADER) {
-        return Err(ControlError::Input(format!("held-out CSV must start with the header {HEADER}")));
-    }
-    let mut out = Vec::new();
-    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let bad = |what: &str| ControlError::Input(format!("held-out CSV line {}: {what}", n + 2));
-        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cols.len() != 7 {
-            return Err(bad("expected 7 columns"));
-        }
-        let mut tip = [0.0; 3];
-        for (v, c) in tip.iter_mut().zip(&cols[..3]) {
-            *v = c.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| bad("bad coordinate"))?;
-        }
-        let mut k = [0u32; 4];
-        for (v, c) in k.iter_mut().zip(&cols[3..]) {
-            *v = c.parse().map_err(|_| bad("bad ramp length"))?;
-        }
-        out.push(Target { tip, k });
-    }
-    Ok(out)
+    crate::env::lattice::parse_csv(text).map_err(|e| ControlError::Input(format!("held-out {e}")))
 }
 
 pub fn load(path: &Path) -> Result<Vec<Target>, ControlError> {

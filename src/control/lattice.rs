@@ -2,10 +2,8 @@
 //! from rest, and the canonical form of a lattice vector under the 4 -> 3 force map).
 
 use super::plan::{Action, Plan};
-pub use crate::env::lattice::{canonical, canonical_coords, from_coords, Ramps, K_MAX};
+pub use crate::env::lattice::{canonical, canonical_coords, from_coords, Ramps, K_MAX, STEP_N};
 
-/// Force per lattice step (N): 1e-5 N per simulation step x 1000 steps.
-pub const STEP_N: f64 = 0.01;
 
 /// Each actuator raised for its first k_i control steps, then held, over `steps` steps (the
 /// protocol of the env's sampled targets).

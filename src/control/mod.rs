@@ -7,6 +7,7 @@
 //! Every search and data set is seeded and evaluated in parallel with results collected by
 //! index, so the numbers do not depend on the thread count.
 
+pub mod encoder;
 pub mod error;
 pub mod goal;
 pub mod heldout;
@@ -19,6 +20,7 @@ pub mod optimum;
 pub mod plan;
 pub mod report;
 pub mod stats;
+pub mod table;
 
 pub use error::ControlError;
 pub use plan::{evaluate_plan, run_policy, Action, Outcome, Plan, Policy};

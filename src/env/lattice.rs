@@ -8,6 +8,11 @@
 //! (sum = |dx| + |dy| + 2c); its canonical representative puts ceil(c/2) on the x pair and
 //! floor(c/2) on the y pair. Two vectors of one class give the same settled tip.
 
+use crate::vec3::V3;
+
+/// Force per lattice step (N): 1e-5 N per simulation step x 1000 steps.
+pub const STEP_N: f64 = 0.01;
+
 /// Highest lattice index (0.6 N).
 pub const K_MAX: i64 = 60;
 
@@ -57,6 +62,54 @@ pub fn balanced(k: &Ramps) -> Ramps {
     let cy = c - cx;
     let clamp = |v: i64| v.clamp(0, K_MAX) as u32;
     [clamp(cy + (-dy).max(0)), clamp(cy + dy.max(0)), clamp(cx + dx.max(0)), clamp(cx + (-dx).max(0))]
+}
+
+/// A lattice vector and the tip its ramp plan reaches at the end of the episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LatticeTip {
+    /// The tip (m).
+    pub tip: V3,
+    /// The ramp lengths (control steps).
+    pub k: Ramps,
+}
+
+/// Header of a lattice-tip CSV (m and control steps).
+pub const CSV_HEADER: &str = "x,y,z,k1,k2,k3,k4";
+
+/// The CSV of lattice tips: the header, then one row per tip with 10 decimals (0.1 nm).
+pub fn to_csv(rows: &[LatticeTip]) -> String {
+    let mut s = String::from(CSV_HEADER);
+    s.push('\n');
+    for t in rows {
+        s.push_str(&format!("{:.10},{:.10},{:.10},{},{},{},{}\n", t.tip[0], t.tip[1], t.tip[2], t.k[0], t.k[1], t.k[2], t.k[3]));
+    }
+    s
+}
+
+/// Parses [`to_csv`]'s format; the error names the line.
+pub fn parse_csv(text: &str) -> Result<Vec<LatticeTip>, String> {
+    let mut lines = text.lines();
+    if lines.next().map(str::trim) != Some(CSV_HEADER) {
+        return Err(format!("the CSV must start with the header {CSV_HEADER}"));
+    }
+    let mut out = Vec::new();
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let bad = |what: &str| format!("CSV line {}: {what}", n + 2);
+        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cols.len() != 7 {
+            return Err(bad("expected 7 columns"));
+        }
+        let mut tip = [0.0; 3];
+        for (v, c) in tip.iter_mut().zip(&cols[..3]) {
+            *v = c.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| bad("bad coordinate"))?;
+        }
+        let mut k = [0u32; 4];
+        for (v, c) in k.iter_mut().zip(&cols[3..]) {
+            *v = c.parse().ok().filter(|&x| i64::from(x) <= K_MAX).ok_or_else(|| bad("bad ramp length (0..=60)"))?;
+        }
+        out.push(LatticeTip { tip, k });
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -29,6 +29,7 @@
 
 pub use crate::config::env as config;
 pub mod error;
+pub mod goal_encoder;
 pub mod info;
 pub mod lattice;
 pub mod observation;
@@ -68,6 +69,8 @@ pub struct Env {
     max_episode_steps: u64,
     nodes: [usize; OBS_NODES],
     extras: observation::Extras,
+    /// The goal encoder (`env.observation.goal_lattice`) and its encoding of the current target.
+    goal: Option<GoalEncoding>,
     targets: TargetSource,
     rng: SplitMix64,
     action_space: MultiDiscrete,
@@ -88,6 +91,15 @@ pub struct Env {
     needs_reset: bool,
     // --- domain randomisation (absent: the nominal model, no noise, no draws) ---
     randomization: Option<Randomized>,
+}
+
+/// The goal encoder and the forces it asks for at the target it last encoded (re-encoded when
+/// the target moves).
+#[derive(Clone, Copy, Debug)]
+struct GoalEncoding {
+    encoder: &'static goal_encoder::GoalEncoder,
+    target: V3,
+    forces: [f64; MAX_ACTUATORS],
 }
 
 /// What an environment with a `domain_randomization` section keeps: the nominal config, the
@@ -117,13 +129,26 @@ impl Env {
         };
         let count = initial.actuation.count();
         let o = &e.observation;
-        let extras = observation::Extras { forces: if o.forces { count } else { 0 }, time: o.time, error: o.error };
+        let goal = match o.goal_lattice {
+            false => None,
+            true => {
+                let encoder = goal_encoder::GoalEncoder::shared().map_err(|e| ConfigError::new("env.observation.goal_lattice", true, e))?;
+                Some(GoalEncoding { encoder, target: [f64::NAN; 3], forces: [0.0; MAX_ACTUATORS] })
+            }
+        };
+        let extras = observation::Extras {
+            forces: if o.forces { count } else { 0 },
+            time: o.time,
+            error: o.error,
+            goal: if o.goal_lattice { count } else { 0 },
+        };
         Ok(Self {
             sim: initial.clone(),
             reward,
             max_episode_steps: e.max_episode_steps,
             nodes: node_indices(initial.rod.n),
             extras,
+            goal,
             targets,
             rng: SplitMix64::new(0),
             action_space: MultiDiscrete::thesis(count),
@@ -170,6 +195,25 @@ impl Env {
         self.extras.error.then(|| self.extras.error_offset())
     }
 
+    /// Offset of the goal encoding in the observation (when observed).
+    pub fn goal_offset(&self) -> Option<usize> {
+        (self.extras.goal > 0).then(|| self.extras.goal_offset())
+    }
+
+    /// The goal encoding a target and the actuator `forces` (N) give (when observed):
+    /// (0.01 N k_i - F_i) / F_max per actuator, k = the encoder's lattice vector for `target`.
+    /// What [`Env::reset`] and [`Env::step`] write at [`Env::goal_offset`]; demonstrations that
+    /// relabel their target rewrite it with this.
+    pub fn goal_encoding(&self, target: V3, forces: &[f64]) -> Option<[f64; MAX_ACTUATORS]> {
+        let g = self.goal.as_ref()?;
+        let k = g.encoder.ramps(target);
+        let max = self.sim.actuation.max_force;
+        Some(std::array::from_fn(|i| match (k.get(i), forces.get(i)) {
+            (Some(&k), Some(&f)) if i < self.extras.goal => (lattice::STEP_N * f64::from(k) - f) / max,
+            _ => 0.0,
+        }))
+    }
+
     /// The pool point of the current episode's target (sampled targets).
     pub fn pool_index(&self) -> Option<usize> {
         self.pool_index
@@ -185,12 +229,16 @@ impl Env {
     /// The action of the lattice expert of a sampled target: per actuator, toward the force
     /// 0.01 k_j N of the balanced representative of the target's lattice vector (increase or decrease when at least
     /// half a step away, else keep). It reaches the target open loop: the demonstrations of
-    /// the imitation warm start. None for other targets or actuator counts.
+    /// the imitation warm start. Any other target (a moving one, a fixed one) has no known
+    /// lattice vector: with the goal encoding observed, the expert moves toward the encoder's
+    /// lattice vector of the current target instead; without it, None. None for actuator counts
+    /// other than 4.
     pub fn expert_action(&self) -> Option<[u8; MAX_ACTUATORS]> {
-        let (TargetSource::Sampled(pool), Some(i)) = (&self.targets, self.pool_index) else {
-            return None;
+        let k = match (&self.targets, self.pool_index, &self.goal) {
+            (TargetSource::Sampled(pool), Some(i), _) => pool.expert_ramps(i)?,
+            (_, _, Some(g)) if self.extras.goal == 4 => g.encoder.ramps(self.target),
+            _ => return None,
         };
-        let k = pool.expert_ramps(i)?;
         let a = &self.sim.actuation;
         let step = a.rate * self.sim.steps_per_control as f64;
         let mut out = [0u8; MAX_ACTUATORS];
@@ -279,7 +327,16 @@ impl Env {
         let a = &self.sim.actuation;
         let progress = self.episode_step as f64 / self.max_episode_steps as f64;
         let error = sub(self.target, self.sim.tip());
-        observation::observe_extras(self.extras, a.forces(), a.max_force, progress, error, &mut self.obs);
+        let mut goal_forces = [0.0; MAX_ACTUATORS];
+        if let Some(g) = &mut self.goal {
+            if g.target != self.target {
+                let k = g.encoder.ramps(self.target);
+                g.target = self.target;
+                g.forces = std::array::from_fn(|i| if i < k.len() { lattice::STEP_N * f64::from(k[i]) } else { 0.0 });
+            }
+            goal_forces = g.forces;
+        }
+        observation::observe_extras(self.extras, a.forces(), a.max_force, progress, error, &goal_forces, &mut self.obs);
         if let Some(r) = &mut self.randomization {
             let sigma = r.section.observation_noise;
             if sigma > 0.0 {

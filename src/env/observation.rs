@@ -14,6 +14,7 @@
 //! | 40..40+m     | `forces: true`: the actuator forces F_i / F_max, in [0, 1] (m actuators) |
 //! | next         | `time: true`: the episode's progress k / K (control step k of K), in [0, 1] |
 //! | next 3       | `error: true`: the tip error vector target - tip (m)    |
+//! | next m       | `goal_lattice: true`: (0.01 N k_i - F_i) / F_max, k the lattice vector the goal encoder predicts reaches the target ([`super::goal_encoder`]) |
 //!
 //! Why the extras: the node positions of a rod still swinging toward its rest shape do not tell
 //! which force level drives it, and the time limit is not in the thesis observation (Pardo et al.
@@ -32,8 +33,9 @@ use std::ops::{Deref, DerefMut};
 pub const OBS_NODES: usize = 11;
 /// The thesis observation's length: 11 x 3 positions + 3 target + 1 speed + 3 direction.
 pub const OBS_DIM: usize = 3 * OBS_NODES + 3 + 1 + 3;
-/// Longest observation: the thesis' 40, a force per actuator, the time and the error vector.
-pub const OBS_MAX: usize = OBS_DIM + MAX_ACTUATORS + 1 + 3;
+/// Longest observation: the thesis' 40, a force per actuator, the time, the error vector and the
+/// goal encoding.
+pub const OBS_MAX: usize = OBS_DIM + MAX_ACTUATORS + 1 + 3 + MAX_ACTUATORS;
 /// Offset of the target in the observation.
 pub const OBS_TARGET: usize = 3 * OBS_NODES;
 /// Offset of the tip speed.
@@ -85,16 +87,23 @@ pub(crate) struct Extras {
     pub forces: usize,
     pub time: bool,
     pub error: bool,
+    /// Actuators with a goal-encoding value (0: none).
+    pub goal: usize,
 }
 
 impl Extras {
     pub fn len(&self) -> usize {
-        OBS_DIM + self.forces + self.time as usize + 3 * self.error as usize
+        OBS_DIM + self.forces + self.time as usize + 3 * self.error as usize + self.goal
     }
 
     /// Offset of the error vector (when observed).
     pub fn error_offset(&self) -> usize {
         OBS_DIM + self.forces + self.time as usize
+    }
+
+    /// Offset of the goal encoding (when observed).
+    pub fn goal_offset(&self) -> usize {
+        self.error_offset() + 3 * self.error as usize
     }
 }
 
@@ -129,10 +138,10 @@ pub fn observe(rod: &Rod, nodes: &[usize; OBS_NODES], target: V3, out: &mut Obse
     out[OBS_DIRECTION..OBS_DIM].copy_from_slice(&dir);
 }
 
-/// Writes the extras after the thesis' 40 values: forces / `max_force`, `progress`, then
-/// `target - tip`.
+/// Writes the extras after the thesis' 40 values: forces / `max_force`, `progress`,
+/// `target - tip`, then (`goal_forces` - forces) / `max_force`.
 #[inline]
-pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, progress: f64, error: V3, out: &mut Observation) {
+pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, progress: f64, error: V3, goal_forces: &[f64], out: &mut Observation) {
     let mut k = OBS_DIM;
     for &f in &forces[..extras.forces] {
         out[k] = f / max_force;
@@ -144,6 +153,11 @@ pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, pro
     }
     if extras.error {
         out[k..k + 3].copy_from_slice(&error);
+        k += 3;
+    }
+    for (g, f) in goal_forces[..extras.goal].iter().zip(forces) {
+        out[k] = (g - f) / max_force;
+        k += 1;
     }
 }
 

@@ -121,7 +121,8 @@ impl BoxSpace {
         Self::with_extras(base, radius, Extras::default())
     }
 
-    /// The thesis bounds, then [0, 1] for forces / F_max and progress, +-2 radius for the error.
+    /// The thesis bounds, then [0, 1] for forces / F_max and progress, +-2 radius for the error,
+    /// [-1, 1] for the goal encoding.
     pub(crate) fn with_extras(base: V3, radius: f64, extras: Extras) -> Self {
         let mut low = Observation::zeros(extras.len());
         let mut high = Observation::zeros(extras.len());
@@ -137,6 +138,11 @@ impl BoxSpace {
         }
         for h in &mut high[OBS_DIM..extras.error_offset()] {
             *h = 1.0;
+        }
+        let g = extras.goal_offset();
+        for k in g..g + extras.goal {
+            low[k] = -1.0;
+            high[k] = 1.0;
         }
         if extras.error {
             // Tip and target both lie within `radius` of the base.

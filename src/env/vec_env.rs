@@ -111,6 +111,11 @@ impl VecEnv {
         &self.envs
     }
 
+    /// The environments, to change one's target source (the next reset uses it).
+    pub(crate) fn envs_mut(&mut self) -> &mut [Env] {
+        &mut self.envs
+    }
+
     /// Resets every env in parallel; env i with seed `seed + i` (or continuing its generator).
     pub fn reset(&mut self, seed: Option<u64>) -> (Vec<Observation>, Vec<Info>) {
         let out: Vec<(Observation, Info)> = self

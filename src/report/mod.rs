@@ -7,6 +7,7 @@
 //! embedded by the `dejavu` crate, registered with plotters on first use.
 
 pub mod plot;
+pub mod sections;
 pub mod table;
 
 pub use plot::{Figure, Mark, Scale, Series};

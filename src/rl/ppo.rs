@@ -57,7 +57,8 @@ pub struct PpoConfig {
     pub value_net: Vec<usize>,
     /// Initial log standard deviation of a Box policy.
     pub log_std_init: f64,
-    /// Environment steps of the whole run (sum over envs), as `learn(total_timesteps)`.
+    /// Environment steps of the whole run (sum over envs), as `learn(total_timesteps)`; 0 makes
+    /// no update (after `train.imitation`, the imitation policy is then the final one).
     pub total_timesteps: u64,
     /// Seed of the weights and the sampling.
     pub seed: u64,
@@ -125,7 +126,6 @@ impl PpoConfig {
     /// Every field in its allowed range; sizes bounded so that the buffers and networks they
     /// allocate fit in memory (an error naming the field, never an allocation failure).
     pub fn validate(&self) -> Result<(), RlError> {
-        let pos_int = "an integer >= 1";
         let rollout = format!("an integer in 1..={MAX_ROLLOUT} (the rollout buffer holds n_steps x n_envs samples)");
         if !(1..=MAX_ROLLOUT).contains(&self.n_steps) {
             return Err(RlError::config("n_steps", self.n_steps, &rollout));
@@ -135,9 +135,6 @@ impl PpoConfig {
         }
         if !(1..=MAX_EPOCHS).contains(&self.n_epochs) {
             return Err(RlError::config("n_epochs", self.n_epochs, &format!("an integer in 1..={MAX_EPOCHS}")));
-        }
-        if self.total_timesteps < 1 {
-            return Err(RlError::config("total_timesteps", self.total_timesteps, pos_int));
         }
         let unit = |name: &str, v: f64| {
             if (0.0..=1.0).contains(&v) {

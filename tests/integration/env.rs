@@ -327,6 +327,44 @@ fn spaces_describe_the_thesis_mdp() {
     assert_eq!(three.action_space().nvec, vec![3, 3, 3]);
 }
 
+/// The goal encoding: 4 more values, (0.01 N k_i - F_i) / F_max with k the encoder's lattice
+/// vector; at a table tip k is that row's vector, so following the encoding's sign from rest
+/// plays the row's ramp plan and ends on the target (to the table's rounding).
+#[test]
+fn goal_lattice_encoding_is_the_force_step_left_and_following_it_reaches_a_table_tip() {
+    let table = softrod::control::table::load_default().unwrap();
+    let row = table[12_345];
+    let target = format!("env.target.position=[{}, {}, {}]", row.tip[0], row.tip[1], row.tip[2]);
+    let all = ["env.observation.forces=true", "env.observation.time=true", "env.observation.error=true", "env.observation.goal_lattice=true"];
+    let mut o: Vec<&str> = all.to_vec();
+    o.push(&target);
+    let mut e = Env::new(&config(&o)).unwrap();
+    assert_eq!(e.obs_dim(), 52);
+    assert_eq!(e.goal_offset(), Some(48));
+    let (mut obs, _) = e.reset(Some(0));
+    let max = e.simulation().actuation.max_force;
+    for step in 0..60 {
+        let f = e.simulation().actuation.forces().to_vec();
+        for j in 0..4 {
+            assert_eq!(obs[48 + j], (0.01 * f64::from(row.k[j]) - f[j]) / max, "actuator {j}, step {step}");
+        }
+        assert!(e.observation_space().contains(&obs));
+        let a: Vec<u8> = (0..4).map(|j| if obs[48 + j] * max >= 0.005 { 1 } else if obs[48 + j] * max <= -0.005 { 2 } else { 0 }).collect();
+        let r = e.step(&a).unwrap();
+        obs = r.obs;
+        if step == 59 {
+            assert!(r.truncated);
+            // The table holds tips to 10 decimals: at most sqrt(3) x 0.5e-10 m from the plan's tip.
+            assert!(r.info.tip_error <= 3f64.sqrt() * 0.5e-10, "row {row:?}: {}", r.info.tip_error);
+        }
+    }
+    // Without the flag nothing changes; a layout the table does not describe is refused.
+    assert_eq!(env(&all[..3]).obs_dim(), 48);
+    let err = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["env.observation.goal_lattice=true".into(), "actuation.layout=three_chamber".into()]);
+    let msg = err.unwrap_err().to_string();
+    assert!(msg.contains("env.observation.goal_lattice") && msg.contains("4 actuators"), "{msg}");
+}
+
 fn sampled(extra: &[&str]) -> Config {
     let mut o = vec!["env.target.mode=sampled", "env.target.pool_size=6", "env.max_episode_steps=5", "env.target.max_ramp_steps=3"];
     o.extend_from_slice(extra);

@@ -320,6 +320,7 @@ fn demonstrations(env: &mut VecEnv, spec: &DemoSpec, count: usize, gamma: f64, d
     let n = env.num_envs();
     let steps = env.envs()[0].max_episode_steps() as usize;
     let error_at = env.envs()[0].error_offset();
+    let goal_at = env.envs()[0].goal_offset();
     let reward = env.envs()[0].reward().clone();
     let tip_at = 3 * (OBS_NODES - 1);
     let mut env_steps = 0;
@@ -339,8 +340,10 @@ fn demonstrations(env: &mut VecEnv, spec: &DemoSpec, count: usize, gamma: f64, d
             .collect();
         let (first, _) = env.reset(Some(batch as u64));
         let mut obs: Vec<Vec<f64>> = first.iter().map(|o| o.to_vec()).collect();
-        // Per env: (observation before the step, action, tip and |a_tip| after it).
-        let mut traj: Vec<Vec<(Vec<f64>, [u8; 4], V3, f64)>> = vec![Vec::with_capacity(steps); n];
+        // The forces of each env's current observation (zero at reset).
+        let mut forces: Vec<[f64; 4]> = vec![[0.0; 4]; n];
+        // Per env: (observation before the step and its forces, action, tip and |a_tip| after it).
+        let mut traj: Vec<Vec<(Vec<f64>, [f64; 4], [u8; 4], V3, f64)>> = vec![Vec::with_capacity(steps); n];
         let mut ok = vec![true; n];
         for t in 0..steps {
             for (i, k) in ks.iter().enumerate() {
@@ -352,27 +355,33 @@ fn demonstrations(env: &mut VecEnv, spec: &DemoSpec, count: usize, gamma: f64, d
             env_steps += n as u64;
             for (i, r) in res.iter().enumerate() {
                 let a: [u8; 4] = std::array::from_fn(|j| actions[i * data.act_dim + j]);
-                traj[i].push((std::mem::replace(&mut obs[i], r.obs.to_vec()), a, r.info.tip, r.info.tip_acceleration));
+                let f = std::mem::replace(&mut forces[i], std::array::from_fn(|j| r.info.forces[j]));
+                traj[i].push((std::mem::replace(&mut obs[i], r.obs.to_vec()), f, a, r.info.tip, r.info.tip_acceleration));
                 ok[i] &= !r.terminated;
             }
         }
         for (_, tr) in traj.into_iter().enumerate().filter(|(i, _)| ok[*i]) {
-            let goal = tr.last().map(|s| s.2).unwrap_or([0.0; 3]);
+            let goal = tr.last().map(|s| s.3).unwrap_or([0.0; 3]);
             let d0 = crate::vec3::norm(crate::vec3::sub(goal, [tr[0].0[tip_at], tr[0].0[tip_at + 1], tr[0].0[tip_at + 2]]));
             let mut rewards = Vec::with_capacity(tr.len());
             let mut d_prev = d0;
-            for (_, _, tip, acc) in &tr {
+            for (_, _, _, tip, acc) in &tr {
                 let d = crate::vec3::norm(crate::vec3::sub(goal, *tip));
                 rewards.push(reward.evaluate(d, d_prev, d0, *acc).reward);
                 d_prev = d;
             }
             let rets = returns_to_go(rewards.into_iter(), gamma);
-            for ((mut o, a, _, _), g) in tr.into_iter().zip(rets) {
+            let encoding_of = |f: &[f64; 4]| env.envs()[0].goal_encoding(goal, f);
+            for ((mut o, f, a, _, _), g) in tr.into_iter().zip(rets) {
                 o[OBS_TARGET..OBS_TARGET + 3].copy_from_slice(&goal);
                 if let Some(e) = error_at {
                     for k in 0..3 {
                         o[e + k] = goal[k] - o[tip_at + k];
                     }
+                }
+                if let (Some(at), Some(enc)) = (goal_at, encoding_of(&f)) {
+                    let m = data.act_dim;
+                    o[at..at + m].copy_from_slice(&enc[..m]);
                 }
                 data.obs.extend_from_slice(&o);
                 data.actions.extend(a[..data.act_dim].iter().map(|&x| f64::from(x)));

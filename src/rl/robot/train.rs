@@ -38,6 +38,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The `train:` section.
@@ -55,11 +56,17 @@ pub struct TrainOptions {
     pub eval_every: u64,
     /// Imitation warm start before PPO (goal-conditioned reaching; off by default).
     pub imitation: ImitationOptions,
+    /// Of the `n_envs` training envs, the first this many draw moving targets (the
+    /// `env.target.path_*` settings) instead of the config's sampled targets, in the imitation
+    /// rounds and in PPO: one run learns reaching and tracking. Needs `env.target.mode: sampled`
+    /// and, with imitation rounds, `env.observation.goal_lattice` (the expert on a moving target
+    /// is the goal encoder's lattice vector). 0: off.
+    pub moving_envs: usize,
 }
 
 impl Default for TrainOptions {
     fn default() -> Self {
-        Self { n_envs: 1, checkpoint_every: 100, eval_every: 0, imitation: ImitationOptions::default() }
+        Self { n_envs: 1, checkpoint_every: 100, eval_every: 0, imitation: ImitationOptions::default(), moving_envs: 0 }
     }
 }
 
@@ -188,6 +195,14 @@ impl TrainConfig {
                 "0 unless env.target.mode is sampled with the thesis' 4 actuators (the expert is the pool's lattice vector)",
             ));
         }
+        if train.moving_envs > 0 {
+            if train.moving_envs > train.n_envs || sim.env.target.mode != crate::env::TargetMode::Sampled {
+                return Err(RlError::config("train.moving_envs", train.moving_envs, &format!("an integer in 0..=train.n_envs ({}) with env.target.mode: sampled", train.n_envs)));
+            }
+            if train.imitation.rounds > 0 && !sim.env.observation.goal_lattice {
+                return Err(RlError::config("train.moving_envs", train.moving_envs, "0 with imitation rounds unless env.observation.goal_lattice is true (the moving-target expert)"));
+            }
+        }
         Ok(Self { sim, ppo, train })
     }
 
@@ -228,7 +243,7 @@ pub struct Progress {
 impl Progress {
     /// A one-line progress bar: `[#####.....] 42% | ep 630 | mean return -1.234 | tip 5.60 mm | ETA 1m05s`.
     pub fn line(&self) -> String {
-        let frac = (self.timesteps as f64 / self.total_timesteps as f64).min(1.0);
+        let frac = (self.timesteps as f64 / self.total_timesteps.max(1) as f64).min(1.0);
         let filled = (frac * 20.0).round() as usize;
         let bar: String = "#".repeat(filled) + &".".repeat(20 - filled);
         let secs = self.eta.as_secs();
@@ -390,6 +405,13 @@ fn train_loop(
         .map_err(|e| RlError::io(&out_dir.join("config.yaml"), e))?;
     let env_yaml = cfg.sim.to_yaml();
     let mut env = RobotVecEnv::new(&cfg.sim, cfg.train.n_envs)?;
+    if cfg.train.moving_envs > 0 {
+        let initial = crate::sim::Simulation::new(&cfg.sim)?;
+        let paths = Arc::new(crate::env::Env::path_pool(&cfg.sim, &initial));
+        for e in env.inner.envs_mut().iter_mut().take(cfg.train.moving_envs) {
+            e.set_targets(crate::env::TargetSource::Moving(paths.clone()));
+        }
+    }
     let mut ppo = match resume {
         Some(path) => {
             let mut p = Ppo::load(path)?;
@@ -722,6 +744,20 @@ pub fn evaluate_models(ppo: &Ppo, cfg: &Config, seed: u64, k: usize) -> Result<V
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The goal recipe loads; `train.moving_envs` is refused beyond `n_envs`, and with imitation
+    /// rounds but no goal encoding (no expert on a moving target), naming the field.
+    #[test]
+    fn goal_recipe_loads_and_moving_envs_are_checked() {
+        let text = include_str!("../../../configs/goal_reaching.yaml");
+        let t = TrainConfig::from_yaml(text, "goal_reaching.yaml", &[]).unwrap();
+        assert_eq!((t.train.moving_envs, t.train.n_envs, t.ppo.total_timesteps), (4, 8, 0));
+        assert!(t.sim.env.observation.goal_lattice);
+        for (set, needle) in [("train.moving_envs=9", "train.n_envs (8)"), ("env.observation.goal_lattice=false", "goal_lattice is true")] {
+            let e = TrainConfig::from_yaml(text, "g", &[set.to_string()]).unwrap_err().to_string();
+            assert!(e.contains("train.moving_envs") && e.contains(needle), "{set}: {e}");
+        }
+    }
 
     /// A training file without `rod:` is a recipe over the thesis model; with one it is the whole model.
     #[test]

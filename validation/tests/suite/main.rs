@@ -4,6 +4,7 @@
 
 mod analytical;
 mod energy;
+mod goal_conditioned;
 mod gravity;
 mod invariance;
 mod ppo_learning;

@@ -1,0 +1,36 @@
+//! The goal encoder played directly, with no network: drive each force toward the lattice vector
+//! the encoder ([`crate::env::goal_encoder`]) predicts for the current target, re-encoding when
+//! the target moves. What a policy that only follows its goal-encoding observation would do.
+
+use super::lattice::{action_toward, STEP_N};
+use super::plan::{Action, Policy};
+use crate::env::goal_encoder::GoalEncoder;
+use crate::env::Info;
+use crate::vec3::V3;
+
+/// The encoder's lattice plan as a controller.
+pub struct EncoderController<'a> {
+    encoder: &'a GoalEncoder,
+    target: V3,
+    goal: [f64; 4],
+}
+
+impl<'a> EncoderController<'a> {
+    pub fn new(encoder: &'a GoalEncoder) -> Self {
+        Self { encoder, target: [f64::NAN; 3], goal: [0.0; 4] }
+    }
+}
+
+impl Policy for EncoderController<'_> {
+    fn reset(&mut self, _info: &Info) {
+        self.target = [f64::NAN; 3];
+    }
+
+    fn act(&mut self, info: &Info) -> Action {
+        if info.target != self.target {
+            self.target = info.target;
+            self.goal = self.encoder.ramps(info.target).map(|k| STEP_N * f64::from(k));
+        }
+        action_toward(info.forces(), &self.goal)
+    }
+}

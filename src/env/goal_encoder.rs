@@ -1,0 +1,285 @@
+//! The lattice goal encoding (`env.observation.goal_lattice`): a learned inverse of the ramp
+//! protocol, target -> lattice vector, that turns "where to go" into "which forces to hold".
+//!
+//! Fitted on the lattice table (`data/lattice_tips.csv`, compiled in; [`crate::control::table`]
+//! makes it): the tip that the balanced ramp plan of every lattice class with ramps <= 20 reaches
+//! at the end of the 60-step episode, 34 381 classes, the held-out set's 100 never among them.
+//! For a target T the encoder
+//! 1. proposes classes: the `NEIGHBOURS` table tips nearest T, and the class coordinates
+//!    q = (dx, dy, c) (lattice.rs) of a local affine fit q(tip) ~ a + B (tip - T) over them
+//!    (weighted least squares, tricube weights), rounded; each with its 26 lattice neighbours;
+//! 2. predicts each proposal's tip: the table's row when the class is in the table, else (a hole,
+//!    such as a held-out class) the mean over the axes of the central interpolation
+//!    (tip(q + e) + tip(q - e)) / 2 of the table rows on both sides;
+//! 3. returns the proposal whose predicted tip is nearest T, as its balanced representative k.
+//!
+//! The policy observes (0.01 N k_i - F_i) / F_max, the force step it still has to make on each
+//! actuator. Why not the nearest table tip alone: the held-out targets' classes are not in the
+//! table, and only an interpolation over the lattice can propose them (measured on the 100
+//! held-out targets, docs/training.md).
+
+use super::lattice::{balanced, from_coords, parse_csv, LatticeTip, Ramps, K_MAX};
+use crate::vec3::V3;
+use std::fmt;
+use std::sync::OnceLock;
+
+/// Table tips in each local fit.
+pub const NEIGHBOURS: usize = 8;
+
+/// The table, compiled into the crate so every build and the Python package encode alike.
+const TABLE: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/data/lattice_tips.csv"));
+
+/// The inverse model: table tips, their class coordinates, and a dense index q -> row.
+pub struct GoalEncoder {
+    tips: Vec<V3>,
+    q: Vec<[f64; 3]>,
+    /// Row of each class in the box `lo ..= lo + dims - 1`, `u32::MAX` where there is none.
+    index: Vec<u32>,
+    lo: [i64; 3],
+    dims: [i64; 3],
+}
+
+impl fmt::Debug for GoalEncoder {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "GoalEncoder({} table tips)", self.tips.len())
+    }
+}
+
+impl GoalEncoder {
+    /// The encoder of a table (at least `NEIGHBOURS` rows).
+    pub fn new(rows: &[LatticeTip]) -> Result<Self, String> {
+        if rows.len() < NEIGHBOURS {
+            return Err(format!("the lattice table has {} rows, the encoder needs at least {NEIGHBOURS}", rows.len()));
+        }
+        let qi: Vec<[i64; 3]> = rows
+            .iter()
+            .map(|r| {
+                let (dx, dy, c) = super::lattice::canonical_coords(&r.k);
+                [dx, dy, c]
+            })
+            .collect();
+        let lo: [i64; 3] = std::array::from_fn(|a| qi.iter().map(|q| q[a]).min().unwrap_or(0));
+        let dims: [i64; 3] = std::array::from_fn(|a| qi.iter().map(|q| q[a]).max().unwrap_or(0) - lo[a] + 1);
+        let mut enc = Self {
+            tips: rows.iter().map(|r| r.tip).collect(),
+            q: qi.iter().map(|q| q.map(|v| v as f64)).collect(),
+            index: vec![u32::MAX; (dims[0] * dims[1] * dims[2]) as usize],
+            lo,
+            dims,
+        };
+        for (i, q) in qi.iter().enumerate() {
+            let slot = enc.slot(q).ok_or("a class outside its own bounds")?;
+            if enc.index[slot] != u32::MAX {
+                return Err(format!("the lattice table lists the class (dx, dy, c) = {q:?} twice"));
+            }
+            enc.index[slot] = i as u32;
+        }
+        Ok(enc)
+    }
+
+    fn slot(&self, q: &[i64; 3]) -> Option<usize> {
+        let r: [i64; 3] = std::array::from_fn(|a| q[a] - self.lo[a]);
+        (0..3).all(|a| (0..self.dims[a]).contains(&r[a])).then(|| ((r[0] * self.dims[1] + r[1]) * self.dims[2] + r[2]) as usize)
+    }
+
+    fn row(&self, q: &[i64; 3]) -> Option<usize> {
+        self.slot(q).map(|s| self.index[s]).filter(|&i| i != u32::MAX).map(|i| i as usize)
+    }
+
+    /// The tip the balanced plan of class q reaches: the table's, or for a class missing from
+    /// the table the central interpolation of its neighbours (module doc); None when neither.
+    pub fn class_tip(&self, q: &[i64; 3]) -> Option<V3> {
+        if let Some(i) = self.row(q) {
+            return Some(self.tips[i]);
+        }
+        let mut sum = [0.0; 3];
+        let mut n = 0.0;
+        for a in 0..3 {
+            let (mut up, mut down) = (*q, *q);
+            up[a] += 1;
+            down[a] -= 1;
+            if let (Some(i), Some(j)) = (self.row(&up), self.row(&down)) {
+                for (s, (u, d)) in sum.iter_mut().zip(self.tips[i].iter().zip(&self.tips[j])) {
+                    *s += 0.5 * (u + d);
+                }
+                n += 1.0;
+            }
+        }
+        (n > 0.0).then(|| sum.map(|s| s / n))
+    }
+
+    /// The encoder of the compiled-in table, parsed once per process.
+    pub fn shared() -> Result<&'static GoalEncoder, String> {
+        static ENCODER: OnceLock<Result<GoalEncoder, String>> = OnceLock::new();
+        ENCODER
+            .get_or_init(|| parse_csv(TABLE).and_then(|rows| GoalEncoder::new(&rows)).map_err(|e| format!("data/lattice_tips.csv: {e}")))
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
+    /// Table tips in the model.
+    pub fn len(&self) -> usize {
+        self.tips.len()
+    }
+
+    /// Whether the table is empty (never, once built).
+    pub fn is_empty(&self) -> bool {
+        self.tips.is_empty()
+    }
+
+    /// The `NEIGHBOURS` table rows nearest `target`: (squared distance, index), nearest first.
+    /// One pass, no allocation.
+    fn nearest(&self, target: V3) -> [(f64, usize); NEIGHBOURS] {
+        let mut best = [(f64::INFINITY, 0usize); NEIGHBOURS];
+        for (i, p) in self.tips.iter().enumerate() {
+            let d2 = (p[0] - target[0]).powi(2) + (p[1] - target[1]).powi(2) + (p[2] - target[2]).powi(2);
+            if d2 < best[NEIGHBOURS - 1].0 {
+                let mut j = NEIGHBOURS - 1;
+                while j > 0 && best[j - 1].0 > d2 {
+                    best[j] = best[j - 1];
+                    j -= 1;
+                }
+                best[j] = (d2, i);
+            }
+        }
+        best
+    }
+
+    /// The continuous class coordinates (dx, dy, c) the local affine fit predicts at `target`.
+    /// A degenerate fit (neighbours on a line) falls back to their weighted mean.
+    pub fn coords(&self, target: V3) -> [f64; 3] {
+        let near = self.nearest(target);
+        let h = near[NEIGHBOURS - 1].0.sqrt().max(1e-9) * 1.0001;
+        // Normal equations of [1, (tip - T)/h] -> q with tricube weights.
+        let mut m = [[0.0f64; 4]; 4];
+        let mut rhs = [[0.0f64; 3]; 4];
+        for &(d2, i) in &near {
+            let w = (1.0 - (d2.sqrt() / h).powi(3)).powi(3);
+            let p = self.tips[i];
+            let x = [1.0, (p[0] - target[0]) / h, (p[1] - target[1]) / h, (p[2] - target[2]) / h];
+            for a in 0..4 {
+                for b in 0..4 {
+                    m[a][b] += w * x[a] * x[b];
+                }
+                for o in 0..3 {
+                    rhs[a][o] += w * x[a] * self.q[i][o];
+                }
+            }
+        }
+        // A small ridge on the slopes keeps the fit defined for nearly coplanar neighbours.
+        let ridge = 1e-6 * m[0][0];
+        for (a, row) in m.iter_mut().enumerate().skip(1) {
+            row[a] += ridge;
+        }
+        match solve4(m, rhs) {
+            Some(a) => a,
+            None => {
+                let w: f64 = m[0][0].max(f64::MIN_POSITIVE);
+                std::array::from_fn(|o| rhs[0][o] / w)
+            }
+        }
+    }
+
+    /// The class (dx, dy, c) the encoder picks for `target` (module doc) and its predicted tip.
+    pub fn class(&self, target: V3) -> ([i64; 3], V3) {
+        let near = self.nearest(target);
+        let fit = self.coords(target);
+        let r = |v: f64, lo: i64, hi: i64| if v.is_finite() { (v.round() as i64).clamp(lo, hi) } else { 0 };
+        let fitted = [r(fit[0], -K_MAX, K_MAX), r(fit[1], -K_MAX, K_MAX), r(fit[2], 0, 2 * K_MAX)];
+        let centres = near.iter().map(|&(_, i)| self.q[i].map(|v| v as i64)).chain(std::iter::once(fitted));
+        let first = self.q[near[0].1].map(|v| v as i64);
+        let mut best = (crate::vec3::norm(crate::vec3::sub(self.tips[near[0].1], target)), first, self.tips[near[0].1]);
+        for c in centres {
+            for o in 0..27i64 {
+                let q = [c[0] + o % 3 - 1, c[1] + (o / 3) % 3 - 1, c[2] + o / 9 - 1];
+                if q[2] < 0 {
+                    continue;
+                }
+                if let Some(tip) = self.class_tip(&q) {
+                    let d = crate::vec3::norm(crate::vec3::sub(tip, target));
+                    if d < best.0 {
+                        best = (d, q, tip);
+                    }
+                }
+            }
+        }
+        (best.1, best.2)
+    }
+
+    /// The encoding of `target`: the balanced representative of [`GoalEncoder::class`].
+    pub fn ramps(&self, target: V3) -> Ramps {
+        let q = self.class(target).0;
+        balanced(&from_coords(q[0], q[1], q[2]))
+    }
+}
+
+/// Solves the 4 x 4 system m x = rhs (three right-hand sides) by Gaussian elimination with
+/// partial pivoting; returns the first row of the solution (the intercepts), or None if singular.
+fn solve4(mut m: [[f64; 4]; 4], mut rhs: [[f64; 3]; 4]) -> Option<[f64; 3]> {
+    let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    for col in 0..4 {
+        let piv = (col..4).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
+        if !(m[piv][col].abs() > 1e-12 * scale) {
+            return None;
+        }
+        m.swap(col, piv);
+        rhs.swap(col, piv);
+        for r in 0..4 {
+            if r != col {
+                let f = m[r][col] / m[col][col];
+                for c in col..4 {
+                    m[r][c] -= f * m[col][c];
+                }
+                for o in 0..3 {
+                    rhs[r][o] -= f * rhs[col][o];
+                }
+            }
+        }
+    }
+    let x: [f64; 3] = std::array::from_fn(|o| rhs[0][o] / m[0][0]);
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On a table whose tips are an exact affine image of q, the fit returns q (to the small bias
+    /// of its ridge, far below the half step that rounding tolerates), and the class missing from
+    /// the table is found from its interpolated tip (what the module doc relies on).
+    #[test]
+    fn affine_table_is_inverted_exactly_and_fills_holes() {
+        let tip_of = |q: [f64; 3]| -> V3 { [1e-3 * q[0] + 2e-4 * q[2], 1e-3 * q[1] - 1e-4 * q[0], 0.1 - 3e-4 * q[2]] };
+        let mut rows = Vec::new();
+        let hole = (3i64, -2i64, 4i64);
+        for dx in -6..=6 {
+            for dy in -6..=6 {
+                for c in 0..=8 {
+                    if (dx, dy, c) != hole {
+                        let k = from_coords(dx, dy, c);
+                        rows.push(LatticeTip { tip: tip_of([dx as f64, dy as f64, c as f64]), k });
+                    }
+                }
+            }
+        }
+        let enc = GoalEncoder::new(&rows).unwrap();
+        for q in [[0.0, 0.0, 0.0], [2.0, 5.0, 3.0], [3.0, -2.0, 4.0], [-4.0, 1.0, 7.0]] {
+            let got = enc.coords(tip_of(q));
+            assert!((0..3).all(|o| (got[o] - q[o]).abs() < 1e-3), "{q:?} -> {got:?}");
+        }
+        let k = enc.ramps(tip_of([3.0, -2.0, 4.0]));
+        assert_eq!(super::super::lattice::canonical_coords(&k), hole);
+        let (q, tip) = enc.class(tip_of([3.0, -2.0, 4.0]));
+        assert_eq!(q, [3, -2, 4]);
+        assert!((0..3).all(|o| (tip[o] - tip_of([3.0, -2.0, 4.0])[o]).abs() < 1e-15), "central interpolation is exact on affine data");
+        // Between classes: the nearest class's.
+        assert_eq!(enc.class(tip_of([1.2, 0.9, 2.1])).0, [1, 1, 2]);
+        assert!(GoalEncoder::new(&rows[..3]).is_err());
+    }
+
+    #[test]
+    fn shared_table_parses() {
+        let enc = GoalEncoder::shared().unwrap();
+        assert_eq!(enc.len(), 34_481 - 100);
+    }
+}

@@ -1,0 +1,66 @@
+//! Goal-conditioned reaching (issue 22's goal): one controller on the 100 held-out targets
+//! (`data/heldout_targets.csv`, classes never in any training data) must end with median <= 0.5 mm
+//! and p90 <= 2 mm, and track the 20 held-out paths with a lower RMS error than the Jacobian
+//! baseline. The bounds are the issue's; the floor under any controller of the lattice plans is
+//! the expert's own 0.14 mm median (docs/training.md).
+
+use softrod::control::encoder::EncoderController;
+use softrod::control::goal::{self, Controller};
+use softrod::control::heldout;
+use softrod::control::jacobian::{JacobianController, JacobianParams};
+use softrod::control::newton::{NewtonController, NewtonParams};
+use softrod::control::plan::Policy;
+use softrod::env::goal_encoder::GoalEncoder;
+use softrod::Config;
+use validation::Check;
+
+const MEDIAN_MM: f64 = 0.5;
+const P90_MM: f64 = 2.0;
+
+fn heldout_targets() -> Vec<[f64; 3]> {
+    heldout::load_default().unwrap().iter().map(|t| t.tip).collect()
+}
+
+fn reaching(cfg: &Config, ctl: &Controller, name: &str) -> (f64, f64) {
+    let tracks = goal::reach(cfg, ctl, &heldout_targets()).unwrap();
+    let fe: Vec<f64> = tracks.iter().map(|t| 1e3 * t.final_error()).collect();
+    let (m, p90, max) = goal::summary(&fe);
+    println!("{name}: held-out reaching median {m:.3} / p90 {p90:.3} / max {max:.3} mm");
+    (m, p90)
+}
+
+fn tracking_rms(cfg: &Config, ctl: &Controller) -> f64 {
+    let paths = goal::load_paths(&goal::default_paths_file(), cfg.env.target.path_speed).unwrap();
+    let rms: Vec<f64> = goal::track(cfg, ctl, &paths).unwrap().iter().map(|t| 1e3 * t.rms_error()).collect();
+    goal::summary(&rms).0
+}
+
+/// The inverse model the policy observes, played alone, already meets the reaching goal.
+#[test]
+fn goal_encoder_alone_meets_the_reaching_goal() {
+    let enc = GoalEncoder::shared().unwrap();
+    let make = || Box::new(EncoderController::new(enc)) as Box<dyn Policy + '_>;
+    let (m, p90) = reaching(&Config::thesis(), &Controller::Baseline(&make), "goal encoder alone");
+    assert!(Check::at_most("goal encoder alone: held-out reaching median (mm)", m, MEDIAN_MM).pass);
+    assert!(Check::at_most("goal encoder alone: held-out reaching p90 (mm)", p90, P90_MM).pass);
+}
+
+/// The committed goal-conditioned policy (`report/goal_conditioned/policy.ckpt`, the final policy
+/// of one run of `configs/goal_reaching.yaml`) meets the reaching goal and tracks the held-out
+/// paths better than both Jacobian baselines (probe + Broyden, and settled secants).
+#[test]
+fn committed_goal_policy_meets_the_reaching_and_tracking_goals() {
+    let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned/policy.ckpt");
+    let (ppo, cfg) = softrod::rl::load_policy(ckpt, &[]).unwrap();
+    let (m, p90) = reaching(&cfg, &Controller::Ppo(&ppo), "committed policy");
+    assert!(Check::at_most("goal-conditioned policy: held-out reaching median (mm)", m, MEDIAN_MM).pass);
+    assert!(Check::at_most("goal-conditioned policy: held-out reaching p90 (mm)", p90, P90_MM).pass);
+    let mut base = Config::thesis();
+    base.env.max_episode_steps = cfg.env.max_episode_steps;
+    let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Policy>;
+    let secants = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Policy>;
+    let policy = tracking_rms(&cfg, &Controller::Ppo(&ppo));
+    let (broyden, secant) = (tracking_rms(&base, &Controller::Baseline(&jac)), tracking_rms(&base, &Controller::Baseline(&secants)));
+    println!("held-out tracking RMS (median path): policy {policy:.3} mm, Jacobian probe + Broyden {broyden:.3} mm, settled secants {secant:.3} mm");
+    assert!(Check::at_most("goal-conditioned policy: tracking RMS median path (mm), bound = the better Jacobian's", policy, broyden.min(secant)).pass);
+}
