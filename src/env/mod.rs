@@ -236,6 +236,8 @@ impl Env {
     pub fn expert_action(&self) -> Option<[u8; MAX_ACTUATORS]> {
         let k = match (&self.targets, self.pool_index, &self.goal) {
             (TargetSource::Sampled(pool), Some(i), _) => pool.expert_ramps(i)?,
+            // The encoding the last observation holds (no second query), else a fresh one.
+            (_, _, Some(g)) if self.extras.goal == 4 && g.target == self.target => g.forces.map(|f| (f / lattice::STEP_N).round() as u32)[..4].try_into().ok()?,
             (_, _, Some(g)) if self.extras.goal == 4 => g.encoder.ramps(self.target),
             _ => return None,
         };

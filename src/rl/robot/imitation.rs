@@ -410,6 +410,36 @@ mod tests {
     use super::*;
     use crate::rl::ActionSpace;
 
+    /// A relabelled demonstration is what the env itself observes with that target: replaying
+    /// its actions on an env whose fixed target is the demonstration's end tip gives the same
+    /// observations, bit for bit (target, error vector and goal encoding included).
+    #[test]
+    fn relabelled_demonstrations_equal_the_env_observations_of_their_target() {
+        let mut cfg = crate::config::Config::thesis();
+        let o = &mut cfg.env.observation;
+        (o.forces, o.time, o.error, o.goal_lattice) = (true, true, true, true);
+        let mut venv = VecEnv::new(&cfg, 1).unwrap();
+        let spec = DemoSpec { max_ramp_steps: 8, seed: 5, banned: Default::default() };
+        let obs_dim = venv.envs()[0].obs_dim();
+        let mut data = Dataset { obs: Vec::new(), actions: Vec::new(), returns: Vec::new(), obs_dim, act_dim: 4 };
+        demonstrations(&mut venv, &spec, 1, 0.99, &mut data).unwrap();
+        let steps = venv.envs()[0].max_episode_steps() as usize;
+        assert_eq!(data.len(), steps);
+        let goal: V3 = std::array::from_fn(|j| data.obs[OBS_TARGET + j]);
+        let mut fixed = cfg.clone();
+        fixed.env.target.position = goal;
+        let mut env = crate::env::Env::new(&fixed).unwrap();
+        let (mut o, _) = env.reset(Some(0));
+        for t in 0..steps {
+            let row = &data.obs[t * obs_dim..(t + 1) * obs_dim];
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&o), bits(row), "step {t}");
+            let a: Vec<u8> = data.actions[t * 4..t * 4 + 4].iter().map(|&x| x as u8).collect();
+            o = env.step(&a).unwrap().obs;
+        }
+        assert!(env.goal_offset().is_some());
+    }
+
     /// The gradient of the behaviour-cloning loss matches central differences.
     #[test]
     fn bc_gradient_matches_finite_differences() {
