@@ -93,13 +93,18 @@ pub struct Env {
     randomization: Option<Randomized>,
 }
 
-/// The goal encoder and the forces it asks for at the target it last encoded (re-encoded when
-/// the target moves).
+/// The goal encoder and its lattice vector for the target it last encoded (re-encoded when the
+/// target moves).
 #[derive(Clone, Copy, Debug)]
 struct GoalEncoding {
     encoder: &'static goal_encoder::GoalEncoder,
     target: V3,
-    forces: [f64; MAX_ACTUATORS],
+    k: lattice::Ramps,
+}
+
+/// The forces 0.01 N k_i of a lattice vector (zeros past its 4 actuators).
+fn lattice_forces(k: &lattice::Ramps) -> [f64; MAX_ACTUATORS] {
+    std::array::from_fn(|i| k.get(i).map_or(0.0, |&k| lattice::STEP_N * f64::from(k)))
 }
 
 /// What an environment with a `domain_randomization` section keeps: the nominal config, the
@@ -133,7 +138,7 @@ impl Env {
             false => None,
             true => {
                 let encoder = goal_encoder::GoalEncoder::shared().map_err(|e| ConfigError::new("env.observation.goal_lattice", true, e))?;
-                Some(GoalEncoding { encoder, target: [f64::NAN; 3], forces: [0.0; MAX_ACTUATORS] })
+                Some(GoalEncoding { encoder, target: [f64::NAN; 3], k: [0; 4] })
             }
         };
         let extras = observation::Extras {
@@ -206,12 +211,8 @@ impl Env {
     /// relabel their target rewrite it with this.
     pub fn goal_encoding(&self, target: V3, forces: &[f64]) -> Option<[f64; MAX_ACTUATORS]> {
         let g = self.goal.as_ref()?;
-        let k = g.encoder.ramps(target);
-        let max = self.sim.actuation.max_force;
-        Some(std::array::from_fn(|i| match (k.get(i), forces.get(i)) {
-            (Some(&k), Some(&f)) if i < self.extras.goal => (lattice::STEP_N * f64::from(k) - f) / max,
-            _ => 0.0,
-        }))
+        let goal = lattice_forces(&g.encoder.ramps(target));
+        Some(observation::goal_values(self.extras.goal, &goal, forces, self.sim.actuation.max_force))
     }
 
     /// The pool point of the current episode's target (sampled targets).
@@ -237,7 +238,7 @@ impl Env {
         let k = match (&self.targets, self.pool_index, &self.goal) {
             (TargetSource::Sampled(pool), Some(i), _) => pool.expert_ramps(i)?,
             // The encoding the last observation holds (no second query), else a fresh one.
-            (_, _, Some(g)) if self.extras.goal == 4 && g.target == self.target => g.forces.map(|f| (f / lattice::STEP_N).round() as u32)[..4].try_into().ok()?,
+            (_, _, Some(g)) if self.extras.goal == 4 && g.target == self.target => g.k,
             (_, _, Some(g)) if self.extras.goal == 4 => g.encoder.ramps(self.target),
             _ => return None,
         };
@@ -332,11 +333,10 @@ impl Env {
         let mut goal_forces = [0.0; MAX_ACTUATORS];
         if let Some(g) = &mut self.goal {
             if g.target != self.target {
-                let k = g.encoder.ramps(self.target);
+                g.k = g.encoder.ramps(self.target);
                 g.target = self.target;
-                g.forces = std::array::from_fn(|i| if i < k.len() { lattice::STEP_N * f64::from(k[i]) } else { 0.0 });
             }
-            goal_forces = g.forces;
+            goal_forces = lattice_forces(&g.k);
         }
         observation::observe_extras(self.extras, a.forces(), a.max_force, progress, error, &goal_forces, &mut self.obs);
         if let Some(r) = &mut self.randomization {

@@ -155,10 +155,17 @@ pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, pro
         out[k..k + 3].copy_from_slice(&error);
         k += 3;
     }
-    for (g, f) in goal_forces[..extras.goal].iter().zip(forces) {
-        out[k] = (g - f) / max_force;
-        k += 1;
-    }
+    let goal = goal_values(extras.goal, goal_forces, forces, max_force);
+    out[k..k + extras.goal].copy_from_slice(&goal[..extras.goal]);
+}
+
+/// The goal encoding of the first `n` actuators: (goal force - force) / `max_force`; zeros after.
+#[inline]
+pub(crate) fn goal_values(n: usize, goal_forces: &[f64], forces: &[f64], max_force: f64) -> [f64; MAX_ACTUATORS] {
+    std::array::from_fn(|i| match (goal_forces.get(i), forces.get(i)) {
+        (Some(g), Some(f)) if i < n => (g - f) / max_force,
+        _ => 0.0,
+    })
 }
 
 #[cfg(test)]
