@@ -56,7 +56,8 @@ pub fn generate(cfg: &Config, max_ramp: u32, exclude: &[Ramps]) -> Result<Vec<Ta
 /// Reads the committed table.
 pub fn load_default() -> Result<Vec<Target>, ControlError> {
     let path = default_path();
-    super::heldout::load(&path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))
+    let text = std::fs::read_to_string(&path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))?;
+    crate::env::lattice::parse_csv(&text).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))
 }
 
 #[cfg(test)]

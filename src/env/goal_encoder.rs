@@ -148,12 +148,16 @@ impl GoalEncoder {
     /// The continuous class coordinates (dx, dy, c) the local affine fit predicts at `target`.
     /// A degenerate fit (neighbours on a line) falls back to their weighted mean.
     pub fn coords(&self, target: V3) -> [f64; 3] {
-        let near = self.nearest(target);
+        self.fit(target, &self.nearest(target))
+    }
+
+    /// [`GoalEncoder::coords`] over the given nearest rows (one table scan serves both uses).
+    fn fit(&self, target: V3, near: &[(f64, usize); NEIGHBOURS]) -> [f64; 3] {
         let h = near[NEIGHBOURS - 1].0.sqrt().max(1e-9) * 1.0001;
         // Normal equations of [1, (tip - T)/h] -> q with tricube weights.
         let mut m = [[0.0f64; 4]; 4];
         let mut rhs = [[0.0f64; 3]; 4];
-        for &(d2, i) in &near {
+        for &(d2, i) in near {
             let w = (1.0 - (d2.sqrt() / h).powi(3)).powi(3);
             let p = self.tips[i];
             let x = [1.0, (p[0] - target[0]) / h, (p[1] - target[1]) / h, (p[2] - target[2]) / h];
@@ -183,7 +187,7 @@ impl GoalEncoder {
     /// The class (dx, dy, c) the encoder picks for `target` (module doc) and its predicted tip.
     pub fn class(&self, target: V3) -> ([i64; 3], V3) {
         let near = self.nearest(target);
-        let fit = self.coords(target);
+        let fit = self.fit(target, &near);
         let r = |v: f64, lo: i64, hi: i64| if v.is_finite() { (v.round() as i64).clamp(lo, hi) } else { 0 };
         let fitted = [r(fit[0], -K_MAX, K_MAX), r(fit[1], -K_MAX, K_MAX), r(fit[2], 0, 2 * K_MAX)];
         let centres = near.iter().map(|&(_, i)| self.q[i].map(|v| v as i64)).chain(std::iter::once(fitted));
