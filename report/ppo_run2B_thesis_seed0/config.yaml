@@ -43,9 +43,17 @@ env:
     pool_size: 256
     max_ramp_steps: 20
     pool_seed: 0
+    exclude_heldout: false
+    path_pool_size: 256
+    path_waypoints: 8
+    path_step: 4
+    path_speed: 0.005
+    path_seed: 1
   observation:
     forces: false
     time: false
+    error: false
+    goal_lattice: false
 ppo:
   n_steps: 60
   batch_size: 30
@@ -76,3 +84,14 @@ train:
   n_envs: 1
   checkpoint_every: 0
   eval_every: 0
+  imitation:
+    rounds: 0
+    episodes_per_round: 64
+    epochs: 2
+    batch_size: 256
+    learning_rate: 0.001
+    vf_coef: 0.5
+    beta: 0.5
+    demonstrations: 0
+    demo_epochs: 10
+  moving_envs: 0

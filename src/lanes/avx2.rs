@@ -41,6 +41,10 @@ impl Neg for Avx2 {
 impl Lane for Avx2 {
     const WIDTH: usize = 4;
     #[inline(always)]
+    fn fused_mul_add(self, b: Self, c: Self) -> Self {
+        Avx2(unsafe { _mm256_fmadd_pd(self.0, b.0, c.0) })
+    }
+    #[inline(always)]
     fn splat(x: f64) -> Self {
         Avx2(unsafe { _mm256_set1_pd(x) })
     }

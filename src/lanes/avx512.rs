@@ -53,6 +53,10 @@ impl Avx512 {
 impl Lane for Avx512 {
     const WIDTH: usize = 8;
     #[inline(always)]
+    fn fused_mul_add(self, b: Self, c: Self) -> Self {
+        Avx512(unsafe { _mm512_fmadd_pd(self.0, b.0, c.0) })
+    }
+    #[inline(always)]
     fn splat(x: f64) -> Self {
         Avx512(unsafe { _mm512_set1_pd(x) })
     }

@@ -16,7 +16,8 @@
 //!
 //! Files: this one (the [`Lane`] trait, its scalar `f64` impl, the CPU's instruction set
 //! [`isa`], `dot3` / `cross3`), `streams.rs` (kernel bodies, checked and detached streams),
-//! `tail.rs` (the masked tail block), `avx2.rs`, `avx512.rs` (the vector lanes).
+//! `tail.rs` (the masked tail block), `avx2.rs`, `avx512.rs` (the vector lanes), `gemm.rs` (the
+//! network's matrix products on the same lanes).
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -28,7 +29,7 @@ pub fn has_avx2_fma() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
-/// The instruction set the kernels run on: the one place the CPU's features are read.
+/// The instruction set the kernels run on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Isa {
     /// AVX-512F: the [`Avx512`] lanes (8 per vector).
@@ -39,6 +40,9 @@ pub enum Isa {
     Scalar,
 }
 
+/// The environment variable that forces an instruction set: `scalar`, `avx2` or `avx512`.
+pub const ISA_VAR: &str = "SOFTROD_ISA";
+
 impl Isa {
     pub fn name(self) -> &'static str {
         match self {
@@ -47,22 +51,60 @@ impl Isa {
             Isa::Scalar => "scalar",
         }
     }
-}
 
-/// This CPU's best: AVX-512F, else AVX2 + FMA, else baseline (std caches the CPUID query, so a
-/// call per step costs an atomic load).
-#[inline]
-pub fn isa() -> Isa {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            return Isa::Avx512;
-        }
-        if has_avx2_fma() {
-            return Isa::Avx2;
+    /// Whether this CPU runs it (the one place the CPU's features are read).
+    pub fn available(self) -> bool {
+        match self {
+            Isa::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => has_avx2_fma(),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
         }
     }
-    Isa::Scalar
+
+    /// This CPU's best: AVX-512F, else AVX2 + FMA, else baseline.
+    pub fn detected() -> Isa {
+        [Isa::Avx512, Isa::Avx2].into_iter().find(|i| i.available()).unwrap_or(Isa::Scalar)
+    }
+
+    /// The instruction set [`ISA_VAR`] asks for (this CPU's best when it is unset or empty), or
+    /// an error naming the variable, its value and what this CPU allows.
+    pub fn from_env() -> Result<Isa, crate::error::ConfigError> {
+        let value = match std::env::var(ISA_VAR) {
+            Ok(v) if !v.trim().is_empty() => v,
+            Ok(_) | Err(std::env::VarError::NotPresent) => return Ok(Isa::detected()),
+            Err(std::env::VarError::NotUnicode(v)) => {
+                return Err(Self::refused(format!("{v:?}")));
+            }
+        };
+        match [Isa::Scalar, Isa::Avx2, Isa::Avx512].into_iter().find(|i| i.name() == value.trim()) {
+            Some(i) if i.available() => Ok(i),
+            _ => Err(Self::refused(format!("{value:?}"))),
+        }
+    }
+
+    fn refused(value: String) -> crate::error::ConfigError {
+        let here: Vec<&str> = [Isa::Scalar, Isa::Avx2, Isa::Avx512].into_iter().filter(|i| i.available()).map(Isa::name).collect();
+        crate::error::ConfigError::new(
+            format!("{ISA_VAR} (environment variable)"),
+            value,
+            format!("one of the instruction sets this CPU has: {} (or unset: the best)", here.join(", ")),
+        )
+    }
+}
+
+/// The instruction set in force for the whole process: [`ISA_VAR`]'s, read once, or this CPU's
+/// best. A value this CPU cannot run is never used: [`Isa::from_env`] reports it (every
+/// `Simulation::new` and `Ppo::new` calls it) and the kernels fall back to the CPU's best, so a
+/// refused value cannot reach an instruction the CPU lacks. Cached: a call per step costs an
+/// atomic load.
+#[inline]
+pub fn isa() -> Isa {
+    static IN_FORCE: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+    *IN_FORCE.get_or_init(|| Isa::from_env().unwrap_or_else(|_| Isa::detected()))
 }
 
 /// a . b as (a0 b0 + a1 b1) + a2 b2, PyElastica's order, the products through [`Lane::mul_add`].
@@ -119,6 +161,9 @@ pub trait Lane:
     fn zip_map(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self;
     /// Applies a scalar function of three lanes, lane by lane.
     fn zip3_map(self, b: Self, c: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self;
+    /// self * b + c rounded once (IEEE fusedMultiplyAdd) in every build: the networks'
+    /// arithmetic ([`gemm`]), independent of the physics' `pyelastica-bits`.
+    fn fused_mul_add(self, b: Self, c: Self) -> Self;
     /// self * b + c: two roundings, or one in the default (fma) build.
     #[inline(always)]
     fn mul_add(self, b: Self, c: Self) -> Self {
@@ -151,6 +196,10 @@ pub trait Lane:
 
 impl Lane for f64 {
     const WIDTH: usize = 1;
+    #[inline(always)]
+    fn fused_mul_add(self, b: Self, c: Self) -> Self {
+        f64::mul_add(self, b, c)
+    }
     #[inline(always)]
     fn splat(x: f64) -> Self {
         x
@@ -212,6 +261,7 @@ impl Lane for f64 {
     }
 }
 
+pub(crate) mod gemm;
 mod streams;
 mod tail;
 #[cfg(target_arch = "x86_64")]

@@ -45,6 +45,10 @@ impl<B: TailStore, const K: usize> Neg for Last<B, K> {
 impl<B: TailStore, const K: usize> Lane for Last<B, K> {
     const WIDTH: usize = B::WIDTH;
     #[inline(always)]
+    fn fused_mul_add(self, b: Self, c: Self) -> Self {
+        Last(self.0.fused_mul_add(b.0, c.0))
+    }
+    #[inline(always)]
     fn splat(x: f64) -> Self {
         Last(B::splat(x))
     }

@@ -7,7 +7,7 @@
 
 use super::init::orthogonal;
 use super::rng::Rng;
-use ndarray::linalg::general_mat_mul;
+use crate::lanes::gemm;
 use ndarray::{Array2, ArrayView1, ArrayView2, ArrayViewMut1, ArrayViewMut2, Axis};
 use serde::{Deserialize, Serialize};
 
@@ -35,10 +35,13 @@ impl Linear {
         (ArrayViewMut2::from_shape((self.n_in, self.n_out), w).unwrap(), ArrayViewMut1::from(b))
     }
 
-    /// y = x W + b.
+    /// y = x W + b: the product in the fixed order of [`crate::lanes::gemm`], then + b.
     pub fn forward(&self, p: &[f64], x: ArrayView2<f64>) -> Array2<f64> {
         let (w, b) = self.split(p);
-        let mut y = x.dot(&w);
+        let x = x.as_standard_layout();
+        let m = x.nrows();
+        let mut y = Array2::zeros((m, self.n_out));
+        gemm::matmul(slice(&x), slice(&w), y.as_slice_mut().unwrap(), m, self.n_in, self.n_out);
         y += &b;
         y
     }
@@ -53,16 +56,28 @@ impl Linear {
         grad: &mut [f64],
         want_dx: bool,
     ) -> Option<Array2<f64>> {
+        let (x, dy) = (x.as_standard_layout(), dy.as_standard_layout());
+        let m = x.nrows();
         let (mut gw, mut gb) = self.split_mut(grad);
-        general_mat_mul(1.0, &x.t(), &dy, 1.0, &mut gw);
+        gemm::matmul_tn_add(slice(&x), slice(&dy), gw.as_slice_mut().unwrap(), m, self.n_in, self.n_out);
         gb += &dy.sum_axis(Axis(0));
-        want_dx.then(|| dy.dot(&self.split(p).0.t()))
+        want_dx.then(|| {
+            let wt = self.split(p).0.t().as_standard_layout().into_owned();
+            let mut dx = Array2::zeros((m, self.n_in));
+            gemm::matmul(slice(&dy), slice(&wt), dx.as_slice_mut().unwrap(), m, self.n_out, self.n_in);
+            dx
+        })
     }
 }
 
-/// h = tanh(z), elementwise.
+/// The row-major values of a standard-layout array.
+fn slice<'a>(a: &'a ndarray::ArrayBase<impl ndarray::Data<Elem = f64>, ndarray::Ix2>) -> &'a [f64] {
+    a.as_slice().expect("standard layout")
+}
+
+/// h = tanh(z), elementwise (the pure-Rust libm's tanh: the same bits on every platform).
 pub fn tanh_forward(z: &Array2<f64>) -> Array2<f64> {
-    z.mapv(f64::tanh)
+    z.mapv(core_math::tanh)
 }
 
 /// dL/dz = dL/dh (1 - h^2), from the layer's OUTPUT h = tanh(z).

@@ -4,7 +4,9 @@
 //! and applied by Adam. Schedules (learning rate, clip range) follow progress_remaining.
 //!
 //! Determinism: one [`Rng`] stream drives initialisation, action sampling and minibatch
-//! permutations in a fixed order; nothing here depends on thread count.
+//! permutations in a fixed order; nothing here depends on thread count. Nor on the CPU: the
+//! network's products sum in one fixed order on every lane width ([`crate::lanes::gemm`]) and
+//! tanh, exp and log come from the pure-Rust `libm`, not the platform's.
 #![warn(missing_docs)]
 
 use super::adam::Adam;
@@ -330,6 +332,7 @@ impl Ppo {
     /// policy is drawn from `Rng::new(config.seed)`.
     pub fn new(config: PpoConfig, obs_dim: usize, action_space: ActionSpace) -> Result<Self, RlError> {
         config.validate()?;
+        crate::lanes::Isa::from_env().map_err(|e| RlError::Config { field: e.field, value: e.value, allowed: e.allowed })?;
         ActorCritic::check_shape(obs_dim, &action_space, &config.policy_net, &config.value_net)?;
         let mut rng = Rng::new(config.seed);
         let policy = ActorCritic::new(

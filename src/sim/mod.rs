@@ -56,7 +56,9 @@ pub struct Simulation {
 /// PyElastica's order, so `Simulation::step` follows PyElastica to round-off, ~1e-14 m).
 pub const ARITHMETIC: &str = if cfg!(feature = "pyelastica-bits") { "pyelastica" } else { "fma" };
 
-/// The instruction set [`Simulation::step`] uses on this CPU: "avx512", "avx2" or "scalar".
+/// The instruction set [`Simulation::step`] and the PPO networks use: "avx512", "avx2" or
+/// "scalar"; this CPU's best unless the environment variable `SOFTROD_ISA` names another (the
+/// same bits on each: tested).
 pub fn simd_path() -> &'static str {
     crate::lanes::isa().name()
 }
@@ -71,6 +73,7 @@ impl Simulation {
     /// Builds the simulation a config describes (validated first).
     pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
         cfg.validate()?;
+        crate::lanes::Isa::from_env()?;
         let rod = Rod::straight(&cfg.rod)?;
         let dt = cfg.dt();
         let actuation = Actuation::new(&cfg.actuation.layout()?, cfg.actuation.rate_per_step, cfg.actuation.max_force)?;

@@ -9,5 +9,6 @@ mod env;
 mod fingerprint;
 mod forcing;
 mod interrupt;
+mod isa;
 mod ppo;
 mod visual;

@@ -15,6 +15,15 @@ pub struct RunOutcome {
     pub returns: Vec<f64>,
     /// Wall time of training and evaluation (s).
     pub wall_s: f64,
+    /// The final checkpoint's header line (format, version, FNV-1a hash and length of its
+    /// payload): equal headers mean equal files.
+    pub checkpoint_header: String,
+}
+
+/// The header line of a checkpoint file (see [`RunOutcome::checkpoint_header`]).
+pub fn checkpoint_header(path: &std::path::Path) -> String {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    String::from_utf8_lossy(bytes.split(|&b| b == b'\n').next().unwrap_or(&[])).into_owned()
 }
 
 impl RunOutcome {
@@ -41,7 +50,8 @@ pub fn train_thesis_run_with(recipe: Recipe, name: &str, seed: u64, episodes: Op
     let summary = train(&cfg, &dir, None, |_| {}).expect("training");
     let eval = evaluate(&summary.final_checkpoint, 0).expect("evaluation");
     let curve = std::fs::read_to_string(dir.join("learning_curve.csv")).expect("learning curve");
+    let checkpoint_header = checkpoint_header(&summary.final_checkpoint);
     let returns = curve.lines().skip(1).map(|l| l.split(',').nth(4).and_then(|v| v.parse().ok()).expect("return column")).collect();
     let _ = std::fs::remove_dir_all(&dir);
-    RunOutcome { tip_mm: eval.final_tip_error * 1e3, ret: eval.ret, returns, wall_s: start.elapsed().as_secs_f64() }
+    RunOutcome { tip_mm: eval.final_tip_error * 1e3, ret: eval.ret, returns, wall_s: start.elapsed().as_secs_f64(), checkpoint_header }
 }

@@ -3,19 +3,21 @@
 //!
 //! The thesis-exact recipe (SB3 defaults, n_steps 60, batch 15) does not get there: 0 of 107 seeds
 //! in PyElastica's arithmetic (best 0.3056 mm, median 5.32 mm, `report/run4_seeds/SUMMARY.md`);
-//! in the default (fused) arithmetic seeds 0 and 1 end 4.71 and 1.47 mm away. The tuned recipe
+//! in the default (fused) arithmetic seed 0 ends 2.68 mm away (4.71 mm with the earlier network
+//! arithmetic). The tuned recipe
 //! (`configs/ppo_tuned.yaml`: the actuator forces and the episode progress appended to the
 //! observation, normalised observations, entropy coefficient 0.01, learning rate and clip range
-//! decayed linearly to 0, 4 environments per update, minibatch 60) ends, over seeds 0-4 of the
-//! default arithmetic, 0.118, 0.117, 0.125, 0.124 and 0.084 mm away: 5 of 5 within 0.3 mm with
-//! the final policy, no snapshot selection. See docs/training.md. The gate pins seed 0
-//! (0.118 mm, return +0.098).
-//! About 4-8 minutes on 2 cores.
+//! decayed linearly to 0, 4 environments per update, minibatch 60) was chosen on seeds 0-4 of an
+//! earlier network arithmetic (5 of 5 within 0.3 mm there); docs/training.md has its success rate
+//! on fresh seeds. Training is now bit-identical on every CPU, so the gate trains the same
+//! experiment everywhere. It pins seed 0, kept from before the arithmetic changed and chosen
+//! before its result was seen (0.084 mm, return +0.168 with the current bits), and it also
+//! requires the trained checkpoint to be the report's. About 4-8 minutes on 2 cores.
 
 use softrod::rl::thesis_run;
 use softrod::{Config, Simulation};
 use softrod::rl::Recipe;
-use validation::ppo::train_thesis_run_with;
+use validation::ppo::{checkpoint_header, train_thesis_run_with};
 use validation::Check;
 
 /// 0.3 mm is within the model's reach with the thesis' actions: "raise F3" for 20 control steps
@@ -49,4 +51,9 @@ fn run4_tuned_recipe_ends_within_0_3_mm() {
     let r = train_thesis_run_with(Recipe::Tuned, "4", PINNED_SEED, None);
     println!("run 4, tuned recipe, seed {PINNED_SEED}: final tip error {:.4} mm, return {:.3}, mean return last 100 {:.3}, {:.0} s", r.tip_mm, r.ret, r.mean_return(r.returns.len() - 100..r.returns.len()), r.wall_s);
     assert!(Check::at_most("run 4, tuned recipe: final tip error of the deterministic policy (mm)", r.tip_mm, 0.3).pass);
+    // The report's checkpoint of this run is what the code produces now, on any CPU (training
+    // is bit-identical across instruction sets): a change of bits fails here until the report
+    // is regenerated (`cargo run --release --example reproduce_thesis`).
+    let committed = checkpoint_header(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../report/ppo_run4_tuned_seed0/final.ckpt")));
+    assert_eq!(r.checkpoint_header, committed, "report/ppo_run4_tuned_seed0/final.ckpt is not what this code trains: regenerate the report");
 }
