@@ -185,7 +185,7 @@ mod tests {
     #[test]
     fn every_isa_gives_the_naive_bits() {
         let mut rng = Rng::new(7);
-        for (m, k, n) in [(1, 1, 1), (3, 5, 7), (4, 40, 64), (60, 64, 64), (15, 64, 12), (61, 64, 1), (9, 3, 33)] {
+        for (m, k, n) in [(1, 1, 1), (3, 5, 7), (4, 40, 64), (60, 64, 64), (15, 64, 12), (61, 64, 1), (9, 3, 33), (64, 52, 128), (64, 128, 12), (64, 12, 128), (64, 128, 52)] {
             let a = random(m * k, &mut rng);
             let b = random(k * n, &mut rng);
             let want = naive(&a, &b, m, k, n);
@@ -202,7 +202,7 @@ mod tests {
     #[test]
     fn transposed_accumulate_gives_the_naive_bits() {
         let mut rng = Rng::new(8);
-        for (m, k, n) in [(60, 40, 64), (15, 64, 64), (7, 5, 12), (240, 64, 1)] {
+        for (m, k, n) in [(60, 40, 64), (15, 64, 64), (7, 5, 12), (240, 64, 1), (64, 52, 128), (64, 128, 128), (64, 128, 12)] {
             let a = random(m * k, &mut rng);
             let b = random(m * n, &mut rng);
             let c0 = random(k * n, &mut rng);
