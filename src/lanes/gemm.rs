@@ -167,17 +167,7 @@ mod tests {
     }
 
     fn isas() -> Vec<Isa> {
-        let mut v = vec![Isa::Scalar];
-        #[cfg(target_arch = "x86_64")]
-        {
-            if crate::lanes::has_avx2_fma() {
-                v.push(Isa::Avx2);
-            }
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                v.push(Isa::Avx512);
-            }
-        }
-        v
+        Isa::ALL.into_iter().filter(|i| i.available()).collect()
     }
 
     /// Every lane width gives the bits of the naive sum, for shapes that exercise every

@@ -44,6 +44,9 @@ pub enum Isa {
 pub const ISA_VAR: &str = "SOFTROD_ISA";
 
 impl Isa {
+    /// Every instruction set, narrowest first.
+    pub const ALL: [Isa; 3] = [Isa::Scalar, Isa::Avx2, Isa::Avx512];
+
     pub fn name(self) -> &'static str {
         match self {
             Isa::Avx512 => "avx512",
@@ -80,14 +83,14 @@ impl Isa {
                 return Err(Self::refused(format!("{v:?}")));
             }
         };
-        match [Isa::Scalar, Isa::Avx2, Isa::Avx512].into_iter().find(|i| i.name() == value.trim()) {
+        match Isa::ALL.into_iter().find(|i| i.name() == value.trim()) {
             Some(i) if i.available() => Ok(i),
             _ => Err(Self::refused(format!("{value:?}"))),
         }
     }
 
     fn refused(value: String) -> crate::error::ConfigError {
-        let here: Vec<&str> = [Isa::Scalar, Isa::Avx2, Isa::Avx512].into_iter().filter(|i| i.available()).map(Isa::name).collect();
+        let here: Vec<&str> = Isa::ALL.into_iter().filter(|i| i.available()).map(Isa::name).collect();
         crate::error::ConfigError::new(
             format!("{ISA_VAR} (environment variable)"),
             value,
