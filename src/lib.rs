@@ -37,6 +37,7 @@ pub mod autoreset;
 pub mod boundary;
 pub mod calculus;
 pub mod config;
+pub mod contact;
 pub mod control;
 pub mod damping;
 pub mod env;

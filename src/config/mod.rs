@@ -34,6 +34,10 @@ pub struct Config {
     /// the nominal model every episode.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub domain_randomization: Option<randomization::DomainRandomization>,
+    /// Rigid obstacles the rod can touch ([`crate::contact`], docs/contact.md); absent means
+    /// none, as in the thesis.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<crate::contact::ObstacleConfig>,
 }
 
 /// The `forcing:` section: loads added every step before the actuation ([`crate::forcing`]).
@@ -126,6 +130,7 @@ impl Config {
             damping: DampingConfig { constant: 0.1 },
             forcing: ForcingConfig::default(),
             domain_randomization: None,
+            obstacles: Vec::new(),
             actuation: ActuationConfig {
                 layout: LayoutKind::Thesis,
                 angles_deg: None,
@@ -217,6 +222,10 @@ impl Config {
         if let Some(g) = self.forcing.gravity {
             crate::forcing::Gravity::new(g)?;
         }
+        if !self.obstacles.is_empty() {
+            let rod = crate::rod::Rod::straight(&self.rod)?;
+            crate::contact::config::build_all(&self.obstacles, &rod)?;
+        }
         self.env.validate(&self.rod)?;
         match &self.domain_randomization {
             Some(dr) => dr.validate(self),
@@ -241,12 +250,19 @@ impl Config {
         let wave_speed = (self.rod.youngs_modulus / self.rod.density).sqrt();
         let limit = STABLE_COURANT * (self.rod.length / self.rod.n_elements as f64) / wave_speed;
         let dt = self.dt();
-        (dt > limit).then(|| {
+        let rod_warning = (dt > limit).then(|| {
             format!(
                 "warning: dt = {dt:.4e} s exceeds the stability limit dt ~ {STABLE_COURANT:.2} (L/n) / sqrt(E/rho) = {limit:.4e} s \
                  (axial wave speed {wave_speed:.4} m/s; the thesis rod blows up at a = dt n / L = 0.15 with c = 0.1); expect a blow-up"
             )
-        })
+        });
+        // The lightest node: an end node, half an element's mass rho pi r^2 (L / n).
+        let end_mass = 0.5 * self.rod.density * std::f64::consts::PI * self.rod.radius.powi(2) * self.rod.length / self.rod.n_elements as f64;
+        let contact_warning = crate::contact::config::stiffness_warning(&self.obstacles, end_mass, dt);
+        match (rod_warning, contact_warning) {
+            (Some(a), Some(b)) => Some(format!("{a}\n{b}")),
+            (a, b) => a.or(b),
+        }
     }
 }
 

@@ -15,6 +15,7 @@ pub use record::{Recorder, RodSample, Sample};
 use crate::actuation::Actuation;
 use crate::boundary::OneEndFixed;
 use crate::config::Config;
+use crate::contact::Obstacle;
 use crate::damping::AnalyticalLinearDamper;
 use crate::error::ConfigError;
 use crate::forcing::{Footprint, Forcing, Gravity};
@@ -42,7 +43,11 @@ pub struct Simulation {
     pub steps_per_control: u64,
     /// Loads added every step before the actuation, in order ([`Self::add_forcing`]).
     forcing: Vec<Arc<dyn Forcing>>,
-    /// Some forcing writes beyond the tip ([`Footprint::Anywhere`]): `run` then zeroes every load.
+    /// Rigid obstacles, applied every step after the forcing and before the actuation
+    /// ([`Self::add_obstacle`], [`crate::contact`]).
+    obstacles: Vec<Obstacle>,
+    /// Some forcing writes beyond the tip ([`Footprint::Anywhere`]), or an obstacle does: `run`
+    /// then zeroes every load.
     loads_anywhere: bool,
     base: V3,
     blowup_radius: f64,
@@ -83,9 +88,11 @@ impl Simulation {
         if let Some(g) = cfg.forcing.gravity {
             forcing.push(Arc::new(Gravity::new(g)?));
         }
+        let obstacles = crate::contact::config::build_all(&cfg.obstacles, &rod)?;
         Ok(Self {
-            loads_anywhere: forcing.iter().any(|f| f.footprint() == Footprint::Anywhere),
+            loads_anywhere: !obstacles.is_empty() || forcing.iter().any(|f| f.footprint() == Footprint::Anywhere),
             forcing,
+            obstacles,
             base: rod.position.get(0),
             blowup_radius: BLOWUP_LENGTHS * cfg.rod.length,
             rod,
@@ -108,10 +115,35 @@ impl Simulation {
         self
     }
 
-    /// Removes every load added so far (the config's gravity too); the actuation stays.
+    /// Removes every load added so far (the config's gravity too); the actuation and the
+    /// obstacles stay.
     pub fn clear_forcing(&mut self) {
         self.forcing.clear();
-        self.loads_anywhere = false;
+        self.loads_anywhere = !self.obstacles.is_empty();
+    }
+
+    /// Adds a rigid obstacle, touched from the next step on (after the forcing, before the
+    /// actuation, in the order added); see [`crate::contact`].
+    pub fn add_obstacle(&mut self, obstacle: Obstacle) -> &mut Self {
+        self.obstacles.push(obstacle);
+        self.loads_anywhere = true;
+        self
+    }
+
+    /// The obstacles, each with the report of the last step's contact.
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// The obstacles, to drive their motion ([`Obstacle::set_motion`]).
+    pub fn obstacles_mut(&mut self) -> &mut [Obstacle] {
+        &mut self.obstacles
+    }
+
+    /// Removes every obstacle.
+    pub fn clear_obstacles(&mut self) {
+        self.obstacles.clear();
+        self.loads_anywhere = self.forcing.iter().any(|f| f.footprint() == Footprint::Anywhere);
     }
 
     /// The loads added to this simulation, in the order they act.

@@ -52,7 +52,7 @@ impl Simulation {
 
     /// [`Self::run`] on baseline instructions and on AVX2; for the same-bits tests.
     #[cfg(test)]
-    pub(super) fn run_portable(&mut self, n: u64) -> Result<(), BlowUp> {
+    pub(crate) fn run_portable(&mut self, n: u64) -> Result<(), BlowUp> {
         self.run_kernels::<f64>(n)
     }
 
@@ -100,14 +100,16 @@ impl Simulation {
         self.boundary.constrain_rates(&mut self.rod);
     }
 
-    /// The step's external loads: the forcing ([`Self::add_forcing`]), then the actuation
-    /// (forces first follow their commands), which writes the tip node and the last element.
+    /// The step's external loads: the forcing ([`Self::add_forcing`]), the obstacles' contact
+    /// ([`Self::add_obstacle`]), then the actuation (forces first follow their commands), which
+    /// writes the tip node and the last element.
     #[inline(always)]
     pub(super) fn apply_external_loads(&mut self) {
         let rod = &mut self.rod;
         for f in &self.forcing {
             f.apply(rod, self.time);
         }
+        crate::contact::apply_all(&mut self.obstacles, rod, self.time);
         self.actuation.update_forces();
         self.actuation.apply(rod);
     }

@@ -180,13 +180,14 @@ class Simulator(ea.BaseSystemCollection, ea.Constraints, ea.Forcing, ea.Damping)
 
 def run(n=30, a=0.05, c=0.1, nsteps=60000, state=None, axial=None,
         record_every=100, check_every_step=True, stop_on_blowup=True,
-        direction=(0.0, 0.0, 1.0), normal=(0.0, 1.0, 0.0), gravity=None):
+        direction=(0.0, 0.0, 1.0), normal=(0.0, 1.0, 0.0), gravity=None, before_actuation=()):
     """Run one simulation and return a dict with rows and final state.
 
     state: ActuatorState (thesis actuation) or None; axial: (magnitude, along)
     or None; direction, normal: the rod's rest direction d3 and normal d1;
     gravity: None or the acceleration (PyElastica's GravityForces, added
-    before the actuation).  A row (step, t, x, y, z, F1..F4) is recorded at every multiple of
+    before the actuation); before_actuation: (forcing class, args, kwargs) added after gravity
+    and before the actuation (the obstacles).  A row (step, t, x, y, z, F1..F4) is recorded at every multiple of
     record_every; F is the force used during that step.
     """
     dt = time_step(n, a)
@@ -208,6 +209,8 @@ def run(n=30, a=0.05, c=0.1, nsteps=60000, state=None, axial=None,
     )
     if gravity is not None:
         sim.add_forcing_to(rod).using(ea.GravityForces, acc_gravity=np.array(gravity, dtype=np.float64))
+    for cls, a_, kw in before_actuation:
+        sim.add_forcing_to(rod).using(cls, *a_, **kw)
     if state is None:
         state = ActuatorState()  # idle actuators (F = 0 is still recorded)
     else:
@@ -382,10 +385,15 @@ def main():
                     help="directory of the shared reference runs (optional)")
     ap.add_argument("--gravity-only", action="store_true",
                     help="only the gravity runs (data/gravity.json and their CSVs, ~1 min)")
+    ap.add_argument("--contact-only", action="store_true",
+                    help="only the contact runs (data/contact.json and their CSVs, ~1 min)")
     ap.add_argument("--long", action="store_true",
                     help="also run the 200 s axial (c=0.1) and two 60 s holds (~2 min more)")
     args = ap.parse_args()
     os.makedirs(DATA, exist_ok=True)
+    contact_runs()
+    if args.contact_only:
+        return
     gravity_runs()
     if args.gravity_only:
         return
@@ -666,6 +674,103 @@ def gravity_runs():
         print("  %s: stable %s, tip %s (%.1f s)" % (name, res["stable"], res["final_tip"], res["wall_s"]))
     out["versions"] = {"pyelastica": PYELASTICA_VERSION, "numpy": np.__version__}
     with open(os.path.join(DATA, "gravity.json"), "w") as f:
+        json.dump(out, f, indent=1)
+
+
+# --------------------------------------------------------------------------
+# Contact (PyElastica's RodCylinderContact, RodSphereContact, InteractionPlane)
+# --------------------------------------------------------------------------
+class ObstacleContact(ea.NoForces):
+    """A rigid body held in space, or moved on a prescribed path (kinematic: position
+    x0 + v t and velocity v at the step's time), touched through PyElastica's own contact class:
+    contact.apply_contact(rod, body), called as a forcing so that it acts after gravity and
+    before the actuation, as softrod orders its loads. The body is not a system of the simulator
+    (nothing integrates it), which is what holding it means."""
+
+    def __init__(self, contact, body, velocity=(0.0, 0.0, 0.0)):
+        super().__init__()
+        self.contact, self.body = contact, body
+        self.x0 = body.position_collection[:, 0].copy()
+        self.v = np.array(velocity, dtype=np.float64)
+
+    def apply_forces(self, system, time=np.float64(0.0)):
+        self.body.position_collection[:, 0] = self.x0 + self.v * time
+        self.body.velocity_collection[:, 0] = self.v
+        self.contact.apply_contact(system, self.body)
+
+
+def obstacle_forcing(spec):
+    """The PyElastica forcing of one obstacle entry of softrod's config (the same dict)."""
+    law = dict(k=spec["k"], nu=spec["nu"])
+    fr = dict(velocity_damping_coefficient=spec.get("velocity_damping_coefficient", 0.0),
+              friction_coefficient=spec.get("friction_coefficient", 0.0))
+    v = spec.get("velocity", (0.0, 0.0, 0.0))
+    if spec["kind"] == "plane":
+        return (ea.InteractionPlane, (), dict(law, plane_origin=np.array(spec["origin"], dtype=np.float64),
+                                              plane_normal=np.array(spec["normal"], dtype=np.float64)))
+    if spec["kind"] == "cylinder":
+        d = np.array(spec["direction"], dtype=np.float64)
+        normal = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        normal = normal - np.dot(normal, d) * d
+        normal /= np.linalg.norm(normal)
+        body = ea.Cylinder(np.array(spec["start"], dtype=np.float64), d, normal, spec["length"], spec["radius"], 1000.0)
+        return (ObstacleContact, (ea.RodCylinderContact(**law, **fr), body, v), {})
+    body = ea.Sphere(np.array(spec["center"], dtype=np.float64), spec["radius"], 1000.0)
+    return (ObstacleContact, (ea.RodSphereContact(**law, **fr), body, v), {})
+
+
+# name, obstacle (softrod's config entry), press command, press and release control steps, seed
+CYLINDER = dict(kind="cylinder", start=[0.06, -0.04, 0.075], direction=[0.0, 1.0, 0.0], length=0.08, radius=0.005, k=1.0e3, nu=0.1)
+SPHERE = dict(kind="sphere", center=[0.075, 0.0, 0.025], radius=0.008, k=1.0e3, nu=0.1)
+# c_v = 1 N s/m: the stiction term is an explicit viscous force on ~1e-3 kg nodes, stable for
+# c_v dt / m < 2 (c_v = 10 is at that edge here, where round-off grows to 1e-6 m in 10 s).
+FRICTION = dict(velocity_damping_coefficient=1.0, friction_coefficient=0.4)
+CONTACT_RUNS = (
+    ("exp_contact_cylinder", CYLINDER, [0, 0, 1, 0], 28, 20, 21),
+    ("exp_contact_cylinder_friction", dict(CYLINDER, **FRICTION), [0, 0, 1, 0], 28, 20, 21),
+    ("exp_contact_sphere", SPHERE, [0, 0, 1, 0], 30, 10, 22),
+    ("exp_contact_sphere_friction", dict(SPHERE, **FRICTION), [0, 0, 1, 0], 30, 10, 22),
+    ("exp_contact_plane", dict(kind="plane", origin=[0.05, 0.0, 0.0], normal=[-1.0, 0.0, 0.0], k=1.0e3, nu=0.1),
+     [0, 0, 1, 0], 30, 20, 23),
+    ("exp_contact_moving_cylinder",
+     dict(CYLINDER, start=[0.08, -0.04, 0.07], velocity=[-0.01, 0.0, 0.0], friction_coefficient=0.3,
+          velocity_damping_coefficient=1.0),
+     [0, 0, 0, 0], 0, 0, 24),
+)
+
+
+def contact_commands(press, steps, release, seed):
+    """60 control steps: `press` for the first `steps`, random commands (the rows of numpy
+    default_rng(seed).integers(-1, 2, (60, 4))) in between, and -press for the last `release`."""
+    cmds = mixed_commands(seed=seed)
+    cmds[:steps] = press
+    if release:
+        cmds[60 - release:] = [-u for u in press]
+    return cmds
+
+
+def contact_runs():
+    """The thesis rod driven into a cylinder, a sphere and a wall (with and without friction;
+    and a cylinder moving into the rod), each 60 control steps: press, then random commands,
+    so that the rod slides along the obstacle and leaves it; the tip every 1000 steps."""
+    out = {"runs": {}}
+    for name, spec, press, steps, release, seed in CONTACT_RUNS:
+        cmds = contact_commands(press, steps, release, seed)
+        with open(os.path.join(DATA, name + "_commands.csv"), "w") as f:
+            f.write("u1,u2,u3,u4\n")
+            for row in cmds:
+                f.write(",".join(str(int(v)) for v in row) + "\n")
+        sched = (lambda c: (lambda k: c[(k - 1) // 1000]))(cmds)
+        print("%s ..." % name)
+        res = run(nsteps=60000, state=ActuatorState(commands=sched), record_every=1000,
+                  before_actuation=[obstacle_forcing(spec)])
+        write_traj(name, res["rows"])
+        out["runs"][name] = {"obstacle": spec, "press": press, "press_control_steps": steps,
+                             "release_control_steps": release, "command_seed": seed,
+                             "stable": res["stable"], "final_tip": res["final_tip"], "wall_s": res["wall_s"]}
+        print("  %s: stable %s, tip %s (%.1f s)" % (name, res["stable"], res["final_tip"], res["wall_s"]))
+    out["versions"] = {"pyelastica": PYELASTICA_VERSION, "numpy": np.__version__}
+    with open(os.path.join(DATA, "contact.json"), "w") as f:
         json.dump(out, f, indent=1)
 
 

@@ -8,7 +8,7 @@ use softrod::report::{Align, Table};
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
-use validation::{cantilever, energy, gravity, invariance, reference_section, sweeps, symmetry, Section};
+use validation::{contact, cantilever, energy, gravity, invariance, reference_section, sweeps, symmetry, Section};
 
 type Suite = (&'static str, fn() -> Section);
 
@@ -24,6 +24,7 @@ fn suites() -> Vec<Suite> {
         ("cantilever", cantilever::static_cantilever),
         ("frequency", cantilever::natural_frequency),
         ("gravity_reference", gravity::references),
+        ("contact_reference", contact::references),
         ("gravity_cantilever", gravity::self_weight_cantilever),
         ("gravity_buckling", gravity::self_weight_buckling),
         ("energy_axial", energy::axial_conservation),

@@ -3,6 +3,7 @@
 //! `cargo test --release -p validation --test suite reference_trajectories::`.
 
 mod analytical;
+mod contact;
 mod energy;
 mod goal_conditioned;
 mod gravity;

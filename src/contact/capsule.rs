@@ -1,0 +1,104 @@
+//! Rod against a rigid cylinder or sphere: PyElastica 0.3.3's `RodCylinderContact` and
+//! `RodSphereContact` force law (`_contact_functions._calculate_contact_forces_rod_cylinder`).
+//!
+//! For each element k, with its contact segment from the element's centre
+//! c_k = (x_k + x_(k+1)) / 2 along its edge l_k t_k (PyElastica's segment: it starts at the
+//! centre, not at node k), and the obstacle's axis (a cylinder's segment; a sphere's centre):
+//!
+//! - d = closest-point vector from the element to the obstacle, |d| its length, n = d / |d|;
+//! - gamma = (r_k + R) - |d|, the overlap; elements with gamma < -1e-5 are skipped;
+//! - v_rel = v_obstacle - (v_k + v_(k+1)) / 2, v_n = (v_rel . n) n;
+//! - f = H(gamma) (k gamma n - nu v_n) / 2  (H the Heaviside step: spring and dashpot act only
+//!   in overlap);
+//! - friction: slip s = v_rel - v_n, f -= min(c_v |s|, mu |f|) s / (|s| + 1e-14), the smaller of a
+//!   viscous stiction term and Coulomb's bound;
+//! - the rod's nodes k and k+1 each get -f (-2f/3 and -4f/3 at the first element, -4f/3 and
+//!   -2f/3 at the last: PyElastica's weights), the obstacle 2f at the closest point.
+
+use super::segment::{closest_segment_point, closest_segment_segment};
+use super::{ContactLaw, ContactReport};
+use crate::rod::Rod;
+use crate::vec3::{cross, dot, norm, V3};
+
+/// The obstacle's axis as the contact sees it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Axis {
+    /// A cylinder: its axis from `start` along `edge` (length L times the unit direction), and
+    /// its length (the cut-off of PyElastica's per-element bound |c_k - start| < r + R + l_k + L).
+    Segment { start: V3, edge: V3, length: f64 },
+    /// A sphere: its centre (the cut-off |c_k - centre| < r + R + l_k + 2R).
+    Point,
+}
+
+/// Adds the contact loads of one capsule-like obstacle (axis, radius `radius`, centre
+/// `center` and velocity `velocity`) to the rod's external forces and fills `report`.
+pub(crate) fn apply(rod: &mut Rod, axis: Axis, center: V3, radius: f64, velocity: V3, law: &ContactLaw, report: &mut ContactReport) {
+    let n = rod.n;
+    let (x, v, f) = (&rod.position, &rod.velocity, &mut rod.external_forces);
+    // r_k = sqrt(V_k / (pi l_k)), as `Rod::radius`.
+    let (vop, lengths, tg) = (&rod.volume_over_pi, &rod.lengths, &rod.tangents);
+    let (from, extra) = match axis {
+        Axis::Segment { start, length, .. } => (start, length),
+        Axis::Point => (center, 2.0 * radius),
+    };
+    for k in 0..n {
+        let c = [0.5 * (x.x[k + 1] + x.x[k]), 0.5 * (x.y[k + 1] + x.y[k]), 0.5 * (x.z[k + 1] + x.z[k])];
+        let l = lengths[k];
+        let r = (vop[k] * (1.0 / lengths[k])).sqrt();
+        let del = [c[0] - from[0], c[1] - from[1], c[2] - from[2]];
+        if norm(del) >= (r + radius) + (l + extra) {
+            continue;
+        }
+        let edge = [l * tg.x[k], l * tg.y[k], l * tg.z[k]];
+        let (d, point) = match axis {
+            Axis::Segment { start, edge: axis_edge, .. } => closest_segment_segment(c, edge, start, axis_edge),
+            Axis::Point => (closest_segment_point(c, edge, center), center),
+        };
+        let dl = norm(d);
+        let gamma = (r + radius) - dl;
+        if gamma < -1e-5 || dl == 0.0 {
+            // Apart; or the axes cross exactly (no direction: PyElastica divides by zero here).
+            continue;
+        }
+        let nrm = [d[0] / dl, d[1] / dl, d[2] / dl];
+        let mask = if gamma > 0.0 { 1.0 } else { 0.0 };
+        let vrel = [
+            velocity[0] - 0.5 * (v.x[k] + v.x[k + 1]),
+            velocity[1] - 0.5 * (v.y[k] + v.y[k + 1]),
+            velocity[2] - 0.5 * (v.z[k] + v.z[k + 1]),
+        ];
+        let vn_mag = dot(vrel, nrm);
+        let mut net = [0.0; 3];
+        let mut slip = [0.0; 3];
+        for i in 0..3 {
+            let spring = law.k * gamma * nrm[i];
+            let vn = vn_mag * nrm[i];
+            let damping = -law.nu * vn;
+            net[i] = 0.5 * mask * (damping + spring);
+            slip[i] = vrel[i] - vn;
+        }
+        let slip_mag = norm(slip);
+        let stiction = law.velocity_damping_coefficient * slip_mag;
+        let coulomb = law.friction_coefficient * norm(net);
+        let friction = stiction.min(coulomb);
+        for i in 0..3 {
+            net[i] += -friction * (slip[i] / (slip_mag + 1e-14));
+        }
+        let (wk, wk1) = if k == 0 {
+            (2.0 / 3.0, 4.0 / 3.0)
+        } else if k == n - 1 {
+            (4.0 / 3.0, 2.0 / 3.0)
+        } else {
+            (1.0, 1.0)
+        };
+        f.x[k] -= wk * net[0];
+        f.y[k] -= wk * net[1];
+        f.z[k] -= wk * net[2];
+        f.x[k + 1] -= wk1 * net[0];
+        f.y[k + 1] -= wk1 * net[1];
+        f.z[k + 1] -= wk1 * net[2];
+        let on_obstacle = [2.0 * net[0], 2.0 * net[1], 2.0 * net[2]];
+        let arm = [point[0] - center[0], point[1] - center[1], point[2] - center[2]];
+        report.add(on_obstacle, cross(arm, on_obstacle), gamma, mask > 0.0);
+    }
+}

@@ -1,0 +1,379 @@
+//! Contact with rigid obstacles: cylinders, spheres and planes (walls), PyElastica 0.3.3's
+//! penalty model (docs/contact.md).
+//!
+//! An [`Obstacle`] is a rigid shape, held in space or moved along a prescribed path
+//! (kinematic: it pushes the rod and is never pushed back), with a [`ContactLaw`]: a penalty
+//! spring k on the overlap, a dashpot nu on the normal relative velocity, and optionally
+//! friction (a viscous stiction term and Coulomb's bound). A [`crate::Simulation`] applies its
+//! obstacles every step at the half-step state, after the forcing and before the actuation, and
+//! keeps what each did in its [`ContactReport`] (force and torque on the obstacle, deepest
+//! overlap, elements touching).
+//!
+//! ```
+//! use softrod::contact::{ContactLaw, Obstacle};
+//! use softrod::{Config, Simulation};
+//! let mut sim = Simulation::new(&Config::thesis()).unwrap();
+//! // A wall 1 cm to the rod's +x side, which F3 bends the rod toward.
+//! let law = ContactLaw::new(1.0e3, 0.1, 0.0, 0.0).unwrap();
+//! sim.add_obstacle(Obstacle::plane([0.01, 0.0, 0.0], [-1.0, 0.0, 0.0], law).unwrap());
+//! for _ in 0..60 { sim.control_step(&[0, 0, 1, 0]).unwrap(); }
+//! assert!(sim.obstacles()[0].report().force[0] > 0.0); // the rod pushes the wall toward +x
+//! ```
+//!
+//! Files: this one (obstacles, laws, reports, the scene's bounding box), `segment.rs` (closest
+//! points), `capsule.rs` (cylinder and sphere), `plane.rs` (walls), `config.rs` (the YAML).
+
+mod capsule;
+pub(crate) mod config;
+mod plane;
+mod segment;
+
+pub use config::ObstacleConfig;
+pub use plane::SURFACE_TOLERANCE;
+
+use crate::error::ConfigError;
+use crate::rod::Rod;
+use crate::vec3::{norm, V3};
+
+/// The contact constants of one obstacle (PyElastica's constructor arguments).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// Penalty stiffness k (N/m): the normal force per metre of overlap.
+    pub k: f64,
+    /// Normal damping nu (N s/m), on the normal relative velocity.
+    pub nu: f64,
+    /// Viscous tangential coefficient c_v (N s/m): the stiction term c_v |slip| (0: none).
+    pub velocity_damping_coefficient: f64,
+    /// Coulomb friction coefficient mu: the tangential force is at most mu |normal force| (0: none).
+    pub friction_coefficient: f64,
+}
+
+impl ContactLaw {
+    /// k > 0 and finite; nu and the friction terms finite and >= 0 (nu = 0: an elastic contact,
+    /// which conserves energy).
+    pub fn new(k: f64, nu: f64, velocity_damping_coefficient: f64, friction_coefficient: f64) -> Result<Self, ConfigError> {
+        Self::checked("obstacle", k, nu, velocity_damping_coefficient, friction_coefficient)
+    }
+
+    pub(crate) fn checked(at: &str, k: f64, nu: f64, cv: f64, mu: f64) -> Result<Self, ConfigError> {
+        positive(&format!("{at}.k"), k, "N/m")?;
+        for (name, value) in [("nu", nu), ("velocity_damping_coefficient", cv), ("friction_coefficient", mu)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ConfigError::new(format!("{at}.{name}"), value, "a finite number >= 0"));
+            }
+        }
+        Ok(Self { k, nu, velocity_damping_coefficient: cv, friction_coefficient: mu })
+    }
+}
+
+pub(crate) fn positive(field: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, v, format!("a finite number > 0 ({unit})")))
+    }
+}
+
+/// A unit vector along `v`, or an error naming `field` when v is not finite or has no direction.
+pub(crate) fn unit(field: &str, v: V3) -> Result<V3, ConfigError> {
+    let l = norm(v);
+    if !(v.iter().all(|c| c.is_finite()) && l > 1e-12 && l.is_finite()) {
+        return Err(ConfigError::new(field, format!("{v:?}"), "three finite numbers, not all zero (a direction)"));
+    }
+    Ok([v[0] / l, v[1] / l, v[2] / l])
+}
+
+/// The shape of an obstacle, in global coordinates at time 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// A solid cylinder of radius `radius` whose axis runs from `start` along the unit
+    /// `direction` for `length` (PyElastica's `Cylinder(start, direction, normal, length, radius)`).
+    /// Its contact surface is the capsule around that axis segment (the flat ends are rounded).
+    Cylinder { start: V3, direction: V3, length: f64, radius: f64 },
+    /// A solid sphere (PyElastica's `Sphere(center, radius)`).
+    Sphere { center: V3, radius: f64 },
+    /// A half-space: the wall through `origin` with unit `normal` pointing out of it, toward
+    /// the side the rod is on (PyElastica's `InteractionPlane(k, nu, plane_origin, plane_normal)`).
+    Plane { origin: V3, normal: V3 },
+}
+
+/// What an obstacle's contact did in the last step (all zero when it was not touched).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactReport {
+    /// Total force the rod puts on the obstacle (N, global); the rod feels its opposite.
+    pub force: V3,
+    /// Torque of that force about the obstacle's centre (N m, global; zero for a plane).
+    pub torque: V3,
+    /// Deepest overlap of an element with the obstacle (m, 0 when none overlaps).
+    pub penetration: f64,
+    /// Elements overlapping the obstacle.
+    pub elements_in_contact: usize,
+}
+
+impl ContactReport {
+    /// Whether any element overlapped the obstacle.
+    pub fn touching(&self) -> bool {
+        self.elements_in_contact > 0
+    }
+
+    #[inline]
+    pub(crate) fn add(&mut self, force: V3, torque: V3, overlap: f64, touching: bool) {
+        for i in 0..3 {
+            self.force[i] += force[i];
+            self.torque[i] += torque[i];
+        }
+        if touching {
+            self.penetration = self.penetration.max(overlap);
+            self.elements_in_contact += 1;
+        }
+    }
+}
+
+/// A rigid obstacle: its shape, its contact law, its motion and the report of the last step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacle {
+    shape: Shape,
+    law: ContactLaw,
+    /// Velocity of the prescribed motion (m/s, global): the shape at time t is the shape at
+    /// time 0 moved by velocity * t (zero: held in place).
+    velocity: V3,
+    /// The shape's displacement now (m), set each step from the time or by [`Self::set_motion`].
+    offset: V3,
+    /// Displacement set by [`Self::set_motion`], overriding the constant-velocity path.
+    driven: bool,
+    report: ContactReport,
+}
+
+impl Obstacle {
+    /// A cylinder held in space (checked: finite start, a direction, length and radius > 0).
+    pub fn cylinder(start: V3, direction: V3, length: f64, radius: f64, law: ContactLaw) -> Result<Self, ConfigError> {
+        if !start.iter().all(|c| c.is_finite()) {
+            return Err(ConfigError::new("obstacle.start", format!("{start:?}"), "three finite numbers (m)"));
+        }
+        let direction = unit("obstacle.direction", direction)?;
+        positive("obstacle.length", length, "m")?;
+        positive("obstacle.radius", radius, "m")?;
+        Ok(Self::held(Shape::Cylinder { start, direction, length, radius }, law))
+    }
+
+    /// A sphere held in space (checked: finite centre, radius > 0).
+    pub fn sphere(center: V3, radius: f64, law: ContactLaw) -> Result<Self, ConfigError> {
+        if !center.iter().all(|c| c.is_finite()) {
+            return Err(ConfigError::new("obstacle.center", format!("{center:?}"), "three finite numbers (m)"));
+        }
+        positive("obstacle.radius", radius, "m")?;
+        Ok(Self::held(Shape::Sphere { center, radius }, law))
+    }
+
+    /// A wall (checked: finite origin, a normal; the normal is made unit).
+    pub fn plane(origin: V3, normal: V3, law: ContactLaw) -> Result<Self, ConfigError> {
+        if !origin.iter().all(|c| c.is_finite()) {
+            return Err(ConfigError::new("obstacle.origin", format!("{origin:?}"), "three finite numbers (m)"));
+        }
+        let normal = unit("obstacle.normal", normal)?;
+        Ok(Self::held(Shape::Plane { origin, normal }, law))
+    }
+
+    fn held(shape: Shape, law: ContactLaw) -> Self {
+        Self { shape, law, velocity: [0.0; 3], offset: [0.0; 3], driven: false, report: ContactReport::default() }
+    }
+
+    /// Moves the obstacle at a constant velocity (m/s, global) from its place at time 0.
+    pub fn with_velocity(mut self, velocity: V3) -> Result<Self, ConfigError> {
+        if !velocity.iter().all(|c| c.is_finite()) {
+            return Err(ConfigError::new("obstacle.velocity", format!("{velocity:?}"), "three finite numbers (m/s)"));
+        }
+        self.velocity = velocity;
+        Ok(self)
+    }
+
+    /// Drives the obstacle from outside (an environment's random motion): from the next step on
+    /// it is displaced by `offset` (m) from its place at time 0 and moves at `velocity` (m/s),
+    /// which the contact's dashpot and friction see. Non-finite values are refused.
+    pub fn set_motion(&mut self, offset: V3, velocity: V3) -> Result<(), ConfigError> {
+        if !(offset.iter().chain(velocity.iter()).all(|c| c.is_finite())) {
+            return Err(ConfigError::new("obstacle motion", format!("{offset:?}, {velocity:?}"), "finite displacement and velocity"));
+        }
+        (self.offset, self.velocity, self.driven) = (offset, velocity, true);
+        Ok(())
+    }
+
+    /// The shape at time 0.
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// The contact law.
+    pub fn law(&self) -> &ContactLaw {
+        &self.law
+    }
+
+    /// The obstacle's velocity (m/s, global).
+    pub fn velocity(&self) -> V3 {
+        self.velocity
+    }
+
+    /// The shape where it was in the last step (moved by its displacement then).
+    pub fn shape_now(&self) -> Shape {
+        let o = self.offset;
+        let mv = |p: V3| [p[0] + o[0], p[1] + o[1], p[2] + o[2]];
+        match self.shape {
+            Shape::Cylinder { start, direction, length, radius } => Shape::Cylinder { start: mv(start), direction, length, radius },
+            Shape::Sphere { center, radius } => Shape::Sphere { center: mv(center), radius },
+            Shape::Plane { origin, normal } => Shape::Plane { origin: mv(origin), normal },
+        }
+    }
+
+    /// What the contact did in the last step.
+    pub fn report(&self) -> &ContactReport {
+        &self.report
+    }
+
+    /// The gap between the rod's surface and the obstacle's (m; negative when they overlap),
+    /// the smallest over the elements, measured on the elements' contact capsules as the
+    /// contact does (from the rod's last computed lengths and tangents).
+    pub fn clearance(&self, rod: &Rod) -> f64 {
+        let shape = self.shape_now();
+        (0..rod.n).map(|k| element_gap(&shape, rod, k).gap).fold(f64::INFINITY, f64::min)
+    }
+
+    /// The elements overlapping the obstacle now, each with its closest points (for plots,
+    /// the viewer and diagnostics; allocates).
+    pub fn contact_points(&self, rod: &Rod) -> Vec<ContactPoint> {
+        let shape = self.shape_now();
+        (0..rod.n).map(|k| element_gap(&shape, rod, k)).filter(|p| p.gap < 0.0).collect()
+    }
+
+    /// Adds this obstacle's contact loads to the rod at simulated time `time`, inside the
+    /// rod's bounding box `rod_box` (else nothing is computed), and records them.
+    #[inline]
+    pub(crate) fn apply(&mut self, rod: &mut Rod, time: f64, rod_box: &Aabb) {
+        if !self.driven {
+            self.offset = [self.velocity[0] * time, self.velocity[1] * time, self.velocity[2] * time];
+        }
+        self.report = ContactReport::default();
+        match self.shape_now() {
+            Shape::Cylinder { start, direction, length, radius } => {
+                let edge = [length * direction[0], length * direction[1], length * direction[2]];
+                let center = [start[0] + 0.5 * edge[0], start[1] + 0.5 * edge[1], start[2] + 0.5 * edge[2]];
+                // The cylinder's exact box: per axis L/2 |d_i| + R sqrt(1 - d_i^2).
+                let half = std::array::from_fn(|i| 0.5 * length * direction[i].abs() + radius * (1.0 - direction[i] * direction[i]).max(0.0).sqrt());
+                if !rod_box.overlaps(center, half) {
+                    return;
+                }
+                let axis = capsule::Axis::Segment { start, edge, length };
+                capsule::apply(rod, axis, center, radius, self.velocity, &self.law, &mut self.report);
+            }
+            Shape::Sphere { center, radius } => {
+                if !rod_box.overlaps(center, [radius; 3]) {
+                    return;
+                }
+                capsule::apply(rod, capsule::Axis::Point, center, radius, self.velocity, &self.law, &mut self.report);
+            }
+            Shape::Plane { origin, normal } => {
+                if rod_box.above(origin, normal) {
+                    return;
+                }
+                plane::apply(rod, origin, normal, &self.law, &mut self.report);
+            }
+        }
+    }
+}
+
+/// Where an element meets an obstacle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPoint {
+    /// The element.
+    pub element: usize,
+    /// The closest point of the element's contact segment (on its axis; m, global).
+    pub on_rod: V3,
+    /// The closest point of the obstacle's axis (a cylinder's axis, a sphere's centre, the
+    /// foot of the element centre on a plane; m, global).
+    pub on_obstacle: V3,
+    /// Surface gap (m): the axes' distance minus both radii (negative: overlap).
+    pub gap: f64,
+}
+
+/// Element k's contact capsule against `shape`: its centre c_k along l_k t_k, radius r_k.
+fn element_gap(shape: &Shape, rod: &Rod, k: usize) -> ContactPoint {
+    let x = &rod.position;
+    let c = [0.5 * (x.x[k + 1] + x.x[k]), 0.5 * (x.y[k + 1] + x.y[k]), 0.5 * (x.z[k + 1] + x.z[k])];
+    let l = rod.lengths[k];
+    let edge = [l * rod.tangents.x[k], l * rod.tangents.y[k], l * rod.tangents.z[k]];
+    let r = rod.radius(k);
+    let (gap, on_rod, on_obstacle) = match *shape {
+        Shape::Cylinder { start, direction, length, radius } => {
+            let e = [length * direction[0], length * direction[1], length * direction[2]];
+            let (d, p2) = segment::closest_segment_segment(c, edge, start, e);
+            (norm(d) - r - radius, [p2[0] - d[0], p2[1] - d[1], p2[2] - d[2]], p2)
+        }
+        Shape::Sphere { center, radius } => {
+            let d = segment::closest_segment_point(c, edge, center);
+            (norm(d) - r - radius, [center[0] - d[0], center[1] - d[1], center[2] - d[2]], center)
+        }
+        Shape::Plane { origin, normal } => {
+            let h = crate::vec3::dot(normal, [c[0] - origin[0], c[1] - origin[1], c[2] - origin[2]]);
+            (h - r, c, [c[0] - h * normal[0], c[1] - h * normal[1], c[2] - h * normal[2]])
+        }
+    };
+    ContactPoint { element: k, on_rod, on_obstacle, gap }
+}
+
+/// An axis-aligned box around the rod, grown by its largest radius plus its longest element
+/// (PyElastica's rod box: any element's contact capsule lies inside).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Aabb {
+    lo: V3,
+    hi: V3,
+}
+
+impl Aabb {
+    /// The box of the rod's nodes grown by max r + max l.
+    pub(crate) fn of_rod(rod: &Rod) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for (c, xs) in rod.position.parts().iter().enumerate() {
+            for &x in &xs[..rod.n + 1] {
+                lo[c] = lo[c].min(x);
+                hi[c] = hi[c].max(x);
+            }
+        }
+        let (mut r, mut l) = (0.0f64, 0.0f64);
+        for k in 0..rod.n {
+            r = r.max(rod.radius(k));
+            l = l.max(rod.lengths[k]);
+        }
+        let grow = r + l;
+        Self { lo: std::array::from_fn(|c| lo[c] - grow), hi: std::array::from_fn(|c| hi[c] + grow) }
+    }
+
+    /// Whether the box center +- half meets this one.
+    fn overlaps(&self, center: V3, half: V3) -> bool {
+        (0..3).all(|c| center[c] + half[c] >= self.lo[c] && center[c] - half[c] <= self.hi[c])
+    }
+
+    /// Whether the whole box lies more than the plane's tolerance on the normal's side.
+    fn above(&self, origin: V3, normal: V3) -> bool {
+        // The box corner nearest the wall: the smallest n . (x - o) over the corners.
+        let mut d = 0.0;
+        for c in 0..3 {
+            let x = if normal[c] >= 0.0 { self.lo[c] } else { self.hi[c] };
+            d += normal[c] * (x - origin[c]);
+        }
+        d > SURFACE_TOLERANCE
+    }
+}
+
+/// Applies every obstacle to the rod (the simulation's interaction stage).
+#[inline]
+pub(crate) fn apply_all(obstacles: &mut [Obstacle], rod: &mut Rod, time: f64) {
+    if obstacles.is_empty() {
+        return;
+    }
+    let rod_box = Aabb::of_rod(rod);
+    for o in obstacles {
+        o.apply(rod, time, &rod_box);
+    }
+}
+
+#[cfg(test)]
+mod tests;
