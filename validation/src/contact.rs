@@ -3,7 +3,7 @@
 //! `RodCylinderContact`, `RodSphereContact` and `InteractionPlane` (1e-8 m at every control
 //! step, the simulator's gate).
 
-use crate::{max_tip_deviation, reference, reference_commands, reference_dir, thesis_with, Check, Section};
+use crate::{max_tip_deviation, observed_order, reference, reference_commands, reference_dir, thesis_with, Check, Section};
 use softrod::contact::Shape;
 use softrod::report::Figure;
 use softrod::sim::Sample;
@@ -133,5 +133,94 @@ pub fn references() -> Section {
         fig = fig.with(crate::tip_series(stem, &samples, 0, 1e3));
     }
     s.figure("tip_x", fig);
+    s
+}
+
+/// The propped cantilever under a uniform load q (Timoshenko): the prop's reaction at the tip
+/// from compatibility, R = [q L^4/(8 EI) + q L^2/(2 kGA)] / [L^3/(3 EI) + L/(kGA)]
+/// (-> 3 q L / 8 without shear).
+pub fn propped_cantilever_reaction(beam: &crate::cantilever::Beam, q: f64) -> f64 {
+    let (l, ei, kga) = (beam.l, beam.ei(), beam.kga());
+    (q * l.powi(4) / (8.0 * ei) + q * l * l / (2.0 * kga)) / (l.powi(3) / (3.0 * ei) + l / kga)
+}
+
+/// The settled reaction (N, along +x) and penetration (m) of the thesis rod with n elements,
+/// clamped upright, loaded by a weak gravity g across it (+x) and propped at the tip by a thin
+/// cylinder (radius 1 mm, along y) touching its surface at rest, contact stiffness k.
+pub fn settled_prop(n: usize, k: f64, g: f64) -> (f64, f64) {
+    let (c, t) = (0.03, 6.0);
+    let cfg = thesis_with(&[&format!("rod.n_elements={n}"), &format!("damping.constant={c}"), &format!("forcing.gravity=[{g:e}, 0, 0]")]);
+    let mut sim = Simulation::new(&cfg).expect("valid");
+    let (r, big_r) = (cfg.rod.radius, 1e-3);
+    // The contact's own oscillation (the tip node's mass on the spring, ~5000 rad/s at k = 1e4)
+    // is not damped by the rod's damper at c = 0.03: nu = sqrt(k m_tip), damping ratio 1/2.
+    let m_tip = sim.rod.mass[n];
+    let law = softrod::contact::ContactLaw::new(k, (k * m_tip).sqrt(), 0.0, 0.0).expect("valid law");
+    let prop = softrod::contact::Obstacle::cylinder([r + big_r, -0.01, cfg.rod.length], [0.0, 1.0, 0.0], 0.02, big_r, law).expect("valid");
+    sim.add_obstacle(prop);
+    sim.run((t / cfg.dt()).round() as u64).expect("stable");
+    let rep = *sim.obstacles()[0].report();
+    (rep.force[0], rep.penetration)
+}
+
+/// The propped cantilever: as k grows the prop's reaction converges (first order in 1/k) and
+/// the penetration falls as 1/k; the k -> infinity reaction converges to Timoshenko's value at
+/// first order in 1/n.
+pub fn propped_cantilever() -> Section {
+    let mut s = Section::new("contact_propped_cantilever", "Contact: the propped cantilever (uniform load, prop at the tip) vs beam theory");
+    let beam = crate::cantilever::Beam::thesis();
+    // g = 1e-3 m/s^2 across the rod: deflection ~1e-4 L, linear (as the self-weight cantilever).
+    let g = 1e-3;
+    let q = beam.rho * beam.area() * g;
+    let exact = propped_cantilever_reaction(&beam, q);
+    s.note(format!(
+        "q = rho A g = {q:.6e} N/m (g = {g:e} m/s^2 across the rod); prop: a cylinder of radius 1 mm across the tip, touching at rest, \
+         nu = sqrt(k m_tip) (the settled state does not depend on it); Timoshenko reaction {exact:.6e} N ({:.5} q L; Euler-Bernoulli 3/8 = 0.375).",
+        exact / (q * beam.l)
+    ));
+    // In k, at n = 30: the penetration R/k falls as 1/k, R(k) approaches its limit as 1/k.
+    // (k = 1e4 N/m does not settle: the tip chatters on the prop at ~1e-8 m, a limit cycle of the
+    // explicit penalty contact; docs/contact.md.)
+    let ks = [1.0e1, 1.0e2, 1.0e3];
+    let runs: Vec<(f64, f64)> = ks.iter().map(|&k| settled_prop(30, k, g)).collect();
+    for (k, (f, p)) in ks.iter().zip(&runs) {
+        s.note(format!("n = 30, k = {k:e} N/m: reaction {f:.9e} N, penetration {p:.4e} m"));
+    }
+    let pen_order = observed_order(runs[0].1, ks[1], runs[1].1, ks[0]);
+    let pen_order2 = observed_order(runs[1].1, ks[2], runs[2].1, ks[1]);
+    // delta = R(k)/k_eff, R(k) = R_inf / (1 + a/k) with a/k = (prop compliance 1/k) / (beam
+    // compliance L^3/3EI = 1.3 m/N) = 0.077 at k = 10: order 1 to within log10(1 + a/k) < 0.05.
+    s.check(Check::within("n = 30: order of the penetration in k, 1e1 -> 1e2 (delta ~ 1/k)", pen_order, 0.95, 1.05));
+    s.check(Check::within("n = 30: order of the penetration in k, 1e2 -> 1e3", pen_order2, 0.95, 1.05));
+    // R(k) = R_inf - R_inf a/k + O(1/k^2): successive differences shrink tenfold (order 1 in 1/k,
+    // within the same second-order term).
+    let d1 = (runs[1].0 - runs[0].0).abs();
+    let d2 = (runs[2].0 - runs[1].0).abs();
+    let k_order = (d1 / d2).log10();
+    s.check(Check::within("n = 30: order of the reaction's convergence in 1/k", k_order, 0.95, 1.05));
+    // In n: the k -> infinity reaction (Richardson in 1/k from k = 1e2, 1e3) against Timoshenko.
+    let ns = [10usize, 20, 40, 80];
+    let mut errs = Vec::new();
+    for &n in &ns {
+        let (f2, _) = settled_prop(n, 1.0e2, g);
+        let (f3, _) = settled_prop(n, 1.0e3, g);
+        let limit = f3 + (f3 - f2) / 9.0;
+        let rel = (limit - exact) / exact;
+        errs.push(rel.abs());
+        s.note(format!("n = {n}: reaction (k -> inf) {limit:.9e} N, relative error to Timoshenko {rel:+.4e}"));
+    }
+    for i in 0..ns.len() - 1 {
+        let p = observed_order(errs[i], 1.0 / ns[i] as f64, errs[i + 1], 1.0 / ns[i + 1] as f64);
+        // First order: the clamp holds element 0 (first hinge at s = l0, as the tip-load
+        // cantilever) and the prop acts through the last element's capsule with PyElastica's
+        // 4/3, 2/3 node weights (about 2 l0 / 3 below the tip).
+        s.check(Check::within(&format!("observed order in n, {} -> {} (first order)", ns[i], ns[i + 1]), p, 0.85, 1.15));
+    }
+    s.figure(
+        "convergence",
+        Figure::log_log("Propped cantilever: relative reaction error vs Timoshenko", "n (elements)", "|relative error|")
+            .with(softrod::report::Series::line_points("softrod (k -> inf)", ns.iter().zip(&errs).map(|(&n, &e)| (n as f64, e)).collect()))
+            .with(softrod::report::Series::dashed("order 1", ns.iter().map(|&n| (n as f64, errs[0] * 10.0 / n as f64)).collect())),
+    );
     s
 }

@@ -16,3 +16,8 @@ fn no_obstacles_leaves_the_thesis_config_unchanged() {
     assert!(softrod::Simulation::new(&cfg).unwrap().obstacles().is_empty());
     assert!(!cfg.to_yaml().contains("obstacles"), "an absent list is not written");
 }
+
+#[test]
+fn propped_cantilever_converges_to_beam_theory() {
+    validation::contact::propped_cantilever().assert();
+}
