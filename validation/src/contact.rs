@@ -224,3 +224,58 @@ pub fn propped_cantilever() -> Section {
     );
     s
 }
+
+/// One run of a scene: the thesis rod mounted along `rot` applied to +z (normal `rot` +y), a
+/// cylinder and a wall moved by `rot`, gravity 1 m/s^2 along `rot` (-z); the reference
+/// cylinder run's commands. Returns the tip at every control step and the steps in contact.
+fn scene_run(rot: &softrod::vec3::M3) -> (Vec<softrod::vec3::V3>, u64) {
+    use softrod::vec3::matvec;
+    let v = |p: [f64; 3]| {
+        let q = matvec(rot, p);
+        format!("[{:e}, {:e}, {:e}]", q[0], q[1], q[2])
+    };
+    let cfg = thesis_with(&[
+        &format!("rod.direction={}", v([0.0, 0.0, 1.0])),
+        &format!("rod.normal={}", v([0.0, 1.0, 0.0])),
+        &format!("forcing.gravity={}", v([0.0, 0.0, -1.0])),
+        &format!(
+            "obstacles=[{{kind: cylinder, start: {}, direction: {}, length: 0.08, radius: 0.005, k: 1.0e3, nu: 0.1, \
+             velocity_damping_coefficient: 1.0, friction_coefficient: 0.4}}, {{kind: plane, origin: {}, normal: {}, k: 1.0e3, nu: 0.1}}]",
+            v([0.06, -0.04, 0.075]),
+            v([0.0, 1.0, 0.0]),
+            v([0.0, -0.02, 0.0]),
+            v([0.0, 1.0, 0.0])
+        ),
+    ]);
+    let rows = reference_commands("data/exp_contact_cylinder_friction_commands.csv");
+    let mut sim = Simulation::new(&cfg).expect("valid scene");
+    let (mut tips, mut touching) = (Vec::new(), 0);
+    for row in &rows {
+        sim.actuation.set_commands(row).unwrap();
+        for _ in 0..sim.steps_per_control {
+            sim.step().expect("no blow-up");
+            touching += sim.obstacles().iter().any(|o| o.report().touching()) as u64;
+        }
+        tips.push(sim.tip());
+    }
+    (tips, touching)
+}
+
+/// Rotating the whole scene (rod, obstacles, gravity) rotates the result.
+pub fn rotated_scene() -> Section {
+    use softrod::vec3::{matvec, norm, sub};
+    let mut s = Section::new("contact_invariance", "Contact: rotating the whole scene rotates the result");
+    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let (tips, touching) = scene_run(&identity);
+    s.check(Check::at_least("steps in contact (cylinder or wall)", touching as f64, 6000.0));
+    for (axis, angle) in [([1.0, 1.0, 1.0], 0.7), ([0.3, -1.0, 0.2], 2.1)] {
+        let rot = crate::states::rotation(axis, angle);
+        let (turned, _) = scene_run(&rot);
+        let dev = tips.iter().zip(&turned).map(|(a, b)| norm(sub(matvec(&rot, *a), *b))).fold(0.0, f64::max);
+        // Only round-off separates the two: the rotated inputs carry ~1e-17 m, and the reference
+        // runs show round-off growing to <= 1e-9 m over 10 s of this scene's kind; 1e-8 m is the
+        // simulator's gate. A frame error in the contact (a normal or velocity not rotated) is mm.
+        s.check(Check::at_most(&format!("rotation {angle} rad about {axis:?}: max |R tip - tip_R| over the control steps (m)"), dev, 1e-8));
+    }
+    s
+}

@@ -21,3 +21,8 @@ fn no_obstacles_leaves_the_thesis_config_unchanged() {
 fn propped_cantilever_converges_to_beam_theory() {
     validation::contact::propped_cantilever().assert();
 }
+
+#[test]
+fn rotating_the_scene_rotates_the_result() {
+    validation::contact::rotated_scene().assert();
+}
