@@ -279,3 +279,122 @@ pub fn rotated_scene() -> Section {
     }
     s
 }
+
+/// The thesis rod, undamped (damping 0), flung toward +x (v_j = v0 (z_j / L)^2, v0 = 5 cm/s)
+/// at `obstacle` (a config entry with nu = 0), time step factor `a`.
+fn flung(a: f64, obstacle: &str) -> Simulation {
+    let cfg = thesis_with(&["damping.constant=0", &format!("time.dt_factor={a}"), &format!("obstacles=[{obstacle}]")]);
+    let mut sim = Simulation::new(&cfg).expect("valid");
+    let l = cfg.rod.length;
+    for j in 1..=sim.rod.n {
+        let z = sim.rod.position.z[j];
+        sim.rod.velocity.x[j] = 0.05 * (z / l) * (z / l);
+    }
+    sim
+}
+
+/// Energy bookkeeping of a bounce over `t` seconds.
+pub struct Bounce {
+    /// E(0) (J): rod energy plus the penalty potential sum k gamma^2 / 2.
+    pub e0: f64,
+    /// max |E(t) - E(0)| (J).
+    pub change: f64,
+    /// max |E(t) - E(0) - W_nc(t)| (J), W_nc the work of the force's non-gradient part (capsules).
+    pub residual: f64,
+    /// Steps in contact.
+    pub touching: u64,
+}
+
+/// The power of the non-gradient part of PyElastica's capsule force, at the current state. The
+/// force on element k's nodes is -w (k gamma / 2) n (w = 1, 1; 2/3, 4/3 on the first element;
+/// 4/3, 2/3 on the last), while the gradient of k gamma^2 / 2, with gamma = r_k + R - |d| and
+/// the closest rod point p = c_k + t l_k t_k = (1/2 - t) x_k + (1/2 + t) x_(k+1), is
+/// -k gamma [(1/2 - t) n + (r_k / 2 l_k) t_k] on node k and -k gamma [(1/2 + t) n - (r_k / 2 l_k) t_k]
+/// on node k+1 (r_k = sqrt(V / pi l_k) shrinks as the element stretches: dr/dl = -r / 2l). Returns the power of
+/// the difference on the node velocities, and the penalty potential.
+fn capsule_nc_power(sim: &Simulation) -> (f64, f64) {
+    use softrod::vec3::{dot, sub};
+    let rod = &sim.rod;
+    let o = &sim.obstacles()[0];
+    let k_c = o.law().k;
+    let (mut power, mut potential) = (0.0, 0.0);
+    for p in o.contact_points(rod) {
+        let k = p.element;
+        let gamma = -p.gap;
+        let c = [0.5 * (rod.position.x[k + 1] + rod.position.x[k]), 0.5 * (rod.position.y[k + 1] + rod.position.y[k]), 0.5 * (rod.position.z[k + 1] + rod.position.z[k])];
+        let tk = rod.tangents.get(k);
+        let l = rod.lengths[k];
+        let t = dot(sub(p.on_rod, c), tk) / l;
+        let d = sub(p.on_obstacle, p.on_rod);
+        let dn = softrod::vec3::norm(d);
+        let nrm = [d[0] / dn, d[1] / dn, d[2] / dn];
+        let (w0, w1) = if k == 0 { (2.0 / 3.0, 4.0 / 3.0) } else if k == rod.n - 1 { (4.0 / 3.0, 2.0 / 3.0) } else { (1.0, 1.0) };
+        let rr = rod.radius(k) / (2.0 * l);
+        let (v0, v1) = (rod.velocity.get(k), rod.velocity.get(k + 1));
+        for i in 0..3 {
+            // applied - gradient, on each node.
+            let f0 = -k_c * gamma * (0.5 * w0 * nrm[i] - ((0.5 - t) * nrm[i] + rr * tk[i]));
+            let f1 = -k_c * gamma * (0.5 * w1 * nrm[i] - ((0.5 + t) * nrm[i] - rr * tk[i]));
+            power += f0 * v0[i] + f1 * v1[i];
+        }
+        potential += 0.5 * k_c * gamma * gamma;
+    }
+    (power, potential)
+}
+
+/// Runs a bounce on a capsule obstacle (sphere or cylinder) with the energy bookkeeping.
+pub fn capsule_bounce(a: f64, obstacle: &str, t: f64) -> Bounce {
+    let mut sim = flung(a, obstacle);
+    // The state's energies need its strains: computed by `energies()`, which also sets the
+    // lengths and tangents the contact points use.
+    let state = |sim: &mut Simulation| {
+        let e = sim.rod.energies().total();
+        let (p, u) = capsule_nc_power(sim);
+        (e + u, p)
+    };
+    let (e0, mut p_prev) = state(&mut sim);
+    let (mut work, mut change, mut residual, mut touching) = (0.0, 0.0f64, 0.0f64, 0);
+    for _ in 0..(t / sim.dt).round() as u64 {
+        sim.step().expect("stable");
+        touching += sim.obstacles()[0].report().touching() as u64;
+        let (e, p) = state(&mut sim);
+        work += 0.5 * sim.dt * (p_prev + p);
+        p_prev = p;
+        change = change.max((e - e0).abs());
+        residual = residual.max((e - e0 - work).abs());
+    }
+    Bounce { e0, change, residual, touching }
+}
+
+/// Energy with an elastic obstacle (nu = 0, no damper).
+pub fn bounce_energy_section() -> Section {
+    let mut s = Section::new("contact_energy", "Contact: energy of an undamped rod bouncing on an elastic obstacle");
+    s.note(
+        "Finding. PyElastica's capsule contact force is not the gradient of a penalty potential: it puts k gamma / 2 on both \
+         nodes of the element (2/3, 4/3 at the ends) wherever along the element the closest point lies, and leaves out the \
+         radius' shrinking with stretch. So the energy is not conserved (16 % of the bounce's energy here, the same at every dt): \
+         the work W_nc of that non-gradient part explains all but 1.7 % of the change; the rest (0.27 % of E(0), also the same at \
+         every dt) is a model term not yet identified. The wall's model adds a reaction term (the cancelled normal load), which \
+         does work too: its energy grows 2.2-fold in the same bounce.",
+    );
+    let sphere = "{kind: sphere, center: [0.0145, 0, 0.07], radius: 0.005, k: 1.0e3, nu: 0}";
+    let mut res = Vec::new();
+    for a in [0.05, 0.025, 0.0125] {
+        let b = capsule_bounce(a, sphere, 1.0);
+        s.note(format!(
+            "sphere, dt factor {a}: E(0) = {:.6e} J, max |E - E(0)| = {:.4e} J ({:.3} relative), max |E - E(0) - W_nc| = {:.4e} J ({:.3e} relative), {} steps in contact",
+            b.e0, b.change, b.change / b.e0, b.residual, b.residual / b.e0, b.touching
+        ));
+        s.check(Check::at_least(&format!("sphere, dt factor {a}: steps in contact"), b.touching as f64, 100.0));
+        res.push((a, b));
+    }
+    // The change is the model's, not the integrator's: the same at every dt (position Verlet's
+    // O(dt^2) part would fall 16-fold from the first to the last; 2 % allows a tenth of that).
+    let (first, last) = (&res[0].1, &res[2].1);
+    s.check(Check::close_rel("energy change at dt factor 0.0125 vs 0.05 (same: the model's)", last.change, first.change, 0.02));
+    // The non-gradient work accounts for the change: the residual is a small part of it.
+    for (a, b) in &res {
+        s.check(Check::at_most(&format!("dt factor {a}: residual / change after the non-gradient work"), b.residual / b.change, 0.05));
+    }
+    s
+}

@@ -26,3 +26,8 @@ fn propped_cantilever_converges_to_beam_theory() {
 fn rotating_the_scene_rotates_the_result() {
     validation::contact::rotated_scene().assert();
 }
+
+#[test]
+fn the_energy_change_of_an_elastic_contact_is_the_models() {
+    validation::contact::bounce_energy_section().assert();
+}
