@@ -18,10 +18,36 @@ from .simulation import Simulation
 from .recording import Recording, load_recording
 from .vector import ThesisVectorEnv
 
-__all__ = ["ThesisEnv", "ThesisVectorEnv", "Simulation", "Recording", "load_recording", "BlowUpError", "THESIS_RUNS", "arithmetic", "__version__"]
+__all__ = ["ThesisEnv", "ThesisVectorEnv", "Simulation", "Recording", "load_recording", "BlowUpError", "THESIS_RUNS", "OBSTACLE_REACH", "arithmetic", "__version__"]
+
+
+# The obstacle task (configs/obstacle_reach.yaml's env section over thesis run 4).
+OBSTACLE_REACH = {
+    "run": "4",
+    "env__observation__forces": True,
+    "env__observation__time": True,
+    "env__obstacles__count": [1, 3],
+    "env__obstacles__kinds": ["cylinder", "sphere"],
+    "env__obstacles__radius": [0.004, 0.008],
+    "env__obstacles__moving_probability": 0.5,
+    "env__obstacles__amplitude": [0.005, 0.015],
+    "env__obstacles__period": [2.0, 6.0],
+    "env__obstacles__vulnerable_probability": 0.33,
+    "env__obstacles__observe": 4,
+    "env__obstacles__contact_weight": 1.0,
+    "env__obstacles__vulnerable_penalty": 10.0,
+}
 
 
 def _register() -> None:
+    if "softrod/ObstacleReach-v0" not in _gym.registry:
+        _gym.register(
+            id="softrod/ObstacleReach-v0",
+            entry_point="softrod.env:ThesisEnv",
+            vector_entry_point="softrod.vector:ThesisVectorEnv",
+            kwargs=dict(OBSTACLE_REACH),
+            max_episode_steps=None,
+        )
     for name, run in THESIS_RUNS.items():
         env_id = f"softrod/Thesis-run{name}-v0"
         if env_id in _gym.registry:

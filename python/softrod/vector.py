@@ -25,7 +25,7 @@ from gymnasium.vector.utils import batch_space
 from . import _native
 from ._config import check_actions, check_seed, resolve
 
-_INFO_KEYS = ("tip_error", "tip", "target", "tip_acceleration", "forces", "time", "episode_step", "bonus", "blow_up")
+_INFO_KEYS = ("tip_error", "tip", "target", "tip_acceleration", "forces", "time", "episode_step", "bonus", "blow_up", "contact_force", "penetration", "vulnerable_contact")
 
 
 class ThesisVectorEnv(gym.vector.VectorEnv):

@@ -111,6 +111,12 @@ fn info_dict<'py>(py: Python<'py>, info: &Info) -> PyResult<Bound<'py, PyDict>> 
     d.set_item("episode_step", info.episode_step)?;
     d.set_item("bonus", info.bonus)?;
     d.set_item("blow_up", info.blowup.clone())?;
+    let c = &info.contact;
+    d.set_item("contact_force", c.force)?;
+    d.set_item("penetration", c.penetration)?;
+    d.set_item("contact_steps", c.steps)?;
+    d.set_item("touched", c.touched)?;
+    d.set_item("vulnerable_contact", c.vulnerable)?;
     Ok(d)
 }
 
@@ -229,6 +235,9 @@ struct Batch {
     episode_step: Vec<u64>,
     bonus: Vec<bool>,
     blow_up: Vec<Option<String>>,
+    contact_force: Vec<f64>,
+    penetration: Vec<f64>,
+    vulnerable_contact: Vec<bool>,
     final_obs: Vec<f64>,
     has_final: Vec<bool>,
 }
@@ -250,6 +259,9 @@ impl Batch {
             episode_step: Vec::with_capacity(n),
             bonus: Vec::with_capacity(n),
             blow_up: Vec::with_capacity(n),
+            contact_force: Vec::with_capacity(n),
+            penetration: Vec::with_capacity(n),
+            vulnerable_contact: Vec::with_capacity(n),
             final_obs: vec![0.0; n * obs_dim],
             has_final: Vec::with_capacity(n),
         };
@@ -268,6 +280,9 @@ impl Batch {
             b.episode_step.push(info.episode_step);
             b.bonus.push(info.bonus);
             b.blow_up.push(info.blowup.clone());
+            b.contact_force.push(info.contact.force);
+            b.penetration.push(info.contact.penetration);
+            b.vulnerable_contact.push(info.contact.vulnerable);
             b.has_final.push(info.final_observation.is_some());
             if let Some(f) = &info.final_observation {
                 b.final_obs[i * obs_dim..(i + 1) * obs_dim].copy_from_slice(f);
@@ -292,6 +307,9 @@ impl Batch {
         d.set_item("episode_step", self.episode_step.into_pyarray(py))?;
         d.set_item("bonus", self.bonus.into_pyarray(py))?;
         d.set_item("blow_up", self.blow_up)?;
+        d.set_item("contact_force", self.contact_force.into_pyarray(py))?;
+        d.set_item("penetration", self.penetration.into_pyarray(py))?;
+        d.set_item("vulnerable_contact", self.vulnerable_contact.into_pyarray(py))?;
         d.set_item("final_obs", shaped(self.final_obs, obs_dim)?)?;
         d.set_item("has_final", self.has_final.into_pyarray(py))?;
         Ok(d)

@@ -34,3 +34,27 @@ def test_obstacles_in_a_config_dict():
 def test_a_bad_obstacle_is_refused_by_name(entry, named):
     with pytest.raises(ValueError, match=named.replace("[", r"\[").replace("]", r"\]")):
         softrod.Simulation(obstacles=[entry])
+
+
+def test_the_obstacle_task_is_registered_and_passes_check_env():
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("softrod/ObstacleReach-v0")
+    check_env(env.unwrapped)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (40 + 4 + 1 + 4 * 12,)
+    assert obs[45] in (1.0, 2.0), "the first slot holds a random cylinder or sphere"
+    for _ in range(3):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    for key in ("contact_force", "penetration", "contact_steps", "touched", "vulnerable_contact"):
+        assert key in info
+
+
+def test_the_registered_task_is_the_config_file():
+    import os
+
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "configs", "obstacle_reach.yaml")
+    from_file = softrod.ThesisEnv(config=path, run="4")
+    registered = softrod.ThesisEnv(**softrod.OBSTACLE_REACH)
+    assert from_file.config_yaml == registered.config_yaml

@@ -20,6 +20,136 @@ pub struct EnvConfig {
     pub target: TargetConfig,
     /// What the observation holds beyond the thesis' 40 values (`env.observation`).
     pub observation: ObservationConfig,
+    /// The obstacle task (`env.obstacles`): random obstacles per episode, what the policy sees
+    /// of them, what touching them costs. Off (absent) in the thesis.
+    #[serde(skip_serializing_if = "ObstacleTaskConfig::is_off")]
+    pub obstacles: ObstacleTaskConfig,
+}
+
+/// A kind of random obstacle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RandomKind {
+    /// A cylinder across the way to the target.
+    Cylinder,
+    /// A sphere on the way to the target.
+    Sphere,
+}
+
+/// The `env.obstacles:` section ([`crate::env::obstacles`]). Fixed obstacles come from the
+/// config's top-level `obstacles:` list; this section adds random ones per episode and the task
+/// around all of them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObstacleTaskConfig {
+    /// Random obstacles per episode: a count drawn from [lo, hi] (default [0, 0]: none).
+    pub count: [usize; 2],
+    /// The kinds drawn from (uniformly).
+    pub kinds: Vec<RandomKind>,
+    /// Radius range (m).
+    pub radius: [f64; 2],
+    /// Cylinder length (m).
+    pub cylinder_length: f64,
+    /// Contact law of the random obstacles (PyElastica's names).
+    pub k: f64,
+    /// Normal damping (N s/m).
+    pub nu: f64,
+    /// Stiction coefficient (N s/m).
+    pub velocity_damping_coefficient: f64,
+    /// Coulomb coefficient.
+    pub friction_coefficient: f64,
+    /// Probability that a random obstacle moves: an oscillation in a random direction.
+    pub moving_probability: f64,
+    /// The moving obstacles' amplitude range (m).
+    pub amplitude: [f64; 2],
+    /// The moving obstacles' period range (s).
+    pub period: [f64; 2],
+    /// Probability that a random obstacle is vulnerable.
+    pub vulnerable_probability: f64,
+    /// Obstacles observed (the first `observe` of the list: fixed ones first), 12 values each;
+    /// 0: not observed.
+    pub observe: usize,
+    /// Reward: minus this times the peak contact force of the control step (per N).
+    pub contact_weight: f64,
+    /// Reward: minus this on a control step that touched a vulnerable obstacle.
+    pub vulnerable_penalty: f64,
+    /// End the episode (terminated) when a vulnerable obstacle is touched.
+    pub terminate_on_vulnerable: bool,
+    /// Seed offset of the obstacle stream (the reset seed and this pick the obstacles).
+    pub seed: u64,
+}
+
+/// Most obstacles an observation holds.
+pub const MAX_OBSERVED_OBSTACLES: usize = 8;
+
+impl Default for ObstacleTaskConfig {
+    fn default() -> Self {
+        Self {
+            count: [0, 0],
+            kinds: vec![RandomKind::Cylinder, RandomKind::Sphere],
+            radius: [0.004, 0.008],
+            cylinder_length: 0.06,
+            k: 1.0e3,
+            nu: 0.1,
+            velocity_damping_coefficient: 0.0,
+            friction_coefficient: 0.0,
+            moving_probability: 0.0,
+            amplitude: [0.005, 0.015],
+            period: [2.0, 6.0],
+            vulnerable_probability: 0.0,
+            observe: 0,
+            contact_weight: 0.0,
+            vulnerable_penalty: 0.0,
+            terminate_on_vulnerable: false,
+            seed: 0,
+        }
+    }
+}
+
+impl ObstacleTaskConfig {
+    /// The section as the thesis has it (absent).
+    pub fn is_off(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// Checks every field; errors name `env.obstacles.FIELD`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let f = |name: &str| format!("env.obstacles.{name}");
+        if !(self.count[0] <= self.count[1] && self.count[1] <= 16) {
+            return Err(ConfigError::new(f("count"), format!("{:?}", self.count), "[lo, hi] with lo <= hi <= 16"));
+        }
+        if self.count[1] > 0 && self.kinds.is_empty() {
+            return Err(ConfigError::new(f("kinds"), "[]", "at least one of cylinder, sphere"));
+        }
+        let range = |name: &str, r: [f64; 2], lo: f64, hi: f64, unit: &str| {
+            if r[0].is_finite() && r[1].is_finite() && lo < r[0] && r[0] <= r[1] && r[1] <= hi {
+                Ok(())
+            } else {
+                Err(ConfigError::new(f(name), format!("{r:?}"), format!("[lo, hi] with {lo} < lo <= hi <= {hi} {unit}")))
+            }
+        };
+        range("radius", self.radius, 0.0, 0.05, "m")?;
+        range("amplitude", self.amplitude, 0.0, 0.1, "m")?;
+        range("period", self.period, 0.0, 1000.0, "s")?;
+        if !(self.cylinder_length.is_finite() && self.cylinder_length > 0.0 && self.cylinder_length <= 1.0) {
+            return Err(ConfigError::new(f("cylinder_length"), self.cylinder_length, "a number in (0, 1] m"));
+        }
+        crate::contact::ContactLaw::checked("env.obstacles", self.k, self.nu, self.velocity_damping_coefficient, self.friction_coefficient)?;
+        for (name, p) in [("moving_probability", self.moving_probability), ("vulnerable_probability", self.vulnerable_probability)] {
+            if !(0.0..=1.0).contains(&p) {
+                return Err(ConfigError::new(f(name), p, "a probability in [0, 1]"));
+            }
+        }
+        if self.observe > MAX_OBSERVED_OBSTACLES {
+            return Err(ConfigError::new(f("observe"), self.observe, format!("an integer in 0..={MAX_OBSERVED_OBSTACLES}")));
+        }
+        for (name, w) in [("contact_weight", self.contact_weight), ("vulnerable_penalty", self.vulnerable_penalty)] {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(ConfigError::new(f(name), w, "a finite number >= 0"));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// What the observation holds beyond the thesis' 40 values (both off in the thesis; see
@@ -141,6 +271,7 @@ impl EnvConfig {
             reward: RewardConfig::default(),
             target: TargetConfig::default(),
             observation: ObservationConfig::default(),
+            obstacles: ObstacleTaskConfig::default(),
         }
     }
 
@@ -192,6 +323,7 @@ impl EnvConfig {
         if !(t.path_speed.is_finite() && t.path_speed > 0.0 && t.path_speed <= 1.0) {
             return Err(ConfigError::new("env.target.path_speed", t.path_speed, "a number in (0, 1] m/s"));
         }
+        self.obstacles.validate()?;
         if t.mode != TargetMode::Fixed && t.max_ramp_steps > s {
             return Err(ConfigError::new(
                 "env.target.max_ramp_steps",

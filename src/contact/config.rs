@@ -42,6 +42,9 @@ pub enum ObstacleConfig {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         /// Constant velocity of a moving obstacle (m/s).
         velocity: Option<V3>,
+        #[serde(default, skip_serializing_if = "is_false")]
+        /// Touching it is the failure an obstacle task punishes hardest.
+        vulnerable: bool,
     },
     /// A rigid sphere (`RodSphereContact`).
     Sphere {
@@ -62,6 +65,9 @@ pub enum ObstacleConfig {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         /// Constant velocity of a moving obstacle (m/s).
         velocity: Option<V3>,
+        #[serde(default, skip_serializing_if = "is_false")]
+        /// Touching it is the failure an obstacle task punishes hardest.
+        vulnerable: bool,
     },
     /// A wall (`InteractionPlane`): no friction in PyElastica's model.
     Plane {
@@ -76,6 +82,9 @@ pub enum ObstacleConfig {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         /// Constant velocity of a moving wall (m/s).
         velocity: Option<V3>,
+        #[serde(default, skip_serializing_if = "is_false")]
+        /// Touching it is the failure an obstacle task punishes hardest.
+        vulnerable: bool,
     },
 }
 
@@ -83,25 +92,30 @@ fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
+fn is_false(x: &bool) -> bool {
+    !*x
+}
+
 impl ObstacleConfig {
     /// The obstacle this entry describes; errors name `obstacles[index].field`.
     pub fn build(&self, index: usize) -> Result<Obstacle, ConfigError> {
         let at = format!("obstacles[{index}]");
         let rename = |e: ConfigError| ConfigError { field: e.field.replacen("obstacle", &at, 1), ..e };
-        let (obstacle, velocity) = match *self {
-            Self::Cylinder { start, direction, length, radius, k, nu, velocity_damping_coefficient, friction_coefficient, velocity } => {
+        let (obstacle, velocity, vulnerable) = match *self {
+            Self::Cylinder { start, direction, length, radius, k, nu, velocity_damping_coefficient, friction_coefficient, velocity, vulnerable } => {
                 let law = ContactLaw::checked(&at, k, nu, velocity_damping_coefficient, friction_coefficient)?;
-                (Obstacle::cylinder(start, direction, length, radius, law).map_err(rename)?, velocity)
+                (Obstacle::cylinder(start, direction, length, radius, law).map_err(rename)?, velocity, vulnerable)
             }
-            Self::Sphere { center, radius, k, nu, velocity_damping_coefficient, friction_coefficient, velocity } => {
+            Self::Sphere { center, radius, k, nu, velocity_damping_coefficient, friction_coefficient, velocity, vulnerable } => {
                 let law = ContactLaw::checked(&at, k, nu, velocity_damping_coefficient, friction_coefficient)?;
-                (Obstacle::sphere(center, radius, law).map_err(rename)?, velocity)
+                (Obstacle::sphere(center, radius, law).map_err(rename)?, velocity, vulnerable)
             }
-            Self::Plane { origin, normal, k, nu, velocity } => {
+            Self::Plane { origin, normal, k, nu, velocity, vulnerable } => {
                 let law = ContactLaw::checked(&at, k, nu, 0.0, 0.0)?;
-                (Obstacle::plane(origin, normal, law).map_err(rename)?, velocity)
+                (Obstacle::plane(origin, normal, law).map_err(rename)?, velocity, vulnerable)
             }
         };
+        let obstacle = obstacle.with_vulnerable(vulnerable);
         match velocity {
             Some(v) => obstacle.with_velocity(v).map_err(rename),
             None => Ok(obstacle),

@@ -29,6 +29,7 @@ mod plane;
 mod segment;
 
 pub use config::ObstacleConfig;
+
 pub use plane::SURFACE_TOLERANCE;
 
 use crate::error::ConfigError;
@@ -129,19 +130,78 @@ impl ContactReport {
     }
 }
 
+/// How an obstacle moves: its displacement from its place at time 0, and its velocity, as
+/// functions of the simulated time (kinematic: the rod never pushes it back).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Motion {
+    /// Held in place.
+    Held,
+    /// A constant velocity (m/s): displacement v t.
+    Linear {
+        /// The velocity (m/s, global).
+        velocity: V3,
+    },
+    /// An oscillation about the place at time 0: displacement a sin(omega t + phase) - a sin(phase)
+    /// (so it starts in place), velocity a omega cos(omega t + phase).
+    Oscillating {
+        /// Amplitude vector (m, global).
+        amplitude: V3,
+        /// Angular frequency (rad/s).
+        omega: f64,
+        /// Phase (rad).
+        phase: f64,
+    },
+    /// Set from outside with [`Obstacle::set_motion`] (displacement and velocity held until the next call).
+    Driven {
+        /// Displacement (m).
+        offset: V3,
+        /// Velocity (m/s).
+        velocity: V3,
+    },
+}
+
+impl Motion {
+    /// (displacement, velocity) at time t.
+    #[inline]
+    pub fn at(&self, t: f64) -> (V3, V3) {
+        match *self {
+            Motion::Held => ([0.0; 3], [0.0; 3]),
+            Motion::Linear { velocity: v } => ([v[0] * t, v[1] * t, v[2] * t], v),
+            Motion::Oscillating { amplitude: a, omega, phase } => {
+                let (s, c) = (omega * t + phase).sin_cos();
+                let s0 = phase.sin();
+                ([a[0] * (s - s0), a[1] * (s - s0), a[2] * (s - s0)], [a[0] * omega * c, a[1] * omega * c, a[2] * omega * c])
+            }
+            Motion::Driven { offset, velocity } => (offset, velocity),
+        }
+    }
+}
+
+/// Contact statistics of an obstacle accumulated over the steps since the last
+/// [`Obstacle::take_stats`] (an environment reads them once per control step).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactStats {
+    /// Steps with an element overlapping the obstacle.
+    pub steps_touching: u64,
+    /// Largest |force on the obstacle| (N).
+    pub peak_force: f64,
+    /// Deepest overlap (m).
+    pub peak_penetration: f64,
+}
+
 /// A rigid obstacle: its shape, its contact law, its motion and the report of the last step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Obstacle {
     shape: Shape,
     law: ContactLaw,
-    /// Velocity of the prescribed motion (m/s, global): the shape at time t is the shape at
-    /// time 0 moved by velocity * t (zero: held in place).
-    velocity: V3,
-    /// The shape's displacement now (m), set each step from the time or by [`Self::set_motion`].
+    motion: Motion,
+    /// The displacement and velocity in the last step.
     offset: V3,
-    /// Displacement set by [`Self::set_motion`], overriding the constant-velocity path.
-    driven: bool,
+    velocity: V3,
+    /// A label for tasks: touching this obstacle is the failure (an artery near a surgical tool).
+    vulnerable: bool,
     report: ContactReport,
+    stats: ContactStats,
 }
 
 impl Obstacle {
@@ -175,27 +235,71 @@ impl Obstacle {
     }
 
     fn held(shape: Shape, law: ContactLaw) -> Self {
-        Self { shape, law, velocity: [0.0; 3], offset: [0.0; 3], driven: false, report: ContactReport::default() }
+        Self {
+            shape,
+            law,
+            motion: Motion::Held,
+            offset: [0.0; 3],
+            velocity: [0.0; 3],
+            vulnerable: false,
+            report: ContactReport::default(),
+            stats: ContactStats::default(),
+        }
     }
 
     /// Moves the obstacle at a constant velocity (m/s, global) from its place at time 0.
-    pub fn with_velocity(mut self, velocity: V3) -> Result<Self, ConfigError> {
+    pub fn with_velocity(self, velocity: V3) -> Result<Self, ConfigError> {
         if !velocity.iter().all(|c| c.is_finite()) {
             return Err(ConfigError::new("obstacle.velocity", format!("{velocity:?}"), "three finite numbers (m/s)"));
         }
-        self.velocity = velocity;
+        self.with_motion(Motion::Linear { velocity })
+    }
+
+    /// Gives the obstacle a prescribed motion (checked: finite numbers).
+    pub fn with_motion(mut self, motion: Motion) -> Result<Self, ConfigError> {
+        let finite = match motion {
+            Motion::Held => true,
+            Motion::Linear { velocity } => velocity.iter().all(|c| c.is_finite()),
+            Motion::Oscillating { amplitude, omega, phase } => amplitude.iter().all(|c| c.is_finite()) && omega.is_finite() && phase.is_finite(),
+            Motion::Driven { offset, velocity } => offset.iter().chain(velocity.iter()).all(|c| c.is_finite()),
+        };
+        if !finite {
+            return Err(ConfigError::new("obstacle motion", format!("{motion:?}"), "finite numbers"));
+        }
+        self.motion = motion;
         Ok(self)
     }
 
-    /// Drives the obstacle from outside (an environment's random motion): from the next step on
-    /// it is displaced by `offset` (m) from its place at time 0 and moves at `velocity` (m/s),
-    /// which the contact's dashpot and friction see. Non-finite values are refused.
+    /// Marks the obstacle vulnerable (or not): a label tasks read ([`crate::env`]).
+    pub fn with_vulnerable(mut self, vulnerable: bool) -> Self {
+        self.vulnerable = vulnerable;
+        self
+    }
+
+    /// Whether the obstacle is marked vulnerable.
+    pub fn vulnerable(&self) -> bool {
+        self.vulnerable
+    }
+
+    /// The prescribed motion.
+    pub fn motion(&self) -> &Motion {
+        &self.motion
+    }
+
+    /// Drives the obstacle from outside: from the next step on it is displaced by `offset` (m)
+    /// from its place at time 0 and moves at `velocity` (m/s), which the contact's dashpot and
+    /// friction see. Non-finite values are refused.
     pub fn set_motion(&mut self, offset: V3, velocity: V3) -> Result<(), ConfigError> {
         if !(offset.iter().chain(velocity.iter()).all(|c| c.is_finite())) {
             return Err(ConfigError::new("obstacle motion", format!("{offset:?}, {velocity:?}"), "finite displacement and velocity"));
         }
-        (self.offset, self.velocity, self.driven) = (offset, velocity, true);
+        self.motion = Motion::Driven { offset, velocity };
         Ok(())
+    }
+
+    /// The contact statistics since the last call, and starts new ones.
+    pub fn take_stats(&mut self) -> ContactStats {
+        std::mem::take(&mut self.stats)
     }
 
     /// The shape at time 0.
@@ -208,9 +312,14 @@ impl Obstacle {
         &self.law
     }
 
-    /// The obstacle's velocity (m/s, global).
+    /// The obstacle's velocity in the last step (m/s, global).
     pub fn velocity(&self) -> V3 {
         self.velocity
+    }
+
+    /// The shape's displacement from its place at time 0 in the last step (m).
+    pub fn offset(&self) -> V3 {
+        self.offset
     }
 
     /// The shape where it was in the last step (moved by its displacement then).
@@ -248,10 +357,19 @@ impl Obstacle {
     /// rod's bounding box `rod_box` (else nothing is computed), and records them.
     #[inline]
     pub(crate) fn apply(&mut self, rod: &mut Rod, time: f64, rod_box: &Aabb) {
-        if !self.driven {
-            self.offset = [self.velocity[0] * time, self.velocity[1] * time, self.velocity[2] * time];
-        }
+        (self.offset, self.velocity) = self.motion.at(time);
         self.report = ContactReport::default();
+        self.apply_shape(rod, rod_box);
+        if self.report.touching() {
+            let s = &mut self.stats;
+            s.steps_touching += 1;
+            s.peak_force = s.peak_force.max(norm(self.report.force));
+            s.peak_penetration = s.peak_penetration.max(self.report.penetration);
+        }
+    }
+
+    #[inline]
+    fn apply_shape(&mut self, rod: &mut Rod, rod_box: &Aabb) {
         match self.shape_now() {
             Shape::Cylinder { start, direction, length, radius } => {
                 let edge = [length * direction[0], length * direction[1], length * direction[2]];

@@ -29,6 +29,8 @@ pub struct Info {
     pub bonus: bool,
     /// Why the simulation blew up on this step (then `terminated`).
     pub blowup: Option<String>,
+    /// What the obstacles did during the control step (all zero without obstacles).
+    pub contact: super::obstacles::ContactInfo,
     /// Vectorised environments only: the last observation of an episode that ended on this step
     /// (the returned observation is then the first of the next episode). Use it to bootstrap
     /// the value of a truncated episode.

@@ -33,6 +33,7 @@ pub mod goal_encoder;
 pub mod info;
 pub mod lattice;
 pub mod observation;
+pub mod obstacles;
 pub use crate::config::randomization;
 pub mod reward;
 pub use crate::rng;
@@ -91,6 +92,11 @@ pub struct Env {
     needs_reset: bool,
     // --- domain randomisation (absent: the nominal model, no noise, no draws) ---
     randomization: Option<Randomized>,
+    // --- the obstacle task (`env.obstacles`; off: no draws, nothing observed, no penalties) ---
+    task: Arc<config::ObstacleTaskConfig>,
+    obstacle_rng: SplitMix64,
+    /// The last control step's contact summary.
+    contact: obstacles::ContactInfo,
 }
 
 /// The goal encoder and its lattice vector for the target it last encoded (re-encoded when the
@@ -146,6 +152,7 @@ impl Env {
             time: o.time,
             error: o.error,
             goal: if o.goal_lattice { count } else { 0 },
+            obstacles: e.obstacles.observe,
         };
         Ok(Self {
             sim: initial.clone(),
@@ -173,6 +180,9 @@ impl Env {
                 model: ModelFactors::NOMINAL,
                 section,
             }),
+            task: Arc::new(e.obstacles.clone()),
+            obstacle_rng: SplitMix64::stream(e.obstacles.seed, 2),
+            contact: obstacles::ContactInfo::default(),
             initial,
         })
     }
@@ -254,6 +264,7 @@ impl Env {
     /// Seeds the target generator without resetting.
     pub(crate) fn seed(&mut self, seed: u64) {
         self.rng = SplitMix64::new(seed);
+        self.obstacle_rng = SplitMix64::stream(seed ^ self.task.seed, 2);
         if let Some(r) = &mut self.randomization {
             r.models = DomainRandomization::stream(seed);
             r.noise = SplitMix64::stream(seed, 1);
@@ -279,6 +290,8 @@ impl Env {
         self.target = drawn.position;
         self.pool_index = drawn.pool_index;
         self.path = drawn.path;
+        obstacles::draw(&self.task, &mut self.obstacle_rng, &mut self.sim, self.target);
+        self.contact = obstacles::ContactInfo::default();
         self.initial_distance = norm(sub(self.target, self.sim.tip()));
         self.distance = self.initial_distance;
         self.episode_step = 0;
@@ -303,6 +316,7 @@ impl Env {
         self.sim.actuation.set_commands(&u[..count]).expect("decoded commands are in {-1, 0, 1}");
         let outcome = self.sim.run(self.sim.steps_per_control);
         self.episode_step += 1;
+        self.contact = obstacles::take_contact(&mut self.sim);
 
         let d_prev = self.distance;
         if let Some(path) = &self.path {
@@ -317,11 +331,14 @@ impl Env {
         }
         let a_tip = norm(self.sim.tip_acceleration());
         let terms = self.reward.evaluate(d, d_prev, self.initial_distance, a_tip);
+        let c = &self.contact;
+        let reward = terms.reward - self.task.contact_weight * c.force - if c.vulnerable { self.task.vulnerable_penalty } else { 0.0 };
+        let terminated = c.vulnerable && self.task.terminate_on_vulnerable;
         self.distance = d;
-        let truncated = self.episode_step >= self.max_episode_steps;
-        self.needs_reset = truncated;
+        let truncated = !terminated && self.episode_step >= self.max_episode_steps;
+        self.needs_reset = truncated || terminated;
         self.observe();
-        Ok(StepResult { obs: self.obs, reward: terms.reward, terminated: false, truncated, info: self.info(d, terms.bonus, None) })
+        Ok(StepResult { obs: self.obs, reward, terminated, truncated, info: self.info(d, terms.bonus, None) })
     }
 
     /// The observation of the current state, with the sensor noise when randomised.
@@ -339,6 +356,10 @@ impl Env {
             goal_forces = lattice_forces(&g.k);
         }
         observation::observe_extras(self.extras, a.forces(), a.max_force, progress, error, &goal_forces, &mut self.obs);
+        if self.extras.obstacles > 0 {
+            let o = self.extras.obstacle_offset();
+            obstacles::observe(&self.sim, self.extras.obstacles, &mut self.obs[o..]);
+        }
         if let Some(r) = &mut self.randomization {
             let sigma = r.section.observation_noise;
             if sigma > 0.0 {
@@ -370,6 +391,7 @@ impl Env {
             episode_step: self.episode_step,
             bonus,
             blowup,
+            contact: self.contact,
             final_observation: None,
         }
     }

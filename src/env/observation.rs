@@ -15,6 +15,7 @@
 //! | next         | `time: true`: the episode's progress k / K (control step k of K), in [0, 1] |
 //! | next 3       | `error: true`: the tip error vector target - tip (m)    |
 //! | next m       | `goal_lattice: true`: (0.01 N k_i - F_i) / F_max, k the lattice vector the goal encoder predicts reaches the target ([`super::goal_encoder`]) |
+//! | next 12 o    | `env.obstacles.observe: o`: per obstacle kind, centre, axis, radius, velocity, vulnerable ([`super::obstacles`]) |
 //!
 //! Why the extras: the node positions of a rod still swinging toward its rest shape do not tell
 //! which force level drives it, and the time limit is not in the thesis observation (Pardo et al.
@@ -33,9 +34,10 @@ use std::ops::{Deref, DerefMut};
 pub const OBS_NODES: usize = 11;
 /// The thesis observation's length: 11 x 3 positions + 3 target + 1 speed + 3 direction.
 pub const OBS_DIM: usize = 3 * OBS_NODES + 3 + 1 + 3;
-/// Longest observation: the thesis' 40, a force per actuator, the time, the error vector and the
-/// goal encoding.
-pub const OBS_MAX: usize = OBS_DIM + MAX_ACTUATORS + 1 + 3 + MAX_ACTUATORS;
+/// Longest observation: the thesis' 40, a force per actuator, the time, the error vector, the
+/// goal encoding and the obstacles.
+pub const OBS_MAX: usize =
+    OBS_DIM + MAX_ACTUATORS + 1 + 3 + MAX_ACTUATORS + crate::config::env::MAX_OBSERVED_OBSTACLES * super::obstacles::OBSTACLE_SLOT;
 /// Offset of the target in the observation.
 pub const OBS_TARGET: usize = 3 * OBS_NODES;
 /// Offset of the tip speed.
@@ -89,11 +91,13 @@ pub(crate) struct Extras {
     pub error: bool,
     /// Actuators with a goal-encoding value (0: none).
     pub goal: usize,
+    /// Obstacles observed (12 values each, [`super::obstacles`]).
+    pub obstacles: usize,
 }
 
 impl Extras {
     pub fn len(&self) -> usize {
-        OBS_DIM + self.forces + self.time as usize + 3 * self.error as usize + self.goal
+        self.obstacle_offset() + super::obstacles::OBSTACLE_SLOT * self.obstacles
     }
 
     /// Offset of the error vector (when observed).
@@ -104,6 +108,11 @@ impl Extras {
     /// Offset of the goal encoding (when observed).
     pub fn goal_offset(&self) -> usize {
         self.error_offset() + 3 * self.error as usize
+    }
+
+    /// Offset of the obstacles (when observed).
+    pub fn obstacle_offset(&self) -> usize {
+        self.goal_offset() + self.goal
     }
 }
 

@@ -144,6 +144,23 @@ impl BoxSpace {
             low[k] = -1.0;
             high[k] = 1.0;
         }
+        // Obstacles: kind in [1, 3] (0: no obstacle in the slot), centre and velocity unbounded,
+        // axis [-1, 1], radius [0, inf), vulnerable [0, 1].
+        let o = extras.obstacle_offset();
+        for slot in 0..extras.obstacles {
+            let b = o + slot * super::obstacles::OBSTACLE_SLOT;
+            high[b] = 3.0;
+            for k in (b + 1..b + 4).chain(b + 8..b + 11) {
+                low[k] = f64::NEG_INFINITY;
+                high[k] = f64::INFINITY;
+            }
+            for k in b + 4..b + 7 {
+                low[k] = -1.0;
+                high[k] = 1.0;
+            }
+            high[b + 7] = f64::INFINITY;
+            high[b + 11] = 1.0;
+        }
         if extras.error {
             // Tip and target both lie within `radius` of the base.
             let e = extras.error_offset();
