@@ -13,14 +13,14 @@ def test_a_wall_stops_the_tip():
         for _ in range(30):
             sim.control_step([0, 0, 1, 0])
     # Without the wall F3 = 0.3 N carries the tip past x = 7 cm; the wall (rod radius 9 mm) holds it near 4.2 cm.
-    assert free.tip()[0] > 0.07
-    assert 0.035 < walled.tip()[0] < 0.043
+    assert free.tip[0] > 0.07
+    assert 0.035 < walled.tip[0] < 0.043
 
 
 def test_obstacles_in_a_config_dict():
     sim = softrod.Simulation({"obstacles": [WALL]})
     sim.run(10)
-    assert np.isfinite(sim.tip()).all()
+    assert np.isfinite(sim.tip).all()
 
 
 @pytest.mark.parametrize(
