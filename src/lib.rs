@@ -23,7 +23,9 @@
 //! to the same gates. Feature `pyelastica-bits` computes every product and sum as PyElastica
 //! does, each rounded, so the step-by-step sequence follows PyElastica to round-off.
 //!
-//! Determinism: the same config and seed give the same bits on every thread count and CPU. The
+//! Determinism: the same config and seed give the same bits on every thread count and
+//! instruction set; across CPU vendors the simulation does too, training not yet (Intel AVX-512
+//! and AMD Zen 3 train different checkpoints: a known defect, docs/training.md). The
 //! kernels of every lane width do the same operations in the same order; the networks' matrix
 //! products sum in one fixed order of fused multiply-adds (`lanes::gemm`); the learner's exp,
 //! log and tanh are CORE-MATH's correctly rounded ones (crate `core_math`), never the platform's

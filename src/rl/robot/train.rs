@@ -599,6 +599,11 @@ pub struct EvalReport {
     pub terminated: bool,
     /// Why the simulation blew up, if it did.
     pub blowup: Option<String>,
+    /// Obstacles ([`crate::env::obstacles`]): simulation steps in contact over the episode, the
+    /// peak contact force (N) and whether a vulnerable obstacle was touched.
+    pub contact_steps: u64,
+    pub peak_contact_force: f64,
+    pub vulnerable_contact: bool,
     pub trajectory: Vec<EvalStep>,
 }
 
@@ -668,11 +673,15 @@ pub fn evaluate_observed(
         forces: info.forces().to_vec(),
     }];
     let mut ret = 0.0;
+    let (mut contact_steps, mut peak_contact_force, mut vulnerable_contact) = (0, 0.0f64, false);
     let (terminated, blowup) = loop {
         let action: Vec<u8> = ppo.predict_one(&obs).iter().map(|&a| a as u8).collect();
         let r = env.step(&action)?;
         observe(&env)?;
         ret += r.reward;
+        contact_steps += r.info.contact.steps;
+        peak_contact_force = peak_contact_force.max(r.info.contact.force);
+        vulnerable_contact |= r.info.contact.vulnerable;
         trajectory.push(EvalStep {
             step: r.info.episode_step,
             time: r.info.time,
@@ -697,6 +706,9 @@ pub fn evaluate_observed(
         ret,
         terminated,
         blowup,
+        contact_steps,
+        peak_contact_force,
+        vulnerable_contact,
         trajectory,
     })
 }
