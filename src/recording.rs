@@ -78,12 +78,19 @@ impl Header {
                 field("forces", "N, one per actuator"),
                 field("target", "m, [x, y, z] or null (no target)"),
                 field("tip_error", "m, |tip - target| or null"),
+                field(
+                    "obstacles",
+                    "absent without obstacles; each: kind (cylinder, sphere, plane), center (m: a cylinder's midpoint, a plane's origin), \
+                     axis (a cylinder's unit direction, a plane's unit normal, zeros for a sphere), length (m), radius (m), \
+                     force (N, on the obstacle, last step), contact (m, where it is touched, absent when not), touching, vulnerable",
+                ),
             ],
         }
     }
 }
 
-/// One recorded instant: the rod (its fields flattened into the frame's JSON object) and the target.
+/// One recorded instant: the rod (its fields flattened into the frame's JSON object), the target
+/// and the obstacles.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     /// Step, time, positions, directors, radii, forces.
@@ -93,6 +100,67 @@ pub struct Frame {
     pub target: Option<V3>,
     /// |tip - target| (m), if there is a target.
     pub tip_error: Option<f64>,
+    /// The obstacles where they are at this instant (absent from the file without obstacles).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSample>,
+}
+
+/// A kind of obstacle, as recorded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObstacleKind {
+    /// A cylinder (capsule contact).
+    Cylinder,
+    /// A sphere.
+    Sphere,
+    /// A wall.
+    Plane,
+}
+
+/// One obstacle in a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleSample {
+    /// Cylinder, sphere or plane.
+    pub kind: ObstacleKind,
+    /// A cylinder's midpoint, a sphere's centre, a plane's origin (m).
+    pub center: V3,
+    /// A cylinder's unit direction, a plane's unit normal, zeros for a sphere.
+    pub axis: V3,
+    /// A cylinder's length (m; 0 otherwise).
+    pub length: f64,
+    /// Radius (m; 0 for a plane).
+    pub radius: f64,
+    /// Force the rod puts on it in the last step (N, global).
+    pub force: V3,
+    /// Where it is touched: the mean of the touching elements' closest points on it (m), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<V3>,
+    /// An element overlapped it in the last step.
+    pub touching: bool,
+    /// Marked vulnerable.
+    pub vulnerable: bool,
+}
+
+impl ObstacleSample {
+    /// The sample of an obstacle where it is now, touched by `rod`.
+    pub fn of(o: &crate::contact::Obstacle, rod: &crate::rod::Rod) -> Self {
+        use crate::contact::Shape;
+        let (kind, center, axis, length, radius) = match o.shape_now() {
+            Shape::Cylinder { start, direction, length, radius } => {
+                let c = [start[0] + 0.5 * length * direction[0], start[1] + 0.5 * length * direction[1], start[2] + 0.5 * length * direction[2]];
+                (ObstacleKind::Cylinder, c, direction, length, radius)
+            }
+            Shape::Sphere { center, radius } => (ObstacleKind::Sphere, center, [0.0; 3], 0.0, radius),
+            Shape::Plane { origin, normal } => (ObstacleKind::Plane, origin, normal, 0.0, 0.0),
+        };
+        let r = o.report();
+        let points = o.contact_points(rod);
+        let contact = (!points.is_empty()).then(|| {
+            let m = 1.0 / points.len() as f64;
+            points.iter().fold([0.0; 3], |a, p| [a[0] + m * p.on_obstacle[0], a[1] + m * p.on_obstacle[1], a[2] + m * p.on_obstacle[2]])
+        });
+        Self { kind, center, axis, length, radius, force: r.force, contact, touching: r.touching(), vulnerable: o.vulnerable() }
+    }
 }
 
 impl Frame {
@@ -106,6 +174,8 @@ impl Frame {
         self.rod.fill(&sim.rod, sim.actuation.forces(), sim.steps, sim.time, 0.0);
         self.target = target;
         self.tip_error = target.map(|t| crate::vec3::norm(crate::vec3::sub(sim.rod.tip(), t)));
+        self.obstacles.clear();
+        self.obstacles.extend(sim.obstacles().iter().map(|o| ObstacleSample::of(o, &sim.rod)));
     }
 
     fn is_finite(&self) -> bool {
@@ -384,6 +454,49 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Obstacles are recorded where they are, with the force on them and where they are touched;
+    /// a recording without obstacles has no `obstacles` key; `animate` draws each kind.
+    #[test]
+    fn obstacles_are_recorded_and_drawn() {
+        use crate::contact::{ContactLaw, Obstacle};
+        let mut s = Simulation::new(&Config::thesis()).unwrap();
+        let law = ContactLaw::new(1.0e3, 0.1, 0.0, 0.0).unwrap();
+        s.add_obstacle(Obstacle::plane([0.02, 0.0, 0.0], [-1.0, 0.0, 0.0], law).unwrap().with_vulnerable(true));
+        s.add_obstacle(Obstacle::sphere([-0.03, 0.0, 0.08], 0.005, law).unwrap());
+        s.add_obstacle(Obstacle::cylinder([-0.03, -0.02, 0.04], [0.0, 1.0, 0.0], 0.04, 0.004, law).unwrap().with_velocity([0.0, 0.0, 0.001]).unwrap());
+        let mut w = Writer::new(Vec::new(), &Header::new("simulate", &s, 1000)).unwrap();
+        w.frame(&s, None).unwrap();
+        s.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
+        for _ in 0..40 {
+            s.run(1000).unwrap();
+            w.frame(&s, None).unwrap();
+        }
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        let rec = Recording::parse(&text, "o.jsonl").unwrap();
+        let last = rec.frames.last().unwrap();
+        assert_eq!(last.obstacles.len(), 3);
+        let wall = &last.obstacles[0];
+        assert!(wall.touching && wall.vulnerable && wall.force[0] > 0.0, "{wall:?}");
+        let at = wall.contact.unwrap();
+        assert!((at[0] - 0.02).abs() < 1e-12, "the contact point is on the wall: {at:?}");
+        assert_eq!(last.obstacles[1].kind, ObstacleKind::Sphere);
+        assert!(!last.obstacles[1].touching && last.obstacles[1].contact.is_none());
+        // The moving cylinder is where its path took it: 1 mm/s up for the 40 control steps' time.
+        let c = last.obstacles[2].center;
+        assert!((c[2] - (0.04 + 0.001 * last.rod.time)).abs() < 1e-6, "{c:?}");
+        let plain = sim();
+        let mut w = Writer::new(Vec::new(), &Header::new("simulate", &plain, 1)).unwrap();
+        w.frame(&plain, None).unwrap();
+        assert!(!String::from_utf8(w.finish().unwrap()).unwrap().lines().nth(1).unwrap().contains("obstacles"));
+        let dir = std::env::temp_dir().join(format!("softrod-obstacles-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let png = dir.join("o.png");
+        let opts = crate::visual::animate::AnimateOptions::default();
+        crate::visual::animate::frame_png(&rec, rec.frames.len() - 1, &png, &opts).unwrap();
+        assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

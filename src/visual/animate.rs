@@ -10,7 +10,7 @@
 //! The GIF uses a fixed 256-colour palette (a 6x6x6 cube and 40 greys): deterministic and fast.
 
 use super::VisualError;
-use crate::recording::{Frame, Recording};
+use crate::recording::{Frame, ObstacleKind, ObstacleSample, Recording};
 use crate::report::plot::{register_fonts, FONT};
 use crate::vec3::{add, scale, V3};
 use plotters::coord::Shift;
@@ -129,6 +129,17 @@ impl Layout {
                 eat(a, 0.0);
                 eat(b, 0.0);
             }
+            // Spheres and cylinders are in view; a wall is drawn where it crosses the view.
+            for o in &f.obstacles {
+                match o.kind {
+                    ObstacleKind::Sphere => eat(o.center, o.radius),
+                    ObstacleKind::Cylinder => {
+                        eat(add(o.center, scale(o.axis, 0.5 * o.length)), o.radius);
+                        eat(add(o.center, scale(o.axis, -0.5 * o.length)), o.radius);
+                    }
+                    ObstacleKind::Plane => {}
+                }
+            }
         }
         if !(lo.iter().chain(&hi).all(|x| x.is_finite())) {
             return Err(VisualError::new("the recording's positions are not finite"));
@@ -198,6 +209,11 @@ fn draw_frame(root: &Area, rec: &Recording, layout: &Layout, i: usize) -> Result
         let base = ip(layout.px(k, f.rod.positions[0]));
         let r0 = (f.rod.radii[0] * layout.scale * 1.6).max(4.0) as i32;
         root.draw(&Rectangle::new([(base.0 - r0, base.1 - 2), (base.0 + r0, base.1 + 2)], RGBColor(60, 60, 60).filled())).map_err(e)?;
+        // Obstacles, behind the rod: grey (red when vulnerable), darker while touched, with the
+        // force the rod puts on each as an arrow from its centre (the actuator arrows' scale).
+        for o in &f.obstacles {
+            draw_obstacle(root, layout, k, o, panel, x0, x1, y0, y1, rec)?;
+        }
         // Elements, far first.
         let mut order: Vec<usize> = (0..n).collect();
         let depth = |j: usize| (view.depth)(scale(add(f.rod.positions[j], f.rod.positions[j + 1]), 0.5));
@@ -272,6 +288,78 @@ fn draw_frame(root: &Area, rec: &Recording, layout: &Layout, i: usize) -> Result
             root.draw(&PathElement::new(vec![(c.0, c.1 - 9), (c.0, c.1 + 9)], red.stroke_width(1))).map_err(e)?;
         }
         root.draw(&Circle::new(ip(layout.px(k, f.tip())), 3, BLACK.filled())).map_err(e)?;
+    }
+    Ok(())
+}
+
+/// One obstacle in view `k`: a sphere as a disc, a cylinder as the capsule of its axis, a wall as
+/// the line where it crosses the view plane through its origin (nothing when it faces the view);
+/// the force on it as an arrow from where it is touched.
+#[allow(clippy::too_many_arguments)]
+fn draw_obstacle(root: &Area, layout: &Layout, k: usize, o: &ObstacleSample, panel: f64, x0: i32, x1: i32, y0: i32, y1: i32, rec: &Recording) -> Result<(), VisualError> {
+    let e = VisualError::draw;
+    let view = &VIEWS[k];
+    let fill = match (o.vulnerable, o.touching) {
+        (true, true) => RGBColor(200, 60, 60),
+        (true, false) => RGBColor(235, 150, 150),
+        (false, true) => RGBColor(120, 120, 120),
+        (false, false) => RGBColor(185, 185, 185),
+    };
+    let r = o.radius * layout.scale;
+    match o.kind {
+        ObstacleKind::Sphere => {
+            root.draw(&Circle::new(ip(layout.px(k, o.center)), r.round().max(1.0) as i32, fill.filled())).map_err(e)?;
+        }
+        ObstacleKind::Cylinder => {
+            let (a, b) = (layout.px(k, add(o.center, scale(o.axis, -0.5 * o.length))), layout.px(k, add(o.center, scale(o.axis, 0.5 * o.length))));
+            root.draw(&Circle::new(ip(a), r.round().max(1.0) as i32, fill.filled())).map_err(e)?;
+            root.draw(&Circle::new(ip(b), r.round().max(1.0) as i32, fill.filled())).map_err(e)?;
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let len = (dx * dx + dy * dy).sqrt();
+            if len > 1e-9 {
+                let (nx, ny) = (-dy / len * r, dx / len * r);
+                let quad = vec![ip((a.0 + nx, a.1 + ny)), ip((b.0 + nx, b.1 + ny)), ip((b.0 - nx, b.1 - ny)), ip((a.0 - nx, a.1 - ny))];
+                root.draw(&Polygon::new(quad, fill.filled())).map_err(e)?;
+            }
+        }
+        ObstacleKind::Plane => {
+            // In view coordinates (u, v) the wall is n_u (u - o_u) + n_v (v - o_v) = 0.
+            let (nu, nv) = (o.axis[view.u], o.axis[view.v]);
+            let norm = (nu * nu + nv * nv).sqrt();
+            if norm < 1e-6 {
+                return Ok(());
+            }
+            let c = layout.px(k, o.center);
+            // Along the line: (-n_v, n_u) in (u, v), i.e. (-n_v, -n_u) in pixels (v points up).
+            let (tx, ty) = (-nv / norm, -nu / norm);
+            let reach = 2.0 * panel;
+            let clip = |p: (f64, f64)| (p.0.clamp(x0 as f64 + 3.0, x1 as f64 - 3.0), p.1.clamp(y0 as f64 + 3.0, y1 as f64 - 3.0));
+            // Keep the part inside the panel: step along the line and draw the points inside.
+            let mut pts = Vec::new();
+            for i in -200..=200 {
+                let t = reach * i as f64 / 200.0;
+                let p = (c.0 + t * tx, c.1 + t * ty);
+                if p == clip(p) {
+                    pts.push(ip(p));
+                }
+            }
+            if pts.len() > 1 {
+                root.draw(&PathElement::new(pts, fill.stroke_width(4))).map_err(e)?;
+            }
+        }
+    }
+    // The force on the obstacle.
+    let h = &rec.header;
+    let tip_len = ARROW_AT_MAX * h.length * crate::vec3::norm(o.force) / h.max_force;
+    if tip_len > 0.0 {
+        let at = o.contact.unwrap_or(o.center);
+        let from = layout.px(k, at);
+        let to = layout.px(k, add(at, scale(o.force, ARROW_AT_MAX * h.length / h.max_force)));
+        let (dx, dy) = (to.0 - from.0, to.1 - from.1);
+        if (dx * dx + dy * dy).sqrt() >= 2.0 {
+            root.draw(&PathElement::new(vec![ip(from), ip(to)], RGBColor(20, 20, 20).stroke_width(2))).map_err(e)?;
+            root.draw(&Circle::new(ip(to), 3, RGBColor(20, 20, 20).filled())).map_err(e)?;
+        }
     }
     Ok(())
 }
