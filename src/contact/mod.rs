@@ -354,22 +354,25 @@ impl Obstacle {
     }
 
     /// Adds this obstacle's contact loads to the rod at simulated time `time`, inside the
-    /// rod's bounding box `rod_box` (else nothing is computed), and records them.
+    /// rod's bounding box `rod_box` (else nothing is computed), and records them. Returns
+    /// whether it may have written the rod's external forces (it was not pruned).
     #[inline]
-    pub(crate) fn apply(&mut self, rod: &mut Rod, time: f64, rod_box: &Aabb) {
+    pub(crate) fn apply(&mut self, rod: &mut Rod, time: f64, rod_box: &Aabb) -> bool {
         (self.offset, self.velocity) = self.motion.at(time);
         self.report = ContactReport::default();
-        self.apply_shape(rod, rod_box);
+        let wrote = self.apply_shape(rod, rod_box);
         if self.report.touching() {
             let s = &mut self.stats;
             s.steps_touching += 1;
             s.peak_force = s.peak_force.max(norm(self.report.force));
             s.peak_penetration = s.peak_penetration.max(self.report.penetration);
         }
+        wrote
     }
 
+    /// The shape's loads; false when pruned by the boxes (nothing written).
     #[inline]
-    fn apply_shape(&mut self, rod: &mut Rod, rod_box: &Aabb) {
+    fn apply_shape(&mut self, rod: &mut Rod, rod_box: &Aabb) -> bool {
         match self.shape_now() {
             Shape::Cylinder { start, direction, length, radius } => {
                 let edge = [length * direction[0], length * direction[1], length * direction[2]];
@@ -377,24 +380,25 @@ impl Obstacle {
                 // The cylinder's exact box: per axis L/2 |d_i| + R sqrt(1 - d_i^2).
                 let half = std::array::from_fn(|i| 0.5 * length * direction[i].abs() + radius * (1.0 - direction[i] * direction[i]).max(0.0).sqrt());
                 if !rod_box.overlaps(center, half) {
-                    return;
+                    return false;
                 }
                 let axis = capsule::Axis::Segment { start, edge, length };
                 capsule::apply(rod, axis, center, radius, self.velocity, &self.law, &mut self.report);
             }
             Shape::Sphere { center, radius } => {
                 if !rod_box.overlaps(center, [radius; 3]) {
-                    return;
+                    return false;
                 }
                 capsule::apply(rod, capsule::Axis::Point, center, radius, self.velocity, &self.law, &mut self.report);
             }
             Shape::Plane { origin, normal } => {
                 if rod_box.above(origin, normal) {
-                    return;
+                    return false;
                 }
                 plane::apply(rod, origin, normal, &self.law, &mut self.report);
             }
         }
+        true
     }
 }
 
@@ -437,6 +441,25 @@ fn element_gap(shape: &Shape, rod: &Rod, k: usize) -> ContactPoint {
     ContactPoint { element: k, on_rod, on_obstacle, gap }
 }
 
+/// (min, max) of a non-empty slice, in four independent running extremes (a single chain of
+/// dependent min/max operations costs its latency per element: the box is computed every step).
+#[inline]
+fn min_max(xs: &[f64]) -> (f64, f64) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
+    let mut chunks = xs.chunks_exact(4);
+    for c in &mut chunks {
+        for i in 0..4 {
+            lo[i] = lo[i].min(c[i]);
+            hi[i] = hi[i].max(c[i]);
+        }
+    }
+    for &x in chunks.remainder() {
+        lo[0] = lo[0].min(x);
+        hi[0] = hi[0].max(x);
+    }
+    (lo[0].min(lo[1]).min(lo[2].min(lo[3])), hi[0].max(hi[1]).max(hi[2].max(hi[3])))
+}
+
 /// An axis-aligned box around the rod, grown by its largest radius plus its longest element
 /// (PyElastica's rod box: any element's contact capsule lies inside).
 #[derive(Clone, Copy, Debug)]
@@ -446,21 +469,17 @@ pub(crate) struct Aabb {
 }
 
 impl Aabb {
-    /// The box of the rod's nodes grown by max r + max l.
+    /// The box of the rod's nodes grown by max r + max l, with max r bounded by
+    /// sqrt(max (V_k / pi) / min l_k) >= max_k sqrt(V_k / (pi l_k)): one square root a step
+    /// instead of one an element (the box only prunes; a larger one is still right).
     pub(crate) fn of_rod(rod: &Rod) -> Self {
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
         for (c, xs) in rod.position.parts().iter().enumerate() {
-            for &x in &xs[..rod.n + 1] {
-                lo[c] = lo[c].min(x);
-                hi[c] = hi[c].max(x);
-            }
+            (lo[c], hi[c]) = min_max(&xs[..rod.n + 1]);
         }
-        let (mut r, mut l) = (0.0f64, 0.0f64);
-        for k in 0..rod.n {
-            r = r.max(rod.radius(k));
-            l = l.max(rod.lengths[k]);
-        }
-        let grow = r + l;
+        let (l_min, l_max) = min_max(&rod.lengths[..rod.n]);
+        let (_, v_max) = min_max(&rod.volume_over_pi[..rod.n]);
+        let grow = (v_max / l_min).sqrt() + l_max;
         Self { lo: std::array::from_fn(|c| lo[c] - grow), hi: std::array::from_fn(|c| hi[c] + grow) }
     }
 
@@ -481,16 +500,20 @@ impl Aabb {
     }
 }
 
-/// Applies every obstacle to the rod (the simulation's interaction stage).
+/// Applies every obstacle to the rod (the simulation's interaction stage). Returns whether any
+/// may have written the rod's external forces (then they need zeroing after the step; contact
+/// never writes torques).
 #[inline]
-pub(crate) fn apply_all(obstacles: &mut [Obstacle], rod: &mut Rod, time: f64) {
+pub(crate) fn apply_all(obstacles: &mut [Obstacle], rod: &mut Rod, time: f64) -> bool {
     if obstacles.is_empty() {
-        return;
+        return false;
     }
     let rod_box = Aabb::of_rod(rod);
+    let mut wrote = false;
     for o in obstacles {
-        o.apply(rod, time, &rod_box);
+        wrote |= o.apply(rod, time, &rod_box);
     }
+    wrote
 }
 
 #[cfg(test)]

@@ -46,9 +46,11 @@ pub struct Simulation {
     /// Rigid obstacles, applied every step after the forcing and before the actuation
     /// ([`Self::add_obstacle`], [`crate::contact`]).
     obstacles: Vec<Obstacle>,
-    /// Some forcing writes beyond the tip ([`Footprint::Anywhere`]), or an obstacle does: `run`
-    /// then zeroes every load.
+    /// Some forcing writes beyond the tip ([`Footprint::Anywhere`]): `run` then zeroes every load.
     loads_anywhere: bool,
+    /// An obstacle was not pruned this step, so it may have written node forces: `run` then
+    /// zeroes the forces (contact never writes torques).
+    contact_wrote: bool,
     base: V3,
     blowup_radius: f64,
     /// Samples of the run, when on ([`Self::record`]).
@@ -90,7 +92,8 @@ impl Simulation {
         }
         let obstacles = crate::contact::config::build_all(&cfg.obstacles, &rod)?;
         Ok(Self {
-            loads_anywhere: !obstacles.is_empty() || forcing.iter().any(|f| f.footprint() == Footprint::Anywhere),
+            loads_anywhere: forcing.iter().any(|f| f.footprint() == Footprint::Anywhere),
+            contact_wrote: false,
             forcing,
             obstacles,
             base: rod.position.get(0),
@@ -119,14 +122,13 @@ impl Simulation {
     /// obstacles stay.
     pub fn clear_forcing(&mut self) {
         self.forcing.clear();
-        self.loads_anywhere = !self.obstacles.is_empty();
+        self.loads_anywhere = false;
     }
 
     /// Adds a rigid obstacle, touched from the next step on (after the forcing, before the
     /// actuation, in the order added); see [`crate::contact`].
     pub fn add_obstacle(&mut self, obstacle: Obstacle) -> &mut Self {
         self.obstacles.push(obstacle);
-        self.loads_anywhere = true;
         self
     }
 
@@ -143,7 +145,6 @@ impl Simulation {
     /// Removes every obstacle.
     pub fn clear_obstacles(&mut self) {
         self.obstacles.clear();
-        self.loads_anywhere = self.forcing.iter().any(|f| f.footprint() == Footprint::Anywhere);
     }
 
     /// The loads added to this simulation, in the order they act.

@@ -109,7 +109,7 @@ impl Simulation {
         for f in &self.forcing {
             f.apply(rod, self.time);
         }
-        crate::contact::apply_all(&mut self.obstacles, rod, self.time);
+        self.contact_wrote = crate::contact::apply_all(&mut self.obstacles, rod, self.time);
         self.actuation.update_forces();
         self.actuation.apply(rod);
     }
@@ -229,14 +229,19 @@ impl Simulation {
     /// Zeroes the external loads after a step: all of them after the first step of a run (which
     /// may carry loads the caller set), afterwards exactly the footprint of what the step adds:
     /// the tip node's force and the last element's torque (the actuation, [`Footprint::Tip`]
-    /// forcing), or everything when some forcing is [`Footprint::Anywhere`].
+    /// forcing), every node force when an obstacle was not pruned, or everything when some
+    /// forcing is [`Footprint::Anywhere`].
     #[inline(always)]
     pub(super) fn zero_applied_loads(&mut self, all: bool) {
         if all || self.loads_anywhere {
             self.rod.zero_external_loads();
         } else {
             let n = self.rod.n;
-            self.rod.external_forces.set(n, [0.0; 3]);
+            if self.contact_wrote {
+                self.rod.external_forces.fill([0.0; 3]);
+            } else {
+                self.rod.external_forces.set(n, [0.0; 3]);
+            }
             self.rod.external_torques.set(n - 1, [0.0; 3]);
         }
     }
