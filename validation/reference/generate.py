@@ -652,6 +652,16 @@ GRAVITY_RUNS = (
 )
 
 
+def write_commands(name, cmds):
+    """Writes NAME_commands.csv (header u1..u4, a row per control step) and returns the schedule
+    that holds row (k - 1) // 1000 during simulation step k."""
+    with open(os.path.join(DATA, name + "_commands.csv"), "w") as f:
+        f.write("u1,u2,u3,u4\n")
+        for row in cmds:
+            f.write(",".join(str(int(v)) for v in row) + "\n")
+    return lambda k: cmds[(k - 1) // 1000]
+
+
 def gravity_runs():
     """The thesis rod under gravity -z (9.80665 m/s^2) mounted upright, horizontal and hanging,
     each driven by 60 control steps of random commands (numpy default_rng(seed).integers(-1, 2,
@@ -659,11 +669,7 @@ def gravity_runs():
     out = {"gravity": [0.0, 0.0, -G_STANDARD], "runs": {}}
     for name, d3, d1, seed in GRAVITY_RUNS:
         cmds = mixed_commands(seed=seed)
-        with open(os.path.join(DATA, name + "_commands.csv"), "w") as f:
-            f.write("u1,u2,u3,u4\n")
-            for row in cmds:
-                f.write(",".join(str(int(v)) for v in row) + "\n")
-        sched = (lambda c: (lambda k: c[(k - 1) // 1000]))(cmds)
+        sched = write_commands(name, cmds)
         print("%s ..." % name)
         res = run(nsteps=60000, state=ActuatorState(commands=sched), record_every=1000,
                   direction=d3, normal=d1, gravity=(0.0, 0.0, -G_STANDARD))
@@ -756,11 +762,7 @@ def contact_runs():
     out = {"runs": {}}
     for name, spec, press, steps, release, seed in CONTACT_RUNS:
         cmds = contact_commands(press, steps, release, seed)
-        with open(os.path.join(DATA, name + "_commands.csv"), "w") as f:
-            f.write("u1,u2,u3,u4\n")
-            for row in cmds:
-                f.write(",".join(str(int(v)) for v in row) + "\n")
-        sched = (lambda c: (lambda k: c[(k - 1) // 1000]))(cmds)
+        sched = write_commands(name, cmds)
         print("%s ..." % name)
         res = run(nsteps=60000, state=ActuatorState(commands=sched), record_every=1000,
                   before_actuation=[obstacle_forcing(spec)])
