@@ -145,13 +145,12 @@ impl ObstacleSample {
     /// The sample of an obstacle where it is now, touched by `rod`.
     pub fn of(o: &crate::contact::Obstacle, rod: &crate::rod::Rod) -> Self {
         use crate::contact::Shape;
-        let (kind, center, axis, length, radius) = match o.shape_now() {
-            Shape::Cylinder { start, direction, length, radius } => {
-                let c = [start[0] + 0.5 * length * direction[0], start[1] + 0.5 * length * direction[1], start[2] + 0.5 * length * direction[2]];
-                (ObstacleKind::Cylinder, c, direction, length, radius)
-            }
-            Shape::Sphere { center, radius } => (ObstacleKind::Sphere, center, [0.0; 3], 0.0, radius),
-            Shape::Plane { origin, normal } => (ObstacleKind::Plane, origin, normal, 0.0, 0.0),
+        let shape = o.shape_now();
+        let center = shape.center();
+        let (kind, axis, length, radius) = match shape {
+            Shape::Cylinder { direction, length, radius, .. } => (ObstacleKind::Cylinder, direction, length, radius),
+            Shape::Sphere { radius, .. } => (ObstacleKind::Sphere, [0.0; 3], 0.0, radius),
+            Shape::Plane { normal, .. } => (ObstacleKind::Plane, normal, 0.0, 0.0),
         };
         let r = o.report();
         let points = o.contact_points(rod);

@@ -42,7 +42,7 @@ pub(crate) fn apply(rod: &mut Rod, axis: Axis, center: V3, radius: f64, velocity
         Axis::Point => (center, 2.0 * radius),
     };
     for k in 0..n {
-        let c = [0.5 * (x.x[k + 1] + x.x[k]), 0.5 * (x.y[k + 1] + x.y[k]), 0.5 * (x.z[k + 1] + x.z[k])];
+        let c = super::element_center(x, k);
         let l = lengths[k];
         let r = (vop[k] * (1.0 / lengths[k])).sqrt();
         let del = [c[0] - from[0], c[1] - from[1], c[2] - from[2]];

@@ -98,6 +98,26 @@ pub enum Shape {
     Plane { origin: V3, normal: V3 },
 }
 
+impl Shape {
+    /// A cylinder's midpoint, a sphere's centre, a plane's origin.
+    pub fn center(&self) -> V3 {
+        match *self {
+            Shape::Cylinder { start, direction, length, .. } => {
+                let h = 0.5 * length;
+                [start[0] + h * direction[0], start[1] + h * direction[1], start[2] + h * direction[2]]
+            }
+            Shape::Sphere { center, .. } => center,
+            Shape::Plane { origin, .. } => origin,
+        }
+    }
+}
+
+/// Element k's centre (x_k + x_(k+1)) / 2, where PyElastica's contact segment of the element starts.
+#[inline(always)]
+pub(crate) fn element_center(x: &crate::soa::Vectors, k: usize) -> V3 {
+    [0.5 * (x.x[k + 1] + x.x[k]), 0.5 * (x.y[k + 1] + x.y[k]), 0.5 * (x.z[k + 1] + x.z[k])]
+}
+
 /// What an obstacle's contact did in the last step (all zero when it was not touched).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactReport {
@@ -373,10 +393,11 @@ impl Obstacle {
     /// The shape's loads; false when pruned by the boxes (nothing written).
     #[inline]
     fn apply_shape(&mut self, rod: &mut Rod, rod_box: &Aabb) -> bool {
-        match self.shape_now() {
+        let shape = self.shape_now();
+        match shape {
             Shape::Cylinder { start, direction, length, radius } => {
                 let edge = [length * direction[0], length * direction[1], length * direction[2]];
-                let center = [start[0] + 0.5 * edge[0], start[1] + 0.5 * edge[1], start[2] + 0.5 * edge[2]];
+                let center = shape.center();
                 // The cylinder's exact box: per axis L/2 |d_i| + R sqrt(1 - d_i^2).
                 let half = std::array::from_fn(|i| 0.5 * length * direction[i].abs() + radius * (1.0 - direction[i] * direction[i]).max(0.0).sqrt());
                 if !rod_box.overlaps(center, half) {
@@ -418,8 +439,7 @@ pub struct ContactPoint {
 
 /// Element k's contact capsule against `shape`: its centre c_k along l_k t_k, radius r_k.
 fn element_gap(shape: &Shape, rod: &Rod, k: usize) -> ContactPoint {
-    let x = &rod.position;
-    let c = [0.5 * (x.x[k + 1] + x.x[k]), 0.5 * (x.y[k + 1] + x.y[k]), 0.5 * (x.z[k + 1] + x.z[k])];
+    let c = element_center(&rod.position, k);
     let l = rod.lengths[k];
     let edge = [l * rod.tangents.x[k], l * rod.tangents.y[k], l * rod.tangents.z[k]];
     let r = rod.radius(k);

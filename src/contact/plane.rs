@@ -32,7 +32,7 @@ pub(crate) fn apply(rod: &mut Rod, origin: V3, normal: V3, law: &ContactLaw, rep
     let mut f_k = node_force(fe, 0);
     for k in 0..n {
         let f_k1 = node_force(fe, k + 1);
-        let c = [0.5 * (x.x[k + 1] + x.x[k]), 0.5 * (x.y[k + 1] + x.y[k]), 0.5 * (x.z[k + 1] + x.z[k])];
+        let c = super::element_center(x, k);
         let gap = dot(normal, [c[0] - origin[0], c[1] - origin[1], c[2] - origin[2]]) - (vop[k] * (1.0 / lengths[k])).sqrt();
         if gap > SURFACE_TOLERANCE {
             f_k = f_k1;

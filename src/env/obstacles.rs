@@ -156,13 +156,13 @@ pub fn observe(sim: &Simulation, slots: usize, out: &mut [f64]) {
     out[..slots * OBSTACLE_SLOT].fill(0.0);
     for (i, o) in sim.obstacles().iter().take(slots).enumerate() {
         let v = &mut out[i * OBSTACLE_SLOT..(i + 1) * OBSTACLE_SLOT];
-        let (kind, center, axis, radius) = match o.shape_now() {
-            Shape::Cylinder { start, direction, length, radius } => {
-                (1.0, [start[0] + 0.5 * length * direction[0], start[1] + 0.5 * length * direction[1], start[2] + 0.5 * length * direction[2]], direction, radius)
-            }
-            Shape::Sphere { center, radius } => (2.0, center, [0.0; 3], radius),
-            Shape::Plane { origin, normal } => (3.0, origin, normal, 0.0),
+        let shape = o.shape_now();
+        let (kind, axis, radius) = match shape {
+            Shape::Cylinder { direction, radius, .. } => (1.0, direction, radius),
+            Shape::Sphere { radius, .. } => (2.0, [0.0; 3], radius),
+            Shape::Plane { normal, .. } => (3.0, normal, 0.0),
         };
+        let center = shape.center();
         let vel = o.velocity();
         v[0] = kind;
         v[1..4].copy_from_slice(&center);
