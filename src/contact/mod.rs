@@ -50,8 +50,8 @@ pub struct ContactLaw {
 }
 
 impl ContactLaw {
-    /// k > 0 and finite; nu and the friction terms finite and >= 0 (nu = 0: an elastic contact,
-    /// which conserves energy).
+    /// k > 0 and finite; nu and the friction terms finite and >= 0 (nu = 0: no normal damping;
+    /// the model still does not conserve energy, docs/contact.md).
     pub fn new(k: f64, nu: f64, velocity_damping_coefficient: f64, friction_coefficient: f64) -> Result<Self, ConfigError> {
         Self::checked("obstacle", k, nu, velocity_damping_coefficient, friction_coefficient)
     }
@@ -520,20 +520,29 @@ impl Aabb {
     }
 }
 
-/// Applies every obstacle to the rod (the simulation's interaction stage). Returns whether any
-/// may have written the rod's external forces (then they need zeroing after the step; contact
-/// never writes torques).
+/// What the interaction stage did in one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Applied {
+    /// Some obstacle was not pruned, so it may have written the rod's external forces (they then
+    /// need zeroing after the step; contact never writes torques).
+    pub wrote: bool,
+    /// Some obstacle was touched.
+    pub touching: bool,
+}
+
+/// Applies every obstacle to the rod (the simulation's interaction stage).
 #[inline]
-pub(crate) fn apply_all(obstacles: &mut [Obstacle], rod: &mut Rod, time: f64) -> bool {
+pub(crate) fn apply_all(obstacles: &mut [Obstacle], rod: &mut Rod, time: f64) -> Applied {
+    let mut done = Applied::default();
     if obstacles.is_empty() {
-        return false;
+        return done;
     }
     let rod_box = Aabb::of_rod(rod);
-    let mut wrote = false;
     for o in obstacles {
-        wrote |= o.apply(rod, time, &rod_box);
+        done.wrote |= o.apply(rod, time, &rod_box);
+        done.touching |= o.report.touching();
     }
-    wrote
+    done
 }
 
 #[cfg(test)]

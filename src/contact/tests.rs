@@ -271,3 +271,29 @@ fn every_path_gives_the_same_bits_with_obstacles() {
         assert_eq!(a.rod.fingerprint(), b.rod.fingerprint());
     }
 }
+
+/// The simulation counts the steps with some obstacle touched: exactly the steps whose reports
+/// show a touch, whichever obstacle it was (not the most of any one obstacle).
+#[test]
+fn contact_steps_count_every_step_with_some_touch() {
+    let cfg = with_obstacles(
+        "obstacles:\n  - {kind: cylinder, start: [0.06, -0.04, 0.075], direction: [0, 1, 0], length: 0.08, radius: 0.005, k: 1.0e3, nu: 0.1}\n  \
+         - {kind: plane, origin: [0.0, 0.012, 0], normal: [0, -1, 0], k: 1.0e3, nu: 0.1}\n",
+    )
+    .unwrap();
+    let mut sim = Simulation::new(&cfg).unwrap();
+    sim.actuation.set_forces(&[0.0, 0.05, 0.1, 0.0]).unwrap();
+    sim.actuation.set_commands(&[0, 1, 1, 0]).unwrap();
+    let (mut any, mut each) = (0u64, [0u64; 2]);
+    for _ in 0..25_000 {
+        sim.step().unwrap();
+        let t: Vec<bool> = sim.obstacles().iter().map(|o| o.report().touching()).collect();
+        any += t.iter().any(|&b| b) as u64;
+        for (e, b) in each.iter_mut().zip(&t) {
+            *e += *b as u64;
+        }
+    }
+    assert!(each.iter().all(|&e| e > 0), "both obstacles touched: {each:?}");
+    assert_eq!(sim.take_contact_steps(), any);
+    assert_eq!(sim.take_contact_steps(), 0, "taking starts a new count");
+}

@@ -45,6 +45,7 @@ pub struct ContactInfo {
 /// The contact summary of the steps since the last call (and starts a new one).
 pub fn take_contact(sim: &mut Simulation) -> ContactInfo {
     let mut c = ContactInfo::default();
+    c.steps = sim.take_contact_steps();
     for (i, o) in sim.obstacles_mut().iter_mut().enumerate() {
         let vulnerable = o.vulnerable();
         let s = o.take_stats();
@@ -56,8 +57,6 @@ pub fn take_contact(sim: &mut Simulation) -> ContactInfo {
         }
         c.force = c.force.max(s.peak_force);
         c.penetration = c.penetration.max(s.peak_penetration);
-        // Steps with any obstacle touched: at least the most of one obstacle.
-        c.steps = c.steps.max(s.steps_touching);
     }
     c
 }

@@ -51,6 +51,8 @@ pub struct Simulation {
     /// An obstacle was not pruned this step, so it may have written node forces: `run` then
     /// zeroes the forces (contact never writes torques).
     contact_wrote: bool,
+    /// Steps with some obstacle touched since the last [`Self::take_contact_steps`].
+    contact_steps: u64,
     base: V3,
     blowup_radius: f64,
     /// Samples of the run, when on ([`Self::record`]).
@@ -94,6 +96,7 @@ impl Simulation {
         Ok(Self {
             loads_anywhere: forcing.iter().any(|f| f.footprint() == Footprint::Anywhere),
             contact_wrote: false,
+            contact_steps: 0,
             forcing,
             obstacles,
             base: rod.position.get(0),
@@ -145,6 +148,11 @@ impl Simulation {
     /// Removes every obstacle.
     pub fn clear_obstacles(&mut self) {
         self.obstacles.clear();
+    }
+
+    /// The steps with some obstacle touched since the last call (and starts a new count).
+    pub fn take_contact_steps(&mut self) -> u64 {
+        std::mem::take(&mut self.contact_steps)
     }
 
     /// The loads added to this simulation, in the order they act.

@@ -109,7 +109,9 @@ impl Simulation {
         for f in &self.forcing {
             f.apply(rod, self.time);
         }
-        self.contact_wrote = crate::contact::apply_all(&mut self.obstacles, rod, self.time);
+        let applied = crate::contact::apply_all(&mut self.obstacles, rod, self.time);
+        self.contact_wrote = applied.wrote;
+        self.contact_steps += applied.touching as u64;
         self.actuation.update_forces();
         self.actuation.apply(rod);
     }
