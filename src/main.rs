@@ -361,27 +361,20 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
     let blowups = runs.iter().filter(|r| r.report.blowup.is_some()).count();
     println!("{} episodes: final tip error median {:.4} mm, p90 {:.4} mm, max {:.4} mm; {blowups} blew up", runs.len(), q(0.5), q(0.9), q(1.0));
     if !cfg.obstacles.is_empty() || cfg.env.obstacles.count[1] > 0 {
-        // The obstacle task's table (docs/contact.md): success within 1 mm, with no vulnerable
-        // touch, time in contact, peak contact force.
-        let n = runs.len() as f64;
-        let ok = |r: &softrod::rl::ModelEval| r.report.final_tip_error <= 1e-3 && r.report.blowup.is_none();
-        let success = runs.iter().filter(|r| ok(r)).count() as f64 / n;
-        let clean = runs.iter().filter(|r| ok(r) && !r.report.vulnerable_contact).count() as f64 / n;
-        let touched = runs.iter().filter(|r| r.report.vulnerable_contact).count();
-        let dt = cfg.dt();
-        let contact_s: Vec<f64> = runs.iter().map(|r| r.report.contact_steps as f64 * dt).collect();
-        let peak: Vec<f64> = runs.iter().map(|r| r.report.peak_contact_force).collect();
-        let med = |v: &[f64]| softrod::control::stats::quantile(v, 0.5).unwrap_or(f64::NAN);
-        println!(
-            "obstacles: success within 1 mm {:.1} %, contact-free success (no vulnerable touch) {:.1} %, {touched} episodes touched a vulnerable obstacle; \
-             time in contact median {:.3} s, max {:.3} s; peak contact force median {:.4} N, max {:.4} N",
-            100.0 * success,
-            100.0 * clean,
-            med(&contact_s),
-            contact_s.iter().cloned().fold(0.0, f64::max),
-            med(&peak),
-            peak.iter().cloned().fold(0.0, f64::max)
-        );
+        // The obstacle task's table (docs/contact.md).
+        let eps: Vec<softrod::control::obstacle_task::TaskEpisode> = runs
+            .iter()
+            .map(|r| softrod::control::obstacle_task::TaskEpisode {
+                final_error: r.report.final_tip_error,
+                blew_up: r.report.blowup.is_some(),
+                contact_steps: r.report.contact_steps,
+                peak_force: r.report.peak_contact_force,
+                vulnerable: r.report.vulnerable_contact,
+            })
+            .collect();
+        if let Some(s) = softrod::control::obstacle_task::TaskSummary::of(&eps, cfg.dt()) {
+            println!("{}", s.line());
+        }
     }
     if let Some(path) = out {
         let mut o = io::Output::create(path, &[checkpoint]).map_err(|e| e.to_string())?;

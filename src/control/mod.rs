@@ -12,10 +12,12 @@ pub mod error;
 pub mod goal;
 pub mod heldout;
 pub mod inverse_model;
+pub mod detour;
 pub mod jacobian;
 pub mod lattice;
 pub mod linalg;
 pub mod newton;
+pub mod obstacle_task;
 pub mod optimum;
 pub mod plan;
 pub mod report;
@@ -23,7 +25,7 @@ pub mod stats;
 pub mod table;
 
 pub use error::ControlError;
-pub use plan::{evaluate_plan, run_policy, Action, Outcome, Plan, Policy};
+pub use plan::{evaluate_plan, run_policy, run_policy_seeded, Action, Outcome, Plan, Policy};
 
 use crate::config::Config;
 use crate::env::TargetMode;

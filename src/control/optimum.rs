@@ -31,6 +31,9 @@ pub enum Objective {
     FinalError,
     /// The episode return under this reward (scenario and constants).
     Return { scenario: u8, reward: Reward },
+    /// The env's own episode return, every term of its reward included (the obstacle task's
+    /// contact penalties too), maximised.
+    EnvReturn,
 }
 
 impl Objective {
@@ -47,6 +50,7 @@ impl Objective {
         match self {
             Self::FinalError => o.final_error(),
             Self::Return { reward, .. } => -o.return_under(reward),
+            Self::EnvReturn => -o.episode_return(),
         }
     }
 
@@ -54,6 +58,7 @@ impl Objective {
         match self {
             Self::FinalError => "final error".into(),
             Self::Return { scenario, .. } => format!("return s{scenario}"),
+            Self::EnvReturn => "env return".into(),
         }
     }
 }
@@ -360,7 +365,13 @@ pub fn cem(env: &Env, inc: Rollout, obj: &Objective, p: &Cem) -> Result<(Rollout
 /// time are counted in every result).
 pub fn search(base: &Config, target: [f64; 3], objectives: &[Objective], budget: &Budget) -> Result<Vec<SearchResult>, ControlError> {
     let cfg = config_for(base, target, base.env.reward.scenario)?;
-    let env = Env::new(&cfg)?;
+    search_env(&Env::new(&cfg)?, target, objectives, budget)
+}
+
+/// As [`search`] on an existing env, whose episode from reset (seed 0) is the one searched
+/// (for the obstacle task: [`Env::fix_obstacles`] first); `target` is only reported.
+pub fn search_env(env: &Env, target: [f64; 3], objectives: &[Objective], budget: &Budget) -> Result<Vec<SearchResult>, ControlError> {
+    let env = env.clone();
     let steps = env.max_episode_steps() as usize;
     let t0 = Instant::now();
     let (r, h) = (budget.max_ramp.clamp(0, 60), budget.coarse_step.max(1));

@@ -32,6 +32,11 @@ pub struct Outcome {
     pub terminated: bool,
     /// The blow-up penalty of the env (to recompute returns).
     pub blowup_penalty: f64,
+    /// Obstacles: simulation steps with some obstacle touched, the peak contact force (N) and
+    /// whether a vulnerable obstacle was touched (zeros without obstacles).
+    pub contact_steps: u64,
+    pub peak_contact_force: f64,
+    pub vulnerable_contact: bool,
 }
 
 impl Outcome {
@@ -77,6 +82,9 @@ impl Outcome {
             final_forces: forces4(info),
             terminated: false,
             blowup_penalty: env.reward().blowup_penalty,
+            contact_steps: 0,
+            peak_contact_force: 0.0,
+            vulnerable_contact: false,
         }
     }
 
@@ -87,6 +95,9 @@ impl Outcome {
         self.final_tip = r.info.tip;
         self.final_forces = forces4(&r.info);
         self.terminated = r.terminated;
+        self.contact_steps += r.info.contact.steps;
+        self.peak_contact_force = self.peak_contact_force.max(r.info.contact.force);
+        self.vulnerable_contact |= r.info.contact.vulnerable;
     }
 }
 
@@ -128,9 +139,14 @@ pub trait Policy {
     fn act(&mut self, info: &Info) -> Action;
 }
 
-/// Plays `policy` for one episode from reset; returns the outcome and the actions taken.
+/// Plays `policy` for one episode from reset (seed 0); returns the outcome and the actions taken.
 pub fn run_policy(env: &mut Env, policy: &mut dyn Policy) -> Result<(Outcome, Plan), ControlError> {
-    let (_, info) = env.reset(Some(0));
+    run_policy_seeded(env, policy, 0)
+}
+
+/// As [`run_policy`], the env reset with `seed` (its target, model and obstacles).
+pub fn run_policy_seeded(env: &mut Env, policy: &mut dyn Policy, seed: u64) -> Result<(Outcome, Plan), ControlError> {
+    let (_, info) = env.reset(Some(seed));
     let mut out = Outcome::start(env, &info);
     policy.reset(&info);
     let mut info = info;

@@ -141,11 +141,12 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
             r.best.final_error() * 1e3,
             match r.objective {
                 Objective::Return { scenario, .. } => scenario,
-                Objective::FinalError => 3,
+                Objective::FinalError | Objective::EnvReturn => 3,
             },
             match r.objective {
                 Objective::Return { reward, .. } => r.best.return_under(&reward),
                 Objective::FinalError => r.best.return_under(&Reward::thesis(RewardScenario::SettleBonus)),
+                Objective::EnvReturn => r.best.episode_return(),
             },
             stages.join(", ")
         ));

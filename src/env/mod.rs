@@ -300,6 +300,28 @@ impl Env {
         (self.obs, self.info(self.distance, false, None))
     }
 
+    /// Planning on one episode of the obstacle task: resets with `seed` and makes the obstacles
+    /// drawn for it part of the initial state, with no more draws, so every later reset
+    /// (whatever its seed) starts that episode again; the reward keeps its contact terms. For
+    /// searches that replay one episode many times ([`crate::control::optimum::search_env`]).
+    /// Refused (the env unchanged) where a reset draws more than obstacles: a target that is not
+    /// fixed, or a randomised model.
+    pub fn fix_obstacles(&mut self, seed: u64) -> Result<(), String> {
+        if !matches!(self.targets, TargetSource::Fixed(_)) {
+            return Err("fix_obstacles needs env.target.mode: fixed (the target is drawn per episode)".into());
+        }
+        if self.randomization.is_some() {
+            return Err("fix_obstacles needs the nominal model (domain_randomization draws a model per episode)".into());
+        }
+        self.reset(Some(seed));
+        self.initial = self.sim.clone();
+        let mut task = (*self.task).clone();
+        task.count = [0, 0];
+        self.task = Arc::new(task);
+        self.reset(Some(seed));
+        Ok(())
+    }
+
     /// One control step: holds `action` for `steps_per_control` simulation steps, then observes
     /// and rewards. On a blow-up: `terminated`, the penalty, `info.blowup` set, and the
     /// observation is the last finite one (the one before this step); `info` describes the

@@ -11,7 +11,12 @@ tip velocity), as an RL environment would.
 Only the stepping loop is timed (rod construction and finalize are not), after
 a numba warm-up; the best of 3 runs is reported.
 
-    python3 validation/reference/time_pyelastica.py [--reps 3]
+    python3 validation/reference/time_pyelastica.py [--reps 3] [--obstacle cylinder|sphere|plane]
+
+With --obstacle, a contact episode: the obstacle of generate.py's reference contact
+run of that kind (CYLINDER, SPHERE, the wall), touched through PyElastica's own
+contact class as in those runs, and F3 raised for the first 28 control calls instead
+of one, so the rod presses on it (softrod: examples/time_episode --obstacle).
 
 Prints, one per line:
     pyelastica_episode_s=<float>
@@ -38,7 +43,14 @@ EXTRA_STEPS = 60  # 60 * 1000 + 60 = 60060 steps
 OBS_NODES = [round(i * N / 10) for i in range(11)]
 
 
-def build(c=0.1, a=0.05):
+OBSTACLES = {
+    "cylinder": g.CYLINDER,
+    "sphere": g.SPHERE,
+    "plane": dict(kind="plane", origin=[0.05, 0.0, 0.0], normal=[-1.0, 0.0, 0.0], k=1.0e3, nu=0.1),
+}
+
+
+def build(c=0.1, a=0.05, obstacle=None):
     dt = g.time_step(N, a)
     sim = g.Simulator()
     rod = ea.CosseratRod.straight_rod(
@@ -51,6 +63,10 @@ def build(c=0.1, a=0.05):
     # the environment sets the command for the whole control call
     command = [[0, 0, 0, 0]]
     state = g.ActuatorState(commands=lambda k: command[0])
+    # the obstacle before the actuation, as softrod orders its loads (and generate.py)
+    if obstacle is not None:
+        cls, args, kwargs = g.obstacle_forcing(OBSTACLES[obstacle])
+        sim.add_forcing_to(rod).using(cls, *args, **kwargs)
     sim.add_forcing_to(rod).using(g.ThesisActuation, state)
     sim.dampen(rod).using(ea.AnalyticalLinearDamper, damping_constant=c, time_step=dt)
     sim.finalize()
@@ -59,13 +75,14 @@ def build(c=0.1, a=0.05):
     return sim, rod, stepper, do_step, stages, dt, command
 
 
-def episode():
-    sim, rod, stepper, do_step, stages, dt, command = build()
+def episode(obstacle=None):
+    sim, rod, stepper, do_step, stages, dt, command = build(obstacle=obstacle)
+    press = 1 if obstacle is None else 28
     t = np.float64(0.0)
     calls = [STEPS_PER_CALL] * CONTROL_CALLS + [EXTRA_STEPS]
     t0 = time.perf_counter()
     for i, nsteps in enumerate(calls):
-        command[0] = [0, 0, 1, 0] if i == 0 else [0, 0, 0, 0]
+        command[0] = [0, 0, 1, 0] if i < press else [0, 0, 0, 0]
         for _ in range(nsteps):
             t = do_step(stepper, stages, sim, t, dt)
         obs = np.concatenate([rod.position_collection[:, OBS_NODES].T.ravel(),
@@ -78,14 +95,15 @@ def episode():
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--obstacle", choices=sorted(OBSTACLES))
     args = ap.parse_args()
     # numba warm-up: compile every kernel once (not timed)
-    sim, rod, stepper, do_step, stages, dt, command = build()
+    sim, rod, stepper, do_step, stages, dt, command = build(obstacle=args.obstacle)
     t = np.float64(0.0)
     for _ in range(200):
         t = do_step(stepper, stages, sim, t, dt)
 
-    runs = [episode() for _ in range(args.reps)]
+    runs = [episode(args.obstacle) for _ in range(args.reps)]
     best = min(runs, key=lambda r: r[0])
     wall, steps, tip = best
     print("runs_s=" + ",".join("%.4f" % r[0] for r in runs))

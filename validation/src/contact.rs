@@ -398,3 +398,95 @@ pub fn bounce_energy_section() -> Section {
     }
     s
 }
+
+/// The tip of the thesis rod (undamped, nu = 0) flung toward +x at speed `v0` (v_j = v0 (z_j/L)^2)
+/// at a small sphere (radius `r_s`) in its path at height `z_s`, 0.5 mm clear of its surface at
+/// rest; after `t` seconds, returns whether the rod passed it (its node nearest the sphere's
+/// height beyond the sphere's centre in x) and the deepest overlap seen (m). None: it blew up.
+pub fn fling_at_sphere(v0: f64, r_s: f64, z_s: f64, k: f64, t: f64) -> Option<(bool, f64)> {
+    let (mut sim, xs, j) = flung_at_sphere(v0, r_s, z_s, k);
+    let mut deepest = 0.0f64;
+    for _ in 0..(t / sim.dt).round() as u64 {
+        sim.step().ok()?;
+        deepest = deepest.max(sim.obstacles_mut()[0].take_stats().peak_penetration);
+    }
+    Some((sim.rod.position.x[j] > xs, deepest))
+}
+
+/// The flung rod of [`fling_at_sphere`] before its first step, the sphere's centre x and the
+/// node nearest its height.
+fn flung_at_sphere(v0: f64, r_s: f64, z_s: f64, k: f64) -> (Simulation, f64, usize) {
+    let cfg = thesis_with(&["damping.constant=0"]);
+    let r = cfg.rod.radius;
+    let xs = r + r_s + 0.5e-3;
+    let entry = format!("{{kind: sphere, center: [{xs}, 0, {z_s}], radius: {r_s}, k: {k}, nu: 0}}");
+    let cfg = thesis_with(&["damping.constant=0", &format!("obstacles=[{entry}]")]);
+    let mut sim = Simulation::new(&cfg).expect("valid");
+    let l = cfg.rod.length;
+    for j in 1..=sim.rod.n {
+        let z = sim.rod.position.z[j];
+        sim.rod.velocity.x[j] = v0 * (z / l) * (z / l);
+    }
+    let j = (0..=sim.rod.n).min_by(|&a, &b| (sim.rod.position.z[a] - z_s).abs().total_cmp(&(sim.rod.position.z[b] - z_s).abs())).unwrap();
+    (sim, xs, j)
+}
+
+/// Tunnelling: a penalty contact holds only while it can stop what comes at it. The force
+/// k gamma grows until the rod's axis reaches the obstacle's (gamma = r + R); past it the normal
+/// flips and pushes the rod through. So a rod passes when it brings more kinetic energy than the
+/// barrier, at least k (r + R)^2 / 2 (one element fully in): with less kinetic energy in the
+/// whole rod it cannot, whatever the time step. For the flung profile v_j = v0 (z_j / L)^2 that is
+/// v0 < v_safe, where the rod's kinetic energy equals the barrier (computed from the discrete
+/// state: about M v0^2 / 10).
+/// Time-step tunnelling (a step jumping over the obstacle, v dt > 2 (r + R)) needs far faster
+/// rods (v > 2 (r + R) / dt).
+pub fn tunnelling() -> Section {
+    let mut s = Section::new("contact_tunnelling", "Contact: a fast rod against a thin obstacle (tunnelling)");
+    let cfg = softrod::Config::thesis();
+    let (k, r_s, z_s, t) = (1.0e3, 1.0e-3, 0.09, 0.1);
+    let big_r = cfg.rod.radius + r_s;
+    let (mut sim, _, _) = flung_at_sphere(1.0, r_s, z_s, k);
+    let mass = sim.rod.total_mass();
+    // The kinetic energy is quadratic in v0: E(v0) = E(1) v0^2.
+    let e1 = sim.rod.energies().translational;
+    let v_safe = (0.5 * k * big_r * big_r / e1).sqrt();
+    let v_step = 2.0 * big_r / sim.dt;
+    s.note(format!(
+        "thesis rod (M = {:.4} kg, r = {} m) flung at a sphere of radius {r_s} m at height {z_s} m, k = {k} N/m, nu = 0, no damper, {t} s: \
+         v_safe = {v_safe:.3} m/s at the tip (the whole rod's kinetic energy {e1:.4e} v0^2 J equal to the barrier k (r + R)^2 / 2); its \
+         translational energy alone counted, the rotational is zero at the start; a time step jumps the obstacle only beyond 2 (r + R) / dt = {v_step:.0} m/s. \
+         The actuated tip moves at most a few cm/s, so the thesis task is two orders of magnitude from tunnelling.",
+        mass, cfg.rod.radius
+    ));
+    for f in [0.25, 0.5] {
+        match fling_at_sphere(f * v_safe, r_s, z_s, k, t) {
+            Some((passed, deep)) => {
+                s.note(format!("v0 = {f} v_safe: passed {passed}, deepest overlap {:.3e} m ({:.2} of r + R)", deep, deep / big_r));
+                s.check(Check::at_most(&format!("v0 = {f} v_safe: passed (1) or held (0)"), f64::from(u8::from(passed)), 0.0));
+                s.check(Check::at_most(&format!("v0 = {f} v_safe: deepest overlap / (r + R)"), deep / big_r, 1.0));
+            }
+            None => {
+                s.check(Check::at_most(&format!("v0 = {f} v_safe: blew up (1)"), 1.0, 0.0));
+            }
+        }
+    }
+    // What the code does above the bound: the smallest factor (of a doubling ladder) at which
+    // the rod passes; it must pass somewhere on the ladder (a penalty contact is passable).
+    let mut first_pass = None;
+    for f in [1.0, 2.0, 4.0, 8.0, 16.0] {
+        match fling_at_sphere(f * v_safe, r_s, z_s, k, t) {
+            Some((passed, deep)) => {
+                s.note(format!("v0 = {f} v_safe: passed {passed}, deepest overlap {:.3e} m ({:.2} of r + R)", deep, deep / big_r));
+                if passed {
+                    first_pass = Some(f);
+                    break;
+                }
+            }
+            None => s.note(format!("v0 = {f} v_safe: blew up (reported, not a NaN)")),
+        }
+    }
+    s.check(Check::at_most("smallest passing speed / v_safe on the ladder 1, 2, 4, 8, 16 (100: none)", first_pass.unwrap_or(100.0), 16.0));
+    // The barrier bound: not at v_safe (the first rung), so the first pass is at 2 or above.
+    s.check(Check::at_least("smallest passing speed / v_safe (the barrier bound: none at 1)", first_pass.unwrap_or(100.0), 2.0));
+    s
+}

@@ -28,6 +28,7 @@ fn suites() -> Vec<Suite> {
         ("contact_propped_cantilever", contact::propped_cantilever),
         ("contact_invariance", contact::rotated_scene),
         ("contact_energy", contact::bounce_energy_section),
+        ("contact_tunnelling", contact::tunnelling),
         ("gravity_cantilever", gravity::self_weight_cantilever),
         ("gravity_buckling", gravity::self_weight_buckling),
         ("energy_axial", energy::axial_conservation),

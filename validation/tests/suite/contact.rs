@@ -31,3 +31,8 @@ fn rotating_the_scene_rotates_the_result() {
 fn the_energy_change_of_an_elastic_contact_is_the_models() {
     validation::contact::bounce_energy_section().assert();
 }
+
+#[test]
+fn a_rod_below_the_energy_barrier_does_not_tunnel() {
+    validation::contact::tunnelling().assert();
+}
