@@ -16,8 +16,12 @@ env:
     period: [2.0, 6.0]
     vulnerable_probability: 0.33
     observe: 4
-    contact_weight: 1.0            # per N of peak contact force in the control step
-    vulnerable_penalty: 10.0       # per control step touching a vulnerable obstacle
+    # The thesis reward is -d per control step (d in m, ~0.06 at the start), so the penalties are
+    # on that scale: 0.2 N of contact costs what 10 mm of error does, a vulnerable touch what
+    # 100 mm does. Weights of 1 and 10 (contact dominating the distance 20- to 200-fold) taught
+    # the policy to stay still (report/obstacle_reach.md).
+    contact_weight: 0.05           # per N of peak contact force in the control step
+    vulnerable_penalty: 0.1        # per control step touching a vulnerable obstacle
 ppo:
   normalize_observations: true
   learning_rate: {linear: 3.0e-4}

@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 use crate::error::Error;
+pub use crate::contact::{ObstacleKind, ObstacleSample};
 use crate::sim::{RodSample, Simulation};
 use crate::vec3::V3;
 use serde::{Deserialize, Serialize};
@@ -105,63 +106,6 @@ pub struct Frame {
     pub obstacles: Vec<ObstacleSample>,
 }
 
-/// A kind of obstacle, as recorded.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ObstacleKind {
-    /// A cylinder (capsule contact).
-    Cylinder,
-    /// A sphere.
-    Sphere,
-    /// A wall.
-    Plane,
-}
-
-/// One obstacle in a frame.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ObstacleSample {
-    /// Cylinder, sphere or plane.
-    pub kind: ObstacleKind,
-    /// A cylinder's midpoint, a sphere's centre, a plane's origin (m).
-    pub center: V3,
-    /// A cylinder's unit direction, a plane's unit normal, zeros for a sphere.
-    pub axis: V3,
-    /// A cylinder's length (m; 0 otherwise).
-    pub length: f64,
-    /// Radius (m; 0 for a plane).
-    pub radius: f64,
-    /// Force the rod puts on it in the last step (N, global).
-    pub force: V3,
-    /// Where it is touched: the mean of the touching elements' closest points on it (m), if any.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub contact: Option<V3>,
-    /// An element overlapped it in the last step.
-    pub touching: bool,
-    /// Marked vulnerable.
-    pub vulnerable: bool,
-}
-
-impl ObstacleSample {
-    /// The sample of an obstacle where it is now, touched by `rod`.
-    pub fn of(o: &crate::contact::Obstacle, rod: &crate::rod::Rod) -> Self {
-        use crate::contact::Shape;
-        let shape = o.shape_now();
-        let center = shape.center();
-        let (kind, axis, length, radius) = match shape {
-            Shape::Cylinder { direction, length, radius, .. } => (ObstacleKind::Cylinder, direction, length, radius),
-            Shape::Sphere { radius, .. } => (ObstacleKind::Sphere, [0.0; 3], 0.0, radius),
-            Shape::Plane { normal, .. } => (ObstacleKind::Plane, normal, 0.0, 0.0),
-        };
-        let r = o.report();
-        let points = o.contact_points(rod);
-        let contact = (!points.is_empty()).then(|| {
-            let m = 1.0 / points.len() as f64;
-            points.iter().fold([0.0; 3], |a, p| [a[0] + m * p.on_obstacle[0], a[1] + m * p.on_obstacle[1], a[2] + m * p.on_obstacle[2]])
-        });
-        Self { kind, center, axis, length, radius, force: r.force, contact, touching: r.touching(), vulnerable: o.vulnerable() }
-    }
-}
-
 impl Frame {
     /// The tip (last node).
     pub fn tip(&self) -> V3 {
@@ -228,6 +172,7 @@ impl<W: Write> Writer<W> {
         self.frame.rod.clone_from(s);
         self.frame.target = None;
         self.frame.tip_error = None;
+        self.frame.obstacles.clone_from(&s.obstacles);
         self.write_frame()
     }
 
@@ -496,6 +441,39 @@ mod tests {
         crate::visual::animate::frame_png(&rec, rec.frames.len() - 1, &png, &opts).unwrap();
         assert!(std::fs::metadata(&png).unwrap().len() > 1000);
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Whole-rod samples taken inside a run (`simulate --record-rod`) carry the obstacles as
+    /// they were at that step: the moving cylinder where its path took it, the wall's force
+    /// appearing once the rod presses on it.
+    #[test]
+    fn rod_samples_taken_inside_a_run_carry_the_obstacles() {
+        use crate::contact::{ContactLaw, Obstacle};
+        let mut s = Simulation::new(&Config::thesis()).unwrap();
+        let law = ContactLaw::new(1.0e3, 0.1, 0.0, 0.0).unwrap();
+        s.add_obstacle(Obstacle::plane([0.02, 0.0, 0.0], [-1.0, 0.0, 0.0], law).unwrap());
+        s.add_obstacle(Obstacle::cylinder([-0.03, -0.02, 0.04], [0.0, 1.0, 0.0], 0.04, 0.004, law).unwrap().with_velocity([0.0, 0.0, 0.001]).unwrap());
+        let every = 1000;
+        let mut w = Writer::new(Vec::new(), &Header::new("simulate", &s, every)).unwrap();
+        w.frame(&s, None).unwrap();
+        s.record(every, false);
+        if let Some(r) = s.recorder.take() {
+            s.recorder = Some(r.with_rod(every));
+        }
+        s.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
+        s.run(40 * every).unwrap();
+        for sample in &s.recorder.as_ref().unwrap().rod {
+            w.sample(sample).unwrap();
+        }
+        let rec = Recording::parse(&String::from_utf8(w.finish().unwrap()).unwrap(), "o.jsonl").unwrap();
+        assert_eq!(rec.frames.len(), 41);
+        let (first, last) = (&rec.frames[1], rec.frames.last().unwrap());
+        assert!(!first.obstacles[0].touching && first.obstacles[0].force == [0.0; 3]);
+        assert!(last.obstacles[0].touching && last.obstacles[0].force[0] > 0.0, "{:?}", last.obstacles[0]);
+        for f in &rec.frames[1..] {
+            let c = f.obstacles[1].center;
+            assert!((c[2] - (0.04 + 0.001 * f.rod.time)).abs() < 1e-6, "t = {}: {c:?}", f.rod.time);
+        }
     }
 
     #[test]

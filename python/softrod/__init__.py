@@ -34,8 +34,8 @@ OBSTACLE_REACH = {
     "env__obstacles__period": [2.0, 6.0],
     "env__obstacles__vulnerable_probability": 0.33,
     "env__obstacles__observe": 4,
-    "env__obstacles__contact_weight": 1.0,
-    "env__obstacles__vulnerable_penalty": 10.0,
+    "env__obstacles__contact_weight": 0.05,
+    "env__obstacles__vulnerable_penalty": 0.1,
 }
 
 

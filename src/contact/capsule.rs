@@ -23,10 +23,9 @@ use crate::vec3::{cross, dot, norm, V3};
 /// The obstacle's axis as the contact sees it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Axis {
-    /// A cylinder: its axis from `start` along `edge` (length L times the unit direction), and
-    /// its length (the cut-off of PyElastica's per-element bound |c_k - start| < r + R + l_k + L).
-    Segment { start: V3, edge: V3, length: f64 },
-    /// A sphere: its centre (the cut-off |c_k - centre| < r + R + l_k + 2R).
+    /// A cylinder: its axis from `start` along `edge` (length L times the unit direction).
+    Segment { start: V3, edge: V3 },
+    /// A sphere: its centre.
     Point,
 }
 
@@ -37,16 +36,18 @@ pub(crate) fn apply(rod: &mut Rod, axis: Axis, center: V3, radius: f64, velocity
     let (x, v, f) = (&rod.position, &rod.velocity, &mut rod.external_forces);
     // r_k = sqrt(V_k / (pi l_k)), as `Rod::radius`.
     let (vop, lengths, tg) = (&rod.volume_over_pi, &rod.lengths, &rod.tangents);
-    let (from, extra) = match axis {
-        Axis::Segment { start, length, .. } => (start, length),
-        Axis::Point => (center, 2.0 * radius),
-    };
     for k in 0..n {
         let c = super::element_center(x, k);
         let l = lengths[k];
         let r = (vop[k] * (1.0 / lengths[k])).sqrt();
-        let del = [c[0] - from[0], c[1] - from[1], c[2] - from[2]];
-        if norm(del) >= (r + radius) + (l + extra) {
+        // Exact pruning, tighter than PyElastica's per-element bound (the same forces): the
+        // element's segment [c, c + l t] lies within l of c, so it is apart (gamma < -1e-5)
+        // when c is more than r + R + l (+ 1e-5 of rounding slack) from the axis or the centre.
+        let gap = match axis {
+            Axis::Segment { start, edge: axis_edge, .. } => norm(closest_segment_point(start, axis_edge, c)),
+            Axis::Point => norm([c[0] - center[0], c[1] - center[1], c[2] - center[2]]),
+        };
+        if gap >= (r + radius) + l + 2e-5 {
             continue;
         }
         let edge = [l * tg.x[k], l * tg.y[k], l * tg.z[k]];

@@ -27,10 +27,12 @@ mod capsule;
 pub(crate) mod config;
 mod plane;
 mod segment;
+mod snapshot;
 
 pub use config::ObstacleConfig;
 
 pub use plane::SURFACE_TOLERANCE;
+pub use snapshot::{ObstacleKind, ObstacleSample};
 
 use crate::error::ConfigError;
 use crate::rod::Rod;
@@ -403,7 +405,7 @@ impl Obstacle {
                 if !rod_box.overlaps(center, half) {
                     return false;
                 }
-                let axis = capsule::Axis::Segment { start, edge, length };
+                let axis = capsule::Axis::Segment { start, edge };
                 capsule::apply(rod, axis, center, radius, self.velocity, &self.law, &mut self.report);
             }
             Shape::Sphere { center, radius } => {

@@ -1,7 +1,8 @@
-//! A non-learning baseline for the obstacle task: the settled-secant Jacobian controller
-//! ([`NewtonController`]) sent first to a via point beside the obstacles, then to the target.
-//! It sees what the policy sees (the obstacles at reset, their prescribed motion, the tip and
-//! its own forces), no rod equations and no search.
+//! A non-learning baseline for the obstacle task: a reaching controller (the settled-secant
+//! Jacobian controller [`NewtonController`], or the goal encoder played directly,
+//! [`super::encoder::EncoderController`]) sent first to a via point beside the obstacles, then to
+//! the target. It sees what the policy sees (the obstacles at reset, their prescribed motion, the
+//! tip and its own forces), no rod equations and no search.
 //!
 //! Geometry: rest tip p0, target x*, the rod's base b, the way u = x* - p0 and its midpoint m.
 //! The settled tips form a curved 2-D set around b, so the detour is sideways on it: the lateral
@@ -10,11 +11,13 @@
 //! is passed on side sigma = +-1 at the lateral offset
 //!   y_sigma = sigma max_i (sigma s_i + r_i + e_i + r_tip + margin);
 //! the side with the smaller |y| is taken and the via point is m + y w (the controller ends at
-//! the settled tip nearest to it). Walls are not passed (they have no side). The controller
-//! aims at the via point until the tip is within `reach` of it or until control step
-//! `switch_at`, then at the target.
+//! the settled tip nearest to it; with the goal encoder's table, that settled tip is the via
+//! point). Walls are not passed (they have no side). The controller aims at the via point until
+//! the tip is within `reach` of it, has come no closer over `stall` control steps in which the
+//! inner controller kept its forces (it has arrived where it aims; the tip lags the forces, so
+//! steps that still move them do not count), or control step `switch_at` is reached; then at the
+//! target.
 
-use super::newton::{NewtonController, NewtonParams};
 use super::plan::{run_policy_seeded, Action, Outcome, Plan, Policy};
 use super::ControlError;
 use crate::contact::{Motion, Shape};
@@ -29,15 +32,15 @@ pub struct DetourParams {
     pub margin: f64,
     /// Distance to the via point at which the controller turns to the target (m).
     pub reach: f64,
+    /// Keep steps without getting closer to the via point after which it turns.
+    pub stall: usize,
     /// The control step at which it turns to the target in any case.
     pub switch_at: usize,
-    /// The Jacobian controller underneath.
-    pub newton: NewtonParams,
 }
 
 impl Default for DetourParams {
     fn default() -> Self {
-        Self { margin: 3e-3, reach: 4e-3, switch_at: 30, newton: NewtonParams::default() }
+        Self { margin: 3e-3, reach: 5e-3, stall: 3, switch_at: 30 }
     }
 }
 
@@ -77,22 +80,26 @@ pub fn via_point(sim: &Simulation, target: V3, margin: f64) -> Option<V3> {
     Some([m[0] + y * w[0], m[1] + y * w[1], m[2] + y * w[2]])
 }
 
-/// The controller of one episode: the Jacobian controller aiming at the via point, then at the
-/// target.
+/// The controller of one episode: `inner` aiming at the via point, then at the target.
 #[derive(Clone, Debug)]
-pub struct DetourController {
+pub struct DetourController<P: Policy> {
     pub params: DetourParams,
-    inner: NewtonController,
+    inner: P,
     via: Option<V3>,
     /// The control step at which it turned to the target (None: not yet, or no via point).
     pub turned_at: Option<usize>,
     step: usize,
+    /// The closest the tip came to the via point, and the control steps since.
+    closest: f64,
+    since_closest: usize,
+    /// The last action kept every force.
+    kept: bool,
 }
 
-impl DetourController {
+impl<P: Policy> DetourController<P> {
     /// For an episode whose via point is `via` (None: straight to the target).
-    pub fn new(params: DetourParams, via: Option<V3>) -> Self {
-        Self { params, inner: NewtonController::new(params.newton), via, turned_at: None, step: 0 }
+    pub fn new(params: DetourParams, inner: P, via: Option<V3>) -> Self {
+        Self { params, inner, via, turned_at: None, step: 0, closest: f64::INFINITY, since_closest: 0, kept: false }
     }
 
     fn aimed(&self, info: &Info) -> Info {
@@ -105,10 +112,13 @@ impl DetourController {
     }
 }
 
-impl Policy for DetourController {
+impl<P: Policy> Policy for DetourController<P> {
     fn reset(&mut self, info: &Info) {
         self.step = 0;
         self.turned_at = None;
+        self.closest = f64::INFINITY;
+        self.since_closest = 0;
+        self.kept = false;
         let i = self.aimed(info);
         self.inner.reset(&i);
     }
@@ -116,22 +126,32 @@ impl Policy for DetourController {
     fn act(&mut self, info: &Info) -> Action {
         self.step += 1;
         if let Some(v) = self.via {
-            if norm(sub(v, info.tip)) <= self.params.reach || self.step >= self.params.switch_at {
+            let d = norm(sub(v, info.tip));
+            if d < self.closest {
+                (self.closest, self.since_closest) = (d, 0);
+            } else if self.kept {
+                self.since_closest += 1;
+            }
+            let p = &self.params;
+            if d <= p.reach || self.since_closest >= p.stall || self.step >= p.switch_at {
                 self.via = None;
                 self.turned_at = Some(self.step);
             }
         }
         let i = self.aimed(info);
-        self.inner.act(&i)
+        let a = self.inner.act(&i);
+        self.kept = a.iter().all(|&u| u == 0);
+        a
     }
 }
 
 /// Plays the detour baseline on the episode `env` starts with `seed`: the via point from that
-/// episode's obstacles, then the controller from the same reset.
-pub fn run_detour(env: &mut Env, params: DetourParams, seed: u64) -> Result<(Outcome, Plan, Option<V3>), ControlError> {
+/// episode's obstacles (moved onto the settled tips by `settle`, e.g. the goal encoder's nearest
+/// class), then `inner` behind the detour from the same reset.
+pub fn run_detour<P: Policy>(env: &mut Env, params: DetourParams, inner: P, settle: impl Fn(V3) -> V3, seed: u64) -> Result<(Outcome, Plan, Option<V3>), ControlError> {
     let (_, info) = env.reset(Some(seed));
-    let via = via_point(env.simulation(), info.target, params.margin);
-    let mut c = DetourController::new(params, via);
+    let via = via_point(env.simulation(), info.target, params.margin).map(settle);
+    let mut c = DetourController::new(params, inner, via);
     let (o, plan) = run_policy_seeded(env, &mut c, seed)?;
     Ok((o, plan, via))
 }

@@ -365,12 +365,14 @@ pub fn cem(env: &Env, inc: Rollout, obj: &Objective, p: &Cem) -> Result<(Rollout
 /// time are counted in every result).
 pub fn search(base: &Config, target: [f64; 3], objectives: &[Objective], budget: &Budget) -> Result<Vec<SearchResult>, ControlError> {
     let cfg = config_for(base, target, base.env.reward.scenario)?;
-    search_env(&Env::new(&cfg)?, target, objectives, budget)
+    search_env(&Env::new(&cfg)?, target, objectives, budget, None)
 }
 
 /// As [`search`] on an existing env, whose episode from reset (seed 0) is the one searched
-/// (for the obstacle task: [`Env::fix_obstacles`] first); `target` is only reported.
-pub fn search_env(env: &Env, target: [f64; 3], objectives: &[Objective], budget: &Budget) -> Result<Vec<SearchResult>, ControlError> {
+/// (for the obstacle task: [`Env::fix_obstacles`] first); `target` is only reported. With
+/// `seed_plan` (a controller's actions, say), the greedy stage starts from it where it is better
+/// than the structured and overshoot plans (a stage "seed plan" in the result).
+pub fn search_env(env: &Env, target: [f64; 3], objectives: &[Objective], budget: &Budget, seed_plan: Option<&Plan>) -> Result<Vec<SearchResult>, ControlError> {
     let env = env.clone();
     let steps = env.max_episode_steps() as usize;
     let t0 = Instant::now();
@@ -392,8 +394,18 @@ pub fn search_env(env: &Env, target: [f64; 3], objectives: &[Objective], budget:
         let (plan0, o_steps) = overshoot(&env, k, obj, steps)?;
         stages.push(Stage { name: "overshoot ramps", cost: obj.cost(&plan0.1), control_steps: o_steps });
         let start = if obj.cost(&plan0.1) < obj.cost(&structured_outcome) { plan0.0 } else { ramp_plan(&axis_ramps(k.0, k.1), steps) };
-        let inc = Rollout::new(&env, start)?;
+        let mut inc = Rollout::new(&env, start)?;
         let mut used = coarse_steps + (grid.control_steps - before) + steps + o_steps;
+        if let Some(p) = seed_plan {
+            let mut p = p.clone();
+            p.resize(steps, [0; 4]);
+            let r = Rollout::new(&env, p)?;
+            used += steps;
+            stages.push(Stage { name: "seed plan", cost: obj.cost(&r.outcome), control_steps: steps });
+            if obj.cost(&r.outcome) < obj.cost(&inc.outcome) {
+                inc = r;
+            }
+        }
         let (inc, g) = greedy(inc, obj, budget.greedy_passes, budget.greedy_steps)?;
         used += g;
         stages.push(Stage { name: "greedy", cost: obj.cost(&inc.outcome), control_steps: g });

@@ -39,6 +39,10 @@ pub struct RodSample {
     pub radii: Vec<f64>,
     /// Actuator forces (N).
     pub forces: Vec<f64>,
+    /// The obstacles at this step, in samples taken inside a run (a recording frame writes them
+    /// beside the rod: not part of the rod's JSON).
+    #[serde(skip)]
+    pub obstacles: Vec<crate::contact::ObstacleSample>,
 }
 
 /// Records a sample every `every` steps, optionally all node positions, and optionally the
@@ -92,6 +96,7 @@ impl Simulation {
             if rec.rod_every > 0 && step % rec.rod_every == 0 {
                 let mut s = RodSample::default();
                 s.fill(rod, self.actuation.forces(), step, time, h);
+                s.obstacles.extend(self.obstacles.iter().map(|o| crate::contact::ObstacleSample::of(o, rod)));
                 rec.rod.push(s);
             }
         }
