@@ -155,25 +155,67 @@ pub struct Output {
     writer: std::io::BufWriter<std::fs::File>,
 }
 
+/// Refuses `path` as an output when it is one of `inputs`: the same file (device and inode, so
+/// `./c.ckpt`, an absolute path and a symlink are all caught), not the same name.
+pub fn check_not_input(path: &str, inputs: &[&str]) -> Result<(), Error> {
+    if let Ok(m) = std::fs::metadata(path) {
+        for input in inputs {
+            if std::fs::metadata(input).is_ok_and(|i| same_file(&m, &i)) {
+                return Err(Error::Io { path: path.into(), message: format!("is also the input `{input}`: refusing to overwrite an input; choose another output path") });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The temporary file beside `target` that becomes it: `.NAME.tmp-PID.EXT` (the extension kept,
+/// for writers that choose the format by it).
+fn temp_beside(target: &std::path::Path) -> Result<std::path::PathBuf, Error> {
+    let stem = target.file_stem().ok_or_else(|| Error::Io { path: target.display().to_string(), message: "not a file path".into() })?;
+    let ext = target.extension().map_or(String::new(), |e| format!(".{}", e.to_string_lossy()));
+    Ok(target.with_file_name(format!(".{}.tmp-{}{ext}", stem.to_string_lossy(), std::process::id())))
+}
+
+/// Writes the file `path` through `write`, which is given a temporary path beside it, then
+/// renames that over `path`: a failed or interrupted write leaves whatever was there, and the
+/// temporary is removed on every error. `inputs` are refused as the output ([`check_not_input`]).
+/// For writers that want a path (image encoders); [`Output`] is the same rule for a stream.
+pub fn write_via_temp<T, E: From<Error>>(path: &str, inputs: &[&str], write: impl FnOnce(&std::path::Path) -> Result<T, E>) -> Result<T, E> {
+    check_not_input(path, inputs)?;
+    let target = std::path::PathBuf::from(path);
+    let tmp = temp_beside(&target)?;
+    let result = write(&tmp).and_then(|v| {
+        std::fs::rename(&tmp, &target).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
+        Ok(v)
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+impl Write for Output {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writer.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.writer.flush()
+    }
+}
+
 impl Output {
     /// Opens `path` for writing; `inputs` are the files the run reads (refused as the output).
     pub fn create(path: &str, inputs: &[&str]) -> Result<Self, Error> {
         let io = |p: &std::path::Path, e: std::io::Error| Error::Io { path: p.display().to_string(), message: e.to_string() };
         let target = std::path::PathBuf::from(path);
+        check_not_input(path, inputs)?;
         let existing = std::fs::metadata(&target).ok();
-        if let Some(m) = &existing {
-            for input in inputs {
-                if std::fs::metadata(input).is_ok_and(|i| same_file(m, &i)) {
-                    return Err(Error::Io { path: path.into(), message: format!("is also the input `{input}`: refusing to overwrite an input; choose another output path") });
-                }
-            }
-        }
         if existing.as_ref().is_some_and(|m| !m.is_file()) {
             let f = std::fs::OpenOptions::new().write(true).open(&target).map_err(|e| io(&target, e))?;
             return Ok(Self { path: target, tmp: None, writer: std::io::BufWriter::new(f) });
         }
-        let name = target.file_name().ok_or_else(|| Error::Io { path: path.into(), message: "not a file path".into() })?;
-        let tmp = target.with_file_name(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+        let tmp = temp_beside(&target)?;
         let f = std::fs::File::create(&tmp).map_err(|e| io(&target, e))?;
         Ok(Self { path: target, tmp: Some(tmp), writer: std::io::BufWriter::new(f) })
     }

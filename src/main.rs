@@ -164,21 +164,23 @@ struct RecordArgs {
 }
 
 impl RecordArgs {
-    /// An observer that records the env after the reset and every step, created on its first call.
-    fn observer(&self, source: &'static str) -> Result<Option<EnvRecording>, String> {
+    /// An observer that records the env after the reset and every step. The recording is written
+    /// beside its path and moved into place by [`EnvRecording::finish`] (a failed run leaves
+    /// whatever was there); `inputs` are refused as the recording's path.
+    fn observer(&self, source: &'static str, inputs: &[&str]) -> Result<Option<EnvRecording>, String> {
         let Some(path) = &self.record else { return Ok(None) };
         if self.record_every == 0 {
             return Err(softrod::ConfigError::new("--record-every", 0, "an integer >= 1 (control steps)").to_string());
         }
-        let file = std::fs::File::create(path).map_err(|e| format!("--record {path}: {e}"))?;
-        Ok(Some(EnvRecording { path: path.clone(), rec: softrod::recording::EnvRecorder::new(std::io::BufWriter::new(file), source, self.record_every) }))
+        let file = softrod::io::Output::create(path, inputs).map_err(|e| format!("--record {e}"))?;
+        Ok(Some(EnvRecording { path: path.clone(), rec: softrod::recording::EnvRecorder::new(file, source, self.record_every) }))
     }
 }
 
 /// A recording being written from an env.
 struct EnvRecording {
     path: String,
-    rec: softrod::recording::EnvRecorder<std::io::BufWriter<std::fs::File>>,
+    rec: softrod::recording::EnvRecorder<softrod::io::Output>,
 }
 
 impl EnvRecording {
@@ -191,7 +193,7 @@ impl EnvRecording {
 
     fn finish(self) -> Result<(), String> {
         let frames = self.rec.frames();
-        self.rec.finish().map_err(|e| format!("{}: {e}", self.path))?;
+        self.rec.finish().and_then(|o| o.commit()).map_err(|e| format!("{}: {e}", self.path))?;
         eprintln!("recorded {frames} frames to {} (softrod animate / softrod view)", self.path);
         Ok(())
     }
@@ -277,7 +279,10 @@ fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], mo
         return eval_models(checkpoint, seed, out, overrides, models);
     }
     let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
-    let mut recording = record.observer("eval")?;
+    if let Some(path) = out {
+        softrod::io::check_not_input(path, &[checkpoint]).map_err(|e| format!("--out {e}"))?;
+    }
+    let mut recording = record.observer("eval", &[checkpoint])?;
     let r = softrod::rl::train::evaluate_observed(&ppo, &cfg, seed, &mut |env| match recording.as_mut() {
         Some(rec) => rec.observe(env),
         None => Ok(()),
@@ -306,6 +311,13 @@ enum Set<'a> {
 /// `softrod eval --targets FILE` / `--paths FILE`: the deterministic policy on every target or path.
 fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides: &[String]) -> Result<(), String> {
     use softrod::control::goal::{self, Controller};
+    let input = match set {
+        Set::Targets(f) | Set::Paths(f) => f,
+    };
+    // Refused before the work: an output that is an input (checked again when it is written).
+    if let Some(path) = out {
+        softrod::io::check_not_input(path, &[checkpoint, input]).map_err(|e| format!("--out {e}"))?;
+    }
     let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
     let controller = Controller::Ppo(&ppo);
     let e = |x: softrod::control::ControlError| x.to_string();
@@ -336,7 +348,9 @@ fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides: &[String])
         }
     }
     if let Some(path) = out {
-        std::fs::write(path, csv).map_err(|err| format!("{path}: {err}"))?;
+        let mut o = softrod::io::Output::create(path, &[checkpoint, input]).map_err(|e| format!("--out {e}"))?;
+        o.writer().write_all(csv.as_bytes()).map_err(|e| o.error(e).to_string())?;
+        o.commit().map_err(|e| e.to_string())?;
     }
     Ok(())
 }
@@ -388,7 +402,7 @@ fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrides: &[Strin
     if let Some(w) = Config::load(config, overrides).ok().and_then(|c| c.stability_warning()) {
         eprintln!("{w}");
     }
-    let mut recording = record.observer("rollout")?;
+    let mut recording = record.observer("rollout", &[config, actions])?;
     let s = softrod::env::rollout::run_observed(config, overrides, actions, out, seed, &mut |env| match recording.as_mut() {
         Some(rec) => rec.observe(env),
         None => Ok(()),
@@ -473,7 +487,8 @@ fn simulate(
                 return Err(softrod::ConfigError::new("--rod-every", every, format!("a value that keeps the rod frames at most {MAX_ROD_FRAMES} (this run would record {frames})")).into());
             }
             let io = |e: std::io::Error| Error::Io { path: path.into(), message: e.to_string() };
-            let file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+            // Beside its path until complete; never over an input.
+            let file = softrod::io::Output::create(path, &[config, commands])?;
             let mut w = softrod::recording::Writer::new(file, &softrod::recording::Header::new("simulate", &sim, every)).map_err(io)?;
             w.frame(&sim, None).map_err(io)?;
             if let Some(r) = sim.recorder.take() {
@@ -500,7 +515,7 @@ fn simulate(
             w.sample(s).map_err(io)?;
         }
         let frames = w.frames();
-        w.finish().map_err(io)?;
+        w.finish().map_err(io)?.commit()?;
         eprintln!("recorded {frames} rod frames to {path}");
     }
     let rec = sim.recorder.take().expect("recording was switched on");
@@ -549,6 +564,7 @@ fn main() -> ExitCode {
 /// `softrod animate`: a GIF of the recording, or one frame as a PNG.
 fn animate(file: &str, out: &str, frame: &str, width: u32, max_frames: usize, speed: f64) -> Result<(), String> {
     use softrod::visual::{animate_gif, frame_png, AnimateOptions};
+    softrod::io::check_not_input(out, &[file]).map_err(|e| format!("--out {e}"))?;
     let rec = softrod::recording::Recording::read(file).map_err(|e| e.to_string())?;
     let opts = AnimateOptions { width, max_frames, speed };
     let path = std::path::Path::new(out);
@@ -573,9 +589,8 @@ fn animate(file: &str, out: &str, frame: &str, width: u32, max_frames: usize, sp
 /// `softrod view`: the HTML viewer page, opened where a browser exists.
 fn view(file: &str, out: Option<&str>, no_open: bool) -> Result<(), String> {
     let out = out.map(std::path::PathBuf::from).unwrap_or_else(|| std::path::Path::new(file).with_extension("html"));
-    if out == std::path::Path::new(file) {
-        return Err(format!("--out {}: the page would overwrite the recording; name another file", out.display()));
-    }
+    // The same file by identity (./rec.jsonl, an absolute path, a symlink), not by name.
+    softrod::io::check_not_input(&out.to_string_lossy(), &[file]).map_err(|e| format!("--out {e}"))?;
     let frames = softrod::visual::write_viewer(file, &out).map_err(|e| e.to_string())?;
     eprintln!("wrote the viewer of {frames} frames to {}", out.display());
     if !no_open && !softrod::visual::open_in_browser(&out) {

@@ -417,9 +417,11 @@ pub fn animate_gif(rec: &Recording, out: &Path, opts: &AnimateOptions) -> Result
     let layout = Layout::new(rec, (w / 3) as f64)?;
     let frames = chosen_frames(rec.frames.len(), opts.max_frames);
     let io = |e: std::io::Error| VisualError::new(format!("{}: {e}", out.display()));
-    let file = std::fs::File::create(out).map_err(io)?;
+    // Written beside `out` and moved into place when complete (crate::io::Output): a failed or
+    // interrupted write leaves whatever was there.
+    let file = crate::io::Output::create(&out.to_string_lossy(), &[])?;
     let pal = palette();
-    let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &pal).map_err(VisualError::draw)?;
+    let mut enc = gif::Encoder::new(file, w as u16, h as u16, &pal).map_err(VisualError::draw)?;
     enc.set_repeat(gif::Repeat::Infinite).map_err(VisualError::draw)?;
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     let mut idx = vec![0u8; (w * h) as usize];
@@ -441,6 +443,7 @@ pub fn animate_gif(rec: &Recording, out: &Path, opts: &AnimateOptions) -> Result
         let frame = gif::Frame { width: w as u16, height: h as u16, delay, buffer: std::borrow::Cow::Borrowed(&idx), ..gif::Frame::default() };
         enc.write_frame(&frame).map_err(VisualError::draw)?;
     }
+    enc.into_inner().map_err(io)?.commit()?;
     Ok(frames.len())
 }
 
@@ -453,9 +456,12 @@ pub fn frame_png(rec: &Recording, i: usize, out: &Path, opts: &AnimateOptions) -
     register_fonts();
     let (w, h) = opts.size();
     let layout = Layout::new(rec, (w / 3) as f64)?;
-    let root = BitMapBackend::new(out, (w, h)).into_drawing_area();
-    draw_frame(&root, rec, &layout, i)?;
-    root.present().map_err(|err| VisualError::new(format!("{}: {err}", out.display())))
+    // Drawn to a temporary PNG beside `out` and moved into place when complete.
+    crate::io::write_via_temp(&out.to_string_lossy(), &[], |tmp| {
+        let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
+        draw_frame(&root, rec, &layout, i)?;
+        root.present().map_err(|err| VisualError::new(format!("{}: {err}", out.display())))
+    })
 }
 
 #[cfg(test)]

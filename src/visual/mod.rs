@@ -16,6 +16,12 @@ pub struct VisualError {
     pub message: String,
 }
 
+impl From<crate::error::Error> for VisualError {
+    fn from(e: crate::error::Error) -> Self {
+        Self::new(e.to_string())
+    }
+}
+
 impl VisualError {
     pub(crate) fn new(m: impl std::fmt::Display) -> Self {
         Self { message: m.to_string() }

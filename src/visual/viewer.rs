@@ -4,6 +4,7 @@
 //! there is no library to vendor; the recording is embedded in it as JSON Lines.
 
 use super::VisualError;
+use std::io::Write;
 use std::path::Path;
 
 /// The page, with `/*RECORDING*/` where the recording goes.
@@ -15,11 +16,14 @@ pub fn page(recording_text: &str) -> String {
     TEMPLATE.replace("/*RECORDING*/", &recording_text.replace("</", "<\\/"))
 }
 
-/// Reads the recording at `recording`, checks it, and writes its viewer page to `out`.
+/// Reads the recording at `recording`, checks it, and writes its viewer page to `out` (never over
+/// the recording itself; complete or not at all: [`crate::io::Output`]).
 pub fn write_viewer(recording: &str, out: &Path) -> Result<usize, VisualError> {
     let text = crate::io::read_text(recording).map_err(|e| VisualError::new(e.to_string()))?;
     let rec = crate::recording::Recording::parse(&text, recording).map_err(|e| VisualError::new(e.to_string()))?;
-    std::fs::write(out, page(&text)).map_err(|e| VisualError::new(format!("{}: {e}", out.display())))?;
+    let mut o = crate::io::Output::create(&out.to_string_lossy(), &[recording])?;
+    o.writer().write_all(page(&text).as_bytes()).map_err(|e| o.error(e))?;
+    o.commit()?;
     Ok(rec.frames.len())
 }
 

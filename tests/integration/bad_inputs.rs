@@ -232,3 +232,71 @@ fn a_byte_order_mark_is_accepted() {
     let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(simulate(&cfg, &cmds, &[])).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// No command writes over one of its inputs, whatever path names it (`./x`, an absolute path, a
+/// symlink), and a failed run leaves an existing output as it was: eval's trajectory, recording
+/// and `--targets` table, rollout's and simulate's recordings, view's page and animate's image
+/// (issue: reliability round three, data loss 1-3).
+#[test]
+fn no_command_writes_over_its_inputs() {
+    let d = dir().join("inputs");
+    std::fs::create_dir_all(&d).unwrap();
+    let ckpt = d.join("c.ckpt");
+    std::fs::copy(real_checkpoint(), &ckpt).unwrap();
+    let ckpt = ckpt.to_str().unwrap().to_string();
+    let before = std::fs::read(&ckpt).unwrap();
+    let cfg = write("inputs/cfg.yaml", &thesis_yaml());
+    let cmds = write("inputs/cmd.csv", "u1,u2,u3,u4\n0,0,1,0\n");
+    let actions = write("inputs/act.csv", "a1,a2,a3,a4\n0,0,1,0\n");
+    let targets = write("inputs/t.csv", "x,y,z\n0.0592,0,0.0783\n");
+    let link = d.join("link.ckpt");
+    let _ = std::fs::remove_file(&link);
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&ckpt, &link).unwrap();
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_softrod")).current_dir(&d).args(args).output().unwrap();
+    let refused = |args: &[&str]| {
+        let o = run(args);
+        let said = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {said}");
+        assert!(said.contains("is also the input"), "{args:?}: {said}");
+    };
+    let dot = "./c.ckpt";
+    let mut cases: Vec<Vec<&str>> = vec![
+        vec!["eval", "--checkpoint", &ckpt, "--out", &ckpt],
+        vec!["eval", "--checkpoint", &ckpt, "--out", dot],
+        vec!["eval", "--checkpoint", &ckpt, "--record", dot],
+        vec!["eval", "--checkpoint", &ckpt, "--targets", &targets, "--out", &targets],
+        vec!["eval", "--checkpoint", &ckpt, "--targets", &targets, "--out", dot],
+        vec!["rollout", "--config", &cfg, "--actions", &actions, "--out", "o.jsonl", "--record", &actions],
+        vec!["rollout", "--config", &cfg, "--actions", &actions, "--out", "o.jsonl", "--record", &cfg],
+        vec!["simulate", "--config", &cfg, "--commands", &cmds, "--out", "o.csv", "--record-rod", &cmds],
+        vec!["simulate", "--config", &cfg, "--commands", &cmds, "--out", "o.csv", "--record-rod", "./cfg.yaml"],
+    ];
+    let link_s = link.to_str().unwrap().to_string();
+    if cfg!(unix) {
+        cases.push(vec!["eval", "--checkpoint", &ckpt, "--out", &link_s]);
+    }
+    for c in &cases {
+        refused(c);
+    }
+    assert_eq!(std::fs::read(&ckpt).unwrap(), before, "the checkpoint changed");
+    assert_eq!(std::fs::read_to_string(&cfg).unwrap(), thesis_yaml());
+    assert_eq!(std::fs::read_to_string(&cmds).unwrap(), "u1,u2,u3,u4\n0,0,1,0\n");
+    assert_eq!(std::fs::read_to_string(&actions).unwrap(), "a1,a2,a3,a4\n0,0,1,0\n");
+    assert_eq!(std::fs::read_to_string(&targets).unwrap(), "x,y,z\n0.0592,0,0.0783\n");
+
+    // A recording to view and animate; then the recording as their output, by other names.
+    let o = run(&["rollout", "--config", &cfg, "--actions", &actions, "--out", "o.jsonl", "--record", "rec.jsonl"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rec = std::fs::read(d.join("rec.jsonl")).unwrap();
+    let abs = d.join("rec.jsonl").to_str().unwrap().to_string();
+    refused(&["view", "rec.jsonl", "--out", "./rec.jsonl", "--no-open"]);
+    refused(&["view", "rec.jsonl", "--out", &abs, "--no-open"]);
+    refused(&["animate", "rec.jsonl", "--out", "./rec.jsonl"]);
+    // A failed rollout (a bad config) leaves the existing recording whole.
+    let o = run(&["rollout", "--config", &cfg, "--actions", &actions, "--out", "o.jsonl", "--record", "rec.jsonl", "--set", "rod.n_elements=0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read(d.join("rec.jsonl")).unwrap(), rec, "a failed rollout changed the recording");
+    let leftovers: Vec<_> = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp-")).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
