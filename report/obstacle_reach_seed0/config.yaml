@@ -78,8 +78,8 @@ env:
     - 6.0
     vulnerable_probability: 0.33
     observe: 4
-    contact_weight: 1.0
-    vulnerable_penalty: 10.0
+    contact_weight: 0.05
+    vulnerable_penalty: 0.1
     terminate_on_vulnerable: false
     seed: 0
 ppo:
@@ -112,7 +112,7 @@ ppo:
   bootstrap_truncation: true
 train:
   n_envs: 4
-  checkpoint_every: 0
+  checkpoint_every: 100
   eval_every: 0
   imitation:
     rounds: 0
