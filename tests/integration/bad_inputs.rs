@@ -300,3 +300,30 @@ fn no_command_writes_over_its_inputs() {
     let leftovers: Vec<_> = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp-")).collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+/// `eval --set` may change the model, not what the policy observes or how it acts: a checkpoint
+/// evaluated with another observation or actuator layout is refused naming the field (it
+/// panicked in the network before), and a model override still evaluates (issue: reliability
+/// round three, crashes).
+#[test]
+fn eval_refuses_an_observation_the_policy_was_not_trained_on() {
+    let ckpt = real_checkpoint();
+    let ckpt = ckpt.to_str().unwrap();
+    for (set, field) in [
+        ("env.observation.forces=true", "env.observation.forces"),
+        ("env.observation.goal_lattice=true", "env.observation.goal_lattice"),
+        ("env.observation.error=true", "env.observation.error"),
+        ("actuation.layout=three_chamber", "actuation.layout"),
+    ] {
+        let mut args = eval(ckpt);
+        args.extend(["--set".to_string(), set.to_string()]);
+        let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(&args).output().unwrap();
+        let said = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{set}: {said}");
+        assert!(said.contains(field) && said.contains("as the checkpoint was trained"), "{set}: {said}");
+    }
+    let mut args = eval(ckpt);
+    args.extend(["--set".to_string(), "forcing.gravity=[0, 0, -1]".to_string()]);
+    let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(&args).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

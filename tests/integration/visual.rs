@@ -289,7 +289,7 @@ fn view_refuses_what_is_not_a_recording() {
     assert!(e.contains("not a softrod recording"), "{e}");
     let (rec, _) = rollout_recording("self", 1);
     let e = err(softrod().arg("view").arg(&rec).arg("--out").arg(&rec).arg("--no-open").output().unwrap());
-    assert!(e.contains("overwrite the recording"), "{e}");
+    assert!(e.contains("is also the input"), "{e}");
     let e = err(softrod().args(["rollout", "--actions", "x.csv", "--out", "y.jsonl", "--record", "z.jsonl", "--record-every", "0"]).output().unwrap());
     assert!(e.contains("--record-every"), "{e}");
 }

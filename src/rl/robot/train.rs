@@ -729,8 +729,35 @@ pub fn load_policy(checkpoint: impl AsRef<Path>, overrides: &[String]) -> Result
         .env_config
         .as_deref()
         .ok_or_else(|| RlError::checkpoint(path, "holds no simulator/environment config (not written by `train`)"))?;
-    let cfg = Config::from_yaml_with_overrides(yaml, &format!("{} (stored config)", path.display()), overrides)?;
+    let source = format!("{} (stored config)", path.display());
+    let cfg = Config::from_yaml_with_overrides(yaml, &source, overrides)?;
+    // Overrides may change the model (E, gravity, obstacles, ...), not what the policy sees or
+    // the actions it takes: the network was trained on those.
+    let trained = Config::from_yaml_with_overrides(yaml, &source, &[])?;
+    for ((field, was), (_, now)) in interface_fields(&trained).into_iter().zip(interface_fields(&cfg)) {
+        if was != now {
+            return Err(RlError::config(
+                field,
+                now,
+                &format!("{was}, as the checkpoint was trained (what the policy observes and how it acts are fixed by its training; overrides may change the model)"),
+            ));
+        }
+    }
     Ok((ppo, cfg))
+}
+
+/// The config fields that make a policy's observation and action spaces.
+fn interface_fields(c: &Config) -> [(&'static str, String); 7] {
+    let o = &c.env.observation;
+    [
+        ("env.observation.forces", o.forces.to_string()),
+        ("env.observation.time", o.time.to_string()),
+        ("env.observation.error", o.error.to_string()),
+        ("env.observation.goal_lattice", o.goal_lattice.to_string()),
+        ("env.obstacles.observe", c.env.obstacles.observe.to_string()),
+        ("actuation.layout", format!("{:?}", c.actuation.layout)),
+        ("actuation.angles_deg", format!("{:?}", c.actuation.angles_deg)),
+    ]
 }
 
 /// One episode of [`evaluate_models`]: its reset seed, the model it ran on, the result.
