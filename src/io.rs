@@ -265,3 +265,81 @@ fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
         false
     }
 }
+
+/// A run directory held by one process: `DIR/.lock` holds its process id, created atomically
+/// (`create_new`), removed when the lock is dropped. A second holder is refused, naming the
+/// process; a lock whose process is gone (Linux: no `/proc/PID`) is taken over.
+#[derive(Debug)]
+pub struct DirLock {
+    path: std::path::PathBuf,
+}
+
+impl DirLock {
+    /// The lock file's name inside the directory.
+    pub const FILE: &'static str = ".lock";
+
+    /// Locks `dir` (which must exist).
+    pub fn acquire(dir: &std::path::Path) -> Result<Self, Error> {
+        let path = dir.join(Self::FILE);
+        let io = |e: std::io::Error| Error::Io { path: path.display().to_string(), message: e.to_string() };
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(mut f) => {
+                    write!(f, "{}", std::process::id()).map_err(io)?;
+                    return Ok(Self { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                    let pid: Option<u32> = holder.trim().parse().ok();
+                    let gone = std::path::Path::new("/proc/self").exists() && pid.is_some_and(|p| !std::path::Path::new(&format!("/proc/{p}")).exists());
+                    if !gone {
+                        return Err(Error::Io {
+                            path: dir.display().to_string(),
+                            message: format!(
+                                "is in use by process {} (another `softrod train` on this directory?); wait for it, choose another directory, or remove {} if no such run is going",
+                                holder.trim(),
+                                path.display()
+                            ),
+                        });
+                    }
+                    // Left by a process that is gone (killed): take it over.
+                    let _ = std::fs::remove_file(&path);
+                }
+                Err(e) => return Err(io(e)),
+            }
+        }
+        Err(Error::Io { path: path.display().to_string(), message: "could not be created (another process took it over)".into() })
+    }
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+#[cfg(test)]
+mod lock_tests {
+    use super::DirLock;
+
+    /// One holder at a time; released on drop; a stale lock (a process id that does not run) is
+    /// taken over where /proc tells.
+    #[test]
+    fn a_directory_has_one_holder() {
+        let dir = std::env::temp_dir().join(format!("softrod-lock-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let a = DirLock::acquire(&dir).unwrap();
+        let e = DirLock::acquire(&dir).unwrap_err().to_string();
+        assert!(e.contains("is in use by process") && e.contains(&std::process::id().to_string()), "{e}");
+        drop(a);
+        assert!(!dir.join(DirLock::FILE).exists());
+        let b = DirLock::acquire(&dir).unwrap();
+        drop(b);
+        if std::path::Path::new("/proc/self").exists() {
+            std::fs::write(dir.join(DirLock::FILE), "4294967294").unwrap();
+            let c = DirLock::acquire(&dir).unwrap();
+            drop(c);
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -327,3 +327,42 @@ fn eval_refuses_an_observation_the_policy_was_not_trained_on() {
     let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(&args).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// Two trainings cannot share a run directory: while one runs (its `.lock` present), a second on
+/// the same `--out` is refused even with `--overwrite`, naming the first's process; the first
+/// finishes normally and leaves no lock (issue: reliability round three, data loss 5).
+#[test]
+fn two_trainings_cannot_share_a_run_directory() {
+    let out = dir().join("shared-run");
+    let _ = std::fs::remove_dir_all(&out);
+    let mut first = Command::new(env!("CARGO_BIN_EXE_softrod"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["train", "--out"])
+        .arg(&out)
+        .args(["--set", "ppo.total_timesteps=9600", "--set", "train.checkpoint_every=0"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let lock = out.join(".lock");
+    let t0 = std::time::Instant::now();
+    while !lock.exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(lock.exists(), "the first training never locked its directory");
+    let second = Command::new(env!("CARGO_BIN_EXE_softrod"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["train", "--overwrite", "--out"])
+        .arg(&out)
+        .args(["--set", "ppo.total_timesteps=240"])
+        .output()
+        .unwrap();
+    let still_running = first.try_wait().unwrap().is_none();
+    let said = String::from_utf8_lossy(&second.stderr);
+    assert!(still_running, "the first training ended before the second was tried: lengthen it");
+    assert_eq!(second.status.code(), Some(2), "{said}");
+    assert!(said.contains("is in use by process"), "{said}");
+    assert!(first.wait().unwrap().success());
+    assert!(!lock.exists(), "the lock outlived its training");
+    assert!(out.join("final.ckpt").exists());
+}

@@ -401,6 +401,8 @@ fn train_loop(
     let start = Instant::now();
     let ck_dir = out_dir.join("checkpoints");
     std::fs::create_dir_all(&ck_dir).map_err(|e| RlError::io(&ck_dir, e))?;
+    // One training at a time in a run directory (two would tear its files).
+    let _lock = crate::io::DirLock::acquire(out_dir).map_err(RlError::Softrod)?;
     std::fs::write(out_dir.join("config.yaml"), cfg.to_yaml())
         .map_err(|e| RlError::io(&out_dir.join("config.yaml"), e))?;
     let env_yaml = cfg.sim.to_yaml();
