@@ -272,6 +272,12 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
 }
 
 fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], models: usize, record: &RecordArgs) -> Result<(), String> {
+    if models == 0 {
+        return Err(softrod::ConfigError::new("--models", 0, "an integer >= 1 (episodes)").to_string());
+    }
+    if seed.checked_add(models as u64 - 1).is_none() {
+        return Err(softrod::ConfigError::new("--seed", seed, format!("at most {} with --models {models} (episode i is reset with seed + i)", u64::MAX - (models as u64 - 1))).to_string());
+    }
     if models > 1 {
         if record.record.is_some() {
             return Err("--record records one episode: it does not go with --models".into());
@@ -325,6 +331,11 @@ fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides: &[String])
     match set {
         Set::Targets(file) => {
             let targets = goal::load_targets(std::path::Path::new(file)).map_err(e)?;
+            // The bound env.target.position has: within 10 rod lengths of the base.
+            let bound = softrod::sim::BLOWUP_LENGTHS * cfg.rod.length;
+            if let Some((i, t)) = targets.iter().enumerate().find(|(_, t)| softrod::vec3::norm(softrod::vec3::sub(**t, cfg.rod.start)) > bound) {
+                return Err(format!("{file}: target {i} {t:?} is more than {bound} m (10 rod lengths) from the rod's base, the bound of env.target.position"));
+            }
             let tracks = goal::reach(&cfg, &controller, &targets).map_err(e)?;
             csv = String::from("target,x,y,z,final_tip_error,steps_to_1mm,return,blowup\n");
             for (i, (t, tr)) in targets.iter().zip(&tracks).enumerate() {

@@ -366,3 +366,24 @@ fn two_trainings_cannot_share_a_run_directory() {
     assert!(!lock.exists(), "the lock outlived its training");
     assert!(out.join("final.ckpt").exists());
 }
+
+/// Silent wrong results made errors: `--models 0` (ran one episode), a seed range past u64 (wrapped
+/// around), a `--targets` row farther than `env.target.position` allows (evaluated).
+#[test]
+fn eval_refuses_counts_seeds_and_targets_out_of_range() {
+    let ckpt = real_checkpoint();
+    let ckpt = ckpt.to_str().unwrap();
+    let far = write("far_targets.csv", "x,y,z\n0.05,0,0.08\n1e9,0,0\n");
+    for (extra, needle) in [
+        (vec!["--models", "0"], "--models"),
+        (vec!["--models", "2", "--seed", "18446744073709551615"], "--seed"),
+        (vec!["--targets", far.as_str()], "target 1"),
+    ] {
+        let mut args = eval(ckpt);
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(&args).output().unwrap();
+        let said = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {said}");
+        assert!(said.contains(needle), "{extra:?}: {said}");
+    }
+}
