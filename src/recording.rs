@@ -228,10 +228,26 @@ impl Recording {
         if header.version != VERSION {
             return Err(err(i + 1, format!("recording version {} (this build reads version {VERSION})", header.version)));
         }
+        // What the header promises, in the ranges a simulation can have (animate and view divide by
+        // these and size their buffers by them).
+        let elements = crate::rod::construction::N_ELEMENTS_RANGE;
+        if !elements.contains(&header.n_elements) {
+            return Err(err(i + 1, format!("header: n_elements = {}: allowed {}..={}", header.n_elements, elements.start(), elements.end())));
+        }
+        for (name, v) in [("length", header.length), ("dt", header.dt)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(err(i + 1, format!("header: {name} = {v}: allowed a finite number > 0")));
+            }
+        }
         let (n, k) = (header.n_elements, header.actuators.len());
-        let mut frames = Vec::new();
+        let mut frames: Vec<Frame> = Vec::new();
         for (i, l) in lines {
             let f: Frame = serde_json::from_str(l).map_err(|e| err(i + 1, format!("frame: {e}")))?;
+            if let Some(prev) = frames.last() {
+                if !(f.rod.time >= prev.rod.time) {
+                    return Err(err(i + 1, format!("frame time {} s is before the previous frame's {} s: frames must run forward in time", f.rod.time, prev.rod.time)));
+                }
+            }
             if f.rod.positions.len() != n + 1 || f.rod.directors.len() != n || f.rod.radii.len() != n || f.rod.forces.len() != k {
                 return Err(err(
                     i + 1,
@@ -474,6 +490,31 @@ mod tests {
             let c = f.obstacles[1].center;
             assert!((c[2] - (0.04 + 0.001 * f.rod.time)).abs() < 1e-6, "t = {}: {c:?}", f.rod.time);
         }
+    }
+
+    /// A header outside a simulation's ranges (no elements, a zero time step) and frames running
+    /// backwards are refused with file:line (animate panicked on n_elements 0).
+    #[test]
+    fn headers_out_of_range_and_backward_time_are_refused() {
+        let mut w = Writer::new(Vec::new(), &Header::new("simulate", &sim(), 1)).unwrap();
+        let mut s = sim();
+        w.frame(&s, None).unwrap();
+        s.run(10).unwrap();
+        w.frame(&s, None).unwrap();
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        let n = Recording::parse(&text, "r.jsonl").unwrap().header.n_elements;
+        for (from, to, needle) in [
+            (format!("\"n_elements\":{n}"), "\"n_elements\":0".to_string(), "n_elements = 0"),
+            ("\"dt\":".to_string(), "\"dt\":0,\"was_dt\":".to_string(), "dt = 0"),
+        ] {
+            let bad = text.replacen(&from, &to, 1);
+            let e = Recording::parse(&bad, "r.jsonl").unwrap_err().to_string();
+            assert!(e.contains("r.jsonl:1") && e.contains(needle), "{e}");
+        }
+        let mut lines: Vec<&str> = text.lines().collect();
+        lines.swap(1, 2);
+        let e = Recording::parse(&lines.join("\n"), "r.jsonl").unwrap_err().to_string();
+        assert!(e.contains("r.jsonl:3") && e.contains("run forward in time"), "{e}");
     }
 
     #[test]
