@@ -12,8 +12,10 @@ const TEMPLATE: &str = include_str!("viewer.html");
 
 /// The viewer page for a recording's text (already checked by [`crate::recording::Recording::parse`]).
 pub fn page(recording_text: &str) -> String {
-    // Inside a <script> element only "</" could end it early; "<\/" is the same JSON string.
-    TEMPLATE.replace("/*RECORDING*/", &recording_text.replace("</", "<\\/"))
+    // Inside a <script> element "</" could end it early and "<!--" switch the HTML parser into a
+    // state that swallows the code after it. A recording has "<" only inside JSON strings, where
+    // "\u003c" is the same character: with no "<" left, no parser state can leak.
+    TEMPLATE.replace("/*RECORDING*/", &recording_text.replace('<', "\\u003c"))
 }
 
 /// Reads the recording at `recording`, checks it, and writes its viewer page to `out` (never over
@@ -48,9 +50,15 @@ mod tests {
 
     #[test]
     fn the_recording_cannot_close_the_script_element() {
-        let p = page("{\"source\":\"a</script><b>\"}\n");
-        assert!(!p.contains("a</script>"));
-        assert!(p.contains("a<\\/script>"));
+        let p = page("{\"source\":\"a</script><b><!--<script>\"}\n");
+        assert!(!p.contains("a</script>") && !p.contains("<!--<script>"));
+        assert!(p.contains("a\\u003c/script>\\u003cb>\\u003c!--\\u003cscript>"));
+        // The data between the template's own tags holds no "<" at all.
+        let data = p.split("type=\"application/x-ndjson\">").nth(1).unwrap().split("</script>").next().unwrap();
+        assert!(!data.contains('<'), "{data}");
+        // And it is the same JSON: "\u003c" decodes to "<".
+        let v: serde_json::Value = serde_json::from_str(data.trim()).unwrap();
+        assert_eq!(v["source"], "a</script><b><!--<script>");
         assert!(!p.contains("/*RECORDING*/"));
         // Nothing is fetched at view time.
         for needle in ["http://", "https://", "src=\"", "import "] {

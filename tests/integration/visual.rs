@@ -293,3 +293,33 @@ fn view_refuses_what_is_not_a_recording() {
     let e = err(softrod().args(["rollout", "--actions", "x.csv", "--out", "y.jsonl", "--record", "z.jsonl", "--record-every", "0"]).output().unwrap());
     assert!(e.contains("--record-every"), "{e}");
 }
+
+/// A recording whose text would break out of the page's script element ("</script>", "<!--<script>")
+/// still plays: the page embeds it with every "<" escaped (issue: reliability round three, the viewer).
+#[test]
+fn hostile_text_in_a_recording_cannot_break_the_page() {
+    let (rec, _) = rollout_recording("hostile", 1);
+    let text = std::fs::read_to_string(&rec).unwrap();
+    assert!(text.contains("\"source\":\"rollout\""), "the header's source field moved");
+    let hostile = tmp("hostile.rec.jsonl");
+    std::fs::write(&hostile, text.replacen("\"source\":\"rollout\"", "\"source\":\"<!--<script></script><b>\"", 1)).unwrap();
+    let page = tmp("hostile.html");
+    ok(softrod().arg("view").arg(&hostile).arg("--out").arg(&page).arg("--no-open").output().unwrap());
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(!html.contains("<!--<script>"));
+    let Some(browser) = chromium() else {
+        assert!(std::env::var("SOFTROD_REQUIRE_BROWSER").as_deref() != Ok("1"), "SOFTROD_REQUIRE_BROWSER=1 but no Chromium");
+        eprintln!("SKIPPED the headless-browser part: no Chromium");
+        return;
+    };
+    let r = Recording::read(hostile.to_str().unwrap()).unwrap();
+    let url = format!("file://{}#selftest", page.display());
+    let (dom, stderr) = headless(&browser, &tmp("chromium-profile-hostile"), &["--virtual-time-budget=5000", "--dump-dom"], &url);
+    let start = dom.find("<pre id=\"selftest\"").unwrap_or_else(|| panic!("no self-test output; chromium said: {stderr}"));
+    let body = &dom[start..];
+    let (a, b) = (body.find('>').unwrap() + 1, body.find("</pre>").unwrap());
+    let json = body[a..b].replace("&quot;", "\"").replace("&amp;", "&").replace("&lt;", "<").replace("&gt;", ">");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap_or_else(|e| panic!("self-test output {json:?}: {e}"));
+    assert_eq!(v["error"], "", "the page reported an error");
+    assert_eq!(v["frames"], r.frames.len());
+}
