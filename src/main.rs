@@ -387,16 +387,7 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
     println!("{} episodes: final tip error median {:.4} mm, p90 {:.4} mm, max {:.4} mm; {blowups} blew up", runs.len(), q(0.5), q(0.9), q(1.0));
     if !cfg.obstacles.is_empty() || cfg.env.obstacles.count[1] > 0 {
         // The obstacle task's table (docs/contact.md).
-        let eps: Vec<softrod::control::obstacle_task::TaskEpisode> = runs
-            .iter()
-            .map(|r| softrod::control::obstacle_task::TaskEpisode {
-                final_error: r.report.final_tip_error,
-                blew_up: r.report.blowup.is_some(),
-                contact_steps: r.report.contact_steps,
-                peak_force: r.report.peak_contact_force,
-                vulnerable: r.report.vulnerable_contact,
-            })
-            .collect();
+        let eps: Vec<softrod::control::obstacle_task::TaskEpisode> = runs.iter().map(|r| (&r.report).into()).collect();
         if let Some(s) = softrod::control::obstacle_task::TaskSummary::of(&eps, cfg.dt()) {
             println!("{}", s.line());
         }

@@ -23,7 +23,7 @@ use super::ControlError;
 use crate::contact::{Motion, Shape};
 use crate::env::{Env, Info};
 use crate::sim::Simulation;
-use crate::vec3::{cross, dot, norm, sub, V3};
+use crate::vec3::{add, cross, dot, norm, scale, sub, V3};
 
 /// Settings of the detour.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,7 +55,7 @@ pub fn via_point(sim: &Simulation, target: V3, margin: f64) -> Option<V3> {
     let p0 = sim.tip();
     let base = sim.rod.position.get(0);
     let way = sub(target, p0);
-    let m = [p0[0] + 0.5 * way[0], p0[1] + 0.5 * way[1], p0[2] + 0.5 * way[2]];
+    let m = add(p0, scale(way, 0.5));
     let w = unit(cross(way, unit(sub(m, base))?))?;
     let r_tip = sim.rod.radius(sim.rod.n - 1);
     let mut need = [f64::NEG_INFINITY; 2];
@@ -77,7 +77,7 @@ pub fn via_point(sim: &Simulation, target: V3, margin: f64) -> Option<V3> {
         return None;
     }
     let y = if need[0] <= need[1] { need[0] } else { -need[1] };
-    Some([m[0] + y * w[0], m[1] + y * w[1], m[2] + y * w[2]])
+    Some(add(m, scale(w, y)))
 }
 
 /// The controller of one episode: `inner` aiming at the via point, then at the target.

@@ -32,6 +32,18 @@ impl From<&Outcome> for TaskEpisode {
     }
 }
 
+impl From<&crate::rl::EvalReport> for TaskEpisode {
+    fn from(r: &crate::rl::EvalReport) -> Self {
+        Self {
+            final_error: r.final_tip_error,
+            blew_up: r.blowup.is_some(),
+            contact_steps: r.contact_steps,
+            peak_force: r.peak_contact_force,
+            vulnerable: r.vulnerable_contact,
+        }
+    }
+}
+
 /// The table's row over a set of episodes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskSummary {

@@ -373,7 +373,6 @@ pub fn search(base: &Config, target: [f64; 3], objectives: &[Objective], budget:
 /// `seed_plan` (a controller's actions, say), the greedy stage starts from it where it is better
 /// than the structured and overshoot plans (a stage "seed plan" in the result).
 pub fn search_env(env: &Env, target: [f64; 3], objectives: &[Objective], budget: &Budget, seed_plan: Option<&Plan>) -> Result<Vec<SearchResult>, ControlError> {
-    let env = env.clone();
     let steps = env.max_episode_steps() as usize;
     let t0 = Instant::now();
     let (r, h) = (budget.max_ramp.clamp(0, 60), budget.coarse_step.max(1));

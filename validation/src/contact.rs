@@ -416,9 +416,7 @@ pub fn fling_at_sphere(v0: f64, r_s: f64, z_s: f64, k: f64, t: f64) -> Option<(b
 /// The flung rod of [`fling_at_sphere`] before its first step, the sphere's centre x and the
 /// node nearest its height.
 fn flung_at_sphere(v0: f64, r_s: f64, z_s: f64, k: f64) -> (Simulation, f64, usize) {
-    let cfg = thesis_with(&["damping.constant=0"]);
-    let r = cfg.rod.radius;
-    let xs = r + r_s + 0.5e-3;
+    let xs = softrod::Config::thesis().rod.radius + r_s + 0.5e-3;
     let entry = format!("{{kind: sphere, center: [{xs}, 0, {z_s}], radius: {r_s}, k: {k}, nu: 0}}");
     let cfg = thesis_with(&["damping.constant=0", &format!("obstacles=[{entry}]")]);
     let mut sim = Simulation::new(&cfg).expect("valid");
