@@ -72,7 +72,7 @@ fn direction(deg: f64) -> (f64, f64) {
         x if x == 180.0 => (-1.0, 0.0),
         x if x == 270.0 => (0.0, -1.0),
         _ => {
-            let (s, c) = r.to_radians().sin_cos();
+            let (s, c) = crate::math::sin_cos(r.to_radians());
             (c, s)
         }
     }

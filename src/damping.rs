@@ -49,19 +49,22 @@ fn pow_near_one_series<L: Lane>(r: L, d: L) -> L {
         L::splat(C[k + 1]).mul_add(d, L::splat(C[k]))
     }
     let d2 = d * d;
-    // The `fma` build stops at d^5 where every |d| < 1e-3 (first omitted term d^6 / 6! < 1.4e-21).
-    #[cfg(not(feature = "pyelastica-bits"))]
-    {
-        if d.abs().all_lt(1e-3) {
-            let d4 = d2 * d2;
-            return r * d4.mul_add(pair(4, d), d2.mul_add(pair(2, d), pair(0, d)));
-        }
-    }
     let (d4, low) = (d2 * d2, d2.mul_add(pair(2, d), pair(0, d)));
+    // The `fma` build stops at d^5 where |d| < 1e-3 (first omitted term d^6 / 6! < 1.4e-21),
+    // lane by lane: a lane's bits never depend on its neighbours.
+    #[cfg(not(feature = "pyelastica-bits"))]
+    let short = r * d4.mul_add(pair(4, d), low);
+    #[cfg(not(feature = "pyelastica-bits"))]
+    if d.abs().all_lt(1e-3) {
+        return short;
+    }
     let d8 = d4 * d4;
     let mid = d2.mul_add(pair(6, d), pair(4, d));
     let high = d2.mul_add(L::splat(C[10]), pair(8, d));
-    r * d8.mul_add(high, d4.mul_add(mid, low))
+    let long = r * d8.mul_add(high, d4.mul_add(mid, low));
+    #[cfg(not(feature = "pyelastica-bits"))]
+    let long = d.zip3_map(short, long, |d, s, l| if d.abs() < 1e-3 { s } else { l });
+    long
 }
 
 /// r^e from r and ln r, for any e: the series near e = 1, exp(e ln r) elsewhere.
@@ -71,7 +74,7 @@ fn pow_near_one(r: f64, ln_r: f64, e: f64) -> f64 {
     if d.abs() < POW_SERIES_LIMIT {
         pow_near_one_series(r, d)
     } else {
-        (e * ln_r).exp()
+        crate::math::exp(e * ln_r)
     }
 }
 
@@ -86,10 +89,10 @@ impl AnalyticalLinearDamper {
             let ij = rod.inv_inertia.get(k);
             std::array::from_fn(|i| -damping_constant * dt * element_mass[k] * ij[i])
         });
-        let rotational = Vectors::from_fn(n, |k| log_rotational.get(k).map(f64::exp));
+        let rotational = Vectors::from_fn(n, |k| log_rotational.get(k).map(crate::math::exp));
         let [l1, l2, _] = log_rotational.parts();
         let isotropic_bending = l1.iter().zip(l2).all(|(a, b)| a.to_bits() == b.to_bits());
-        Self { translational: (-damping_constant * dt).exp(), rotational, log_rotational, isotropic_bending }
+        Self { translational: crate::math::exp(-damping_constant * dt), rotational, log_rotational, isotropic_bending }
     }
 
     /// The per-step rotational factor r^e of one element (lane), from r = exp(-c dt m_e / J_ii),

@@ -48,6 +48,7 @@ pub mod forcing;
 pub mod integrator;
 pub mod io;
 pub(crate) mod lanes;
+pub(crate) mod math;
 pub mod progress;
 pub mod recording;
 pub mod report;

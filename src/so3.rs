@@ -26,19 +26,68 @@ pub fn exp_neg_skew(v: V3) -> M3 {
 /// [`exp_neg_skew`] on lanes, row-major (the stepper's director update).
 #[inline(always)]
 pub(crate) fn exp_neg_skew_lanes<L: Lane>(v: [L; 3]) -> [L; 9] {
+    #[cfg(not(feature = "pyelastica-bits"))]
+    return exp_neg_skew_series_first(v);
+    #[cfg(feature = "pyelastica-bits")]
+    return exp_neg_skew_rodrigues(v);
+}
+
+/// The default build: the series in t^2 on every lane below [`SERIES_ANGLE`], Rodrigues with
+/// libm on the lanes above. A lane's bits never depend on its neighbours, so every lane width
+/// gives the scalar result.
+#[cfg(not(feature = "pyelastica-bits"))]
+#[inline(always)]
+fn exp_neg_skew_series_first<L: Lane>(v: [L; 3]) -> [L; 9] {
     let [a, b, c] = v;
     let t2 = crate::lanes::dot3(v, v);
-    #[cfg(not(feature = "pyelastica-bits"))]
-    {
-        if !t2.any_ge(SERIES_ANGLE * SERIES_ANGLE) {
-            let (s, o) = sinc_and_versine_over_square_series(t2);
-            return rotation_entries(s, o, a, b, c);
-        }
+    let limit2 = SERIES_ANGLE * SERIES_ANGLE;
+    let (s_small, o_small) = sinc_and_versine_over_square_series(t2);
+    if !t2.any_ge(limit2) {
+        return rotation_entries(s_small, o_small, a, b, c);
     }
     let theta = t2.sqrt();
+    let inv = L::splat(1.0) / (theta + L::splat(1e-14));
+    let big = |t2: f64| t2 >= limit2;
+    let s = t2.zip3_map(theta, s_small, |t2, t, s| {
+        if big(t2) {
+            crate::math::sin(t)
+        } else {
+            s
+        }
+    });
+    let o = t2.zip3_map(theta, o_small, |t2, t, o| {
+        if big(t2) {
+            1.0 - crate::math::cos(t)
+        } else {
+            o
+        }
+    });
+    let m = t2.zip_map(inv, |t2, inv| if big(t2) { inv } else { 1.0 });
+    rotation_entries(s, o, a * m, b * m, c * m)
+}
+
+/// PyElastica's arithmetic: Rodrigues with u = v / (|v| + 1e-14), (sin t, 1 - cos t) by their
+/// series below [`SERIES_ANGLE`] and libm above, lane by lane.
+#[cfg(feature = "pyelastica-bits")]
+#[inline(always)]
+fn exp_neg_skew_rodrigues<L: Lane>(v: [L; 3]) -> [L; 9] {
+    let [a, b, c] = v;
+    let theta = crate::lanes::dot3(v, v).sqrt();
     let (s, o) = if theta.any_ge(SERIES_ANGLE) {
-        let s = theta.map(|t| if t >= SERIES_ANGLE { t.sin() } else { sin_and_one_minus_cos_series(t).0 });
-        let o = theta.map(|t| if t >= SERIES_ANGLE { 1.0 - t.cos() } else { sin_and_one_minus_cos_series(t).1 });
+        let s = theta.map(|t| {
+            if t >= SERIES_ANGLE {
+                crate::math::sin(t)
+            } else {
+                sin_and_one_minus_cos_series(t).0
+            }
+        });
+        let o = theta.map(|t| {
+            if t >= SERIES_ANGLE {
+                1.0 - crate::math::cos(t)
+            } else {
+                sin_and_one_minus_cos_series(t).1
+            }
+        });
         (s, o)
     } else {
         sin_and_one_minus_cos_series(theta)
@@ -108,7 +157,7 @@ pub fn sin_and_one_minus_cos(t: f64) -> (f64, f64) {
     if t < SERIES_ANGLE {
         sin_and_one_minus_cos_series(t)
     } else {
-        let (s, c) = t.sin_cos();
+        let (s, c) = crate::math::sin_cos(t);
         (s, 1.0 - c)
     }
 }
@@ -142,8 +191,8 @@ pub const THETA_SERIES_LIMIT: f64 = 1e-2;
 /// PyElastica's `-theta / (2 sin theta)` with `theta = acos((trace - 1)/2) + 1e-14`, by libm.
 #[inline]
 pub fn inv_rotate_magnitude(trace: f64) -> f64 {
-    let theta = (0.5 * trace - 0.5).acos() + 1e-14;
-    -0.5 * theta / theta.sin()
+    let theta = crate::math::acos(0.5 * trace - 0.5) + 1e-14;
+    -0.5 * theta / crate::math::sin(theta)
 }
 
 /// `exp([v]x)` (Rodrigues' formula, unguarded), the rotation by exactly `|v|` about `v`.
@@ -156,7 +205,7 @@ pub fn exp_skew(v: V3) -> M3 {
         return crate::vec3::IDENTITY;
     }
     let (u0, u1, u2) = (v[0] / theta, v[1] / theta, v[2] / theta);
-    let (s, c) = theta.sin_cos();
+    let (s, c) = crate::math::sin_cos(theta);
     let c1 = 1.0 - c;
     [
         [1.0 - c1 * (u1 * u1 + u2 * u2), -s * u2 + c1 * u0 * u1, s * u1 + c1 * u0 * u2],
@@ -173,12 +222,12 @@ pub fn log(r: &M3) -> V3 {
     let trace = r[0][0] + r[1][1] + r[2][2];
     let cos_t = (0.5 * trace - 0.5).clamp(-1.0, 1.0);
     let sin_t = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-    let theta = sin_t.atan2(cos_t);
+    let theta = crate::math::atan2(sin_t, cos_t);
     // theta / (2 sin theta), with its series near zero (exact to round-off below 1e-4).
     let f = if theta < 1e-4 {
         0.5 * (1.0 + theta * theta / 6.0)
     } else {
-        0.5 * theta / theta.sin()
+        0.5 * theta / crate::math::sin(theta)
     };
     [f * w[0], f * w[1], f * w[2]]
 }

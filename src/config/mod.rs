@@ -556,7 +556,7 @@ mod tests {
             cfg.rod.density = density;
             cfg.rod.youngs_modulus = e;
             cfg.rod.shear_modulus = g_ratio.map(|r| r * e);
-            cfg.rod.normal = [angle.to_radians().cos(), angle.to_radians().sin(), 0.0];
+            cfg.rod.normal = [crate::math::cos(angle.to_radians()), crate::math::sin(angle.to_radians()), 0.0];
             cfg.time.dt_factor = Some(a);
             cfg.damping.constant = c;
             cfg.actuation.layout = LayoutKind::Custom;

@@ -137,7 +137,7 @@ pub fn apply(cfg: &Config, f: &ModelFactors) -> Config {
 pub(crate) fn standard_normal(rng: &mut SplitMix64) -> f64 {
     let u1 = 1.0 - rng.next_f64(); // (0, 1]: ln is finite
     let u2 = rng.next_f64();
-    (-2.0 * core_math::log(u1)).sqrt() * core_math::cos(std::f64::consts::TAU * u2)
+    (-2.0 * crate::math::ln(u1)).sqrt() * crate::math::cos(std::f64::consts::TAU * u2)
 }
 
 #[cfg(test)]

@@ -190,8 +190,8 @@ impl Motion {
             Motion::Held => ([0.0; 3], [0.0; 3]),
             Motion::Linear { velocity: v } => ([v[0] * t, v[1] * t, v[2] * t], v),
             Motion::Oscillating { amplitude: a, omega, phase } => {
-                let (s, c) = (omega * t + phase).sin_cos();
-                let s0 = phase.sin();
+                let (s, c) = crate::math::sin_cos(omega * t + phase);
+                let s0 = crate::math::sin(phase);
                 ([a[0] * (s - s0), a[1] * (s - s0), a[2] * (s - s0)], [a[0] * omega * c, a[1] * omega * c, a[2] * omega * c])
             }
             Motion::Driven { offset, velocity } => (offset, velocity),

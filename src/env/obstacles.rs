@@ -72,7 +72,7 @@ fn perpendicular(rng: &mut SplitMix64, u: V3) -> V3 {
     let a = [a[0] / norm(a), a[1] / norm(a), a[2] / norm(a)];
     let b = cross(u, a);
     let phi = std::f64::consts::TAU * rng.next_f64();
-    let (s, c) = phi.sin_cos();
+    let (s, c) = crate::math::sin_cos(phi);
     [c * a[0] + s * b[0], c * a[1] + s * b[1], c * a[2] + s * b[2]]
 }
 
@@ -81,7 +81,7 @@ fn direction(rng: &mut SplitMix64) -> V3 {
     let z = 2.0 * rng.next_f64() - 1.0;
     let phi = std::f64::consts::TAU * rng.next_f64();
     let r = (1.0 - z * z).max(0.0).sqrt();
-    [r * phi.cos(), r * phi.sin(), z]
+    [r * crate::math::cos(phi), r * crate::math::sin(phi), z]
 }
 
 /// Draws this episode's random obstacles for the way from `tip` (the rest tip) to `target` and

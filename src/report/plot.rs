@@ -104,7 +104,7 @@ pub struct Figure {
 fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
     let (mut major, mut minor) = (Vec::new(), Vec::new());
     let narrow = hi / lo < 10.0;
-    let mut p = 10f64.powf(lo.log10().floor());
+    let mut p = crate::math::pow(10.0, crate::math::log10(lo).floor());
     while p <= hi {
         for m in 1..10 {
             let v = m as f64 * p;

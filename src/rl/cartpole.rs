@@ -47,7 +47,7 @@ impl CartPole {
         let [x, x_dot, theta, theta_dot] = state;
         let total_mass = MASS_POLE + MASS_CART;
         let polemass_length = MASS_POLE * HALF_LENGTH;
-        let (sin, cos) = core_math::sincos(theta);
+        let (sin, cos) = crate::math::sin_cos(theta);
         // Operations in Gymnasium's order, so the states agree to the last bit.
         let temp = (force + polemass_length * (theta_dot * theta_dot) * sin) / total_mass;
         let theta_acc =

@@ -54,7 +54,7 @@ impl MultiCategorical {
             for (s, n) in self.segments() {
                 let seg = &mut r.as_slice_mut().unwrap()[s..s + n];
                 let max = seg.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let lse = max + core_math::log(seg.iter().map(|z| core_math::exp(z - max)).sum::<f64>());
+                let lse = max + crate::math::ln(seg.iter().map(|z| crate::math::exp(z - max)).sum::<f64>());
                 seg.iter_mut().for_each(|z| *z -= lse);
             }
         }
@@ -74,7 +74,7 @@ impl MultiCategorical {
 
     /// sum_k H_k with H_k = -sum_j p_j log p_j, per row.
     pub fn entropy(&self, st: &CategoricalStats) -> Array1<f64> {
-        Array1::from_iter(st.log_p.rows().into_iter().map(|lp| lp.iter().map(|&l| -core_math::exp(l) * l).sum::<f64>()))
+        Array1::from_iter(st.log_p.rows().into_iter().map(|lp| lp.iter().map(|&l| -crate::math::exp(l) * l).sum::<f64>()))
     }
 
     /// One action per row: inverse-CDF sampling per entry (one uniform per entry).
@@ -86,7 +86,7 @@ impl MultiCategorical {
                 let mut cum = 0.0;
                 let mut choice = n - 1;
                 for j in 0..n {
-                    cum += core_math::exp(lp[s + j]);
+                    cum += crate::math::exp(lp[s + j]);
                     if u < cum {
                         choice = j;
                         break;
@@ -128,9 +128,9 @@ impl MultiCategorical {
         for (i, (lp, mut dr)) in st.log_p.rows().into_iter().zip(dz.rows_mut()).enumerate() {
             for (k, (s, n)) in self.segments().enumerate() {
                 let a = actions[[i, k]] as usize;
-                let h_k: f64 = (s..s + n).map(|j| -core_math::exp(lp[j]) * lp[j]).sum();
+                let h_k: f64 = (s..s + n).map(|j| -crate::math::exp(lp[j]) * lp[j]).sum();
                 for j in s..s + n {
-                    let p = core_math::exp(lp[j]);
+                    let p = crate::math::exp(lp[j]);
                     let onehot = if j - s == a { 1.0 } else { 0.0 };
                     dr[j] = d_lp[i] * (onehot - p) - d_ent[i] * p * (lp[j] + h_k);
                 }
@@ -152,7 +152,7 @@ impl DiagGaussian {
         Array1::from_iter(mean.rows().into_iter().zip(actions.rows()).map(|(mu, a)| {
             (0..self.dim)
                 .map(|i| {
-                    let z = (a[i] - mu[i]) / core_math::exp(log_std[i]);
+                    let z = (a[i] - mu[i]) / crate::math::exp(log_std[i]);
                     -0.5 * z * z - log_std[i] - HALF_LN_2PI
                 })
                 .sum::<f64>()
@@ -170,7 +170,7 @@ impl DiagGaussian {
         let mut a = mean.to_owned();
         for mut r in a.rows_mut() {
             for i in 0..self.dim {
-                r[i] += core_math::exp(log_std[i]) * rng.normal();
+                r[i] += crate::math::exp(log_std[i]) * rng.normal();
             }
         }
         a
@@ -191,7 +191,7 @@ impl DiagGaussian {
         let mut d_log_std = vec![0.0; self.dim];
         for (r, ((mu, a), mut dm)) in mean.rows().into_iter().zip(actions.rows()).zip(d_mean.rows_mut()).enumerate() {
             for i in 0..self.dim {
-                let inv_var = core_math::exp(-2.0 * log_std[i]);
+                let inv_var = crate::math::exp(-2.0 * log_std[i]);
                 let diff = a[i] - mu[i];
                 dm[i] = d_lp[r] * diff * inv_var;
                 d_log_std[i] += d_lp[r] * (diff * diff * inv_var - 1.0) + d_ent[r];

@@ -73,7 +73,7 @@ pub fn ppo_loss(
     let (lo, hi) = (1.0 - c.clip_range, 1.0 + c.clip_range);
     for i in 0..b {
         let log_ratio = log_prob[i] - old_log_prob[i];
-        let ratio = core_math::exp(log_ratio);
+        let ratio = crate::math::exp(log_ratio);
         let a = advantages[i];
         let unclipped = a * ratio;
         let clipped = a * ratio.clamp(lo, hi);

@@ -77,7 +77,7 @@ fn slice<'a>(a: &'a ndarray::ArrayBase<impl ndarray::Data<Elem = f64>, ndarray::
 
 /// h = tanh(z), elementwise (the pure-Rust libm's tanh: the same bits on every platform).
 pub fn tanh_forward(z: &Array2<f64>) -> Array2<f64> {
-    z.mapv(core_math::tanh)
+    z.mapv(crate::math::tanh)
 }
 
 /// dL/dz = dL/dh (1 - h^2), from the layer's OUTPUT h = tanh(z).

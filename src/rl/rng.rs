@@ -59,7 +59,7 @@ impl Rng {
     pub fn normal(&mut self) -> f64 {
         let u1 = 1.0 - self.uniform();
         let u2 = self.uniform();
-        (-2.0 * core_math::log(u1)).sqrt() * core_math::cos(std::f64::consts::TAU * u2)
+        (-2.0 * crate::math::ln(u1)).sqrt() * crate::math::cos(std::f64::consts::TAU * u2)
     }
 
     /// A uniformly random permutation of 0..n (Fisher-Yates, as numpy's `permutation`).

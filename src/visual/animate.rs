@@ -240,7 +240,7 @@ fn draw_frame(root: &Area, rec: &Recording, layout: &Layout, i: usize) -> Result
             let (d1, d2) = ([q[0], q[1], q[2]], [q[3], q[4], q[5]]);
             let c = scale(add(f.rod.positions[j], f.rod.positions[j + 1]), 0.5);
             let r = f.rod.radii[j];
-            let at = |th: f64| add(scale(d1, th.cos()), scale(d2, th.sin()));
+            let at = |th: f64| add(scale(d1, crate::math::cos(th)), scale(d2, crate::math::sin(th)));
             let mut arc: Vec<(i32, i32)> = Vec::new();
             for s in 0..=32 {
                 let th = s as f64 * std::f64::consts::TAU / 32.0;
