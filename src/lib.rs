@@ -23,16 +23,13 @@
 //! to the same gates. Feature `pyelastica-bits` computes every product and sum as PyElastica
 //! does, each rounded, so the step-by-step sequence follows PyElastica to round-off.
 //!
-//! Determinism: the same config and seed give the same bits on every thread count and
-//! instruction set; across CPU vendors the simulation does too, training not yet (Intel AVX-512
-//! and AMD Zen 3 train different checkpoints: a known defect, docs/training.md). The
-//! kernels of every lane width do the same operations in the same order; the networks' matrix
-//! products sum in one fixed order of fused multiply-adds (`lanes::gemm`); the learner's exp,
-//! log and tanh are CORE-MATH's correctly rounded ones (crate `core_math`), never the platform's
-//! libm. (The physics still calls the platform's sin, cos, acos and exp in its rare large-angle
-//! branches and at construction: the same on every lane width and on the AVX2 and AVX-512
-//! machines measured, not guaranteed under another libm.) `SOFTROD_ISA=scalar`, `avx2` or
-//! `avx512` forces the instruction set, to test each path on one machine.
+//! Determinism: the same config and seed give the same bits on every thread count, instruction
+//! set and CPU. The kernels of every lane width do the same operations in the same order, and a
+//! lane's result never depends on its neighbours; the networks' matrix products sum in one fixed
+//! order of fused multiply-adds (`lanes::gemm`); every sin, cos, acos, atan2, exp, log and tanh
+//! is CORE-MATH's correctly rounded one (`math`), never the platform's libm, so nothing depends
+//! on the CPU's vendor or the libm's version. `SOFTROD_ISA=scalar`, `avx2` or `avx512` forces
+//! the instruction set, to test each path on one machine.
 
 pub mod actuation;
 pub mod autoreset;

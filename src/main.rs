@@ -84,6 +84,11 @@ enum Command {
         /// Override a field, e.g. --set ppo.batch_size=15 --set env.reward.scenario=1 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Stop after this many PPO updates in all, as Ctrl-C would (final.ckpt, which --resume
+        /// continues to the same result as one run), and exit 0: training in chunks, or the
+        /// first updates of a run to compare.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        stop_after_updates: Option<u64>,
     },
     /// Evaluate a checkpoint's deterministic (argmax) policy for one episode.
     Eval {
@@ -201,7 +206,7 @@ impl EnvRecording {
 
 /// `softrod train`. Returns the exit status: 0 when the run completed, 130 / 143 when SIGINT /
 /// SIGTERM cut it short (after the update in progress and a final checkpoint).
-fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrides: &[String]) -> Result<u8, String> {
+fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrides: &[String], stop_after_updates: Option<u64>) -> Result<u8, String> {
     use softrod::rl::{train::TrainConfig, train_until};
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::Arc;
@@ -229,11 +234,25 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
         signal_hook::flag::register(sig, flag.clone()).map_err(|e| format!("installing the signal handlers: {e}"))?;
     }
     let mut bar = softrod::progress::Bar::new("[train]", cfg.ppo.total_timesteps);
+    let asked = Arc::new(AtomicBool::new(false));
     let summary = train_until(&cfg, out_dir, resume.map(std::path::Path::new), &stop, |p| {
         bar.set(p.timesteps, &format!("ep {} | mean return {:.4} | tip {:.2} mm", p.episodes, p.mean_return, p.last_tip_error * 1e3));
+        if stop_after_updates.is_some_and(|n| p.update >= n) {
+            asked.store(true, Ordering::SeqCst);
+            stop.store(true, Ordering::SeqCst);
+        }
     })
     .map_err(|e| e.to_string())?;
     bar.finish();
+    if summary.interrupted && asked.load(Ordering::SeqCst) && !term.load(Ordering::SeqCst) {
+        println!(
+            "stopped after {} updates as asked ({} episodes); checkpoint {} (continue with --resume)",
+            stop_after_updates.unwrap_or(0),
+            summary.episodes,
+            summary.final_checkpoint.display()
+        );
+        return Ok(0);
+    }
     if summary.interrupted {
         let (name, code) = if term.load(Ordering::SeqCst) { ("SIGTERM", 143) } else { ("SIGINT", 130) };
         eprintln!(
@@ -547,8 +566,8 @@ fn main() -> ExitCode {
         Command::Rollout { config, actions, out, seed, overrides, record } => return exit(rollout(&config, &actions, &out, seed, &overrides, &record)),
         Command::Animate { file, out, frame, width, max_frames, speed } => return exit(animate(&file, &out, &frame, width, max_frames, speed)),
         Command::View { file, out, no_open } => return exit(view(&file, out.as_deref(), no_open)),
-        Command::Train { config, out, resume, overwrite, overrides } => {
-            return match train(&config, &out, resume.as_deref(), overwrite, &overrides) {
+        Command::Train { config, out, resume, overwrite, overrides, stop_after_updates } => {
+            return match train(&config, &out, resume.as_deref(), overwrite, &overrides, stop_after_updates) {
                 Ok(code) => ExitCode::from(code),
                 Err(e) => exit(Err(e)),
             }

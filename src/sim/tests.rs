@@ -60,6 +60,40 @@ fn avx2_and_portable_agree_bitwise_for_every_tail() {
     }
 }
 
+/// A lane's bits never depend on its neighbours: elements turning by less than the rotation
+/// series' limit beside elements turning by more (per step |omega| dt = 0.005 and 0.02 rad,
+/// alternating), and, with strong damping and alternating stretch, the damper's short series
+/// beside its long one, give on AVX2 and the dispatched path exactly the scalar state. (Each
+/// path once chose one formula for the whole lane group.)
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn lanes_with_mixed_branches_give_the_scalar_bits() {
+    if !crate::lanes::has_avx2_fma() {
+        return;
+    }
+    for c in [0.1, 1.0] {
+        let mut cfg = Config::thesis();
+        cfg.damping.constant = c;
+        let mut a = Simulation::new(&cfg).unwrap();
+        let (n, dt) = (a.rod.n, a.dt);
+        for k in 0..n {
+            let w = if k % 2 == 0 { 0.005 } else { 0.02 } / dt;
+            a.rod.omega.set(k, [0.6 * w, -0.8 * w, 0.0]);
+        }
+        for j in 0..=n {
+            a.rod.position.z[j] *= if j % 2 == 0 { 1.0 } else { 1.0 + 0.02 / n as f64 };
+        }
+        let (mut b, mut d) = (a.clone(), a.clone());
+        for step in 0..3 {
+            a.step_avx2_only().unwrap();
+            b.step_portable().unwrap();
+            d.step().unwrap();
+            assert_same_state(&a, &b, &format!("c = {c}, step {step}, avx2"));
+            assert_same_state(&d, &b, &format!("c = {c}, step {step}, dispatched"));
+        }
+    }
+}
+
 /// `run` (leapfrog: one full drift between kicks) equals `step` repeated (two half drifts)
 /// to round-off over a thesis episode's worth of steps with every actuator ramping, which
 /// whips the tip through large bends. Measured: 5e-11 m in position after 60000 steps. The

@@ -16,7 +16,7 @@ fn fingerprint_after(steps: u64) -> u64 {
 #[test]
 fn the_thesis_state_after_3000_steps_is_pinned() {
     let want = match softrod::sim::ARITHMETIC {
-        "fma" => 0x1b27_69e7_9470_a395,
+        "fma" => 0x3bb3_430e_6e9b_aee6,
         "pyelastica" => 0x7ed2_b66d_5d59_9107,
         other => panic!("unknown arithmetic {other}"),
     };

@@ -120,3 +120,25 @@ fn a_run_directory_is_kept_unless_overwrite() {
     assert_eq!(std::fs::read_to_string(d.join("learning_curve.csv")).unwrap(), before, "a refused resume changed the run");
     assert!(train(&d, None).arg("--overwrite").stderr(Stdio::null()).status().unwrap().success());
 }
+
+/// `--stop-after-updates N` stops like Ctrl-C after exactly N updates, exits 0 saying so, and
+/// `--resume` continues to the uninterrupted run's learning curve.
+#[test]
+fn stop_after_updates_then_resume_equals_an_uninterrupted_run() {
+    let a = out("stop-full");
+    assert!(train(&a, None).stderr(Stdio::null()).output().unwrap().status.success());
+    let b = out("stop-part");
+    let o = train(&b, None).args(["--stop-after-updates", "7"]).stderr(Stdio::null()).output().unwrap();
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && said.contains("stopped after 7 updates"), "{said}");
+    assert_eq!(episodes(&b), 7, "one episode an update (n_steps 60)");
+    let resumed = train(&b, Some(&b.join("final.ckpt"))).stderr(Stdio::null()).output().unwrap();
+    assert!(resumed.status.success());
+    let curve = |d: &Path| std::fs::read_to_string(d.join("learning_curve.csv")).unwrap();
+    assert_eq!(curve(&a), curve(&b), "learning curves differ");
+    for bad in ["0", "-1", "x"] {
+        let o = train(&out("stop-bad"), None).arg(format!("--stop-after-updates={bad}")).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("--stop-after-updates"), "{bad}: {err}");
+    }
+}

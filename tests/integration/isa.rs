@@ -84,12 +84,18 @@ fn every_instruction_set_and_thread_count_trains_the_same_checkpoint() {
     same_checkpoint_everywhere(RUNS[0].0, RUNS[0].1);
 }
 
-/// Known defect (issue "Reproducible on every machine", still open): the goal recipe's
-/// behaviour-cloning loss already differs in its 12th digit between scalar, AVX2 and AVX-512
-/// after the demonstrations, so its checkpoints differ. The matrix products are not the cause
-/// (`lanes::gemm` tests cover its shapes); the search goes on from here.
+/// The report's run 4 (tuned recipe, seed 0) for its first 8 updates: its 25th episode (update
+/// 7) is where an AVX2 and an AVX-512 machine once parted, and where scalar and AVX2 did on one
+/// machine, while one fast-turning element chose the formula of its whole lane group.
 #[test]
-#[ignore = "known defect: the goal recipe's imitation phase depends on the instruction set"]
+fn the_report_run_4_starts_the_same_everywhere() {
+    same_checkpoint_everywhere("run4-start", &["--config", "report/ppo_run4_tuned_seed0/config.yaml", "--stop-after-updates", "8"]);
+}
+
+/// The goal recipe: demonstrations, DAgger and PPO with the goal encoder observed. (It differed
+/// between lane widths while the rotation and the damper chose one formula for a whole lane
+/// group: an element below the series threshold took the large-angle formula beside one above.)
+#[test]
 fn the_goal_recipe_trains_the_same_checkpoint_everywhere() {
     same_checkpoint_everywhere(RUNS[1].0, RUNS[1].1);
 }
@@ -136,5 +142,62 @@ fn an_unknown_instruction_set_is_refused_naming_the_variable() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
         assert!(err.contains("SOFTROD_ISA") && err.contains("scalar") && err.contains(bad), "{err}");
+    }
+}
+
+/// The `softrod` binary imports no transcendental function from the platform's libm: every
+/// sin, cos, acos, atan2, exp, log, pow and tanh on a result path is CORE-MATH's correctly
+/// rounded one (`src/math.rs`), so its bits do not depend on the libm or the CPU's vendor.
+/// The one import allowed is `pow` in indicatif's progress-bar ETA (display only); any other
+/// caller of an imported libm function fails here, named. Reads the ELF with binutils' `nm`
+/// and `objdump` (installed by `.ci/run`); on another OS the check is skipped, saying so.
+#[test]
+fn the_binary_calls_no_platform_transcendental_function() {
+    if !cfg!(target_os = "linux") {
+        eprintln!("skipped: the import check reads ELF binaries");
+        return;
+    }
+    const LIBM: [&str; 24] = [
+        "sin", "cos", "tan", "sincos", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "asinh", "acosh",
+        "atanh", "exp", "exp2", "expm1", "exp10", "log", "log2", "log10", "log1p", "pow", "cbrt",
+    ];
+    let bin = env!("CARGO_BIN_EXE_softrod");
+    let run = |tool: &str, args: &[&str]| -> String {
+        let o = std::process::Command::new(tool).args(args).arg(bin).output();
+        let o = o.unwrap_or_else(|e| panic!("running {tool} (binutils; .ci/run installs it): {e}"));
+        assert!(o.status.success(), "{tool}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let base = |sym: &str| sym.split('@').next().unwrap_or("").trim_end_matches('f').to_string();
+    let imported: Vec<String> = run("nm", &["-D", "--undefined-only"])
+        .lines()
+        .filter_map(|l| l.split_whitespace().last().map(str::to_string))
+        .filter(|s| LIBM.contains(&base(s).as_str()) || LIBM.contains(&s.split('@').next().unwrap_or("")))
+        .collect();
+    if imported.is_empty() {
+        return;
+    }
+    // Each imported function's GOT slot, and the functions whose code refers to it.
+    let relocs = run("objdump", &["-R"]);
+    let disasm = run("objdump", &["-d", "--no-show-raw-insn"]);
+    for sym in &imported {
+        let slot = relocs
+            .lines()
+            .find(|l| l.split_whitespace().last() == Some(sym.as_str()))
+            .and_then(|l| l.split_whitespace().next())
+            .map(|a| a.trim_start_matches('0').to_string())
+            .unwrap_or_else(|| panic!("{sym} is imported but has no relocation"));
+        let plt = format!("<{}@plt>", sym.split('@').next().unwrap());
+        let mut function = "";
+        let mut callers = std::collections::BTreeSet::new();
+        for line in disasm.lines() {
+            if line.ends_with(">:") {
+                function = line;
+            } else if line.contains(&slot) || line.contains(&plt) {
+                callers.insert(function.to_string());
+            }
+        }
+        let foreign: Vec<&String> = callers.iter().filter(|f| !(f.contains("indicatif") && sym.starts_with("pow@"))).collect();
+        assert!(foreign.is_empty(), "{sym} from the platform libm is called by {foreign:?}: use softrod's math module");
     }
 }

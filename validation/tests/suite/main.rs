@@ -11,6 +11,7 @@ mod invariance;
 mod ppo_learning;
 mod ppo_run4;
 mod reference_trajectories;
+mod report_checkpoints;
 mod symmetry;
 mod thesis_checks;
 mod thesis_numbers;
