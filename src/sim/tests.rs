@@ -61,7 +61,7 @@ fn avx2_and_portable_agree_bitwise_for_every_tail() {
 }
 
 /// A lane's bits never depend on its neighbours: elements turning by less than the rotation
-/// series' limit beside elements turning by more (per step |omega| dt = 0.005 and 0.02 rad,
+/// series' limit beside elements turning by more (per half step 0.002 and 0.05 rad,
 /// alternating), and, with strong damping and alternating stretch, the damper's short series
 /// beside its long one, give on AVX2 and the dispatched path exactly the scalar state. (Each
 /// path once chose one formula for the whole lane group.)
@@ -77,7 +77,7 @@ fn lanes_with_mixed_branches_give_the_scalar_bits() {
         let mut a = Simulation::new(&cfg).unwrap();
         let (n, dt) = (a.rod.n, a.dt);
         for k in 0..n {
-            let w = if k % 2 == 0 { 0.005 } else { 0.02 } / dt;
+            let w = if k % 2 == 0 { 0.004 } else { 0.1 } / dt;
             a.rod.omega.set(k, [0.6 * w, -0.8 * w, 0.0]);
         }
         for j in 0..=n {

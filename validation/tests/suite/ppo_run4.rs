@@ -17,8 +17,8 @@
 //! bits (0.31 mm; 0.084 mm before). So the gate is a rule on three seeds, fixed after seeing
 //! seed 0 and before training any of them with these bits: seeds 1, 2 and 3, at least 2 of 3
 //! within 0.3 mm. With a fresh-seed success rate p it fails after a change of bits with
-//! probability 1 - p^3 - 3 p^2 (1 - p) (10 % at p = 0.8, 3 % at p = 0.9), against 1 - p for
-//! one seed. Each final checkpoint is also pinned byte for byte (its header carries the
+//! probability 1 - p^3 - 3 p^2 (1 - p): 35 % at the measured p = 0.6 (6 of 10 fresh seeds),
+//! against 40 % for one seed. Each final checkpoint is also pinned byte for byte (its header carries the
 //! checksum and length of the file), so any change of the training arithmetic fails here and
 //! is re-pinned on purpose. About 9-12 minutes on 2 cores.
 
