@@ -234,20 +234,19 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
         signal_hook::flag::register(sig, flag.clone()).map_err(|e| format!("installing the signal handlers: {e}"))?;
     }
     let mut bar = softrod::progress::Bar::new("[train]", cfg.ppo.total_timesteps);
-    let asked = Arc::new(AtomicBool::new(false));
+    let mut asked = false;
     let summary = train_until(&cfg, out_dir, resume.map(std::path::Path::new), &stop, |p| {
         bar.set(p.timesteps, &format!("ep {} | mean return {:.4} | tip {:.2} mm", p.episodes, p.mean_return, p.last_tip_error * 1e3));
         if stop_after_updates.is_some_and(|n| p.update >= n) {
-            asked.store(true, Ordering::SeqCst);
+            asked = true;
             stop.store(true, Ordering::SeqCst);
         }
     })
     .map_err(|e| e.to_string())?;
     bar.finish();
-    if summary.interrupted && asked.load(Ordering::SeqCst) && !term.load(Ordering::SeqCst) {
+    if let Some(n) = stop_after_updates.filter(|_| summary.interrupted && asked && !term.load(Ordering::SeqCst)) {
         println!(
-            "stopped after {} updates as asked ({} episodes); checkpoint {} (continue with --resume)",
-            stop_after_updates.unwrap_or(0),
+            "stopped after {n} updates as asked ({} episodes); checkpoint {} (continue with --resume)",
             summary.episodes,
             summary.final_checkpoint.display()
         );

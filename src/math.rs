@@ -3,11 +3,10 @@
 //!
 //! A correctly rounded result is the one nearest the exact value, so it is the same on every
 //! CPU, OS, libm and compiler; with IEEE-754 arithmetic for the rest, the same config and seed
-//! give the same bits everywhere. glibc's sin, cos, acos, exp and pow are accurate to about half
-//! an ulp but not correctly rounded, and glibc picks an implementation per CPU at load time: run
-//! 4's training diverged between an Intel and an AMD machine in the 13th digit of one episode's
-//! return at update 7, with every basic operation the same. `tests/integration/isa.rs` checks
-//! that the `softrod` binary imports none of libm's transcendental functions.
+//! give the same bits everywhere. glibc's sin, cos, acos, exp and pow are accurate to about an
+//! ulp but not correctly rounded, and glibc picks an implementation per CPU at load time, so
+//! their last bits may depend on the machine and the libm's version. `tests/integration/isa.rs`
+//! checks that the `softrod` binary imports none of libm's transcendental functions.
 
 /// sin x.
 #[inline]
