@@ -172,7 +172,7 @@ fn the_binary_calls_no_platform_transcendental_function() {
     let imported: Vec<String> = run("nm", &["-D", "--undefined-only"])
         .lines()
         .filter_map(|l| l.split_whitespace().last().map(str::to_string))
-        .filter(|s| LIBM.contains(&base(s).as_str()) || LIBM.contains(&s.split('@').next().unwrap_or("")))
+        .filter(|s| LIBM.contains(&base(s).as_str()))
         .collect();
     if imported.is_empty() {
         return;
