@@ -173,7 +173,29 @@ pub fn check_not_input(path: &str, inputs: &[&str]) -> Result<(), Error> {
 fn temp_beside(target: &std::path::Path) -> Result<std::path::PathBuf, Error> {
     let stem = target.file_stem().ok_or_else(|| Error::Io { path: target.display().to_string(), message: "not a file path".into() })?;
     let ext = target.extension().map_or(String::new(), |e| format!(".{}", e.to_string_lossy()));
-    Ok(target.with_file_name(format!(".{}.tmp-{}{ext}", stem.to_string_lossy(), std::process::id())))
+    let prefix = format!(".{}.tmp-", stem.to_string_lossy());
+    remove_stale_temps(target, &prefix, &ext);
+    Ok(target.with_file_name(format!("{prefix}{}{ext}", std::process::id())))
+}
+
+/// Removes the temporaries of `target` that a killed process left (`PREFIX<pid>EXT` whose process
+/// no longer runs: SIGKILL and power loss skip every clean-up path). Linux only (the process
+/// table is read from /proc); elsewhere nothing is removed.
+fn remove_stale_temps(target: &std::path::Path, prefix: &str, ext: &str) {
+    if !std::path::Path::new("/proc/self").exists() {
+        return;
+    }
+    let dir = target.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let pid = name.to_str().and_then(|n| n.strip_prefix(prefix)).and_then(|r| r.strip_suffix(ext)).and_then(|p| p.parse::<u32>().ok());
+        if let Some(pid) = pid.filter(|&p| p != std::process::id()) {
+            if !std::path::Path::new(&format!("/proc/{pid}")).exists() && entry.file_type().is_ok_and(|t| t.is_file()) {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
 }
 
 /// Writes the file `path` through `write`, which is given a temporary path beside it, then

@@ -75,7 +75,8 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: String,
-        /// Continue from a checkpoint of the same config.
+        /// Continue from a checkpoint of the same config (DIR/final.ckpt), or from the state of an
+        /// interrupted imitation warm start (DIR/imitation.state).
         #[arg(long)]
         resume: Option<String>,
         /// Replace a run already in --out (without it, a non-empty --out is refused).
@@ -220,7 +221,7 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
         if let Ok(mut entries) = std::fs::read_dir(out_dir) {
             if entries.next().is_some() {
                 return Err(format!(
-                    "--out {out} is not empty (a previous run?): continue it with --resume {out}/final.ckpt, replace it with --overwrite, or choose another --out"
+                    "--out {out} is not empty (a previous run?): continue it with --resume {out}/final.ckpt (or {out}/imitation.state), replace it with --overwrite, or choose another --out"
                 ));
             }
         }
@@ -252,10 +253,20 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
         );
         return Ok(0);
     }
+    // The command that continues this run: the same config and overrides.
+    let sets: String = overrides.iter().map(|o| format!(" --set {o}")).collect();
+    if let (true, Some(done)) = (summary.interrupted, &summary.stopped_in_warm_start) {
+        let (name, code) = if term.load(Ordering::SeqCst) { ("SIGTERM", 143) } else { ("SIGINT", 130) };
+        let state = summary.final_checkpoint.display();
+        eprintln!(
+            "interrupted by {name} in the imitation warm start ({done}): the run is incomplete and has no final.ckpt; its state is in {state} (continue with: softrod train --config {config}{sets} --out {out} --resume {state})"
+        );
+        return Ok(code);
+    }
     if summary.interrupted {
         let (name, code) = if term.load(Ordering::SeqCst) { ("SIGTERM", 143) } else { ("SIGINT", 130) };
         eprintln!(
-            "interrupted by {name} after {} episodes: the run is incomplete; checkpoint {} (continue with: softrod train --config {config} --out {out} --resume {})",
+            "interrupted by {name} after {} episodes: the run is incomplete; checkpoint {} (continue with: softrod train --config {config}{sets} --out {out} --resume {})",
             summary.episodes,
             summary.final_checkpoint.display(),
             summary.final_checkpoint.display()

@@ -125,6 +125,43 @@ impl Frame {
         let r = &self.rod;
         r.positions.iter().flatten().chain(r.directors.iter().flatten()).chain(&r.radii).all(|x| x.is_finite())
     }
+
+    /// The first field holding a non-finite number, if any.
+    fn non_finite(&self) -> Option<&'static str> {
+        let r = &self.rod;
+        let fields: [(&'static str, bool); 8] = [
+            ("time", r.time.is_finite()),
+            ("positions", finite(r.positions.iter().flatten())),
+            ("directors", finite(r.directors.iter().flatten())),
+            ("radii", finite(&r.radii)),
+            ("forces", finite(&r.forces)),
+            ("target", finite(self.target.iter().flatten())),
+            ("tip_error", finite(&self.tip_error)),
+            (
+                "obstacles",
+                self.obstacles.iter().all(|o| finite(o.center.iter().chain(&o.axis).chain(&o.force).chain(o.contact.iter().flatten()).chain([&o.length, &o.radius]))),
+            ),
+        ];
+        fields.into_iter().find(|&(_, ok)| !ok).map(|(name, _)| name)
+    }
+}
+
+fn finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
+    v.into_iter().all(|x| x.is_finite())
+}
+
+impl Header {
+    /// The first field holding a non-finite number, if any.
+    fn non_finite(&self) -> Option<&'static str> {
+        let fields = [
+            ("length", self.length.is_finite()),
+            ("dt", self.dt.is_finite()),
+            ("actuators", finite(self.actuators.iter().flatten())),
+            ("lever_arm", self.lever_arm.is_finite()),
+            ("max_force", self.max_force.is_finite()),
+        ];
+        fields.into_iter().find(|&(_, ok)| !ok).map(|(name, _)| name)
+    }
 }
 
 /// Writes a recording: the header at creation, then one line per [`Writer::frame`].
@@ -210,7 +247,21 @@ pub struct Recording {
 impl Recording {
     /// Reads a recording file.
     pub fn read(path: &str) -> Result<Self, Error> {
-        Self::parse(&crate::io::read_text(path)?, path)
+        let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
+        Self::from_bytes(bytes, path)
+    }
+
+    /// Parses a recording's bytes: text that is not UTF-8 is refused with the line of the first
+    /// bad byte (`path` names the file in errors), the text as [`Self::parse`] reads it. The
+    /// bytes are freed before the frames are returned (what the Python package's
+    /// `load_recording` reads through, so that a file costs about its size once in memory).
+    pub fn from_bytes(bytes: Vec<u8>, path: &str) -> Result<Self, Error> {
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let line = 1 + e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count();
+            Error::Parse { path: path.into(), line, message: format!("not UTF-8 text (byte {at} of the file): a recording is JSON Lines text") }
+        })?;
+        Self::parse(&text, path)
     }
 
     /// Parses a recording's text (`path` names it in errors, with the 1-based line).
@@ -218,16 +269,25 @@ impl Recording {
         let err = |line: usize, message: String| Error::Parse { path: path.into(), line, message };
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
         let (i, first) = lines.next().ok_or_else(|| err(1, "empty file: a recording starts with its header line".into()))?;
-        let format = serde_json::from_str::<serde_json::Value>(first)
-            .ok()
-            .and_then(|v| v.get("format").and_then(|f| f.as_str()).map(str::to_string));
+        let value = serde_json::from_str::<serde_json::Value>(first);
+        let format = value.as_ref().ok().and_then(|v| v.get("format").and_then(|f| f.as_str()).map(str::to_string));
         if format.as_deref() != Some(FORMAT) {
+            // A header line that names the format but is not JSON (cut short, a number out of
+            // range such as 1e400): say what the JSON error is rather than "not a recording".
+            if let (Err(e), true) = (&value, first.contains(FORMAT)) {
+                return Err(err(i + 1, format!("header: {}", json_message(e))));
+            }
             return Err(err(i + 1, format!("not a softrod recording: the first line must be a JSON header with \"format\": \"{FORMAT}\"")));
         }
-        let header: Header = serde_json::from_str(first).map_err(|e| err(i + 1, format!("header: {e}")))?;
-        if header.version != VERSION {
-            return Err(err(i + 1, format!("recording version {} (this build reads version {VERSION})", header.version)));
+        // The version first (an integer: 1.0 or true is not a version), so that a later version's
+        // other fields are not reported as errors.
+        let version = value.as_ref().ok().and_then(|v| v.get("version"));
+        if version.and_then(serde_json::Value::as_u64) != Some(u64::from(VERSION)) {
+            let shown = version.map_or_else(|| "missing".to_string(), |v| v.to_string());
+            return Err(err(i + 1, format!("recording version {shown} (this build reads version {VERSION})")));
         }
+        drop(value);
+        let header: Header = serde_json::from_str(first).map_err(|e| err(i + 1, format!("header: {}", why(first, &e, HEADER_FIELDS))))?;
         // What the header promises, in the ranges a simulation can have (animate and view divide by
         // these and size their buffers by them).
         let elements = crate::rod::construction::N_ELEMENTS_RANGE;
@@ -239,10 +299,42 @@ impl Recording {
                 return Err(err(i + 1, format!("header: {name} = {v}: allowed a finite number > 0")));
             }
         }
+        // Every number finite. serde_json refuses NaN and Infinity tokens and a number that
+        // overflows f64 (1e400: "number out of range"), so this holds for any parsed file; it is
+        // checked anyway, so that a change of the JSON reader cannot let one through.
+        if let Some(name) = header.non_finite() {
+            return Err(err(i + 1, format!("header: {name}: allowed finite numbers")));
+        }
         let (n, k) = (header.n_elements, header.actuators.len());
         let mut frames: Vec<Frame> = Vec::new();
+        // The line of the first frame, whose target (or none) every other frame must match.
+        let mut first_line = 0;
         for (i, l) in lines {
-            let f: Frame = serde_json::from_str(l).map_err(|e| err(i + 1, format!("frame: {e}")))?;
+            let f: Frame = serde_json::from_str(l).map_err(|e| err(i + 1, format!("frame: {}", why(l, &e, FRAME_FIELDS))))?;
+            if let Some(name) = f.non_finite() {
+                return Err(err(i + 1, format!("frame: {name}: allowed finite numbers")));
+            }
+            if f.target.is_some() != f.tip_error.is_some() {
+                return Err(err(
+                    i + 1,
+                    format!(
+                        "frame: target is {} but tip_error is {}: a frame has both (a target) or neither",
+                        if f.target.is_some() { "set" } else { "null" },
+                        if f.tip_error.is_some() { "set" } else { "null" }
+                    ),
+                ));
+            }
+            match frames.first() {
+                None => first_line = i + 1,
+                Some(first) if first.target.is_some() != f.target.is_some() => {
+                    let (this, that) = if f.target.is_some() { ("a target", "none") } else { ("no target", "one") };
+                    return Err(err(
+                        i + 1,
+                        format!("frame: target: this frame has {this} but the first frame (line {first_line}) has {that}: every frame has a target or none does"),
+                    ));
+                }
+                Some(_) => {}
+            }
             if let Some(prev) = frames.last() {
                 if !(f.rod.time >= prev.rod.time) {
                     return Err(err(i + 1, format!("frame time {} s is before the previous frame's {} s: frames must run forward in time", f.rod.time, prev.rod.time)));
@@ -268,6 +360,63 @@ impl Recording {
         }
         Ok(Self { header, frames })
     }
+}
+
+/// A field of a JSON line and a check that its value has the field's type.
+type FieldCheck = (&'static str, fn(&serde_json::Value) -> Result<(), serde_json::Error>);
+
+fn check<T: serde::de::DeserializeOwned>(v: &serde_json::Value) -> Result<(), serde_json::Error> {
+    T::deserialize(v).map(drop)
+}
+
+const HEADER_FIELDS: &[FieldCheck] = &[
+    ("format", check::<String>),
+    ("version", check::<u32>),
+    ("source", check::<String>),
+    ("n_elements", check::<usize>),
+    ("length", check::<f64>),
+    ("dt", check::<f64>),
+    ("every_steps", check::<u64>),
+    ("actuators", check::<Vec<[f64; 2]>>),
+    ("lever_arm", check::<f64>),
+    ("max_force", check::<f64>),
+    ("fields", check::<Vec<(String, String)>>),
+];
+
+const FRAME_FIELDS: &[FieldCheck] = &[
+    ("step", check::<u64>),
+    ("time", check::<f64>),
+    ("positions", check::<Vec<V3>>),
+    ("directors", check::<Vec<[f64; 9]>>),
+    ("radii", check::<Vec<f64>>),
+    ("forces", check::<Vec<f64>>),
+    ("target", check::<Option<V3>>),
+    ("tip_error", check::<Option<f64>>),
+    ("obstacles", check::<Vec<ObstacleSample>>),
+];
+
+/// serde_json's message without its " at line 1 column c" (line 1 of the one line it read, not
+/// of the file), the column kept.
+fn json_message(e: &serde_json::Error) -> String {
+    let s = e.to_string();
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    match s.strip_suffix(&suffix) {
+        Some(m) if e.line() > 0 => format!("{m} (column {})", e.column()),
+        _ => s,
+    }
+}
+
+/// Why a line did not deserialize: the first of `fields` whose value has the wrong type, named
+/// (serde_json's message names no field), else serde_json's message (not JSON, a missing field).
+fn why(line: &str, e: &serde_json::Error, fields: &[FieldCheck]) -> String {
+    if let Ok(serde_json::Value::Object(o)) = serde_json::from_str::<serde_json::Value>(line) {
+        for (name, check) in fields {
+            if let Some(Err(fe)) = o.get(*name).map(check) {
+                return format!("{name}: {fe}");
+            }
+        }
+    }
+    json_message(e)
 }
 
 /// Records an [`Env`](crate::env::Env) episode every `every` control steps (and its last step):
@@ -358,7 +507,7 @@ mod tests {
         let mut a = sim();
         let mut b = sim();
         let mut w = Writer::new(Vec::new(), &Header::new("simulate", &a, 300)).unwrap();
-        w.frame(&a, Some([0.0, 0.01, 0.09])).unwrap();
+        w.frame(&a, None).unwrap();
         a.recorder = Some(crate::sim::Recorder::new(1000, false).with_rod(300));
         a.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
         b.actuation.set_commands(&[0, 0, 1, 0]).unwrap();
@@ -368,7 +517,7 @@ mod tests {
         for s in &a.recorder.as_ref().unwrap().rod {
             w.sample(s).unwrap();
         }
-        w.frame(&a, Some([0.0, 0.01, 0.09])).unwrap();
+        w.frame(&a, None).unwrap();
         let text = String::from_utf8(w.finish().unwrap()).unwrap();
         let r = Recording::parse(&text, "mem").unwrap();
         assert_eq!(r.frames.iter().map(|f| f.rod.step).collect::<Vec<_>>(), [0, 300, 600, 900, 1000]);
@@ -377,8 +526,14 @@ mod tests {
         let last = r.frames.last().unwrap();
         assert_eq!(last.rod.positions, a.rod.position.to_vec());
         assert_eq!(last.rod.forces, a.actuation.forces());
+        assert_eq!((last.target, last.tip_error), (None, None));
+        // With a target (every frame has one or none does): its tip error.
+        let mut t = Writer::new(Vec::new(), &Header::new("rollout", &a, 300)).unwrap();
+        t.frame(&a, Some([0.0, 0.01, 0.09])).unwrap();
+        let targeted = Recording::parse(&String::from_utf8(t.finish().unwrap()).unwrap(), "mem").unwrap();
         let e = crate::vec3::norm(crate::vec3::sub(a.tip(), [0.0, 0.01, 0.09]));
-        assert_eq!(last.tip_error, Some(e));
+        assert_eq!(targeted.frames[0].tip_error, Some(e));
+        assert_eq!(targeted.frames[0].target, Some([0.0, 0.01, 0.09]));
         // A sample inside the run is the full step's state, not the half step's: against 900
         // separate steps it agrees to the run-vs-step round-off the simulation's own test allows
         // (1e-9 m, 1e-8 on Q), while a half-step sample would be off by h |v| and h |omega|,
@@ -539,6 +694,112 @@ mod tests {
         let wrong = text.replace("\"n_elements\":8", "\"n_elements\":9");
         let e = Recording::parse(&wrong, "r.jsonl").unwrap_err().to_string();
         assert!(e.contains("frame sizes"), "{e}");
+    }
+
+    /// A recording with a target on every frame (`rollout --record`): a header and 3 frames.
+    fn targeted_text() -> String {
+        let mut s = sim();
+        let mut w = Writer::new(Vec::new(), &Header::new("rollout", &s, 10)).unwrap();
+        for _ in 0..3 {
+            w.frame(&s, Some([0.0, 0.01, 0.09])).unwrap();
+            s.run(10).unwrap();
+        }
+        String::from_utf8(w.finish().unwrap()).unwrap()
+    }
+
+    /// `text` with line `line` (0-based) rewritten through its JSON object.
+    fn edit(text: &str, line: usize, f: impl FnOnce(&mut serde_json::Map<String, serde_json::Value>)) -> String {
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        let mut v: serde_json::Value = serde_json::from_str(&lines[line]).unwrap();
+        f(v.as_object_mut().unwrap());
+        lines[line] = v.to_string();
+        lines.join("\n")
+    }
+
+    /// Every frame has a target or none does, and a frame has its tip_error exactly when it has a
+    /// target; a mixed file is refused at the first frame that differs from the first (the
+    /// Python reader dropped every frame's target when one was null).
+    #[test]
+    fn targets_are_on_every_frame_or_none() {
+        let text = targeted_text();
+        let r = Recording::parse(&text, "r.jsonl").unwrap();
+        assert!(r.frames.iter().all(|f| f.target.is_some() && f.tip_error.is_some()));
+        let no_target = |o: &mut serde_json::Map<String, serde_json::Value>| {
+            o.insert("target".into(), serde_json::Value::Null);
+            o.insert("tip_error".into(), serde_json::Value::Null);
+        };
+        // The third frame (line 4) without a target.
+        let e = Recording::parse(&edit(&text, 3, no_target), "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:4: frame: target") && e.contains("first frame (line 2)"), "{e}");
+        // The first frame without: the second is the first that differs.
+        let e = Recording::parse(&edit(&text, 1, no_target), "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:3: frame: target") && e.contains("has a target"), "{e}");
+        // Keys left out read as null: the same error.
+        let e = Recording::parse(&edit(&text, 2, |o| drop((o.remove("target"), o.remove("tip_error")))), "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:3: frame: target"), "{e}");
+        // No frame with a target is fine.
+        let none = (1..4).fold(text.clone(), |t, l| edit(&t, l, no_target));
+        assert!(Recording::parse(&none, "r.jsonl").unwrap().frames.iter().all(|f| f.target.is_none() && f.tip_error.is_none()));
+        // A target without its tip_error, and a tip_error without a target.
+        let e = Recording::parse(&edit(&text, 2, |o| drop(o.insert("tip_error".into(), serde_json::Value::Null))), "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:3: frame: target is set but tip_error is null"), "{e}");
+        let e = Recording::parse(&edit(&none, 1, |o| drop(o.insert("tip_error".into(), 0.5.into()))), "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:2: frame: target is null but tip_error is set"), "{e}");
+    }
+
+    /// No number of a recording is non-finite: NaN and Infinity tokens and numbers beyond f64
+    /// (1e400, which Python's json read as inf) are refused with file:line, in the frames and in
+    /// the header (which says "header", not "not a softrod recording"); a version is an integer.
+    #[test]
+    fn every_number_is_finite_and_the_version_an_integer() {
+        let text = targeted_text();
+        let t = text.lines().nth(2).unwrap();
+        let time = format!("\"time\":{}", serde_json::to_string(&Recording::parse(&text, "r").unwrap().frames[1].rod.time).unwrap());
+        assert!(t.contains(&time), "{t}");
+        for bad in ["1e400", "-1e400", "NaN", "Infinity", "-Infinity", "nan", "inf"] {
+            let e = Recording::parse(&text.replacen(&time, &format!("\"time\":{bad}"), 1), "r.jsonl").unwrap_err().to_string();
+            assert!(e.starts_with("r.jsonl:3: frame:"), "{bad}: {e}");
+        }
+        let e = Recording::parse(&text.replacen(&time, "\"time\":1e400", 1), "r.jsonl").unwrap_err().to_string();
+        assert!(e.contains("number out of range"), "{e}");
+        let positions = edit(&text, 2, |o| o["positions"][3][1] = serde_json::Value::from(12345.678));
+        let huge = positions.replacen("12345.678", "-7e999", 1);
+        let e = Recording::parse(&huge, "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:3: frame:") && e.contains("out of range"), "{e}");
+        // Underflow is not an error: 1e-400 reads as 0.
+        let r = Recording::parse(&positions.replacen("12345.678", "1e-400", 1), "r.jsonl").unwrap();
+        assert_eq!(r.frames[1].rod.positions[3][1], 0.0);
+        for field in ["length", "dt", "lever_arm", "max_force"] {
+            let bad = edit(&text, 0, |o| drop(o.insert(field.into(), 12345.678.into()))).replacen("12345.678", "1e400", 1);
+            let e = Recording::parse(&bad, "r.jsonl").unwrap_err().to_string();
+            assert!(e.starts_with("r.jsonl:1: header:") && e.contains("out of range"), "{field}: {e}");
+        }
+        // A value of the wrong type is reported with its field's name.
+        let e = Recording::parse(&edit(&text, 2, |o| drop(o.insert("radii".into(), "x".into()))), "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:3: frame: radii: invalid type: string"), "{e}");
+        let e = Recording::parse(&edit(&text, 0, |o| drop(o.insert("n_elements".into(), 1.5.into()))), "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:1: header: n_elements: invalid type: floating point"), "{e}");
+        let e = Recording::parse(&edit(&text, 1, |o| drop(o.remove("step"))), "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:2: frame: missing field `step`"), "{e}");
+        for version in ["1.0", "true", "\"1\"", "-1", "4294967297", "null"] {
+            let bad = text.replacen("\"version\":1", &format!("\"version\":{version}"), 1);
+            let e = Recording::parse(&bad, "r.jsonl").unwrap_err().to_string();
+            assert!(e.starts_with("r.jsonl:1:") && e.contains("version"), "{version}: {e}");
+        }
+    }
+
+    /// Bytes that are not UTF-8 are refused with the line of the first bad byte.
+    #[test]
+    fn text_that_is_not_utf8_names_its_line() {
+        let text = targeted_text();
+        Recording::from_bytes(text.clone().into_bytes(), "r.jsonl").unwrap();
+        let mut bytes = text.into_bytes();
+        let second_frame = bytes.iter().enumerate().filter(|(_, &b)| b == b'\n').nth(1).unwrap().0 + 1;
+        bytes[second_frame + 5] = 0xff;
+        let e = Recording::from_bytes(bytes, "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:3: not UTF-8 text"), "{e}");
+        let e = Recording::read("/no/such/recording.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("/no/such/recording.jsonl:"), "{e}");
     }
 
     /// A blown-up state is not written as NaN.

@@ -93,15 +93,16 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, RlError> {
     serde_json::from_slice(payload).map_err(|e| err(format!("malformed content: {e}")))
 }
 
-/// Writes `bytes` to `path` through a temporary file and a rename, so a crash never leaves a
-/// half-written checkpoint under the real name.
+/// Writes `bytes` to `path` through a temporary file beside it and a rename
+/// ([`crate::io::write_via_temp`]), so a crash never leaves a half-written checkpoint under the
+/// real name.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RlError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| RlError::io(dir, e))?;
     }
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| RlError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| RlError::io(path, e))
+    let p = path.to_string_lossy();
+    crate::io::write_via_temp(&p, &[], |tmp| std::fs::write(tmp, bytes).map_err(|e| crate::Error::Io { path: p.to_string(), message: e.to_string() }))
+        .map_err(RlError::Softrod)
 }
 
 impl Ppo {

@@ -142,3 +142,77 @@ fn stop_after_updates_then_resume_equals_an_uninterrupted_run() {
         assert!(!o.status.success() && err.contains("--stop-after-updates"), "{bad}: {err}");
     }
 }
+
+/// A small goal-conditioned recipe: 200 hindsight demonstrations (100 batches of 2 envs), three
+/// DAgger rounds, then two PPO updates.
+fn imitation_run(dir: &Path, resume: Option<&Path>) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_softrod"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR")).args(["train", "--config", "configs/goal_reaching.yaml", "--out"]).arg(dir);
+    for s in [
+        "train.n_envs=2", "train.moving_envs=1", "train.imitation.demonstrations=200", "train.imitation.demo_epochs=3",
+        "train.imitation.rounds=3", "train.imitation.episodes_per_round=8", "train.imitation.epochs=2",
+        "ppo.total_timesteps=240", "ppo.batch_size=60", "ppo.seed=4",
+    ] {
+        c.args(["--set", s]);
+    }
+    if let Some(r) = resume {
+        c.arg("--resume").arg(r);
+    }
+    c
+}
+
+fn imitation_rows(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("imitation.csv")).map(|t| t.lines().count().saturating_sub(1)).unwrap_or(0)
+}
+
+/// Ctrl-C in the imitation warm start (in the demonstrations, and in a DAgger round) stops at
+/// once with exit 130, names the phase, writes no final.ckpt but `imitation.state`, and
+/// `--resume DIR/imitation.state` continues to the uninterrupted run's bytes (imitation log and
+/// final checkpoint); before this, the signal was ignored until the phase ended and the run then
+/// exited 0 with an unresumable "final checkpoint".
+#[cfg(unix)]
+#[test]
+fn sigint_in_the_imitation_warm_start_resumes_to_the_same_bits() {
+    let full = out("im-full");
+    let o = imitation_run(&full, None).stderr(Stdio::null()).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    let read = |d: &Path, f: &str| std::fs::read(d.join(f)).unwrap_or_else(|e| panic!("{}/{f}: {e}", d.display()));
+    for (name, rows_before_signal, phase) in [("im-demo", 0, "demonstrations collected"), ("im-round", 1, "DAgger rounds done")] {
+        let d = out(name);
+        let child = imitation_run(&d, None).stderr(Stdio::piped()).stdout(Stdio::null()).spawn().unwrap();
+        let start = Instant::now();
+        // Started (the log's header exists) and `rows_before_signal` phases done.
+        while !(d.join("imitation.csv").exists() && imitation_rows(&d) >= rows_before_signal) {
+            assert!(start.elapsed() < Duration::from_secs(120), "the warm start did not start");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let signalled = Instant::now();
+        assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+        let o = child.wait_with_output().unwrap();
+        let said = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(130), "{said}");
+        assert!(signalled.elapsed() < Duration::from_secs(5), "the signal took {:?} to act", signalled.elapsed());
+        assert!(said.contains("imitation warm start") && said.contains(phase) && said.contains("--resume"), "{said}");
+        assert!(!d.join("final.ckpt").exists(), "an interrupted warm start wrote final.ckpt");
+        let state = d.join("imitation.state");
+        assert!(state.exists());
+        let r = imitation_run(&d, Some(&state)).stderr(Stdio::null()).output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stdout));
+        assert!(!state.exists(), "the finished warm start left its state behind");
+        assert!(read(&d, "imitation.csv") == read(&full, "imitation.csv"), "{name}: imitation logs differ");
+        assert!(read(&d, "final.ckpt") == read(&full, "final.ckpt"), "{name}: the resumed run's final checkpoint differs");
+        println!("{name}: stopped with `{}`; resumed to the same final checkpoint", said.trim());
+    }
+    // A state is refused by a run with another config, naming the reason.
+    let d = out("im-other");
+    let child = imitation_run(&d, None).stderr(Stdio::null()).stdout(Stdio::null()).spawn().unwrap();
+    while !d.join("imitation.csv").exists() {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    child.wait_with_output().unwrap();
+    let o = imitation_run(&d, Some(&d.join("imitation.state"))).args(["--set", "train.imitation.rounds=4"]).output().unwrap();
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{said}");
+    assert!(said.contains("imitation.state") && said.contains("another config"), "{said}");
+}

@@ -84,8 +84,10 @@ impl ImitationOptions {
         if !(1..=1000).contains(&self.epochs) {
             return bad("epochs", self.epochs.to_string(), "an integer in 1..=1000");
         }
-        if !(1..=1_000_000).contains(&self.batch_size) {
-            return bad("batch_size", self.batch_size.to_string(), "an integer in 1..=1000000");
+        // Its forward and backward passes hold batch_size x (widths) activations: 65536 x 128
+        // hidden units is ~70 MB a layer.
+        if !(1..=65_536).contains(&self.batch_size) {
+            return bad("batch_size", self.batch_size.to_string(), "an integer in 1..=65536 (memory: one batch's activations)");
         }
         if !(self.learning_rate.is_finite() && self.learning_rate > 0.0 && self.learning_rate <= 1.0) {
             return bad("learning_rate", self.learning_rate.to_string(), "a number in (0, 1]");
@@ -121,17 +123,25 @@ pub struct RoundStats {
 }
 
 /// The labelled data set D.
-struct Dataset {
-    obs: Vec<f64>,
-    actions: Vec<f64>,
-    returns: Vec<f64>,
-    obs_dim: usize,
-    act_dim: usize,
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Dataset {
+    pub(crate) obs: Vec<f64>,
+    pub(crate) actions: Vec<f64>,
+    pub(crate) returns: Vec<f64>,
+    pub(crate) obs_dim: usize,
+    pub(crate) act_dim: usize,
 }
 
 impl Dataset {
     fn len(&self) -> usize {
         self.returns.len()
+    }
+
+    /// Back to its first `len` samples (a phase that did not finish leaves nothing in D).
+    fn truncate(&mut self, len: usize) {
+        self.obs.truncate(len * self.obs_dim);
+        self.actions.truncate(len * self.act_dim);
+        self.returns.truncate(len);
     }
 
     fn rows(&self, idx: &[usize], ppo: &Ppo) -> (Array2<f64>, Array2<f64>, Vec<f64>) {
@@ -142,57 +152,154 @@ impl Dataset {
     }
 }
 
+/// Where a warm start stands between two of its phases: what `imitation.state` holds besides
+/// the learner, so that a stopped warm start resumes to the bits of an uninterrupted one.
+/// Phases: each demonstration batch (n envs x one episode; it touches only D), the fit on the
+/// demonstrations, each DAgger round (collect, then train). A stop inside a fit or a round
+/// goes back to the phase's start (the learner, Adam, the random stream and D as they were).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WarmStartState {
+    /// Demonstration batches collected.
+    pub demo_batches: usize,
+    /// The fit on the demonstrations is done (and its row is in `imitation.csv`).
+    pub demo_fitted: bool,
+    /// DAgger rounds done.
+    pub rounds_done: usize,
+    pub env_steps: u64,
+    pub(crate) rng: Rng,
+    pub(crate) adam: Adam,
+    pub(crate) data: Dataset,
+}
+
+impl WarmStartState {
+    fn new(ppo: &Ppo, obs_dim: usize, act_dim: usize) -> Self {
+        Self {
+            demo_batches: 0,
+            demo_fitted: false,
+            rounds_done: 0,
+            env_steps: 0,
+            rng: Rng::new(ppo.config.seed ^ 0x4441_4747_4552), // "DAGGER"
+            adam: Adam::new(ppo.policy.n_params(), ppo.config.adam_eps),
+            data: Dataset { obs_dim, act_dim, ..Default::default() },
+        }
+    }
+
+    /// Rows of `imitation.csv` after the header that the completed phases wrote.
+    pub fn log_rows(&self) -> usize {
+        usize::from(self.demo_fitted) + self.rounds_done
+    }
+
+    /// What is done, for messages: "412 of 2000 demonstrations", "2 of 6 DAgger rounds".
+    pub fn describe(&self, opts: &ImitationOptions, n_envs: usize) -> String {
+        if opts.demonstrations > 0 && !self.demo_fitted {
+            let done = (self.demo_batches * n_envs).min(opts.demonstrations);
+            format!("{done} of {} demonstrations collected, not yet fitted", opts.demonstrations)
+        } else {
+            format!("{} of {} DAgger rounds done", self.rounds_done, opts.rounds)
+        }
+    }
+}
+
+/// How [`warm_start`] ended.
+#[derive(Debug)]
+pub enum WarmStart {
+    /// Every phase ran; the statistics of the phases this call ran.
+    Done(Vec<RoundStats>),
+    /// The stop flag ended it: the learner is as it was at the end of the last completed phase,
+    /// and the state resumes from there.
+    Stopped(Box<WarmStartState>),
+}
+
+/// Bytes D reaches with these options (obs, actions, return: f64 each), for the size bound.
+pub fn dataset_bytes(opts: &ImitationOptions, n_envs: usize, steps: u64, obs_dim: usize, act_dim: usize) -> u128 {
+    let episodes = opts.demonstrations as u128 + opts.rounds as u128 * opts.episodes_per_round.div_ceil(n_envs) as u128 * n_envs as u128;
+    episodes * steps as u128 * (obs_dim + act_dim + 1) as u128 * 8
+}
+
 /// Runs the warm start on `env` (sampled targets), training `ppo`'s networks in place; writes one
-/// line per round to `log` (CSV with a header). Returns the rounds' statistics.
-/// `on_round` sees the learner after each round (the trainer saves a checkpoint there); `stop`
-/// ends the rounds early (Ctrl-C).
+/// line per phase to `log` (CSV rows under [`LOG_HEADER`], which the caller writes). `resume`
+/// continues a stopped warm start (`None`: from the beginning). `on_round` sees the learner
+/// after each phase (the trainer saves a checkpoint there); `stop` ends it at the next phase
+/// boundary or inside a phase, which is then undone (Ctrl-C: [`WarmStart::Stopped`]).
+#[allow(clippy::too_many_arguments)]
 pub fn warm_start(
     ppo: &mut Ppo,
     env: &mut VecEnv,
     demo_env: &mut VecEnv,
     demo: &DemoSpec,
     opts: &ImitationOptions,
+    resume: Option<WarmStartState>,
     mut log: impl Write,
     stop: &std::sync::atomic::AtomicBool,
     mut on_round: impl FnMut(&Ppo, &RoundStats) -> Result<(), RlError>,
-) -> Result<Vec<RoundStats>, RlError> {
+) -> Result<WarmStart, RlError> {
+    let stopped = || stop.load(std::sync::atomic::Ordering::SeqCst);
     let n = env.num_envs();
     let act_dim = env.action_len();
     let obs_dim = env.envs()[0].obs_dim();
     let steps = env.envs()[0].max_episode_steps() as usize;
     let gamma = ppo.config.gamma;
-    let mut rng = Rng::new(ppo.config.seed ^ 0x4441_4747_4552); // "DAGGER"
-    let mut adam = Adam::new(ppo.policy.n_params(), ppo.config.adam_eps);
-    let mut data = Dataset { obs: Vec::new(), actions: Vec::new(), returns: Vec::new(), obs_dim, act_dim };
+    let mut st = resume.unwrap_or_else(|| WarmStartState::new(ppo, obs_dim, act_dim));
+    if (st.data.obs_dim, st.data.act_dim) != (obs_dim, act_dim) {
+        return Err(RlError::Mismatch(format!(
+            "the imitation state holds {} observations and {} actions, the environment has {obs_dim} and {act_dim}",
+            st.data.obs_dim, st.data.act_dim
+        )));
+    }
     let mut out = Vec::with_capacity(opts.rounds);
-    let mut env_steps = 0u64;
-    writeln!(log, "round,samples,env_steps,final_tip_error,bc_loss,agreement").map_err(|e| RlError::Env(e.to_string()))?;
-    if opts.demonstrations > 0 {
-        env_steps += demonstrations(demo_env, demo, opts.demonstrations, gamma, &mut data)?;
-        if let Some(norm) = &mut ppo.obs_norm {
-            norm.update(data.obs.chunks(obs_dim));
+    let log_err = |e: std::io::Error| RlError::Env(e.to_string());
+    if opts.demonstrations > 0 && !st.demo_fitted {
+        let batches = opts.demonstrations.div_ceil(demo_env.num_envs());
+        while st.demo_batches < batches {
+            if stopped() {
+                return Ok(WarmStart::Stopped(Box::new(st)));
+            }
+            st.env_steps += demonstration_batch(demo_env, demo, st.demo_batches, gamma, &mut st.data)?;
+            st.demo_batches += 1;
         }
-        fit(ppo, &mut adam, &mut rng, &data, opts, opts.demo_epochs);
-        let (bc_loss, agreement) = diagnostics(ppo, &data);
-        let s = RoundStats { round: 0, samples: data.len(), final_tip_error: 0.0, bc_loss, agreement, env_steps };
-        writeln!(log, "demonstrations,{},{},0,{},{}", s.samples, s.env_steps, s.bc_loss, s.agreement)
-            .and_then(|_| log.flush())
-            .map_err(|e| RlError::Env(e.to_string()))?;
+        // The fit: undone if stopped inside it.
+        let (before_ppo, before) = (ppo.clone(), st.clone());
+        if let Some(norm) = &mut ppo.obs_norm {
+            norm.update(st.data.obs.chunks(obs_dim));
+        }
+        for _ in 0..opts.demo_epochs {
+            if stopped() {
+                *ppo = before_ppo;
+                return Ok(WarmStart::Stopped(Box::new(before)));
+            }
+            fit_epoch(ppo, &mut st.adam, &mut st.rng, &st.data, opts);
+        }
+        let (bc_loss, agreement) = diagnostics(ppo, &st.data);
+        let s = RoundStats { round: 0, samples: st.data.len(), final_tip_error: 0.0, bc_loss, agreement, env_steps: st.env_steps };
+        writeln!(log, "demonstrations,{},{},0,{},{}", s.samples, s.env_steps, s.bc_loss, s.agreement).and_then(|_| log.flush()).map_err(log_err)?;
+        st.demo_fitted = true;
         on_round(ppo, &s)?;
     }
     let per_env = opts.episodes_per_round.div_ceil(n);
-    for round in 0..opts.rounds {
-        if stop.load(std::sync::atomic::Ordering::SeqCst) {
-            break;
+    while st.rounds_done < opts.rounds {
+        if stopped() {
+            return Ok(WarmStart::Stopped(Box::new(st)));
         }
+        let round = st.rounds_done;
+        // The round's start, restored if it is stopped before its end.
+        let (before_ppo, before_rng, before_adam, before_len, before_steps) = (ppo.clone(), st.rng.clone(), st.adam.clone(), st.data.len(), st.env_steps);
+        let undo = |ppo: &mut Ppo, mut st: WarmStartState| {
+            *ppo = before_ppo.clone();
+            (st.rng, st.adam, st.env_steps) = (before_rng.clone(), before_adam.clone(), before_steps);
+            st.data.truncate(before_len);
+            Ok(WarmStart::Stopped(Box::new(st)))
+        };
         // --- collect: per_env whole episodes in every env ---
-        let before = data.len();
+        let before = st.data.len();
         let (first, _) = env.reset(Some(ppo.config.seed.wrapping_add(1_000_003 * round as u64)));
         let mut obs: Vec<Vec<f64>> = first.iter().map(|o| o.to_vec()).collect();
         let mut traj: Vec<Vec<(Vec<f64>, [u8; 4], f64)>> = vec![Vec::new(); n];
         let mut tip_errors = Vec::new();
         let mut actions = vec![0u8; n * act_dim];
         for _ in 0..per_env * steps {
+            if stopped() {
+                return undo(ppo, st);
+            }
             let experts: Vec<[u8; 4]> = env
                 .envs()
                 .iter()
@@ -208,7 +315,7 @@ pub fn warm_start(
                 Some(ppo.policy.act(o.view(), None).actions)
             };
             for (i, e) in experts.iter().enumerate() {
-                let expert_acts = learner.is_none() || rng.uniform() < beta;
+                let expert_acts = learner.is_none() || st.rng.uniform() < beta;
                 for j in 0..act_dim {
                     actions[i * act_dim + j] = match &learner {
                         Some(l) if !expert_acts => l[[i, j]] as u8,
@@ -217,7 +324,7 @@ pub fn warm_start(
                 }
             }
             let res = env.step(&actions)?;
-            env_steps += n as u64;
+            st.env_steps += n as u64;
             for (i, r) in res.iter().enumerate() {
                 traj[i].push((std::mem::replace(&mut obs[i], r.obs.to_vec()), experts[i], r.reward));
                 if r.terminated || r.truncated {
@@ -225,43 +332,50 @@ pub fn warm_start(
                     // Returns-to-go of the finished episode, then into D.
                     let rets = returns_to_go(traj[i].iter().map(|s| s.2), gamma);
                     for ((o, a, _), g) in traj[i].drain(..).zip(rets) {
-                        data.obs.extend_from_slice(&o);
-                        data.actions.extend(a[..act_dim].iter().map(|&x| f64::from(x)));
-                        data.returns.push(g);
+                        st.data.obs.extend_from_slice(&o);
+                        st.data.actions.extend(a[..act_dim].iter().map(|&x| f64::from(x)));
+                        st.data.returns.push(g);
                     }
                 }
             }
         }
         if let Some(norm) = &mut ppo.obs_norm {
-            norm.update(data.obs[before * obs_dim..].chunks(obs_dim));
+            norm.update(st.data.obs[before * obs_dim..].chunks(obs_dim));
         }
         // --- train on D: `epochs` x (new samples) draws from all of D, so a round costs the same
         // however large D has grown ---
-        let draws = opts.epochs * (data.len() - before);
-        for _ in 0..draws.div_ceil(opts.batch_size) {
-            let idx: Vec<usize> = (0..opts.batch_size).map(|_| rng.below(data.len() as u64) as usize).collect();
-            step(ppo, &mut adam, &data, &idx, opts);
+        let draws = opts.epochs * (st.data.len() - before);
+        for b in 0..draws.div_ceil(opts.batch_size) {
+            if b % 64 == 0 && stopped() {
+                return undo(ppo, st);
+            }
+            let idx: Vec<usize> = (0..opts.batch_size).map(|_| st.rng.below(st.data.len() as u64) as usize).collect();
+            step(ppo, &mut st.adam, &st.data, &idx, opts);
         }
-        let (bc_loss, agreement) = diagnostics(ppo, &data);
+        let (bc_loss, agreement) = diagnostics(ppo, &st.data);
         let s = RoundStats {
             round,
-            samples: data.len(),
+            samples: st.data.len(),
             final_tip_error: tip_errors.iter().sum::<f64>() / tip_errors.len().max(1) as f64,
             bc_loss,
             agreement,
-            env_steps,
+            env_steps: st.env_steps,
         };
         writeln!(log, "{},{},{},{},{},{}", s.round, s.samples, s.env_steps, s.final_tip_error, s.bc_loss, s.agreement)
             .and_then(|_| log.flush())
-            .map_err(|e| RlError::Env(e.to_string()))?;
+            .map_err(log_err)?;
         if !s.bc_loss.is_finite() {
             return Err(RlError::NonFinite { update: round as u64, quantity: "imitation loss".into(), kept: "no checkpoint was written".into() });
         }
+        st.rounds_done += 1;
         on_round(ppo, &s)?;
         out.push(s);
     }
-    Ok(out)
+    Ok(WarmStart::Done(out))
 }
+
+/// The header of `imitation.csv`.
+pub const LOG_HEADER: &str = "round,samples,env_steps,final_tip_error,bc_loss,agreement";
 
 /// G_t = r_t + gamma G_(t+1) over one episode's rewards (G after the last step is 0).
 fn returns_to_go(rewards: impl DoubleEndedIterator<Item = f64> + ExactSizeIterator, gamma: f64) -> Vec<f64> {
@@ -274,13 +388,11 @@ fn returns_to_go(rewards: impl DoubleEndedIterator<Item = f64> + ExactSizeIterat
     rets
 }
 
-/// `epochs` passes of minibatch Adam over D.
-fn fit(ppo: &mut Ppo, adam: &mut Adam, rng: &mut Rng, data: &Dataset, opts: &ImitationOptions, epochs: usize) {
-    for _ in 0..epochs {
-        let perm = rng.permutation(data.len());
-        for idx in perm.chunks(opts.batch_size) {
-            step(ppo, adam, data, idx, opts);
-        }
+/// One pass of minibatch Adam over D.
+fn fit_epoch(ppo: &mut Ppo, adam: &mut Adam, rng: &mut Rng, data: &Dataset, opts: &ImitationOptions) {
+    let perm = rng.permutation(data.len());
+    for idx in perm.chunks(opts.batch_size) {
+        step(ppo, adam, data, idx, opts);
     }
 }
 
@@ -314,9 +426,11 @@ pub struct DemoSpec {
     pub banned: std::collections::BTreeSet<Ramps>,
 }
 
-/// Plays `count` balanced ramp plans on `env` (any target: every observation is relabelled)
-/// and appends them to D; returns the env steps taken.
-fn demonstrations(env: &mut VecEnv, spec: &DemoSpec, count: usize, gamma: f64, data: &mut Dataset) -> Result<u64, RlError> {
+/// Plays batch `batch` of the balanced ramp plans (one episode in each env of `env`: plans
+/// batch n .. batch n + n - 1; any target, every observation is relabelled) and appends them to
+/// D; returns the env steps taken. A batch depends on its index only, so a stopped collection
+/// resumes at the next batch.
+fn demonstration_batch(env: &mut VecEnv, spec: &DemoSpec, batch: usize, gamma: f64, data: &mut Dataset) -> Result<u64, RlError> {
     let n = env.num_envs();
     let steps = env.envs()[0].max_episode_steps() as usize;
     let error_at = env.envs()[0].error_offset();
@@ -325,7 +439,7 @@ fn demonstrations(env: &mut VecEnv, spec: &DemoSpec, count: usize, gamma: f64, d
     let tip_at = 3 * (OBS_NODES - 1);
     let mut env_steps = 0;
     let mut actions = vec![0u8; n * data.act_dim];
-    for batch in 0..count.div_ceil(n) {
+    {
         let ks: Vec<Ramps> = (0..n)
             .map(|i| {
                 let idx = (batch * n + i) as u64;
@@ -421,8 +535,8 @@ mod tests {
         let mut venv = VecEnv::new(&cfg, 1).unwrap();
         let spec = DemoSpec { max_ramp_steps: 8, seed: 5, banned: Default::default() };
         let obs_dim = venv.envs()[0].obs_dim();
-        let mut data = Dataset { obs: Vec::new(), actions: Vec::new(), returns: Vec::new(), obs_dim, act_dim: 4 };
-        demonstrations(&mut venv, &spec, 1, 0.99, &mut data).unwrap();
+        let mut data = Dataset { obs_dim, act_dim: 4, ..Default::default() };
+        demonstration_batch(&mut venv, &spec, 0, 0.99, &mut data).unwrap();
         let steps = venv.envs()[0].max_episode_steps() as usize;
         assert_eq!(data.len(), steps);
         let goal: V3 = std::array::from_fn(|j| data.obs[OBS_TARGET + j]);

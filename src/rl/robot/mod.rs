@@ -7,6 +7,7 @@
 //! `blowup` (0/1); the trainer keeps those of an episode's last step.
 
 pub mod imitation;
+pub mod imitation_state;
 pub mod thesis_runs;
 pub mod train;
 

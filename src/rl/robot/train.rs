@@ -24,7 +24,8 @@
 
 use crate::rl::env::VecEnvironment;
 use crate::rl::error::RlError;
-use super::imitation::{warm_start, DemoSpec, ImitationOptions};
+use super::imitation::{dataset_bytes, warm_start, DemoSpec, ImitationOptions, WarmStart, WarmStartState, LOG_HEADER};
+use super::imitation_state;
 use crate::rl::ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 use super::RobotVecEnv;
 use crate::config::Config;
@@ -270,6 +271,9 @@ pub struct TrainSummary {
     pub wall_time: Duration,
     /// Stopped early by the stop flag (the final checkpoint can be resumed).
     pub interrupted: bool,
+    /// Stopped inside the imitation warm start: what was done ("2 of 6 DAgger rounds done");
+    /// `final_checkpoint` is then `imitation.state`, which `--resume` takes.
+    pub stopped_in_warm_start: Option<String>,
     /// With `train.eval_every`: the selected snapshot (`best.ckpt`).
     pub best: Option<BestSnapshot>,
 }
@@ -302,9 +306,31 @@ fn open_csv(path: &Path, header: &str, keep_upto: Option<u64>) -> Result<(BufWri
             }
         }
     }
-    let mut w = BufWriter::new(File::create(path).map_err(|e| RlError::io(path, e))?);
-    write!(w, "{header}\n{kept}").map_err(|e| RlError::io(path, e))?;
+    let w = rewrite_then_append(path, &format!("{header}\n{kept}"))?;
     Ok((w, kept))
+}
+
+/// The imitation data set's size bound (bytes of samples).
+const MAX_IMITATION_BYTES: u128 = 4_000_000_000;
+
+/// Opens a phase log (`imitation.csv`): the header and its first `keep` rows, written through a
+/// temporary file and a rename (an interrupted rewrite leaves the old file), then appended to.
+fn open_log(path: &Path, header: &str, keep: usize) -> Result<BufWriter<File>, RlError> {
+    let kept: String = if keep > 0 {
+        std::fs::read_to_string(path).unwrap_or_default().lines().skip(1).take(keep).map(|l| format!("{l}\n")).collect()
+    } else {
+        String::new()
+    };
+    rewrite_then_append(path, &format!("{header}\n{kept}"))
+}
+
+/// Replaces `path` with `text` (temporary file, rename) and opens it for appending.
+fn rewrite_then_append(path: &Path, text: &str) -> Result<BufWriter<File>, RlError> {
+    let name = path.to_string_lossy();
+    crate::io::write_via_temp(&name, &[], |tmp| std::fs::write(tmp, text).map_err(|e| Error::Io { path: name.to_string(), message: e.to_string() }))
+        .map_err(RlError::Softrod)?;
+    let f = std::fs::OpenOptions::new().append(true).open(path).map_err(|e| RlError::io(path, e))?;
+    Ok(BufWriter::new(f))
 }
 
 /// Appends a return to the window of the last 100 (the summaries' "mean return (last 100)").
@@ -403,8 +429,10 @@ fn train_loop(
     std::fs::create_dir_all(&ck_dir).map_err(|e| RlError::io(&ck_dir, e))?;
     // One training at a time in a run directory (two would tear its files).
     let _lock = crate::io::DirLock::acquire(out_dir).map_err(RlError::Softrod)?;
-    std::fs::write(out_dir.join("config.yaml"), cfg.to_yaml())
-        .map_err(|e| RlError::io(&out_dir.join("config.yaml"), e))?;
+    let cfg_path = out_dir.join("config.yaml");
+    let cfg_name = cfg_path.to_string_lossy();
+    crate::io::write_via_temp(&cfg_name, &[], |tmp| std::fs::write(tmp, cfg.to_yaml()).map_err(|e| Error::Io { path: cfg_name.to_string(), message: e.to_string() }))
+        .map_err(RlError::Softrod)?;
     let env_yaml = cfg.sim.to_yaml();
     let mut env = RobotVecEnv::new(&cfg.sim, cfg.train.n_envs)?;
     if cfg.train.moving_envs > 0 {
@@ -414,21 +442,48 @@ fn train_loop(
             e.set_targets(crate::env::TargetSource::Moving(paths.clone()));
         }
     }
+    let im = &cfg.train.imitation;
+    // The config an imitation state belongs to: the whole run's, except the PPO budget.
+    let state_config = {
+        let mut c = cfg.clone();
+        c.ppo.total_timesteps = 0;
+        c.to_yaml()
+    };
+    let state_path = out_dir.join("imitation.state");
+    let resume_warm_start = resume.filter(|p| imitation_state::is_state_file(p));
     let mut ppo = match resume {
-        Some(path) => {
+        Some(path) if resume_warm_start.is_none() => {
             let mut p = Ppo::load(path)?;
             check_resume(&p, cfg, &env_yaml).map_err(|e| RlError::checkpoint(path, e.to_string()))?;
             p.config.total_timesteps = cfg.ppo.total_timesteps;
             p.forget_rollout_state();
             p
         }
-        None => {
-            let mut p = Ppo::new(cfg.ppo.clone(), env.obs_dim(), env.action_space())?;
-            p.env_config = Some(env_yaml.clone());
-            let im = &cfg.train.imitation;
+        _ => {
+            let (mut p, state) = match resume_warm_start {
+                Some(path) => {
+                    let (mut p, st) = imitation_state::load(path, &state_config)?;
+                    p.config.total_timesteps = cfg.ppo.total_timesteps;
+                    (p, Some(st))
+                }
+                None => {
+                    let mut p = Ppo::new(cfg.ppo.clone(), env.obs_dim(), env.action_space())?;
+                    p.env_config = Some(env_yaml.clone());
+                    (p, None)
+                }
+            };
             if im.rounds > 0 || im.demonstrations > 0 {
+                let steps = cfg.sim.env.max_episode_steps;
+                let bytes = dataset_bytes(im, cfg.train.n_envs, steps, env.obs_dim(), env.inner.action_len());
+                if bytes > MAX_IMITATION_BYTES {
+                    return Err(RlError::config(
+                        "train.imitation.demonstrations",
+                        format!("{} (with {} rounds x {} episodes: {:.1} GB of samples)", im.demonstrations, im.rounds, im.episodes_per_round, bytes as f64 / 1e9),
+                        &format!("sizes that keep the imitation data set at most {} GB (demonstrations + rounds x episodes_per_round episodes of {steps} steps)", MAX_IMITATION_BYTES / 1_000_000_000),
+                    ));
+                }
                 let path = out_dir.join("imitation.csv");
-                let log = File::create(&path).map_err(|e| RlError::io(&path, e))?;
+                let log = open_log(&path, LOG_HEADER, state.as_ref().map_or(0, WarmStartState::log_rows))?;
                 let ck = out_dir.join("imitation.ckpt");
                 // Demonstrations are relabelled, so their env needs no target pool.
                 let mut fixed = cfg.sim.clone();
@@ -437,7 +492,25 @@ fn train_loop(
                 let t = &cfg.sim.env.target;
                 let banned = if t.exclude_heldout { crate::env::target::heldout_classes() } else { Default::default() };
                 let demo = DemoSpec { max_ramp_steps: t.max_ramp_steps, seed: cfg.ppo.seed, banned };
-                warm_start(&mut p, &mut env.inner, &mut demo_env, &demo, im, BufWriter::new(log), stop, |p, _| p.save(&ck))?;
+                match warm_start(&mut p, &mut env.inner, &mut demo_env, &demo, im, state, log, stop, |p, _| p.save(&ck))? {
+                    WarmStart::Done(_) => {
+                        let _ = std::fs::remove_file(&state_path);
+                    }
+                    WarmStart::Stopped(st) => {
+                        imitation_state::save(&state_path, &state_config, &p, &st)?;
+                        return Ok(TrainSummary {
+                            episodes: 0,
+                            timesteps: 0,
+                            mean_return: f64::NAN,
+                            last_tip_error: f64::NAN,
+                            final_checkpoint: state_path,
+                            wall_time: start.elapsed(),
+                            interrupted: true,
+                            stopped_in_warm_start: Some(st.describe(im, cfg.train.n_envs)),
+                            best: None,
+                        });
+                    }
+                }
             }
             p
         }
@@ -571,6 +644,7 @@ fn train_loop(
         final_checkpoint,
         wall_time: start.elapsed(),
         interrupted,
+        stopped_in_warm_start: None,
         best,
     })
 }
