@@ -156,8 +156,9 @@ impl Actuation {
 
     /// Sets the forces directly (clamped to [0, max_force]), e.g. for a step input.
     pub fn set_forces(&mut self, f: &[f64]) -> Result<(), ConfigError> {
-        if f.len() > self.count {
-            return Err(ConfigError::new("forces", format!("{} values", f.len()), format!("at most {}", self.count)));
+        // Exactly one force per actuator: a short list would silently zero the rest.
+        if f.len() != self.count {
+            return Err(ConfigError::new("forces", format!("{} values", f.len()), format!("exactly {} (one per actuator)", self.count)));
         }
         // Out of range is an error, not a silent clamp: a force the actuators cannot make.
         if let Some(bad) = f.iter().find(|x| !(x.is_finite() && (0.0..=self.max_force).contains(*x))) {

@@ -18,7 +18,36 @@ pub struct ConfigError {
 
 impl ConfigError {
     pub fn new(field: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
-        Self { field: field.into(), value: cut(value.to_string()), allowed: allowed.into() }
+        Self { field: field.into(), value: cut(compact_numbers(&value.to_string())), allowed: allowed.into() }
+    }
+}
+
+/// `text` with every decimal number longer than 24 characters written in scientific notation:
+/// Rust prints the f64 1e300 as 301 digits, which no message should quote.
+pub fn compact_numbers(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
+        out.push_str(&rest[..start]);
+        let tail = &rest[start..];
+        let len = tail.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(tail.len());
+        let number = &tail[..len];
+        match number.parse::<f64>() {
+            Ok(x) if len > 24 => out.push_str(&format!("{x:e}")),
+            _ => out.push_str(number),
+        }
+        rest = &tail[len..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A time in s for messages: fixed-point while readable, scientific beyond.
+pub fn fmt_seconds(t: f64) -> String {
+    if t.abs() < 1e6 {
+        format!("{t:.6}")
+    } else {
+        format!("{t:.3e}")
     }
 }
 
@@ -66,13 +95,13 @@ impl fmt::Display for BlowUp {
         match &self.reason {
             BlowUpReason::NonFinite { node } => write!(
                 f,
-                "numerical blow-up at step {} (t = {:.6} s): node {} position is not finite",
-                self.step, self.time, node
+                "numerical blow-up at step {} (t = {} s): node {} position is not finite",
+                self.step, fmt_seconds(self.time), node
             ),
             BlowUpReason::Runaway { node, distance, bound } => write!(
                 f,
-                "numerical blow-up at step {} (t = {:.6} s): node {} is {:.3e} m from the base (bound {:.3e} m)",
-                self.step, self.time, node, distance, bound
+                "numerical blow-up at step {} (t = {} s): node {} is {:.3e} m from the base (bound {:.3e} m)",
+                self.step, fmt_seconds(self.time), node, distance, bound
             ),
         }
     }

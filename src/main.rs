@@ -300,9 +300,14 @@ fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrid
     Ok(0)
 }
 
+/// Episodes (or targets, or paths) evaluated between two progress reports.
+const EVAL_BLOCK: usize = 64;
+/// The most episodes one `eval` runs (each keeps a row in memory for the quantiles).
+const MAX_EVAL_EPISODES: usize = 1_000_000;
+
 fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], models: usize, record: &RecordArgs) -> Result<(), String> {
-    if models == 0 {
-        return Err(softrod::ConfigError::new("--models", 0, "an integer >= 1 (episodes)").to_string());
+    if !(1..=MAX_EVAL_EPISODES).contains(&models) {
+        return Err(softrod::ConfigError::new("--models", models, format!("an integer in 1..={MAX_EVAL_EPISODES} (episodes)")).to_string());
     }
     if seed.checked_add(models as u64 - 1).is_none() {
         return Err(softrod::ConfigError::new("--seed", seed, format!("at most {} with --models {models} (episode i is reset with seed + i)", u64::MAX - (models as u64 - 1))).to_string());
@@ -360,12 +365,17 @@ fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides: &[String])
     match set {
         Set::Targets(file) => {
             let targets = goal::load_targets(std::path::Path::new(file)).map_err(e)?;
-            // The bound env.target.position has: within 10 rod lengths of the base.
-            let bound = softrod::sim::BLOWUP_LENGTHS * cfg.rod.length;
-            if let Some((i, t)) = targets.iter().enumerate().find(|(_, t)| softrod::vec3::norm(softrod::vec3::sub(**t, cfg.rod.start)) > bound) {
-                return Err(format!("{file}: target {i} {t:?} is more than {bound} m (10 rod lengths) from the rod's base, the bound of env.target.position"));
+            goal::check_within_reach(&cfg, std::path::Path::new(file), targets.iter().enumerate().map(|(i, t)| (format!("target {i}"), *t))).map_err(e)?;
+            if targets.len() > MAX_EVAL_EPISODES {
+                return Err(format!("{file}: {} targets: allowed at most {MAX_EVAL_EPISODES} (one episode each)", targets.len()));
             }
-            let tracks = goal::reach(&cfg, &controller, &targets).map_err(e)?;
+            let mut bar = softrod::progress::Bar::new("[eval]", targets.len() as u64);
+            let mut tracks = Vec::with_capacity(targets.len());
+            for block in targets.chunks(EVAL_BLOCK) {
+                tracks.extend(goal::reach(&cfg, &controller, block).map_err(e)?);
+                bar.set(tracks.len() as u64, "targets");
+            }
+            bar.finish();
             csv = String::from("target,x,y,z,final_tip_error,steps_to_1mm,return,blowup\n");
             for (i, (t, tr)) in targets.iter().zip(&tracks).enumerate() {
                 let near = tr.time_to_near().map_or(String::new(), |s| s.to_string());
@@ -377,7 +387,18 @@ fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides: &[String])
         }
         Set::Paths(file) => {
             let paths = goal::load_paths(std::path::Path::new(file), cfg.env.target.path_speed).map_err(e)?;
-            let tracks = goal::track(&cfg, &controller, &paths).map_err(e)?;
+            let points = paths.iter().enumerate().flat_map(|(p, path)| path.waypoints().iter().enumerate().map(move |(w, x)| (format!("path {p} waypoint {w}"), *x)));
+            goal::check_within_reach(&cfg, std::path::Path::new(file), points).map_err(e)?;
+            if paths.len() > MAX_EVAL_EPISODES {
+                return Err(format!("{file}: {} paths: allowed at most {MAX_EVAL_EPISODES} (one episode each)", paths.len()));
+            }
+            let mut bar = softrod::progress::Bar::new("[eval]", paths.len() as u64);
+            let mut tracks = Vec::with_capacity(paths.len());
+            for block in paths.chunks(EVAL_BLOCK) {
+                tracks.extend(goal::track(&cfg, &controller, block).map_err(e)?);
+                bar.set(tracks.len() as u64, "paths");
+            }
+            bar.finish();
             csv = String::from("path,rms_error,max_error,final_error,return,blowup\n");
             for (i, tr) in tracks.iter().enumerate() {
                 csv.push_str(&format!("{i},{:e},{:e},{:e},{:e},{}\n", tr.rms_error(), tr.max_error(), tr.final_error(), tr.ret, tr.blowup.is_some()));
@@ -399,7 +420,15 @@ fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides: &[String])
 /// the distribution of the final tip error.
 fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[String], models: usize) -> Result<(), String> {
     let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
-    let runs = softrod::rl::evaluate_models(&ppo, &cfg, seed, models).map_err(|e| e.to_string())?;
+    // In blocks, with progress (a million episodes take hours).
+    let mut bar = softrod::progress::Bar::new("[eval]", models as u64);
+    let mut runs = Vec::with_capacity(models);
+    while runs.len() < models {
+        let block = (models - runs.len()).min(EVAL_BLOCK);
+        runs.extend(softrod::rl::evaluate_models(&ppo, &cfg, seed + runs.len() as u64, block).map_err(|e| e.to_string())?);
+        bar.set(runs.len() as u64, "episodes");
+    }
+    bar.finish();
     let mut csv = String::from("seed,youngs_modulus,damping,density,actuator_gain,final_tip_error,mean_tip_error_last_second,return,blowup\n");
     println!("seed | E factor | damping factor | density factor | gain factor | final tip error (mm) | return");
     for r in &runs {
@@ -495,6 +524,10 @@ fn simulate(
     let rows = io::read_commands(commands, count)?;
     // Bounded before recording: every sample is kept in memory until the file is written.
     let samples = (rows.len() as u128 * sim.steps_per_control as u128 + hold_steps as u128) / record_every as u128;
+    if samples == 0 {
+        let total = rows.len() as u128 * sim.steps_per_control as u128 + hold_steps as u128;
+        return Err(softrod::ConfigError::new("--record-every", record_every, format!("at most the run's {total} steps (this run would record no sample)")).into());
+    }
     if samples > MAX_SAMPLES as u128 {
         return Err(softrod::ConfigError::new(
             "--record-every",
@@ -503,7 +536,9 @@ fn simulate(
         )
         .into());
     }
-    sim.actuation.set_forces(initial_forces).map_err(|e| softrod::ConfigError::new("--initial-forces", e.value, e.allowed))?;
+    if !initial_forces.is_empty() {
+        sim.actuation.set_forces(initial_forces).map_err(|e| softrod::ConfigError::new("--initial-forces", e.value, e.allowed))?;
+    }
     sim.record(record_every, false);
     // The whole rod, every `rod_every` steps, sampled inside `run` (the trajectory keeps its
     // bits) and written after the run with the initial state as frame 0.

@@ -150,10 +150,27 @@ fn parse_f(c: &str, line: usize, what: &str) -> Result<f64, ControlError> {
     c.trim().parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| ControlError::Input(format!("line {line}: bad {what} {c:?}")))
 }
 
+/// Refuses a point of a targets or paths file farther from the rod's base than the bound
+/// `env.target.position` has (10 rod lengths): the tip cannot go there, and the distances of
+/// a point at 1e308 m overflow to NaN. `what(i)` names the point in the message.
+pub fn check_within_reach(cfg: &Config, file: &Path, points: impl IntoIterator<Item = (String, V3)>) -> Result<(), ControlError> {
+    let bound = crate::sim::BLOWUP_LENGTHS * cfg.rod.length;
+    for (name, p) in points {
+        if !(crate::vec3::norm(crate::vec3::sub(p, cfg.rod.start)) <= bound) {
+            return Err(ControlError::Input(format!(
+                "{}: {name} {p:?} is more than {bound} m (10 rod lengths) from the rod's base, the bound of env.target.position",
+                file.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Reads a targets CSV (`x,y,z[,k1,k2,k3,k4]`).
 pub fn load_targets(path: &Path) -> Result<Vec<V3>, ControlError> {
     let text = std::fs::read_to_string(path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))?;
-    let mut lines = text.lines();
+    // A spreadsheet's UTF-8 byte-order mark before the header is not part of it.
+    let mut lines = text.strip_prefix('\u{feff}').unwrap_or(&text).lines();
     if !lines.next().is_some_and(|h| h.trim().starts_with("x,y,z")) {
         return Err(ControlError::Input(format!("{}: the first line must be the header x,y,z[,...]", path.display())));
     }
@@ -205,7 +222,7 @@ pub fn paths_to_csv(paths: &[TargetPath]) -> String {
 /// Reads a paths CSV; the target moves at `speed` m/s.
 pub fn load_paths(path: &Path, speed: f64) -> Result<Vec<Arc<TargetPath>>, ControlError> {
     let text = std::fs::read_to_string(path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))?;
-    let mut lines = text.lines();
+    let mut lines = text.strip_prefix('\u{feff}').unwrap_or(&text).lines();
     if !lines.next().is_some_and(|h| h.trim().starts_with("path,waypoint,x,y,z")) {
         return Err(ControlError::Input(format!("{}: the first line must be the header {PATH_HEADER}", path.display())));
     }

@@ -65,12 +65,25 @@ pub struct VecEnv {
     autoreset: AutoReset,
 }
 
+/// The most rod elements all envs of a [`VecEnv`] hold together (~2.5 GB).
+pub const MAX_ELEMENTS: usize = 1 << 20;
+
 impl VecEnv {
     /// `num_envs` copies of the environment `cfg` describes, sharing one target pool when
     /// sampled. Call [`VecEnv::reset`] before stepping.
     pub fn new(cfg: &Config, num_envs: usize) -> Result<Self, ConfigError> {
         if num_envs == 0 {
             return Err(ConfigError::new("num_envs", 0, "at least 1"));
+        }
+        // Memory: each env holds its rod, its reset state and the step's scratch, ~2.4 kB an
+        // element (measured: 50 envs of 10 000 elements, 1.2 GB); refused before allocating.
+        let elements = num_envs as u128 * (cfg.rod.n_elements as u128 + 1);
+        if elements > MAX_ELEMENTS as u128 {
+            return Err(ConfigError::new(
+                "num_envs",
+                format!("{num_envs} (with rod.n_elements = {}: ~{:.1} GB)", cfg.rod.n_elements, elements as f64 * 2.4e3 / 1e9),
+                format!("num_envs x (rod.n_elements + 1) <= {MAX_ELEMENTS} (memory, ~2.4 kB an element)"),
+            ));
         }
         // The clones share the first env's target or path pool.
         let first = Env::new(cfg)?;

@@ -123,6 +123,12 @@ fn every_bad_input_gives_a_clear_error_and_no_panic() {
         Case { input: "negative initial force (`--initial-forces -0.1,0,0,0`)", args: simulate(&good_cfg, &cmds, &["--initial-forces=-0.1,0,0,0"]), expect: vec!["--initial-forces", "-0.1", "[0, 0.6] N"], code: 2 },
         Case { input: "time step beyond the stability limit (`time.dt_factor=0.3`)", args: set("time.dt_factor=0.3"), expect: vec!["warning: dt", "stability limit", "blow-up"], code: 2 },
         Case { input: "a stiffer material at the thesis dt (`rod.youngs_modulus=1e9`)", args: set("rod.youngs_modulus=1e9"), expect: vec!["warning: dt", "sqrt(E/rho)", "blow-up"], code: 2 },
+        Case { input: "a huge initial force is printed compactly (`--initial-forces 1e300,0,0,0`)", args: simulate(&good_cfg, &cmds, &["--initial-forces", "1e300,0,0,0"]), expect: vec!["--initial-forces", "= 1e300:", "[0, 0.6] N"], code: 2 },
+        Case { input: "too few initial forces (`--initial-forces 0.1,0.2`)", args: simulate(&good_cfg, &cmds, &["--initial-forces", "0.1,0.2"]), expect: vec!["--initial-forces", "2 values", "exactly 4"], code: 2 },
+        Case { input: "a record interval longer than the run (`--record-every 18446744073709551615`)", args: simulate(&good_cfg, &cmds, &["--record-every", "18446744073709551615"]), expect: vec!["--record-every", "1000 steps", "no sample"], code: 2 },
+        Case { input: "a blow-up at a huge time is printed compactly (`rod.length=1e300`)", args: set("rod.length=1e300"), expect: vec!["blow-up at step 1 (t = 1.667e297 s)"], code: 2 },
+        Case { input: "imitation batch too large (`train.imitation.batch_size=1000000`)", args: train_set(&good_cfg, "train.imitation.batch_size=1000000"), expect: vec!["train.imitation.batch_size", "1..=65536"], code: 2 },
+        Case { input: "environments too large for memory (`train.n_envs=1024 rod.n_elements=10000`)", args: { let mut a = train_set(&good_cfg, "train.n_envs=1024"); a.extend(["--set".to_string(), "rod.n_elements=10000".to_string()]); a }, expect: vec!["num_envs", "rod.n_elements + 1) <= 1048576"], code: 2 },
         Case { input: "shear modulus implausible (`rod.shear_modulus=1e-300`)", args: set("rod.shear_modulus=1e-300"), expect: vec!["rod.shear_modulus", "G/E in [0.3322, 10]"], code: 2 },
         Case { input: "radius above the length (`rod.radius=0.2`)", args: set("rod.radius=0.2"), expect: vec!["rod.radius", "at most rod.length"], code: 2 },
         Case { input: "base far from the origin (`rod.start=[1e15,0,0]`)", args: set("rod.start=[1e15,0,0]"), expect: vec!["rod.start", "1000 rod lengths"], code: 2 },
@@ -231,6 +237,16 @@ fn a_byte_order_mark_is_accepted() {
     let cmds = write("bom.csv", "\u{feff}u1,u2,u3,u4\n0,0,1,0\n");
     let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(simulate(&cfg, &cmds, &[])).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The targets and paths files of `eval` too (they said "the first line must be the header").
+    let ckpt = real_checkpoint();
+    let targets = write("bom_targets.csv", "\u{feff}x,y,z\n0.005,0,0.099\n");
+    let paths = write("bom_paths.csv", "\u{feff}path,waypoint,x,y,z,k1,k2,k3,k4\n0,0,0,0,0.1,0,0,0,0\n0,1,0.004,0,0.1,0,0,0,0\n");
+    for (flag, file) in [("--targets", &targets), ("--paths", &paths)] {
+        let mut args = eval(ckpt.to_str().unwrap());
+        args.extend([flag.to_string(), file.clone()]);
+        let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(&args).output().unwrap();
+        assert!(o.status.success(), "{flag}: {}", String::from_utf8_lossy(&o.stderr));
+    }
 }
 
 /// No command writes over one of its inputs, whatever path names it (`./x`, an absolute path, a
@@ -368,16 +384,21 @@ fn two_trainings_cannot_share_a_run_directory() {
 }
 
 /// Silent wrong results made errors: `--models 0` (ran one episode), a seed range past u64 (wrapped
-/// around), a `--targets` row farther than `env.target.position` allows (evaluated).
+/// around), a `--targets` row or a `--paths` waypoint farther than `env.target.position` allows
+/// (evaluated, NaN rows), more episodes than an eval holds.
 #[test]
 fn eval_refuses_counts_seeds_and_targets_out_of_range() {
     let ckpt = real_checkpoint();
     let ckpt = ckpt.to_str().unwrap();
     let far = write("far_targets.csv", "x,y,z\n0.05,0,0.08\n1e9,0,0\n");
+    // Coordinates of 1e308 (finite) gave NaN errors and exit 0.
+    let far_paths = write("far_paths.csv", "path,waypoint,x,y,z,k1,k2,k3,k4\n0,0,0,0,0.1,0,0,0,0\n0,1,1e308,0,0.1,0,0,0,0\n");
     for (extra, needle) in [
         (vec!["--models", "0"], "--models"),
         (vec!["--models", "2", "--seed", "18446744073709551615"], "--seed"),
         (vec!["--targets", far.as_str()], "target 1"),
+        (vec!["--paths", far_paths.as_str()], "path 0 waypoint 1"),
+        (vec!["--models", "1000000000"], "1..=1000000"),
     ] {
         let mut args = eval(ckpt);
         args.extend(extra.iter().map(|s| s.to_string()));
@@ -386,4 +407,27 @@ fn eval_refuses_counts_seeds_and_targets_out_of_range() {
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {said}");
         assert!(said.contains(needle), "{extra:?}: {said}");
     }
+}
+
+/// A temporary file that a killed run left beside an output (SIGKILL skips every clean-up path)
+/// is removed by the next write of that output; one of a process that still runs is kept.
+#[cfg(target_os = "linux")]
+#[test]
+fn temporaries_of_killed_runs_are_removed_by_the_next_write() {
+    let d = dir().join("stale");
+    std::fs::create_dir_all(&d).unwrap();
+    let mut gone = Command::new("true").spawn().unwrap();
+    let dead = gone.id();
+    gone.wait().unwrap();
+    let stale = d.join(format!(".o.tmp-{dead}.csv"));
+    let live = d.join(format!(".o.tmp-{}.csv", std::process::id()));
+    for f in [&stale, &live] {
+        std::fs::write(f, "half a file").unwrap();
+    }
+    let cfg = write("stale.yaml", &thesis_yaml());
+    let cmds = write("stale_cmds.csv", "u1,u2,u3,u4\n0,0,1,0\n");
+    let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(simulate(&cfg, &cmds, &["--out", d.join("o.csv").to_str().unwrap()])).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!stale.exists(), "the dead run's temporary is still there");
+    assert!(live.exists(), "a running process's temporary was removed");
 }
