@@ -119,6 +119,13 @@ fn a_run_directory_is_kept_unless_overwrite() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("ppo.total_timesteps"), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read_to_string(d.join("learning_curve.csv")).unwrap(), before, "a refused resume changed the run");
     assert!(train(&d, None).arg("--overwrite").stderr(Stdio::null()).status().unwrap().success());
+    // A failed --overwrite leaves none of the old run's files beside its own (it left
+    // final.ckpt, which looked like the new run's result); a file the trainer does not write stays.
+    std::fs::write(d.join("notes.txt"), "mine").unwrap();
+    let o = train(&d, None).args(["--overwrite", "--set", "ppo.learning_rate=1e300"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!d.join("final.ckpt").exists(), "the old run's final.ckpt is beside the failed run's files");
+    assert!(d.join("last_finite.ckpt").exists() && d.join("notes.txt").exists());
 }
 
 /// `--stop-after-updates N` stops like Ctrl-C after exactly N updates, exits 0 saying so, and

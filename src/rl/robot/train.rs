@@ -310,6 +310,30 @@ fn open_csv(path: &Path, header: &str, keep_upto: Option<u64>) -> Result<(BufWri
     Ok((w, kept))
 }
 
+/// Removes what an earlier training wrote into `out_dir` (a new run there, `--overwrite`): its
+/// checkpoints, logs and states, so that a run that fails leaves no file of the old run beside
+/// its own. Files the trainer does not write are left alone.
+fn clear_run_files(out_dir: &Path, ck_dir: &Path) -> Result<(), RlError> {
+    const RUN_FILES: [&str; 9] = [
+        "final.ckpt", "best.ckpt", "last_finite.ckpt", "imitation.ckpt", "imitation.state", "imitation.csv", "evaluations.csv",
+        "learning_curve.csv", "updates.csv",
+    ];
+    let remove = |p: &Path| match std::fs::remove_file(p) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(RlError::io(p, e)),
+        _ => Ok(()),
+    };
+    for name in RUN_FILES {
+        remove(&out_dir.join(name))?;
+    }
+    for entry in std::fs::read_dir(ck_dir).map_err(|e| RlError::io(ck_dir, e))?.flatten() {
+        let name = entry.file_name();
+        if name.to_str().is_some_and(|n| n.starts_with("update_") && n.ends_with(".ckpt")) {
+            remove(&entry.path())?;
+        }
+    }
+    Ok(())
+}
+
 /// The imitation data set's size bound (bytes of samples).
 const MAX_IMITATION_BYTES: u128 = 4_000_000_000;
 
@@ -429,6 +453,9 @@ fn train_loop(
     std::fs::create_dir_all(&ck_dir).map_err(|e| RlError::io(&ck_dir, e))?;
     // One training at a time in a run directory (two would tear its files).
     let _lock = crate::io::DirLock::acquire(out_dir).map_err(RlError::Softrod)?;
+    if resume.is_none() {
+        clear_run_files(out_dir, &ck_dir)?;
+    }
     let cfg_path = out_dir.join("config.yaml");
     let cfg_name = cfg_path.to_string_lossy();
     crate::io::write_via_temp(&cfg_name, &[], |tmp| std::fs::write(tmp, cfg.to_yaml()).map_err(|e| Error::Io { path: cfg_name.to_string(), message: e.to_string() }))
