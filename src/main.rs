@@ -175,8 +175,9 @@ impl RecordArgs {
     /// whatever was there); `inputs` are refused as the recording's path.
     fn observer(&self, source: &'static str, inputs: &[&str]) -> Result<Option<EnvRecording>, String> {
         let Some(path) = &self.record else { return Ok(None) };
-        if self.record_every == 0 {
-            return Err(softrod::ConfigError::new("--record-every", 0, "an integer >= 1 (control steps)").to_string());
+        // Bounded so that the header's interval in simulation steps (x steps_per_control) cannot wrap.
+        if !(1..=1_000_000).contains(&self.record_every) {
+            return Err(softrod::ConfigError::new("--record-every", self.record_every, "an integer in 1..=1000000 (control steps)").to_string());
         }
         let file = softrod::io::Output::create(path, inputs).map_err(|e| format!("--record {e}"))?;
         Ok(Some(EnvRecording { path: path.clone(), rec: softrod::recording::EnvRecorder::new(file, source, self.record_every) }))

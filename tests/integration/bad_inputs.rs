@@ -399,6 +399,8 @@ fn eval_refuses_counts_seeds_and_targets_out_of_range() {
         (vec!["--targets", far.as_str()], "target 1"),
         (vec!["--paths", far_paths.as_str()], "path 0 waypoint 1"),
         (vec!["--models", "1000000000"], "1..=1000000"),
+        // The header's interval in simulation steps wrapped to 18446744073709550616.
+        (vec!["--record", "/tmp/softrod-never-written.rec.jsonl", "--record-every", "18446744073709551615"], "--record-every"),
     ] {
         let mut args = eval(ckpt);
         args.extend(extra.iter().map(|s| s.to_string()));
