@@ -314,6 +314,10 @@ impl Recording {
             if let Some(name) = f.non_finite() {
                 return Err(err(i + 1, format!("frame: {name}: allowed finite numbers")));
             }
+            // A simulation never runs 2^63 steps; readers hold the step in an i64 (numpy's int64).
+            if f.rod.step > i64::MAX as u64 {
+                return Err(err(i + 1, format!("frame: step = {}: allowed 0..={}", f.rod.step, i64::MAX)));
+            }
             if f.target.is_some() != f.tip_error.is_some() {
                 return Err(err(
                     i + 1,
@@ -774,6 +778,9 @@ mod tests {
             let e = Recording::parse(&bad, "r.jsonl").unwrap_err().to_string();
             assert!(e.starts_with("r.jsonl:1: header:") && e.contains("out of range"), "{field}: {e}");
         }
+        let big = edit(&text, 2, |o| drop(o.insert("step".into(), (1u64 << 63).into())));
+        let e = Recording::parse(&big, "r.jsonl").unwrap_err().to_string();
+        assert!(e.starts_with("r.jsonl:3: frame: step = 9223372036854775808: allowed 0..=9223372036854775807"), "{e}");
         // A value of the wrong type is reported with its field's name.
         let e = Recording::parse(&edit(&text, 2, |o| drop(o.insert("radii".into(), "x".into()))), "r.jsonl").unwrap_err().to_string();
         assert!(e.starts_with("r.jsonl:3: frame: radii: invalid type: string"), "{e}");

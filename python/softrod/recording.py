@@ -4,12 +4,13 @@ docs/visualisation.md in the repository)."""
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from typing import Any, Dict, Optional
 
 import numpy as np
+
+from . import _native
 
 FORMAT = "softrod-recording"
 VERSION = 1
@@ -46,43 +47,23 @@ class Recording:
 
 
 def load_recording(path: "str | os.PathLike[str]") -> Recording:
-    """Reads a recording; a malformed file raises ``ValueError`` naming the file and line."""
-    path = os.fspath(path)
-    with open(path, encoding="utf-8") as f:
-        lines = [(i + 1, line) for i, line in enumerate(f) if line.strip()]
-    if not lines:
-        raise ValueError(f"{path}:1: empty file: a recording starts with its header line")
-    line_no, first = lines[0]
-    try:
-        header = json.loads(first)
-    except json.JSONDecodeError as e:
-        raise ValueError(f"{path}:{line_no}: not a softrod recording ({e})") from None
-    if not isinstance(header, dict) or header.get("format") != FORMAT:
-        raise ValueError(f'{path}:{line_no}: not a softrod recording: the first line must be a JSON header with "format": "{FORMAT}"')
-    if header.get("version") != VERSION:
-        raise ValueError(f"{path}:{line_no}: recording version {header.get('version')} (this package reads version {VERSION})")
-    n, k = int(header["n_elements"]), len(header["actuators"])
-    frames = []
-    for line_no, line in lines[1:]:
-        try:
-            fr = json.loads(line)
-        except json.JSONDecodeError as e:
-            raise ValueError(f"{path}:{line_no}: frame: {e}") from None
-        sizes = (len(fr["positions"]), len(fr["directors"]), len(fr["radii"]), len(fr["forces"]))
-        if sizes != (n + 1, n, n, k):
-            raise ValueError(f"{path}:{line_no}: frame sizes {sizes} (the header says {n + 1} nodes, {n} elements, {k} actuators)")
-        frames.append(fr)
-    if not frames:
-        raise ValueError(f"{path}:1: the recording has a header but no frames")
-    has_target = all(fr["target"] is not None for fr in frames)
+    """Reads a recording; a malformed file raises ``ValueError`` naming the file and line.
+
+    The file is read by the Rust reader that ``softrod animate`` and ``softrod view`` use
+    (``softrod::recording::Recording``), so Python accepts exactly the files they accept: every
+    number finite, every frame sized as the header says, a target on every frame or on none,
+    frames forward in time. An unreadable file raises ``OSError`` (``FileNotFoundError``, ...).
+    Memory: about the file's size while it is parsed, then the arrays (~0.4x the file).
+    """
+    d = _native.read_recording(os.fsdecode(path))
     return Recording(
-        header=header,
-        step=np.array([fr["step"] for fr in frames], dtype=np.int64),
-        time=np.array([fr["time"] for fr in frames], dtype=np.float64),
-        positions=np.array([fr["positions"] for fr in frames], dtype=np.float64),
-        directors=np.array([fr["directors"] for fr in frames], dtype=np.float64).reshape(len(frames), n, 3, 3),
-        radii=np.array([fr["radii"] for fr in frames], dtype=np.float64),
-        forces=np.array([fr["forces"] for fr in frames], dtype=np.float64).reshape(len(frames), k),
-        target=np.array([fr["target"] for fr in frames], dtype=np.float64) if has_target else None,
-        tip_error=np.array([fr["tip_error"] for fr in frames], dtype=np.float64) if has_target else None,
+        header=d["header"],
+        step=d["step"],
+        time=d["time"],
+        positions=d["positions"],
+        directors=d["directors"],
+        radii=d["radii"],
+        forces=d["forces"],
+        target=d["target"],
+        tip_error=d["tip_error"],
     )

@@ -10,10 +10,11 @@
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use softrod::env::{AutoReset, Info, StepResult};
+use softrod::recording::Recording;
 use softrod::rl::TrainConfig;
 use softrod::Config;
 
@@ -86,6 +87,115 @@ fn reference_vec_rollout<'py>(
         Ok((obs, rew))
     })?;
     Ok((obs.into_pyarray(py).reshape([t + 1, n, d])?, rew.into_pyarray(py).reshape([t, n])?))
+}
+
+/// A recording file read by `softrod::recording::Recording` (the reader of `softrod animate` and
+/// `softrod view`, so Python accepts exactly what they accept): a dict of the header (a dict)
+/// and numpy arrays over the F frames: step (F,) int64, time (F,), positions (F, n+1, 3),
+/// directors (F, n, 3, 3), radii (F, n), forces (F, K), target (F, 3) and tip_error (F,) or
+/// None. A malformed file raises ValueError with the Rust message (file:line: what is wrong);
+/// an unreadable one OSError (FileNotFoundError, ...). The file is read with the GIL released
+/// and costs about its size in memory while it is parsed, then the arrays (~0.4x its size:
+/// each number is ~20 characters of text and 8 bytes in an array).
+#[pyfunction]
+fn read_recording<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let name = path.to_string_lossy().into_owned();
+    let (header, arrays) = py.detach(|| -> PyResult<_> {
+        let bytes = std::fs::read(&path).map_err(|e| os_error(&e, &name))?;
+        let rec = Recording::from_bytes(bytes, &name).map_err(value_error)?;
+        Ok((rec.header.clone(), RecordingArrays::of(rec)))
+    })?;
+    let f = arrays.time.len();
+    let (n, k) = (header.n_elements, header.actuators.len());
+    let h = PyDict::new(py);
+    h.set_item("format", &header.format)?;
+    h.set_item("version", header.version)?;
+    h.set_item("source", &header.source)?;
+    h.set_item("n_elements", header.n_elements)?;
+    h.set_item("length", header.length)?;
+    h.set_item("dt", header.dt)?;
+    h.set_item("every_steps", header.every_steps)?;
+    h.set_item("actuators", header.actuators.iter().map(|a| a.to_vec()).collect::<Vec<_>>())?;
+    h.set_item("lever_arm", header.lever_arm)?;
+    h.set_item("max_force", header.max_force)?;
+    h.set_item("fields", header.fields.iter().map(|(a, b)| vec![a.clone(), b.clone()]).collect::<Vec<_>>())?;
+    let d = PyDict::new(py);
+    d.set_item("header", h)?;
+    d.set_item("step", arrays.step.into_pyarray(py))?;
+    d.set_item("time", arrays.time.into_pyarray(py))?;
+    d.set_item("positions", arrays.positions.into_pyarray(py).reshape([f, n + 1, 3])?)?;
+    d.set_item("directors", arrays.directors.into_pyarray(py).reshape([f, n, 3, 3])?)?;
+    d.set_item("radii", arrays.radii.into_pyarray(py).reshape([f, n])?)?;
+    d.set_item("forces", arrays.forces.into_pyarray(py).reshape([f, k])?)?;
+    match arrays.target {
+        Some((target, tip_error)) => {
+            d.set_item("target", target.into_pyarray(py).reshape([f, 3])?)?;
+            d.set_item("tip_error", tip_error.into_pyarray(py))?;
+        }
+        None => {
+            d.set_item("target", py.None())?;
+            d.set_item("tip_error", py.None())?;
+        }
+    }
+    Ok(d)
+}
+
+/// A recording's frames as flat arrays, frame after frame.
+struct RecordingArrays {
+    step: Vec<i64>,
+    time: Vec<f64>,
+    positions: Vec<f64>,
+    directors: Vec<f64>,
+    radii: Vec<f64>,
+    forces: Vec<f64>,
+    target: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl RecordingArrays {
+    /// Moves the frames out one by one (each frame's buffers freed as it is copied).
+    fn of(rec: Recording) -> Self {
+        let f = rec.frames.len();
+        let (n, k) = (rec.header.n_elements, rec.header.actuators.len());
+        // The reader checked that every frame has a target or none does.
+        let targeted = rec.frames.first().is_some_and(|fr| fr.target.is_some());
+        let mut a = Self {
+            step: Vec::with_capacity(f),
+            time: Vec::with_capacity(f),
+            positions: Vec::with_capacity(f * (n + 1) * 3),
+            directors: Vec::with_capacity(f * n * 9),
+            radii: Vec::with_capacity(f * n),
+            forces: Vec::with_capacity(f * k),
+            target: targeted.then(|| (Vec::with_capacity(3 * f), Vec::with_capacity(f))),
+        };
+        for fr in rec.frames {
+            let r = fr.rod;
+            // The reader bounds the step to i64 (numpy's int64).
+            a.step.push(i64::try_from(r.step).unwrap_or(i64::MAX));
+            a.time.push(r.time);
+            a.positions.extend(r.positions.iter().flatten());
+            a.directors.extend(r.directors.iter().flatten());
+            a.radii.extend_from_slice(&r.radii);
+            a.forces.extend_from_slice(&r.forces);
+            if let (Some((target, tip_error)), Some(t), Some(e)) = (&mut a.target, fr.target, fr.tip_error) {
+                target.extend_from_slice(&t);
+                tip_error.push(e);
+            }
+        }
+        a
+    }
+}
+
+/// An I/O error as Python's OSError of its errno (FileNotFoundError, PermissionError, ...),
+/// naming the file.
+fn os_error(e: &std::io::Error, name: &str) -> PyErr {
+    match e.raw_os_error() {
+        Some(code) => {
+            let text = e.to_string();
+            let text = text.strip_suffix(&format!(" (os error {code})")).unwrap_or(&text).to_string();
+            PyOSError::new_err((code, text, name.to_string()))
+        }
+        None => PyOSError::new_err(format!("{name}: {e}")),
+    }
 }
 
 /// "fma" (the default build) or "pyelastica" (feature `pyelastica-bits`).
@@ -520,6 +630,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arithmetic, m)?)?;
     m.add_function(wrap_pyfunction!(thesis_runs, m)?)?;
     m.add_function(wrap_pyfunction!(reference_vec_rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(read_recording, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
