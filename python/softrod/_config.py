@@ -9,7 +9,7 @@ passed on as JSON text). Keyword overrides name a dotted key with ``__`` for eac
 
 from __future__ import annotations
 
-import json
+import math
 import os
 from typing import Any, Mapping, Optional, Sequence, Tuple
 
@@ -21,13 +21,69 @@ THESIS_RUNS = {
 }
 
 
-def _json_value(value: Any) -> str:
-    def default(o: Any) -> Any:
-        if hasattr(o, "tolist"):
-            return o.tolist()
-        raise TypeError(f"{type(o).__name__} is not a config value")
+# Deepest nesting of lists and dicts a config value may have (a cyclic list would recurse forever).
+_MAX_DEPTH = 32
 
-    return json.dumps(value, default=default, allow_nan=True).replace("NaN", ".nan").replace("Infinity", ".inf")
+# Characters written as escapes in a quoted YAML scalar: C0 and C1 controls, DEL, the line and
+# paragraph separators and the byte-order mark (YAML's non-printable characters and line breaks).
+_ESCAPED = {c for c in range(0x20)} | {c for c in range(0x7F, 0xA0)} | {0x2028, 0x2029, 0xFEFF}
+
+
+def _quote(s: str) -> str:
+    """A double-quoted YAML (and JSON) scalar holding ``s`` exactly."""
+    out = ['"']
+    for ch in s:
+        c = ord(ch)
+        if ch == '"':
+            out.append('\\"')
+        elif ch == "\\":
+            out.append("\\\\")
+        elif c in _ESCAPED:
+            out.append(f"\\u{c:04x}")
+        elif 0xD800 <= c <= 0xDFFF:
+            raise ValueError(f"config: string {s!r} holds a lone surrogate (U+{c:04X}): not text")
+        else:
+            out.append(ch)
+    out.append('"')
+    return "".join(out)
+
+
+def _json_value(value: Any, _depth: int = 0) -> str:
+    """``value`` as YAML flow text (JSON, except non-finite floats: ``.nan``, ``.inf``, ``-.inf``).
+
+    Written value by value, so a string is never altered (a text replacement of ``NaN`` after
+    ``json.dumps`` also rewrote ``"NaN"`` inside strings). Accepted: None, bools, ints, floats,
+    strings, lists and tuples, dicts with string keys, numpy scalars and arrays (as their
+    ``tolist()``).
+    """
+    if _depth > _MAX_DEPTH:
+        raise ValueError(f"config: a value nested more than {_MAX_DEPTH} levels deep (a list or dict that holds itself?)")
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(int(value))
+    if isinstance(value, float):
+        if math.isnan(value):
+            return ".nan"
+        if math.isinf(value):
+            return ".inf" if value > 0 else "-.inf"
+        return repr(float(value))
+    if isinstance(value, str):
+        return _quote(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_json_value(v, _depth + 1) for v in value) + "]"
+    if isinstance(value, Mapping):
+        items = []
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise TypeError(f"config: key {k!r} is a {type(k).__name__}: keys are strings")
+            items.append(f"{_quote(k)}: {_json_value(v, _depth + 1)}")
+        return "{" + ", ".join(items) + "}"
+    if callable(getattr(value, "tolist", None)):
+        return _json_value(value.tolist(), _depth + 1)
+    raise TypeError(f"{type(value).__name__} is not a config value")
 
 
 def resolve(
@@ -72,6 +128,13 @@ def check_seed(seed: Optional[int], name: str = "seed") -> Optional[int]:
     return seed
 
 
+def _compact(v: Any) -> str:
+    """A number as short text (1e+300, not its 301 digits)."""
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
 def check_actions(action: Any, nvec: Sequence[int], batch: Optional[int] = None):
     """The action as a uint8 array, or ValueError naming what is wrong."""
     import numpy as np
@@ -80,12 +143,22 @@ def check_actions(action: Any, nvec: Sequence[int], batch: Optional[int] = None)
     shape = (len(nvec),) if batch is None else (batch, len(nvec))
     if a.shape != shape:
         raise ValueError(f"action: shape {a.shape}, expected {shape}")
-    if a.dtype.kind not in "iub":
-        if a.dtype.kind == "f" and np.all(np.isfinite(a)) and np.all(a == np.round(a)):
-            a = a.astype(np.int64)
-        else:
-            raise ValueError(f"action: dtype {a.dtype}, expected integers in 0..{max(nvec) - 1}")
-    high = np.asarray(nvec)
-    if np.any(a < 0) or np.any(a >= high):
-        raise ValueError(f"action: {a.tolist()} outside MultiDiscrete({list(nvec)}) (0 keep, 1 increase, 2 decrease)")
+    allowed = f"integers in 0..{max(nvec) - 1}"
+    if a.dtype.kind == "b":
+        raise ValueError(f"action: dtype bool, expected {allowed} (True and False are not actions)")
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"action: dtype {a.dtype}, expected {allowed}")
+    if a.dtype.kind == "f" and not (np.all(np.isfinite(a)) and np.all(a == np.round(a))):
+        bad = tuple(int(i) for i in np.argwhere(~(np.isfinite(a) & (a == np.round(a))))[0])
+        raise ValueError(f"action[{', '.join(map(str, bad))}] = {_compact(float(a[bad]))}: expected {allowed}")
+    # The range on the values as they are (a float 1e300 converted to int64 first would read
+    # as -9223372036854775808).
+    high = np.broadcast_to(np.asarray(nvec), shape)
+    outside = (a < 0) | (a >= high)
+    if np.any(outside):
+        bad = tuple(int(i) for i in np.argwhere(outside)[0])
+        v = a[bad].item()
+        raise ValueError(
+            f"action[{', '.join(map(str, bad))}] = {_compact(v)}: outside MultiDiscrete({list(nvec)}), allowed 0..{int(high[bad]) - 1} (0 keep, 1 increase, 2 decrease)"
+        )
     return np.ascontiguousarray(a, dtype=np.uint8)

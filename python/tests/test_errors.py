@@ -117,3 +117,52 @@ def test_hostile_inputs_raise_python_errors_and_never_crash():
     """In a subprocess, so that an abort would be seen as a return code, not lose the test run."""
     r = subprocess.run([sys.executable, "-c", HOSTILE], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_config_strings_are_never_rewritten():
+    """_json_value wrote json.dumps(...) with NaN / Infinity replaced in the text, so a string
+    holding "NaN" or "Infinity" was altered too; values are now written one by one."""
+    import json
+
+    from softrod._config import _json_value
+
+    assert _json_value({"s": "NaN and Infinity", "t": ["-Infinity", "NaN"]}) == '{"s": "NaN and Infinity", "t": ["-Infinity", "NaN"]}'
+    assert _json_value([float("nan"), float("inf"), -float("inf"), 1e300, -0.0, 0.1]) == "[.nan, .inf, -.inf, 1e+300, -0.0, 0.1]"
+    assert _json_value((True, False, None, 3, 2**70)) == "[true, false, null, 3, 1180591620717411303424]"
+    assert _json_value(np.array([[1.5, np.nan]])) == "[[1.5, .nan]]"
+    assert _json_value([np.float32(0.5), np.int64(-3), np.bool_(True), np.uint8(7)]) == "[0.5, -3, true, 7]"
+    # Strings quoted as JSON (and YAML) read them: quotes, backslashes, controls, any Unicode.
+    for s in ['a"b', "back\\slash", "tab\tnew\nline", "\x00\x1f\x7f\x85", "é ü 漢字 😀", "\u2028\u2029\ufeff", "NaN", ".nan", "- x: [y]"]:
+        assert json.loads(_json_value(s)) == s
+    # The Rust side reads a string back unaltered: its error names the value as given.
+    with pytest.raises(ValueError) as e:
+        softrod.ThesisEnv(env__target__mode="NaN Infinity")
+    assert "NaN Infinity" in str(e.value) and ".nan" not in str(e.value) and ".inf" not in str(e.value), str(e.value)
+    cyclic = []
+    cyclic.append(cyclic)
+    with pytest.raises(ValueError, match="nested"):
+        softrod.ThesisEnv(env__target__position=cyclic)
+    with pytest.raises(TypeError, match="config value"):
+        softrod.ThesisEnv(env__target__position={1, 2, 3})
+
+
+def test_bool_and_huge_float_actions_are_refused_by_value():
+    env = softrod.ThesisEnv()
+    env.reset(seed=0)
+    v = softrod.ThesisVectorEnv(2)
+    v.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action: dtype bool"):
+        env.step([True, False, False, True])
+    with pytest.raises(ValueError, match=r"action: dtype bool"):
+        v.step(np.ones((2, 4), dtype=bool))
+    # 1e300 was reported as -9223372036854775808 (converted to int64 before the range check).
+    with pytest.raises(ValueError) as e:
+        env.step([0, 1e300, 0, 0])
+    assert "action[1] = 1e+300" in str(e.value) and "allowed 0..2" in str(e.value) and "-9223372036854775808" not in str(e.value), str(e.value)
+    with pytest.raises(ValueError) as e:
+        v.step(np.array([[0, 0, 0, 0], [0, 0, -1e300, 0]]))
+    assert "action[1, 2] = -1e+300" in str(e.value), str(e.value)
+    with pytest.raises(ValueError, match=r"action\[0, 3\] = 3: outside"):
+        v.step(np.array([[0, 0, 0, 3], [0, 0, 0, 0]]))
+    # Whole floats still pass, as before.
+    env.step(np.array([0.0, 1.0, 2.0, 0.0]))
