@@ -25,6 +25,9 @@ from gymnasium.vector.utils import batch_space
 from . import _native
 from ._config import check_actions, check_seed, resolve
 
+# The Rust side's bound (softrod::rl::train::MAX_ENVS, the train config's n_envs: 1..=1024).
+MAX_ENVS = 1024
+
 _INFO_KEYS = ("tip_error", "tip", "target", "tip_acceleration", "forces", "time", "episode_step", "bonus", "blow_up", "contact_force", "penetration", "vulnerable_contact")
 
 
@@ -42,9 +45,12 @@ class ThesisVectorEnv(gym.vector.VectorEnv):
         autoreset_mode: AutoresetMode = AutoresetMode.SAME_STEP,
         **overrides: Any,
     ):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
             raise TypeError(f"num_envs: expected an int, got {type(num_envs).__name__}")
-        if isinstance(num_threads, bool) or not isinstance(num_threads, int) or num_threads < 0:
+        num_envs = int(num_envs)
+        if not 1 <= num_envs <= MAX_ENVS:
+            raise ValueError(f"num_envs = {num_envs}: allowed an integer in 1..={MAX_ENVS}")
+        if isinstance(num_threads, bool) or not isinstance(num_threads, int) or not 0 <= num_threads <= 1024:
             raise ValueError(f"num_threads = {num_threads!r}: allowed an integer in 0..=1024 (0: one per core)")
         mode = AutoresetMode(autoreset_mode)
         if mode == AutoresetMode.DISABLED:
@@ -85,8 +91,11 @@ class ThesisVectorEnv(gym.vector.VectorEnv):
         return info
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
-        """Resets every env; env i with ``seed + i`` (or continuing its generator)."""
+        """Resets every env; env i with ``seed + i`` (or continuing its generator), so ``seed``
+        is at most ``2**64 - num_envs`` (a larger one would wrap around to seed 0)."""
         seed = check_seed(seed)
+        if seed is not None and seed + self.num_envs - 1 >= 2**64:
+            raise ValueError(f"seed = {seed}: allowed an integer in 0..={2**64 - self.num_envs} (env i is seeded with seed + i, {self.num_envs} envs)")
         if options:
             raise ValueError(f"options: {sorted(options)} not supported")
         super().reset(seed=seed)

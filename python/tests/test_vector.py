@@ -90,3 +90,23 @@ def test_bad_vector_actions_raise_value_error_and_move_nothing():
             v.step(bad)
     obs, rew, *_ = v.step(np.zeros((2, 4), dtype=np.int64))
     assert np.array_equal(obs[:, :3], obs0[:, :3]), "the refused steps moved nothing (the base node)"
+
+
+def test_reset_seed_leaves_room_for_every_env():
+    """Env i gets seed + i: seed + num_envs - 1 must be below 2**64 (it wrapped to 0, 1, ...)."""
+    v = softrod.ThesisVectorEnv(4)
+    v.reset(seed=2**64 - 4)
+    for seed in (2**64 - 3, 2**64 - 1):
+        with pytest.raises(ValueError) as e:
+            v.reset(seed=seed)
+        assert f"seed = {seed}" in str(e.value) and f"0..={2**64 - 4}" in str(e.value), str(e.value)
+    with pytest.raises(ValueError, match="seed"):
+        v.reset(seed=-1)
+
+
+@pytest.mark.parametrize("n", [-1, 0, 1025, 2**64, -(2**70)])
+def test_num_envs_outside_1_to_1024_is_a_value_error(n):
+    """ThesisVectorEnv(-1) raised OverflowError (a negative int into usize) without the field."""
+    with pytest.raises(ValueError) as e:
+        softrod.ThesisVectorEnv(n)
+    assert f"num_envs = {n}" in str(e.value) and "1..=1024" in str(e.value), str(e.value)
