@@ -14,9 +14,10 @@ class Simulation:
     """The rod and its actuation (``softrod::Simulation``), stepped with PyElastica's position
     Verlet. ``Simulation(config=None, **overrides)``: config as for :class:`softrod.ThesisEnv`.
 
-    ``step()`` one time step; ``run(n)`` n steps (the GIL released); ``control_step(u)`` holds
-    the commands u (each -1, 0, +1) for one control step. A blow-up raises
-    :class:`softrod.BlowUpError` with the step, the time and the reason.
+    ``step()`` one time step; ``run(n)`` n steps (the GIL released; Ctrl-C interrupts a long
+    run with ``KeyboardInterrupt`` and leaves the simulation as it was before the call);
+    ``control_step(u)`` holds the commands u (each -1, 0, +1) for one control step. A blow-up
+    raises :class:`softrod.BlowUpError` with the step, the time and the reason.
     """
 
     def __init__(self, config: Any = None, **overrides: Any):
@@ -27,6 +28,9 @@ class Simulation:
         self._sim.step()
 
     def run(self, n: int) -> None:
+        """n steps, the same bits as the Rust ``Simulation::run(n)``. Ctrl-C (any exception a
+        Python signal handler raises) is looked for every few thousand steps: it is raised within
+        tens of milliseconds and the simulation is left as it was before the call."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 0 <= int(n) < 2**64:
             raise ValueError(f"n = {n!r}: allowed an integer in 0..2**64 (steps)")
         self._sim.run(int(n))

@@ -43,3 +43,73 @@ def test_arrays_and_step():
     sim.run(2000)
     assert sim.tip[0] > 0.0 and sim.steps == 2001, "and its moment bends it toward +x"
     assert softrod.arithmetic() in ("fma", "pyelastica")
+
+
+def test_run_is_one_rust_run_bit_for_bit():
+    """run(n) looks for Ctrl-C inside the one Rust Simulation::run(n) (n steps as several
+    shorter runs would not be the same bits: each starts and ends with a half drift)."""
+    every = softrod.Simulation()._sim._signal_interval
+    n = 2 * every + 1234
+    for overrides in ({}, {"forcing__gravity": [0.0, -9.81, 0.0]}):
+        a, b, c = (softrod.Simulation(**overrides) for _ in range(3))
+        for s in (a, b, c):
+            s.set_forces([0.02, 0.0, 0.01, 0.0])
+        for _ in range(2):  # twice: the config's loads are back after the first run
+            a.run(n)
+            b._sim._run_unchecked(n)
+            c.run(every), c.run(every), c.run(1234)
+        for x in ("positions", "velocities", "directors", "time", "steps", "forces"):
+            assert np.array_equal(getattr(a, x), getattr(b, x)), (overrides, x)
+        assert not np.array_equal(a.positions, c.positions), "chunked runs differ: the test would see chunking"
+    g, plain = softrod.Simulation(forcing__gravity=[0.0, -9.81, 0.0]), softrod.Simulation()
+    g.run(n), plain.run(n)
+    assert g.tip[1] < plain.tip[1] - 1e-6, "gravity acts (once) after the runs"
+
+
+INTERRUPT = r"""
+import sys, time
+import numpy as np
+import softrod
+sim = softrod.Simulation()
+sim.set_forces([0.01, 0.0, 0.0, 0.0])
+sim.run(3)
+before, steps = sim.positions.copy(), sim.steps
+print("ready", flush=True)
+t0 = time.monotonic()
+try:
+    sim.run(10**12)
+except KeyboardInterrupt:
+    took = time.monotonic() - t0
+    assert sim.steps == steps and np.array_equal(sim.positions, before), "left as before the call"
+    sim.run(20_000)
+    assert sim.steps == steps + 20_000
+    print(f"interrupted after {took:.2f} s", flush=True)
+    sys.exit(0)
+print("finished 10**12 steps?")
+sys.exit(1)
+"""
+
+
+def test_ctrl_c_interrupts_a_long_run():
+    """Simulation().run(10**12) ignored SIGINT (one Rust call with the GIL released); now Ctrl-C
+    raises KeyboardInterrupt within a fraction of a second."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    p = subprocess.Popen([sys.executable, "-c", INTERRUPT], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        assert p.stdout.readline().strip() == "ready", p.stderr.read()
+        time.sleep(0.5)
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=30)
+        latency = time.monotonic() - sent
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
+        pytest.fail("SIGINT did not interrupt run(10**12)")
+    assert p.returncode == 0 and "interrupted" in out, out + err
+    assert latency < 5.0, latency
