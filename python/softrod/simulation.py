@@ -43,8 +43,16 @@ class Simulation:
         self._sim.control_step([int(x) for x in u])
 
     def set_forces(self, forces: Sequence[float]) -> None:
-        """Sets the actuator forces directly (N, each in [0, max_force])."""
-        self._sim.set_forces([float(f) for f in forces])
+        """Sets the actuator forces directly: exactly one per actuator (N, each in [0, max_force])."""
+        count = len(self._sim.forces())
+        try:
+            f = np.asarray(forces, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"forces: {forces!r}: expected {count} numbers (one per actuator, N)") from None
+        if f.shape != (count,):
+            got = f"{f.shape[0]} values" if f.ndim == 1 else f"shape {f.shape}"
+            raise ValueError(f"forces: {got}: expected exactly {count} (one per actuator, N)")
+        self._sim.set_forces(f.tolist())
 
     @property
     def forces(self) -> np.ndarray:

@@ -663,7 +663,12 @@ impl Simulation {
         }
     }
 
+    /// Exactly one force per actuator (a short list would leave the rest at zero).
     fn set_forces(&mut self, forces: Vec<f64>) -> PyResult<()> {
+        let count = self.sim.actuation.forces().len();
+        if forces.len() != count {
+            return Err(PyValueError::new_err(format!("forces: {} values: expected exactly {count} (one per actuator)", forces.len())));
+        }
         self.sim.actuation.set_forces(&forces).map_err(value_error)
     }
 

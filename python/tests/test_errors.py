@@ -166,3 +166,19 @@ def test_bool_and_huge_float_actions_are_refused_by_value():
         v.step(np.array([[0, 0, 0, 3], [0, 0, 0, 0]]))
     # Whole floats still pass, as before.
     env.step(np.array([0.0, 1.0, 2.0, 0.0]))
+
+
+def test_set_forces_wants_one_value_per_actuator():
+    """[0.1, 0.2] on the 4-actuator model zero-filled the other two."""
+    sim = softrod.Simulation()
+    for bad in ([0.01, 0.02], [0.01] * 5, [], [[0.01] * 4]):
+        with pytest.raises(ValueError) as e:
+            sim.set_forces(bad)
+        assert "forces" in str(e.value) and "expected exactly 4" in str(e.value), str(e.value)
+    with pytest.raises(ValueError, match="forces"):
+        sim.set_forces(["a", "b", "c", "d"])
+    with pytest.raises(ValueError, match="forces"):
+        softrod._native.Simulation("", "x", []).set_forces([0.01])
+    assert sim.forces.tolist() == [0.0] * 4, "the refused calls set nothing"
+    sim.set_forces([0.01, 0.02, 0.0, 0.03])
+    assert sim.forces.tolist() == [0.01, 0.02, 0.0, 0.03]
