@@ -329,8 +329,55 @@ impl Env {
 #[pyclass(module = "softrod._native")]
 struct VecEnv {
     venv: softrod::VecEnv,
-    pool: rayon::ThreadPool,
+    pool: Pool,
     actions: Vec<u8>,
+}
+
+/// A rayon thread pool that survives `os.fork()`. A forked child has only the thread that
+/// forked: the pool's workers are gone, so a job sent to them would wait forever (the child of
+/// a parent that had stepped deadlocked). The pool remembers the process that built it; in
+/// another process (a child) it builds a new one with as many threads, and leaks the inherited
+/// one: dropping it would signal workers that do not exist (and could wait on a lock one of
+/// them held at the fork). A few hundred bytes per fork, once.
+struct Pool {
+    pool: std::mem::ManuallyDrop<rayon::ThreadPool>,
+    pid: u32,
+}
+
+impl Pool {
+    fn new(num_threads: usize) -> PyResult<Self> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(num_threads)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("thread pool: {e}")))?;
+        Ok(Self { pool: std::mem::ManuallyDrop::new(pool), pid: std::process::id() })
+    }
+
+    /// The pool of this process.
+    fn get(&mut self) -> PyResult<&rayon::ThreadPool> {
+        if self.pid != std::process::id() {
+            let fresh = Self::new(self.pool.current_num_threads())?;
+            // The old pool's threads are in the parent, not here: leak it (see above).
+            let old = std::mem::replace(self, fresh);
+            std::mem::forget(old);
+        }
+        Ok(&self.pool)
+    }
+
+    fn current_num_threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        if self.pid == std::process::id() {
+            // SAFETY: the pool is not used after this (the struct is being dropped), and dropped
+            // only here.
+            unsafe { std::mem::ManuallyDrop::drop(&mut self.pool) }
+        }
+        // In a forked child, leaked: its workers are in the parent.
+    }
 }
 
 /// What one vector step hands back, as arrays over the envs.
@@ -462,10 +509,7 @@ impl VecEnv {
         }
         let cfg = config(yaml, source, overrides)?;
         let venv = softrod::VecEnv::new(&cfg, num_envs).map_err(value_error)?.with_autoreset(mode);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(num_threads)
-            .build()
-            .map_err(|e| PyRuntimeError::new_err(format!("thread pool: {e}")))?;
+        let pool = Pool::new(num_threads)?;
         let actions = Vec::with_capacity(num_envs * venv.action_len());
         Ok(Self { venv, pool, actions })
     }
@@ -511,7 +555,7 @@ impl VecEnv {
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyDict>> {
         let (n, obs_dim, k) = self.dims();
-        let (venv, pool) = (&mut self.venv, &self.pool);
+        let (venv, pool) = (&mut self.venv, self.pool.get()?);
         py.detach(|| pool.install(|| venv.reset(seed)));
         Batch::gather(self.venv.results(), obs_dim, k).into_py(py, n, obs_dim, k)
     }
@@ -524,7 +568,7 @@ impl VecEnv {
         }
         self.actions.clear();
         self.actions.extend(actions.as_array().iter().copied());
-        let (venv, pool, a) = (&mut self.venv, &self.pool, &self.actions);
+        let (venv, pool, a) = (&mut self.venv, self.pool.get()?, &self.actions);
         py.detach(|| pool.install(|| venv.step(a).map(|_| ()))).map_err(value_error)?;
         Batch::gather(self.venv.results(), obs_dim, k).into_py(py, n, obs_dim, k)
     }

@@ -110,3 +110,60 @@ def test_num_envs_outside_1_to_1024_is_a_value_error(n):
     with pytest.raises(ValueError) as e:
         softrod.ThesisVectorEnv(n)
     assert f"num_envs = {n}" in str(e.value) and "1..=1024" in str(e.value), str(e.value)
+
+
+FORK = r"""
+import os, sys, warnings
+import numpy as np
+import softrod
+warnings.simplefilter("ignore", DeprecationWarning)  # Python 3.12+: fork() of a threaded process
+v = softrod.ThesisVectorEnv(3, num_threads=2)
+v.reset(seed=0)
+a = np.array([[1, 0, 0, 0], [0, 1, 0, 2], [0, 0, 1, 1]])
+v.step(a)
+r, w = os.pipe()
+pid = os.fork()
+if pid == 0:
+    try:
+        obs = v.step(a)[0]
+        v.reset(seed=5)
+        obs2 = v.step(a)[0]
+        os.write(w, np.concatenate([obs.ravel(), obs2.ravel(), [v.num_threads]]).tobytes())
+        os._exit(0)
+    except BaseException as e:
+        os.write(w, repr(e).encode())
+        os._exit(3)
+os.close(w)
+data = b""
+while True:
+    chunk = os.read(r, 1 << 16)
+    if not chunk:
+        break
+    data += chunk
+_, status = os.waitpid(pid, 0)
+assert os.waitstatus_to_exitcode(status) == 0, data
+obs = v.step(a)[0]
+v.reset(seed=5)
+obs2 = v.step(a)[0]
+assert data == np.concatenate([obs.ravel(), obs2.ravel(), [2]]).tobytes(), "the child steps as the parent does"
+print("ok")
+"""
+
+
+def test_a_forked_child_steps_the_vector_env():
+    """A ThesisVectorEnv stepped in the parent deadlocked when stepped in an os.fork() child
+    (its rayon pool's threads are not in the child): the child builds a pool of its own. In a
+    subprocess with a timeout, so that a deadlock fails the test instead of hanging it."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    p = subprocess.Popen([sys.executable, "-c", FORK], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = p.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)  # the child and its forked grandchild
+        p.communicate()
+        pytest.fail("the forked child deadlocked stepping the vector env")
+    assert p.returncode == 0 and out.strip() == "ok", out + err
