@@ -182,3 +182,25 @@ def test_set_forces_wants_one_value_per_actuator():
     assert sim.forces.tolist() == [0.0] * 4, "the refused calls set nothing"
     sim.set_forces([0.01, 0.02, 0.0, 0.03])
     assert sim.forces.tolist() == [0.01, 0.02, 0.0, 0.03]
+
+
+MEMORY_BOUND = r"""
+import resource, sys
+# An address-space limit, so that a missing bound fails (MemoryError or an abort) instead of
+# taking the machine's memory (1024 rods of 10 000 elements: ~25 GB).
+resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+import softrod
+try:
+    softrod.ThesisVectorEnv(1024, rod__n_elements=10000)
+except (ValueError, MemoryError) as e:
+    print(type(e).__name__, e)
+    sys.exit(0)
+print("built")
+sys.exit(1)
+"""
+
+
+def test_a_vector_env_too_big_for_memory_is_refused():
+    r = subprocess.run([sys.executable, "-c", MEMORY_BOUND], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, f"return code {r.returncode}: {r.stdout}{r.stderr[-2000:]}"
+    assert "num_envs" in r.stdout, r.stdout
