@@ -30,7 +30,8 @@ class Simulation:
     def run(self, n: int) -> None:
         """n steps, the same bits as the Rust ``Simulation::run(n)``. Ctrl-C (any exception a
         Python signal handler raises) is looked for every few thousand steps: it is raised within
-        tens of milliseconds and the simulation is left as it was before the call."""
+        tens of milliseconds, the run ending at that step (``steps`` says where; the state is
+        exactly that of a run of the steps done)."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 0 <= int(n) < 2**64:
             raise ValueError(f"n = {n!r}: allowed an integer in 0..2**64 (steps)")
         self._sim.run(int(n))

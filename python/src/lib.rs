@@ -14,12 +14,9 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use softrod::env::{AutoReset, Info, StepResult};
-use softrod::forcing::{Footprint, Forcing};
 use softrod::recording::Recording;
 use softrod::rl::TrainConfig;
 use softrod::Config;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex, PoisonError};
 
 create_exception!(_native, BlowUpError, PyRuntimeError, "The simulation left its valid range (a node non-finite or farther than 10 rod lengths from the base).");
 
@@ -578,65 +575,12 @@ impl VecEnv {
 #[pyclass(module = "softrod._native")]
 struct Simulation {
     sim: softrod::Simulation,
-    /// The config's loads (gravity), put back after a run that added [`SignalCheck`].
-    forcing: Vec<Arc<dyn Forcing>>,
 }
 
 /// Steps of `run` between two looks for a signal (Ctrl-C): about 2^20 element-steps (tens of
 /// milliseconds), at most 10 000 steps.
 fn signal_interval(n_elements: usize) -> u64 {
     ((1u64 << 20) / (n_elements as u64 + 1)).clamp(1, 10_000)
-}
-
-/// A load that adds nothing and writes nothing, added for the length of a long `run`: every
-/// `every` steps it takes the GIL for a moment and runs Python's signal handlers
-/// (`check_signals`). On an exception (KeyboardInterrupt from Ctrl-C) it keeps it and makes the
-/// tip non-finite, which ends the run at that step as a blow-up; `run` then puts back the state
-/// from before the call and raises the exception. Checking from inside the one
-/// `softrod::Simulation::run(n)` call keeps its arithmetic: n steps run as a few shorter runs
-/// would not be the same bits (each run starts and ends with a half drift).
-#[derive(Debug)]
-struct SignalCheck {
-    every: u64,
-    calls: AtomicU64,
-    raised: Mutex<Option<PyErr>>,
-}
-
-impl Forcing for SignalCheck {
-    fn apply(&self, rod: &mut softrod::rod::Rod, _time: f64) {
-        let calls = self.calls.fetch_add(1, Ordering::Relaxed) + 1;
-        if !calls.is_multiple_of(self.every) {
-            return;
-        }
-        let mut raised = self.raised.lock().unwrap_or_else(PoisonError::into_inner);
-        if raised.is_none() {
-            if let Err(e) = Python::attach(|py| py.check_signals()) {
-                *raised = Some(e);
-            }
-        }
-        if raised.is_some() {
-            rod.position.set(rod.n, [f64::NAN; 3]);
-        }
-    }
-
-    /// Nothing written: the run's zeroing of the loads is unchanged.
-    fn footprint(&self) -> Footprint {
-        Footprint::Tip
-    }
-}
-
-/// A load added to a simulation by reference (the config's loads put back after a run).
-#[derive(Debug)]
-struct Shared(Arc<dyn Forcing>);
-
-impl Forcing for Shared {
-    fn apply(&self, rod: &mut softrod::rod::Rod, time: f64) {
-        self.0.apply(rod, time);
-    }
-
-    fn footprint(&self) -> Footprint {
-        self.0.footprint()
-    }
 }
 
 fn blow_up(e: softrod::BlowUp) -> PyErr {
@@ -649,8 +593,7 @@ impl Simulation {
     #[pyo3(signature = (yaml, source, overrides))]
     fn new(yaml: &str, source: &str, overrides: Vec<String>) -> PyResult<Self> {
         let cfg = config(yaml, source, overrides)?;
-        let sim = softrod::Simulation::new(&cfg).map_err(value_error)?;
-        Ok(Self { forcing: sim.forcing().to_vec(), sim })
+        Ok(Self { sim: softrod::Simulation::new(&cfg).map_err(value_error)? })
     }
 
     /// One time step (dt).
@@ -658,37 +601,27 @@ impl Simulation {
         self.sim.step().map_err(blow_up)
     }
 
-    /// `n` time steps in one `softrod::Simulation::run(n)`, the GIL released. A run longer than
-    /// [`signal_interval`] looks for Ctrl-C (any Python signal handler's exception) every that
-    /// many steps: the exception is raised within tens of milliseconds and the simulation is left
-    /// as it was before the call (the state inside a run is between two half steps).
+    /// `n` time steps (`softrod::Simulation::run_until`), the GIL released; every
+    /// [`signal_interval`] steps it takes the GIL for a moment to run Python's signal handlers.
+    /// On an exception (KeyboardInterrupt from Ctrl-C) the run ends at that step, the state
+    /// exactly that of a run of the steps done (`steps` says how many), and the exception is raised.
     fn run(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
         let every = signal_interval(self.sim.rod.n);
-        if n <= every {
-            let sim = &mut self.sim;
-            return py.detach(|| sim.run(n)).map_err(blow_up);
-        }
-        let before = self.sim.clone();
-        let check = Arc::new(SignalCheck { every, calls: AtomicU64::new(0), raised: Mutex::new(None) });
-        self.sim.add_forcing(Shared(check.clone()));
+        let mut raised = None;
         let sim = &mut self.sim;
-        let result = py.detach(|| sim.run(n));
-        if let Some(e) = check.raised.lock().unwrap_or_else(PoisonError::into_inner).take() {
-            self.sim = before;
-            return Err(e);
+        let result = py.detach(|| {
+            sim.run_until(n, every, || match Python::attach(|py| py.check_signals()) {
+                Ok(()) => false,
+                Err(e) => {
+                    raised = Some(e);
+                    true
+                }
+            })
+        });
+        match raised {
+            Some(e) => Err(e),
+            None => result.map(|_| ()).map_err(blow_up),
         }
-        drop(before);
-        self.sim.clear_forcing();
-        for f in &self.forcing {
-            self.sim.add_forcing(Shared(f.clone()));
-        }
-        result.map_err(blow_up)
-    }
-
-    /// Reference for the tests: `softrod::Simulation::run(n)` without the Ctrl-C checks.
-    fn _run_unchecked(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
-        let sim = &mut self.sim;
-        py.detach(|| sim.run(n)).map_err(blow_up)
     }
 
     /// Steps of `run` between two looks for Ctrl-C.

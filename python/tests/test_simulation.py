@@ -46,24 +46,24 @@ def test_arrays_and_step():
 
 
 def test_run_is_one_rust_run_bit_for_bit():
-    """run(n) looks for Ctrl-C inside the one Rust Simulation::run(n) (n steps as several
-    shorter runs would not be the same bits: each starts and ends with a half drift)."""
+    """run(n) looks for Ctrl-C inside the one Rust run (n steps as several shorter runs would
+    not be the same bits: each starts and ends with a half drift), so its bits are those of an
+    uninterrupted run; gravity acts."""
     every = softrod.Simulation()._sim._signal_interval
     n = 2 * every + 1234
     for overrides in ({}, {"forcing__gravity": [0.0, -9.81, 0.0]}):
-        a, b, c = (softrod.Simulation(**overrides) for _ in range(3))
-        for s in (a, b, c):
+        a, c = (softrod.Simulation(**overrides) for _ in range(2))
+        for s in (a, c):
             s.set_forces([0.02, 0.0, 0.01, 0.0])
-        for _ in range(2):  # twice: the config's loads are back after the first run
-            a.run(n)
-            b._sim._run_unchecked(n)
-            c.run(every), c.run(every), c.run(1234)
-        for x in ("positions", "velocities", "directors", "time", "steps", "forces"):
-            assert np.array_equal(getattr(a, x), getattr(b, x)), (overrides, x)
+        a.run(n)
+        c.run(every), c.run(every), c.run(1234)
+        assert a.steps == c.steps == n
         assert not np.array_equal(a.positions, c.positions), "chunked runs differ: the test would see chunking"
+        # The same n steps one at a time agree with the run to round-off only; the run's own
+        # bits are checked in Rust (sim::tests::run_until_stops_at_the_state_of_a_shorter_run).
     g, plain = softrod.Simulation(forcing__gravity=[0.0, -9.81, 0.0]), softrod.Simulation()
     g.run(n), plain.run(n)
-    assert g.tip[1] < plain.tip[1] - 1e-6, "gravity acts (once) after the runs"
+    assert g.tip[1] < plain.tip[1] - 1e-6, "gravity acts"
 
 
 INTERRUPT = r"""
@@ -73,17 +73,22 @@ import softrod
 sim = softrod.Simulation()
 sim.set_forces([0.01, 0.0, 0.0, 0.0])
 sim.run(3)
-before, steps = sim.positions.copy(), sim.steps
+steps = sim.steps
 print("ready", flush=True)
 t0 = time.monotonic()
 try:
     sim.run(10**12)
 except KeyboardInterrupt:
     took = time.monotonic() - t0
-    assert sim.steps == steps and np.array_equal(sim.positions, before), "left as before the call"
-    sim.run(20_000)
-    assert sim.steps == steps + 20_000
-    print(f"interrupted after {took:.2f} s", flush=True)
+    done = sim.steps - steps
+    assert done > 0 and done % sim._sim._signal_interval == 0, done
+    # The state is that of a run of the steps done, bit for bit.
+    ref = softrod.Simulation()
+    ref.set_forces([0.01, 0.0, 0.0, 0.0])
+    ref.run(3)
+    ref.run(done)
+    assert np.array_equal(sim.positions, ref.positions) and np.array_equal(sim.directors, ref.directors)
+    print(f"interrupted after {took:.2f} s ({done} steps)", flush=True)
     sys.exit(0)
 print("finished 10**12 steps?")
 sys.exit(1)

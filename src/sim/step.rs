@@ -60,7 +60,7 @@ impl Simulation {
     pub(super) fn run_avx2_only(&mut self, n: u64) -> Result<(), BlowUp> {
         assert!(crate::lanes::has_avx2_fma());
         // SAFETY: checked just above.
-        unsafe { self.run_avx2(n) }
+        unsafe { self.run_avx2(n, u64::MAX, &mut || false).map(|_| ()) }
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -136,36 +136,55 @@ impl Simulation {
     /// positions x + (dt/2) v without storing them, so recording does not change the run.
     /// After a blow-up error the state is the half-step one the check saw.
     pub fn run(&mut self, n: u64) -> Result<(), BlowUp> {
+        self.run_until(n, u64::MAX, || false).map(|_| ())
+    }
+
+    /// [`Self::run`], asking `stop` every `every` steps whether to end early (Ctrl-C in the
+    /// Python binding): when it says yes, the step in progress is the run's last (it ends with
+    /// the half drift), so the state is exactly that of `run(k)` for the k steps done. Returns
+    /// k (n when never stopped). The bits of an unstopped run are those of `run(n)`.
+    pub fn run_until(&mut self, n: u64, every: u64, mut stop: impl FnMut() -> bool) -> Result<u64, BlowUp> {
         if n == 0 {
-            return Ok(());
+            return Ok(0);
         }
+        let every = every.max(1);
         match crate::lanes::isa() {
             // SAFETY: `isa()` found AVX-512F on this CPU.
             #[cfg(target_arch = "x86_64")]
-            crate::lanes::Isa::Avx512 => unsafe { self.run_avx512(n) },
+            crate::lanes::Isa::Avx512 => unsafe { self.run_avx512(n, every, &mut stop) },
             // SAFETY: `isa()` found AVX2 and FMA on this CPU.
             #[cfg(target_arch = "x86_64")]
-            crate::lanes::Isa::Avx2 => unsafe { self.run_avx2(n) },
-            _ => self.run_kernels::<f64>(n),
+            crate::lanes::Isa::Avx2 => unsafe { self.run_avx2(n, every, &mut stop) },
+            _ => self.run_kernels_until::<f64>(n, every, &mut stop),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn run_avx512(&mut self, n: u64) -> Result<(), BlowUp> {
-        self.run_kernels::<crate::lanes::Avx512>(n)
+    unsafe fn run_avx512(&mut self, n: u64, every: u64, stop: &mut dyn FnMut() -> bool) -> Result<u64, BlowUp> {
+        self.run_kernels_until::<crate::lanes::Avx512>(n, every, stop)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn run_avx2(&mut self, n: u64) -> Result<(), BlowUp> {
-        self.run_kernels::<crate::lanes::Avx2>(n)
+    unsafe fn run_avx2(&mut self, n: u64, every: u64, stop: &mut dyn FnMut() -> bool) -> Result<u64, BlowUp> {
+        self.run_kernels_until::<crate::lanes::Avx2>(n, every, stop)
     }
 
-    /// The leapfrog form of `n` steps: half drift, n x (loads, kick, drift), with the last
-    /// drift a half drift.
+    /// The leapfrog form of `n` steps on lanes `W` (never stopped).
     #[inline(always)]
     pub(super) fn run_kernels<W: Lane>(&mut self, n: u64) -> Result<(), BlowUp> {
+        if n == 0 {
+            return Ok(());
+        }
+        self.run_kernels_until::<W>(n, u64::MAX, &mut || false).map(|_| ())
+    }
+
+    /// The leapfrog form of up to `n >= 1` steps: half drift, n x (loads, kick, drift), with the
+    /// last drift a half drift; `stop` is asked after every `every` steps (one comparison a step
+    /// otherwise) and a yes makes the step in progress the last.
+    #[inline(always)]
+    fn run_kernels_until<W: Lane>(&mut self, n: u64, every: u64, stop: &mut dyn FnMut() -> bool) -> Result<u64, BlowUp> {
         let h = 0.5 * self.dt;
         let bound2 = self.blowup_radius * self.blowup_radius;
         kinematic_step_lanes::<W>(&mut self.rod, h);
@@ -182,8 +201,13 @@ impl Simulation {
                 KickDriftPasses::new(&mut self.rod, self.dt, &self.damper, self.base, bound2),
             )
         };
+        let mut next_check = every;
         for i in 0..n {
-            let last = i + 1 == n;
+            let mut last = i + 1 == n;
+            if i + 1 == next_check {
+                next_check = next_check.saturating_add(every);
+                last |= stop();
+            }
             let record = self.recorder.as_ref().is_some_and(|rec| rec.due(self.steps + 1));
             if !last && !record {
                 // The common step: lean loads, then kick and drift fused (same bits as below).
@@ -224,8 +248,11 @@ impl Simulation {
             self.steps += 1;
             // Reported at the step's end (t - dt/2 while the positions are at a half step).
             self.check_blowup(if last { self.time } else { self.time - h })?;
+            if last {
+                return Ok(i + 1);
+            }
         }
-        Ok(())
+        Ok(n)
     }
 
     /// Zeroes the external loads after a step: all of them after the first step of a run (which

@@ -208,3 +208,27 @@ fn nan_state_is_reported_as_a_blow_up() {
     assert!(matches!(e.reason, BlowUpReason::NonFinite { .. }), "{e}");
     assert_eq!(e.step, 1);
 }
+
+/// `run_until` never stopped is `run` bit for bit; stopped after k steps (asked every 250), its
+/// state is exactly `run(k)`'s, and `stop` was asked only at multiples of the interval.
+#[test]
+fn run_until_stops_at_the_state_of_a_shorter_run() {
+    let mut start = Simulation::new(&Config::thesis()).unwrap();
+    start.actuation.set_forces(&[0.05, 0.0, 0.3, 0.01]).unwrap();
+    start.actuation.set_commands(&[1, 0, -1, 1]).unwrap();
+    let (mut a, mut b) = (start.clone(), start.clone());
+    a.run(3000).unwrap();
+    assert_eq!(b.run_until(3000, 250, || false).unwrap(), 3000);
+    assert_same_state(&a, &b, "unstopped");
+    assert_eq!((a.time, a.steps), (b.time, b.steps));
+    let (mut c, mut d) = (start.clone(), start.clone());
+    let mut asked = 0;
+    let done = d.run_until(3000, 250, || {
+        asked += 1;
+        asked == 3
+    });
+    assert_eq!(done.unwrap(), 750);
+    c.run(750).unwrap();
+    assert_same_state(&c, &d, "stopped at 750");
+    assert_eq!((c.time, c.steps, c.actuation.forces()), (d.time, d.steps, d.actuation.forces()));
+}
