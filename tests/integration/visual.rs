@@ -197,7 +197,14 @@ fn chromium() -> Option<PathBuf> {
 /// Runs headless Chromium on `url` with `args`, killed after 120 s; returns (stdout, stderr).
 /// The output goes to files: the page's DOM is larger than a pipe holds.
 fn headless(browser: &Path, profile: &Path, args: &[&str], url: &str) -> (String, String) {
-    let (out, err) = (tmp("chromium.stdout"), tmp("chromium.stderr"));
+    headless_within(browser, profile, args, url, 120)
+}
+
+/// [`headless`], killed (and the test failed) after `secs` seconds: a page that hangs fails the
+/// test instead of stalling it. The output files are the profile's, so tests running at the same
+/// time do not share them.
+fn headless_within(browser: &Path, profile: &Path, args: &[&str], url: &str, secs: u64) -> (String, String) {
+    let (out, err) = (profile.with_extension("stdout"), profile.with_extension("stderr"));
     let mut child = Command::new(browser)
         .args([
             "--headless",
@@ -224,9 +231,10 @@ fn headless(browser: &Path, profile: &Path, args: &[&str], url: &str) -> (String
             let read = |p: &Path| String::from_utf8_lossy(&std::fs::read(p).unwrap_or_default()).into_owned();
             return (read(&out), read(&err));
         }
-        if start.elapsed().as_secs() > 120 {
+        if start.elapsed().as_secs() >= secs {
             let _ = child.kill();
-            panic!("chromium did not finish in 120 s");
+            let _ = child.wait();
+            panic!("chromium did not finish {url} in {secs} s (the page hangs?)");
         }
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
@@ -322,4 +330,234 @@ fn hostile_text_in_a_recording_cannot_break_the_page() {
     let v: serde_json::Value = serde_json::from_str(&json).unwrap_or_else(|e| panic!("self-test output {json:?}: {e}"));
     assert_eq!(v["error"], "", "the page reported an error");
     assert_eq!(v["frames"], r.frames.len());
+}
+
+/// The headless browser, or None (with a message) when there is none and none is required.
+fn browser_or_skip(what: &str) -> Option<PathBuf> {
+    let b = chromium();
+    if b.is_none() {
+        assert!(std::env::var("SOFTROD_REQUIRE_BROWSER").as_deref() != Ok("1"), "SOFTROD_REQUIRE_BROWSER=1 but no Chromium");
+        eprintln!("SKIPPED {what}: no Chromium (install Debian's `chromium` package, or set SOFTROD_CHROMIUM)");
+    }
+    b
+}
+
+/// The text of the element with `id` in a DOM dump (the first element with it), unescaped.
+fn element_text(dom: &str, id: &str) -> Option<String> {
+    let body = &dom[dom.find(&format!(" id=\"{id}\""))?..];
+    let (a, b) = (body.find('>')? + 1, body.find("</")?);
+    Some(body[a..b].replace("&quot;", "\"").replace("&lt;", "<").replace("&gt;", ">").replace("&nbsp;", "\u{a0}").replace("&amp;", "&"))
+}
+
+/// What a page shows when loaded with `hash` (its self-test's report, Null when it wrote none, and
+/// the text of its #error element), the browser killed after `secs` s; and the run's wall time.
+fn load_page(browser: &Path, page: &Path, hash: &str, secs: u64) -> (serde_json::Value, String, f64) {
+    let name = page.file_stem().unwrap().to_string_lossy().replace(|c: char| !c.is_ascii_alphanumeric(), "_");
+    let profile = tmp(&format!("chromium-profile-{name}-{}", hash.replace(|c: char| !c.is_ascii_alphanumeric(), "_")));
+    let url = format!("file://{}#{hash}", page.display());
+    let start = std::time::Instant::now();
+    let (dom, stderr) = headless_within(browser, &profile, &["--virtual-time-budget=5000", "--dump-dom"], &url, secs);
+    let wall = start.elapsed().as_secs_f64();
+    let error = element_text(&dom, "error").unwrap_or_else(|| panic!("no #error element in the page's DOM; chromium said: {stderr}"));
+    let json = element_text(&dom, "selftest").unwrap_or_else(|| panic!("no #selftest element; chromium said: {stderr}"));
+    let v = if json.is_empty() { serde_json::Value::Null } else { serde_json::from_str(&json).unwrap_or_else(|e| panic!("self-test output {json:?}: {e}")) };
+    let _ = std::fs::remove_file(profile.with_extension("stdout"));
+    let _ = std::fs::remove_dir_all(&profile);
+    (v, error, wall)
+}
+
+/// The header of a real recording of a rod of `n` elements: `simulate --record-rod` on one row
+/// (its files named after `name`: tests run at the same time).
+fn simulate_header(name: &str, n: usize) -> String {
+    let (commands, csv, rec) = (tmp(&format!("{name}_header_commands.csv")), tmp(&format!("{name}_header.csv")), tmp(&format!("{name}_header.rec.jsonl")));
+    std::fs::write(&commands, "u1,u2,u3,u4\n1,0,0,0\n").unwrap();
+    ok(softrod()
+        .args(["simulate", "--commands"])
+        .arg(&commands)
+        .args(["--set", &format!("rod.n_elements={n}"), "--out"])
+        .arg(&csv)
+        .arg("--record-rod")
+        .arg(&rec)
+        .output()
+        .unwrap());
+    let text = std::fs::read_to_string(&rec).unwrap();
+    let header = text.lines().next().unwrap().to_string();
+    assert!(header.contains(&format!("\"n_elements\":{n},")) && header.contains("\"source\":\"simulate\""), "{header}");
+    header
+}
+
+/// One frame line of a 2-element rod with 4 actuators: the nodes, straight directors, 9 mm radii.
+fn frame2(step: u64, time: f64, nodes: [[f64; 3]; 3], force: f64, target: Option<[f64; 3]>) -> String {
+    let id = "[1.0,0.0,0.0,0.0,1.0,0.0,0.0,0.0,1.0]";
+    let tip = nodes[2];
+    let (target, tip_error) = match target {
+        Some(t) => (format!("{t:?}"), format!("{:?}", (tip[0] - t[0]).hypot(tip[1] - t[1]).hypot(tip[2] - t[2]))),
+        None => ("null".to_string(), "null".to_string()),
+    };
+    format!(
+        "{{\"step\":{step},\"time\":{time:?},\"positions\":{nodes:?},\"directors\":[{id},{id}],\"radii\":[0.009,0.009],\"forces\":[{force:?},0.0,0.0,0.0],\"target\":{target},\"tip_error\":{tip_error}}}"
+    )
+}
+
+/// Writes `header` and `frames` as a recording at `path`; checks that the reader accepts it.
+fn write_recording(path: &Path, header: &str, frames: impl Iterator<Item = String>) -> Recording {
+    use std::io::Write;
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    writeln!(w, "{header}").unwrap();
+    for f in frames {
+        writeln!(w, "{f}").unwrap();
+    }
+    w.flush().unwrap();
+    drop(w);
+    Recording::read(path.to_str().unwrap()).unwrap_or_else(|e| panic!("the reader refuses the test's recording: {e}"))
+}
+
+/// Writes the viewer page of `rec`; returns its path.
+fn view_page(rec: &Path) -> PathBuf {
+    let page = rec.with_extension("html");
+    ok(softrod().arg("view").arg(rec).arg("--out").arg(&page).arg("--no-open").output().unwrap());
+    page
+}
+
+/// 200 001 frames (what `simulate --record-rod` records at most: 200 000 and the start) load,
+/// draw and scrub to the end in a headless browser within 60 s, with no error on the page (the
+/// plot's maximum once overflowed the call stack; the trail, the plot and the player's frame
+/// search went through every frame on every redraw). Prints the page's load time and size.
+#[test]
+fn a_recording_of_200001_frames_plays_in_headless_chromium() {
+    const FRAMES: u64 = 200_001;
+    let header = simulate_header("long", 2);
+    let rec = tmp("long.rec.jsonl");
+    // The tip circles at 1 cm once every 3600 frames (rounded to 0.1 mm: short numbers), 500 s in all.
+    let tip = |k: u64| {
+        let a = (k % 3600) as f64 * std::f64::consts::PI / 1800.0;
+        [(1e2 * a.cos()).round() / 1e4, (1e2 * a.sin()).round() / 1e4]
+    };
+    let r = write_recording(
+        &rec,
+        &header,
+        (0..FRAMES).map(|k| {
+            let [x, y] = tip(k);
+            frame2(1000 * k, k as f64 / 400.0, [[0.0; 3], [x / 2.0, y / 2.0, 0.05], [x, y, 0.1]], (k % 600) as f64 / 1000.0, None)
+        }),
+    );
+    assert_eq!(r.frames.len() as u64, FRAMES);
+    let page = view_page(&rec);
+    let (rec_bytes, html_bytes) = (std::fs::metadata(&rec).unwrap().len(), std::fs::metadata(&page).unwrap().len());
+    assert!(html_bytes < rec_bytes + rec_bytes / 100 + 100_000, "the page is {html_bytes} bytes for a recording of {rec_bytes}");
+    let Some(browser) = browser_or_skip("the headless-browser part") else { return };
+    let (v, error, wall) = load_page(&browser, &page, "selftest", 60);
+    eprintln!(
+        "{FRAMES} frames: HTML {:.1} MB (recording {:.1} MB); page load {} ms (navigation start to the self-test's end, in the page), \
+         {} ms to draw the last frame; headless run {wall:.1} s",
+        html_bytes as f64 / 1e6,
+        rec_bytes as f64 / 1e6,
+        v["load_ms"],
+        v["redraw_ms"]
+    );
+    assert_eq!(error, "", "the page reported an error");
+    assert_eq!(v["error"], "");
+    assert_eq!(v["frames"], FRAMES);
+    assert_eq!(v["shown_frame"], FRAMES - 1);
+    assert_eq!(v["frame_text"], format!("{FRAMES} / {FRAMES}"));
+    assert_eq!(v["time_text"], "500.0000");
+    assert!(v["title"].as_str().unwrap().contains("200001 frames"), "{}", v["title"]);
+    let pixels = 960 * 540;
+    for k in ["inked_first", "inked_last"] {
+        let n = v[k].as_u64().unwrap() as usize;
+        assert!(n > pixels / 50 && n < pixels, "{k}: {n} of {pixels} pixels drawn");
+    }
+    assert!(v["inked_plot"].as_u64().unwrap() > 2000);
+    // Without a target the readout is the tip's distance from its first position, 4 digits.
+    let ([x0, y0], [x1, y1]) = (tip(0), tip(FRAMES - 1));
+    let want = 1e3 * (x1 - x0).hypot(y1 - y0);
+    let shown: f64 = v["tip_error_text"].as_str().unwrap().trim_end_matches(" mm").parse().unwrap();
+    assert!((shown - want).abs() <= 5e-4 * want, "the page shows {shown} mm, the recording {want} mm");
+    let load_ms = v["load_ms"].as_f64().unwrap();
+    assert!(load_ms < 30_000.0, "the page took {load_ms} ms to load and draw");
+    // A redraw (the slider, each played frame) no longer goes through all the frames.
+    let redraw_ms = v["redraw_ms"].as_f64().unwrap();
+    assert!(redraw_ms < 1000.0, "drawing the last frame took {redraw_ms} ms");
+    for p in [&rec, &page] {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
+/// Recordings the reader accepts but that are degenerate: coordinates near 1e306 (the floor grid
+/// once looped for ever; a target there threw in the canvas and left a blank page without a
+/// word), the largest doubles (the scene's size overflows), every frame at the same time with no
+/// motion, and a carriage return inside the lines (JSON whitespace, which the browser's HTML parser
+/// made a line end). Each page finishes in the headless browser within 30 s, draws, and shows
+/// every frame with no error.
+#[test]
+fn degenerate_recordings_draw_in_headless_chromium_without_hanging() {
+    let header = simulate_header("degenerate", 2);
+    let line = |z: f64| [[0.0, 0.0, 0.0], [0.0, 0.0, z / 2.0], [0.0, 0.0, z]];
+    let cases: Vec<(&str, Vec<String>)> = vec![
+        (
+            "huge",
+            (0..30u64)
+                .map(|k| {
+                    let (b, s) = (1e306, 1e305 * (1.0 + k as f64 / 30.0));
+                    frame2(k, k as f64 / 6.0, [[b, -b, b], [b + s, -b, b + s], [b + 2.0 * s, -b, b + 3.0 * s]], 0.1, Some([1.2 * b, -b, 1.4 * b]))
+                })
+                .collect(),
+        ),
+        (
+            "extreme",
+            (0..30u64)
+                .map(|k| {
+                    let m = f64::MAX * (1.0 - k as f64 / 100.0);
+                    // From -m to about m/2: the span is past the largest double; the tip error is not.
+                    frame2(k, k as f64, [[-m, -m, -m], [0.0, 0.0, 0.0], [m / 2.0, m / 2.0, m / 2.0]], 0.6, Some([0.5 * f64::MAX, 0.5 * f64::MAX, 0.4 * f64::MAX]))
+                })
+                .collect(),
+        ),
+        ("still", (0..30u64).map(|_| frame2(0, 0.0, line(0.1), 0.0, None)).collect()),
+        (
+            "carriage_return",
+            (0..30u64).map(|k| frame2(k, k as f64 / 6.0, line(0.1 + k as f64 / 1e3), 0.2, Some([0.01, 0.0, 0.1])).replacen(",\"positions\"", ",\r\"positions\"", 1) + "\r").collect(),
+        ),
+    ];
+    let mut pages = Vec::new();
+    for (name, frames) in &cases {
+        let rec = tmp(&format!("degenerate_{name}.rec.jsonl"));
+        let r = write_recording(&rec, &header, frames.iter().cloned());
+        assert_eq!(r.frames.len(), frames.len());
+        pages.push((name, frames.len(), view_page(&rec)));
+    }
+    let Some(browser) = browser_or_skip("the headless-browser part") else { return };
+    for (name, n, page) in &pages {
+        let (v, error, wall) = load_page(&browser, page, "selftest", 30);
+        assert_eq!(error, "", "{name}: the page reported an error");
+        assert_eq!(v["frames"], *n, "{name}: {v}");
+        assert_eq!(v["frame_text"], format!("{n} / {n}"), "{name}");
+        assert!(v["inked_last"].as_u64().unwrap() > 1000 && v["inked_plot"].as_u64().unwrap() > 1000, "{name}: {v}");
+        eprintln!("{name}: drawn in {wall:.1} s");
+    }
+}
+
+/// When the page cannot draw it says so on the page: a failure forced through the page's address
+/// inside the 3-D drawing, inside the plot, and outside any guard (the page-wide handler) shows its
+/// message in #error; after a drawing failure the readout and the slider still work.
+#[test]
+fn the_viewer_says_on_the_page_when_it_cannot_draw() {
+    let header = simulate_header("fails", 2);
+    let rec = tmp("fails.rec.jsonl");
+    write_recording(&rec, &header, (0..10u64).map(|k| frame2(k, k as f64 / 6.0, [[0.0; 3], [0.0, 0.0, 0.05], [0.001 * k as f64, 0.0, 0.1]], 0.1, None)));
+    let page = view_page(&rec);
+    let Some(browser) = browser_or_skip("the headless-browser part") else { return };
+    for (what, message) in [("draw", "Cannot draw the rod: "), ("plot", "Cannot draw the plot: ")] {
+        let (v, error, _) = load_page(&browser, &page, &format!("selftest&fail={what}"), 30);
+        assert!(error.starts_with(message) && error.contains(&format!("#fail={what}")), "{what}: the page shows {error:?}");
+        assert_eq!(v["error"], error.as_str());
+        assert_eq!(v["frame_text"], "10 / 10", "{what}: the readout follows the slider");
+        assert_eq!(v["time_text"], "1.5000");
+    }
+    let (v, error, _) = load_page(&browser, &page, "selftest&fail=start", 30);
+    assert!(error.starts_with("The viewer stopped: ") && error.contains("#fail=start"), "the page shows {error:?}");
+    assert!(v.is_null(), "{v}");
+    // Without a forced failure the same page draws and says nothing.
+    let (v, error, _) = load_page(&browser, &page, "selftest", 30);
+    assert_eq!((error.as_str(), &v["frame_text"]), ("", &serde_json::json!("10 / 10")));
 }
