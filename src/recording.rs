@@ -294,10 +294,22 @@ impl Recording {
         if !elements.contains(&header.n_elements) {
             return Err(err(i + 1, format!("header: n_elements = {}: allowed {}..={}", header.n_elements, elements.start(), elements.end())));
         }
-        for (name, v) in [("length", header.length), ("dt", header.dt)] {
+        // animate scales the force arrows by max_force (0 made every drawn point NaN, reported as
+        // "positions are not finite").
+        for (name, v) in [("length", header.length), ("dt", header.dt), ("max_force", header.max_force)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(err(i + 1, format!("header: {name} = {v}: allowed a finite number > 0")));
             }
+        }
+        if !(header.lever_arm.is_finite() && (0.0..=1.0).contains(&header.lever_arm)) {
+            return Err(err(i + 1, format!("header: lever_arm = {}: allowed a number in [0, 1] (of the radius)", header.lever_arm)));
+        }
+        let max_k = crate::actuation::MAX_ACTUATORS;
+        if !(1..=max_k).contains(&header.actuators.len()) {
+            return Err(err(i + 1, format!("header: {} actuators: allowed 1..={max_k}", header.actuators.len())));
+        }
+        if header.every_steps == 0 {
+            return Err(err(i + 1, "header: every_steps = 0: allowed an integer >= 1".into()));
         }
         // Every number finite. serde_json refuses NaN and Infinity tokens and a number that
         // overflows f64 (1e400: "number out of range"), so this holds for any parsed file; it is
@@ -665,6 +677,9 @@ mod tests {
         for (from, to, needle) in [
             (format!("\"n_elements\":{n}"), "\"n_elements\":0".to_string(), "n_elements = 0"),
             ("\"dt\":".to_string(), "\"dt\":0,\"was_dt\":".to_string(), "dt = 0"),
+            ("\"max_force\":".to_string(), "\"max_force\":0,\"was\":".to_string(), "max_force = 0"),
+            ("\"lever_arm\":".to_string(), "\"lever_arm\":-2,\"was\":".to_string(), "lever_arm = -2"),
+            ("\"every_steps\":".to_string(), "\"every_steps\":0,\"was\":".to_string(), "every_steps = 0"),
         ] {
             let bad = text.replacen(&from, &to, 1);
             let e = Recording::parse(&bad, "r.jsonl").unwrap_err().to_string();
