@@ -1,5 +1,6 @@
 //! What the goal encoding costs: one encoder query (nearest table tips, local fit, proposals)
-//! against one control step of the thesis env (1000 simulation steps). With a moving target the
+//! against one control step of the thesis env (1000 simulation steps); and its nearest-tips
+//! search by linfa-nn's k-d tree against a linear scan of the 34 381 tips. With a moving target the
 //! env encodes once per control step, so the ratio of the two lines is the encoding's overhead.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -19,6 +20,19 @@ fn goal_encoder(c: &mut Criterion) {
         b.iter(|| {
             i = (i + 1) % targets.len();
             black_box(enc.ramps(black_box(targets[i])))
+        })
+    });
+    // The nearest table tips alone: linfa-nn's k-d tree against the linear scan (same rows).
+    g.bench_function("nearest_tips_kdtree", |b| {
+        b.iter(|| {
+            i = (i + 1) % targets.len();
+            black_box(enc.nearest(black_box(targets[i])))
+        })
+    });
+    g.bench_function("nearest_tips_scan", |b| {
+        b.iter(|| {
+            i = (i + 1) % targets.len();
+            black_box(enc.nearest_by_scan(black_box(targets[i])))
         })
     });
     let mut env = Env::new(&Config::thesis()).unwrap();

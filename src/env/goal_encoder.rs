@@ -20,6 +20,7 @@
 
 use super::lattice::{balanced, from_coords, parse_csv, LatticeTip, Ramps, K_MAX};
 use crate::vec3::V3;
+use linfa_nn::{distance::L2Dist, CommonNearestNeighbour, NearestNeighbour, NearestNeighbourIndex};
 use std::fmt;
 use std::sync::OnceLock;
 
@@ -29,9 +30,16 @@ pub const NEIGHBOURS: usize = 8;
 /// The table, compiled into the crate so every build and the Python package encode alike.
 const TABLE: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/data/lattice_tips.csv"));
 
+/// Candidates the k-d tree returns beyond the `NEIGHBOURS` it is asked for: they decide ties
+/// and round-off at the k-th distance exactly (see [`GoalEncoder::nearest`]).
+const TIE_MARGIN: usize = 4;
+
 /// The inverse model: table tips, their class coordinates, and a dense index q -> row.
 pub struct GoalEncoder {
     tips: Vec<V3>,
+    /// linfa-nn's k-d tree over the tips. It borrows its points, which therefore live as long as
+    /// the process (an encoder is built once per table: [`GoalEncoder::shared`]).
+    tree: Box<dyn NearestNeighbourIndex<f64> + Send + Sync + 'static>,
     q: Vec<[f64; 3]>,
     /// Row of each class in the box `lo ..= lo + dims - 1`, `u32::MAX` where there is none.
     index: Vec<u32>,
@@ -60,8 +68,14 @@ impl GoalEncoder {
             .collect();
         let lo: [i64; 3] = std::array::from_fn(|a| qi.iter().map(|q| q[a]).min().unwrap_or(0));
         let dims: [i64; 3] = std::array::from_fn(|a| qi.iter().map(|q| q[a]).max().unwrap_or(0) - lo[a] + 1);
+        let points: &'static ndarray16::Array2<f64> = Box::leak(Box::new(ndarray16::Array2::from_shape_fn((rows.len(), 3), |(i, a)| rows[i].tip[a])));
+        if !points.iter().all(|x| x.is_finite()) {
+            return Err("the lattice table has a non-finite tip".into());
+        }
+        let tree = CommonNearestNeighbour::KdTree.from_batch(points, L2Dist).map_err(|e| format!("the k-d tree of the table tips: {e}"))?;
         let mut enc = Self {
             tips: rows.iter().map(|r| r.tip).collect(),
+            tree,
             q: qi.iter().map(|q| q.map(|v| v as f64)).collect(),
             index: vec![u32::MAX; (dims[0] * dims[1] * dims[2]) as usize],
             lo,
@@ -127,12 +141,36 @@ impl GoalEncoder {
         self.tips.is_empty()
     }
 
-    /// The `NEIGHBOURS` table rows nearest `target`: (squared distance, index), nearest first.
-    /// One pass, no allocation.
-    fn nearest(&self, target: V3) -> [(f64, usize); NEIGHBOURS] {
+    /// |tip_i - target|^2, summed in the order of the scan's.
+    fn distance2(&self, i: usize, target: V3) -> f64 {
+        let p = self.tips[i];
+        (p[0] - target[0]).powi(2) + (p[1] - target[1]).powi(2) + (p[2] - target[2]).powi(2)
+    }
+
+    /// The `NEIGHBOURS` table rows nearest `target`: (squared distance, index), nearest first,
+    /// ties by index; the same rows and bits as [`Self::nearest_by_scan`], from the k-d tree
+    /// (~10x fewer distances). The tree returns `TIE_MARGIN` more candidates, whose distances
+    /// are recomputed here; when the farthest of them is not clearly beyond the k-th (a tie or
+    /// round-off could hide a row the tree left out) the scan decides.
+    pub fn nearest(&self, target: V3) -> [(f64, usize); NEIGHBOURS] {
+        if target.iter().all(|x| x.is_finite()) {
+            if let Ok(found) = self.tree.k_nearest(ndarray16::aview1(&target), NEIGHBOURS + TIE_MARGIN) {
+                let mut c: Vec<(f64, usize)> = found.iter().map(|&(_, i)| (self.distance2(i, target), i)).collect();
+                c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                if c.len() == NEIGHBOURS + TIE_MARGIN && c[c.len() - 1].0 > c[NEIGHBOURS - 1].0 * (1.0 + 1e-9) {
+                    return std::array::from_fn(|j| c[j]);
+                }
+            }
+        }
+        self.nearest_by_scan(target)
+    }
+
+    /// [`Self::nearest`] by one pass over the table (no allocation): the reference the tree is
+    /// tested and benchmarked against.
+    pub fn nearest_by_scan(&self, target: V3) -> [(f64, usize); NEIGHBOURS] {
         let mut best = [(f64::INFINITY, 0usize); NEIGHBOURS];
-        for (i, p) in self.tips.iter().enumerate() {
-            let d2 = (p[0] - target[0]).powi(2) + (p[1] - target[1]).powi(2) + (p[2] - target[2]).powi(2);
+        for i in 0..self.tips.len() {
+            let d2 = self.distance2(i, target);
             if d2 < best[NEIGHBOURS - 1].0 {
                 let mut j = NEIGHBOURS - 1;
                 while j > 0 && best[j - 1].0 > d2 {
@@ -279,6 +317,23 @@ mod tests {
         // Between classes: the nearest class's.
         assert_eq!(enc.class(tip_of([1.2, 0.9, 2.1])).0, [1, 1, 2]);
         assert!(GoalEncoder::new(&rows[..3]).is_err());
+    }
+
+    /// The k-d tree gives the scan's rows and bits: on the table's own tips (distance 0), on
+    /// targets in the plane y = 0 (mirror-image tips tie there), on the thesis targets and on
+    /// 2000 random points around the workspace, and on a point far outside it.
+    #[test]
+    fn the_tree_finds_the_rows_of_the_scan() {
+        let enc = GoalEncoder::shared().unwrap();
+        let mut targets: Vec<V3> = enc.tips.iter().step_by(97).copied().collect();
+        targets.extend(enc.tips.iter().step_by(211).map(|t| [t[0], 0.0, t[2]]));
+        targets.extend([[0.0592, 0.0, 0.0783], [0.0, 0.0, 0.1], [5.0, -3.0, 1.0]]);
+        let mut r = crate::rng::SplitMix64::new(7);
+        targets.extend((0..2000).map(|_| std::array::from_fn(|a| if a == 2 { 0.04 + 0.07 * r.next_f64() } else { 0.08 * (r.next_f64() - 0.5) })));
+        let bits = |n: [(f64, usize); NEIGHBOURS]| n.map(|(d, i)| (d.to_bits(), i));
+        for t in &targets {
+            assert_eq!(bits(enc.nearest(*t)), bits(enc.nearest_by_scan(*t)), "target {t:?}");
+        }
     }
 
     #[test]
