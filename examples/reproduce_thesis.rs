@@ -19,42 +19,39 @@ use softrod::{Config, Simulation};
 use std::fmt::Write as _;
 use std::time::Instant;
 
+/// Reproduces the thesis: its simulation experiments, its seven PPO runs with the thesis-exact
+/// and the tuned recipe, and the controller comparison, into `report/REPORT.md` with figures.
+#[derive(clap::Parser)]
+#[command(name = "reproduce_thesis")]
 struct Options {
+    /// Shorten every stage (a smoke test of the whole job).
+    #[arg(long)]
     quick: bool,
+    /// Skip the PPO runs.
+    #[arg(long)]
     no_rl: bool,
+    /// Only these stages (comma separated): axial, dt, damping, single, open_loop, ramp, flex,
+    /// 1, 2, 3, 1B, 2B, 3B, 4, controllers.
+    #[arg(long, value_delimiter = ',', value_parser = parse_stage)]
     only: Option<Vec<String>>,
+    /// Where the report goes.
+    #[arg(long, default_value = "report")]
     out: String,
-    seeds: usize,
+    /// Seeds trained per PPO run.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=1000))]
+    seeds: u16,
+    /// Threads of the rayon pool (0: one per core).
+    #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Only re-record and re-animate the policies already in --out (their final.ckpt) and update
+    /// REPORT.md's animations section.
+    #[arg(long)]
     animations: bool,
 }
 
-fn parse_args() -> Result<Options, String> {
-    let mut o = Options { quick: false, no_rl: false, only: None, out: "report".into(), seeds: 1, threads: 0, animations: false };
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        let mut value = |name: &str| args.next().ok_or_else(|| format!("{name} needs a value"));
-        match a.as_str() {
-            "--quick" => o.quick = true,
-            "--no-rl" => o.no_rl = true,
-            "--animations" => o.animations = true,
-            "--only" => o.only = Some(value("--only")?.split(',').map(|s| s.trim().to_string()).collect()),
-            "--out" => o.out = value("--out")?,
-            "--seeds" => {
-                o.seeds = value("--seeds")?.parse().map_err(|_| "--seeds: a positive integer".to_string())?;
-                if o.seeds == 0 {
-                    return Err("--seeds: a positive integer".into());
-                }
-            }
-            "--threads" => o.threads = value("--threads")?.parse().map_err(|_| "--threads: an integer".to_string())?,
-            "--help" | "-h" => {
-                println!("{}", include_str!("reproduce_thesis.rs").lines().take(16).map(|l| l.trim_start_matches("//!")).collect::<Vec<_>>().join("\n"));
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown option `{other}` (see --help)")),
-        }
-    }
-    Ok(o)
+/// A stage name, trimmed.
+fn parse_stage(s: &str) -> Result<String, String> {
+    Ok(s.trim().to_string())
 }
 
 /// One row of the thesis-vs-softrod table.
@@ -197,7 +194,7 @@ fn ramp(o: &Options, rows: &mut Vec<Row>) {
 
 /// The thesis' actions can hold the tip far closer than 0.3 mm to run 4's target: raise F3 for
 /// 20 control steps, then keep (an open-loop plan, the best of a small search; see
-/// validation/tests/suite/ppo_run4.rs).
+/// validation/tests/learning/ppo_run4.rs).
 fn open_loop(o: &Options, rows: &mut Vec<Row>) {
     let mut sim = Simulation::new(&Config::thesis()).unwrap();
     sim.record(100, false);
@@ -500,13 +497,7 @@ fn controllers_stage(o: &Options, ppo: &[PpoSummary], md: &mut String) {
 }
 
 fn main() {
-    let o = match parse_args() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(2);
-        }
-    };
+    let o = <Options as clap::Parser>::parse();
     if o.threads > 0 {
         rayon_threads(o.threads);
     }
