@@ -2,7 +2,7 @@
 //! scratch; the thesis' best result is its deterministic policy ending 0.3 mm from the target.
 //!
 //! The thesis-exact recipe (SB3 defaults, n_steps 60, batch 15) does not get there: 0 of 107 seeds
-//! in PyElastica's arithmetic (best 0.3056 mm, median 5.32 mm, `report/run4_seeds/SUMMARY.md`);
+//! in PyElastica's arithmetic (best 0.3056 mm, median 5.32 mm, `report/sweeps/run4_thesis_pyelastica_bits.csv`);
 //! in the default (fused) arithmetic seed 0 ends 2.68 mm away (4.71 mm with the earlier network
 //! arithmetic). The tuned recipe
 //! (`configs/ppo_tuned.yaml`: the actuator forces and the episode progress appended to the
