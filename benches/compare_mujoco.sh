@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The MuJoCo anchor: the thesis rod (L = 0.1 m, r = 9 mm, E = 50 kPa, G = E/3, rho = 1040.6 kg/m^3,
 # 30 segments, clamped, no gravity) under a 5 mN transverse tip force switched on at t = 0, in
-# softrod (examples/cable_anchor.rs) and in MuJoCo (benches/mujoco_cable.py: its 1-D flex cable
+# softrod (examples/probes/cable_anchor.rs) and in MuJoCo (benches/mujoco_cable.py: its 1-D flex cable
 # and a chain of spring-hinged bodies, the first segment clamped as softrod clamps its first
 # element). For each code and integrator: the largest time step at which the run is stable and
 # the final tip within 1 % of the converged (smallest-dt) tip, the largest at which the whole

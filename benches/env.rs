@@ -54,7 +54,7 @@ fn vectorised(c: &mut Criterion) {
             let mut actions = vec![0u8; n * venv.action_len()];
             g.throughput(Throughput::Elements(n as u64));
             // The timing loop runs inside the pool, as training does (entering the pool every
-            // step would wake its workers every step: examples/vec_env_scaling.rs).
+            // step would wake its workers every step: examples/probes/vec_env_scaling.rs).
             g.bench_function(format!("{n}_envs_{threads}_threads"), |b| {
                 b.iter_custom(|iters| {
                     pool.install(|| {

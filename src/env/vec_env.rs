@@ -7,7 +7,7 @@
 //!   threads: run under `pool.install(..)` to choose the pool, or use the global one. Put the
 //!   whole stepping loop inside `install` rather than each step: from outside, every step wakes
 //!   the workers and leaves the calling thread idle (1.3-1.8x on 2 threads instead of 1.7-2.0x,
-//!   `examples/vec_env_scaling.rs`).
+//!   `examples/probes/vec_env_scaling.rs`).
 //! - When env i's episode ends on a step, its result keeps that step's reward, flags and info,
 //!   `info.final_observation` holds the episode's last observation, and `obs` is the first
 //!   observation of the next episode (env i is reset without a seed: its generator continues).

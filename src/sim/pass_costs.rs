@@ -1,5 +1,5 @@
 //! Time per pass of one step (the profile behind docs/performance.md's cost breakdown), for
-//! `examples/pass_costs.rs`, with the kernels this CPU runs (AVX-512 or AVX2 + FMA). Each pass is
+//! `examples/probes/pass_costs.rs`, with the kernels this CPU runs (AVX-512 or AVX2 + FMA). Each pass is
 //! its own non-inlined function, timed on copies of one state: best of `rounds` x `reps` calls.
 //! A pass that repeats a rate update (kick) is run from a fresh copy each round, so its rates
 //! never decay to subnormal numbers.

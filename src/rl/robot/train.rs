@@ -422,7 +422,7 @@ pub fn train(
 /// With several environments the whole loop runs on a worker thread of a rayon pool (as many
 /// threads as the current pool), so the caller's thread steps environments too and the workers
 /// stay awake between steps: entering the pool once per step instead cost 1.3-1.8x where the
-/// loop inside gives 1.7-2.0x on 2 cores (`examples/vec_env_scaling.rs`). The numbers do not
+/// loop inside gives 1.7-2.0x on 2 cores (`examples/probes/vec_env_scaling.rs`). The numbers do not
 /// depend on it (envs are stepped independently, results gathered by index).
 pub fn train_until(
     cfg: &TrainConfig,
