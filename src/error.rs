@@ -22,18 +22,27 @@ impl ConfigError {
     }
 }
 
-/// `text` with every decimal number longer than 24 characters written in scientific notation:
-/// Rust prints the f64 1e300 as 301 digits, which no message should quote.
+/// `text` with the long numbers Rust prints for large or tiny f64 values written in scientific
+/// notation (the f64 1e300 prints as 301 digits, which no message should quote): an integer of
+/// more than 40 digits (longer than any u128) or a decimal of more than 24 characters. A dot
+/// ends a number unless a digit follows it (`1234.csv` keeps its name).
 pub fn compact_numbers(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     let mut rest = text;
     while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
         out.push_str(&rest[..start]);
         let tail = &rest[start..];
-        let len = tail.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(tail.len());
+        let b = tail.as_bytes();
+        let mut len = 0;
+        let mut dot = false;
+        while len < b.len() && (b[len].is_ascii_digit() || (b[len] == b'.' && !dot && b.get(len + 1).is_some_and(u8::is_ascii_digit))) {
+            dot |= b[len] == b'.';
+            len += 1;
+        }
         let number = &tail[..len];
+        let long = if dot { len > 24 } else { len > 40 };
         match number.parse::<f64>() {
-            Ok(x) if len > 24 => out.push_str(&format!("{x:e}")),
+            Ok(x) if long => out.push_str(&format!("{x:e}")),
             _ => out.push_str(number),
         }
         rest = &tail[len..];
@@ -144,5 +153,21 @@ impl From<ConfigError> for Error {
 impl From<BlowUp> for Error {
     fn from(e: BlowUp) -> Self {
         Error::BlowUp(e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_numbers_are_compacted_and_nothing_else() {
+        assert_eq!(compact_numbers(&format!("= {}: allowed", 1e300)), "= 1e300: allowed");
+        assert_eq!(compact_numbers(&format!("t = {} s", 1e-30)), "t = 1e-30 s");
+        let seed = u128::MAX.to_string();
+        assert_eq!(compact_numbers(&seed), seed, "a u128 keeps its digits");
+        for kept in ["run_123456789012345678901234567.csv", "10.0.0.1", "0.001 N", "version 2", "7ed2b66d5d599107"] {
+            assert_eq!(compact_numbers(kept), kept);
+        }
     }
 }

@@ -157,11 +157,12 @@ pub struct Output {
 
 /// Refuses `path` as an output when it is one of `inputs`: the same file (device and inode, so
 /// `./c.ckpt`, an absolute path and a symlink are all caught), not the same name.
-pub fn check_not_input(path: &str, inputs: &[&str]) -> Result<(), Error> {
+pub fn check_not_input(path: impl AsRef<std::path::Path>, inputs: &[&str]) -> Result<(), Error> {
+    let path = path.as_ref();
     if let Ok(m) = std::fs::metadata(path) {
         for input in inputs {
             if std::fs::metadata(input).is_ok_and(|i| same_file(&m, &i)) {
-                return Err(Error::Io { path: path.into(), message: format!("is also the input `{input}`: refusing to overwrite an input; choose another output path") });
+                return Err(Error::Io { path: path.display().to_string(), message: format!("is also the input `{input}`: refusing to overwrite an input; choose another output path") });
             }
         }
     }
@@ -179,35 +180,50 @@ fn temp_beside(target: &std::path::Path) -> Result<std::path::PathBuf, Error> {
 }
 
 /// Removes the temporaries of `target` that a killed process left (`PREFIX<pid>EXT` whose process
-/// no longer runs: SIGKILL and power loss skip every clean-up path). Linux only (the process
-/// table is read from /proc); elsewhere nothing is removed.
+/// no longer runs and that nobody wrote for [`STALE_AFTER`]: SIGKILL and power loss skip every
+/// clean-up path). A directory is looked at once per process (a run writing thousands of
+/// checkpoints into one does not rescan it each time). Linux only (the process table is read from
+/// /proc; a writer in another PID namespace looks dead, hence the age as well); elsewhere nothing
+/// is removed.
 fn remove_stale_temps(target: &std::path::Path, prefix: &str, ext: &str) {
+    static SEEN: std::sync::Mutex<Vec<(std::path::PathBuf, String)>> = std::sync::Mutex::new(Vec::new());
     if !std::path::Path::new("/proc/self").exists() {
         return;
     }
     let dir = target.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    {
+        let mut seen = SEEN.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let key = (dir.to_path_buf(), format!("{prefix}*{ext}"));
+        if seen.contains(&key) {
+            return;
+        }
+        seen.push(key);
+    }
     let Ok(entries) = std::fs::read_dir(dir) else { return };
     for entry in entries.flatten() {
         let name = entry.file_name();
         let pid = name.to_str().and_then(|n| n.strip_prefix(prefix)).and_then(|r| r.strip_suffix(ext)).and_then(|p| p.parse::<u32>().ok());
-        if let Some(pid) = pid.filter(|&p| p != std::process::id()) {
-            if !std::path::Path::new(&format!("/proc/{pid}")).exists() && entry.file_type().is_ok_and(|t| t.is_file()) {
-                let _ = std::fs::remove_file(entry.path());
-            }
+        let Some(pid) = pid.filter(|&p| p != std::process::id()) else { continue };
+        let old = entry.metadata().ok().filter(|m| m.is_file()).and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok()).is_some_and(|age| age >= STALE_AFTER);
+        if old && !std::path::Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = std::fs::remove_file(entry.path());
         }
     }
 }
+
+/// A dead process's temporary is removed once it has not been written for this long.
+const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(600);
 
 /// Writes the file `path` through `write`, which is given a temporary path beside it, then
 /// renames that over `path`: a failed or interrupted write leaves whatever was there, and the
 /// temporary is removed on every error. `inputs` are refused as the output ([`check_not_input`]).
 /// For writers that want a path (image encoders); [`Output`] is the same rule for a stream.
-pub fn write_via_temp<T, E: From<Error>>(path: &str, inputs: &[&str], write: impl FnOnce(&std::path::Path) -> Result<T, E>) -> Result<T, E> {
-    check_not_input(path, inputs)?;
-    let target = std::path::PathBuf::from(path);
+pub fn write_via_temp<T, E: From<Error>>(path: impl AsRef<std::path::Path>, inputs: &[&str], write: impl FnOnce(&std::path::Path) -> Result<T, E>) -> Result<T, E> {
+    let target = path.as_ref().to_path_buf();
+    check_not_input(&target, inputs)?;
     let tmp = temp_beside(&target)?;
     let result = write(&tmp).and_then(|v| {
-        std::fs::rename(&tmp, &target).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
+        std::fs::rename(&tmp, &target).map_err(|e| Error::Io { path: target.display().to_string(), message: e.to_string() })?;
         Ok(v)
     });
     if result.is_err() {

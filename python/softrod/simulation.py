@@ -15,7 +15,7 @@ class Simulation:
     Verlet. ``Simulation(config=None, **overrides)``: config as for :class:`softrod.ThesisEnv`.
 
     ``step()`` one time step; ``run(n)`` n steps (the GIL released; Ctrl-C interrupts a long
-    run with ``KeyboardInterrupt`` and leaves the simulation as it was before the call);
+    run with ``KeyboardInterrupt``, the steps done kept: the state is that of a run of that many steps);
     ``control_step(u)`` holds the commands u (each -1, 0, +1) for one control step. A blow-up
     raises :class:`softrod.BlowUpError` with the step, the time and the reason.
     """

@@ -52,7 +52,7 @@ pub(crate) fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bo
         return Ok(0);
     }
     // The command that continues this run: the same config and overrides.
-    let sets: String = overrides.iter().map(|o| format!(" --set {o}")).collect();
+    let sets: String = overrides.iter().map(|o| format!(" --set {}", shell_quoted(o))).collect();
     if let (true, Some(done)) = (summary.interrupted, &summary.stopped_in_warm_start) {
         let (name, code) = if term.load(Ordering::SeqCst) { ("SIGTERM", 143) } else { ("SIGINT", 130) };
         let state = summary.final_checkpoint.display();
@@ -96,4 +96,13 @@ pub(crate) fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bo
         );
     }
     Ok(0)
+}
+
+/// `s` as one shell word: as it is when it holds only safe characters, else in single quotes.
+fn shell_quoted(s: &str) -> String {
+    if !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || "-_.,:=/+@%".contains(c)) {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
 }

@@ -31,7 +31,7 @@ pub(crate) fn animate(file: &str, out: &str, frame: &str, width: u32, max_frames
 pub(crate) fn view(file: &str, out: Option<&str>, no_open: bool) -> CliResult {
     let out = out.map(std::path::PathBuf::from).unwrap_or_else(|| std::path::Path::new(file).with_extension("html"));
     // The same file by identity (./rec.jsonl, an absolute path, a symlink), not by name.
-    softrod::io::check_not_input(&out.to_string_lossy(), &[file]).map_err(|e| format!("--out {e}"))?;
+    softrod::io::check_not_input(&out, &[file]).map_err(|e| format!("--out {e}"))?;
     let frames = softrod::visual::write_viewer(file, &out).map_err(|e| e.to_string())?;
     eprintln!("wrote the viewer of {frames} frames to {}", out.display());
     if !no_open && !softrod::visual::open_in_browser(&out) {

@@ -47,7 +47,12 @@ pub struct Checkpoint {
 
 /// FNV-1a 64-bit hash: h = (h xor byte) * 0x100000001b3 from the offset basis.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+    fnv1a64_continue(0xcbf2_9ce4_8422_2325, bytes)
+}
+
+/// The FNV-1a hash `h` of some bytes, continued over `bytes` (a file hashed in pieces).
+pub fn fnv1a64_continue(h: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 /// The file's bytes.
@@ -100,8 +105,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RlError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| RlError::io(dir, e))?;
     }
-    let p = path.to_string_lossy();
-    crate::io::write_via_temp(&p, &[], |tmp| std::fs::write(tmp, bytes).map_err(|e| crate::Error::Io { path: p.to_string(), message: e.to_string() }))
+    crate::io::write_via_temp(path, &[], |tmp| std::fs::write(tmp, bytes).map_err(|e| crate::Error::Io { path: path.display().to_string(), message: e.to_string() }))
         .map_err(RlError::Softrod)
 }
 

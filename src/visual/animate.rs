@@ -457,7 +457,7 @@ pub fn frame_png(rec: &Recording, i: usize, out: &Path, opts: &AnimateOptions) -
     let (w, h) = opts.size();
     let layout = Layout::new(rec, (w / 3) as f64)?;
     // Drawn to a temporary PNG beside `out` and moved into place when complete.
-    crate::io::write_via_temp(&out.to_string_lossy(), &[], |tmp| {
+    crate::io::write_via_temp(out, &[], |tmp| {
         let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
         draw_frame(&root, rec, &layout, i)?;
         root.present().map_err(|err| VisualError::new(format!("{}: {err}", out.display())))

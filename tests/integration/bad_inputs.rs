@@ -412,7 +412,8 @@ fn eval_refuses_counts_seeds_and_targets_out_of_range() {
 }
 
 /// A temporary file that a killed run left beside an output (SIGKILL skips every clean-up path)
-/// is removed by the next write of that output; one of a process that still runs is kept.
+/// is removed by the next write there; one of a process that still runs, or one written a moment
+/// ago, is kept.
 #[cfg(target_os = "linux")]
 #[test]
 fn temporaries_of_killed_runs_are_removed_by_the_next_write() {
@@ -423,8 +424,14 @@ fn temporaries_of_killed_runs_are_removed_by_the_next_write() {
     gone.wait().unwrap();
     let stale = d.join(format!(".o.tmp-{dead}.csv"));
     let live = d.join(format!(".o.tmp-{}.csv", std::process::id()));
-    for f in [&stale, &live] {
+    let fresh = d.join(format!(".o.tmp-{}.csv", dead + 1_000_000));
+    for f in [&stale, &live, &fresh] {
         std::fs::write(f, "half a file").unwrap();
+    }
+    // Not written for an hour (a dead process's temporary is removed once 10 minutes old).
+    let hour_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(3600);
+    for f in [&stale, &live] {
+        std::fs::File::options().write(true).open(f).unwrap().set_modified(hour_ago).unwrap();
     }
     let cfg = write("stale.yaml", &thesis_yaml());
     let cmds = write("stale_cmds.csv", "u1,u2,u3,u4\n0,0,1,0\n");
@@ -432,4 +439,5 @@ fn temporaries_of_killed_runs_are_removed_by_the_next_write() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!stale.exists(), "the dead run's temporary is still there");
     assert!(live.exists(), "a running process's temporary was removed");
+    assert!(fresh.exists(), "a temporary written a moment ago was removed (a writer in another PID namespace looks dead)");
 }

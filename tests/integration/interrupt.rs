@@ -210,6 +210,26 @@ fn sigint_in_the_imitation_warm_start_resumes_to_the_same_bits() {
         assert!(read(&d, "final.ckpt") == read(&full, "final.ckpt"), "{name}: the resumed run's final checkpoint differs");
         println!("{name}: stopped with `{}`; resumed to the same final checkpoint", said.trim());
     }
+    // With no PPO phase (ppo.total_timesteps 0, as configs/goal_reaching.yaml): the resumed warm
+    // start is the whole run; it was refused after the warm start ("more than the checkpoint's 0
+    // timesteps") with its state already deleted.
+    let only = |d: &Path, r: Option<&Path>| {
+        let mut c = imitation_run(d, r);
+        c.args(["--set", "ppo.total_timesteps=0"]);
+        c
+    };
+    let full0 = out("im-full0");
+    assert!(only(&full0, None).stderr(Stdio::null()).status().unwrap().success());
+    let d = out("im-only");
+    let child = only(&d, None).stderr(Stdio::null()).stdout(Stdio::null()).spawn().unwrap();
+    while !d.join("imitation.csv").exists() {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    assert_eq!(child.wait_with_output().unwrap().status.code(), Some(130));
+    let r = only(&d, Some(&d.join("imitation.state"))).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(read(&d, "final.ckpt") == read(&full0, "final.ckpt"), "no PPO phase: the resumed run's final checkpoint differs");
     // A state is refused by a run with another config, naming the reason.
     let d = out("im-other");
     let child = imitation_run(&d, None).stderr(Stdio::null()).stdout(Stdio::null()).spawn().unwrap();

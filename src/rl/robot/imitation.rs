@@ -212,7 +212,9 @@ pub enum WarmStart {
 
 /// Bytes D reaches with these options (obs, actions, return: f64 each), for the size bound.
 pub fn dataset_bytes(opts: &ImitationOptions, n_envs: usize, steps: u64, obs_dim: usize, act_dim: usize) -> u128 {
-    let episodes = opts.demonstrations as u128 + opts.rounds as u128 * opts.episodes_per_round.div_ceil(n_envs) as u128 * n_envs as u128;
+    // Both are collected in whole batches of n_envs episodes.
+    let n = n_envs.max(1) as u128;
+    let episodes = (opts.demonstrations as u128).div_ceil(n) * n + opts.rounds as u128 * (opts.episodes_per_round as u128).div_ceil(n) * n;
     episodes * steps as u128 * (obs_dim + act_dim + 1) as u128 * 8
 }
 
@@ -257,15 +259,17 @@ pub fn warm_start(
             st.env_steps += demonstration_batch(demo_env, demo, st.demo_batches, gamma, &mut st.data)?;
             st.demo_batches += 1;
         }
-        // The fit: undone if stopped inside it.
-        let (before_ppo, before) = (ppo.clone(), st.clone());
+        // The fit: undone if stopped inside it (it changes the learner, Adam and the random
+        // stream, not D, which is not copied).
+        let (before_ppo, before_adam, before_rng) = (ppo.clone(), st.adam.clone(), st.rng.clone());
         if let Some(norm) = &mut ppo.obs_norm {
             norm.update(st.data.obs.chunks(obs_dim));
         }
         for _ in 0..opts.demo_epochs {
             if stopped() {
                 *ppo = before_ppo;
-                return Ok(WarmStart::Stopped(Box::new(before)));
+                (st.adam, st.rng) = (before_adam, before_rng);
+                return Ok(WarmStart::Stopped(Box::new(st)));
             }
             fit_epoch(ppo, &mut st.adam, &mut st.rng, &st.data, opts);
         }

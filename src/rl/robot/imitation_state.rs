@@ -15,7 +15,7 @@
 
 use super::imitation::{Dataset, WarmStartState};
 use crate::rl::adam::Adam;
-use crate::rl::checkpoint::{fnv1a64, Checkpoint};
+use crate::rl::checkpoint::{fnv1a64, fnv1a64_continue, Checkpoint};
 use crate::rl::error::RlError;
 use crate::rl::ppo::Ppo;
 use crate::rl::rng::Rng;
@@ -65,17 +65,25 @@ pub fn save(path: &Path, config: &str, learner: &Ppo, st: &WarmStartState) -> Re
         act_dim: d.act_dim,
         samples: d.returns.len(),
     };
-    let mut payload = serde_json::to_vec(&meta).expect("a state always serialises");
-    payload.push(b'\n');
-    payload.reserve(8 * (d.obs.len() + d.actions.len() + d.returns.len()));
-    for x in d.obs.iter().chain(&d.actions).chain(&d.returns) {
-        payload.extend_from_slice(&x.to_le_bytes());
-    }
-    let mut bytes = format!("{MAGIC} {VERSION} fnv1a64={:016x} bytes={}\n", fnv1a64(&payload), payload.len()).into_bytes();
-    bytes.extend_from_slice(&payload);
-    let p = path.to_string_lossy();
-    crate::io::write_via_temp(&p, &[], |tmp| std::fs::write(tmp, &bytes).map_err(|e| crate::Error::Io { path: p.to_string(), message: e.to_string() }))
-        .map_err(RlError::Softrod)
+    // Streamed: D is hashed in one pass and written in another, never copied whole (it may be
+    // gigabytes, and this runs when the user asked to stop).
+    let mut json = serde_json::to_vec(&meta).expect("a state always serialises");
+    json.push(b'\n');
+    let numbers = || d.obs.iter().chain(&d.actions).chain(&d.returns);
+    let sum = numbers().fold(fnv1a64(&json), |h, x| fnv1a64_continue(h, &x.to_le_bytes()));
+    let len = json.len() + 8 * (d.obs.len() + d.actions.len() + d.returns.len());
+    let io = |e: std::io::Error| crate::Error::Io { path: path.display().to_string(), message: e.to_string() };
+    crate::io::write_via_temp(path, &[], |tmp| {
+        use std::io::Write;
+        let mut w = std::io::BufWriter::new(std::fs::File::create(tmp).map_err(io)?);
+        write!(w, "{MAGIC} {VERSION} fnv1a64={sum:016x} bytes={len}\n").map_err(io)?;
+        w.write_all(&json).map_err(io)?;
+        for x in numbers() {
+            w.write_all(&x.to_le_bytes()).map_err(io)?;
+        }
+        w.flush().map_err(io)
+    })
+    .map_err(RlError::Softrod)
 }
 
 /// Reads a state written by [`save`] for `config`: the learner and where the warm start stands.

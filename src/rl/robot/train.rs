@@ -350,8 +350,7 @@ fn open_log(path: &Path, header: &str, keep: usize) -> Result<BufWriter<File>, R
 
 /// Replaces `path` with `text` (temporary file, rename) and opens it for appending.
 fn rewrite_then_append(path: &Path, text: &str) -> Result<BufWriter<File>, RlError> {
-    let name = path.to_string_lossy();
-    crate::io::write_via_temp(&name, &[], |tmp| std::fs::write(tmp, text).map_err(|e| Error::Io { path: name.to_string(), message: e.to_string() }))
+    crate::io::write_via_temp(path, &[], |tmp| std::fs::write(tmp, text).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() }))
         .map_err(RlError::Softrod)?;
     let f = std::fs::OpenOptions::new().append(true).open(path).map_err(|e| RlError::io(path, e))?;
     Ok(BufWriter::new(f))
@@ -453,15 +452,27 @@ fn train_loop(
     std::fs::create_dir_all(&ck_dir).map_err(|e| RlError::io(&ck_dir, e))?;
     // One training at a time in a run directory (two would tear its files).
     let _lock = crate::io::DirLock::acquire(out_dir).map_err(RlError::Softrod)?;
+    // What can be refused is refused before any file of an earlier run is removed.
+    let env_yaml = cfg.sim.to_yaml();
+    let mut env = RobotVecEnv::new(&cfg.sim, cfg.train.n_envs)?;
+    let im = &cfg.train.imitation;
+    if im.rounds > 0 || im.demonstrations > 0 {
+        let steps = cfg.sim.env.max_episode_steps;
+        let bytes = dataset_bytes(im, cfg.train.n_envs, steps, env.obs_dim(), env.inner.action_len());
+        if bytes > MAX_IMITATION_BYTES {
+            return Err(RlError::config(
+                "train.imitation.demonstrations",
+                format!("{} (with {} rounds x {} episodes: {:.1} GB of samples)", im.demonstrations, im.rounds, im.episodes_per_round, bytes as f64 / 1e9),
+                &format!("sizes that keep the imitation data set at most {} GB (demonstrations + rounds x episodes_per_round episodes of {steps} steps)", MAX_IMITATION_BYTES / 1_000_000_000),
+            ));
+        }
+    }
     if resume.is_none() {
         clear_run_files(out_dir, &ck_dir)?;
     }
     let cfg_path = out_dir.join("config.yaml");
-    let cfg_name = cfg_path.to_string_lossy();
-    crate::io::write_via_temp(&cfg_name, &[], |tmp| std::fs::write(tmp, cfg.to_yaml()).map_err(|e| Error::Io { path: cfg_name.to_string(), message: e.to_string() }))
+    crate::io::write_via_temp(&cfg_path, &[], |tmp| std::fs::write(tmp, cfg.to_yaml()).map_err(|e| Error::Io { path: cfg_path.display().to_string(), message: e.to_string() }))
         .map_err(RlError::Softrod)?;
-    let env_yaml = cfg.sim.to_yaml();
-    let mut env = RobotVecEnv::new(&cfg.sim, cfg.train.n_envs)?;
     if cfg.train.moving_envs > 0 {
         let initial = crate::sim::Simulation::new(&cfg.sim)?;
         let paths = Arc::new(crate::env::Env::path_pool(&cfg.sim, &initial));
@@ -469,7 +480,6 @@ fn train_loop(
             e.set_targets(crate::env::TargetSource::Moving(paths.clone()));
         }
     }
-    let im = &cfg.train.imitation;
     // The config an imitation state belongs to: the whole run's, except the PPO budget.
     let state_config = {
         let mut c = cfg.clone();
@@ -500,15 +510,6 @@ fn train_loop(
                 }
             };
             if im.rounds > 0 || im.demonstrations > 0 {
-                let steps = cfg.sim.env.max_episode_steps;
-                let bytes = dataset_bytes(im, cfg.train.n_envs, steps, env.obs_dim(), env.inner.action_len());
-                if bytes > MAX_IMITATION_BYTES {
-                    return Err(RlError::config(
-                        "train.imitation.demonstrations",
-                        format!("{} (with {} rounds x {} episodes: {:.1} GB of samples)", im.demonstrations, im.rounds, im.episodes_per_round, bytes as f64 / 1e9),
-                        &format!("sizes that keep the imitation data set at most {} GB (demonstrations + rounds x episodes_per_round episodes of {steps} steps)", MAX_IMITATION_BYTES / 1_000_000_000),
-                    ));
-                }
                 let path = out_dir.join("imitation.csv");
                 let log = open_log(&path, LOG_HEADER, state.as_ref().map_or(0, WarmStartState::log_rows))?;
                 let ck = out_dir.join("imitation.ckpt");
@@ -543,7 +544,8 @@ fn train_loop(
         }
     };
     ppo.check_env(&env)?;
-    if resume.is_some() && ppo.done() {
+    // (A resumed warm start is a new run's start: with ppo.total_timesteps 0 it is done here.)
+    if resume.is_some() && resume_warm_start.is_none() && ppo.done() {
         // Nothing to train: refused before any file of the run is touched.
         return Err(RlError::config(
             "total_timesteps",
