@@ -327,7 +327,7 @@ fn clear_run_files(out_dir: &Path, ck_dir: &Path) -> Result<(), RlError> {
     }
     for entry in std::fs::read_dir(ck_dir).map_err(|e| RlError::io(ck_dir, e))?.flatten() {
         let name = entry.file_name();
-        if name.to_str().is_some_and(|n| n.starts_with("update_") && n.ends_with(".ckpt")) {
+        if name.to_str().is_some_and(|n| n.starts_with("update_") && n.ends_with(".ckpt")) && entry.file_type().is_ok_and(|t| t.is_file()) {
             remove(&entry.path())?;
         }
     }
