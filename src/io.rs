@@ -232,6 +232,12 @@ pub fn write_via_temp<T, E: From<Error>>(path: impl AsRef<std::path::Path>, inpu
     result
 }
 
+/// Writes `bytes` to the file `path` through a temporary beside it ([`write_via_temp`]).
+pub fn write_bytes_via_temp(path: impl AsRef<std::path::Path>, bytes: &[u8]) -> Result<(), Error> {
+    let path = path.as_ref();
+    write_via_temp(path, &[], |tmp| std::fs::write(tmp, bytes).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() }))
+}
+
 impl Write for Output {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         self.writer.write(buf)

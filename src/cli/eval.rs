@@ -2,7 +2,7 @@
 //! K models, on every target of a file or on every moving-target path of a file.
 
 use super::record::RecordArgs;
-use super::error::CliResult;
+use super::error::{CliError, CliResult};
 use softrod::io;
 use std::io::Write;
 
@@ -49,6 +49,27 @@ pub(crate) fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[
     Ok(())
 }
 
+/// `run` on `items` (a file's targets or paths, one episode each; at most [`MAX_EVAL_EPISODES`])
+/// in blocks of [`EVAL_BLOCK`], with progress.
+fn in_blocks<T, R>(
+    file: &str,
+    what: &str,
+    items: &[T],
+    run: impl Fn(&[T]) -> Result<Vec<R>, softrod::control::ControlError>,
+) -> Result<Vec<R>, CliError> {
+    if items.len() > MAX_EVAL_EPISODES {
+        return Err(format!("{file}: {} {what}: allowed at most {MAX_EVAL_EPISODES} (one episode each)", items.len()).into());
+    }
+    let mut bar = softrod::progress::Bar::new("[eval]", items.len() as u64);
+    let mut out = Vec::with_capacity(items.len());
+    for block in items.chunks(EVAL_BLOCK) {
+        out.extend(run(block).map_err(|e| e.to_string())?);
+        bar.set(out.len() as u64, what);
+    }
+    bar.finish();
+    Ok(out)
+}
+
 pub(crate) enum Set<'a> {
     Targets(&'a str),
     Paths(&'a str),
@@ -72,16 +93,7 @@ pub(crate) fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides:
         Set::Targets(file) => {
             let targets = goal::load_targets(std::path::Path::new(file)).map_err(e)?;
             goal::check_within_reach(&cfg, std::path::Path::new(file), targets.iter().enumerate().map(|(i, t)| (format!("target {i}"), *t))).map_err(e)?;
-            if targets.len() > MAX_EVAL_EPISODES {
-                return Err(format!("{file}: {} targets: allowed at most {MAX_EVAL_EPISODES} (one episode each)", targets.len()).into());
-            }
-            let mut bar = softrod::progress::Bar::new("[eval]", targets.len() as u64);
-            let mut tracks = Vec::with_capacity(targets.len());
-            for block in targets.chunks(EVAL_BLOCK) {
-                tracks.extend(goal::reach(&cfg, &controller, block).map_err(e)?);
-                bar.set(tracks.len() as u64, "targets");
-            }
-            bar.finish();
+            let tracks = in_blocks(file, "targets", &targets, |block| goal::reach(&cfg, &controller, block))?;
             csv = String::from("target,x,y,z,final_tip_error,steps_to_1mm,return,blowup\n");
             for (i, (t, tr)) in targets.iter().zip(&tracks).enumerate() {
                 let near = tr.time_to_near().map_or(String::new(), |s| s.to_string());
@@ -95,16 +107,7 @@ pub(crate) fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides:
             let paths = goal::load_paths(std::path::Path::new(file), cfg.env.target.path_speed).map_err(e)?;
             let points = paths.iter().enumerate().flat_map(|(p, path)| path.waypoints().iter().enumerate().map(move |(w, x)| (format!("path {p} waypoint {w}"), *x)));
             goal::check_within_reach(&cfg, std::path::Path::new(file), points).map_err(e)?;
-            if paths.len() > MAX_EVAL_EPISODES {
-                return Err(format!("{file}: {} paths: allowed at most {MAX_EVAL_EPISODES} (one episode each)", paths.len()).into());
-            }
-            let mut bar = softrod::progress::Bar::new("[eval]", paths.len() as u64);
-            let mut tracks = Vec::with_capacity(paths.len());
-            for block in paths.chunks(EVAL_BLOCK) {
-                tracks.extend(goal::track(&cfg, &controller, block).map_err(e)?);
-                bar.set(tracks.len() as u64, "paths");
-            }
-            bar.finish();
+            let tracks = in_blocks(file, "paths", &paths, |block| goal::track(&cfg, &controller, block))?;
             csv = String::from("path,rms_error,max_error,final_error,return,blowup\n");
             for (i, tr) in tracks.iter().enumerate() {
                 csv.push_str(&format!("{i},{:e},{:e},{:e},{:e},{}\n", tr.rms_error(), tr.max_error(), tr.final_error(), tr.ret, tr.blowup.is_some()));

@@ -105,8 +105,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RlError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| RlError::io(dir, e))?;
     }
-    crate::io::write_via_temp(path, &[], |tmp| std::fs::write(tmp, bytes).map_err(|e| crate::Error::Io { path: path.display().to_string(), message: e.to_string() }))
-        .map_err(RlError::Softrod)
+    crate::io::write_bytes_via_temp(path, bytes).map_err(RlError::Softrod)
 }
 
 impl Ppo {

@@ -350,8 +350,7 @@ fn open_log(path: &Path, header: &str, keep: usize) -> Result<BufWriter<File>, R
 
 /// Replaces `path` with `text` (temporary file, rename) and opens it for appending.
 fn rewrite_then_append(path: &Path, text: &str) -> Result<BufWriter<File>, RlError> {
-    crate::io::write_via_temp(path, &[], |tmp| std::fs::write(tmp, text).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() }))
-        .map_err(RlError::Softrod)?;
+    crate::io::write_bytes_via_temp(path, text.as_bytes()).map_err(RlError::Softrod)?;
     let f = std::fs::OpenOptions::new().append(true).open(path).map_err(|e| RlError::io(path, e))?;
     Ok(BufWriter::new(f))
 }
@@ -470,9 +469,7 @@ fn train_loop(
     if resume.is_none() {
         clear_run_files(out_dir, &ck_dir)?;
     }
-    let cfg_path = out_dir.join("config.yaml");
-    crate::io::write_via_temp(&cfg_path, &[], |tmp| std::fs::write(tmp, cfg.to_yaml()).map_err(|e| Error::Io { path: cfg_path.display().to_string(), message: e.to_string() }))
-        .map_err(RlError::Softrod)?;
+    crate::io::write_bytes_via_temp(out_dir.join("config.yaml"), cfg.to_yaml().as_bytes()).map_err(RlError::Softrod)?;
     if cfg.train.moving_envs > 0 {
         let initial = crate::sim::Simulation::new(&cfg.sim)?;
         let paths = Arc::new(crate::env::Env::path_pool(&cfg.sim, &initial));
