@@ -14,12 +14,12 @@
 //! Every controller sees the same targets and paths and the thesis model (no gravity).
 
 use softrod::control::encoder::EncoderController;
-use softrod::control::goal::{self, Controller, Track};
+use softrod::control::goal::{self, MakeController};
+use softrod::episode::{Controller, Episode};
 use softrod::control::heldout;
 use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, LocalLinear, RefineController};
 use softrod::control::jacobian::{JacobianController, JacobianParams};
 use softrod::control::newton::{NewtonController, NewtonParams};
-use softrod::control::plan::Policy;
 use softrod::report::{Figure, Series};
 use softrod::Config;
 use std::fmt::Write as _;
@@ -65,17 +65,18 @@ fn main() {
     let model = LocalLinear::fit(&samples, 12).expect("local-linear model");
     eprintln!("inverse-model data: {} samples in {:.1} s", samples.len(), t_data.elapsed().as_secs_f64());
 
-    let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Policy>;
-    let newton = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Policy>;
-    let inverse = || Box::new(RefineController::new(&model, true)) as Box<dyn Policy + '_>;
+    let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Controller>;
+    let newton = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Controller>;
+    let inverse = || Box::new(RefineController::new(&model, true)) as Box<dyn Controller + '_>;
     let encoder = softrod::env::goal_encoder::GoalEncoder::shared().expect("goal encoder");
-    let encoded = || Box::new(EncoderController::new(encoder)) as Box<dyn Policy + '_>;
-    let rows: Vec<(String, Controller, &Config)> = vec![
-        (label.clone(), Controller::Ppo(&ppo), &cfg),
-        (format!("goal encoder alone (lattice table, {} classes; no network)", encoder.len()), Controller::Baseline(&encoded), &base),
-        ("Jacobian (probe + Broyden)".into(), Controller::Baseline(&jac), &base),
-        ("Jacobian (settled secants + Levenberg)".into(), Controller::Baseline(&newton), &base),
-        ("inverse model (local-linear, 1200 samples) + settled-miss refinement".into(), Controller::Baseline(&inverse), &base),
+    let encoded = || Box::new(EncoderController::new(encoder)) as Box<dyn Controller + '_>;
+    let greedy = || Box::new(softrod::rl::Greedy(&ppo)) as Box<dyn Controller + '_>;
+    let rows: Vec<(String, &MakeController, &Config)> = vec![
+        (label.clone(), &greedy, &cfg),
+        (format!("goal encoder alone (lattice table, {} classes; no network)", encoder.len()), &encoded, &base),
+        ("Jacobian (probe + Broyden)".into(), &jac, &base),
+        ("Jacobian (settled secants + Levenberg)".into(), &newton, &base),
+        ("inverse model (local-linear, 1200 samples) + settled-miss refinement".into(), &inverse, &base),
     ];
     let mut md = String::new();
     writeln!(md, "# Goal-conditioned reaching and tracking\n").unwrap();
@@ -83,8 +84,8 @@ fn main() {
     writeln!(md, "Reaching: the 100 held-out targets, final tip error after {} control steps. Tracking: the 20 held-out paths at {} m/s, error at every control step. Every number is from the final policy (no selection).\n", cfg.env.max_episode_steps, thesis.env.target.path_speed).unwrap();
     writeln!(md, "| controller | reaching: median (mm) | p90 (mm) | max (mm) | within 0.5 mm | tracking: RMS median (mm) | RMS worst path (mm) | max error (mm) | wall (s) |").unwrap();
     writeln!(md, "|---|---|---|---|---|---|---|---|---|").unwrap();
-    let mut policy_reach: Vec<Track> = Vec::new();
-    let mut tracking: Vec<(String, Track)> = Vec::new();
+    let mut policy_reach: Vec<Episode> = Vec::new();
+    let mut tracking: Vec<(String, Episode)> = Vec::new();
     for (name, ctl, c) in &rows {
         let t0 = Instant::now();
         let reach = goal::reach(c, ctl, &targets).expect("reaching");
@@ -129,7 +130,7 @@ fn main() {
     fig.save_png("report/goal_tracking_path0.png").expect("tracking figure");
     let mut fig = Figure::new("Held-out path 0: tracking error", "time (s)", "|target - tip| (mm)").with_size(760, 480);
     for (name, t) in &tracking {
-        fig = fig.with(Series::line(name.clone(), (0..t.tip.len()).map(|i| (t.time[i], 1e3 * t.error(i))).collect()));
+        fig = fig.with(Series::line(name.clone(), (0..t.tip.len()).map(|i| (t.time[i], 1e3 * t.error[i])).collect()));
     }
     fig.save_png("report/goal_tracking_error_path0.png").expect("tracking error figure");
     writeln!(md, "\n![held-out targets, x-y](goal_workspace_xy.png) ![held-out targets, x-z](goal_workspace_xz.png)\n").unwrap();

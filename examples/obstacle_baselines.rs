@@ -23,7 +23,7 @@ use softrod::control::newton::NewtonController;
 use softrod::env::goal_encoder::GoalEncoder;
 use softrod::control::obstacle_task::{TaskEpisode, TaskSummary};
 use softrod::control::optimum::{search_env, Budget, Objective};
-use softrod::control::run_policy_seeded;
+use softrod::episode;
 use softrod::env::Env;
 use softrod::Config;
 use std::time::Instant;
@@ -73,7 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     let newton: Vec<TaskEpisode> = seeds
         .par_iter()
-        .map(|&s| run_policy_seeded(&mut env.clone(), &mut NewtonController::new(Default::default()), s).map(|(o, _)| TaskEpisode::from(&o)))
+        .map(|&s| episode::run(&mut env.clone(), s, &mut NewtonController::new(Default::default())).map(|o| TaskEpisode::from(&o)))
         .collect::<Result<_, _>>()?;
     row("Jacobian (settled secants), obstacle-unaware", &newton, dt, t.elapsed().as_secs_f64());
 
@@ -82,7 +82,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     let enc: Vec<TaskEpisode> = seeds
         .par_iter()
-        .map(|&s| run_policy_seeded(&mut env.clone(), &mut EncoderController::new(encoder), s).map(|(o, _)| TaskEpisode::from(&o)))
+        .map(|&s| episode::run(&mut env.clone(), s, &mut EncoderController::new(encoder)).map(|o| TaskEpisode::from(&o)))
         .collect::<Result<_, _>>()?;
     row("goal encoder played directly, obstacle-unaware", &enc, dt, t.elapsed().as_secs_f64());
 

@@ -276,15 +276,15 @@ fn ppo_run(o: &Options, run: &PpoRun, recipe: Recipe, seed: u64, tally: &Tally) 
     .map_err(|e| e.to_string())?;
     let eval = evaluate(&summary.final_checkpoint, 0).map_err(|e| e.to_string())?;
     record_and_animate(&summary.final_checkpoint, &dir)?;
-    eval.write_trajectory_csv(dir.join("deterministic_episode.csv")).map_err(|e| e.to_string())?;
+    eval.write(&dir.join("deterministic_episode.csv").to_string_lossy(), &[]).map_err(|e| e.to_string())?;
     // Position error against time (x, y, z and norm), as the thesis plots it.
-    let pts = |f: &dyn Fn(&softrod::rl::train::EvalStep) -> f64| eval.trajectory.iter().map(|s| (s.time, f(s) * 1e3)).collect::<Vec<_>>();
+    let pts = |f: &dyn Fn(usize) -> f64| (0..=eval.len()).map(|t| (eval.time[t], f(t) * 1e3)).collect::<Vec<_>>();
     let title = format!("Run {} ({} recipe, seed {seed}): deterministic policy", run.name, recipe.name());
     let fig = Figure::new(title, "time (s)", "position error (mm)")
-        .with(Series::line("x", pts(&|s| s.tip[0] - s.target[0])))
-        .with(Series::line("y", pts(&|s| s.tip[1] - s.target[1])))
-        .with(Series::line("z", pts(&|s| s.tip[2] - s.target[2])))
-        .with(Series::line("norm", pts(&|s| s.tip_error)));
+        .with(Series::line("x", pts(&|t| eval.tip[t][0] - eval.target[t][0])))
+        .with(Series::line("y", pts(&|t| eval.tip[t][1] - eval.target[t][1])))
+        .with(Series::line("z", pts(&|t| eval.tip[t][2] - eval.target[t][2])))
+        .with(Series::line("norm", pts(&|t| eval.error[t])));
     let _ = fig.save_png(dir.join("position_error.png"));
     // Learning curve: one dot per episode and moving averages over 50 and 100 episodes.
     let returns: Vec<f64> = std::fs::read_to_string(dir.join("learning_curve.csv"))
@@ -303,11 +303,11 @@ fn ppo_run(o: &Options, run: &PpoRun, recipe: Recipe, seed: u64, tally: &Tally) 
         .with(Series::line("mean of 100", moving(100)));
     let _ = fig.save_png(dir.join("learning_curve.png"));
     Ok(PpoResult {
-        tip_mm: eval.final_tip_error * 1e3,
-        ret: eval.ret,
+        tip_mm: eval.final_error() * 1e3,
+        ret: eval.episode_return(),
         mean_return_last_100: summary.mean_return,
         wall_s: start.elapsed().as_secs_f64(),
-        error_curve: pts(&|s| s.tip_error),
+        error_curve: pts(&|t| eval.error[t]),
     })
 }
 
@@ -473,13 +473,12 @@ fn controllers_stage(o: &Options, ppo: &[PpoSummary], md: &mut String) {
         let mut fig = Figure::new(format!("Target {name}: position error of each controller"), "time (s)", "tip error (mm)");
         let dt = base.dt() * base.actuation.steps_per_control as f64;
         if let Some(best) = r.optimum.iter().find(|x| x.target == target && x.objective == Objective::FinalError) {
-            let mut pts = vec![(0.0, best.best.initial_error * 1e3)];
-            pts.extend(best.best.errors.iter().enumerate().map(|(i, d)| ((i + 1) as f64 * dt, d * 1e3)));
+            let pts = best.best.error.iter().enumerate().map(|(t, d)| (t as f64 * dt, d * 1e3)).collect();
             fig = fig.with(Series::line("optimum (final-error search)", pts));
         }
         if let Ok(curves) = error_trajectories(&base, target, Some(&r.local_linear)) {
-            for c in curves {
-                fig = fig.with(Series::line(&c.controller, c.points.iter().map(|(t, d)| (*t, d * 1e3)).collect()));
+            for (name, e) in curves {
+                fig = fig.with(Series::line(&name, e.time.iter().zip(&e.error).map(|(t, d)| (*t, d * 1e3)).collect()));
             }
         }
         for p in ppo.iter().filter(|p| p.run.name == run) {

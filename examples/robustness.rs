@@ -68,10 +68,10 @@ fn main() {
         let e_nominal = evaluate_with(&ppo, &base, 0).expect("nominal episode");
         let e_gravity = evaluate_with(&ppo, &gravity, 0).expect("gravity episode");
         let runs = evaluate_models(&ppo, &randomised, 1000, k).expect("randomised episodes");
-        let errs: Vec<f64> = runs.iter().map(|r| 1e3 * r.report.final_tip_error).collect();
+        let errs: Vec<f64> = runs.iter().map(|r| 1e3 * r.episode.final_error()).collect();
         let q = |p| quantile(&errs, p).unwrap_or(f64::NAN);
-        let blew = runs.iter().filter(|r| r.report.blowup.is_some()).count();
-        let mm = |e: &softrod::rl::EvalReport| format!("{:.3}{}", 1e3 * e.final_tip_error, if e.blowup.is_some() { " (blew up)" } else { "" });
+        let blew = runs.iter().filter(|r| r.episode.blowup.is_some()).count();
+        let mm = |e: &softrod::episode::Episode| format!("{:.3}{}", 1e3 * e.final_error(), if e.blowup.is_some() { " (blew up)" } else { "" });
         println!("{label}: nominal {}, gravity {}, randomised median {:.3} p90 {:.3} max {:.3} mm", mm(&e_nominal), mm(&e_gravity), q(0.5), q(0.9), q(1.0));
         table.push([label.clone(), mm(&e_nominal), mm(&e_gravity), format!("{:.3} / {:.3} / {:.3}", q(0.5), q(0.9), q(1.0)), format!("{blew} of {k}")]);
     }
@@ -85,7 +85,7 @@ fn main() {
         .map(|&g| {
             let mut c = nominal(&cfg);
             c.forcing.gravity = (g > 0.0).then_some([0.0, 0.0, -g]);
-            (g, 1e3 * evaluate_with(&ppo, &c, 0).expect("episode").final_tip_error)
+            (g, 1e3 * evaluate_with(&ppo, &c, 0).expect("episode").final_error())
         })
         .collect();
     let fig = Figure::new(format!("{label0}: final tip error against gravity"), "gravity along -z (m/s^2)", "final tip error (mm)")

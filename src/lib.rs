@@ -40,6 +40,7 @@ pub mod contact;
 pub mod control;
 pub mod damping;
 pub mod env;
+pub mod episode;
 pub mod error;
 pub mod forcing;
 pub mod integrator;

@@ -9,7 +9,7 @@ fuzz_target!(|data: &[u8]| {
         if let Ok(rows) = softrod::io::parse_commands(text, "fuzz.csv", count) {
             assert!(rows.iter().all(|r| r.len() == count && r.iter().all(|u| (-1..=1).contains(u))));
         }
-        if let Ok(rows) = softrod::env::rollout::parse_actions(text, "fuzz.csv", count) {
+        if let Ok(rows) = softrod::episode::rollout::parse_actions(text, "fuzz.csv", count) {
             assert!(rows.iter().all(|r| r.len() == count && r.iter().all(|a| *a <= 2)));
         }
     }

@@ -38,11 +38,11 @@ pub(crate) fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[
         rec.finish()?;
     }
     if let Some(path) = out {
-        r.write_trajectory_csv(path).map_err(|e| e.to_string())?;
+        r.write(path, &[checkpoint]).map_err(|e| e.to_string())?;
     }
-    println!("final tip error: {:.4} mm", r.final_tip_error * 1e3);
-    println!("mean tip error over the last second: {:.4} mm", r.mean_tip_error_last_second * 1e3);
-    println!("return: {:.6}", r.ret);
+    println!("final tip error: {:.4} mm", r.final_error() * 1e3);
+    println!("mean tip error over the last second: {:.4} mm", r.mean_error_last(1.0) * 1e3);
+    println!("return: {:.6}", r.episode_return());
     if let Some(b) = &r.blowup {
         println!("the episode blew up: {b}");
     }
@@ -77,7 +77,7 @@ pub(crate) enum Set<'a> {
 
 /// `softrod eval --targets FILE` / `--paths FILE`: the deterministic policy on every target or path.
 pub(crate) fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides: &[String]) -> CliResult {
-    use softrod::control::goal::{self, Controller};
+    use softrod::control::goal;
     let input = match set {
         Set::Targets(f) | Set::Paths(f) => f,
     };
@@ -86,7 +86,7 @@ pub(crate) fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides:
         softrod::io::check_not_input(path, &[checkpoint, input]).map_err(|e| format!("--out {e}"))?;
     }
     let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
-    let controller = Controller::Ppo(&ppo);
+    let controller = || -> Box<dyn softrod::episode::Controller> { Box::new(softrod::rl::Greedy(&ppo)) };
     let e = |x: softrod::control::ControlError| x.to_string();
     let mut csv;
     match set {
@@ -97,7 +97,7 @@ pub(crate) fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides:
             csv = String::from("target,x,y,z,final_tip_error,steps_to_1mm,return,blowup\n");
             for (i, (t, tr)) in targets.iter().zip(&tracks).enumerate() {
                 let near = tr.time_to_near().map_or(String::new(), |s| s.to_string());
-                csv.push_str(&format!("{i},{},{},{},{:e},{near},{:e},{}\n", t[0], t[1], t[2], tr.final_error(), tr.ret, tr.blowup.is_some()));
+                csv.push_str(&format!("{i},{},{},{},{:e},{near},{:e},{}\n", t[0], t[1], t[2], tr.final_error(), tr.episode_return(), tr.blowup.is_some()));
             }
             let (m, p90, max) = goal::summary(&tracks.iter().map(|t| 1e3 * t.final_error()).collect::<Vec<_>>());
             let within = tracks.iter().filter(|t| t.final_error() <= 1e-3).count();
@@ -110,7 +110,7 @@ pub(crate) fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides:
             let tracks = in_blocks(file, "paths", &paths, |block| goal::track(&cfg, &controller, block))?;
             csv = String::from("path,rms_error,max_error,final_error,return,blowup\n");
             for (i, tr) in tracks.iter().enumerate() {
-                csv.push_str(&format!("{i},{:e},{:e},{:e},{:e},{}\n", tr.rms_error(), tr.max_error(), tr.final_error(), tr.ret, tr.blowup.is_some()));
+                csv.push_str(&format!("{i},{:e},{:e},{:e},{:e},{}\n", tr.rms_error(), tr.max_error(), tr.final_error(), tr.episode_return(), tr.blowup.is_some()));
             }
             let (rm, _, rmax) = goal::summary(&tracks.iter().map(|t| 1e3 * t.rms_error()).collect::<Vec<_>>());
             let (_, _, mmax) = goal::summary(&tracks.iter().map(|t| 1e3 * t.max_error()).collect::<Vec<_>>());
@@ -141,20 +141,20 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
     let mut csv = String::from("seed,youngs_modulus,damping,density,actuator_gain,final_tip_error,mean_tip_error_last_second,return,blowup\n");
     println!("seed | E factor | damping factor | density factor | gain factor | final tip error (mm) | return");
     for r in &runs {
-        let (m, e) = (&r.model, &r.report);
-        println!("{} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4}{}", r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, 1e3 * e.final_tip_error, e.ret, if e.blowup.is_some() { " (blew up)" } else { "" });
+        let (m, e) = (&r.model, &r.episode);
+        println!("{} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4}{}", r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, 1e3 * e.final_error(), e.episode_return(), if e.blowup.is_some() { " (blew up)" } else { "" });
         csv.push_str(&format!(
             "{},{},{},{},{},{:e},{:e},{:e},{}\n",
-            r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, e.final_tip_error, e.mean_tip_error_last_second, e.ret, e.blowup.is_some()
+            r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, e.final_error(), e.mean_error_last(1.0), e.episode_return(), e.blowup.is_some()
         ));
     }
-    let errs: Vec<f64> = runs.iter().map(|r| 1e3 * r.report.final_tip_error).collect();
+    let errs: Vec<f64> = runs.iter().map(|r| 1e3 * r.episode.final_error()).collect();
     let q = |p: f64| softrod::control::stats::quantile(&errs, p).unwrap_or(f64::NAN);
-    let blowups = runs.iter().filter(|r| r.report.blowup.is_some()).count();
+    let blowups = runs.iter().filter(|r| r.episode.blowup.is_some()).count();
     println!("{} episodes: final tip error median {:.4} mm, p90 {:.4} mm, max {:.4} mm; {blowups} blew up", runs.len(), q(0.5), q(0.9), q(1.0));
     if !cfg.obstacles.is_empty() || cfg.env.obstacles.count[1] > 0 {
         // The obstacle task's table (docs/contact.md).
-        let eps: Vec<softrod::control::obstacle_task::TaskEpisode> = runs.iter().map(|r| (&r.report).into()).collect();
+        let eps: Vec<softrod::control::obstacle_task::TaskEpisode> = runs.iter().map(|r| (&r.episode).into()).collect();
         if let Some(s) = softrod::control::obstacle_task::TaskSummary::of(&eps, cfg.dt()) {
             println!("{}", s.line());
         }

@@ -31,9 +31,10 @@ enum Command {
         /// CSV with header u1,...,uK; each row is held for one control step.
         #[arg(long)]
         commands: String,
-        /// Record the tip every K simulation steps.
-        #[arg(long, default_value_t = 100)]
-        record_every: u64,
+        /// Sample the tip every K simulation steps (`--record-every` elsewhere counts control
+        /// steps of a recording; here it is an alias of this flag).
+        #[arg(long, alias = "record-every", default_value_t = 100)]
+        sample_every: u64,
         /// Output CSV: step,t,x,y,z,F1..FK (F is the force during that step).
         #[arg(long)]
         out: String,
@@ -170,8 +171,8 @@ enum Command {
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let r: CliResult = match cli.command {
-        Command::Simulate { config, commands, record_every, out, hold_steps, overrides, initial_forces, record_rod, rod_every } => {
-            simulate::simulate(&config, &commands, record_every, &out, hold_steps, &overrides, &initial_forces, record_rod.as_deref(), rod_every)
+        Command::Simulate { config, commands, sample_every, out, hold_steps, overrides, initial_forces, record_rod, rod_every } => {
+            simulate::simulate(&config, &commands, sample_every, &out, hold_steps, &overrides, &initial_forces, record_rod.as_deref(), rod_every)
         }
         Command::Rollout { config, actions, out, seed, overrides, record } => rollout::rollout(&config, &actions, &out, seed, &overrides, &record),
         Command::Animate { file, out, frame, width, max_frames, speed } => visual::animate(&file, &out, &frame, width, max_frames, speed),

@@ -9,7 +9,7 @@ pub(crate) fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrid
         eprintln!("{w}");
     }
     let mut recording = record.observer("rollout", &[config, actions])?;
-    let s = softrod::env::rollout::run_observed(config, overrides, actions, out, seed, &mut |env| match recording.as_mut() {
+    let (s, unplayed) = softrod::episode::rollout::run_observed(config, overrides, actions, out, seed, &mut |env| match recording.as_mut() {
         Some(rec) => rec.observe(env),
         None => Ok(()),
     })
@@ -17,24 +17,22 @@ pub(crate) fn rollout(config: &str, actions: &str, out: &str, seed: u64, overrid
     if let Some(rec) = recording {
         rec.finish()?;
     }
-    let last = s.last.as_ref().expect("an actions file has at least one row");
-    let i = &last.info;
-    let end = if last.terminated {
-        format!("terminated ({})", i.blowup.as_deref().unwrap_or("blow-up"))
-    } else if last.truncated {
+    let end = if s.terminated {
+        format!("terminated ({})", s.blowup.as_deref().unwrap_or("blow-up"))
+    } else if s.truncated {
         "truncated (time limit)".to_string()
     } else {
         "running".to_string()
     };
     eprintln!(
         "{} control steps, return {:.6}, episode {end}, tip error {:.6} mm at t = {:.4} s; wrote {out}",
-        s.steps,
-        s.total_reward,
-        i.tip_error * 1e3,
-        i.time
+        s.len(),
+        s.episode_return(),
+        s.final_error() * 1e3,
+        s.time.last().copied().unwrap_or(0.0)
     );
-    if s.unplayed > 0 {
-        eprintln!("note: the episode ended; {} action rows were not played", s.unplayed);
+    if unplayed > 0 {
+        eprintln!("note: the episode ended; {unplayed} action rows were not played");
     }
     Ok(())
 }

@@ -11,7 +11,7 @@ const MAX_ROD_FRAMES: u64 = 200_000;
 pub(crate) fn simulate(
     config: &str,
     commands: &str,
-    record_every: u64,
+    sample_every: u64,
     out: &str,
     hold_steps: u64,
     overrides: &[String],
@@ -23,8 +23,8 @@ pub(crate) fn simulate(
     if let Some(w) = cfg.stability_warning() {
         eprintln!("{w}");
     }
-    if record_every == 0 {
-        return Err(softrod::ConfigError::new("--record-every", 0, "an integer >= 1").into());
+    if sample_every == 0 {
+        return Err(softrod::ConfigError::new("--sample-every", 0, "an integer >= 1").into());
     }
     // Fail before simulating when the output cannot be written; the file appears only at the
     // end (a failed run leaves what was there), and an input named as the output is refused.
@@ -33,23 +33,23 @@ pub(crate) fn simulate(
     let count = sim.actuation.count();
     let rows = io::read_commands(commands, count)?;
     // Bounded before recording: every sample is kept in memory until the file is written.
-    let samples = (rows.len() as u128 * sim.steps_per_control as u128 + hold_steps as u128) / record_every as u128;
+    let samples = (rows.len() as u128 * sim.steps_per_control as u128 + hold_steps as u128) / sample_every as u128;
     if samples == 0 {
         let total = rows.len() as u128 * sim.steps_per_control as u128 + hold_steps as u128;
-        return Err(softrod::ConfigError::new("--record-every", record_every, format!("at most the run's {total} steps (this run would record no sample)")).into());
+        return Err(softrod::ConfigError::new("--sample-every", sample_every, format!("at most the run's {total} steps (this run would record no sample)")).into());
     }
     if samples > MAX_SAMPLES as u128 {
         return Err(softrod::ConfigError::new(
-            "--record-every",
-            record_every,
-            format!("a value that keeps the recorded samples at most {MAX_SAMPLES} (this run would record {samples}: raise --record-every or shorten --hold-steps)"),
+            "--sample-every",
+            sample_every,
+            format!("a value that keeps the recorded samples at most {MAX_SAMPLES} (this run would record {samples}: raise --sample-every or shorten --hold-steps)"),
         )
         .into());
     }
     if !initial_forces.is_empty() {
         sim.actuation.set_forces(initial_forces).map_err(|e| softrod::ConfigError::new("--initial-forces", e.value, e.allowed))?;
     }
-    sim.record(record_every, false);
+    sim.record(sample_every, false);
     // The whole rod, every `rod_every` steps, sampled inside `run` (the trajectory keeps its
     // bits) and written after the run with the initial state as frame 0.
     let rod = match record_rod {

@@ -18,7 +18,8 @@
 //! steps that still move them do not count), or control step `switch_at` is reached; then at the
 //! target.
 
-use super::plan::{run_policy_seeded, Action, Outcome, Plan, Policy};
+use super::plan::{plan_of, Plan};
+use crate::episode::{self, Controller, Episode};
 use super::ControlError;
 use crate::contact::{Motion, Shape};
 use crate::env::{Env, Info};
@@ -82,7 +83,7 @@ pub fn via_point(sim: &Simulation, target: V3, margin: f64) -> Option<V3> {
 
 /// The controller of one episode: `inner` aiming at the via point, then at the target.
 #[derive(Clone, Debug)]
-pub struct DetourController<P: Policy> {
+pub struct DetourController<P: Controller> {
     pub params: DetourParams,
     inner: P,
     via: Option<V3>,
@@ -96,7 +97,7 @@ pub struct DetourController<P: Policy> {
     kept: bool,
 }
 
-impl<P: Policy> DetourController<P> {
+impl<P: Controller> DetourController<P> {
     /// For an episode whose via point is `via` (None: straight to the target).
     pub fn new(params: DetourParams, inner: P, via: Option<V3>) -> Self {
         Self { params, inner, via, turned_at: None, step: 0, closest: f64::INFINITY, since_closest: 0, kept: false }
@@ -112,18 +113,18 @@ impl<P: Policy> DetourController<P> {
     }
 }
 
-impl<P: Policy> Policy for DetourController<P> {
-    fn reset(&mut self, info: &Info) {
+impl<P: Controller> Controller for DetourController<P> {
+    fn reset(&mut self, obs: &[f64], info: &Info) {
         self.step = 0;
         self.turned_at = None;
         self.closest = f64::INFINITY;
         self.since_closest = 0;
         self.kept = false;
         let i = self.aimed(info);
-        self.inner.reset(&i);
+        self.inner.reset(obs, &i);
     }
 
-    fn act(&mut self, info: &Info) -> Action {
+    fn act(&mut self, obs: &[f64], info: &Info, action: &mut [u8]) -> bool {
         self.step += 1;
         if let Some(v) = self.via {
             let d = norm(sub(v, info.tip));
@@ -139,20 +140,21 @@ impl<P: Policy> Policy for DetourController<P> {
             }
         }
         let i = self.aimed(info);
-        let a = self.inner.act(&i);
-        self.kept = a.iter().all(|&u| u == 0);
-        a
+        let go = self.inner.act(obs, &i, action);
+        self.kept = action.iter().all(|&u| u == 0);
+        go
     }
 }
 
 /// Plays the detour baseline on the episode `env` starts with `seed`: the via point from that
 /// episode's obstacles (moved onto the settled tips by `settle`, e.g. the goal encoder's nearest
 /// class), then `inner` behind the detour from the same reset.
-pub fn run_detour<P: Policy>(env: &mut Env, params: DetourParams, inner: P, settle: impl Fn(V3) -> V3, seed: u64) -> Result<(Outcome, Plan, Option<V3>), ControlError> {
+pub fn run_detour<P: Controller>(env: &mut Env, params: DetourParams, inner: P, settle: impl Fn(V3) -> V3, seed: u64) -> Result<(Episode, Plan, Option<V3>), ControlError> {
     let (_, info) = env.reset(Some(seed));
     let via = via_point(env.simulation(), info.target, params.margin).map(settle);
     let mut c = DetourController::new(params, inner, via);
-    let (o, plan) = run_policy_seeded(env, &mut c, seed)?;
+    let o = episode::run(env, seed, &mut c)?;
+    let plan = plan_of(&o);
     Ok((o, plan, via))
 }
 

@@ -3,7 +3,8 @@
 //! the target moves. What a policy that only follows its goal-encoding observation would do.
 
 use super::lattice::{action_toward, STEP_N};
-use super::plan::{Action, Policy};
+use super::plan::{put, Action};
+use crate::episode::Controller;
 use crate::env::goal_encoder::GoalEncoder;
 use crate::env::Info;
 use crate::vec3::V3;
@@ -21,12 +22,19 @@ impl<'a> EncoderController<'a> {
     }
 }
 
-impl Policy for EncoderController<'_> {
-    fn reset(&mut self, _info: &Info) {
+impl Controller for EncoderController<'_> {
+    fn reset(&mut self, _obs: &[f64], _info: &Info) {
         self.target = [f64::NAN; 3];
     }
 
-    fn act(&mut self, info: &Info) -> Action {
+    fn act(&mut self, _obs: &[f64], info: &Info, action: &mut [u8]) -> bool {
+        put(action, self.next_action(info))
+    }
+}
+
+impl EncoderController<'_> {
+    /// The next action, from the info.
+    fn next_action(&mut self, info: &Info) -> Action {
         if info.target != self.target {
             self.target = info.target;
             self.goal = self.encoder.ramps(info.target).map(|k| STEP_N * f64::from(k));

@@ -49,3 +49,11 @@ impl From<smartcore::error::Failed> for ControlError {
         Self::Model(e.to_string())
     }
 }
+impl From<crate::episode::EpisodeError> for ControlError {
+    fn from(e: crate::episode::EpisodeError) -> Self {
+        match e {
+            crate::episode::EpisodeError::Step { error, .. } => Self::Step(error),
+            crate::episode::EpisodeError::Observer(e) => Self::Input(e.to_string()),
+        }
+    }
+}

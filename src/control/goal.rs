@@ -13,95 +13,24 @@
 //! by [`heldout_paths`].
 
 use super::error::ControlError;
-use super::plan::{Action, Policy};
 use super::stats::quantile;
 use crate::config::Config;
 use crate::env::target::{path_ramps, path_through, PathSpec, HELDOUT_PATH_COUNT, HELDOUT_PATH_SEED};
-use crate::env::{Env, Info, Observation, TargetMode, TargetPath, TargetSource};
-use crate::rl::Ppo;
+use crate::env::{Env, TargetMode, TargetPath, TargetSource};
+use crate::episode::{self, Controller, Episode};
 use crate::sim::Simulation;
 use crate::vec3::V3;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Something that acts from the observation and the info: a PPO policy or a baseline.
-pub enum Controller<'a> {
-    /// The deterministic (argmax) policy of a learner.
-    Ppo(&'a Ppo),
-    /// A closed-loop baseline; `make` builds a fresh one per episode.
-    Baseline(&'a (dyn Fn() -> Box<dyn Policy + 'a> + Sync)),
-}
+/// A maker of fresh controllers, one per episode (episodes run in parallel): a PPO policy
+/// ([`crate::rl::Greedy`]) or a baseline.
+pub type MakeController<'a> = dyn Fn() -> Box<dyn Controller + 'a> + Sync + 'a;
 
-/// One episode's trajectory: (time s, tip, target) after reset and after every control step.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Track {
-    pub time: Vec<f64>,
-    pub tip: Vec<V3>,
-    pub target: Vec<V3>,
-    pub ret: f64,
-    pub blowup: Option<String>,
-}
-
-impl Track {
-    /// |target - tip| at step t.
-    pub fn error(&self, t: usize) -> f64 {
-        super::plan::distance(self.tip[t], self.target[t])
-    }
-
-    pub fn final_error(&self) -> f64 {
-        self.error(self.tip.len() - 1)
-    }
-
-    /// RMS of the error over the control steps 1..=T.
-    pub fn rms_error(&self) -> f64 {
-        let n = self.tip.len() - 1;
-        ((1..=n).map(|t| self.error(t).powi(2)).sum::<f64>() / n.max(1) as f64).sqrt()
-    }
-
-    pub fn max_error(&self) -> f64 {
-        (1..self.tip.len()).map(|t| self.error(t)).fold(0.0, f64::max)
-    }
-
-    /// First control step with error <= 1 mm.
-    pub fn time_to_near(&self) -> Option<usize> {
-        (1..self.tip.len()).find(|&t| self.error(t) <= super::NEAR)
-    }
-}
-
-/// Plays one episode of `controller` on `env` from reset (seed 0).
-pub fn play(env: &mut Env, controller: &Controller) -> Result<Track, ControlError> {
-    let (obs, info) = env.reset(Some(0));
-    let mut baseline = match controller {
-        Controller::Baseline(make) => Some(make()),
-        Controller::Ppo(_) => None,
-    };
-    if let Some(b) = baseline.as_mut() {
-        b.reset(&info);
-    }
-    let mut track = Track { time: vec![info.time], tip: vec![info.tip], target: vec![info.target], ret: 0.0, blowup: None };
-    let (mut obs, mut info): (Observation, Info) = (obs, info);
-    loop {
-        let a: Action = match (controller, baseline.as_mut()) {
-            (Controller::Ppo(p), _) => {
-                let v = p.predict_one(&obs);
-                std::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0) as u8)
-            }
-            (_, Some(b)) => b.act(&info),
-            _ => unreachable!("a baseline controller has its policy"),
-        };
-        let r = env.step(&a[..env.action_space().nvec.len()])?;
-        track.ret += r.reward;
-        track.time.push(r.info.time);
-        track.tip.push(r.info.tip);
-        track.target.push(r.info.target);
-        if r.done() {
-            track.blowup = r.info.blowup.clone();
-            return Ok(track);
-        }
-        obs = r.obs;
-        info = r.info;
-    }
+/// Plays one episode of a controller from `make` on `env` from reset (seed 0).
+pub fn play(env: &mut Env, make: &MakeController) -> Result<Episode, ControlError> {
+    Ok(episode::run(env, 0, make().as_mut())?)
 }
 
 /// `cfg` with fixed targets (the env of a reaching evaluation).
@@ -113,7 +42,7 @@ fn fixed(cfg: &Config) -> Result<Config, ControlError> {
 }
 
 /// The controller on every target (parallel, in order).
-pub fn reach(cfg: &Config, controller: &Controller, targets: &[V3]) -> Result<Vec<Track>, ControlError> {
+pub fn reach(cfg: &Config, controller: &MakeController, targets: &[V3]) -> Result<Vec<Episode>, ControlError> {
     let base = Env::new(&fixed(cfg)?)?;
     targets
         .par_iter()
@@ -126,13 +55,13 @@ pub fn reach(cfg: &Config, controller: &Controller, targets: &[V3]) -> Result<Ve
 }
 
 /// The controller on every path (parallel, in order).
-pub fn track(cfg: &Config, controller: &Controller, paths: &[Arc<TargetPath>]) -> Result<Vec<Track>, ControlError> {
+pub fn track(cfg: &Config, controller: &MakeController, paths: &[Arc<TargetPath>]) -> Result<Vec<Episode>, ControlError> {
     let base = Env::new(&fixed(cfg)?)?;
     paths
         .par_iter()
         .map(|p| {
             let mut env = base.clone();
-            env.set_targets(TargetSource::Path(p.clone()));
+            env.set_targets(TargetSource::FixedPath(p.clone()));
             play(&mut env, controller)
         })
         .collect()

@@ -18,7 +18,8 @@
 use super::error::ControlError;
 use super::heldout::{settled_tips, Target};
 use super::lattice::{action_toward, canonical, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
-use super::plan::{Action, Policy};
+use super::plan::{put, Action};
+use crate::episode::Controller;
 use crate::config::Config;
 use crate::rng::SplitMix64;
 use crate::env::Info;
@@ -222,8 +223,8 @@ impl<'a> InverseModelController<'a> {
     }
 }
 
-impl Policy for InverseModelController<'_> {
-    fn reset(&mut self, info: &Info) {
+impl Controller for InverseModelController<'_> {
+    fn reset(&mut self, _obs: &[f64], info: &Info) {
         self.target = info.target;
         self.query = info.target;
         self.reached_at = None;
@@ -231,7 +232,14 @@ impl Policy for InverseModelController<'_> {
         self.aim();
     }
 
-    fn act(&mut self, info: &Info) -> Action {
+    fn act(&mut self, _obs: &[f64], info: &Info, action: &mut [u8]) -> bool {
+        put(action, self.next_action(info))
+    }
+}
+
+impl InverseModelController<'_> {
+    /// The next action, from the info.
+    fn next_action(&mut self, info: &Info) -> Action {
         let f = info.forces();
         let at_goal = (0..4).all(|i| (f.get(i).copied().unwrap_or(0.0) - self.goal[i]).abs() < 0.5 * STEP_N);
         if at_goal && self.reached_at.is_none() {
@@ -434,8 +442,8 @@ impl<'a> RefineController<'a> {
     }
 }
 
-impl Policy for RefineController<'_> {
-    fn reset(&mut self, info: &Info) {
+impl Controller for RefineController<'_> {
+    fn reset(&mut self, _obs: &[f64], info: &Info) {
         self.target = info.target;
         self.goal = self.model.round(self.model.invert(info.target), info.target);
         self.held = None;
@@ -443,7 +451,14 @@ impl Policy for RefineController<'_> {
         self.step = 0;
     }
 
-    fn act(&mut self, info: &Info) -> Action {
+    fn act(&mut self, _obs: &[f64], info: &Info, action: &mut [u8]) -> bool {
+        put(action, self.next_action(info))
+    }
+}
+
+impl RefineController<'_> {
+    /// The next action, from the info.
+    fn next_action(&mut self, info: &Info) -> Action {
         if info.target != self.target {
             // A moving target: re-aim the model at where it is now.
             self.target = info.target;

@@ -18,7 +18,8 @@
 //!   for the rest); each actuator increases / decreases when |f*_i - f_i| >= 0.005 N, else keeps.
 
 use super::lattice::{action_toward, STEP_N};
-use super::plan::{Action, Policy};
+use super::plan::{put, Action};
+use crate::episode::Controller;
 use super::ACTUATORS;
 use crate::env::Info;
 use crate::vec3::V3;
@@ -195,8 +196,8 @@ pub fn constrained_step(j: &[[f64; ACTUATORS]; 3], f: &[f64; ACTUATORS], e: V3, 
 }
 
 
-impl Policy for JacobianController {
-    fn reset(&mut self, info: &Info) {
+impl Controller for JacobianController {
+    fn reset(&mut self, _obs: &[f64], info: &Info) {
         self.jacobian = [[0.0; ACTUATORS]; 3];
         self.target = info.target;
         self.tip_prev = info.tip;
@@ -207,7 +208,14 @@ impl Policy for JacobianController {
         self.lead = self.params.lead.unwrap_or(0.0);
     }
 
-    fn act(&mut self, info: &Info) -> Action {
+    fn act(&mut self, _obs: &[f64], info: &Info, action: &mut [u8]) -> bool {
+        put(action, self.next_action(info))
+    }
+}
+
+impl JacobianController {
+    /// The next action, from the info.
+    fn next_action(&mut self, info: &Info) -> Action {
         // A moving target: aim at where it is now (a fixed one never changes).
         self.target = info.target;
         let f = forces(info);
@@ -250,7 +258,8 @@ fn forces(info: &Info) -> [f64; ACTUATORS] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{config_for, run_policy};
+    use crate::control::{config_for, plan::plan_of};
+    use crate::episode;
     use crate::env::Env;
     use crate::rl::thesis_runs::TARGET_B;
 
@@ -262,7 +271,8 @@ mod tests {
         let cfg = config_for(&crate::Config::thesis(), TARGET_B, 3).unwrap();
         let mut env = Env::new(&cfg).unwrap();
         let mut c = JacobianController::new(JacobianParams::default());
-        let (out, actions) = run_policy(&mut env, &mut c).unwrap();
+        let out = episode::run(&mut env, 0, &mut c).unwrap();
+        let actions = plan_of(&out);
         assert_eq!(actions.len(), 60);
         assert_eq!(&actions[..PROBE_STEPS], &PROBE[..]);
         assert!(out.final_error() < 1e-3, "final error {} m", out.final_error());

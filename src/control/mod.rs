@@ -25,15 +25,16 @@ pub mod stats;
 pub mod table;
 
 pub use error::ControlError;
-pub use plan::{evaluate_plan, run_policy, run_policy_seeded, Action, Outcome, Plan, Policy};
+pub use plan::{evaluate_plan, Action, Plan};
 
 use crate::config::Config;
 use crate::env::TargetMode;
+use crate::episode::{self, Controller, Episode};
 
 /// Actuators of the thesis robot.
 pub const ACTUATORS: usize = 4;
 /// The "near the target" radius of the time-to-reach statistic (m).
-pub const NEAR: f64 = 1e-3;
+pub use crate::episode::NEAR;
 
 /// `base` with a fixed target at `target` and reward scenario `scenario` (validated).
 pub fn config_for(base: &Config, target: [f64; 3], scenario: u8) -> Result<Config, ControlError> {
@@ -51,32 +52,22 @@ pub fn config_for(base: &Config, target: [f64; 3], scenario: u8) -> Result<Confi
     Ok(cfg)
 }
 
-/// One controller's tip error after every control step on one target: (time in s, error in m),
-/// starting with (0, d0).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ErrorTrajectory {
-    pub controller: String,
-    pub points: Vec<(f64, f64)>,
-}
-
-/// The per-control-step tip error trajectories of the closed-loop controllers on `target`
-/// (settled-secant Jacobian, the previous probe + Broyden Jacobian, and, with `model`, the
-/// local-linear inverse model open loop and with refinement), for side-by-side plots.
-pub fn error_trajectories(base: &Config, target: [f64; 3], model: Option<&inverse_model::LocalLinear>) -> Result<Vec<ErrorTrajectory>, ControlError> {
+/// The episodes of the closed-loop controllers on `target`, named (settled-secant Jacobian,
+/// the previous probe + Broyden Jacobian, and, with `model`, the local-linear inverse model
+/// open loop and with refinement), for side-by-side plots of the tip error against time.
+pub fn error_trajectories(base: &Config, target: [f64; 3], model: Option<&inverse_model::LocalLinear>) -> Result<Vec<(String, Episode)>, ControlError> {
     let cfg = config_for(base, target, 3)?;
-    let dt = cfg.dt() * cfg.actuation.steps_per_control as f64;
     let mut env = crate::env::Env::new(&cfg)?;
     let mut out = Vec::new();
-    let mut push = |name: &str, o: Outcome| {
-        let mut points = vec![(0.0, o.initial_error)];
-        points.extend(o.errors.iter().enumerate().map(|(t, &d)| ((t + 1) as f64 * dt, d)));
-        out.push(ErrorTrajectory { controller: name.to_string(), points });
+    let mut push = |name: &str, c: &mut dyn Controller| -> Result<(), ControlError> {
+        out.push((name.to_string(), episode::run(&mut env, 0, c)?));
+        Ok(())
     };
-    push("jacobian (settled secants)", run_policy(&mut env, &mut newton::NewtonController::new(Default::default()))?.0);
-    push("jacobian (probe + Broyden, previous)", run_policy(&mut env, &mut jacobian::JacobianController::new(Default::default()))?.0);
+    push("jacobian (settled secants)", &mut newton::NewtonController::new(Default::default()))?;
+    push("jacobian (probe + Broyden, previous)", &mut jacobian::JacobianController::new(Default::default()))?;
     if let Some(m) = model {
-        push("inverse model (local linear, open loop)", run_policy(&mut env, &mut inverse_model::RefineController::new(m, false))?.0);
-        push("inverse model (local linear + refinement)", run_policy(&mut env, &mut inverse_model::RefineController::new(m, true))?.0);
+        push("inverse model (local linear, open loop)", &mut inverse_model::RefineController::new(m, false))?;
+        push("inverse model (local linear + refinement)", &mut inverse_model::RefineController::new(m, true))?;
     }
     Ok(out)
 }
@@ -88,11 +79,11 @@ mod tests {
         let base = crate::Config::thesis();
         let t = super::error_trajectories(&base, crate::rl::thesis_runs::TARGET_B, None).unwrap();
         assert_eq!(t.len(), 2);
-        for tr in &t {
-            assert_eq!(tr.points.len(), 61);
-            assert_eq!(tr.points[0].0, 0.0);
-            assert!((tr.points[1].0 - 1000.0 * base.dt()).abs() < 1e-12);
-            assert!((tr.points[0].1 - 0.06305).abs() < 1e-4);
+        for (_, e) in &t {
+            assert_eq!(e.time.len(), 61);
+            assert_eq!(e.time[0], 0.0);
+            assert!((e.time[1] - 1000.0 * base.dt()).abs() < 1e-12);
+            assert!((e.error[0] - 0.06305).abs() < 1e-4);
         }
     }
 }

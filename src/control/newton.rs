@@ -24,7 +24,8 @@
 //! - Late moves: no move larger than one lattice step per coordinate after `late_step`.
 
 use super::lattice::{canonical_coords, from_coords, STEP_N};
-use super::plan::{Action, Policy};
+use super::plan::{put, Action};
+use crate::episode::Controller;
 use crate::env::Info;
 use crate::vec3::V3;
 
@@ -236,8 +237,8 @@ impl NewtonController {
     }
 }
 
-impl Policy for NewtonController {
-    fn reset(&mut self, info: &Info) {
+impl Controller for NewtonController {
+    fn reset(&mut self, _obs: &[f64], info: &Info) {
         *self = Self::new(self.params);
         self.target = info.target;
         self.tips.push(info.tip);
@@ -247,7 +248,14 @@ impl Policy for NewtonController {
         self.goal[0] += 1;
     }
 
-    fn act(&mut self, info: &Info) -> Action {
+    fn act(&mut self, _obs: &[f64], info: &Info, action: &mut [u8]) -> bool {
+        put(action, self.next_action(info))
+    }
+}
+
+impl NewtonController {
+    /// The next action, from the info.
+    fn next_action(&mut self, info: &Info) -> Action {
         // A moving target: aim at where it is now (a fixed one never changes).
         self.target = info.target;
         self.step += 1;
@@ -307,7 +315,8 @@ impl Policy for NewtonController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{config_for, heldout, run_policy, stats};
+    use crate::control::{config_for, heldout, stats};
+    use crate::episode;
     use crate::env::Env;
 
     /// On the first 10 held-out targets the median final error is below 3 mm (measured 2.09 mm,
@@ -322,7 +331,7 @@ mod tests {
             .map(|t| {
                 let mut env = Env::new(&config_for(&base, t.tip, 3).unwrap()).unwrap();
                 let mut c = NewtonController::new(NewtonParams::default());
-                run_policy(&mut env, &mut c).unwrap().0.final_error()
+                episode::run(&mut env, 0, &mut c).unwrap().final_error()
             })
             .collect();
         let m = stats::median(&e).unwrap();

@@ -4,7 +4,8 @@
 //! a feedback controller and the optimum search are counted the same way.
 
 use super::stats::quantile;
-use super::{Outcome, NEAR};
+use super::NEAR;
+use crate::episode::Episode;
 
 /// What the table needs of one episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,26 +21,14 @@ pub struct TaskEpisode {
     pub vulnerable: bool,
 }
 
-impl From<&Outcome> for TaskEpisode {
-    fn from(o: &Outcome) -> Self {
+impl From<&Episode> for TaskEpisode {
+    fn from(o: &Episode) -> Self {
         Self {
             final_error: o.final_error(),
             blew_up: o.terminated,
-            contact_steps: o.contact_steps,
-            peak_force: o.peak_contact_force,
-            vulnerable: o.vulnerable_contact,
-        }
-    }
-}
-
-impl From<&crate::rl::EvalReport> for TaskEpisode {
-    fn from(r: &crate::rl::EvalReport) -> Self {
-        Self {
-            final_error: r.final_tip_error,
-            blew_up: r.blowup.is_some(),
-            contact_steps: r.contact_steps,
-            peak_force: r.peak_contact_force,
-            vulnerable: r.vulnerable_contact,
+            contact_steps: o.contact_steps(),
+            peak_force: o.peak_contact_force(),
+            vulnerable: o.vulnerable_contact(),
         }
     }
 }

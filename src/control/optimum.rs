@@ -15,7 +15,8 @@
 
 use super::error::ControlError;
 use super::lattice::{ramp_plan, Ramps};
-use super::plan::{Outcome, Plan, Rollout};
+use super::plan::{Plan, Rollout};
+use crate::episode::Episode;
 use super::{config_for, ACTUATORS};
 use crate::config::Config;
 use crate::rng::SplitMix64;
@@ -46,7 +47,7 @@ impl Objective {
     }
 
     /// The cost minimised: d_T, or minus the return.
-    pub fn cost(&self, o: &Outcome) -> f64 {
+    pub fn cost(&self, o: &Episode) -> f64 {
         match self {
             Self::FinalError => o.final_error(),
             Self::Return { reward, .. } => -o.return_under(reward),
@@ -111,9 +112,9 @@ pub struct SearchResult {
     pub objective: Objective,
     /// The best structured plan's signed ramps (kx, ky) and its outcome.
     pub structured: (i32, i32),
-    pub structured_outcome: Outcome,
+    pub structured_outcome: Episode,
     pub best_plan: Plan,
-    pub best: Outcome,
+    pub best: Episode,
     pub stages: Vec<Stage>,
     /// Control steps simulated for this result, the shared coarse grid included.
     pub control_steps: usize,
@@ -124,7 +125,7 @@ pub struct SearchResult {
 impl SearchResult {
     /// Episode equivalents simulated (control steps / T).
     pub fn episodes(&self) -> f64 {
-        self.control_steps as f64 / self.best.errors.len().max(1) as f64
+        self.control_steps as f64 / self.best.len().max(1) as f64
     }
 }
 
@@ -139,7 +140,7 @@ struct Grid<'a> {
     env: &'a Env,
     steps: usize,
     max_ramp: i32,
-    cache: BTreeMap<(i32, i32), Outcome>,
+    cache: BTreeMap<(i32, i32), Episode>,
     control_steps: usize,
 }
 
@@ -154,7 +155,7 @@ impl Grid<'_> {
         todo.sort_unstable();
         todo.dedup();
         let (env, steps) = (self.env, self.steps);
-        let outs: Vec<Result<Outcome, ControlError>> = todo
+        let outs: Vec<Result<Episode, ControlError>> = todo
             .par_iter()
             .map(|&(x, y)| super::plan::evaluate_on(&mut env.clone(), &ramp_plan(&axis_ramps(x, y), steps)))
             .collect();
@@ -227,17 +228,17 @@ pub fn overshoot_plan(k: (i32, i32), u: i32, d: i32, steps: usize) -> Plan {
 
 /// Searches the overshoot family around the structured optimum k: u in |k|..=|k|+16, d in
 /// 0..=u-|k|+4 (all in parallel). Returns the best (plan, outcome) and the control steps used.
-fn overshoot(env: &Env, k: (i32, i32), obj: &Objective, steps: usize) -> Result<((Plan, Outcome), usize), ControlError> {
+fn overshoot(env: &Env, k: (i32, i32), obj: &Objective, steps: usize) -> Result<((Plan, Episode), usize), ControlError> {
     let m = k.0.abs().max(k.1.abs());
     let cands: Vec<(i32, i32)> = (m..=m + 16).flat_map(|u| (0..=(u - m + 4)).map(move |d| (u, d))).filter(|&(u, d)| u - d >= 0 && u + d <= steps as i32).collect();
-    let outs: Vec<Result<(Plan, Outcome), ControlError>> = cands
+    let outs: Vec<Result<(Plan, Episode), ControlError>> = cands
         .par_iter()
         .map(|&(u, d)| {
             let p = overshoot_plan(k, u, d, steps);
             super::plan::evaluate_on(&mut env.clone(), &p).map(|o| (p, o))
         })
         .collect();
-    let mut best: Option<(Plan, Outcome)> = None;
+    let mut best: Option<(Plan, Episode)> = None;
     for r in outs {
         let r = r?;
         if best.as_ref().is_none_or(|b| obj.cost(&r.1) < obj.cost(&b.1)) {

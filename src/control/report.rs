@@ -8,8 +8,9 @@ use super::jacobian::{JacobianController, JacobianParams, PROBE_STEPS};
 use super::lattice::ramp_plan;
 use super::newton::{NewtonController, NewtonParams};
 use super::optimum::{thesis_optimum, Budget, Cem, Objective, SearchResult};
-use super::plan::{evaluate_plan, Outcome};
-use super::{config_for, run_policy, stats, ControlError, Policy};
+use super::plan::evaluate_plan;
+use super::{config_for, stats, ControlError};
+use crate::episode::{self, Controller, Episode};
 use crate::config::Config;
 use crate::env::{Env, Reward, RewardScenario};
 use crate::rl::thesis_runs::{TARGET_A, TARGET_B};
@@ -41,7 +42,7 @@ pub struct ReportOptions {
 pub(crate) struct Row {
     controller: String,
     set: String,
-    outcomes: Vec<Outcome>,
+    outcomes: Vec<Episode>,
     budget: String,
     wall: Duration,
 }
@@ -51,7 +52,7 @@ fn mm(v: Option<f64>) -> String {
 }
 
 fn row_line(r: &Row) -> String {
-    let errs: Vec<f64> = r.outcomes.iter().map(Outcome::final_error).collect();
+    let errs: Vec<f64> = r.outcomes.iter().map(Episode::final_error).collect();
     let ret = |s| stats::mean(&r.outcomes.iter().map(|o| o.return_under(&Reward::thesis(s))).collect::<Vec<_>>());
     let times: Vec<f64> = r.outcomes.iter().map(|o| o.time_to_near().map_or(f64::INFINITY, |t| t as f64)).collect();
     let reached = times.iter().filter(|t| t.is_finite()).count();
@@ -77,19 +78,19 @@ fn row_line(r: &Row) -> String {
 }
 
 /// Plays a policy made by `make` on each target (in parallel, collected by index).
-fn run_on<P: Policy>(base: &Config, targets: &[[f64; 3]], make: impl Fn() -> P + Sync) -> Result<Vec<Outcome>, ControlError> {
+fn run_on<P: Controller>(base: &Config, targets: &[[f64; 3]], make: impl Fn() -> P + Sync) -> Result<Vec<Episode>, ControlError> {
     targets
         .par_iter()
         .map(|&t| {
             let mut env = Env::new(&config_for(base, t, 3)?)?;
             let mut p = make();
-            Ok(run_policy(&mut env, &mut p)?.0)
+            Ok(episode::run(&mut env, 0, &mut p)?)
         })
         .collect()
 }
 
 /// One row per target set (A, B, the held-out targets) for the policy `make` builds.
-fn rows_on_every_set<P: Policy>(
+fn rows_on_every_set<P: Controller>(
     base: &Config,
     held_tips: &[[f64; 3]],
     controller: &str,
@@ -172,7 +173,7 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
             for broyden in [false, true] {
                 let p = JacobianParams { lead, broyden, ..Default::default() };
                 let o = run_on(&base, &held_tips[..40], || JacobianController::new(p))?;
-                let e: Vec<f64> = o.iter().map(Outcome::final_error).collect();
+                let e: Vec<f64> = o.iter().map(Episode::final_error).collect();
                 let b = run_on(&base, &[TARGET_A, TARGET_B], || JacobianController::new(p))?;
                 log(format!(
                     "  jacobian lead {lead:?} broyden {broyden}: held-out[..40] median {} p90 {} mm; A {} B {} mm",

@@ -37,7 +37,6 @@ pub mod obstacles;
 pub use crate::config::randomization;
 pub mod reward;
 pub use crate::rng;
-pub mod rollout;
 pub mod spaces;
 pub mod target;
 pub mod vec_env;
@@ -136,7 +135,7 @@ impl Env {
         let targets = match e.target.mode {
             TargetMode::Fixed => TargetSource::Fixed(e.target.position),
             TargetMode::Sampled => TargetSource::Sampled(Arc::new(Self::target_pool(cfg, &initial))),
-            TargetMode::Path => TargetSource::Moving(Arc::new(Self::path_pool(cfg, &initial))),
+            TargetMode::Path => TargetSource::Paths(Arc::new(Self::path_pool(cfg, &initial))),
         };
         let count = initial.actuation.count();
         let o = &e.observation;

@@ -312,14 +312,15 @@ impl PathPool {
 /// Where an environment's targets come from.
 #[derive(Clone, Debug)]
 pub enum TargetSource {
-    /// One target for every episode.
+    /// One target for every episode (`env.target.mode: fixed`).
     Fixed(V3),
-    /// Shared by the environments of a vectorised environment.
+    /// One target per episode drawn from a pool shared by the environments of a vectorised
+    /// environment (`mode: sampled`).
     Sampled(Arc<TargetPool>),
-    /// One path per episode drawn from a shared pool.
-    Moving(Arc<PathPool>),
-    /// Always this path.
-    Path(Arc<TargetPath>),
+    /// One moving-target path per episode drawn from a shared pool (`mode: path`).
+    Paths(Arc<PathPool>),
+    /// Always this one moving-target path (an evaluation on a file of paths).
+    FixedPath(Arc<TargetPath>),
 }
 
 /// The target of a new episode.
@@ -340,11 +341,11 @@ impl TargetSource {
                 let i = rng.below(pool.len() as u64) as usize;
                 Drawn { position: pool.point(i), pool_index: Some(i), path: None }
             }
-            TargetSource::Moving(pool) => {
+            TargetSource::Paths(pool) => {
                 let path = pool.path(rng.below(pool.len() as u64) as usize);
                 Drawn { position: path.at(0.0), pool_index: None, path: Some(path) }
             }
-            TargetSource::Path(path) => Drawn { position: path.at(0.0), pool_index: None, path: Some(path.clone()) },
+            TargetSource::FixedPath(path) => Drawn { position: path.at(0.0), pool_index: None, path: Some(path.clone()) },
         }
     }
 }

@@ -83,3 +83,12 @@ impl From<crate::env::StepError> for RlError {
         RlError::Env(e.to_string())
     }
 }
+
+impl From<crate::episode::EpisodeError> for RlError {
+    fn from(e: crate::episode::EpisodeError) -> Self {
+        match e {
+            crate::episode::EpisodeError::Step { error, .. } => Self::from(error),
+            crate::episode::EpisodeError::Observer(e) => RlError::Softrod(e),
+        }
+    }
+}

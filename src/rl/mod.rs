@@ -46,4 +46,5 @@ pub use error::RlError;
 pub use ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 pub use schedule::Schedule;
 pub use thesis_runs::{thesis_run, Recipe, ThesisRun, TARGET_A, TARGET_B, THESIS_RUNS};
-pub use train::{evaluate, evaluate_models, load_policy, train, train_until, EvalReport, ModelEval, Progress, TrainConfig};
+pub use robot::greedy::Greedy;
+pub use train::{evaluate, evaluate_models, load_policy, train, train_until, ModelEval, Progress, TrainConfig};

@@ -22,7 +22,7 @@ fn simulate_reproduces_the_single_action_reference() {
     let status = softrod()
         .args(["simulate", "--config", "configs/thesis.yaml", "--commands"])
         .arg(&commands)
-        .args(["--record-every", "100", "--hold-steps", "59060", "--out"])
+        .args(["--sample-every", "100", "--hold-steps", "59060", "--out"])
         .arg(&out)
         .status()
         .unwrap();
@@ -52,6 +52,7 @@ fn blow_up_stops_with_a_message_after_writing_what_was_recorded() {
     let o = softrod()
         .args(["simulate", "--commands"])
         .arg(&commands)
+        // `--record-every` is simulate's old name of `--sample-every` (an alias).
         .args(["--record-every", "1", "--set", "time.dt_factor=0.2", "--initial-forces", "0,0,0.1,0", "--out"])
         .arg(&out)
         .output()

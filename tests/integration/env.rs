@@ -429,7 +429,7 @@ fn a_moving_target_follows_its_path_and_the_reward_uses_it() {
     assert_eq!(obs.len(), 43);
     // Every path starts at the rest tip, so the episode starts on target.
     assert!(info.tip_error < 1e-12, "{}", info.tip_error);
-    let TargetSource::Moving(pool) = e.targets().clone() else { unreachable!() };
+    let TargetSource::Paths(pool) = e.targets().clone() else { unreachable!() };
     assert!((0..3).all(|p| pool.path(p).at(0.0) == info.target));
     let spc = cfg.actuation.steps_per_control as f64;
     let dt = spc * e.simulation().dt;
@@ -587,7 +587,7 @@ fn env_section_loads_with_thesis_defaults_and_names_bad_fields() {
 
 #[test]
 fn actions_csv_parses_and_rejects_bad_rows_by_line() {
-    use softrod::env::rollout::parse_actions;
+    use softrod::episode::rollout::parse_actions;
     let ok = parse_actions("a1,a2,a3,a4\n0,0,1,0\n\n# hold\n2, 0, 0, 1\n", "a.csv", 4).unwrap();
     assert_eq!(ok, vec![vec![0, 0, 1, 0], vec![2, 0, 0, 1]]);
     for (text, msg) in [

@@ -108,7 +108,7 @@ fn every_instruction_set_simulates_the_same_bits() {
         let out = tmp("isa", &format!("tip-{isa}.csv"));
         let o = softrod()
             .env("SOFTROD_ISA", isa)
-            .args(["simulate", "--config", "configs/thesis.yaml", "--initial-forces", "0.05,0,0.3,0.01", "--record-every", "50", "--commands"])
+            .args(["simulate", "--config", "configs/thesis.yaml", "--initial-forces", "0.05,0,0.3,0.01", "--sample-every", "50", "--commands"])
             .arg(&commands)
             .arg("--out")
             .arg(&out)

@@ -530,11 +530,11 @@ mod robot {
         assert!(dir.join("checkpoints/update_000002.ckpt").exists());
         assert!(dir.join("config.yaml").exists());
         let rep = evaluate(&s.final_checkpoint, 0).unwrap();
-        assert_eq!(rep.trajectory.len(), 7, "the reset state and 6 control steps");
-        assert_eq!(rep.final_tip_error, rep.trajectory[6].tip_error);
+        assert_eq!(rep.time.len(), 7, "the reset state and 6 control steps");
+        assert_eq!(rep.final_error(), rep.error[6]);
         assert!(!rep.terminated && rep.blowup.is_none());
         let csv = dir.join("trajectory.csv");
-        rep.write_trajectory_csv(&csv).unwrap();
+        rep.write(&csv.to_string_lossy(), &[]).unwrap();
         let t = std::fs::read_to_string(&csv).unwrap();
         assert!(t.starts_with(
             "step,time,a1,a2,a3,a4,reward,tip_x,tip_y,tip_z,target_x,target_y,target_z,tip_error,F1,F2,F3,F4\n"
@@ -589,7 +589,7 @@ mod robot {
         let best = s.best.expect("a best snapshot");
         assert_eq!(best.final_tip_error, errors.iter().copied().fold(f64::INFINITY, f64::min));
         let rep = evaluate(&best.checkpoint, 0).unwrap();
-        assert_eq!(rep.final_tip_error, best.final_tip_error);
+        assert_eq!(rep.final_error(), best.final_tip_error);
     }
 
     #[test]
@@ -642,8 +642,8 @@ fn thesis_run_1b_report() {
     let rep = evaluate(&s.final_checkpoint, 0).unwrap();
     println!(
         "deterministic policy: final tip error {:.2} mm, mean over the last second {:.2} mm, return {:.3}",
-        rep.final_tip_error * 1e3,
-        rep.mean_tip_error_last_second * 1e3,
-        rep.ret
+        rep.final_error() * 1e3,
+        rep.mean_error_last(1.0) * 1e3,
+        rep.episode_return()
     );
 }

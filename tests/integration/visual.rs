@@ -80,7 +80,7 @@ fn simulate_records_the_rod_without_changing_the_run() {
     std::fs::write(&commands, "u1,u2,u3,u4\n1,0,0,0\n0,0,1,0\n").unwrap();
     let run = |out: &Path, rod: Option<&Path>| {
         let mut c = softrod();
-        c.args(["simulate", "--commands"]).arg(&commands).args(["--record-every", "50", "--hold-steps", "300", "--out"]).arg(out);
+        c.args(["simulate", "--commands"]).arg(&commands).args(["--sample-every", "50", "--hold-steps", "300", "--out"]).arg(out);
         if let Some(p) = rod {
             c.arg("--record-rod").arg(p).args(["--rod-every", "350"]);
         }

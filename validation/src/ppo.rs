@@ -53,5 +53,5 @@ pub fn train_thesis_run_with(recipe: Recipe, name: &str, seed: u64, episodes: Op
     let checkpoint_header = checkpoint_header(&summary.final_checkpoint);
     let returns = curve.lines().skip(1).map(|l| l.split(',').nth(4).and_then(|v| v.parse().ok()).expect("return column")).collect();
     let _ = std::fs::remove_dir_all(&dir);
-    RunOutcome { tip_mm: eval.final_tip_error * 1e3, ret: eval.ret, returns, wall_s: start.elapsed().as_secs_f64(), checkpoint_header }
+    RunOutcome { tip_mm: eval.final_error() * 1e3, ret: eval.episode_return(), returns, wall_s: start.elapsed().as_secs_f64(), checkpoint_header }
 }

@@ -6,6 +6,7 @@
 //! Each step reports the named scalars `tip_error` (m), `time` (s), `bonus` (0/1) and
 //! `blowup` (0/1); the trainer keeps those of an episode's last step.
 
+pub mod greedy;
 pub mod imitation;
 pub mod imitation_state;
 pub mod thesis_runs;

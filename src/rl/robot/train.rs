@@ -30,8 +30,9 @@ use crate::rl::ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 use super::RobotVecEnv;
 use crate::config::Config;
 use crate::env::Env as RobotEnv;
+use crate::episode::{self, Episode, Event};
 use crate::error::Error;
-use crate::vec3::V3;
+use super::greedy::Greedy;
 use serde::{Deserialize, Serialize};
 use serde_norway::{Mapping, Value};
 use std::collections::VecDeque;
@@ -474,7 +475,7 @@ fn train_loop(
         let initial = crate::sim::Simulation::new(&cfg.sim)?;
         let paths = Arc::new(crate::env::Env::path_pool(&cfg.sim, &initial));
         for e in env.inner.envs_mut().iter_mut().take(cfg.train.moving_envs) {
-            e.set_targets(crate::env::TargetSource::Moving(paths.clone()));
+            e.set_targets(crate::env::TargetSource::Paths(paths.clone()));
         }
     }
     // The config an imitation state belongs to: the whole run's, except the PPO budget.
@@ -633,15 +634,15 @@ fn train_loop(
         if let Some(w) = evals.as_mut().filter(|_| update % cfg.train.eval_every == 0) {
             let r = evaluate_with(&ppo, &cfg.sim, 0)?;
             let better = best.as_ref().is_none_or(|b| {
-                r.final_tip_error < b.final_tip_error || (r.final_tip_error == b.final_tip_error && r.ret > b.ret)
+                r.final_error() < b.final_tip_error || (r.final_error() == b.final_tip_error && r.episode_return() > b.ret)
             });
             if better {
                 let checkpoint = out_dir.join("best.ckpt");
                 ppo.save(&checkpoint)?;
-                let (final_tip_error, ret, episodes) = (r.final_tip_error, r.ret, ppo.counters.episodes);
+                let (final_tip_error, ret, episodes) = (r.final_error(), r.episode_return(), ppo.counters.episodes);
                 best = Some(BestSnapshot { update, episodes, final_tip_error, ret, checkpoint });
             }
-            writeln!(w, "{update},{},{},{},{}", ppo.counters.episodes, r.final_tip_error, r.ret, better as u8)
+            writeln!(w, "{update},{},{},{},{}", ppo.counters.episodes, r.final_error(), r.episode_return(), better as u8)
                 .and_then(|_| w.flush())
                 .map_err(|e| csv_err("evaluations.csv", e))?;
         }
@@ -675,149 +676,24 @@ fn train_loop(
     })
 }
 
-/// One control step of an evaluation episode (step 0 = the reset state, with no action).
-#[derive(Clone, Debug, PartialEq)]
-pub struct EvalStep {
-    pub step: u64,
-    /// Simulated time at the end of the step (s).
-    pub time: f64,
-    pub action: Option<Vec<u8>>,
-    pub reward: f64,
-    pub tip: V3,
-    pub target: V3,
-    pub tip_error: f64,
-    pub forces: Vec<f64>,
-}
-
-/// The deterministic policy's episode.
-#[derive(Clone, Debug, PartialEq)]
-pub struct EvalReport {
-    /// Tip error after the last control step (m).
-    pub final_tip_error: f64,
-    /// Mean tip error over the control steps that end in the last second, (T - 1 s, T] (m).
-    pub mean_tip_error_last_second: f64,
-    /// Sum of rewards.
-    pub ret: f64,
-    pub terminated: bool,
-    /// Why the simulation blew up, if it did.
-    pub blowup: Option<String>,
-    /// Obstacles ([`crate::env::obstacles`]): simulation steps in contact over the episode, the
-    /// peak contact force (N) and whether a vulnerable obstacle was touched.
-    pub contact_steps: u64,
-    pub peak_contact_force: f64,
-    pub vulnerable_contact: bool,
-    pub trajectory: Vec<EvalStep>,
-}
-
-impl EvalReport {
-    /// `step,time,a1..aK,reward,tip_x,tip_y,tip_z,target_x,target_y,target_z,tip_error,F1..FK`
-    /// (SI units; the actions and reward of step 0 are empty).
-    pub fn write_trajectory_csv(&self, path: impl AsRef<Path>) -> Result<(), RlError> {
-        let path = path.as_ref();
-        let k = self.trajectory.first().map_or(0, |s| s.forces.len());
-        let mut w = crate::io::Output::create(&path.to_string_lossy(), &[]).map_err(RlError::Softrod)?;
-        let cols = |p: &str| (1..=k).map(|i| format!("{p}{i}")).collect::<Vec<_>>().join(",");
-        let mut text = format!(
-            "step,time,{},reward,tip_x,tip_y,tip_z,target_x,target_y,target_z,tip_error,{}\n",
-            cols("a"),
-            cols("F")
-        );
-        for s in &self.trajectory {
-            let (a, r) = match &s.action {
-                Some(a) => (a.iter().map(u8::to_string).collect::<Vec<_>>().join(","), s.reward.to_string()),
-                None => (vec![""; k].join(","), String::new()),
-            };
-            let f: Vec<String> = s.forces.iter().map(f64::to_string).collect();
-            text += &format!(
-                "{},{},{a},{r},{},{},{},{},{},{},{},{}\n",
-                s.step,
-                s.time,
-                s.tip[0],
-                s.tip[1],
-                s.tip[2],
-                s.target[0],
-                s.target[1],
-                s.target[2],
-                s.tip_error,
-                f.join(",")
-            );
-        }
-        w.writer().write_all(text.as_bytes()).map_err(|e| RlError::io(path, e))?;
-        w.commit().map_err(RlError::Softrod)
-    }
-}
-
 /// Runs one episode of `ppo`'s deterministic policy on the env `cfg` describes, reset with `seed`.
-pub fn evaluate_with(ppo: &Ppo, cfg: &Config, seed: u64) -> Result<EvalReport, RlError> {
+pub fn evaluate_with(ppo: &Ppo, cfg: &Config, seed: u64) -> Result<Episode, RlError> {
     evaluate_observed(ppo, cfg, seed, &mut |_| Ok(()))
 }
 
 /// As [`evaluate_with`], calling `observe` after the reset and after every step (a recording,
 /// for one: [`crate::recording::EnvRecorder::observe`]).
-pub fn evaluate_observed(
-    ppo: &Ppo,
-    cfg: &Config,
-    seed: u64,
-    observe: &mut dyn FnMut(&RobotEnv) -> Result<(), Error>,
-) -> Result<EvalReport, RlError> {
+pub fn evaluate_observed(ppo: &Ppo, cfg: &Config, seed: u64, observe: &mut dyn FnMut(&RobotEnv) -> Result<(), Error>) -> Result<Episode, RlError> {
     let mut env = RobotEnv::new(cfg)?;
-    let (obs, info) = env.reset(Some(seed));
-    observe(&env)?;
-    let mut obs = obs.to_vec();
-    let mut trajectory = vec![EvalStep {
-        step: 0,
-        time: info.time,
-        action: None,
-        reward: 0.0,
-        tip: info.tip,
-        target: info.target,
-        tip_error: info.tip_error,
-        forces: info.forces().to_vec(),
-    }];
-    let mut ret = 0.0;
-    let (mut contact_steps, mut peak_contact_force, mut vulnerable_contact) = (0, 0.0f64, false);
-    let (terminated, blowup) = loop {
-        let action: Vec<u8> = ppo.predict_one(&obs).iter().map(|&a| a as u8).collect();
-        let r = env.step(&action)?;
-        observe(&env)?;
-        ret += r.reward;
-        contact_steps += r.info.contact.steps;
-        peak_contact_force = peak_contact_force.max(r.info.contact.force);
-        vulnerable_contact |= r.info.contact.vulnerable;
-        trajectory.push(EvalStep {
-            step: r.info.episode_step,
-            time: r.info.time,
-            action: Some(action),
-            reward: r.reward,
-            tip: r.info.tip,
-            target: r.info.target,
-            tip_error: r.info.tip_error,
-            forces: r.info.forces().to_vec(),
-        });
-        if r.done() {
-            break (r.terminated, r.info.blowup.clone());
-        }
-        obs = r.obs.to_vec();
-    };
-    let last = trajectory.last().unwrap();
-    let t_end = last.time;
-    let tail: Vec<f64> = trajectory[1..].iter().filter(|s| s.time > t_end - 1.0 + 1e-6).map(|s| s.tip_error).collect();
-    Ok(EvalReport {
-        final_tip_error: last.tip_error,
-        mean_tip_error_last_second: tail.iter().sum::<f64>() / tail.len() as f64,
-        ret,
-        terminated,
-        blowup,
-        contact_steps,
-        peak_contact_force,
-        vulnerable_contact,
-        trajectory,
-    })
+    let episode = episode::run_observed(&mut env, seed, &mut Greedy(ppo), &mut |e| match e {
+        Event::Reset(env) | Event::Step { env, .. } => observe(env),
+    })?;
+    Ok(episode)
 }
 
 /// Loads a checkpoint written by [`train`] and evaluates its deterministic policy on the
 /// simulator/environment config stored in it.
-pub fn evaluate(checkpoint: impl AsRef<Path>, seed: u64) -> Result<EvalReport, RlError> {
+pub fn evaluate(checkpoint: impl AsRef<Path>, seed: u64) -> Result<Episode, RlError> {
     let (ppo, cfg) = load_policy(checkpoint, &[])?;
     evaluate_with(&ppo, &cfg, seed)
 }
@@ -867,7 +743,7 @@ fn interface_fields(c: &Config) -> [(&'static str, String); 7] {
 pub struct ModelEval {
     pub seed: u64,
     pub model: crate::env::ModelFactors,
-    pub report: EvalReport,
+    pub episode: Episode,
 }
 
 /// The deterministic policy on `k` models: episode i is reset with seed `seed + i`, which
@@ -877,7 +753,7 @@ pub fn evaluate_models(ppo: &Ppo, cfg: &Config, seed: u64, k: usize) -> Result<V
         .map(|i| {
             let s = seed + i;
             let model = cfg.domain_randomization.as_ref().map(|d| d.model_for_seed(s)).unwrap_or(crate::env::ModelFactors::NOMINAL);
-            Ok(ModelEval { seed: s, model, report: evaluate_with(ppo, cfg, s)? })
+            Ok(ModelEval { seed: s, model, episode: evaluate_with(ppo, cfg, s)? })
         })
         .collect()
 }

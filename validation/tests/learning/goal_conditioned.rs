@@ -5,11 +5,11 @@
 //! the expert's own 0.14 mm median (docs/training.md).
 
 use softrod::control::encoder::EncoderController;
-use softrod::control::goal::{self, Controller};
+use softrod::control::goal::{self, MakeController};
+use softrod::episode::Controller;
 use softrod::control::heldout;
 use softrod::control::jacobian::{JacobianController, JacobianParams};
 use softrod::control::newton::{NewtonController, NewtonParams};
-use softrod::control::plan::Policy;
 use softrod::env::goal_encoder::GoalEncoder;
 use softrod::Config;
 use validation::Check;
@@ -21,7 +21,7 @@ fn heldout_targets() -> Vec<[f64; 3]> {
     heldout::load_default().unwrap().iter().map(|t| t.tip).collect()
 }
 
-fn reaching(cfg: &Config, ctl: &Controller, name: &str) -> (f64, f64) {
+fn reaching(cfg: &Config, ctl: &MakeController, name: &str) -> (f64, f64) {
     let tracks = goal::reach(cfg, ctl, &heldout_targets()).unwrap();
     let fe: Vec<f64> = tracks.iter().map(|t| 1e3 * t.final_error()).collect();
     let (m, p90, max) = goal::summary(&fe);
@@ -29,7 +29,7 @@ fn reaching(cfg: &Config, ctl: &Controller, name: &str) -> (f64, f64) {
     (m, p90)
 }
 
-fn tracking_rms(cfg: &Config, ctl: &Controller) -> f64 {
+fn tracking_rms(cfg: &Config, ctl: &MakeController) -> f64 {
     let paths = goal::load_paths(&goal::default_paths_file(), cfg.env.target.path_speed).unwrap();
     let rms: Vec<f64> = goal::track(cfg, ctl, &paths).unwrap().iter().map(|t| 1e3 * t.rms_error()).collect();
     goal::summary(&rms).0
@@ -39,8 +39,8 @@ fn tracking_rms(cfg: &Config, ctl: &Controller) -> f64 {
 #[test]
 fn goal_encoder_alone_meets_the_reaching_goal() {
     let enc = GoalEncoder::shared().unwrap();
-    let make = || Box::new(EncoderController::new(enc)) as Box<dyn Policy + '_>;
-    let (m, p90) = reaching(&Config::thesis(), &Controller::Baseline(&make), "goal encoder alone");
+    let make = || Box::new(EncoderController::new(enc)) as Box<dyn Controller + '_>;
+    let (m, p90) = reaching(&Config::thesis(), &&make, "goal encoder alone");
     assert!(Check::at_most("goal encoder alone: held-out reaching median (mm)", m, MEDIAN_MM).pass);
     assert!(Check::at_most("goal encoder alone: held-out reaching p90 (mm)", p90, P90_MM).pass);
 }
@@ -52,15 +52,16 @@ fn goal_encoder_alone_meets_the_reaching_goal() {
 fn committed_goal_policy_meets_the_reaching_and_tracking_goals() {
     let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned/policy.ckpt");
     let (ppo, cfg) = softrod::rl::load_policy(ckpt, &[]).unwrap();
-    let (m, p90) = reaching(&cfg, &Controller::Ppo(&ppo), "committed policy");
+    let greedy = || Box::new(softrod::rl::Greedy(&ppo)) as Box<dyn Controller + '_>;
+    let (m, p90) = reaching(&cfg, &greedy, "committed policy");
     assert!(Check::at_most("goal-conditioned policy: held-out reaching median (mm)", m, MEDIAN_MM).pass);
     assert!(Check::at_most("goal-conditioned policy: held-out reaching p90 (mm)", p90, P90_MM).pass);
     let mut base = Config::thesis();
     base.env.max_episode_steps = cfg.env.max_episode_steps;
-    let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Policy>;
-    let secants = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Policy>;
-    let policy = tracking_rms(&cfg, &Controller::Ppo(&ppo));
-    let (broyden, secant) = (tracking_rms(&base, &Controller::Baseline(&jac)), tracking_rms(&base, &Controller::Baseline(&secants)));
+    let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Controller>;
+    let secants = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Controller>;
+    let policy = tracking_rms(&cfg, &greedy);
+    let (broyden, secant) = (tracking_rms(&base, &&jac), tracking_rms(&base, &&secants));
     println!("held-out tracking RMS (median path): policy {policy:.3} mm, Jacobian probe + Broyden {broyden:.3} mm, settled secants {secant:.3} mm");
     assert!(Check::at_most("goal-conditioned policy: tracking RMS median path (mm), bound = the better Jacobian's", policy, broyden.min(secant)).pass);
 }

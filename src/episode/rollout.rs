@@ -8,8 +8,9 @@
 //! "tip", "target", "tip_acceleration", "forces", "time", "sim_steps", "episode_step", "bonus",
 //! "blowup"}}`, numbers in shortest round-trip form (non-finite ones as null).
 
-use super::{Env, StepResult};
+use crate::env::{Env, StepResult};
 use crate::config::Config;
+use crate::episode::{self, Episode, EpisodeError, Event, OpenLoop};
 use crate::error::Error;
 use serde::Serialize;
 use std::io::Write;
@@ -75,22 +76,9 @@ pub fn step_json(action: &[u8], r: &StepResult) -> String {
     serde_json::to_string(&line).expect("plain numbers, strings and arrays always serialise")
 }
 
-/// What a rollout did.
-#[derive(Clone, Debug)]
-pub struct RolloutSummary {
-    /// Control steps played.
-    pub steps: usize,
-    /// Rows left unplayed because the episode ended first.
-    pub unplayed: usize,
-    /// Sum of the rewards.
-    pub total_reward: f64,
-    /// The last step.
-    pub last: Option<StepResult>,
-}
-
 /// Resets `env` with `seed`, plays `actions` until they or the episode run out, and writes one
-/// JSON line per control step to `out`.
-pub fn play(env: &mut Env, seed: u64, actions: &[Vec<u8>], out: &mut impl Write) -> Result<RolloutSummary, Error> {
+/// JSON line per control step to `out` ([`step_json`]).
+pub fn play(env: &mut Env, seed: u64, actions: &[Vec<u8>], out: &mut impl Write) -> Result<Episode, Error> {
     play_observed(env, seed, actions, out, &mut |_| Ok(()))
 }
 
@@ -101,28 +89,23 @@ pub fn play_observed(
     actions: &[Vec<u8>],
     out: &mut impl Write,
     observe: &mut dyn FnMut(&Env) -> Result<(), Error>,
-) -> Result<RolloutSummary, Error> {
-    env.reset(Some(seed));
-    observe(env)?;
-    let mut summary = RolloutSummary { steps: 0, unplayed: 0, total_reward: 0.0, last: None };
-    for (k, a) in actions.iter().enumerate() {
-        let r = env.step(a).map_err(|e| crate::ConfigError::new(format!("actions row {}", k + 1), format!("{a:?}"), e.to_string()))?;
-        writeln!(out, "{}", step_json(a, &r)).map_err(|e| Error::Io { path: "output".into(), message: e.to_string() })?;
-        observe(env)?;
-        summary.steps += 1;
-        summary.total_reward += r.reward;
-        let done = r.done();
-        summary.last = Some(r);
-        if done {
-            summary.unplayed = actions.len() - k - 1;
-            break;
+) -> Result<Episode, Error> {
+    let played = episode::run_observed(env, seed, &mut OpenLoop::exact(actions), &mut |e| match e {
+        Event::Reset(env) => observe(env),
+        Event::Step { env, action, result } => {
+            writeln!(out, "{}", step_json(action, result)).map_err(|e| Error::Io { path: "output".into(), message: e.to_string() })?;
+            observe(env)
         }
-    }
-    Ok(summary)
+    });
+    played.map_err(|e| match e {
+        EpisodeError::Step { step, error } => crate::ConfigError::new(format!("actions row {step}"), format!("{:?}", actions[step - 1]), error.to_string()).into(),
+        EpisodeError::Observer(e) => e,
+    })
 }
 
-/// `softrod rollout`: config (with `key=value` overrides), actions CSV, JSONL output.
-pub fn run(config: &str, overrides: &[String], actions: &str, out: &str, seed: u64) -> Result<RolloutSummary, Error> {
+/// `softrod rollout`: config (with `key=value` overrides), actions CSV, JSONL output. Returns the
+/// episode and the action rows left unplayed because it ended first.
+pub fn run(config: &str, overrides: &[String], actions: &str, out: &str, seed: u64) -> Result<(Episode, usize), Error> {
     run_observed(config, overrides, actions, out, seed, &mut |_: &Env| Ok(()))
 }
 
@@ -134,16 +117,17 @@ pub fn run_observed<F: FnMut(&Env) -> Result<(), Error>>(
     out: &str,
     seed: u64,
     observe: &mut F,
-) -> Result<RolloutSummary, Error> {
+) -> Result<(Episode, usize), Error> {
     let cfg = Config::load(config, overrides)?;
     let mut env = Env::new(&cfg)?;
     let rows = read_actions(actions, env.action_space().nvec.len())?;
     // The output appears only when the rollout completes; an input named as the output is refused.
     let mut o = crate::io::Output::create(out, &[config, actions])?;
-    let summary = play_observed(&mut env, seed, &rows, o.writer(), observe).map_err(|e| match e {
+    let episode = play_observed(&mut env, seed, &rows, o.writer(), observe).map_err(|e| match e {
         Error::Io { message, .. } => Error::Io { path: out.into(), message },
         other => other,
     })?;
     o.commit()?;
-    Ok(summary)
+    let unplayed = rows.len() - episode.len();
+    Ok((episode, unplayed))
 }
