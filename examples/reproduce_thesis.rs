@@ -321,7 +321,7 @@ fn record_and_animate(checkpoint: &std::path::Path, dir: &std::path::Path) -> Re
     let path = dir.join("episode.rec.jsonl");
     let file = std::io::BufWriter::new(std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?);
     let mut rec = EnvRecorder::new(file, "eval", 1);
-    softrod::rl::train::evaluate_observed(&ppo, &cfg, 0, &mut |env| rec.observe(env)).map_err(|e| e.to_string())?;
+    softrod::rl::evaluate_observed(&ppo, &cfg, 0, &mut |env| rec.observe(env)).map_err(|e| e.to_string())?;
     rec.finish().map_err(|e| e.to_string())?;
     let r = Recording::read(&path.to_string_lossy()).map_err(|e| e.to_string())?;
     let opts = AnimateOptions { width: 720, ..Default::default() };

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use softrod::control::stats::quantile;
 use softrod::env::DomainRandomization;
 use softrod::report::{Figure, Series, Table};
-use softrod::rl::{evaluate_models, load_policy, train::evaluate_with};
+use softrod::rl::{evaluate_models, evaluate_with, load_policy};
 use softrod::Config;
 
 const G: f64 = 9.80665;

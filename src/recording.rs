@@ -438,7 +438,7 @@ fn why(line: &str, e: &serde_json::Error, fields: &[FieldCheck]) -> String {
 /// Records an [`Env`](crate::env::Env) episode every `every` control steps (and its last step):
 /// call [`EnvRecorder::observe`] after the reset and after every step. The header is written at
 /// the first observation, when the env (and so the rod) is known: a caller whose env is built
-/// inside a loop it does not own (`rl::train::evaluate_observed`) needs no env to make one.
+/// inside a loop it does not own (`rl::evaluate_observed`) needs no env to make one.
 pub struct EnvRecorder<W: Write> {
     /// The output until the first observation writes the header.
     out: Option<W>,

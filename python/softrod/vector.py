@@ -25,7 +25,7 @@ from gymnasium.vector.utils import batch_space
 from . import _native
 from ._config import check_actions, check_seed, resolve
 
-# The Rust side's bound (softrod::rl::train::MAX_ENVS, the train config's n_envs: 1..=1024).
+# The Rust side's bound (softrod::rl::MAX_ENVS, the train config's n_envs: 1..=1024).
 MAX_ENVS = 1024
 
 _INFO_KEYS = ("tip_error", "tip", "target", "tip_acceleration", "forces", "time", "episode_step", "bonus", "blow_up", "contact_force", "penetration", "vulnerable_contact")

@@ -495,10 +495,10 @@ impl VecEnv {
     #[pyo3(signature = (yaml, source, overrides, num_envs, num_threads=0, autoreset="same_step"))]
     fn new(yaml: &str, source: &str, overrides: Vec<String>, num_envs: usize, num_threads: usize, autoreset: &str) -> PyResult<Self> {
         let mode = autoreset_mode(autoreset)?;
-        if !(1..=softrod::rl::train::MAX_ENVS).contains(&num_envs) {
+        if !(1..=softrod::rl::MAX_ENVS).contains(&num_envs) {
             return Err(PyValueError::new_err(format!(
                 "num_envs = {num_envs}: allowed an integer in 1..={}",
-                softrod::rl::train::MAX_ENVS
+                softrod::rl::MAX_ENVS
             )));
         }
         if num_threads > 1024 {

@@ -29,7 +29,7 @@ pub(crate) fn eval(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[
         softrod::io::check_not_input(path, &[checkpoint]).map_err(|e| format!("--out {e}"))?;
     }
     let mut recording = record.observer("eval", &[checkpoint])?;
-    let r = softrod::rl::train::evaluate_observed(&ppo, &cfg, seed, &mut |env| match recording.as_mut() {
+    let r = softrod::rl::evaluate_observed(&ppo, &cfg, seed, &mut |env| match recording.as_mut() {
         Some(rec) => rec.observe(env),
         None => Ok(()),
     })

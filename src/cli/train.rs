@@ -5,7 +5,7 @@ use super::error::CliError;
 /// `softrod train`. Returns the exit status: 0 when the run completed, 130 / 143 when SIGINT /
 /// SIGTERM cut it short (after the update in progress and a final checkpoint).
 pub(crate) fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bool, overrides: &[String], stop_after_updates: Option<u64>) -> Result<u8, CliError> {
-    use softrod::rl::{train::TrainConfig, train_until};
+    use softrod::rl::{train_until, TrainConfig};
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::Arc;
     let cfg = TrainConfig::load(config, overrides).map_err(|e| e.to_string())?;

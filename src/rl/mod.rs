@@ -7,7 +7,7 @@
 //! [`schedule`], [`ppo`] (the loop), [`checkpoint`]. [`env`](mod@env) holds the traits PPO trains on ([`Environment`], [`VecEnvironment`]; named apart from the robot's [`crate::Env`] and [`crate::VecEnv`]) and
 //! [`cartpole`] a reference task for it. Everything above is generic PPO and knows nothing of
 //! the robot. [`robot`] is the robot-specific training: the environment adapters, `train` /
-//! `evaluate` for the command line ([`train`](mod@train)), the thesis runs ([`thesis_runs`]) and
+//! `evaluate` for the command line ([`training`], [`eval`]), the thesis runs ([`thesis_runs`]) and
 //! the imitation warm start ([`imitation`]); it uses the generic part, never the other way.
 //!
 //! ```
@@ -28,7 +28,7 @@ pub mod clip_grad;
 pub mod distributions;
 pub mod env;
 pub mod error;
-pub mod evaluate;
+pub mod evaluation;
 pub mod init;
 pub mod loss;
 pub mod mlp;
@@ -37,7 +37,7 @@ pub mod policy;
 pub mod ppo;
 pub mod rng;
 pub mod robot;
-pub use robot::{imitation, thesis_runs, train};
+pub use robot::{eval, imitation, thesis_runs, train_config, training};
 pub mod schedule;
 
 pub use checkpoint::Checkpoint;
@@ -47,4 +47,6 @@ pub use ppo::{EpisodeRecord, IterationStats, Ppo, PpoConfig};
 pub use schedule::Schedule;
 pub use thesis_runs::{thesis_run, Recipe, ThesisRun, TARGET_A, TARGET_B, THESIS_RUNS};
 pub use robot::greedy::Greedy;
-pub use train::{evaluate, evaluate_models, load_policy, train, train_until, ModelEval, Progress, TrainConfig};
+pub use eval::{evaluate, evaluate_models, evaluate_observed, evaluate_with, load_policy, ModelEval};
+pub use train_config::{TrainConfig, TrainOptions, MAX_ENVS};
+pub use training::{train, train_until, BestSnapshot, Progress, TrainSummary};

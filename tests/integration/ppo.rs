@@ -3,7 +3,7 @@
 use ndarray::{array, Array1, Array2};
 use softrod::rl::buffer::Minibatch;
 use softrod::rl::cartpole::CartPole;
-use softrod::rl::evaluate::{evaluate_policy, mean_return};
+use softrod::rl::evaluation::{evaluate_policy, mean_return};
 use softrod::rl::loss::LossCoefs;
 use softrod::rl::ppo::loss_and_grad;
 use softrod::rl::rng::Rng;
@@ -451,7 +451,7 @@ fn gaussian_policy_learns_a_continuous_bandit() {
 
 mod robot {
     use super::bits;
-    use softrod::rl::train::{evaluate, train, TrainConfig};
+    use softrod::rl::{evaluate, train, TrainConfig};
     use softrod::rl::{Ppo, Schedule};
 
     const THESIS_YAML: &str = include_str!("../../configs/thesis.yaml");
@@ -614,7 +614,7 @@ mod robot {
 #[test]
 #[ignore = "minutes: SOFTROD_EPISODES=200 cargo test --release --test integration ppo::thesis_run -- --ignored --nocapture"]
 fn thesis_run_1b_report() {
-    use softrod::rl::train::{evaluate, train, TrainConfig};
+    use softrod::rl::{evaluate, train, TrainConfig};
     let episodes: u64 = std::env::var("SOFTROD_EPISODES").ok().and_then(|v| v.parse().ok()).unwrap_or(20);
     let batch: String = std::env::var("SOFTROD_BATCH").unwrap_or_else(|_| "60".into());
     let cfg = TrainConfig::from_yaml(

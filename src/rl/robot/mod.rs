@@ -1,5 +1,5 @@
-//! Robot-specific training: [`train`] (the `softrod train` / `eval` loop, its config and
-//! files), [`thesis_runs`] (the thesis' seven runs and the two recipes), [`imitation`] (the
+//! Robot-specific training: [`training`] (the `softrod train` loop and its files),
+//! [`train_config`] (its YAML), [`eval`] (a trained policy's episodes, `softrod eval`), [`thesis_runs`] (the thesis' seven runs and the two recipes), [`imitation`] (the
 //! lattice-expert warm start), and here the adapters of the soft-robot environment of [`crate::env`] (thesis MDP: MultiDiscrete [3, 3, 3, 3] actions,
 //! 40 observations (more with `env.observation`), 60 control steps) behind the [`VecEnvironment`] and [`Environment`] traits PPO trains on.
 //!
@@ -9,8 +9,10 @@
 pub mod greedy;
 pub mod imitation;
 pub mod imitation_state;
+pub mod eval;
 pub mod thesis_runs;
-pub mod train;
+pub mod train_config;
+pub mod training;
 
 use crate::rl::env::{ActionSpace, Environment, Info, Transition, VecEnvironment, VecTransition};
 use crate::rl::error::RlError;

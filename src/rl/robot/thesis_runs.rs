@@ -1,7 +1,7 @@
 //! The seven PPO runs of the thesis (docs/training.md, "PPO") and their training configs.
 
 use crate::rl::error::RlError;
-use super::train::TrainConfig;
+use super::train_config::TrainConfig;
 use crate::config::Config;
 
 /// One thesis run: reward scenario, target, minibatch size, episodes and the thesis' numbers.
