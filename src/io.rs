@@ -1,5 +1,6 @@
-//! CSV files: command schedules in, trajectories out. Malformed input is an error that names
-//! the file and line.
+//! Files. CSV (the csv crate, [`csv_records`] / [`CsvText`]): command schedules and action
+//! sequences in, trajectories out; malformed input is an error that names the file and line.
+//! Every output is written through a temporary and a rename ([`Output`], [`write_via_temp`]).
 
 use crate::error::Error;
 use crate::sim::Sample;
@@ -21,6 +22,59 @@ pub fn read_text(path: &str) -> Result<String, Error> {
     std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })
 }
 
+/// The records of a CSV text, read by the csv crate: a UTF-8 byte-order mark dropped (spreadsheet
+/// exports write one), quoted fields and CRLF line ends handled, fields trimmed, blank lines and
+/// lines starting with `#` skipped. Each record comes with its 1-based line, for errors that name
+/// `path:line`. The first record is the header.
+pub fn csv_records(text: &str, path: &str) -> Result<Vec<(usize, Vec<String>)>, Error> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line() as usize);
+            Error::Parse { path: path.into(), line, message: e.to_string() }
+        })?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        let fields: Vec<String> = record.iter().map(str::to_string).collect();
+        // A line of blanks, or a comment after leading blanks.
+        if fields.iter().all(String::is_empty) || fields[0].starts_with('#') {
+            continue;
+        }
+        out.push((line, fields));
+    }
+    Ok(out)
+}
+
+/// A CSV text built record by record by the csv crate (fields quoted where they must be,
+/// `\n` line ends).
+pub struct CsvText(csv::Writer<Vec<u8>>);
+
+impl CsvText {
+    /// A text starting with the `header` record.
+    pub fn new<S: AsRef<str>>(header: &[S]) -> Self {
+        let mut w = Self(csv::WriterBuilder::new().from_writer(Vec::new()));
+        w.row(header.iter().map(|h| h.as_ref().to_string()));
+        w
+    }
+
+    /// Appends one record.
+    pub fn row(&mut self, fields: impl IntoIterator<Item = String>) {
+        self.0.write_record(fields.into_iter()).expect("writing into memory cannot fail");
+    }
+
+    /// The text.
+    pub fn finish(self) -> String {
+        let bytes = self.0.into_inner().expect("writing into memory cannot fail");
+        String::from_utf8(bytes).expect("the records are UTF-8 strings")
+    }
+}
+
 /// A table of small integers: header `{prefix}1,...,{prefix}K`, then rows of K values each
 /// passing `allowed` (described by `allowed_text` in errors). Blank lines and lines starting with
 /// `#` are skipped; errors name the file and the 1-based line. Commands and actions use it.
@@ -33,33 +87,29 @@ pub fn parse_table<T: std::str::FromStr + Copy>(
     allowed_text: &str,
     what: &str,
 ) -> Result<Vec<Vec<T>>, Error> {
-    // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the header.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let err = |line: usize, message: String| Error::Parse { path: path.into(), line, message };
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let mut records = csv_records(text, path)?.into_iter();
     let expected: Vec<String> = (1..=count).map(|i| format!("{prefix}{i}")).collect();
-    let (hl, header) = lines.next().ok_or_else(|| err(1, format!("empty file: expected the header {}", expected.join(","))))?;
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cols != expected {
-        return Err(err(hl + 1, format!("header `{}`: expected `{}`", header.trim(), expected.join(","))));
+    let (hl, header) = records.next().ok_or_else(|| err(1, format!("empty file: expected the header {}", expected.join(","))))?;
+    if header != expected {
+        return Err(err(hl, format!("header `{}`: expected `{}`", header.join(","), expected.join(","))));
     }
     let mut rows = Vec::new();
-    for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    for (line, fields) in records {
         if fields.len() != count {
-            return Err(err(i + 1, format!("{} values: expected {count}", fields.len())));
+            return Err(err(line, format!("{} values: expected {count}", fields.len())));
         }
         let mut row = Vec::with_capacity(count);
         for (c, f) in fields.iter().enumerate() {
             match f.parse::<T>() {
                 Ok(v) if allowed(v) => row.push(v),
-                _ => return Err(err(i + 1, format!("{prefix}{} = `{f}`: allowed {allowed_text}", c + 1))),
+                _ => return Err(err(line, format!("{prefix}{} = `{f}`: allowed {allowed_text}", c + 1))),
             }
         }
         rows.push(row);
     }
     if rows.is_empty() {
-        return Err(err(hl + 1, format!("no {what} rows after the header")));
+        return Err(err(hl, format!("no {what} rows after the header")));
     }
     Ok(rows)
 }
@@ -97,18 +147,17 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// Reads any numeric CSV with a header line.
+    /// Reads any numeric CSV with a header line ([`csv_records`]).
     pub fn read(path: &str) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.into(), message: e.to_string() })?;
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-        let (_, header) = lines.next().ok_or_else(|| Error::Parse { path: path.into(), line: 1, message: "empty file".into() })?;
-        let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+        let text = read_text(path)?;
+        let mut records = csv_records(&text, path)?.into_iter();
+        let (_, columns) = records.next().ok_or_else(|| Error::Parse { path: path.into(), line: 1, message: "empty file".into() })?;
         let mut rows = Vec::new();
-        for (i, l) in lines {
-            let row: Result<Vec<f64>, _> = l.split(',').map(|f| f.trim().parse::<f64>()).collect();
-            let row = row.map_err(|e| Error::Parse { path: path.into(), line: i + 1, message: e.to_string() })?;
+        for (line, fields) in records {
+            let row: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
+            let row = row.map_err(|e| Error::Parse { path: path.into(), line, message: e.to_string() })?;
             if row.len() != columns.len() {
-                return Err(Error::Parse { path: path.into(), line: i + 1, message: format!("{} values, header has {}", row.len(), columns.len()) });
+                return Err(Error::Parse { path: path.into(), line, message: format!("{} values, header has {}", row.len(), columns.len()) });
             }
             rows.push(row);
         }

@@ -88,17 +88,19 @@ pub(crate) fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides:
     let (ppo, cfg) = softrod::rl::load_policy(checkpoint, overrides).map_err(|e| e.to_string())?;
     let controller = || -> Box<dyn softrod::episode::Controller> { Box::new(softrod::rl::Greedy(&ppo)) };
     let e = |x: softrod::control::ControlError| x.to_string();
-    let mut csv;
+    let csv;
     match set {
         Set::Targets(file) => {
             let targets = goal::load_targets(std::path::Path::new(file)).map_err(e)?;
             goal::check_within_reach(&cfg, std::path::Path::new(file), targets.iter().enumerate().map(|(i, t)| (format!("target {i}"), *t))).map_err(e)?;
             let tracks = in_blocks(file, "targets", &targets, |block| goal::reach(&cfg, &controller, block))?;
-            csv = String::from("target,x,y,z,final_tip_error,steps_to_1mm,return,blowup\n");
+            let mut t_csv = io::CsvText::new(&["target", "x", "y", "z", "final_tip_error", "steps_to_1mm", "return", "blowup"]);
             for (i, (t, tr)) in targets.iter().zip(&tracks).enumerate() {
                 let near = tr.time_to_near().map_or(String::new(), |s| s.to_string());
-                csv.push_str(&format!("{i},{},{},{},{:e},{near},{:e},{}\n", t[0], t[1], t[2], tr.final_error(), tr.episode_return(), tr.blowup.is_some()));
+                let e = |x: f64| format!("{x:e}");
+                t_csv.row([i.to_string(), t[0].to_string(), t[1].to_string(), t[2].to_string(), e(tr.final_error()), near, e(tr.episode_return()), tr.blowup.is_some().to_string()]);
             }
+            csv = t_csv.finish();
             let (m, p90, max) = goal::summary(&tracks.iter().map(|t| 1e3 * t.final_error()).collect::<Vec<_>>());
             let within = tracks.iter().filter(|t| t.final_error() <= 1e-3).count();
             println!("{} targets: final tip error median {m:.4} mm, p90 {p90:.4} mm, max {max:.4} mm; {within} within 1 mm", tracks.len());
@@ -108,10 +110,12 @@ pub(crate) fn eval_set(checkpoint: &str, set: Set, out: Option<&str>, overrides:
             let points = paths.iter().enumerate().flat_map(|(p, path)| path.waypoints().iter().enumerate().map(move |(w, x)| (format!("path {p} waypoint {w}"), *x)));
             goal::check_within_reach(&cfg, std::path::Path::new(file), points).map_err(e)?;
             let tracks = in_blocks(file, "paths", &paths, |block| goal::track(&cfg, &controller, block))?;
-            csv = String::from("path,rms_error,max_error,final_error,return,blowup\n");
+            let mut p_csv = io::CsvText::new(&["path", "rms_error", "max_error", "final_error", "return", "blowup"]);
             for (i, tr) in tracks.iter().enumerate() {
-                csv.push_str(&format!("{i},{:e},{:e},{:e},{:e},{}\n", tr.rms_error(), tr.max_error(), tr.final_error(), tr.episode_return(), tr.blowup.is_some()));
+                let e = |x: f64| format!("{x:e}");
+                p_csv.row([i.to_string(), e(tr.rms_error()), e(tr.max_error()), e(tr.final_error()), e(tr.episode_return()), tr.blowup.is_some().to_string()]);
             }
+            csv = p_csv.finish();
             let (rm, _, rmax) = goal::summary(&tracks.iter().map(|t| 1e3 * t.rms_error()).collect::<Vec<_>>());
             let (_, _, mmax) = goal::summary(&tracks.iter().map(|t| 1e3 * t.max_error()).collect::<Vec<_>>());
             println!("{} paths at {} m/s: RMS tracking error median {rm:.4} mm (worst path {rmax:.4} mm); max error {mmax:.4} mm", tracks.len(), cfg.env.target.path_speed);
@@ -138,15 +142,23 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
         bar.set(runs.len() as u64, "episodes");
     }
     bar.finish();
-    let mut csv = String::from("seed,youngs_modulus,damping,density,actuator_gain,final_tip_error,mean_tip_error_last_second,return,blowup\n");
+    let mut csv = io::CsvText::new(&["seed", "youngs_modulus", "damping", "density", "actuator_gain", "final_tip_error", "mean_tip_error_last_second", "return", "blowup"]);
     println!("seed | E factor | damping factor | density factor | gain factor | final tip error (mm) | return");
     for r in &runs {
         let (m, e) = (&r.model, &r.episode);
         println!("{} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4}{}", r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, 1e3 * e.final_error(), e.episode_return(), if e.blowup.is_some() { " (blew up)" } else { "" });
-        csv.push_str(&format!(
-            "{},{},{},{},{},{:e},{:e},{:e},{}\n",
-            r.seed, m.youngs_modulus, m.damping, m.density, m.actuator_gain, e.final_error(), e.mean_error_last(1.0), e.episode_return(), e.blowup.is_some()
-        ));
+        let g = |x: f64| format!("{x:e}");
+        csv.row([
+            r.seed.to_string(),
+            m.youngs_modulus.to_string(),
+            m.damping.to_string(),
+            m.density.to_string(),
+            m.actuator_gain.to_string(),
+            g(e.final_error()),
+            g(e.mean_error_last(1.0)),
+            g(e.episode_return()),
+            e.blowup.is_some().to_string(),
+        ]);
     }
     let errs: Vec<f64> = runs.iter().map(|r| 1e3 * r.episode.final_error()).collect();
     let q = |p: f64| softrod::control::stats::quantile(&errs, p).unwrap_or(f64::NAN);
@@ -160,6 +172,7 @@ fn eval_models(checkpoint: &str, seed: u64, out: Option<&str>, overrides: &[Stri
         }
     }
     if let Some(path) = out {
+        let csv = csv.finish();
         let mut o = io::Output::create(path, &[checkpoint]).map_err(|e| e.to_string())?;
         o.writer().write_all(csv.as_bytes()).map_err(|e| o.error(e).to_string())?;
         o.commit().map_err(|e| e.to_string())?;

@@ -95,21 +95,28 @@ pub fn check_within_reach(cfg: &Config, file: &Path, points: impl IntoIterator<I
     Ok(())
 }
 
+/// The records of a user's CSV file ([`crate::io::csv_records`]: BOM, quoting, CRLF, `#`
+/// comments), its header checked to start with `header`.
+fn records(path: &Path, header: &str) -> Result<Vec<(usize, Vec<String>)>, ControlError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ControlError::Input(format!("{name}: {e}")))?;
+    let mut records = crate::io::csv_records(&text, &name).map_err(|e| ControlError::Input(e.to_string()))?;
+    let want: Vec<&str> = header.split(',').collect();
+    if records.first().is_none_or(|(_, h)| h.len() < want.len() || h[..want.len()] != want[..]) {
+        return Err(ControlError::Input(format!("{name}: the first line must be the header {header}[,...]")));
+    }
+    records.remove(0);
+    Ok(records)
+}
+
 /// Reads a targets CSV (`x,y,z[,k1,k2,k3,k4]`).
 pub fn load_targets(path: &Path) -> Result<Vec<V3>, ControlError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))?;
-    // A spreadsheet's UTF-8 byte-order mark before the header is not part of it.
-    let mut lines = text.strip_prefix('\u{feff}').unwrap_or(&text).lines();
-    if !lines.next().is_some_and(|h| h.trim().starts_with("x,y,z")) {
-        return Err(ControlError::Input(format!("{}: the first line must be the header x,y,z[,...]", path.display())));
-    }
     let mut out = Vec::new();
-    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let cols: Vec<&str> = line.split(',').collect();
+    for (line, cols) in records(path, "x,y,z")? {
         if cols.len() < 3 {
-            return Err(ControlError::Input(format!("{} line {}: expected at least 3 columns", path.display(), n + 2)));
+            return Err(ControlError::Input(format!("{} line {line}: expected at least 3 columns", path.display())));
         }
-        out.push([parse_f(cols[0], n + 2, "x")?, parse_f(cols[1], n + 2, "y")?, parse_f(cols[2], n + 2, "z")?]);
+        out.push([parse_f(&cols[0], line, "x")?, parse_f(&cols[1], line, "y")?, parse_f(&cols[2], line, "z")?]);
     }
     if out.is_empty() {
         return Err(ControlError::Input(format!("{}: no targets", path.display())));
@@ -150,20 +157,14 @@ pub fn paths_to_csv(paths: &[TargetPath]) -> String {
 
 /// Reads a paths CSV; the target moves at `speed` m/s.
 pub fn load_paths(path: &Path, speed: f64) -> Result<Vec<Arc<TargetPath>>, ControlError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))?;
-    let mut lines = text.strip_prefix('\u{feff}').unwrap_or(&text).lines();
-    if !lines.next().is_some_and(|h| h.trim().starts_with("path,waypoint,x,y,z")) {
-        return Err(ControlError::Input(format!("{}: the first line must be the header {PATH_HEADER}", path.display())));
-    }
     let mut groups: Vec<(usize, Vec<V3>)> = Vec::new();
-    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let cols: Vec<&str> = line.split(',').collect();
-        let bad = |what: &str| ControlError::Input(format!("{} line {}: {what}", path.display(), n + 2));
+    for (line, cols) in records(path, "path,waypoint,x,y,z")? {
+        let bad = |what: &str| ControlError::Input(format!("{} line {line}: {what}", path.display()));
         if cols.len() < 5 {
             return Err(bad("expected at least 5 columns"));
         }
-        let id: usize = cols[0].trim().parse().map_err(|_| bad("bad path number"))?;
-        let x = [parse_f(cols[2], n + 2, "x")?, parse_f(cols[3], n + 2, "y")?, parse_f(cols[4], n + 2, "z")?];
+        let id: usize = cols[0].parse().map_err(|_| bad("bad path number"))?;
+        let x = [parse_f(&cols[2], line, "x")?, parse_f(&cols[3], line, "y")?, parse_f(&cols[4], line, "z")?];
         match groups.last_mut() {
             Some((g, pts)) if *g == id => pts.push(x),
             _ => groups.push((id, vec![x])),
