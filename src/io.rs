@@ -387,3 +387,95 @@ mod lock_tests {
         std::fs::remove_dir_all(&dir).ok();
     }
 }
+
+// Gzip (the report's compressed tables and checkpoints: `.gz` files, RFC 1952, written with no
+// name and time stamp so the same bytes give the same file).
+
+/// The most bytes [`gunzip`] gives (a damaged or hostile file does not fill the memory).
+pub const MAX_GUNZIP_BYTES: u64 = 1 << 30;
+
+/// True when `bytes` start with gzip's magic number.
+pub fn is_gzip(bytes: &[u8]) -> bool {
+    bytes.starts_with(&[0x1f, 0x8b])
+}
+
+/// `bytes` gzip-compressed at the highest level (deterministic: no name, time stamp 0).
+pub fn gzip(bytes: &[u8]) -> Vec<u8> {
+    use flate2::{write::GzEncoder, Compression};
+    let mut enc = GzEncoder::new(Vec::with_capacity(bytes.len() / 2), Compression::best());
+    enc.write_all(bytes).expect("writing to memory");
+    enc.finish().expect("writing to memory")
+}
+
+/// The content of gzip data (every member), at most [`MAX_GUNZIP_BYTES`].
+pub fn gunzip(bytes: &[u8]) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut out = Vec::new();
+    flate2::read::MultiGzDecoder::new(bytes).take(MAX_GUNZIP_BYTES + 1).read_to_end(&mut out)?;
+    if out.len() as u64 > MAX_GUNZIP_BYTES {
+        return Err(std::io::Error::other(format!("more than {MAX_GUNZIP_BYTES} bytes uncompressed")));
+    }
+    Ok(out)
+}
+
+/// A file's bytes, decompressed when it is gzip (told by its first bytes, not its name).
+pub fn read_maybe_gz(path: impl AsRef<std::path::Path>) -> Result<Vec<u8>, Error> {
+    let path = path.as_ref();
+    let io = |e: std::io::Error| Error::Io { path: path.display().to_string(), message: e.to_string() };
+    let bytes = std::fs::read(path).map_err(io)?;
+    if is_gzip(&bytes) {
+        gunzip(&bytes).map_err(|e| Error::Io { path: path.display().to_string(), message: format!("gzip: {e}") })
+    } else {
+        Ok(bytes)
+    }
+}
+
+/// The text of `path`, or of `path.gz` when only that exists (a table the report keeps
+/// compressed: `learning_curve.csv` is read from `learning_curve.csv.gz`).
+pub fn read_text_or_gz(path: impl AsRef<std::path::Path>) -> Result<String, Error> {
+    let path = path.as_ref();
+    let gz = std::path::PathBuf::from(format!("{}.gz", path.display()));
+    let chosen = if !path.exists() && gz.exists() { gz } else { path.to_path_buf() };
+    let bytes = read_maybe_gz(&chosen)?;
+    String::from_utf8(bytes).map_err(|_| Error::Io { path: chosen.display().to_string(), message: "not UTF-8 text".into() })
+}
+
+/// Replaces the file `path` by `path.gz` (its gzip, [`gzip`]), written through a temporary;
+/// returns the new path.
+pub fn gzip_file(path: impl AsRef<std::path::Path>) -> Result<std::path::PathBuf, Error> {
+    let path = path.as_ref();
+    let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+    let gz = std::path::PathBuf::from(format!("{}.gz", path.display()));
+    write_bytes_via_temp(&gz, &gzip(&bytes))?;
+    std::fs::remove_file(path).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+    Ok(gz)
+}
+
+#[cfg(test)]
+mod gzip_tests {
+    use super::*;
+
+    /// Round trip; the same bytes give the same file; a name ending in .gz is found; gzip is
+    /// told by content.
+    #[test]
+    fn gzip_round_trips_and_is_read_in_place_of_the_plain_file() {
+        let text = "episode,return\n".to_string() + &(1..2000).map(|i| format!("{i},{}\n", -1.0 / i as f64)).collect::<String>();
+        let z = gzip(text.as_bytes());
+        assert!(is_gzip(&z) && z.len() < text.len() / 2);
+        assert_eq!(z, gzip(text.as_bytes()));
+        assert_eq!(gunzip(&z).unwrap(), text.as_bytes());
+        assert!(gunzip(&z[..z.len() - 9]).is_err(), "a truncated file is an error");
+        let dir = std::env::temp_dir().join(format!("softrod-gzip-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let plain = dir.join("curve.csv");
+        std::fs::write(&plain, &text).unwrap();
+        assert_eq!(read_text_or_gz(&plain).unwrap(), text);
+        let gz = gzip_file(&plain).unwrap();
+        assert!(!plain.exists() && gz.ends_with("curve.csv.gz"));
+        assert_eq!(read_text_or_gz(&plain).unwrap(), text, "the .gz is read for the plain name");
+        assert_eq!(read_maybe_gz(&gz).unwrap(), text.as_bytes());
+        let e = read_text_or_gz(dir.join("missing.csv")).unwrap_err().to_string();
+        assert!(e.contains("missing.csv"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

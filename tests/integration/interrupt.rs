@@ -243,3 +243,25 @@ fn sigint_in_the_imitation_warm_start_resumes_to_the_same_bits() {
     assert_eq!(o.status.code(), Some(2), "{said}");
     assert!(said.contains("imitation.state") && said.contains("another config"), "{said}");
 }
+
+/// A policy checkpoint (`softrod::rl::checkpoint::write_policy`, gzip-compressed as the report
+/// keeps it) evaluates exactly as the run's final.ckpt, and `--resume` refuses it, naming what it
+/// lacks and what to give instead.
+#[test]
+fn a_policy_checkpoint_evaluates_like_final_ckpt_and_does_not_resume() {
+    let d = out("policy");
+    assert!(train(&d, None).stderr(Stdio::null()).status().unwrap().success());
+    let policy = d.join("policy.ckpt.gz");
+    softrod::rl::checkpoint::write_policy(d.join("final.ckpt"), &policy).unwrap();
+    assert!(std::fs::metadata(&policy).unwrap().len() * 4 < std::fs::metadata(d.join("final.ckpt")).unwrap().len());
+    let eval = |ck: &Path, csv: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_softrod")).args(["eval", "--checkpoint"]).arg(ck).arg("--out").arg(d.join(csv)).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (o.stdout, std::fs::read(d.join(csv)).unwrap())
+    };
+    assert_eq!(eval(&d.join("final.ckpt"), "final.csv"), eval(&policy, "policy.csv"), "eval prints and writes the same");
+    let o = train(&d, Some(&policy)).args(["--set", "ppo.total_timesteps=3600"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(said.contains("policy.ckpt.gz") && said.contains("policy checkpoint") && said.contains("no optimizer state") && said.contains("DIR/final.ckpt"), "{said}");
+}

@@ -823,10 +823,12 @@ pub fn evaluate(checkpoint: impl AsRef<Path>, seed: u64) -> Result<EvalReport, R
 }
 
 /// A checkpoint's policy and its stored simulator/environment config with `overrides`
-/// (`key=value`, e.g. `forcing.gravity=[0, 0, -9.81]`: the policy on another model).
+/// (`key=value`, e.g. `forcing.gravity=[0, 0, -9.81]`: the policy on another model). The
+/// checkpoint is a training run's (`final.ckpt`) or a policy checkpoint (`policy.ckpt`, also
+/// gzip-compressed: [`Ppo::load_for_evaluation`]); the learner is for acting only.
 pub fn load_policy(checkpoint: impl AsRef<Path>, overrides: &[String]) -> Result<(Ppo, Config), RlError> {
     let path = checkpoint.as_ref();
-    let ppo = Ppo::load(path)?;
+    let ppo = Ppo::load_for_evaluation(path)?;
     let yaml = ppo
         .env_config
         .as_deref()
