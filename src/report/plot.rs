@@ -217,25 +217,30 @@ impl Figure {
         })
     }
 
-    /// Draws the figure into a PNG file (parent directories must exist).
+    /// Draws the figure into a PNG file (parent directories must exist), written through a
+    /// temporary beside it ([`write_png`]).
     pub fn save_png(&self, path: impl AsRef<std::path::Path>) -> Result<(), ReportError> {
         register_fonts();
         let path = path.as_ref();
         let (x0, x1) = self.range(0, self.x_scale)?;
         let (y0, y1) = self.range(1, self.y_scale)?;
-        let root = BitMapBackend::new(path, self.size).into_drawing_area();
-        root.fill(&WHITE).map_err(ReportError::new)?;
-        let log = |lo: f64, hi: f64| {
-            let (major, minor) = log_ticks(lo, hi);
-            (lo..hi).log_scale().with_key_points(major).with_light_points(minor)
-        };
-        match (self.x_scale, self.y_scale) {
-            (Scale::Linear, Scale::Linear) => self.draw(&root, x0..x1, y0..y1),
-            (Scale::Log, Scale::Linear) => self.draw(&root, log(x0, x1), y0..y1),
-            (Scale::Linear, Scale::Log) => self.draw(&root, x0..x1, log(y0, y1)),
-            (Scale::Log, Scale::Log) => self.draw(&root, log(x0, x1), log(y0, y1)),
-        }?;
-        root.present().map_err(|e| ReportError::new(format!("{}: {e}", path.display())))
+        let mut rgb = vec![0u8; 3 * self.size.0 as usize * self.size.1 as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut rgb, self.size).into_drawing_area();
+            root.fill(&WHITE).map_err(ReportError::new)?;
+            let log = |lo: f64, hi: f64| {
+                let (major, minor) = log_ticks(lo, hi);
+                (lo..hi).log_scale().with_key_points(major).with_light_points(minor)
+            };
+            match (self.x_scale, self.y_scale) {
+                (Scale::Linear, Scale::Linear) => self.draw(&root, x0..x1, y0..y1),
+                (Scale::Log, Scale::Linear) => self.draw(&root, log(x0, x1), y0..y1),
+                (Scale::Linear, Scale::Log) => self.draw(&root, x0..x1, log(y0, y1)),
+                (Scale::Log, Scale::Log) => self.draw(&root, log(x0, x1), log(y0, y1)),
+            }?;
+            root.present().map_err(|e| ReportError::new(format!("{}: {e}", path.display())))?;
+        }
+        write_png(path, &rgb, self.size)
     }
 
     fn draw<X, Y>(&self, root: &DrawingArea<BitMapBackend, plotters::coord::Shift>, xs: X, ys: Y) -> Result<(), ReportError>
@@ -300,9 +305,49 @@ impl Figure {
     }
 }
 
+/// An RGB image (8 bits a channel, rows top to bottom) as PNG bytes, at zlib's best compression
+/// with a filter chosen per row: the same pixels as plotters' own encoder writes, in a third to
+/// a half of the bytes.
+pub fn png_bytes(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, ReportError> {
+    if rgb.len() != 3 * w as usize * h as usize {
+        return Err(ReportError::new(format!("{} bytes for a {w} x {h} RGB image", rgb.len())));
+    }
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Best);
+    enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = enc.write_header().map_err(ReportError::new)?;
+    writer.write_image_data(rgb).map_err(ReportError::new)?;
+    writer.finish().map_err(ReportError::new)?;
+    Ok(out)
+}
+
+/// Writes an RGB image as a PNG ([`png_bytes`]) through a temporary beside `path`.
+pub fn write_png(path: impl AsRef<std::path::Path>, rgb: &[u8], size: (u32, u32)) -> Result<(), ReportError> {
+    let path = path.as_ref();
+    let bytes = png_bytes(rgb, size).map_err(|e| ReportError::new(format!("{}: {}", path.display(), e.message)))?;
+    crate::io::write_bytes_via_temp(path, &bytes).map_err(ReportError::new)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The PNG holds the pixels it was given.
+    #[test]
+    fn png_bytes_round_trip() {
+        let (w, h) = (7u32, 5u32);
+        let rgb: Vec<u8> = (0..3 * w * h).map(|i| (i * 37 % 251) as u8).collect();
+        let bytes = png_bytes(&rgb, (w, h)).unwrap();
+        let mut r = png::Decoder::new(&bytes[..]).read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size()];
+        let info = r.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width, info.height, info.color_type), (w, h, png::ColorType::Rgb));
+        assert_eq!(&buf[..info.buffer_size()], &rgb[..]);
+        assert!(png_bytes(&rgb[1..], (w, h)).is_err());
+    }
 
     /// Every scale combination renders a PNG with the embedded font (no system fonts needed).
     #[test]

@@ -7,7 +7,10 @@
 //! forces are arrows along the last element's d3 from where each chamber sits (lever arm times
 //! radius, at its angle in the thesis frame (-d2, d1)), their length proportional to the force
 //! (the clamp force is 60 % of the rod length). One scale for all three views and all frames.
-//! The GIF uses a fixed 256-colour palette (a 6x6x6 cube and 40 greys): deterministic and fast.
+//! The GIF uses a fixed palette (a 6x6x6 cube and 39 greys, the last index transparent):
+//! deterministic and fast. Each frame after the first holds only the rectangle that changed, its
+//! unchanged pixels transparent over the previous frame (kept: disposal `Keep`), which makes the
+//! file several times smaller and shows the same pictures.
 
 use super::VisualError;
 use crate::recording::{Frame, ObstacleKind, ObstacleSample, Recording};
@@ -374,7 +377,13 @@ fn chosen_frames(count: usize, max: usize) -> Vec<usize> {
     v
 }
 
-/// The 256-colour palette: a 6x6x6 cube (levels 0, 51, ..., 255), then 40 greys.
+/// The palette index no colour maps to: the unchanged pixels of a frame ([`delta`]).
+const TRANSPARENT: u8 = 255;
+/// Greys after the cube (216 + 39 = 255 colours, then [`TRANSPARENT`]).
+const GREYS: u32 = 39;
+
+/// The 256-entry palette: a 6x6x6 cube (levels 0, 51, ..., 255), then 39 greys, then the
+/// transparent entry (black, never drawn).
 fn palette() -> Vec<u8> {
     let mut p = Vec::with_capacity(768);
     for r in 0..6u8 {
@@ -384,10 +393,11 @@ fn palette() -> Vec<u8> {
             }
         }
     }
-    for k in 0..40u32 {
-        let v = ((k + 1) * 255 / 41) as u8;
+    for k in 0..GREYS {
+        let v = ((k + 1) * 255 / (GREYS + 1)) as u8;
         p.extend_from_slice(&[v, v, v]);
     }
+    p.extend_from_slice(&[0, 0, 0]);
     p
 }
 
@@ -399,14 +409,35 @@ fn index_of(r: u8, g: u8, b: u8) -> u8 {
     let err = |x: u8, y: u8| (x as i32 - y as i32).pow(2);
     let e_cube = err(r, 51 * lr) + err(g, 51 * lg) + err(b, 51 * lb);
     let mean = (r as u32 + g as u32 + b as u32) / 3;
-    let k = ((mean * 41 + 127) / 255).clamp(1, 40) - 1;
-    let v = ((k + 1) * 255 / 41) as u8;
+    let k = ((mean * (GREYS + 1) + 127) / 255).clamp(1, GREYS) - 1;
+    let v = ((k + 1) * 255 / (GREYS + 1)) as u8;
     let e_grey = err(r, v) + err(g, v) + err(b, v);
     if e_grey < e_cube {
         216 + k as u8
     } else {
         cube
     }
+}
+
+/// The frame that turns `prev` into `cur` (both `w` x `h` palette indices) when drawn over it:
+/// the bounding box of the pixels that differ, those that do not made [`TRANSPARENT`]. Returns
+/// (left, top, width, height, indices); an unchanged frame is one transparent pixel.
+fn delta(prev: &[u8], cur: &[u8], w: usize, h: usize) -> (usize, usize, usize, usize, Vec<u8>) {
+    let rows: Vec<usize> = (0..h).filter(|&y| prev[y * w..(y + 1) * w] != cur[y * w..(y + 1) * w]).collect();
+    let (Some(&top), Some(&bottom)) = (rows.first(), rows.last()) else {
+        return (0, 0, 1, 1, vec![TRANSPARENT]);
+    };
+    let differs = |x: usize| (top..=bottom).any(|y| prev[y * w + x] != cur[y * w + x]);
+    let left = (0..w).find(|&x| differs(x)).unwrap();
+    let right = (0..w).rev().find(|&x| differs(x)).unwrap();
+    let mut out = Vec::with_capacity((right - left + 1) * (bottom - top + 1));
+    for y in top..=bottom {
+        for x in left..=right {
+            let (a, b) = (prev[y * w + x], cur[y * w + x]);
+            out.push(if a == b { TRANSPARENT } else { b });
+        }
+    }
+    (left, top, right - left + 1, bottom - top + 1, out)
 }
 
 /// Writes `rec` as an animated GIF; returns the number of frames written.
@@ -425,6 +456,7 @@ pub fn animate_gif(rec: &Recording, out: &Path, opts: &AnimateOptions) -> Result
     enc.set_repeat(gif::Repeat::Infinite).map_err(VisualError::draw)?;
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     let mut idx = vec![0u8; (w * h) as usize];
+    let mut prev: Option<Vec<u8>> = None;
     for (c, &i) in frames.iter().enumerate() {
         {
             let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
@@ -440,8 +472,27 @@ pub fn animate_gif(rec: &Recording, out: &Path, opts: &AnimateOptions) -> Result
             Some(&next) => ((rec.frames[next].rod.time - rec.frames[i].rod.time) / opts.speed * 100.0).round().clamp(2.0, 6000.0) as u16,
             None => 200,
         };
-        let frame = gif::Frame { width: w as u16, height: h as u16, delay, buffer: std::borrow::Cow::Borrowed(&idx), ..gif::Frame::default() };
+        // The first frame whole, then each frame's change over the one before (kept).
+        let (left, top, fw, fh, buffer) = match &prev {
+            None => (0, 0, w as usize, h as usize, idx.clone()),
+            Some(p) => delta(p, &idx, w as usize, h as usize),
+        };
+        let frame = gif::Frame {
+            left: left as u16,
+            top: top as u16,
+            width: fw as u16,
+            height: fh as u16,
+            delay,
+            dispose: gif::DisposalMethod::Keep,
+            transparent: prev.is_some().then_some(TRANSPARENT),
+            buffer: std::borrow::Cow::Owned(buffer),
+            ..gif::Frame::default()
+        };
         enc.write_frame(&frame).map_err(VisualError::draw)?;
+        match prev.as_mut() {
+            Some(p) => p.copy_from_slice(&idx),
+            None => prev = Some(idx.clone()),
+        }
     }
     enc.into_inner().map_err(io)?.commit()?;
     Ok(frames.len())
@@ -456,12 +507,14 @@ pub fn frame_png(rec: &Recording, i: usize, out: &Path, opts: &AnimateOptions) -
     register_fonts();
     let (w, h) = opts.size();
     let layout = Layout::new(rec, (w / 3) as f64)?;
-    // Drawn to a temporary PNG beside `out` and moved into place when complete.
-    crate::io::write_via_temp(out, &[], |tmp| {
-        let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         draw_frame(&root, rec, &layout, i)?;
-        root.present().map_err(|err| VisualError::new(format!("{}: {err}", out.display())))
-    })
+        root.present().map_err(|err| VisualError::new(format!("{}: {err}", out.display())))?;
+    }
+    // Written to a temporary PNG beside `out` and moved into place when complete.
+    crate::report::plot::write_png(out, &rgb, (w, h)).map_err(|e| VisualError::new(e.message))
 }
 
 #[cfg(test)]
@@ -472,7 +525,7 @@ mod tests {
     fn palette_maps_its_own_colours_to_themselves() {
         let p = palette();
         assert_eq!(p.len(), 768);
-        for k in 0..256 {
+        for k in 0..TRANSPARENT as usize {
             let (r, g, b) = (p[3 * k], p[3 * k + 1], p[3 * k + 2]);
             let j = index_of(r, g, b) as usize;
             assert_eq!((p[3 * j], p[3 * j + 1], p[3 * j + 2]), (r, g, b), "colour {k}");
@@ -480,6 +533,34 @@ mod tests {
         // The worst error of a cube colour is half a level (25) per channel.
         let j = index_of(25, 200, 130) as usize;
         assert!((p[3 * j] as i32 - 25).abs() <= 26 && (p[3 * j + 1] as i32 - 200).abs() <= 26);
+    }
+
+    /// No colour maps to the transparent index; a delta drawn over the previous frame gives the
+    /// current one, and covers only the rectangle that changed.
+    #[test]
+    fn a_delta_over_the_previous_frame_is_the_frame() {
+        for c in (0..=255u8).step_by(5) {
+            assert_ne!(index_of(c, c / 2, 255 - c), TRANSPARENT);
+            assert_ne!(index_of(c, c, c), TRANSPARENT);
+        }
+        let (w, h) = (9, 6);
+        let prev: Vec<u8> = (0..w * h).map(|i| (i % 7) as u8).collect();
+        let mut cur = prev.clone();
+        assert_eq!(delta(&prev, &cur, w, h), (0, 0, 1, 1, vec![TRANSPARENT]));
+        cur[2 * w + 3] = 200;
+        cur[4 * w + 6] = prev[4 * w + 6] + 1;
+        let (left, top, fw, fh, buf) = delta(&prev, &cur, w, h);
+        assert_eq!((left, top, fw, fh), (3, 2, 4, 3));
+        let mut shown = prev.clone();
+        for y in 0..fh {
+            for x in 0..fw {
+                let v = buf[y * fw + x];
+                if v != TRANSPARENT {
+                    shown[(top + y) * w + left + x] = v;
+                }
+            }
+        }
+        assert_eq!(shown, cur);
     }
 
     #[test]

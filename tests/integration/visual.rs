@@ -150,11 +150,27 @@ fn animate_writes_a_gif_and_a_png_frame() {
     let mut d = decoder(&gif);
     assert_eq!((d.width(), d.height()), (600, 248));
     let white = 215; // the palette's cube entry (255, 255, 255)
-    let mut frames = Vec::new();
+    // The pictures shown: the first frame whole, each later one drawn over the one before
+    // (disposal Keep) where it is not transparent.
+    let (w, h) = (d.width() as usize, d.height() as usize);
+    let mut frames: Vec<(u16, Vec<u8>)> = Vec::new();
+    let mut partial = 0;
     while let Some(f) = d.read_next_frame().unwrap() {
-        frames.push((f.delay, f.buffer.to_vec()));
+        let mut shown = frames.last().map_or_else(|| vec![white; w * h], |p| p.1.clone());
+        assert!(frames.is_empty() || f.dispose == gif::DisposalMethod::Keep);
+        partial += usize::from((f.width as usize) * (f.height as usize) < w * h);
+        for y in 0..f.height as usize {
+            for x in 0..f.width as usize {
+                let v = f.buffer[y * f.width as usize + x];
+                if Some(v) != f.transparent {
+                    shown[(f.top as usize + y) * w + f.left as usize + x] = v;
+                }
+            }
+        }
+        frames.push((f.delay, shown));
     }
     assert_eq!(frames.len(), 21);
+    assert!(partial > 0, "later frames hold only what changed");
     // One control step is 1/6 s of simulated time: 17 cs at 1x; the last frame is held 2 s.
     assert_eq!(frames[0].0, 17);
     assert_eq!(frames.last().unwrap().0, 200);
