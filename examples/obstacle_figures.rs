@@ -1,13 +1,14 @@
 //! The obstacle task's learning-curve figure (report/obstacle_reach.md): for each training run
 //! directory given, the median final tip error of the last 100 training episodes (stochastic
-//! policy, every env), against the episode count, one line per run.
+//! policy, every env), against the episode count, one line per run. Each DIR's
+//! `learning_curve.csv` is read, or its `learning_curve.csv.gz` (the report's runs).
 //!
 //! cargo run --release --example obstacle_figures -- OUT.png DIR [DIR ...]
 
 use softrod::report::{Figure, Scale, Series};
 
 fn curve(dir: &str) -> Result<Vec<(f64, f64)>, Box<dyn std::error::Error>> {
-    let text = std::fs::read_to_string(format!("{dir}/learning_curve.csv"))?;
+    let text = softrod::io::read_text_or_gz(format!("{dir}/learning_curve.csv"))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().ok_or("empty learning curve")?.split(',').collect();
     let col = header.iter().position(|h| *h == "final_tip_error").ok_or("no final_tip_error column")?;

@@ -10,10 +10,13 @@
 //! thesis-exact and the tuned recipe (24000 episodes; the runs go in parallel on the rayon pool),
 //! and `controllers` (the optimum search, Jacobian and inverse-model baselines, one figure per
 //! target). `--no-rl` skips the PPO runs, `--quick` shortens every stage as a smoke test.
-//! Every trained policy's deterministic episode is recorded (`episode.rec.jsonl`) and animated
-//! (`animation.gif`) next to its position-error figure. `--animations` only re-records and
-//! re-animates the policies already in --out (their `final.ckpt`) and updates REPORT.md's
-//! animations section.
+//! Every trained policy's deterministic episode is recorded and animated (`animation.gif`, its
+//! last frame `animation_last.png`) next to its position-error and learning-curve figures; run 4's
+//! recordings are kept (`episode.rec.jsonl`, for `softrod view`). Each run directory is then
+//! compacted (`softrod::report::compact`): the policy checkpoint `policy.ckpt.gz` (what
+//! evaluating and animating need; retrain from `config.yaml`) instead of the training checkpoint,
+//! and `learning_curve.csv.gz`, `updates.csv.gz`. `--animations` only re-records and re-animates
+//! the policies already in --out and updates REPORT.md's figures-and-animations section.
 use softrod::report::{Figure, Series};
 use softrod::{Config, Simulation};
 use std::fmt::Write as _;
@@ -43,8 +46,8 @@ struct Options {
     /// Threads of the rayon pool (0: one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
-    /// Only re-record and re-animate the policies already in --out (their final.ckpt) and update
-    /// REPORT.md's animations section.
+    /// Only re-record and re-animate the policies already in --out (their policy.ckpt.gz) and
+    /// update REPORT.md's figures-and-animations section.
     #[arg(long)]
     animations: bool,
 }
@@ -275,7 +278,7 @@ fn ppo_run(o: &Options, run: &PpoRun, recipe: Recipe, seed: u64, tally: &Tally) 
     })
     .map_err(|e| e.to_string())?;
     let eval = evaluate(&summary.final_checkpoint, 0).map_err(|e| e.to_string())?;
-    record_and_animate(&summary.final_checkpoint, &dir)?;
+    record_and_animate(&summary.final_checkpoint, &dir, keeps_recording(run))?;
     eval.write_trajectory_csv(dir.join("deterministic_episode.csv")).map_err(|e| e.to_string())?;
     // Position error against time (x, y, z and norm), as the thesis plots it.
     let pts = |f: &dyn Fn(&softrod::rl::train::EvalStep) -> f64| eval.trajectory.iter().map(|s| (s.time, f(s) * 1e3)).collect::<Vec<_>>();
@@ -302,6 +305,8 @@ fn ppo_run(o: &Options, run: &PpoRun, recipe: Recipe, seed: u64, tally: &Tally) 
         .with(Series::line("mean of 50", moving(50)))
         .with(Series::line("mean of 100", moving(100)));
     let _ = fig.save_png(dir.join("learning_curve.png"));
+    // What the report keeps of the run: the policy checkpoint and the logs, compressed.
+    softrod::report::compact::compact_run(&dir).map_err(|e| e.to_string())?;
     Ok(PpoResult {
         tip_mm: eval.final_tip_error * 1e3,
         ret: eval.ret,
@@ -311,12 +316,22 @@ fn ppo_run(o: &Options, run: &PpoRun, recipe: Recipe, seed: u64, tally: &Tally) 
     })
 }
 
-/// Records the checkpoint's deterministic episode (reset seed 0) to `dir/episode.rec.jsonl` and
-/// draws it to `dir/animation.gif` and its last frame to `dir/animation_last.png`; returns the
-/// recorded final tip error (m).
-fn record_and_animate(checkpoint: &std::path::Path, dir: &std::path::Path) -> Result<f64, String> {
+/// The runs whose recordings the report keeps (`softrod view`, docs/visualisation.md): run 4's.
+fn keeps_recording(run: &PpoRun) -> bool {
+    run.name == "4"
+}
+
+/// The report's animations: 600 pixels wide (three 200-pixel views), every control step.
+fn report_animation() -> softrod::visual::AnimateOptions {
+    softrod::visual::AnimateOptions { width: 600, ..Default::default() }
+}
+
+/// Records the checkpoint's deterministic episode (reset seed 0) to `dir/episode.rec.jsonl`
+/// (removed afterwards unless `keep_recording`) and draws it to `dir/animation.gif` and its last
+/// frame to `dir/animation_last.png`; returns the recorded final tip error (m).
+fn record_and_animate(checkpoint: &std::path::Path, dir: &std::path::Path, keep_recording: bool) -> Result<f64, String> {
     use softrod::recording::{EnvRecorder, Recording};
-    use softrod::visual::{animate_gif, frame_png, AnimateOptions};
+    use softrod::visual::{animate_gif, frame_png};
     let (ppo, cfg) = softrod::rl::load_policy(checkpoint, &[]).map_err(|e| e.to_string())?;
     let path = dir.join("episode.rec.jsonl");
     let file = std::io::BufWriter::new(std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?);
@@ -324,41 +339,66 @@ fn record_and_animate(checkpoint: &std::path::Path, dir: &std::path::Path) -> Re
     softrod::rl::train::evaluate_observed(&ppo, &cfg, 0, &mut |env| rec.observe(env)).map_err(|e| e.to_string())?;
     rec.finish().map_err(|e| e.to_string())?;
     let r = Recording::read(&path.to_string_lossy()).map_err(|e| e.to_string())?;
-    let opts = AnimateOptions { width: 720, ..Default::default() };
+    let opts = report_animation();
     animate_gif(&r, &dir.join("animation.gif"), &opts).map_err(|e| e.to_string())?;
     frame_png(&r, r.frames.len() - 1, &dir.join("animation_last.png"), &opts).map_err(|e| e.to_string())?;
+    if !keep_recording {
+        std::fs::remove_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     Ok(r.frames.last().and_then(|f| f.tip_error).unwrap_or(f64::NAN))
 }
 
-/// REPORT.md's animations section: each (run, recipe)'s first-seed policy, as `--out` holds them.
+/// REPORT.md's figures-and-animations heading (`ANIMATIONS_OLD` before the figures were listed).
+const ANIMATIONS: &str = "\n## Figures and animations\n";
+const ANIMATIONS_OLD: &str = "\n## Animations\n";
+
+/// REPORT.md's figures-and-animations section: the simulation stages' tip figures and each
+/// (run, recipe)'s first-seed learning curve, position error and animation, as `--out` holds them.
 fn animations_section(out: &str) -> String {
-    let mut md = String::from("\n## Animations\n\nEach trained policy's deterministic episode (first seed), recorded every control step and drawn by `softrod animate` (front, side and top views; the actuator forces as arrows; time and tip error on each frame). Open a recording in 3-D with `softrod view DIR/episode.rec.jsonl` (run 4's two are committed; the command below writes all of them).\n\n| run | thesis recipe | tuned recipe |\n|---|---|---|\n");
+    let exists = |f: &str| std::path::Path::new(out).join(f).exists();
+    let mut md = format!("{ANIMATIONS}\n");
+    let stages: Vec<String> = [("single_action", "single action (fig. 4.2)"), ("ramp", "F3 ramp (ch. 3)"), ("open_loop", "open-loop plan")]
+        .iter()
+        .filter_map(|(name, what)| {
+            let links: Vec<String> = ["x", "z"].iter().filter(|a| exists(&format!("{name}_tip_{a}.png"))).map(|a| format!("[tip {a}]({name}_tip_{a}.png)")).collect();
+            (!links.is_empty()).then(|| format!("{what}: {}", links.join(", ")))
+        })
+        .collect();
+    if !stages.is_empty() {
+        writeln!(md, "The simulation stages' tip against time: {}.\n", stages.join("; ")).unwrap();
+    }
+    md.push_str("Each trained policy (first seed): its learning curve (episode returns and their means over 50 and 100 episodes), the position error of its deterministic episode, and that episode recorded every control step and drawn by `softrod animate` (front, side and top views; the actuator forces as arrows; time and tip error on each frame). Open run 4's recordings in 3-D with `softrod view DIR/episode.rec.jsonl`.\n\n| run | thesis recipe | tuned recipe |\n|---|---|---|\n");
     for run in PPO_RUNS {
         let cell = |recipe: &str| {
             let dir = format!("ppo_run{}_{recipe}_seed0", run.name);
-            if std::path::Path::new(out).join(&dir).join("animation.gif").exists() {
-                format!("[animation]({dir}/animation.gif)")
-            } else {
+            let links: Vec<String> = [("learning_curve.png", "learning curve"), ("position_error.png", "position error"), ("animation.gif", "animation")]
+                .iter()
+                .filter(|(f, _)| exists(&format!("{dir}/{f}")))
+                .map(|(f, what)| format!("[{what}]({dir}/{f})"))
+                .collect();
+            if links.is_empty() {
                 "-".to_string()
+            } else {
+                links.join(" · ")
             }
         };
         writeln!(md, "| {} | {} | {} |", run.name, cell("thesis"), cell("tuned")).unwrap();
     }
-    md.push_str("\nRun 4, thesis recipe (`cargo run --release --example reproduce_thesis -- --animations` remakes every animation from the checkpoints here):\n\n![run 4 policy, thesis recipe](ppo_run4_thesis_seed0/animation.gif)\n");
+    md.push_str("\nRun 4, thesis recipe (`cargo run --release --example reproduce_thesis -- --animations` remakes every animation from the policy checkpoints here):\n\n![run 4 policy, thesis recipe](ppo_run4_thesis_seed0/animation.gif)\n");
     md
 }
 
 /// `--animations`: re-records and re-animates every first-seed policy in `out`, and puts the
-/// animations section into `out/REPORT.md` (before the controllers section), replacing an old one.
+/// figures-and-animations section into `out/REPORT.md` (before the controllers section),
+/// replacing an old one.
 fn animations_only(o: &Options) {
     for run in PPO_RUNS {
         for recipe in ["thesis", "tuned"] {
             let dir = std::path::Path::new(&o.out).join(format!("ppo_run{}_{recipe}_seed0", run.name));
-            let ckpt = dir.join("final.ckpt");
-            if !ckpt.exists() {
+            let Some(ckpt) = softrod::report::compact::run_checkpoint(&dir) else {
                 continue;
-            }
-            match record_and_animate(&ckpt, &dir) {
+            };
+            match record_and_animate(&ckpt, &dir, keeps_recording(&run)) {
                 Ok(e) => eprintln!("{}: final tip error {:.4} mm; wrote animation.gif", dir.display(), e * 1e3),
                 Err(e) => eprintln!("{}: {e}", dir.display()),
             }
@@ -370,7 +410,7 @@ fn animations_only(o: &Options) {
         return;
     };
     let section = animations_section(&o.out);
-    let body = match old.find("\n## Animations\n") {
+    let body = match old.find(ANIMATIONS).or_else(|| old.find(ANIMATIONS_OLD)) {
         Some(a) => {
             let end = old[a + 1..].find("\n## ").map_or(old.len(), |b| a + 1 + b);
             format!("{}{section}{}", &old[..a], &old[end..])
@@ -381,7 +421,7 @@ fn animations_only(o: &Options) {
         },
     };
     std::fs::write(&path, body).expect("write the report");
-    eprintln!("updated the animations section of {path}");
+    eprintln!("updated the figures-and-animations section of {path}");
 }
 
 /// Every (run, recipe) over the seeds: median / min / max of the final tip error, and seed 0's returns.

@@ -1,4 +1,5 @@
-//! Reusable report pieces: PNG figures ([`plot`]) and markdown tables ([`table`]).
+//! Reusable report pieces: PNG figures ([`plot`]) and markdown tables ([`table`]); the layout
+//! of a training run kept in `report/` ([`compact`]).
 //!
 //! Generic on purpose (the validation report and the thesis-reproduction example both use it):
 //! a [`plot::Figure`] is a title, two axis labels, linear or log axes and a list of
@@ -6,6 +7,7 @@
 //! string cells. Figures need no system libraries: text is drawn with the DejaVu Sans font
 //! embedded by the `dejavu` crate, registered with plotters on first use.
 
+pub mod compact;
 pub mod plot;
 pub mod sections;
 pub mod table;

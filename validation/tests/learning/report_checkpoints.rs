@@ -2,11 +2,13 @@
 //! (`report/ppo_run*_seed0/`, 14 runs of 500-6000 episodes, ~10 min together on 2 cores) is
 //! retrained from its own `config.yaml` for its first updates, and its learning curve and
 //! per-update statistics must equal the committed ones to the last printed digit (17
-//! significant digits: the bits). The whole of one run, run 4 with the tuned recipe, is
-//! retrained by the run-4 gate, which requires the committed checkpoint's bytes. Training gives
-//! the same bits on every CPU, instruction set and thread count (`tests/integration/isa.rs`),
-//! so a difference here is a change of the code's arithmetic: regenerate the report
-//! (`cargo run --release --example reproduce_thesis`) and say why in the CHANGELOG.
+//! significant digits: the bits). The report keeps those logs gzip-compressed
+//! (`learning_curve.csv.gz`, `updates.csv.gz`; read here under their plain names) and each run's
+//! policy checkpoint, which is not retrained here (the run-4 gate pins the checkpoints of its own
+//! seeds 1-3). Training gives the same bits on every CPU, instruction set and thread count
+//! (`tests/integration/isa.rs`), so a difference here is a change of the code's arithmetic:
+//! regenerate the report (`cargo run --release --example reproduce_thesis`) and say why in the
+//! CHANGELOG.
 
 use softrod::rl::{train_until, TrainConfig};
 use std::path::{Path, PathBuf};
@@ -27,9 +29,10 @@ fn report_runs() -> Vec<PathBuf> {
     runs
 }
 
-/// The header and the first rows of a CSV (the rows written by the first `updates` updates).
+/// The header and the first rows of a CSV (the rows written by the first `updates` updates),
+/// from `path` or, when only that exists, `path.gz`.
 fn first_rows(path: &Path, updates: u64, update_column: usize) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let text = softrod::io::read_text_or_gz(path).unwrap_or_else(|e| panic!("{e}"));
     let mut lines = text.lines();
     let mut rows = vec![lines.next().unwrap_or_default().to_string()];
     rows.extend(
