@@ -3,25 +3,38 @@ benchmarks/sb3_compare.sh writes.
 
     python benchmarks/compare_report.py RUNS_DIR --data report/sb3_vs_softrod --md report/sb3_vs_softrod.md
 
-Copies each run's summary and learning curve into --data (small CSV / JSON, committed), then
-writes the markdown table and report/sb3_vs_softrod.png from --data alone, so the report can be
-rebuilt without the runs (``--from-data``).
+Collects every run's summary and learning curve into --data as two tables (committed):
+``results.csv`` (one row per run) and ``learning_curves.csv.gz`` (one row per training episode:
+implementation, run, recipe, seed, episode, return, as the runs wrote them). It then writes the
+markdown table and report/sb3_vs_softrod.png from --data alone, so the report can be rebuilt
+without the runs (no RUNS_DIR).
 """
 
 import argparse
 import csv
 import glob
+import gzip
+import io
 import json
 import os
-import shutil
 
 import numpy as np
 
 CELLS = [("4", "thesis"), ("1B", "thesis"), ("1B", "tuned"), ("4", "tuned")]
+# results.csv's columns (a run's result.json; sb3, torch and paused_s are SB3's only).
+RESULT_FIELDS = ["impl", "run", "recipe", "seed", "episodes", "final_tip_error_mm", "return", "mean_return_last100", "wall_s", "paused_s", "sb3", "torch"]
+NUMBERS = {"seed": int, "episodes": int, "final_tip_error_mm": float, "return": float, "mean_return_last100": float, "wall_s": float, "paused_s": int}
+CURVE_FIELDS = ["impl", "run", "recipe", "seed", "episode", "return"]
 
 
-def collect(runs, data):
-    os.makedirs(data, exist_ok=True)
+def curve_of(path):
+    """A learning curve's returns as written (text), episode order."""
+    return [x["return"] for x in csv.DictReader(open(path))]
+
+
+def collect(runs):
+    """Every run under RUNS_DIR: its result (dict) with its returns as "curve" (text)."""
+    rows = []
     for run, recipe in CELLS:
         # softrod: scripts/sweep.sh's results.tsv + seedS/learning_curve.csv
         tsv = os.path.join(runs, f"softrod_run{run}_{recipe}", "results.tsv")
@@ -31,26 +44,51 @@ def collect(runs, data):
                 s = f[0]
                 row = {"impl": "softrod", "run": run, "recipe": recipe, "seed": int(s), "final_tip_error_mm": float(f[1]),
                        "return": float(f[2]), "mean_return_last100": float(f[3]), "episodes": int(f[4]), "wall_s": float(f[5])}
-                d = os.path.join(data, f"softrod_run{run}_{recipe}_seed{s}")
-                os.makedirs(d, exist_ok=True)
-                json.dump(row, open(os.path.join(d, "result.json"), "w"), indent=1)
-                shutil.copy(os.path.join(runs, f"softrod_run{run}_{recipe}", f"seed{s}", "learning_curve.csv"), d)
+                row["curve"] = curve_of(os.path.join(runs, f"softrod_run{run}_{recipe}", f"seed{s}", "learning_curve.csv"))
+                rows.append(row)
         for res in sorted(glob.glob(os.path.join(runs, f"sb3_run{run}_{recipe}*", "seed*", "result.json"))):
             r = json.load(open(res))
             r["impl"] = "sb3"
-            d = os.path.join(data, f"sb3_run{run}_{recipe}_seed{r['seed']}")
-            os.makedirs(d, exist_ok=True)
-            json.dump(r, open(os.path.join(d, "result.json"), "w"), indent=1)
-            shutil.copy(os.path.join(os.path.dirname(res), "learning_curve.csv"), d)
+            r["curve"] = curve_of(os.path.join(os.path.dirname(res), "learning_curve.csv"))
+            rows.append(r)
+    return rows
+
+
+def write_data(rows, data):
+    """The two tables of --data: results.csv and learning_curves.csv.gz (gzip with no name or
+    time stamp, so the same runs give the same bytes)."""
+    os.makedirs(data, exist_ok=True)
+    key = lambda r: (r["impl"], r["run"], r["recipe"], int(r["seed"]))
+    rows = sorted(rows, key=key)
+    with open(os.path.join(data, "results.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, RESULT_FIELDS, lineterminator="\n")
+        w.writeheader()
+        for r in rows:
+            extra = set(r) - set(RESULT_FIELDS) - {"curve"}
+            assert not extra, f"result fields without a column: {extra}"
+            w.writerow({k: r.get(k, "") for k in RESULT_FIELDS})
+    text = io.StringIO()
+    w = csv.writer(text, lineterminator="\n")
+    w.writerow(CURVE_FIELDS)
+    for r in rows:
+        for i, ret in enumerate(r["curve"], 1):
+            w.writerow([r["impl"], r["run"], r["recipe"], r["seed"], i, ret])
+    with open(os.path.join(data, "learning_curves.csv.gz"), "wb") as f:
+        with gzip.GzipFile(filename="", mode="wb", fileobj=f, mtime=0, compresslevel=9) as z:
+            z.write(text.getvalue().encode())
 
 
 def load(data):
+    """The runs of --data, each a dict of its result with "curve" (its returns, floats)."""
     rows = []
-    for res in sorted(glob.glob(os.path.join(data, "*", "result.json"))):
-        r = json.load(open(res))
-        curve = [float(x["return"]) for x in csv.DictReader(open(os.path.join(os.path.dirname(res), "learning_curve.csv")))]
-        r["curve"] = curve
-        rows.append(r)
+    for r in csv.DictReader(open(os.path.join(data, "results.csv"))):
+        rows.append({k: NUMBERS.get(k, str)(v) for k, v in r.items() if v != ""})
+    curves = {}
+    with gzip.open(os.path.join(data, "learning_curves.csv.gz"), "rt", newline="") as f:
+        for x in csv.DictReader(f):
+            curves.setdefault((x["impl"], x["run"], x["recipe"], int(x["seed"])), []).append(float(x["return"]))
+    for r in rows:
+        r["curve"] = curves[(r["impl"], r["run"], r["recipe"], r["seed"])]
     return rows
 
 
@@ -108,7 +146,7 @@ def main():
     p.add_argument("--png", default="report/sb3_vs_softrod.png")
     a = p.parse_args()
     if a.runs:
-        collect(a.runs, a.data)
+        write_data(collect(a.runs), a.data)
     rows = load(a.data)
     figure(rows, a.png)
     md = open(a.md).read() if os.path.isfile(a.md) else ""
