@@ -33,7 +33,7 @@ pub const GOAL_HEADING: &str = "### One policy for every target";
 /// REPORT.md's goal-conditioned section from `report/goal_conditioned.md`: its table and figure
 /// lines under [`GOAL_HEADING`], with the command that makes them.
 pub fn goal_section(goal_md: &str) -> String {
-    let mut s = format!("{GOAL_HEADING}\n\nFrom [goal_conditioned.md](goal_conditioned.md) (`cargo run --release --example goal_conditioned -- --checkpoint report/goal_conditioned/policy.ckpt`; the policy: `softrod train --config configs/goal_reaching.yaml`).\n\n");
+    let mut s = format!("{GOAL_HEADING}\n\nFrom [goal_conditioned.md](goal_conditioned.md) (`cargo run --release --example goal_conditioned -- --checkpoint report/goal_conditioned/policy.ckpt.gz`; the policy: `softrod train --config configs/goal_reaching.yaml`).\n\n");
     let keep: Vec<&str> = goal_md.lines().filter(|l| l.starts_with('|') || l.starts_with("![")).collect();
     for (i, l) in keep.iter().enumerate() {
         if i > 0 && l.starts_with("![") && keep[i - 1].starts_with('|') {

@@ -110,7 +110,7 @@ fn simulate_records_the_rod_without_changing_the_run() {
 fn eval_records_the_policy_episode() {
     let (rec, csv) = (tmp("eval.rec.jsonl"), tmp("eval.csv"));
     ok(softrod()
-        .args(["eval", "--checkpoint", "report/ppo_run4_thesis_seed0/final.ckpt", "--out"])
+        .args(["eval", "--checkpoint", "report/ppo_run4_thesis_seed0/policy.ckpt.gz", "--out"])
         .arg(&csv)
         .arg("--record")
         .arg(&rec)
@@ -125,7 +125,7 @@ fn eval_records_the_policy_episode() {
     let last: f64 = text.lines().last().unwrap().split(',').nth(col).unwrap().parse().unwrap();
     assert_eq!(r.frames.last().unwrap().tip_error, Some(last));
     let e = err(softrod()
-        .args(["eval", "--checkpoint", "report/ppo_run4_thesis_seed0/final.ckpt", "--models", "3", "--record"])
+        .args(["eval", "--checkpoint", "report/ppo_run4_thesis_seed0/policy.ckpt.gz", "--models", "3", "--record"])
         .arg(tmp("no.jsonl"))
         .output()
         .unwrap());

@@ -45,12 +45,12 @@ fn goal_encoder_alone_meets_the_reaching_goal() {
     assert!(Check::at_most("goal encoder alone: held-out reaching p90 (mm)", p90, P90_MM).pass);
 }
 
-/// The committed goal-conditioned policy (`report/goal_conditioned/policy.ckpt`, the final policy
+/// The committed goal-conditioned policy (`report/goal_conditioned/policy.ckpt.gz`, the final policy
 /// of one run of `configs/goal_reaching.yaml`) meets the reaching goal and tracks the held-out
 /// paths better than both Jacobian baselines (probe + Broyden, and settled secants).
 #[test]
 fn committed_goal_policy_meets_the_reaching_and_tracking_goals() {
-    let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned/policy.ckpt");
+    let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned/policy.ckpt.gz");
     let (ppo, cfg) = softrod::rl::load_policy(ckpt, &[]).unwrap();
     let (m, p90) = reaching(&cfg, &Controller::Ppo(&ppo), "committed policy");
     assert!(Check::at_most("goal-conditioned policy: held-out reaching median (mm)", m, MEDIAN_MM).pass);
