@@ -84,8 +84,9 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: String,
-        /// Continue from a checkpoint of the same config (DIR/final.ckpt), or from the state of an
-        /// interrupted imitation warm start (DIR/imitation.state).
+        /// Continue from a training checkpoint of the same config (DIR/final.ckpt; a policy
+        /// checkpoint has no optimizer state and is refused), or from the state of an interrupted
+        /// imitation warm start (DIR/imitation.state).
         #[arg(long)]
         resume: Option<String>,
         /// Replace a run already in --out (without it, a non-empty --out is refused).
@@ -102,6 +103,8 @@ enum Command {
     },
     /// Evaluate a checkpoint's deterministic (argmax) policy for one episode.
     Eval {
+        /// A training run's DIR/final.ckpt or a policy checkpoint (evaluation only, e.g. the
+        /// report's policy.ckpt.gz; gzip-compressed files are read too).
         #[arg(long)]
         checkpoint: String,
         /// Reset seed (picks the target when the target is sampled).
