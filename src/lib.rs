@@ -44,6 +44,7 @@ pub mod error;
 pub mod forcing;
 pub mod integrator;
 pub mod io;
+pub mod lattice;
 pub(crate) mod lanes;
 pub(crate) mod math;
 pub mod progress;

@@ -211,7 +211,7 @@ impl Config {
         if self.env.observation.goal_lattice {
             // The encoder's table is the thesis actuators' 0.01 N lattice.
             let step = a.rate_per_step * s as f64;
-            if layout.angles_deg.len() != 4 || (step - crate::env::lattice::STEP_N).abs() > 1e-12 {
+            if layout.angles_deg.len() != 4 || (step - crate::lattice::vector::STEP_N).abs() > 1e-12 {
                 return Err(ConfigError::new(
                     "env.observation.goal_lattice",
                     format!("true with {} actuators and a {step} N lattice step", layout.angles_deg.len()),

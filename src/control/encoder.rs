@@ -2,7 +2,7 @@
 //! the encoder ([`crate::env::goal_encoder`]) predicts for the current target, re-encoding when
 //! the target moves. What a policy that only follows its goal-encoding observation would do.
 
-use super::lattice::{action_toward, STEP_N};
+use crate::lattice::vector::{action_toward, STEP_N};
 use super::plan::{Action, Policy};
 use crate::env::goal_encoder::GoalEncoder;
 use crate::env::Info;

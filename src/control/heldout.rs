@@ -8,7 +8,7 @@
 //! build; the `pyelastica-bits` arithmetic differs by round-off (~1e-13 m).
 
 use super::error::ControlError;
-use super::lattice::{ramp_plan, Ramps};
+use crate::lattice::vector::{ramp_plan, Ramps};
 use super::ACTUATORS;
 use crate::config::Config;
 use crate::sim::Simulation;
@@ -20,7 +20,7 @@ pub use crate::env::target::{heldout_ramps, HELDOUT_COUNT, HELDOUT_MAX_RAMP, HEL
 pub const HELDOUT_FILE: &str = "data/heldout_targets.csv";
 
 /// A reachable target and the lattice vector that reaches it.
-pub use crate::env::lattice::LatticeTip as Target;
+pub use crate::lattice::LatticeTip as Target;
 
 /// The path of the held-out file in this repository.
 pub fn default_path() -> PathBuf {
@@ -50,11 +50,11 @@ pub fn generate(cfg: &Config) -> Result<Vec<Target>, ControlError> {
 }
 
 pub fn to_csv(targets: &[Target]) -> String {
-    crate::env::lattice::to_csv(targets)
+    crate::lattice::table::to_csv(targets)
 }
 
 pub fn parse_csv(text: &str) -> Result<Vec<Target>, ControlError> {
-    crate::env::lattice::parse_csv(text).map_err(|e| ControlError::Input(format!("held-out {e}")))
+    crate::lattice::table::parse_csv(text).map_err(|e| ControlError::Input(format!("held-out {e}")))
 }
 
 pub fn load(path: &Path) -> Result<Vec<Target>, ControlError> {

@@ -17,7 +17,7 @@
 
 use super::error::ControlError;
 use super::heldout::{settled_tips, Target};
-use super::lattice::{action_toward, canonical, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
+use crate::lattice::vector::{action_toward, canonical, canonical_coords, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
 use super::plan::{Action, Policy};
 use crate::config::Config;
 use crate::rng::SplitMix64;
@@ -318,7 +318,7 @@ pub struct LocalLinear {
 }
 
 fn q_of(k: &Ramps) -> [f64; 3] {
-    let (dx, dy, c) = super::lattice::canonical_coords(k);
+    let (dx, dy, c) = canonical_coords(k);
     [dx as f64, dy as f64, c as f64]
 }
 
@@ -454,7 +454,7 @@ impl Policy for RefineController<'_> {
         self.tips.push(info.tip);
         let f = info.forces();
         let k: Ramps = std::array::from_fn(|i| (f.get(i).copied().unwrap_or(0.0) / STEP_N).round().max(0.0) as u32);
-        let (dx, dy, c) = super::lattice::canonical_coords(&k);
+        let (dx, dy, c) = canonical_coords(&k);
         let q = [dx, dy, c];
         if q == self.goal {
             self.held = Some(self.held.map_or(0, |h| h + 1));

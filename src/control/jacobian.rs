@@ -17,7 +17,7 @@
 //!   0 <= f + df <= f_max, by an active set (clamp the actuators that leave the box and re-solve
 //!   for the rest); each actuator increases / decreases when |f*_i - f_i| >= 0.005 N, else keeps.
 
-use super::lattice::{action_toward, STEP_N};
+use crate::lattice::vector::{action_toward, STEP_N};
 use super::plan::{Action, Policy};
 use super::ACTUATORS;
 use crate::env::Info;

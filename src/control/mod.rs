@@ -14,7 +14,6 @@ pub mod heldout;
 pub mod inverse_model;
 pub mod detour;
 pub mod jacobian;
-pub mod lattice;
 pub mod linalg;
 pub mod newton;
 pub mod obstacle_task;

@@ -23,7 +23,7 @@
 //!   least `min_gain`, driven one lattice step per control step, then held again.
 //! - Late moves: no move larger than one lattice step per coordinate after `late_step`.
 
-use super::lattice::{canonical_coords, from_coords, STEP_N};
+use crate::lattice::vector::{action_toward, canonical_coords, from_coords, K_MAX, STEP_N};
 use super::plan::{Action, Policy};
 use crate::env::Info;
 use crate::vec3::V3;
@@ -184,7 +184,7 @@ impl NewtonController {
 
     fn clamp_goal(&self, q: [i64; 3]) -> [i64; 3] {
         let c = q[2].clamp(0, self.params.max_common);
-        let lim = super::lattice::K_MAX - (c + 1) / 2;
+        let lim = K_MAX - (c + 1) / 2;
         [q[0].clamp(-lim, lim), q[1].clamp(-lim, lim), c]
     }
 
@@ -298,7 +298,7 @@ impl Policy for NewtonController {
             }
         }
         match self.phase {
-            Phase::Moving => super::lattice::action_toward(f, &goal_forces(&self.goal)),
+            Phase::Moving => action_toward(f, &goal_forces(&self.goal)),
             Phase::Holding(_) => [0; 4],
         }
     }

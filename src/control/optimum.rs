@@ -14,7 +14,7 @@
 //! scenario (maximised). Cost is counted in simulated control steps (an episode = T).
 
 use super::error::ControlError;
-use super::lattice::{ramp_plan, Ramps};
+use crate::lattice::vector::{ramp_plan, Ramps};
 use super::plan::{Outcome, Plan, Rollout};
 use super::{config_for, ACTUATORS};
 use crate::config::Config;

@@ -229,7 +229,8 @@ pub fn distance(a: V3, b: V3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{config_for, lattice::ramp_plan};
+    use crate::control::config_for;
+    use crate::lattice::vector::ramp_plan;
     use crate::env::RewardScenario;
     use crate::rl::thesis_runs::TARGET_B;
 

@@ -5,7 +5,7 @@
 use super::heldout::Target;
 use super::inverse_model::{check_disjoint, make_samples, training_ramps, InverseModel, InverseModelController, LocalLinear, ModelKind, RefineController};
 use super::jacobian::{JacobianController, JacobianParams, PROBE_STEPS};
-use super::lattice::ramp_plan;
+use crate::lattice::vector::{from_coords, moment_sum, ramp_plan};
 use super::newton::{NewtonController, NewtonParams};
 use super::optimum::{thesis_optimum, Budget, Cem, Objective, SearchResult};
 use super::plan::{evaluate_plan, Outcome};
@@ -211,7 +211,7 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
         let pred = m.predict(&val.iter().map(|s| s.tip).collect::<Vec<_>>())?;
         let rmse: Vec<f64> = (0..3)
             .map(|o| {
-                (val.iter().zip(&pred).map(|(s, p)| (p[o] - super::lattice::moment_sum(&s.k)[o]).powi(2)).sum::<f64>() / val.len() as f64).sqrt()
+                (val.iter().zip(&pred).map(|(s, p)| (p[o] - moment_sum(&s.k)[o]).powi(2)).sum::<f64>() / val.len() as f64).sqrt()
             })
             .collect();
         // Played open loop (ramp to the rounded prediction): the tip error that matters.
@@ -247,7 +247,7 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
             .par_iter()
             .map(|s| {
                 let q = ll.round(ll.invert(s.tip), s.tip);
-                let k = super::lattice::from_coords(q[0], q[1], q[2]);
+                let k = from_coords(q[0], q[1], q[2]);
                 let cfg = config_for(&base, s.tip, 3)?;
                 Ok(evaluate_plan(&cfg, &ramp_plan(&k, 60))?.final_error())
             })

@@ -1,7 +1,7 @@
 //! The lattice table: the tip after the balanced ramp plan of every lattice class reachable with
 //! ramps of at most `max_ramp` control steps, except the held-out set's classes.
 //!
-//! A class (dx, dy, c) of the force lattice ([`crate::env::lattice`]) has one settled tip, but
+//! A class (dx, dy, c) of the force lattice ([`crate::lattice`]) has one settled tip, but
 //! at the end of the episode the tip still creeps, so what a plan reaches at the last step
 //! depends on its timing. The table plays each class's balanced representative (the longest
 //! ramp as short as the class allows) from rest, the plan the expert and the lattice controllers
@@ -13,9 +13,8 @@
 
 use super::error::ControlError;
 use super::heldout::{settled_tips, Target};
-use super::lattice::{canonical, from_coords, Ramps};
 use crate::config::Config;
-use crate::env::lattice::balanced;
+use crate::lattice::vector::{balanced, canonical, from_coords, Ramps};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -57,7 +56,7 @@ pub fn generate(cfg: &Config, max_ramp: u32, exclude: &[Ramps]) -> Result<Vec<Ta
 pub fn load_default() -> Result<Vec<Target>, ControlError> {
     let path = default_path();
     let text = std::fs::read_to_string(&path).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))?;
-    crate::env::lattice::parse_csv(&text).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))
+    crate::lattice::table::parse_csv(&text).map_err(|e| ControlError::Input(format!("{}: {e}", path.display())))
 }
 
 #[cfg(test)]

@@ -18,7 +18,8 @@
 //! table, and only an interpolation over the lattice can propose them (measured on the 100
 //! held-out targets, docs/training.md).
 
-use super::lattice::{balanced, from_coords, parse_csv, LatticeTip, Ramps, K_MAX};
+use crate::lattice::table::parse_csv;
+use crate::lattice::{balanced, from_coords, LatticeTip, Ramps, K_MAX};
 use crate::vec3::V3;
 use linfa_nn::{distance::L2Dist, CommonNearestNeighbour, NearestNeighbour, NearestNeighbourIndex};
 use std::fmt;
@@ -62,7 +63,7 @@ impl GoalEncoder {
         let qi: Vec<[i64; 3]> = rows
             .iter()
             .map(|r| {
-                let (dx, dy, c) = super::lattice::canonical_coords(&r.k);
+                let (dx, dy, c) = crate::lattice::canonical_coords(&r.k);
                 [dx, dy, c]
             })
             .collect();
@@ -310,7 +311,7 @@ mod tests {
             assert!((0..3).all(|o| (got[o] - q[o]).abs() < 1e-3), "{q:?} -> {got:?}");
         }
         let k = enc.ramps(tip_of([3.0, -2.0, 4.0]));
-        assert_eq!(super::super::lattice::canonical_coords(&k), hole);
+        assert_eq!(crate::lattice::canonical_coords(&k), hole);
         let (q, tip) = enc.class(tip_of([3.0, -2.0, 4.0]));
         assert_eq!(q, [3, -2, 4]);
         assert!((0..3).all(|o| (tip[o] - tip_of([3.0, -2.0, 4.0])[o]).abs() < 1e-15), "central interpolation is exact on affine data");

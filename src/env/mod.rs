@@ -31,7 +31,6 @@ pub use crate::config::env as config;
 pub mod error;
 pub mod goal_encoder;
 pub mod info;
-pub mod lattice;
 pub mod observation;
 pub mod obstacles;
 pub use crate::config::randomization;
@@ -54,6 +53,7 @@ pub use target::{PathPool, PathSpec, TargetPath, TargetPool, TargetSource};
 pub use vec_env::{AutoReset, VecEnv};
 
 use crate::actuation::MAX_ACTUATORS;
+use crate::lattice;
 use crate::config::Config;
 use crate::error::ConfigError;
 use crate::sim::{Simulation, BLOWUP_LENGTHS};
@@ -256,7 +256,7 @@ impl Env {
         let step = a.rate * self.sim.steps_per_control as f64;
         let mut out = [0u8; MAX_ACTUATORS];
         for (j, &f) in a.forces().iter().enumerate().take(4) {
-            out[j] = lattice::toward_by(f, f64::from(k[j]) * step, step);
+            out[j] = lattice::vector::toward_by(f, f64::from(k[j]) * step, step);
         }
         Some(out)
     }

@@ -11,7 +11,7 @@
 //! forces. The default
 //! max_ramp_steps = 20 (forces up to 0.2 N) covers the thesis' targets: its fixed target
 //! [0.0592, 0, 0.0783] m is 0.02 mm from the point k = (0, 0, 20, 0), [0.059196, 0, 0.078317] m.
-//! With `exclude_heldout`, a draw whose lattice class ([`super::lattice`]) is one of the held-out
+//! With `exclude_heldout`, a draw whose lattice class ([`crate::lattice`]) is one of the held-out
 //! set's ([`heldout_ramps`]) is redrawn from the next stream, so a policy trained on the pool never
 //! sees a held-out target.
 //!
@@ -30,7 +30,7 @@
 //! environments of a [`super::VecEnv`] stays deterministic. A reset draws i uniformly from
 //! 0..pool_size (or 0..path_pool_size) with the environment's seeded generator.
 
-use super::lattice::{balanced, canonical, Ramps};
+use crate::lattice::{balanced, canonical, Ramps};
 use super::rng::SplitMix64;
 use crate::actuation::MAX_ACTUATORS;
 use crate::sim::Simulation;
@@ -142,7 +142,7 @@ impl TargetPool {
         [0; MAX_ACTUATORS]
     }
 
-    /// The balanced representative ([`super::lattice::balanced`]) of point i's lattice vector
+    /// The balanced representative ([`crate::lattice::balanced`]) of point i's lattice vector
     /// (4 actuators; None otherwise): the forces 0.01 k N the expert holds to reach it.
     pub fn expert_ramps(&self, i: usize) -> Option<Ramps> {
         (self.initial.actuation.count() == 4).then(|| balanced(&as_ramps(&self.ramp_steps(i))))

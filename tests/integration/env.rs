@@ -400,7 +400,7 @@ fn sampled_targets_are_seeded_and_exactly_reachable() {
 
 #[test]
 fn excluded_pool_never_draws_a_heldout_class() {
-    use softrod::env::lattice::{canonical, Ramps};
+    use softrod::lattice::{canonical, Ramps};
     let cfg = config(&["env.target.mode=sampled", "env.target.pool_size=2000", "env.target.exclude_heldout=true"]);
     let e = Env::new(&cfg).unwrap();
     let TargetSource::Sampled(pool) = e.targets().clone() else { unreachable!() };

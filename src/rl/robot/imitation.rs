@@ -6,7 +6,7 @@
 //! demonstration of reaching T (the actions are the plan, the target and error entries of each
 //! observation are rewritten, the rewards recomputed). k is drawn as the sampled-target pool
 //! draws it (k_j ~ U{0..=max_ramp_steps}, never a held-out class with `exclude_heldout`) and
-//! replaced by its balanced class representative ([`crate::env::lattice::balanced`]), so the
+//! replaced by its balanced class representative ([`crate::lattice::balanced`]), so the
 //! label is a function of the target. One demonstration costs one episode.
 //!
 //! **DAgger.** With sampled targets every training target is the tip of a known lattice vector
@@ -34,7 +34,7 @@ use crate::rl::error::RlError;
 use crate::rl::ppo::Ppo;
 use crate::rl::rng::Rng;
 use crate::rl::adam::Adam;
-use crate::env::lattice::{balanced, canonical, Ramps};
+use crate::lattice::{balanced, canonical, Ramps};
 use crate::env::{SplitMix64, VecEnv, OBS_NODES};
 use crate::env::observation::OBS_TARGET;
 use crate::vec3::V3;
