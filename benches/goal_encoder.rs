@@ -12,7 +12,7 @@ use std::time::Duration;
 
 fn goal_encoder(c: &mut Criterion) {
     let enc = GoalEncoder::shared().unwrap();
-    let targets: Vec<[f64; 3]> = softrod::control::heldout::load_default().unwrap().iter().map(|t| t.tip).collect();
+    let targets: Vec<[f64; 3]> = softrod::lattice::heldout::load_default().unwrap().iter().map(|t| t.tip).collect();
     let mut g = c.benchmark_group("goal_encoder");
     g.sample_size(20).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(5));
     let mut i = 0;

@@ -9,7 +9,7 @@
 //! data/heldout_targets.csv. --sweep: also print the Jacobian controller's lead sweep.
 //! --skip-optimum: leave out the (slow) optimum search.
 
-use softrod::control::heldout::{self, Target};
+use softrod::lattice::{heldout, table, LatticeTip};
 use softrod::control::report::{baseline_report, ReportOptions};
 use softrod::Config;
 
@@ -18,12 +18,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let flag = |f: &str| args.iter().any(|a| a == f);
     let base = Config::thesis();
     println!("threads: {}", rayon::current_num_threads());
-    let held: Vec<Target> = if flag("--write-heldout") || !heldout::default_path().exists() {
+    let held: Vec<LatticeTip> = if flag("--write-heldout") || !heldout::default_path().exists() {
         let h = heldout::generate(&base)?;
         if let Some(d) = heldout::default_path().parent() {
             std::fs::create_dir_all(d)?;
         }
-        std::fs::write(heldout::default_path(), heldout::to_csv(&h))?;
+        std::fs::write(heldout::default_path(), table::to_csv(&h))?;
         println!("wrote {}", heldout::default_path().display());
         h
     } else {

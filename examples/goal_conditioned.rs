@@ -15,7 +15,7 @@
 
 use softrod::control::encoder::EncoderController;
 use softrod::control::goal::{self, Controller, Track};
-use softrod::control::heldout;
+use softrod::lattice::{heldout, table};
 use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, LocalLinear, RefineController};
 use softrod::control::jacobian::{JacobianController, JacobianParams};
 use softrod::control::newton::{NewtonController, NewtonParams};
@@ -41,8 +41,8 @@ fn main() {
         let held = heldout::load_default().expect("held-out targets");
         let held_k: Vec<_> = held.iter().map(|t| t.k).collect();
         let t0 = Instant::now();
-        let rows = softrod::control::table::generate(&thesis, heldout::HELDOUT_MAX_RAMP, &held_k).expect("lattice table");
-        std::fs::write(softrod::control::table::default_path(), heldout::to_csv(&rows)).expect("writing data/lattice_tips.csv");
+        let rows = table::generate(&thesis, heldout::HELDOUT_MAX_RAMP, &held_k).expect("lattice table");
+        std::fs::write(table::default_path(), table::to_csv(&rows)).expect("writing data/lattice_tips.csv");
         println!("{} classes in {:.1} s", rows.len(), t0.elapsed().as_secs_f64());
         return;
     }

@@ -450,7 +450,8 @@ fn ppo_stage(o: &Options, runs: &[&'static PpoRun], rows: &mut Vec<Row>) -> Vec<
 fn controllers_stage(o: &Options, ppo: &[PpoSummary], md: &mut String) {
     use softrod::control::optimum::Objective;
     use softrod::control::report::{baseline_report, ReportOptions};
-    use softrod::control::{error_trajectories, heldout};
+    use softrod::control::error_trajectories;
+    use softrod::lattice::heldout;
     let base = Config::thesis();
     let held = match heldout::load_default() {
         Ok(h) => h,

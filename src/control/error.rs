@@ -44,6 +44,16 @@ impl From<std::io::Error> for ControlError {
         Self::Io(e)
     }
 }
+/// The same variant (and message) as the lattice's.
+impl From<crate::lattice::LatticeError> for ControlError {
+    fn from(e: crate::lattice::LatticeError) -> Self {
+        match e {
+            crate::lattice::LatticeError::Config(e) => Self::Config(e),
+            crate::lattice::LatticeError::Input(s) => Self::Input(s),
+            crate::lattice::LatticeError::Io(e) => Self::Io(e),
+        }
+    }
+}
 impl From<smartcore::error::Failed> for ControlError {
     fn from(e: smartcore::error::Failed) -> Self {
         Self::Model(e.to_string())

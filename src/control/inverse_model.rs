@@ -16,7 +16,7 @@
 //! polynomial features of degree 3. The prediction is rounded to the nearest lattice vector.
 
 use super::error::ControlError;
-use super::heldout::{settled_tips, Target};
+use crate::lattice::table::{settled_tips, LatticeTip};
 use crate::lattice::vector::{action_toward, canonical, canonical_coords, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
 use super::plan::{Action, Policy};
 use crate::config::Config;
@@ -59,7 +59,7 @@ pub fn training_ramps(n: usize, seed: u64, exclude: &[Ramps]) -> Vec<Ramps> {
 }
 
 /// Checks that no training vector shares a canonical class with a held-out vector.
-pub fn check_disjoint(train: &[Ramps], heldout: &[Target]) -> Result<(), ControlError> {
+pub fn check_disjoint(train: &[Ramps], heldout: &[LatticeTip]) -> Result<(), ControlError> {
     let banned: BTreeSet<Ramps> = heldout.iter().map(|t| canonical(&t.k)).collect();
     match train.iter().find(|k| banned.contains(&canonical(k))) {
         Some(k) => Err(ControlError::Input(format!("training vector {k:?} is in the held-out set's classes"))),
@@ -68,9 +68,9 @@ pub fn check_disjoint(train: &[Ramps], heldout: &[Target]) -> Result<(), Control
 }
 
 /// Simulated training samples: (canonical k, tip).
-pub fn make_samples(cfg: &Config, ks: &[Ramps]) -> Result<Vec<Target>, ControlError> {
+pub fn make_samples(cfg: &Config, ks: &[Ramps]) -> Result<Vec<LatticeTip>, ControlError> {
     let tips = settled_tips(cfg, ks)?;
-    Ok(ks.iter().zip(tips).map(|(&k, tip)| Target { tip, k }).collect())
+    Ok(ks.iter().zip(tips).map(|(&k, tip)| LatticeTip { tip, k }).collect())
 }
 
 /// The regression families compared.
@@ -126,7 +126,7 @@ fn poly(x: &V3, degree: usize) -> Vec<f64> {
 
 impl InverseModel {
     /// Fits `kind` on `samples` (at least 25, fewer cannot support the degree-3 ridge).
-    pub fn fit(kind: ModelKind, samples: &[Target]) -> Result<Self, ControlError> {
+    pub fn fit(kind: ModelKind, samples: &[LatticeTip]) -> Result<Self, ControlError> {
         if samples.len() < 25 {
             return Err(ControlError::Input(format!("{} samples, need at least 25", samples.len())));
         }
@@ -250,7 +250,7 @@ impl Policy for InverseModelController<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::heldout::{heldout_ramps, HELDOUT_COUNT};
+    use crate::lattice::heldout::{heldout_ramps, HELDOUT_COUNT};
 
     /// Measured 4.2 mm median fit error and 1 step median inversion miss with 60 samples.
     const FIT_BOUND: f64 = 8e-3;
@@ -262,7 +262,7 @@ mod tests {
         let ks = training_ramps(60, 7, &held);
         assert_eq!(ks.len(), 60);
         assert!(ks.iter().all(|k| canonical(k) == *k));
-        let held_t: Vec<Target> = held.iter().map(|&k| Target { tip: [0.0; 3], k }).collect();
+        let held_t: Vec<LatticeTip> = held.iter().map(|&k| LatticeTip { tip: [0.0; 3], k }).collect();
         check_disjoint(&ks, &held_t).unwrap();
         assert!(check_disjoint(&[canonical(&held[0])], &held_t).is_err());
         let samples = make_samples(&Config::thesis(), &ks).unwrap();
@@ -323,7 +323,7 @@ fn q_of(k: &Ramps) -> [f64; 3] {
 }
 
 impl LocalLinear {
-    pub fn fit(samples: &[Target], neighbours: usize) -> Result<Self, ControlError> {
+    pub fn fit(samples: &[LatticeTip], neighbours: usize) -> Result<Self, ControlError> {
         if samples.len() < neighbours.max(8) {
             return Err(ControlError::Input(format!("{} samples, need at least {}", samples.len(), neighbours.max(8))));
         }

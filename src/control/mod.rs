@@ -2,7 +2,7 @@
 //! against: what the best action sequence achieves with the simulator as the model
 //! ([`optimum`]), a closed-loop Jacobian controller that sees only the tip and its own forces
 //! ([`jacobian`]), and a supervised inverse model tip -> forces ([`inverse_model`]), evaluated
-//! on the thesis targets and a fixed held-out set of reachable targets ([`heldout`]).
+//! on the thesis targets and a fixed held-out set of reachable targets ([`crate::lattice::heldout`]).
 //!
 //! Every search and data set is seeded and evaluated in parallel with results collected by
 //! index, so the numbers do not depend on the thread count.
@@ -10,7 +10,6 @@
 pub mod encoder;
 pub mod error;
 pub mod goal;
-pub mod heldout;
 pub mod inverse_model;
 pub mod detour;
 pub mod jacobian;
@@ -21,7 +20,6 @@ pub mod optimum;
 pub mod plan;
 pub mod report;
 pub mod stats;
-pub mod table;
 
 pub use error::ControlError;
 pub use plan::{evaluate_plan, run_policy, run_policy_seeded, Action, Outcome, Plan, Policy};

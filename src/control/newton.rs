@@ -307,7 +307,8 @@ impl Policy for NewtonController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{config_for, heldout, run_policy, stats};
+    use crate::control::{config_for, run_policy, stats};
+    use crate::lattice::heldout;
     use crate::env::Env;
 
     /// On the first 10 held-out targets the median final error is below 3 mm (measured 2.09 mm,

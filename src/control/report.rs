@@ -2,7 +2,7 @@
 //! `reproduce_thesis`: the optimum search on both thesis targets, the Jacobian controllers and
 //! the inverse models on targets A, B and the 100 held-out targets, as one markdown table.
 
-use super::heldout::Target;
+use crate::lattice::LatticeTip;
 use super::inverse_model::{check_disjoint, make_samples, training_ramps, InverseModel, InverseModelController, LocalLinear, ModelKind, RefineController};
 use super::jacobian::{JacobianController, JacobianParams, PROBE_STEPS};
 use crate::lattice::vector::{from_coords, moment_sum, ramp_plan};
@@ -106,7 +106,7 @@ fn rows_on_every_set<P: Policy>(
 }
 
 /// Runs every baseline on `base` (the thesis model), reporting progress through `log`.
-pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &mut dyn FnMut(String)) -> Result<BaselineReport, ControlError> {
+pub fn baseline_report(base: &Config, held: &[LatticeTip], o: ReportOptions, log: &mut dyn FnMut(String)) -> Result<BaselineReport, ControlError> {
     let quick = o.quick;
     let base = base.clone();
     let t_all = Instant::now();
@@ -199,9 +199,9 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
     let samples = make_samples(&base, &ks)?;
     let data_wall = t_data.elapsed();
     log(format!("inverse-model data: {} samples in {:.1} s", samples.len(), data_wall.as_secs_f64()));
-    let (train, val): (Vec<(usize, &Target)>, Vec<(usize, &Target)>) = samples.iter().enumerate().partition(|(i, _)| i % 5 != 4);
-    let train: Vec<Target> = train.into_iter().map(|(_, s)| *s).collect();
-    let val: Vec<Target> = val.into_iter().map(|(_, s)| *s).collect();
+    let (train, val): (Vec<(usize, &LatticeTip)>, Vec<(usize, &LatticeTip)>) = samples.iter().enumerate().partition(|(i, _)| i % 5 != 4);
+    let train: Vec<LatticeTip> = train.into_iter().map(|(_, s)| *s).collect();
+    let val: Vec<LatticeTip> = val.into_iter().map(|(_, s)| *s).collect();
     let kinds = [ModelKind::Knn { k: 4 }, ModelKind::RandomForest { trees: 100 }, ModelKind::Ridge { degree: 2 }, ModelKind::Ridge { degree: 3 }];
     let mut best: Option<(f64, ModelKind)> = None;
     for kind in kinds {

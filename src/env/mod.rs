@@ -192,7 +192,7 @@ impl Env {
         let t = &cfg.env.target;
         let pool = TargetPool::new(initial, t.pool_size, cfg.env.max_episode_steps, t.max_ramp_steps, t.pool_seed);
         if t.exclude_heldout {
-            pool.excluding(target::heldout_classes())
+            pool.excluding(lattice::heldout::heldout_classes())
         } else {
             pool
         }

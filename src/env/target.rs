@@ -12,8 +12,8 @@
 //! max_ramp_steps = 20 (forces up to 0.2 N) covers the thesis' targets: its fixed target
 //! [0.0592, 0, 0.0783] m is 0.02 mm from the point k = (0, 0, 20, 0), [0.059196, 0, 0.078317] m.
 //! With `exclude_heldout`, a draw whose lattice class ([`crate::lattice`]) is one of the held-out
-//! set's ([`heldout_ramps`]) is redrawn from the next stream, so a policy trained on the pool never
-//! sees a held-out target.
+//! set's ([`crate::lattice::heldout::heldout_classes`]) is redrawn from the next stream, so a
+//! policy trained on the pool never sees a held-out target.
 //!
 //! **Paths** (`env.target.mode: path`). Path p starts at the rest tip (k = 0) and passes through
 //! `path_waypoints` lattice points of a random walk, k_{m+1} = clamp(k_m + delta, 0,
@@ -37,28 +37,6 @@ use crate::sim::Simulation;
 use crate::vec3::{add, norm, scale, sub, V3};
 use std::collections::BTreeSet;
 use std::sync::{Arc, OnceLock};
-
-/// Seed of the held-out target set ("HELD"; `data/heldout_targets.csv`).
-pub const HELDOUT_SEED: u64 = 0x4845_4C44;
-/// Targets in the held-out set.
-pub const HELDOUT_COUNT: usize = 100;
-/// Held-out k_j ~ U{0..=HELDOUT_MAX_RAMP}.
-pub const HELDOUT_MAX_RAMP: u32 = 20;
-/// Seed of the held-out moving-target paths ("PATH"; `data/heldout_paths.csv`).
-pub const HELDOUT_PATH_SEED: u64 = 0x5041_5448;
-/// Paths in the held-out set.
-pub const HELDOUT_PATH_COUNT: usize = 20;
-
-/// k of held-out target i.
-pub fn heldout_ramps(i: usize) -> Ramps {
-    let mut rng = SplitMix64::stream(HELDOUT_SEED, i as u64);
-    std::array::from_fn(|_| rng.below(u64::from(HELDOUT_MAX_RAMP) + 1) as u32)
-}
-
-/// The lattice classes of the held-out set.
-pub fn heldout_classes() -> BTreeSet<Ramps> {
-    (0..HELDOUT_COUNT).map(|i| canonical(&heldout_ramps(i))).collect()
-}
 
 /// The tip after one episode of `episode_steps` control steps from `initial` in which actuator j
 /// is raised for its first k_j steps, then held. An unstable configuration blows up here too:

@@ -6,10 +6,49 @@
 //! class (dx, dy, c) and a canonical form under this 4 -> 3 force map ([`vector`]).
 //!
 //! - [`vector`]: the lattice vector, its class and canonical form, the ramp plan that reaches it.
-//! - [`table`]: lattice tips and their CSV files.
+//! - [`table`]: the lattice table (`data/lattice_tips.csv`), the tip of every class's ramp plan.
+//! - [`heldout`]: the held-out targets and paths, whose classes nothing is fitted on.
 
+pub mod heldout;
 pub mod table;
 pub mod vector;
 
+use crate::error::ConfigError;
+use std::fmt;
+
 pub use table::LatticeTip;
 pub use vector::{balanced, canonical, canonical_coords, from_coords, Ramps, K_MAX, STEP_N};
+
+/// Errors of the lattice's data files and of the episodes that make them.
+#[derive(Debug)]
+pub enum LatticeError {
+    /// The config does not build a simulation.
+    Config(ConfigError),
+    /// A malformed file, or a ramp episode that failed.
+    Input(String),
+    Io(std::io::Error),
+}
+
+impl fmt::Display for LatticeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Config(e) => write!(f, "config: {e}"),
+            Self::Input(s) => write!(f, "input: {s}"),
+            Self::Io(e) => write!(f, "io: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for LatticeError {}
+
+impl From<ConfigError> for LatticeError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+
+impl From<std::io::Error> for LatticeError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
+}

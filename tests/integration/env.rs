@@ -332,7 +332,7 @@ fn spaces_describe_the_thesis_mdp() {
 /// plays the row's ramp plan and ends on the target (to the table's rounding).
 #[test]
 fn goal_lattice_encoding_is_the_force_step_left_and_following_it_reaches_a_table_tip() {
-    let table = softrod::control::table::load_default().unwrap();
+    let table = softrod::lattice::table::load_default().unwrap();
     let row = table[12_345];
     let target = format!("env.target.position=[{}, {}, {}]", row.tip[0], row.tip[1], row.tip[2]);
     let all = ["env.observation.forces=true", "env.observation.time=true", "env.observation.error=true", "env.observation.goal_lattice=true"];
@@ -404,7 +404,7 @@ fn excluded_pool_never_draws_a_heldout_class() {
     let cfg = config(&["env.target.mode=sampled", "env.target.pool_size=2000", "env.target.exclude_heldout=true"]);
     let e = Env::new(&cfg).unwrap();
     let TargetSource::Sampled(pool) = e.targets().clone() else { unreachable!() };
-    let banned = softrod::env::target::heldout_classes();
+    let banned = softrod::lattice::heldout::heldout_classes();
     let plain = softrod::env::TargetPool::new(e.simulation(), 2000, 60, 20, 0);
     let class = |k: [u64; 8]| -> Ramps { canonical(&std::array::from_fn(|j| k[j] as u32)) };
     let mut hits = 0;

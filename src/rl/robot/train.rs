@@ -515,7 +515,7 @@ fn train_loop(
                 fixed.env.target.mode = crate::env::TargetMode::Fixed;
                 let mut demo_env = crate::env::VecEnv::new(&fixed, cfg.train.n_envs)?;
                 let t = &cfg.sim.env.target;
-                let banned = if t.exclude_heldout { crate::env::target::heldout_classes() } else { Default::default() };
+                let banned = if t.exclude_heldout { crate::lattice::heldout::heldout_classes() } else { Default::default() };
                 let demo = DemoSpec { max_ramp_steps: t.max_ramp_steps, seed: cfg.ppo.seed, banned };
                 match warm_start(&mut p, &mut env.inner, &mut demo_env, &demo, im, state, log, stop, |p, _| p.save(&ck))? {
                     WarmStart::Done(_) => {

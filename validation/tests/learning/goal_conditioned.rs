@@ -6,7 +6,7 @@
 
 use softrod::control::encoder::EncoderController;
 use softrod::control::goal::{self, Controller};
-use softrod::control::heldout;
+use softrod::lattice::heldout;
 use softrod::control::jacobian::{JacobianController, JacobianParams};
 use softrod::control::newton::{NewtonController, NewtonParams};
 use softrod::control::plan::Policy;
