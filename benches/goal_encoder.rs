@@ -4,7 +4,7 @@
 //! env encodes once per control step, so the ratio of the two lines is the encoding's overhead.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use softrod::env::goal_encoder::GoalEncoder;
+use softrod::lattice::GoalEncoder;
 use softrod::env::Env;
 use softrod::Config;
 use std::hint::black_box;

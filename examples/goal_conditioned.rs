@@ -68,7 +68,7 @@ fn main() {
     let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Policy>;
     let newton = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Policy>;
     let inverse = || Box::new(RefineController::new(&model, true)) as Box<dyn Policy + '_>;
-    let encoder = softrod::env::goal_encoder::GoalEncoder::shared().expect("goal encoder");
+    let encoder = softrod::lattice::GoalEncoder::shared().expect("goal encoder");
     let encoded = || Box::new(EncoderController::new(encoder)) as Box<dyn Policy + '_>;
     let rows: Vec<(String, Controller, &Config)> = vec![
         (label.clone(), Controller::Ppo(&ppo), &cfg),

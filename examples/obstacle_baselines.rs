@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use softrod::control::detour::{run_detour, DetourParams};
 use softrod::control::encoder::EncoderController;
 use softrod::control::newton::NewtonController;
-use softrod::env::goal_encoder::GoalEncoder;
+use softrod::lattice::GoalEncoder;
 use softrod::control::obstacle_task::{TaskEpisode, TaskSummary};
 use softrod::control::optimum::{search_env, Budget, Objective};
 use softrod::control::run_policy_seeded;

@@ -164,7 +164,7 @@ pub struct ObservationConfig {
     /// Append the tip error vector target - tip (m): the goal-conditioned tasks' feedback signal.
     pub error: bool,
     /// Append the lattice goal encoding (one value per actuator): (0.01 N k_i - F_i) / F_max, with
-    /// k the lattice vector the learned inverse model ([`crate::env::goal_encoder`]) predicts
+    /// k the lattice vector the learned inverse model ([`crate::lattice::encoder`]) predicts
     /// reaches the current target. Needs the thesis' four actuators and 0.01 N lattice step.
     pub goal_lattice: bool,
 }

@@ -1,10 +1,10 @@
 //! The goal encoder played directly, with no network: drive each force toward the lattice vector
-//! the encoder ([`crate::env::goal_encoder`]) predicts for the current target, re-encoding when
+//! the encoder ([`crate::lattice::encoder`]) predicts for the current target, re-encoding when
 //! the target moves. What a policy that only follows its goal-encoding observation would do.
 
 use crate::lattice::vector::{action_toward, STEP_N};
 use super::plan::{Action, Policy};
-use crate::env::goal_encoder::GoalEncoder;
+use crate::lattice::GoalEncoder;
 use crate::env::Info;
 use crate::vec3::V3;
 

@@ -29,7 +29,6 @@
 
 pub use crate::config::env as config;
 pub mod error;
-pub mod goal_encoder;
 pub mod info;
 pub mod observation;
 pub mod obstacles;
@@ -103,7 +102,7 @@ pub struct Env {
 /// target moves).
 #[derive(Clone, Copy, Debug)]
 struct GoalEncoding {
-    encoder: &'static goal_encoder::GoalEncoder,
+    encoder: &'static lattice::GoalEncoder,
     target: V3,
     k: lattice::Ramps,
 }
@@ -143,7 +142,7 @@ impl Env {
         let goal = match o.goal_lattice {
             false => None,
             true => {
-                let encoder = goal_encoder::GoalEncoder::shared().map_err(|e| ConfigError::new("env.observation.goal_lattice", true, e))?;
+                let encoder = lattice::GoalEncoder::shared().map_err(|e| ConfigError::new("env.observation.goal_lattice", true, e))?;
                 Some(GoalEncoding { encoder, target: [f64::NAN; 3], k: [0; 4] })
             }
         };

@@ -14,7 +14,7 @@
 //! | 40..40+m     | `forces: true`: the actuator forces F_i / F_max, in [0, 1] (m actuators) |
 //! | next         | `time: true`: the episode's progress k / K (control step k of K), in [0, 1] |
 //! | next 3       | `error: true`: the tip error vector target - tip (m)    |
-//! | next m       | `goal_lattice: true`: (0.01 N k_i - F_i) / F_max, k the lattice vector the goal encoder predicts reaches the target ([`super::goal_encoder`]) |
+//! | next m       | `goal_lattice: true`: (0.01 N k_i - F_i) / F_max, k the lattice vector the goal encoder predicts reaches the target ([`crate::lattice::encoder`]) |
 //! | next 12 o    | `env.obstacles.observe: o`: per obstacle kind, centre, axis, radius, velocity, vulnerable ([`super::obstacles`]) |
 //!
 //! Why the extras: the node positions of a rod still swinging toward its rest shape do not tell

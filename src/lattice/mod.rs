@@ -8,7 +8,9 @@
 //! - [`vector`]: the lattice vector, its class and canonical form, the ramp plan that reaches it.
 //! - [`table`]: the lattice table (`data/lattice_tips.csv`), the tip of every class's ramp plan.
 //! - [`heldout`]: the held-out targets and paths, whose classes nothing is fitted on.
+//! - [`encoder`]: the goal encoder, target -> lattice vector, fitted on the table.
 
+pub mod encoder;
 pub mod heldout;
 pub mod table;
 pub mod vector;
@@ -16,6 +18,7 @@ pub mod vector;
 use crate::error::ConfigError;
 use std::fmt;
 
+pub use encoder::GoalEncoder;
 pub use table::LatticeTip;
 pub use vector::{balanced, canonical, canonical_coords, from_coords, Ramps, K_MAX, STEP_N};
 

@@ -10,7 +10,7 @@ use softrod::lattice::heldout;
 use softrod::control::jacobian::{JacobianController, JacobianParams};
 use softrod::control::newton::{NewtonController, NewtonParams};
 use softrod::control::plan::Policy;
-use softrod::env::goal_encoder::GoalEncoder;
+use softrod::lattice::GoalEncoder;
 use softrod::Config;
 use validation::Check;
 

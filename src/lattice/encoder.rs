@@ -1,12 +1,12 @@
 //! The lattice goal encoding (`env.observation.goal_lattice`): a learned inverse of the ramp
 //! protocol, target -> lattice vector, that turns "where to go" into "which forces to hold".
 //!
-//! Fitted on the lattice table (`data/lattice_tips.csv`, compiled in; [`crate::control::table`]
+//! Fitted on the lattice table (`data/lattice_tips.csv`, compiled in; [`super::table`]
 //! makes it): the tip that the balanced ramp plan of every lattice class with ramps <= 20 reaches
 //! at the end of the 60-step episode, 34 381 classes, the held-out set's 100 never among them.
 //! For a target T the encoder
 //! 1. proposes classes: the `NEIGHBOURS` table tips nearest T, and the class coordinates
-//!    q = (dx, dy, c) (lattice.rs) of a local affine fit q(tip) ~ a + B (tip - T) over them
+//!    q = (dx, dy, c) ([`super::vector`]) of a local affine fit q(tip) ~ a + B (tip - T) over them
 //!    (weighted least squares, tricube weights), rounded; each with its 26 lattice neighbours;
 //! 2. predicts each proposal's tip: the table's row when the class is in the table, else (a hole,
 //!    such as a held-out class) the mean over the axes of the central interpolation
@@ -18,8 +18,8 @@
 //! table, and only an interpolation over the lattice can propose them (measured on the 100
 //! held-out targets, docs/training.md).
 
-use crate::lattice::table::parse_csv;
-use crate::lattice::{balanced, from_coords, LatticeTip, Ramps, K_MAX};
+use super::table::{parse_csv, LatticeTip};
+use super::vector::{balanced, canonical_coords, from_coords, Ramps, K_MAX};
 use crate::vec3::V3;
 use linfa_nn::{distance::L2Dist, CommonNearestNeighbour, NearestNeighbour, NearestNeighbourIndex};
 use std::fmt;
@@ -63,7 +63,7 @@ impl GoalEncoder {
         let qi: Vec<[i64; 3]> = rows
             .iter()
             .map(|r| {
-                let (dx, dy, c) = crate::lattice::canonical_coords(&r.k);
+                let (dx, dy, c) = canonical_coords(&r.k);
                 [dx, dy, c]
             })
             .collect();
@@ -311,7 +311,7 @@ mod tests {
             assert!((0..3).all(|o| (got[o] - q[o]).abs() < 1e-3), "{q:?} -> {got:?}");
         }
         let k = enc.ramps(tip_of([3.0, -2.0, 4.0]));
-        assert_eq!(crate::lattice::canonical_coords(&k), hole);
+        assert_eq!(canonical_coords(&k), hole);
         let (q, tip) = enc.class(tip_of([3.0, -2.0, 4.0]));
         assert_eq!(q, [3, -2, 4]);
         assert!((0..3).all(|o| (tip[o] - tip_of([3.0, -2.0, 4.0])[o]).abs() < 1e-15), "central interpolation is exact on affine data");
