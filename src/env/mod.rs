@@ -236,28 +236,19 @@ impl Env {
         self.needs_reset = true;
     }
 
-    /// The action of the lattice expert of a sampled target: per actuator, toward the force
-    /// 0.01 k_j N of the balanced representative of the target's lattice vector (increase or decrease when at least
-    /// half a step away, else keep). It reaches the target open loop: the demonstrations of
-    /// the imitation warm start. Any other target (a moving one, a fixed one) has no known
-    /// lattice vector: with the goal encoding observed, the expert moves toward the encoder's
-    /// lattice vector of the current target instead; without it, None. None for actuator counts
-    /// other than 4.
+    /// The action of the lattice expert ([`lattice::expert`]) on the current target: toward a
+    /// sampled target's lattice vector, else (goal encoding observed) the encoder's vector of
+    /// the target (the encoding the last observation holds when it is current); None otherwise
+    /// and for actuator counts other than 4.
     pub fn expert_action(&self) -> Option<[u8; MAX_ACTUATORS]> {
-        let k = match (&self.targets, self.pool_index, &self.goal) {
-            (TargetSource::Sampled(pool), Some(i), _) => pool.expert_ramps(i)?,
-            // The encoding the last observation holds (no second query), else a fresh one.
-            (_, _, Some(g)) if self.extras.goal == 4 && g.target == self.target => g.k,
-            (_, _, Some(g)) if self.extras.goal == 4 => g.encoder.ramps(self.target),
-            _ => return None,
+        let drawn = match (&self.targets, self.pool_index) {
+            (TargetSource::Sampled(pool), Some(i)) => pool.lattice_vector(i),
+            _ => None,
         };
+        let encoder = self.goal.filter(|_| self.extras.goal == 4).map(|g| (g.encoder, g.target, g.k));
+        let k = lattice::expert::ramps(drawn, encoder, self.target)?;
         let a = &self.sim.actuation;
-        let step = a.rate * self.sim.steps_per_control as f64;
-        let mut out = [0u8; MAX_ACTUATORS];
-        for (j, &f) in a.forces().iter().enumerate().take(4) {
-            out[j] = lattice::vector::toward_by(f, f64::from(k[j]) * step, step);
-        }
-        Some(out)
+        Some(lattice::expert::action(a.forces(), a.rate * self.sim.steps_per_control as f64, &k))
     }
 
     /// Seeds the target generator without resetting.

@@ -30,7 +30,7 @@
 //! environments of a [`super::VecEnv`] stays deterministic. A reset draws i uniformly from
 //! 0..pool_size (or 0..path_pool_size) with the environment's seeded generator.
 
-use crate::lattice::{balanced, canonical, Ramps};
+use crate::lattice::{canonical, Ramps};
 use super::rng::SplitMix64;
 use crate::actuation::MAX_ACTUATORS;
 use crate::sim::Simulation;
@@ -120,10 +120,10 @@ impl TargetPool {
         [0; MAX_ACTUATORS]
     }
 
-    /// The balanced representative ([`crate::lattice::balanced`]) of point i's lattice vector
-    /// (4 actuators; None otherwise): the forces 0.01 k N the expert holds to reach it.
-    pub fn expert_ramps(&self, i: usize) -> Option<Ramps> {
-        (self.initial.actuation.count() == 4).then(|| balanced(&as_ramps(&self.ramp_steps(i))))
+    /// Point i's lattice vector (4 actuators; None otherwise): the expert
+    /// ([`crate::lattice::expert`]) holds its balanced representative to reach the point.
+    pub fn lattice_vector(&self, i: usize) -> Option<Ramps> {
+        (self.initial.actuation.count() == 4).then(|| as_ramps(&self.ramp_steps(i)))
     }
 
     /// Point i (computed on first use).

@@ -9,8 +9,10 @@
 //! - [`table`]: the lattice table (`data/lattice_tips.csv`), the tip of every class's ramp plan.
 //! - [`heldout`]: the held-out targets and paths, whose classes nothing is fitted on.
 //! - [`encoder`]: the goal encoder, target -> lattice vector, fitted on the table.
+//! - [`expert`]: the controller that holds a target's lattice vector (the imitation's teacher).
 
 pub mod encoder;
+pub mod expert;
 pub mod heldout;
 pub mod table;
 pub mod vector;

@@ -11,7 +11,7 @@
 //!
 //! **DAgger.** With sampled targets every training target is the tip of a known lattice vector
 //! k, so an expert exists: per actuator, move the force toward 0.01 k_j N of its balanced
-//! representative ([`crate::Env::expert_action`]). DAgger rounds:
+//! representative ([`crate::lattice::expert`], [`crate::Env::expert_action`]). DAgger rounds:
 //!
 //! ```text
 //! round r: at each step each env plays the expert's action with probability beta^r, else
