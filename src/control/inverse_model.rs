@@ -16,6 +16,7 @@
 //! polynomial features of degree 3. The prediction is rounded to the nearest lattice vector.
 
 use super::error::ControlError;
+use crate::lattice::local_fit::AffineFit;
 use crate::lattice::table::{settled_tips, LatticeTip};
 use crate::lattice::vector::{action_toward, canonical, canonical_coords, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
 use super::plan::{Action, Policy};
@@ -336,28 +337,16 @@ impl LocalLinear {
         let mut idx: Vec<(f64, usize)> = self.q.iter().enumerate().map(|(i, q)| (d(q), i)).collect();
         idx.select_nth_unstable_by(self.neighbours - 1, |a, b| a.0.total_cmp(&b.0));
         idx.truncate(self.neighbours);
-        // Normal equations of [1, q - q0] -> tip (4 unknowns per output), a small ridge on J.
-        let mut m = [[0.0; 4]; 4];
-        let mut rhs = [[0.0; 3]; 4];
+        // [1, q - q0] -> tip (4 unknowns per output), a small ridge on J.
+        let mut fit = AffineFit::new();
         for &(dist, i) in &idx {
             let w = 1.0 / (1.0 + dist);
-            let x = [1.0, self.q[i][0] - q0[0], self.q[i][1] - q0[1], self.q[i][2] - q0[2]];
-            for a in 0..4 {
-                for b in 0..4 {
-                    m[a][b] += w * x[a] * x[b];
-                }
-                for o in 0..3 {
-                    rhs[a][o] += w * x[a] * self.tips[i][o];
-                }
-            }
+            fit.add(w, [self.q[i][0] - q0[0], self.q[i][1] - q0[1], self.q[i][2] - q0[2]], self.tips[i]);
         }
-        for (a, row) in m.iter_mut().enumerate().skip(1) {
-            row[a] += 1e-3;
-        }
+        fit.ridge(1e-3);
         let mut sol = [[0.0; 3]; 4];
-        for o in 0..3 {
-            let aug: Vec<Vec<f64>> = (0..4).map(|a| m[a].iter().copied().chain(std::iter::once(rhs[a][o])).collect()).collect();
-            if let Some(x) = super::linalg::solve_finite(aug) {
+        for (o, x) in fit.solve().into_iter().enumerate() {
+            if let Some(x) = x {
                 for a in 0..4 {
                     sol[a][o] = x[a];
                 }

@@ -163,7 +163,7 @@ pub fn constrained_step(j: &[[f64; ACTUATORS]; 3], f: &[f64; ACTUATORS], e: V3, 
                 }
                 m[a][n] = (0..3).map(|k| j[k][ia] * r[k]).sum();
             }
-            sol = super::linalg::solve_finite(m).unwrap_or(sol);
+            sol = crate::lattice::local_fit::solve_finite(m).unwrap_or(sol);
         }
         for (a, &i) in free.iter().enumerate() {
             df[i] = sol[a];

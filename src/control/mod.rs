@@ -13,7 +13,6 @@ pub mod goal;
 pub mod inverse_model;
 pub mod detour;
 pub mod jacobian;
-pub mod linalg;
 pub mod newton;
 pub mod obstacle_task;
 pub mod optimum;

@@ -135,7 +135,7 @@ pub fn damped_step(j: &[[f64; 3]; 3], e: &V3, use_cols: &[bool; 3], damping: f64
         }
         m[a][n] = (0..3).map(|r| j[r][ca] * e[r]).sum();
     }
-    let Some(x) = super::linalg::solve_augmented(m) else {
+    let Some(x) = crate::lattice::local_fit::solve_augmented(m) else {
         return out;
     };
     for (a, &c) in cols.iter().enumerate() {

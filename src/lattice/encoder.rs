@@ -7,7 +7,7 @@
 //! For a target T the encoder
 //! 1. proposes classes: the `NEIGHBOURS` table tips nearest T, and the class coordinates
 //!    q = (dx, dy, c) ([`super::vector`]) of a local affine fit q(tip) ~ a + B (tip - T) over them
-//!    (weighted least squares, tricube weights), rounded; each with its 26 lattice neighbours;
+//!    (weighted least squares, tricube weights: [`super::local_fit`]), rounded; each with its 26 lattice neighbours;
 //! 2. predicts each proposal's tip: the table's row when the class is in the table, else (a hole,
 //!    such as a held-out class) the mean over the axes of the central interpolation
 //!    (tip(q + e) + tip(q - e)) / 2 of the table rows on both sides;
@@ -18,6 +18,7 @@
 //! table, and only an interpolation over the lattice can propose them (measured on the 100
 //! held-out targets, docs/training.md).
 
+use super::local_fit::AffineFit;
 use super::table::{parse_csv, LatticeTip};
 use super::vector::{balanced, canonical_coords, from_coords, Ramps, K_MAX};
 use crate::vec3::V3;
@@ -193,34 +194,16 @@ impl GoalEncoder {
     /// [`GoalEncoder::coords`] over the given nearest rows (one table scan serves both uses).
     fn fit(&self, target: V3, near: &[(f64, usize); NEIGHBOURS]) -> [f64; 3] {
         let h = near[NEIGHBOURS - 1].0.sqrt().max(1e-9) * 1.0001;
-        // Normal equations of [1, (tip - T)/h] -> q with tricube weights.
-        let mut m = [[0.0f64; 4]; 4];
-        let mut rhs = [[0.0f64; 3]; 4];
+        // [1, (tip - T)/h] -> q with tricube weights.
+        let mut fit = AffineFit::new();
         for &(d2, i) in near {
             let w = (1.0 - (d2.sqrt() / h).powi(3)).powi(3);
             let p = self.tips[i];
-            let x = [1.0, (p[0] - target[0]) / h, (p[1] - target[1]) / h, (p[2] - target[2]) / h];
-            for a in 0..4 {
-                for b in 0..4 {
-                    m[a][b] += w * x[a] * x[b];
-                }
-                for o in 0..3 {
-                    rhs[a][o] += w * x[a] * self.q[i][o];
-                }
-            }
+            fit.add(w, [(p[0] - target[0]) / h, (p[1] - target[1]) / h, (p[2] - target[2]) / h], self.q[i]);
         }
         // A small ridge on the slopes keeps the fit defined for nearly coplanar neighbours.
-        let ridge = 1e-6 * m[0][0];
-        for (a, row) in m.iter_mut().enumerate().skip(1) {
-            row[a] += ridge;
-        }
-        match solve4(m, rhs) {
-            Some(a) => a,
-            None => {
-                let w: f64 = m[0][0].max(f64::MIN_POSITIVE);
-                std::array::from_fn(|o| rhs[0][o] / w)
-            }
-        }
+        fit.ridge(1e-6 * fit.weight());
+        fit.intercept().unwrap_or_else(|| fit.weighted_mean())
     }
 
     /// The class (dx, dy, c) the encoder picks for `target` (module doc) and its predicted tip.
@@ -254,33 +237,6 @@ impl GoalEncoder {
         let q = self.class(target).0;
         balanced(&from_coords(q[0], q[1], q[2]))
     }
-}
-
-/// Solves the 4 x 4 system m x = rhs (three right-hand sides) by Gaussian elimination with
-/// partial pivoting; returns the first row of the solution (the intercepts), or None if singular.
-fn solve4(mut m: [[f64; 4]; 4], mut rhs: [[f64; 3]; 4]) -> Option<[f64; 3]> {
-    let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
-    for col in 0..4 {
-        let piv = (col..4).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
-        if !(m[piv][col].abs() > 1e-12 * scale) {
-            return None;
-        }
-        m.swap(col, piv);
-        rhs.swap(col, piv);
-        for r in 0..4 {
-            if r != col {
-                let f = m[r][col] / m[col][col];
-                for c in col..4 {
-                    m[r][c] -= f * m[col][c];
-                }
-                for o in 0..3 {
-                    rhs[r][o] -= f * rhs[col][o];
-                }
-            }
-        }
-    }
-    let x: [f64; 3] = std::array::from_fn(|o| rhs[0][o] / m[0][0]);
-    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 #[cfg(test)]

@@ -10,10 +10,13 @@
 //! - [`heldout`]: the held-out targets and paths, whose classes nothing is fitted on.
 //! - [`encoder`]: the goal encoder, target -> lattice vector, fitted on the table.
 //! - [`expert`]: the controller that holds a target's lattice vector (the imitation's teacher).
+//! - [`local_fit`]: the weighted affine least-squares fit of the encoder and the local-linear
+//!   baseline, and its small dense solver.
 
 pub mod encoder;
 pub mod expert;
 pub mod heldout;
+pub mod local_fit;
 pub mod table;
 pub mod vector;
 
