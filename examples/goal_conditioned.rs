@@ -13,7 +13,7 @@
 //! every control step when it moves.
 //! Every controller sees the same targets and paths and the thesis model (no gravity).
 
-use softrod::control::encoder::EncoderController;
+use softrod::control::encoder_controller::EncoderController;
 use softrod::control::goal::{self, Controller, Track};
 use softrod::lattice::{heldout, table};
 use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, LocalLinear, RefineController};

@@ -2,7 +2,7 @@
 //! episodes (reset seeds `--seed` ..) as `softrod eval --models`, for
 //! - the settled-secant Jacobian controller, obstacle-unaware (the thesis task's best feedback
 //!   baseline),
-//! - the goal encoder played directly (control::encoder), obstacle-unaware,
+//! - the goal encoder played directly (control::encoder_controller), obstacle-unaware,
 //! - each of the two with a via point beside the obstacles (control::detour; the via point moved
 //!   onto the settled tip of the encoder's nearest lattice class),
 //! - the optimum search with the simulator as the model, contact included, on the first
@@ -18,7 +18,7 @@
 use clap::Parser;
 use rayon::prelude::*;
 use softrod::control::detour::{run_detour, DetourParams};
-use softrod::control::encoder::EncoderController;
+use softrod::control::encoder_controller::EncoderController;
 use softrod::control::newton::NewtonController;
 use softrod::lattice::GoalEncoder;
 use softrod::control::obstacle_task::{TaskEpisode, TaskSummary};

@@ -1,8 +1,8 @@
 //! A non-learning baseline for the obstacle task: a reaching controller (the settled-secant
 //! Jacobian controller [`NewtonController`], or the goal encoder played directly,
-//! [`super::encoder::EncoderController`]) sent first to a via point beside the obstacles, then to
-//! the target. It sees what the policy sees (the obstacles at reset, their prescribed motion, the
-//! tip and its own forces), no rod equations and no search.
+//! [`super::encoder_controller::EncoderController`]) sent first to a via point beside the
+//! obstacles, then to the target. It sees what the policy sees (the obstacles at reset, their
+//! prescribed motion, the tip and its own forces), no rod equations and no search.
 //!
 //! Geometry: rest tip p0, target x*, the rod's base b, the way u = x* - p0 and its midpoint m.
 //! The settled tips form a curved 2-D set around b, so the detour is sideways on it: the lateral

@@ -1,8 +1,9 @@
 //! A supervised inverse model tip -> forces, and the controller that plays it.
 //!
-//! Data: N lattice vectors, each reduced to its canonical representative (lattice.rs: only the
-//! moments F3 - F4, F2 - F1 and the sum F1 + .. + F4 act on the rod, so opposite actuators raised
-//! together are one point of the 3-D force space, not many), simulated by the ramp protocol
+//! Data: N lattice vectors, each reduced to its canonical representative
+//! ([`crate::lattice::vector`]: only the moments F3 - F4, F2 - F1 and the sum F1 + .. + F4 act
+//! on the rod, so opposite actuators raised together are one point of the 3-D force space, not
+//! many), simulated by the ramp protocol
 //! (each actuator raised k_i control steps from rest, then held to the end of the episode).
 //! Half are drawn like the held-out set (k_i ~ U{0..=20}, canonicalised), half wider
 //! (dx, dy ~ U{-WIDE..=WIDE}, common mode c ~ U{0..=6}) so far targets such as thesis target A

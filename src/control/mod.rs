@@ -1,13 +1,23 @@
 //! Model-based and data-driven baselines for the thesis reaching task, to set the PPO results
-//! against: what the best action sequence achieves with the simulator as the model
-//! ([`optimum`]), a closed-loop Jacobian controller that sees only the tip and its own forces
-//! ([`jacobian`]), and a supervised inverse model tip -> forces ([`inverse_model`]), evaluated
-//! on the thesis targets and a fixed held-out set of reachable targets ([`crate::lattice::heldout`]).
+//! against, evaluated on the thesis targets and a fixed held-out set of reachable targets
+//! ([`crate::lattice::heldout`]):
+//!
+//! - [`optimum`]: what the best action sequence achieves with the simulator as the model;
+//! - [`jacobian`], [`newton`]: closed-loop Jacobian controllers that see only the tip and their
+//!   own forces (probe + Broyden; settled secants);
+//! - [`inverse_model`]: supervised inverse models tip -> forces, and the local-linear model
+//!   with closed-loop refinement;
+//! - [`encoder_controller`]: the goal encoder ([`crate::lattice::encoder`]) played directly;
+//! - [`detour`]: a via point beside the obstacles, then a reaching controller.
+//!
+//! Around them: [`plan`] plays a plan or a policy on an env, [`goal`] evaluates one controller
+//! on target and path sets, [`obstacle_task`] summarises the obstacle task, [`report`] makes the
+//! baseline table, [`stats`] its order statistics.
 //!
 //! Every search and data set is seeded and evaluated in parallel with results collected by
 //! index, so the numbers do not depend on the thread count.
 
-pub mod encoder;
+pub mod encoder_controller;
 pub mod error;
 pub mod goal;
 pub mod inverse_model;

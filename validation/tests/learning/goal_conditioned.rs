@@ -4,7 +4,7 @@
 //! baseline. The bounds are the issue's; the floor under any controller of the lattice plans is
 //! the expert's own 0.14 mm median (docs/training.md).
 
-use softrod::control::encoder::EncoderController;
+use softrod::control::encoder_controller::EncoderController;
 use softrod::control::goal::{self, Controller};
 use softrod::lattice::heldout;
 use softrod::control::jacobian::{JacobianController, JacobianParams};
