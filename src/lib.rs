@@ -16,7 +16,9 @@
 //! Map: [`rod`] (state, geometry, strains, internal loads, energy), [`so3`] (rotation maps),
 //! [`calculus`] (grid operators), [`integrator`] (position Verlet), [`boundary`], [`damping`],
 //! [`actuation`], [`forcing`] (gravity and other loads), [`sim`] (the time loop), [`config`] (YAML), [`io`] (CSV files),
-//! [`env`] (the thesis MDP as an RL environment, single and vectorised), [`rl`] (PPO).
+//! [`lattice`] (the force lattice: lattice vectors, the tip table, the goal encoder, the held-out
+//! sets, the expert), [`env`] (the thesis MDP as an RL environment, single and vectorised),
+//! [`rl`] (PPO), [`control`] (non-learning baselines).
 //!
 //! Arithmetic ([`sim::ARITHMETIC`]): by default the kernels use fused multiply-adds (`src/lanes/`),
 //! ~20 % faster where the floating-point ports are the bottleneck, validated against PyElastica

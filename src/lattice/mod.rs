@@ -5,6 +5,9 @@
 //! only through three numbers (the two bending moments and the axial sum), so each vector has a
 //! class (dx, dy, c) and a canonical form under this 4 -> 3 force map ([`vector`]).
 //!
+//! Layering: below `env` (its goal observation uses the encoder, its sampled targets the
+//! held-out classes) and `control`; it uses only `sim`, `config` and the numbers under them.
+//!
 //! - [`vector`]: the lattice vector, its class and canonical form, the ramp plan that reaches it.
 //! - [`table`]: the lattice table (`data/lattice_tips.csv`), the tip of every class's ramp plan.
 //! - [`heldout`]: the held-out targets and paths, whose classes nothing is fitted on.
