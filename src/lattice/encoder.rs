@@ -6,8 +6,9 @@
 //! at the end of the 60-step episode, 34 381 classes, the held-out set's 100 never among them.
 //! For a target T the encoder
 //! 1. proposes classes: the `NEIGHBOURS` table tips nearest T, and the class coordinates
-//!    q = (dx, dy, c) ([`super::vector`]) of a local affine fit q(tip) ~ a + B (tip - T) over them
-//!    (weighted least squares, tricube weights: [`super::local_fit`]), rounded; each with its 26 lattice neighbours;
+//!    q = (dx, dy, c) ([`super::vector`]) of a local affine fit q(tip) ~ a + B (tip - T) over
+//!    them (weighted least squares, tricube weights: [`super::local_fit`]), rounded; each with
+//!    its 26 lattice neighbours;
 //! 2. predicts each proposal's tip: the table's row when the class is in the table, else (a hole,
 //!    such as a held-out class) the mean over the axes of the central interpolation
 //!    (tip(q + e) + tip(q - e)) / 2 of the table rows on both sides;
