@@ -13,10 +13,10 @@
 //! every control step when it moves.
 //! Every controller sees the same targets and paths and the thesis model (no gravity).
 
-use softrod::control::encoder::EncoderController;
+use softrod::control::encoder_controller::EncoderController;
 use softrod::control::goal::{self, MakeController};
 use softrod::episode::{Controller, Episode};
-use softrod::control::heldout;
+use softrod::lattice::{heldout, table};
 use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, LocalLinear, RefineController};
 use softrod::control::jacobian::{JacobianController, JacobianParams};
 use softrod::control::newton::{NewtonController, NewtonParams};
@@ -41,8 +41,8 @@ fn main() {
         let held = heldout::load_default().expect("held-out targets");
         let held_k: Vec<_> = held.iter().map(|t| t.k).collect();
         let t0 = Instant::now();
-        let rows = softrod::control::table::generate(&thesis, heldout::HELDOUT_MAX_RAMP, &held_k).expect("lattice table");
-        std::fs::write(softrod::control::table::default_path(), heldout::to_csv(&rows)).expect("writing data/lattice_tips.csv");
+        let rows = table::generate(&thesis, heldout::HELDOUT_MAX_RAMP, &held_k).expect("lattice table");
+        std::fs::write(table::default_path(), table::to_csv(&rows)).expect("writing data/lattice_tips.csv");
         println!("{} classes in {:.1} s", rows.len(), t0.elapsed().as_secs_f64());
         return;
     }
@@ -68,7 +68,7 @@ fn main() {
     let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Controller>;
     let newton = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Controller>;
     let inverse = || Box::new(RefineController::new(&model, true)) as Box<dyn Controller + '_>;
-    let encoder = softrod::env::goal_encoder::GoalEncoder::shared().expect("goal encoder");
+    let encoder = softrod::lattice::GoalEncoder::shared().expect("goal encoder");
     let encoded = || Box::new(EncoderController::new(encoder)) as Box<dyn Controller + '_>;
     let greedy = || Box::new(softrod::rl::Greedy(&ppo)) as Box<dyn Controller + '_>;
     let rows: Vec<(String, &MakeController, &Config)> = vec![

@@ -15,9 +15,10 @@
 use super::error::ControlError;
 use super::stats::quantile;
 use crate::config::Config;
-use crate::env::target::{path_ramps, path_through, PathSpec, HELDOUT_PATH_COUNT, HELDOUT_PATH_SEED};
+use crate::env::target::{path_ramps, path_through, PathSpec};
 use crate::env::{Env, TargetMode, TargetPath, TargetSource};
 use crate::episode::{self, Controller, Episode};
+use crate::lattice::heldout::{HELDOUT_PATH_COUNT, HELDOUT_PATH_SEED};
 use crate::sim::Simulation;
 use crate::vec3::V3;
 use rayon::prelude::*;

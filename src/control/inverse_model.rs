@@ -1,8 +1,9 @@
 //! A supervised inverse model tip -> forces, and the controller that plays it.
 //!
-//! Data: N lattice vectors, each reduced to its canonical representative (lattice.rs: only the
-//! moments F3 - F4, F2 - F1 and the sum F1 + .. + F4 act on the rod, so opposite actuators raised
-//! together are one point of the 3-D force space, not many), simulated by the ramp protocol
+//! Data: N lattice vectors, each reduced to its canonical representative
+//! ([`crate::lattice::vector`]: only the moments F3 - F4, F2 - F1 and the sum F1 + .. + F4 act
+//! on the rod, so opposite actuators raised together are one point of the 3-D force space, not
+//! many), simulated by the ramp protocol
 //! (each actuator raised k_i control steps from rest, then held to the end of the episode).
 //! Half are drawn like the held-out set (k_i ~ U{0..=20}, canonicalised), half wider
 //! (dx, dy ~ U{-WIDE..=WIDE}, common mode c ~ U{0..=6}) so far targets such as thesis target A
@@ -16,10 +17,11 @@
 //! polynomial features of degree 3. The prediction is rounded to the nearest lattice vector.
 
 use super::error::ControlError;
-use super::heldout::{settled_tips, Target};
-use super::lattice::{action_toward, canonical, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
 use super::plan::{put, Action};
 use crate::episode::Controller;
+use crate::lattice::local_fit::AffineFit;
+use crate::lattice::table::{settled_tips, LatticeTip};
+use crate::lattice::vector::{action_toward, canonical, canonical_coords, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
 use crate::config::Config;
 use crate::rng::SplitMix64;
 use crate::env::Info;
@@ -60,7 +62,7 @@ pub fn training_ramps(n: usize, seed: u64, exclude: &[Ramps]) -> Vec<Ramps> {
 }
 
 /// Checks that no training vector shares a canonical class with a held-out vector.
-pub fn check_disjoint(train: &[Ramps], heldout: &[Target]) -> Result<(), ControlError> {
+pub fn check_disjoint(train: &[Ramps], heldout: &[LatticeTip]) -> Result<(), ControlError> {
     let banned: BTreeSet<Ramps> = heldout.iter().map(|t| canonical(&t.k)).collect();
     match train.iter().find(|k| banned.contains(&canonical(k))) {
         Some(k) => Err(ControlError::Input(format!("training vector {k:?} is in the held-out set's classes"))),
@@ -69,9 +71,9 @@ pub fn check_disjoint(train: &[Ramps], heldout: &[Target]) -> Result<(), Control
 }
 
 /// Simulated training samples: (canonical k, tip).
-pub fn make_samples(cfg: &Config, ks: &[Ramps]) -> Result<Vec<Target>, ControlError> {
+pub fn make_samples(cfg: &Config, ks: &[Ramps]) -> Result<Vec<LatticeTip>, ControlError> {
     let tips = settled_tips(cfg, ks)?;
-    Ok(ks.iter().zip(tips).map(|(&k, tip)| Target { tip, k }).collect())
+    Ok(ks.iter().zip(tips).map(|(&k, tip)| LatticeTip { tip, k }).collect())
 }
 
 /// The regression families compared.
@@ -127,7 +129,7 @@ fn poly(x: &V3, degree: usize) -> Vec<f64> {
 
 impl InverseModel {
     /// Fits `kind` on `samples` (at least 25, fewer cannot support the degree-3 ridge).
-    pub fn fit(kind: ModelKind, samples: &[Target]) -> Result<Self, ControlError> {
+    pub fn fit(kind: ModelKind, samples: &[LatticeTip]) -> Result<Self, ControlError> {
         if samples.len() < 25 {
             return Err(ControlError::Input(format!("{} samples, need at least 25", samples.len())));
         }
@@ -258,7 +260,7 @@ impl InverseModelController<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::heldout::{heldout_ramps, HELDOUT_COUNT};
+    use crate::lattice::heldout::{heldout_ramps, HELDOUT_COUNT};
 
     /// Measured 4.2 mm median fit error and 1 step median inversion miss with 60 samples.
     const FIT_BOUND: f64 = 8e-3;
@@ -270,7 +272,7 @@ mod tests {
         let ks = training_ramps(60, 7, &held);
         assert_eq!(ks.len(), 60);
         assert!(ks.iter().all(|k| canonical(k) == *k));
-        let held_t: Vec<Target> = held.iter().map(|&k| Target { tip: [0.0; 3], k }).collect();
+        let held_t: Vec<LatticeTip> = held.iter().map(|&k| LatticeTip { tip: [0.0; 3], k }).collect();
         check_disjoint(&ks, &held_t).unwrap();
         assert!(check_disjoint(&[canonical(&held[0])], &held_t).is_err());
         let samples = make_samples(&Config::thesis(), &ks).unwrap();
@@ -326,12 +328,12 @@ pub struct LocalLinear {
 }
 
 fn q_of(k: &Ramps) -> [f64; 3] {
-    let (dx, dy, c) = super::lattice::canonical_coords(k);
+    let (dx, dy, c) = canonical_coords(k);
     [dx as f64, dy as f64, c as f64]
 }
 
 impl LocalLinear {
-    pub fn fit(samples: &[Target], neighbours: usize) -> Result<Self, ControlError> {
+    pub fn fit(samples: &[LatticeTip], neighbours: usize) -> Result<Self, ControlError> {
         if samples.len() < neighbours.max(8) {
             return Err(ControlError::Input(format!("{} samples, need at least {}", samples.len(), neighbours.max(8))));
         }
@@ -344,28 +346,16 @@ impl LocalLinear {
         let mut idx: Vec<(f64, usize)> = self.q.iter().enumerate().map(|(i, q)| (d(q), i)).collect();
         idx.select_nth_unstable_by(self.neighbours - 1, |a, b| a.0.total_cmp(&b.0));
         idx.truncate(self.neighbours);
-        // Normal equations of [1, q - q0] -> tip (4 unknowns per output), a small ridge on J.
-        let mut m = [[0.0; 4]; 4];
-        let mut rhs = [[0.0; 3]; 4];
+        // [1, q - q0] -> tip (4 unknowns per output), a small ridge on J.
+        let mut fit = AffineFit::new();
         for &(dist, i) in &idx {
             let w = 1.0 / (1.0 + dist);
-            let x = [1.0, self.q[i][0] - q0[0], self.q[i][1] - q0[1], self.q[i][2] - q0[2]];
-            for a in 0..4 {
-                for b in 0..4 {
-                    m[a][b] += w * x[a] * x[b];
-                }
-                for o in 0..3 {
-                    rhs[a][o] += w * x[a] * self.tips[i][o];
-                }
-            }
+            fit.add(w, [self.q[i][0] - q0[0], self.q[i][1] - q0[1], self.q[i][2] - q0[2]], self.tips[i]);
         }
-        for (a, row) in m.iter_mut().enumerate().skip(1) {
-            row[a] += 1e-3;
-        }
+        fit.ridge(1e-3);
         let mut sol = [[0.0; 3]; 4];
-        for o in 0..3 {
-            let aug: Vec<Vec<f64>> = (0..4).map(|a| m[a].iter().copied().chain(std::iter::once(rhs[a][o])).collect()).collect();
-            if let Some(x) = super::linalg::solve_finite(aug) {
+        for (o, x) in fit.solve().into_iter().enumerate() {
+            if let Some(x) = x {
                 for a in 0..4 {
                     sol[a][o] = x[a];
                 }
@@ -469,7 +459,7 @@ impl RefineController<'_> {
         self.tips.push(info.tip);
         let f = info.forces();
         let k: Ramps = std::array::from_fn(|i| (f.get(i).copied().unwrap_or(0.0) / STEP_N).round().max(0.0) as u32);
-        let (dx, dy, c) = super::lattice::canonical_coords(&k);
+        let (dx, dy, c) = canonical_coords(&k);
         let q = [dx, dy, c];
         if q == self.goal {
             self.held = Some(self.held.map_or(0, |h| h + 1));

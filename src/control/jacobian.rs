@@ -17,9 +17,9 @@
 //!   0 <= f + df <= f_max, by an active set (clamp the actuators that leave the box and re-solve
 //!   for the rest); each actuator increases / decreases when |f*_i - f_i| >= 0.005 N, else keeps.
 
-use super::lattice::{action_toward, STEP_N};
 use super::plan::{put, Action};
 use crate::episode::Controller;
+use crate::lattice::vector::{action_toward, STEP_N};
 use super::ACTUATORS;
 use crate::env::Info;
 use crate::vec3::V3;
@@ -164,7 +164,7 @@ pub fn constrained_step(j: &[[f64; ACTUATORS]; 3], f: &[f64; ACTUATORS], e: V3, 
                 }
                 m[a][n] = (0..3).map(|k| j[k][ia] * r[k]).sum();
             }
-            sol = super::linalg::solve_finite(m).unwrap_or(sol);
+            sol = crate::lattice::local_fit::solve_finite(m).unwrap_or(sol);
         }
         for (a, &i) in free.iter().enumerate() {
             df[i] = sol[a];

@@ -23,9 +23,9 @@
 //!   least `min_gain`, driven one lattice step per control step, then held again.
 //! - Late moves: no move larger than one lattice step per coordinate after `late_step`.
 
-use super::lattice::{canonical_coords, from_coords, STEP_N};
 use super::plan::{put, Action};
 use crate::episode::Controller;
+use crate::lattice::vector::{action_toward, canonical_coords, from_coords, K_MAX, STEP_N};
 use crate::env::Info;
 use crate::vec3::V3;
 
@@ -136,7 +136,7 @@ pub fn damped_step(j: &[[f64; 3]; 3], e: &V3, use_cols: &[bool; 3], damping: f64
         }
         m[a][n] = (0..3).map(|r| j[r][ca] * e[r]).sum();
     }
-    let Some(x) = super::linalg::solve_augmented(m) else {
+    let Some(x) = crate::lattice::local_fit::solve_augmented(m) else {
         return out;
     };
     for (a, &c) in cols.iter().enumerate() {
@@ -185,7 +185,7 @@ impl NewtonController {
 
     fn clamp_goal(&self, q: [i64; 3]) -> [i64; 3] {
         let c = q[2].clamp(0, self.params.max_common);
-        let lim = super::lattice::K_MAX - (c + 1) / 2;
+        let lim = K_MAX - (c + 1) / 2;
         [q[0].clamp(-lim, lim), q[1].clamp(-lim, lim), c]
     }
 
@@ -306,7 +306,7 @@ impl NewtonController {
             }
         }
         match self.phase {
-            Phase::Moving => super::lattice::action_toward(f, &goal_forces(&self.goal)),
+            Phase::Moving => action_toward(f, &goal_forces(&self.goal)),
             Phase::Holding(_) => [0; 4],
         }
     }
@@ -315,8 +315,9 @@ impl NewtonController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{config_for, heldout, stats};
+    use crate::control::{config_for, stats};
     use crate::episode;
+    use crate::lattice::heldout;
     use crate::env::Env;
 
     /// On the first 10 held-out targets the median final error is below 3 mm (measured 2.09 mm,

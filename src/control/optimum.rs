@@ -14,9 +14,9 @@
 //! scenario (maximised). Cost is counted in simulated control steps (an episode = T).
 
 use super::error::ControlError;
-use super::lattice::{ramp_plan, Ramps};
 use super::plan::{Plan, Rollout};
 use crate::episode::Episode;
+use crate::lattice::vector::{ramp_plan, Ramps};
 use super::{config_for, ACTUATORS};
 use crate::config::Config;
 use crate::rng::SplitMix64;

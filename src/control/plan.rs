@@ -107,8 +107,9 @@ pub fn distance(a: V3, b: V3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{config_for, lattice::ramp_plan};
+    use crate::control::config_for;
     use crate::env::{Reward, RewardScenario};
+    use crate::lattice::vector::ramp_plan;
     use crate::rl::thesis_runs::TARGET_B;
 
     /// The known result: raising F3 for 20 control steps then keeping ends 0.017 mm from B.

@@ -2,10 +2,10 @@
 //! `reproduce_thesis`: the optimum search on both thesis targets, the Jacobian controllers and
 //! the inverse models on targets A, B and the 100 held-out targets, as one markdown table.
 
-use super::heldout::Target;
+use crate::lattice::LatticeTip;
 use super::inverse_model::{check_disjoint, make_samples, training_ramps, InverseModel, InverseModelController, LocalLinear, ModelKind, RefineController};
 use super::jacobian::{JacobianController, JacobianParams, PROBE_STEPS};
-use super::lattice::ramp_plan;
+use crate::lattice::vector::{from_coords, moment_sum, ramp_plan};
 use super::newton::{NewtonController, NewtonParams};
 use super::optimum::{thesis_optimum, Budget, Cem, Objective, SearchResult};
 use super::plan::evaluate_plan;
@@ -107,7 +107,7 @@ fn rows_on_every_set<P: Controller>(
 }
 
 /// Runs every baseline on `base` (the thesis model), reporting progress through `log`.
-pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &mut dyn FnMut(String)) -> Result<BaselineReport, ControlError> {
+pub fn baseline_report(base: &Config, held: &[LatticeTip], o: ReportOptions, log: &mut dyn FnMut(String)) -> Result<BaselineReport, ControlError> {
     let quick = o.quick;
     let base = base.clone();
     let t_all = Instant::now();
@@ -200,9 +200,9 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
     let samples = make_samples(&base, &ks)?;
     let data_wall = t_data.elapsed();
     log(format!("inverse-model data: {} samples in {:.1} s", samples.len(), data_wall.as_secs_f64()));
-    let (train, val): (Vec<(usize, &Target)>, Vec<(usize, &Target)>) = samples.iter().enumerate().partition(|(i, _)| i % 5 != 4);
-    let train: Vec<Target> = train.into_iter().map(|(_, s)| *s).collect();
-    let val: Vec<Target> = val.into_iter().map(|(_, s)| *s).collect();
+    let (train, val): (Vec<(usize, &LatticeTip)>, Vec<(usize, &LatticeTip)>) = samples.iter().enumerate().partition(|(i, _)| i % 5 != 4);
+    let train: Vec<LatticeTip> = train.into_iter().map(|(_, s)| *s).collect();
+    let val: Vec<LatticeTip> = val.into_iter().map(|(_, s)| *s).collect();
     let kinds = [ModelKind::Knn { k: 4 }, ModelKind::RandomForest { trees: 100 }, ModelKind::Ridge { degree: 2 }, ModelKind::Ridge { degree: 3 }];
     let mut best: Option<(f64, ModelKind)> = None;
     for kind in kinds {
@@ -212,7 +212,7 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
         let pred = m.predict(&val.iter().map(|s| s.tip).collect::<Vec<_>>())?;
         let rmse: Vec<f64> = (0..3)
             .map(|o| {
-                (val.iter().zip(&pred).map(|(s, p)| (p[o] - super::lattice::moment_sum(&s.k)[o]).powi(2)).sum::<f64>() / val.len() as f64).sqrt()
+                (val.iter().zip(&pred).map(|(s, p)| (p[o] - moment_sum(&s.k)[o]).powi(2)).sum::<f64>() / val.len() as f64).sqrt()
             })
             .collect();
         // Played open loop (ramp to the rounded prediction): the tip error that matters.
@@ -248,7 +248,7 @@ pub fn baseline_report(base: &Config, held: &[Target], o: ReportOptions, log: &m
             .par_iter()
             .map(|s| {
                 let q = ll.round(ll.invert(s.tip), s.tip);
-                let k = super::lattice::from_coords(q[0], q[1], q[2]);
+                let k = from_coords(q[0], q[1], q[2]);
                 let cfg = config_for(&base, s.tip, 3)?;
                 Ok(evaluate_plan(&cfg, &ramp_plan(&k, 60))?.final_error())
             })

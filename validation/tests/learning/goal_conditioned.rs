@@ -4,13 +4,13 @@
 //! baseline. The bounds are the issue's; the floor under any controller of the lattice plans is
 //! the expert's own 0.14 mm median (docs/training.md).
 
-use softrod::control::encoder::EncoderController;
+use softrod::control::encoder_controller::EncoderController;
 use softrod::control::goal::{self, MakeController};
-use softrod::episode::Controller;
-use softrod::control::heldout;
 use softrod::control::jacobian::{JacobianController, JacobianParams};
 use softrod::control::newton::{NewtonController, NewtonParams};
-use softrod::env::goal_encoder::GoalEncoder;
+use softrod::episode::Controller;
+use softrod::lattice::heldout;
+use softrod::lattice::GoalEncoder;
 use softrod::Config;
 use validation::Check;
 
