@@ -18,8 +18,8 @@ use softrod::control::goal::{self, MakeController};
 use softrod::episode::{Controller, Episode};
 use softrod::lattice::{heldout, table};
 use softrod::control::inverse_model::{check_disjoint, make_samples, training_ramps, LocalLinear, RefineController};
-use softrod::control::jacobian::{JacobianController, JacobianParams};
-use softrod::control::newton::{NewtonController, NewtonParams};
+use softrod::control::jacobian_broyden::{BroydenJacobianController, BroydenJacobianParams};
+use softrod::control::jacobian_secant::{SecantJacobianController, SecantJacobianParams};
 use softrod::report::{Figure, Series};
 use softrod::Config;
 use std::fmt::Write as _;
@@ -65,8 +65,8 @@ fn main() {
     let model = LocalLinear::fit(&samples, 12).expect("local-linear model");
     eprintln!("inverse-model data: {} samples in {:.1} s", samples.len(), t_data.elapsed().as_secs_f64());
 
-    let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Controller>;
-    let newton = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Controller>;
+    let jac = || Box::new(BroydenJacobianController::new(BroydenJacobianParams::default())) as Box<dyn Controller>;
+    let newton = || Box::new(SecantJacobianController::new(SecantJacobianParams::default())) as Box<dyn Controller>;
     let inverse = || Box::new(RefineController::new(&model, true)) as Box<dyn Controller + '_>;
     let encoder = softrod::lattice::GoalEncoder::shared().expect("goal encoder");
     let encoded = || Box::new(EncoderController::new(encoder)) as Box<dyn Controller + '_>;

@@ -19,7 +19,7 @@ use clap::Parser;
 use rayon::prelude::*;
 use softrod::control::detour::{run_detour, DetourParams};
 use softrod::control::encoder_controller::EncoderController;
-use softrod::control::newton::NewtonController;
+use softrod::control::jacobian_secant::SecantJacobianController;
 use softrod::lattice::GoalEncoder;
 use softrod::control::obstacle_task::{TaskEpisode, TaskSummary};
 use softrod::control::optimum::{search_env, Budget, Objective};
@@ -73,7 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     let newton: Vec<TaskEpisode> = seeds
         .par_iter()
-        .map(|&s| episode::run(&mut env.clone(), s, &mut NewtonController::new(Default::default())).map(|o| TaskEpisode::from(&o)))
+        .map(|&s| episode::run(&mut env.clone(), s, &mut SecantJacobianController::new(Default::default())).map(|o| TaskEpisode::from(&o)))
         .collect::<Result<_, _>>()?;
     row("Jacobian (settled secants), obstacle-unaware", &newton, dt, t.elapsed().as_secs_f64());
 
@@ -92,7 +92,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     let eps: Vec<TaskEpisode> = seeds
         .par_iter()
-        .map(|&s| run_detour(&mut env.clone(), p, NewtonController::new(Default::default()), settle, s).map(|(o, _, _)| TaskEpisode::from(&o)))
+        .map(|&s| run_detour(&mut env.clone(), p, SecantJacobianController::new(Default::default()), settle, s).map(|(o, _, _)| TaskEpisode::from(&o)))
         .collect::<Result<_, _>>()?;
     row("Jacobian with a via point beside the obstacles", &eps, dt, t.elapsed().as_secs_f64());
 

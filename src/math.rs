@@ -50,14 +50,16 @@ pub fn ln(x: f64) -> f64 {
     core_math::log(x)
 }
 
-/// log10 x.
+/// log10 x (the figures' log axes).
 #[inline]
+#[cfg_attr(not(feature = "figures"), allow(dead_code))]
 pub fn log10(x: f64) -> f64 {
     core_math::log10(x)
 }
 
 /// x^y.
 #[inline]
+#[cfg_attr(not(feature = "figures"), allow(dead_code))]
 pub fn pow(x: f64, y: f64) -> f64 {
     core_math::pow(x, y)
 }

@@ -590,6 +590,7 @@ mod tests {
     /// Obstacles are recorded where they are, with the force on them and where they are touched;
     /// a recording without obstacles has no `obstacles` key; `animate` draws each kind.
     #[test]
+    #[cfg(feature = "figures")]
     fn obstacles_are_recorded_and_drawn() {
         use crate::contact::{ContactLaw, Obstacle};
         let mut s = Simulation::new(&Config::thesis()).unwrap();

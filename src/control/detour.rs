@@ -1,5 +1,5 @@
 //! A non-learning baseline for the obstacle task: a reaching controller (the settled-secant
-//! Jacobian controller [`super::newton::NewtonController`], or the goal encoder played directly,
+//! Jacobian controller [`super::jacobian_secant::SecantJacobianController`], or the goal encoder played directly,
 //! [`super::encoder_controller::EncoderController`]) sent first to a via point beside the
 //! obstacles, then to the target. It sees what the policy sees (the obstacles at reset, their
 //! prescribed motion, the tip and its own forces), no rod equations and no search.

@@ -54,6 +54,7 @@ impl From<crate::lattice::LatticeError> for ControlError {
         }
     }
 }
+#[cfg(feature = "baselines")]
 impl From<smartcore::error::Failed> for ControlError {
     fn from(e: smartcore::error::Failed) -> Self {
         Self::Model(e.to_string())

@@ -20,18 +20,12 @@ use super::error::ControlError;
 use super::plan::{put, Action};
 use crate::episode::Controller;
 use crate::lattice::local_fit::AffineFit;
-use crate::lattice::table::{settled_tips, LatticeTip};
-use crate::lattice::vector::{action_toward, canonical, canonical_coords, from_coords, from_moment_sum, moment_sum, Ramps, STEP_N};
+use crate::lattice::table::{episode_end_tips, LatticeTip};
+use crate::lattice::vector::{action_toward, canonical, canonical_coords, from_coords, Ramps, STEP_N};
 use crate::config::Config;
 use crate::rng::SplitMix64;
 use crate::env::Info;
 use crate::vec3::V3;
-use smartcore::ensemble::random_forest_regressor::{RandomForestRegressor, RandomForestRegressorParameters};
-use smartcore::linalg::basic::matrix::DenseMatrix;
-use smartcore::linear::ridge_regression::{RidgeRegression, RidgeRegressionParameters};
-use smartcore::metrics::distance::euclidian::Euclidian;
-use smartcore::neighbors::knn_regressor::{KNNRegressor, KNNRegressorParameters};
-use smartcore::neighbors::KNNWeightFunction;
 use std::collections::BTreeSet;
 
 /// Half-range of the wide half of the training vectors (lattice steps).
@@ -72,9 +66,21 @@ pub fn check_disjoint(train: &[Ramps], heldout: &[LatticeTip]) -> Result<(), Con
 
 /// Simulated training samples: (canonical k, tip).
 pub fn make_samples(cfg: &Config, ks: &[Ramps]) -> Result<Vec<LatticeTip>, ControlError> {
-    let tips = settled_tips(cfg, ks)?;
+    let tips = episode_end_tips(cfg, ks)?;
     Ok(ks.iter().zip(tips).map(|(&k, tip)| LatticeTip { tip, k }).collect())
 }
+
+/// The learned models (smartcore), with the `baselines` feature.
+#[cfg(feature = "baselines")]
+mod learned {
+use super::*;
+use crate::lattice::vector::{from_moment_sum, moment_sum};
+use smartcore::ensemble::random_forest_regressor::{RandomForestRegressor, RandomForestRegressorParameters};
+use smartcore::linalg::basic::matrix::DenseMatrix;
+use smartcore::linear::ridge_regression::{RidgeRegression, RidgeRegressionParameters};
+use smartcore::metrics::distance::euclidian::Euclidian;
+use smartcore::neighbors::knn_regressor::{KNNRegressor, KNNRegressorParameters};
+use smartcore::neighbors::KNNWeightFunction;
 
 /// The regression families compared.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -256,10 +262,14 @@ impl InverseModelController<'_> {
         action_toward(f, &self.goal)
     }
 }
+}
+#[cfg(feature = "baselines")]
+pub use learned::{InverseModel, InverseModelController, ModelKind};
 
-#[cfg(test)]
+#[cfg(all(test, feature = "baselines"))]
 mod tests {
     use super::*;
+    use crate::lattice::vector::moment_sum;
     use crate::lattice::heldout::{heldout_ramps, HELDOUT_COUNT};
 
     /// Measured 4.2 mm median fit error and 1 step median inversion miss with 60 samples.
@@ -375,7 +385,7 @@ impl LocalLinear {
         for _ in 0..6 {
             let (tip, j) = self.local(&q);
             let e: V3 = std::array::from_fn(|k| target[k] - tip[k]);
-            let mut dq = super::newton::damped_step(&j, &e, &[true, true, true], 1e-2);
+            let mut dq = super::jacobian_secant::damped_step(&j, &e, &[true, true, true], 1e-2);
             let inf = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if inf > 4.0 {
                 dq = dq.map(|v| v * 4.0 / inf);
@@ -408,7 +418,7 @@ impl LocalLinear {
 
 
 /// Plays the local-linear model in closed loop: drive to the predicted lattice point, hold
-/// `hold` steps, estimate the settled tip (Aitken, newton.rs), step by the model's local J on the
+/// `hold` steps, estimate the settled tip (Aitken, jacobian_secant.rs), step by the model's local J on the
 /// measured miss (damped least squares, rounded to the best neighbour under the local model,
 /// taken if it predicts at least `min_gain` less error), repeat. After `late_step` moves are one
 /// lattice step per coordinate.
@@ -467,12 +477,12 @@ impl RefineController<'_> {
             self.held = None;
         }
         if self.correction && self.held.is_some_and(|h| h >= self.hold) {
-            if let Some(y) = super::newton::aitken(&self.tips[self.tips.len() - 3..]) {
+            if let Some(y) = super::jacobian_secant::aitken(&self.tips[self.tips.len() - 3..]) {
                 let e: V3 = std::array::from_fn(|i| self.target[i] - y[i]);
                 let qf = [q[0] as f64, q[1] as f64, q[2] as f64];
                 let (_, j) = self.model.local(&qf);
                 let late = self.step >= self.late_step;
-                let mut dq = super::newton::damped_step(&j, &e, &[true, true, true], 1e-2);
+                let mut dq = super::jacobian_secant::damped_step(&j, &e, &[true, true, true], 1e-2);
                 let tr = if late { 1.0 } else { 6.0 };
                 let inf = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                 if inf > tr {

@@ -3,7 +3,7 @@
 //! ([`crate::lattice::heldout`]):
 //!
 //! - [`optimum`]: what the best action sequence achieves with the simulator as the model;
-//! - [`jacobian`], [`newton`]: closed-loop Jacobian controllers that see only the tip and their
+//! - [`jacobian_broyden`], [`jacobian_secant`]: closed-loop Jacobian controllers that see only the tip and their
 //!   own forces (probe + Broyden; settled secants);
 //! - [`inverse_model`]: supervised inverse models tip -> forces, and the local-linear model
 //!   with closed-loop refinement;
@@ -22,11 +22,12 @@ pub mod error;
 pub mod goal;
 pub mod inverse_model;
 pub mod detour;
-pub mod jacobian;
-pub mod newton;
+pub mod jacobian_broyden;
+pub mod jacobian_secant;
 pub mod obstacle_task;
 pub mod optimum;
 pub mod plan;
+#[cfg(feature = "baselines")]
 pub mod report;
 pub mod stats;
 
@@ -69,8 +70,8 @@ pub fn error_trajectories(base: &Config, target: [f64; 3], model: Option<&invers
         out.push((name.to_string(), episode::run(&mut env, 0, c)?));
         Ok(())
     };
-    push("jacobian (settled secants)", &mut newton::NewtonController::new(Default::default()))?;
-    push("jacobian (probe + Broyden, previous)", &mut jacobian::JacobianController::new(Default::default()))?;
+    push("jacobian (settled secants)", &mut jacobian_secant::SecantJacobianController::new(Default::default()))?;
+    push("jacobian (probe + Broyden, previous)", &mut jacobian_broyden::BroydenJacobianController::new(Default::default()))?;
     if let Some(m) = model {
         push("inverse model (local linear, open loop)", &mut inverse_model::RefineController::new(m, false))?;
         push("inverse model (local linear + refinement)", &mut inverse_model::RefineController::new(m, true))?;

@@ -4,9 +4,9 @@
 
 use crate::lattice::LatticeTip;
 use super::inverse_model::{check_disjoint, make_samples, training_ramps, InverseModel, InverseModelController, LocalLinear, ModelKind, RefineController};
-use super::jacobian::{JacobianController, JacobianParams, PROBE_STEPS};
+use super::jacobian_broyden::{BroydenJacobianController, BroydenJacobianParams, PROBE_STEPS};
 use crate::lattice::vector::{from_coords, moment_sum, ramp_plan};
-use super::newton::{NewtonController, NewtonParams};
+use super::jacobian_secant::{SecantJacobianController, SecantJacobianParams};
 use super::optimum::{thesis_optimum, Budget, Cem, Objective, SearchResult};
 use super::plan::evaluate_plan;
 use super::{config_for, stats, ControlError};
@@ -171,10 +171,10 @@ pub fn baseline_report(base: &Config, held: &[LatticeTip], o: ReportOptions, log
     if o.sweep {
         for lead in [None, Some(0.0), Some(3.0), Some(6.0)] {
             for broyden in [false, true] {
-                let p = JacobianParams { lead, broyden, ..Default::default() };
-                let o = run_on(&base, &held_tips[..40], || JacobianController::new(p))?;
+                let p = BroydenJacobianParams { lead, broyden, ..Default::default() };
+                let o = run_on(&base, &held_tips[..40], || BroydenJacobianController::new(p))?;
                 let e: Vec<f64> = o.iter().map(Episode::final_error).collect();
-                let b = run_on(&base, &[TARGET_A, TARGET_B], || JacobianController::new(p))?;
+                let b = run_on(&base, &[TARGET_A, TARGET_B], || BroydenJacobianController::new(p))?;
                 log(format!(
                     "  jacobian lead {lead:?} broyden {broyden}: held-out[..40] median {} p90 {} mm; A {} B {} mm",
                     mm(stats::median(&e)),
@@ -185,10 +185,10 @@ pub fn baseline_report(base: &Config, held: &[LatticeTip], o: ReportOptions, log
             }
         }
     }
-    let jp = JacobianParams::default();
-    rows.extend(rows_on_every_set(&base, &held_tips, "Jacobian (probe + Broyden), previous", &format!("{PROBE_STEPS} probe steps/episode"), || JacobianController::new(jp))?);
-    let np = NewtonParams::default();
-    rows.extend(rows_on_every_set(&base, &held_tips, "Jacobian, settled secants (dx, dy, c) + Levenberg", "4 probe steps + holds", || NewtonController::new(np))?);
+    let jp = BroydenJacobianParams::default();
+    rows.extend(rows_on_every_set(&base, &held_tips, "Jacobian (probe + Broyden), previous", &format!("{PROBE_STEPS} probe steps/episode"), || BroydenJacobianController::new(jp))?);
+    let np = SecantJacobianParams::default();
+    rows.extend(rows_on_every_set(&base, &held_tips, "Jacobian, settled secants (dx, dy, c) + Levenberg", "4 probe steps + holds", || SecantJacobianController::new(np))?);
     log(format!("jacobian done at {:.1} s", t_all.elapsed().as_secs_f64()));
 
     // 3. Inverse model.

@@ -10,7 +10,7 @@
 //! (0.1 nm), so the file regenerates byte for byte in the default build; the `pyelastica-bits`
 //! arithmetic differs by round-off (~1e-13 m).
 
-use super::table::{parse_csv as parse_tips, settled_tips, LatticeTip};
+use super::table::{parse_csv as parse_tips, episode_end_tips, LatticeTip};
 use super::vector::{canonical, Ramps};
 use super::LatticeError;
 use crate::config::Config;
@@ -51,7 +51,7 @@ pub fn default_path() -> PathBuf {
 /// Simulates the held-out set.
 pub fn generate(cfg: &Config) -> Result<Vec<LatticeTip>, LatticeError> {
     let ks: Vec<Ramps> = (0..HELDOUT_COUNT).map(heldout_ramps).collect();
-    let tips = settled_tips(cfg, &ks)?;
+    let tips = episode_end_tips(cfg, &ks)?;
     Ok(ks.into_iter().zip(tips).map(|(k, tip)| LatticeTip { tip, k }).collect())
 }
 

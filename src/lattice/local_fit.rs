@@ -261,4 +261,27 @@ mod tests {
         }
         assert!(solved > 1000 && refused > 100, "{solved} solved, {refused} refused");
     }
+
+    /// Against nalgebra's LU on random systems of 1 to 4 unknowns: backward-stable elimination
+    /// with partial pivoting gives a forward error within a small multiple of cond(A) n eps.
+    #[test]
+    fn agrees_with_nalgebra_within_the_condition_bound() {
+        let mut rng = crate::rng::SplitMix64::new(11);
+        let mut u = || 2.0 * rng.next_f64() - 1.0;
+        for trial in 0..2000 {
+            let n = 1 + trial % 4;
+            let a = nalgebra::DMatrix::from_fn(n, n, |_, _| u());
+            let b = nalgebra::DVector::from_fn(n, |_, _| u());
+            let sv = a.clone().svd(false, false).singular_values;
+            let cond = sv.max() / sv.min();
+            if !(cond < 1e8) {
+                continue;
+            }
+            let reference = a.clone().lu().solve(&b).expect("well-conditioned");
+            let m: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| a[(i, j)]).chain([b[i]]).collect()).collect();
+            let x = solve_finite(m).expect("well-conditioned");
+            let err = (nalgebra::DVector::from_vec(x) - &reference).norm() / reference.norm();
+            assert!(err <= 16.0 * n as f64 * cond * f64::EPSILON, "n = {n}, cond = {cond:.3e}: relative difference {err:.3e}");
+        }
+    }
 }

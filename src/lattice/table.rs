@@ -71,7 +71,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<LatticeTip>, String> {
 }
 
 /// The tip after playing the ramp plan of `k` for one episode of `cfg` from rest.
-pub fn settled_tip(cfg: &Config, k: &Ramps) -> Result<V3, LatticeError> {
+pub fn episode_end_tip(cfg: &Config, k: &Ramps) -> Result<V3, LatticeError> {
     let mut sim = Simulation::new(cfg)?;
     for a in ramp_plan(k, cfg.env.max_episode_steps as usize) {
         let u: [i8; 4] = a.map(|v| v as i8);
@@ -80,9 +80,9 @@ pub fn settled_tip(cfg: &Config, k: &Ramps) -> Result<V3, LatticeError> {
     Ok(sim.tip())
 }
 
-/// [`settled_tip`] of every vector, in parallel, in order.
-pub fn settled_tips(cfg: &Config, ks: &[Ramps]) -> Result<Vec<V3>, LatticeError> {
-    ks.par_iter().map(|k| settled_tip(cfg, k)).collect()
+/// [`episode_end_tip`] of every vector, in parallel, in order.
+pub fn episode_end_tips(cfg: &Config, ks: &[Ramps]) -> Result<Vec<V3>, LatticeError> {
+    ks.par_iter().map(|k| episode_end_tip(cfg, k)).collect()
 }
 
 /// The committed table.
@@ -115,7 +115,7 @@ pub fn classes(max_ramp: u32, exclude: &[Ramps]) -> Vec<Ramps> {
 /// Simulates the table (in parallel, rows in [`classes`] order).
 pub fn generate(cfg: &Config, max_ramp: u32, exclude: &[Ramps]) -> Result<Vec<LatticeTip>, LatticeError> {
     let ks = classes(max_ramp, exclude);
-    let tips = settled_tips(cfg, &ks)?;
+    let tips = episode_end_tips(cfg, &ks)?;
     Ok(ks.into_iter().zip(tips).map(|(k, tip)| LatticeTip { tip, k }).collect())
 }
 
@@ -159,7 +159,7 @@ mod tests {
         assert_eq!(table.len(), 34_481 - 100, "the held-out classes are 100 distinct classes");
         assert!(table.iter().zip(&ks).all(|(row, k)| row.k == *k));
         let picks: Vec<usize> = (0..table.len()).step_by(4000).collect();
-        let tips = settled_tips(&Config::thesis(), &picks.iter().map(|&i| ks[i]).collect::<Vec<_>>()).unwrap();
+        let tips = episode_end_tips(&Config::thesis(), &picks.iter().map(|&i| ks[i]).collect::<Vec<_>>()).unwrap();
         for (&i, tip) in picks.iter().zip(tips) {
             let fresh = [LatticeTip { tip, k: ks[i] }];
             if cfg!(feature = "pyelastica-bits") {

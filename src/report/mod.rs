@@ -8,10 +8,12 @@
 //! embedded by the `dejavu` crate, registered with plotters on first use.
 
 pub mod compact;
+#[cfg(feature = "figures")]
 pub mod plot;
 pub mod sections;
 pub mod table;
 
+#[cfg(feature = "figures")]
 pub use plot::{Figure, Mark, Scale, Series};
 pub use table::{Align, Table};
 

@@ -3,9 +3,11 @@
 //! `softrod view`). See docs/visualisation.md.
 #![warn(missing_docs)]
 
+#[cfg(feature = "figures")]
 pub mod animate;
 pub mod viewer;
 
+#[cfg(feature = "figures")]
 pub use animate::{animate_gif, frame_png, AnimateOptions};
 pub use viewer::{open_in_browser, write_viewer};
 
@@ -27,10 +29,12 @@ impl VisualError {
         Self { message: m.to_string() }
     }
 
+    #[cfg_attr(not(feature = "figures"), allow(dead_code))]
     pub(crate) fn draw(e: impl std::fmt::Display) -> Self {
         Self::new(format!("drawing: {e}"))
     }
 
+    #[cfg_attr(not(feature = "figures"), allow(dead_code))]
     pub(crate) fn option(field: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> Self {
         Self::new(format!("{field} = {value}: allowed {allowed}"))
     }

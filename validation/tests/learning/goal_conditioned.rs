@@ -6,8 +6,8 @@
 
 use softrod::control::encoder_controller::EncoderController;
 use softrod::control::goal::{self, MakeController};
-use softrod::control::jacobian::{JacobianController, JacobianParams};
-use softrod::control::newton::{NewtonController, NewtonParams};
+use softrod::control::jacobian_broyden::{BroydenJacobianController, BroydenJacobianParams};
+use softrod::control::jacobian_secant::{SecantJacobianController, SecantJacobianParams};
 use softrod::episode::Controller;
 use softrod::lattice::heldout;
 use softrod::lattice::GoalEncoder;
@@ -58,8 +58,8 @@ fn committed_goal_policy_meets_the_reaching_and_tracking_goals() {
     assert!(Check::at_most("goal-conditioned policy: held-out reaching p90 (mm)", p90, P90_MM).pass);
     let mut base = Config::thesis();
     base.env.max_episode_steps = cfg.env.max_episode_steps;
-    let jac = || Box::new(JacobianController::new(JacobianParams::default())) as Box<dyn Controller>;
-    let secants = || Box::new(NewtonController::new(NewtonParams::default())) as Box<dyn Controller>;
+    let jac = || Box::new(BroydenJacobianController::new(BroydenJacobianParams::default())) as Box<dyn Controller>;
+    let secants = || Box::new(SecantJacobianController::new(SecantJacobianParams::default())) as Box<dyn Controller>;
     let policy = tracking_rms(&cfg, &greedy);
     let (broyden, secant) = (tracking_rms(&base, &&jac), tracking_rms(&base, &&secants));
     println!("held-out tracking RMS (median path): policy {policy:.3} mm, Jacobian probe + Broyden {broyden:.3} mm, settled secants {secant:.3} mm");

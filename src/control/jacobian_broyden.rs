@@ -26,7 +26,7 @@ use crate::vec3::V3;
 
 /// Settings of the Jacobian controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JacobianParams {
+pub struct BroydenJacobianParams {
     /// Lead L of the settled-tip prediction (control steps); None: rho / (1 - rho) from the
     /// probe; Some(0) feeds back the raw tip.
     pub lead: Option<f64>,
@@ -40,7 +40,7 @@ pub struct JacobianParams {
 
 /// Default lead 6 control steps: the best of the sweep {probe estimate (~4.7), 0, 3, 6} with
 /// Broyden on the first 40 held-out targets and on A and B (examples/controllers --sweep).
-impl Default for JacobianParams {
+impl Default for BroydenJacobianParams {
     fn default() -> Self {
         Self { lead: Some(6.0), broyden: true, damping: 1e-4, max_force: 0.6 }
     }
@@ -48,8 +48,8 @@ impl Default for JacobianParams {
 
 /// The controller state.
 #[derive(Clone, Debug)]
-pub struct JacobianController {
-    pub params: JacobianParams,
+pub struct BroydenJacobianController {
+    pub params: BroydenJacobianParams,
     /// J (rows x, y, z; columns F1..F4), m/N.
     pub jacobian: [[f64; ACTUATORS]; 3],
     target: V3,
@@ -108,8 +108,8 @@ pub fn identify(dp: &[V3]) -> Option<([[f64; ACTUATORS]; 3], f64)> {
     Some((j, rho))
 }
 
-impl JacobianController {
-    pub fn new(params: JacobianParams) -> Self {
+impl BroydenJacobianController {
+    pub fn new(params: BroydenJacobianParams) -> Self {
         Self { params, jacobian: [[0.0; ACTUATORS]; 3], target: [0.0; 3], tip_prev: [0.0; 3], y_prev: [0.0; 3], f_prev: [0.0; ACTUATORS], step: 0, probe: Vec::new(), lead: 0.0 }
     }
 
@@ -196,7 +196,7 @@ pub fn constrained_step(j: &[[f64; ACTUATORS]; 3], f: &[f64; ACTUATORS], e: V3, 
 }
 
 
-impl Controller for JacobianController {
+impl Controller for BroydenJacobianController {
     fn reset(&mut self, _obs: &[f64], info: &Info) {
         self.jacobian = [[0.0; ACTUATORS]; 3];
         self.target = info.target;
@@ -213,7 +213,7 @@ impl Controller for JacobianController {
     }
 }
 
-impl JacobianController {
+impl BroydenJacobianController {
     /// The next action, from the info.
     fn next_action(&mut self, info: &Info) -> Action {
         // A moving target: aim at where it is now (a fixed one never changes).
@@ -270,7 +270,7 @@ mod tests {
     fn reaches_target_b() {
         let cfg = config_for(&crate::Config::thesis(), TARGET_B, 3).unwrap();
         let mut env = Env::new(&cfg).unwrap();
-        let mut c = JacobianController::new(JacobianParams::default());
+        let mut c = BroydenJacobianController::new(BroydenJacobianParams::default());
         let out = episode::run(&mut env, 0, &mut c).unwrap();
         let actions = plan_of(&out);
         assert_eq!(actions.len(), 60);

@@ -29,9 +29,9 @@ use crate::lattice::vector::{action_toward, canonical_coords, from_coords, K_MAX
 use crate::env::Info;
 use crate::vec3::V3;
 
-/// Settings of [`NewtonController`].
+/// Settings of [`SecantJacobianController`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NewtonParams {
+pub struct SecantJacobianParams {
     /// Keep steps before a settled-tip estimate is used.
     pub hold: usize,
     /// Trust region: largest move per iteration (lattice steps, infinity norm).
@@ -48,7 +48,7 @@ pub struct NewtonParams {
     pub max_common: i64,
 }
 
-impl Default for NewtonParams {
+impl Default for SecantJacobianParams {
     fn default() -> Self {
         Self { hold: 3, max_move: 8, damping: 1e-2, min_gain: 0.2e-3, common_mode_below: 5e-3, late_step: 48, max_common: 40 }
     }
@@ -64,8 +64,8 @@ enum Phase {
 
 /// The controller state.
 #[derive(Clone, Debug)]
-pub struct NewtonController {
-    pub params: NewtonParams,
+pub struct SecantJacobianController {
+    pub params: SecantJacobianParams,
     /// J (rows x, y, z; columns dx, dy, c), m per lattice step.
     pub jacobian: [[f64; 3]; 3],
     target: V3,
@@ -145,8 +145,8 @@ pub fn damped_step(j: &[[f64; 3]; 3], e: &V3, use_cols: &[bool; 3], damping: f64
     out
 }
 
-impl NewtonController {
-    pub fn new(params: NewtonParams) -> Self {
+impl SecantJacobianController {
+    pub fn new(params: SecantJacobianParams) -> Self {
         Self {
             params,
             jacobian: [[0.0; 3]; 3],
@@ -237,7 +237,7 @@ impl NewtonController {
     }
 }
 
-impl Controller for NewtonController {
+impl Controller for SecantJacobianController {
     fn reset(&mut self, _obs: &[f64], info: &Info) {
         *self = Self::new(self.params);
         self.target = info.target;
@@ -253,7 +253,7 @@ impl Controller for NewtonController {
     }
 }
 
-impl NewtonController {
+impl SecantJacobianController {
     /// The next action, from the info.
     fn next_action(&mut self, info: &Info) -> Action {
         // A moving target: aim at where it is now (a fixed one never changes).
@@ -331,7 +331,7 @@ mod tests {
             .iter()
             .map(|t| {
                 let mut env = Env::new(&config_for(&base, t.tip, 3).unwrap()).unwrap();
-                let mut c = NewtonController::new(NewtonParams::default());
+                let mut c = SecantJacobianController::new(SecantJacobianParams::default());
                 episode::run(&mut env, 0, &mut c).unwrap().final_error()
             })
             .collect();
