@@ -36,11 +36,9 @@ pub fn csv_records(text: &str, path: &str) -> Result<Vec<(usize, Vec<String>)>, 
         .from_reader(text.as_bytes());
     let mut out = Vec::new();
     for record in reader.records() {
-        let record = record.map_err(|e| {
-            let line = e.position().map_or(0, |p| p.line() as usize);
-            Error::Parse { path: path.into(), line, message: e.to_string() }
-        })?;
-        let line = record.position().map_or(0, |p| p.line() as usize);
+        let line_at = |p: Option<&csv::Position>| p.map_or(0, |p| record_line(text, p.byte() as usize));
+        let record = record.map_err(|e| Error::Parse { path: path.into(), line: line_at(e.position()), message: e.to_string() })?;
+        let line = line_at(record.position());
         let fields: Vec<String> = record.iter().map(str::to_string).collect();
         // A line of blanks, or a comment after leading blanks.
         if fields.iter().all(String::is_empty) || fields[0].starts_with('#') {
@@ -49,6 +47,29 @@ pub fn csv_records(text: &str, path: &str) -> Result<Vec<(usize, Vec<String>)>, 
         out.push((line, fields));
     }
     Ok(out)
+}
+
+/// The 1-based line a record starts on. The csv crate's position is where its reader began
+/// looking (the previous terminator's last byte, before comment and blank lines), and its line
+/// count leaves those lines out: count from the byte, then step over what the reader skipped.
+fn record_line(text: &str, byte: usize) -> usize {
+    let byte = byte.min(text.len());
+    let mut line = 1 + text.as_bytes()[..byte].iter().filter(|&&b| b == b'\n').count();
+    let mut rest = text.get(byte..).unwrap_or("");
+    loop {
+        if let Some(r) = rest.strip_prefix('\n') {
+            line += 1;
+            rest = r;
+            continue;
+        }
+        match rest.find('\n') {
+            Some(end) if rest[..end].trim().is_empty() || rest[..end].trim_start().starts_with('#') => {
+                line += 1;
+                rest = &rest[end + 1..];
+            }
+            _ => return line,
+        }
+    }
 }
 
 /// A CSV text built record by record by the csv crate (fields quoted where they must be,
@@ -173,6 +194,18 @@ impl Trajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The csv crate's reading: CRLF line ends, a quoted field, a BOM, comment and blank lines,
+    /// and the line an error names counts every physical line.
+    #[test]
+    fn crlf_quotes_and_comments_are_read_and_lines_counted() {
+        let rows = parse_commands("\u{feff}u1,u2,u3,u4\r\n1,0,\"-1\",0\r\n  # note\r\n\r\n0, 0 ,0,1\r\n", "c.csv", 4).unwrap();
+        assert_eq!(rows, vec![vec![1, 0, -1, 0], vec![0, 0, 0, 1]]);
+        match parse_commands("u1,u2,u3,u4\r\n# note\r\n\r\n1,0,0\r\n", "c.csv", 4) {
+            Err(Error::Parse { line, message, .. }) => assert_eq!((line, message.as_str()), (4, "3 values: expected 4")),
+            other => panic!("{other:?}"),
+        }
+    }
 
     #[test]
     fn commands_parse_and_reject_bad_rows() {
