@@ -35,8 +35,9 @@ pub fn csv_records(text: &str, path: &str) -> Result<Vec<(usize, Vec<String>)>, 
         .comment(Some(b'#'))
         .from_reader(text.as_bytes());
     let mut out = Vec::new();
+    let mut lines = RecordLines::new(text);
     for record in reader.records() {
-        let line_at = |p: Option<&csv::Position>| p.map_or(0, |p| record_line(text, p.byte() as usize));
+        let mut line_at = |p: Option<&csv::Position>| p.map_or(0, |p| lines.line_of(p.byte() as usize));
         let record = record.map_err(|e| Error::Parse { path: path.into(), line: line_at(e.position()), message: e.to_string() })?;
         let line = line_at(record.position());
         let fields: Vec<String> = record.iter().map(str::to_string).collect();
@@ -49,25 +50,44 @@ pub fn csv_records(text: &str, path: &str) -> Result<Vec<(usize, Vec<String>)>, 
     Ok(out)
 }
 
-/// The 1-based line a record starts on. The csv crate's position is where its reader began
-/// looking (the previous terminator's last byte, before comment and blank lines), and its line
-/// count leaves those lines out: count from the byte, then step over what the reader skipped.
-fn record_line(text: &str, byte: usize) -> usize {
-    let byte = byte.min(text.len());
-    let mut line = 1 + text.as_bytes()[..byte].iter().filter(|&&b| b == b'\n').count();
-    let mut rest = text.get(byte..).unwrap_or("");
-    loop {
-        if let Some(r) = rest.strip_prefix('\n') {
-            line += 1;
-            rest = r;
-            continue;
+/// The 1-based lines records start on, for a text read front to back. The csv crate's position
+/// is where its reader began looking (the previous terminator's last byte, before comment and
+/// blank lines), and its line count leaves those lines out: count newlines up to the byte (from
+/// where the previous record was counted, so a file is scanned once), then step over what the
+/// reader skipped.
+struct RecordLines<'a> {
+    text: &'a str,
+    /// Newlines before `byte` are counted in `line`.
+    byte: usize,
+    line: usize,
+}
+
+impl<'a> RecordLines<'a> {
+    fn new(text: &'a str) -> Self {
+        Self { text, byte: 0, line: 1 }
+    }
+
+    fn line_of(&mut self, byte: usize) -> usize {
+        let byte = byte.min(self.text.len());
+        if byte >= self.byte {
+            self.line += self.text.as_bytes()[self.byte..byte].iter().filter(|&&b| b == b'\n').count();
+            self.byte = byte;
         }
-        match rest.find('\n') {
-            Some(end) if rest[..end].trim().is_empty() || rest[..end].trim_start().starts_with('#') => {
+        let mut line = self.line;
+        let mut rest = self.text.get(self.byte..).unwrap_or("");
+        loop {
+            if let Some(r) = rest.strip_prefix('\n') {
                 line += 1;
-                rest = &rest[end + 1..];
+                rest = r;
+                continue;
             }
-            _ => return line,
+            match rest.find('\n') {
+                Some(end) if rest[..end].trim().is_empty() || rest[..end].trim_start().starts_with('#') => {
+                    line += 1;
+                    rest = &rest[end + 1..];
+                }
+                _ => return line,
+            }
         }
     }
 }
