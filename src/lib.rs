@@ -34,6 +34,7 @@
 //! the instruction set, to test each path on one machine.
 
 pub mod actuation;
+pub mod arm;
 pub mod autoreset;
 pub mod boundary;
 pub mod calculus;

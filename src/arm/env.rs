@@ -1,0 +1,375 @@
+//! The benchmark's reaching and tracking cases as environments (Gymnasium semantics).
+//!
+//! Observation (the port's `get_state`), with p control points and n elements:
+//! - the bending curvatures kappa_1, kappa_2 averaged over p segments of the n - 1 Voronoi
+//!   points (p - 1 segments of floor((n-1)/p) points, the last one to the end), times L / (2 pi)
+//!   (1 = the curvature of a ring): 2p values;
+//! - the tip position / L (3) and the target / 1000 (3, metres);
+//! - the reaching case adds the last element's orientation and the target's, as unit
+//!   quaternions (w, x, y, z): 8 values.
+//!
+//! Action: p control points per muscle in [-1, 1]: normal then binormal (and twist, reaching).
+//! Reward: -|tip - target|^2 (m^2); reaching subtracts 0.5 (1 - (q . q_target)^2)^2.
+//! A blow-up (a node not finite or beyond 10 L) ends the episode (terminated) with reward -100
+//! and the last observation with NaN as 0 and +-inf as the largest double (numpy's nan_to_num).
+//! The episode is truncated once the simulated steps k reach k dt >= final_time.
+
+use super::config::ArmConfig;
+use super::muscle::{MuscleActivation, MuscleAxis, MuscleTorques};
+use super::target::TrackingPath;
+use crate::error::ConfigError;
+use crate::rl::env::Transition;
+use crate::rl::{ActionSpace, Environment, RlError};
+use crate::rng::SplitMix64;
+use crate::sim::Simulation;
+use crate::vec3::{M3, V3};
+use std::f64::consts::PI;
+
+/// Reward of a blown-up step (the port's).
+pub const BLOWUP_REWARD: f64 = -100.0;
+
+/// The case.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ArmTask {
+    /// Case 1: track the moving target (`ElasticaArmTracking-v0`); normal and binormal muscles.
+    Tracking,
+    /// Case 2: reach a fixed point with a fixed tip orientation (`ElasticaArmReach-v0`); normal,
+    /// binormal and twist muscles.
+    Reach {
+        /// The target point (mm).
+        target: V3,
+        /// The target's directors, rows d1, d2, d3.
+        orientation: M3,
+    },
+}
+
+impl ArmTask {
+    /// Case 2 as ported: the point (-400, 600, 200) mm, directors turned by pi/4 about y.
+    pub fn reach() -> Self {
+        let (s, c) = ((PI / 4.0).sin(), (PI / 4.0).cos());
+        ArmTask::Reach { target: [-400.0, 600.0, 200.0], orientation: [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]] }
+    }
+
+    fn muscles(&self) -> &'static [MuscleAxis] {
+        match self {
+            ArmTask::Tracking => &[MuscleAxis::Normal, MuscleAxis::Binormal],
+            ArmTask::Reach { .. } => &[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist],
+        }
+    }
+}
+
+/// One step's outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmStep {
+    pub obs: Vec<f64>,
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+    /// |tip - target| (m).
+    pub tip_target_distance: f64,
+    /// 1 - (q . q_target)^2 (reaching; 0 otherwise).
+    pub orientation_distance: f64,
+}
+
+/// The arm with its task.
+#[derive(Clone, Debug)]
+pub struct ArmEnv {
+    pub task: ArmTask,
+    cfg: ArmConfig,
+    initial: Simulation,
+    sim: Simulation,
+    activations: Vec<MuscleActivation>,
+    fields: Vec<Option<MuscleTorques>>,
+    path: Option<TrackingPath>,
+    rng: SplitMix64,
+    steps: u64,
+    done: bool,
+    started: bool,
+}
+
+impl ArmEnv {
+    /// The case with the port's arm.
+    pub fn new(task: ArmTask) -> Result<Self, ConfigError> {
+        Self::with_config(task, ArmConfig::port())
+    }
+
+    pub fn with_config(task: ArmTask, cfg: ArmConfig) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        if let ArmTask::Reach { target, orientation } = &task {
+            if !target.iter().chain(orientation.iter().flatten()).all(|v| v.is_finite()) {
+                return Err(ConfigError::new("arm.task.target", format!("{target:?}"), "finite numbers (mm) and a finite orientation"));
+            }
+        }
+        let initial = Simulation::new(&cfg.simulation_config())?;
+        let k = task.muscles().len();
+        Ok(Self {
+            activations: vec![MuscleActivation::new(cfg.control_points, cfg.max_rate_of_change); k],
+            fields: vec![None; k],
+            sim: initial.clone(),
+            initial,
+            path: None,
+            rng: SplitMix64::new(0),
+            steps: 0,
+            done: true,
+            started: false,
+            cfg,
+            task,
+        })
+    }
+
+    pub fn config(&self) -> &ArmConfig {
+        &self.cfg
+    }
+
+    /// Values per action: p per muscle.
+    pub fn action_dim(&self) -> usize {
+        self.cfg.control_points * self.task.muscles().len()
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        2 * self.cfg.control_points + 6 + if matches!(self.task, ArmTask::Reach { .. }) { 8 } else { 0 }
+    }
+
+    /// The simulation (the rod's state).
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The moving target's draws this episode (tracking).
+    pub fn path(&self) -> Option<&TrackingPath> {
+        self.path.as_ref()
+    }
+
+    /// Starts an episode; `Some(seed)` reseeds the env's random stream (the tracking target's draws).
+    pub fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+        if let Some(s) = seed {
+            self.rng = SplitMix64::new(s);
+        }
+        let path = matches!(self.task, ArmTask::Tracking).then(|| TrackingPath::draw(&mut self.rng, self.cfg.final_time, self.cfg.dt));
+        self.start(path)
+    }
+
+    /// Starts a tracking episode on the given path (to replay the port's draws).
+    pub fn reset_with_path(&mut self, path: TrackingPath) -> Result<Vec<f64>, RlError> {
+        if !matches!(self.task, ArmTask::Tracking) {
+            return Err(RlError::Env("reset_with_path: only the tracking case has a moving target".into()));
+        }
+        if !(path.samples >= 2 && path.samples > self.cfg.episode_steps() && path.offset.is_finite() && path.frequencies.iter().flatten().all(|f| f.is_finite())) {
+            return Err(RlError::Env(format!("reset_with_path: the path needs finite draws and more than {} samples", self.cfg.episode_steps())));
+        }
+        Ok(self.start(Some(path)))
+    }
+
+    fn start(&mut self, path: Option<TrackingPath>) -> Vec<f64> {
+        self.sim = self.initial.clone();
+        self.sim.clear_forcing();
+        for a in &mut self.activations {
+            *a = MuscleActivation::new(self.cfg.control_points, self.cfg.max_rate_of_change);
+        }
+        self.fields.iter_mut().for_each(|f| *f = None);
+        self.path = path;
+        self.steps = 0;
+        self.done = false;
+        self.started = true;
+        self.observation()
+    }
+
+    /// The target now (mm).
+    pub fn target(&self) -> V3 {
+        match (&self.task, &self.path) {
+            (ArmTask::Reach { target, .. }, _) => *target,
+            (ArmTask::Tracking, Some(p)) => p.at(self.steps),
+            (ArmTask::Tracking, None) => [0.0; 3],
+        }
+    }
+
+    /// One action: the muscles' control points, then `steps_per_action` simulation steps.
+    pub fn step(&mut self, action: &[f64]) -> Result<ArmStep, RlError> {
+        if !self.started || self.done {
+            return Err(RlError::Env("step: the episode has ended (or not begun); call reset".into()));
+        }
+        if action.len() != self.action_dim() {
+            return Err(RlError::Env(format!("action: {} values, the case takes {} (control points per muscle x muscles)", action.len(), self.action_dim())));
+        }
+        if let Some((i, a)) = action.iter().enumerate().find(|(_, a)| !(a.abs() <= 1.0)) {
+            return Err(RlError::Env(format!("action[{i}] = {a}: each control point is in [-1, 1]")));
+        }
+        let p = self.cfg.control_points;
+        let alpha = self.cfg.torque_amplitude();
+        for (d, &axis) in self.task.muscles().iter().enumerate() {
+            if self.activations[d].request(&action[d * p..(d + 1) * p]) {
+                self.fields[d] = MuscleTorques::new(axis, self.cfg.length, self.activations[d].points(), alpha);
+            }
+        }
+        self.sim.clear_forcing();
+        for f in self.fields.iter().flatten() {
+            self.sim.add_forcing(f.clone());
+        }
+        let blew_up = self.sim.run(self.cfg.steps_per_action).is_err();
+        self.steps += self.cfg.steps_per_action;
+        let target = self.target();
+        let tip = self.sim.tip();
+        let d = ((target[0] - tip[0]) / 1000.0, (target[1] - tip[1]) / 1000.0, (target[2] - tip[2]) / 1000.0);
+        let distance = (d.0 * d.0 + d.1 * d.1 + d.2 * d.2).sqrt();
+        let mut reward = -(distance * distance);
+        let mut orientation_distance = 0.0;
+        if let ArmTask::Reach { orientation, .. } = &self.task {
+            let q = quaternion(self.sim.rod.director.get(self.cfg.n_elements - 1));
+            let qt = quaternion(*orientation);
+            let c = q[0] * qt[0] + q[1] * qt[1] + q[2] * qt[2] + q[3] * qt[3];
+            orientation_distance = 1.0 - c * c;
+            reward -= 0.5 * orientation_distance * orientation_distance;
+        }
+        let mut obs = self.observation();
+        let terminated = blew_up || obs.iter().any(|v| v.is_nan()) || !reward.is_finite();
+        if terminated {
+            reward = BLOWUP_REWARD;
+            obs.iter_mut().for_each(|v| *v = nan_to_num(*v));
+        }
+        let truncated = !terminated && (self.steps as f64) * self.cfg.dt >= self.cfg.final_time;
+        self.done = terminated || truncated;
+        Ok(ArmStep { obs, reward, terminated, truncated, tip_target_distance: if terminated { f64::NAN } else { distance }, orientation_distance })
+    }
+
+    /// The observation of the current state (module docs).
+    pub fn observation(&self) -> Vec<f64> {
+        let rod = &self.sim.rod;
+        let p = self.cfg.control_points;
+        let l = self.cfg.length;
+        let mut obs = Vec::with_capacity(self.obs_dim());
+        for kappa in [&rod.kappa.x, &rod.kappa.y] {
+            let per = (rod.n - 1) / p;
+            for i in 0..p {
+                let seg = if i + 1 < p { &kappa[per * i..per * (i + 1)] } else { &kappa[per * i..] };
+                let mean = seg.iter().sum::<f64>() / seg.len() as f64;
+                obs.push(mean * l / (2.0 * PI));
+            }
+        }
+        let tip = rod.tip();
+        obs.extend(tip.iter().map(|x| x / l));
+        obs.extend(self.target().iter().map(|x| x / 1000.0));
+        if let ArmTask::Reach { orientation, .. } = &self.task {
+            obs.extend(quaternion(rod.director.get(rod.n - 1)));
+            obs.extend(quaternion(*orientation));
+        }
+        obs
+    }
+}
+
+/// The unit quaternion (w, x, y, z) of the rotation R = Q^T whose columns are the directors
+/// (rows of Q): Shepperd's method, from the trace when it is positive, otherwise from the
+/// largest diagonal entry (as the port computes it, so the sign convention is the same).
+pub fn quaternion(q: M3) -> [f64; 4] {
+    // R[i][j] = Q[j][i].
+    let r = |i: usize, j: usize| q[j][i];
+    let trace = r(0, 0) + r(1, 1) + r(2, 2);
+    let v = if trace > 0.0 {
+        let s = 2.0 * (trace + 1.0).sqrt();
+        [0.25 * s, (r(2, 1) - r(1, 2)) / s, (r(0, 2) - r(2, 0)) / s, (r(1, 0) - r(0, 1)) / s]
+    } else {
+        let diag = [r(0, 0), r(1, 1), r(2, 2)];
+        // numpy's argmax: the first of equal maxima.
+        let a = (0..3).fold(0, |best, i| if diag[i] > diag[best] { i } else { best });
+        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+        let s = 2.0 * (1.0 + r(a, a) - r(b, b) - r(c, c)).sqrt();
+        let mut v = [0.0; 4];
+        v[a + 1] = 0.25 * s;
+        v[0] = (r(c, b) - r(b, c)) / s;
+        v[b + 1] = (r(b, a) + r(a, b)) / s;
+        v[c + 1] = (r(c, a) + r(a, c)) / s;
+        v
+    };
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]).sqrt();
+    v.map(|x| x / n)
+}
+
+/// numpy's nan_to_num: NaN -> 0, +-inf -> +-f64::MAX.
+fn nan_to_num(v: f64) -> f64 {
+    if v.is_nan() {
+        0.0
+    } else if v.is_infinite() {
+        f64::MAX.copysign(v)
+    } else {
+        v
+    }
+}
+
+impl Environment for ArmEnv {
+    fn obs_dim(&self) -> usize {
+        ArmEnv::obs_dim(self)
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        let n = self.action_dim();
+        ActionSpace::Box { low: vec![-1.0; n], high: vec![1.0; n] }
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RlError> {
+        Ok(ArmEnv::reset(self, seed))
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Transition, RlError> {
+        let s = ArmEnv::step(self, action)?;
+        let mut info = vec![("tip_target_distance", s.tip_target_distance)];
+        if matches!(self.task, ArmTask::Reach { .. }) {
+            info.push(("orientation_distance", s.orientation_distance));
+        }
+        Ok(Transition { obs: s.obs, reward: s.reward, terminated: s.terminated, truncated: s.truncated, info })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quaternion_of_known_rotations() {
+        let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert_eq!(quaternion(id), [1.0, 0.0, 0.0, 0.0]);
+        // A half turn about z: the trace is -1, so the diagonal branch.
+        let half = [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert_eq!(quaternion(half), [0.0, 0.0, 0.0, 1.0]);
+        // Turned by theta about y: (cos theta/2, 0, +-sin theta/2, 0).
+        if let ArmTask::Reach { orientation, .. } = ArmTask::reach() {
+            let q = quaternion(orientation);
+            let h = (PI / 8.0).cos();
+            assert!((q[0] - h).abs() < 1e-15 && q[1] == 0.0 && (q[2].abs() - (PI / 8.0).sin()).abs() < 1e-15 && q[3] == 0.0, "{q:?}");
+        }
+    }
+
+    #[test]
+    fn spaces_episode_length_and_bad_actions() {
+        let mut env = ArmEnv::new(ArmTask::Tracking).unwrap();
+        assert_eq!((env.obs_dim(), env.action_dim()), (18, 12));
+        let obs = env.reset(Some(3));
+        assert_eq!(obs.len(), 18);
+        assert!(obs[..12].iter().all(|&k| k == 0.0), "straight at rest: {obs:?}");
+        assert!(env.step(&[0.0; 11]).unwrap_err().to_string().contains("12"));
+        assert!(env.step(&[f64::NAN; 12]).unwrap_err().to_string().contains("[-1, 1]"));
+        let mut n = 0;
+        loop {
+            let s = env.step(&[0.0; 12]).unwrap();
+            n += 1;
+            assert!(!s.terminated);
+            if s.truncated {
+                break;
+            }
+        }
+        assert_eq!(n, 500);
+        assert!(env.step(&[0.0; 12]).is_err(), "a step after the end is refused");
+        let reach = ArmEnv::new(ArmTask::reach()).unwrap();
+        assert_eq!((reach.obs_dim(), reach.action_dim()), (26, 18));
+    }
+
+    #[test]
+    fn normal_muscle_bends_the_arm_toward_the_binormal_plane() {
+        // A positive torque about d1 = +z bends the rod (along +y) within the x-y plane.
+        let mut env = ArmEnv::new(ArmTask::Tracking).unwrap();
+        env.reset(Some(0));
+        for _ in 0..50 {
+            env.step(&[0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+        }
+        let tip = env.simulation().tip();
+        assert!(tip[2].abs() < 1e-9 && tip[0].abs() > 10.0 && tip[1] < 1000.0, "{tip:?}");
+    }
+}

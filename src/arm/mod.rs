@@ -1,0 +1,20 @@
+//! The Elastica RL benchmark's soft arm (Naughton et al., "Elastica: A compliant mechanics
+//! environment for soft robotic control", RA-L 2021): a clamped Cosserat rod bent and twisted
+//! by spline muscle torques, and its control cases as environments, with the numbers of the
+//! benchmark's Gymnasium port (gym-softrobot 0.3.0) so each step can be checked against it
+//! (docs/elastica_benchmark.md says where the port and the original repository differ).
+//!
+//! Files: [`spline`] (not-a-knot cubic spline), [`muscle`] (the torque field, a
+//! [`crate::forcing::Forcing`]), [`config`] (the arm), [`target`] (the moving target), [`env`]
+//! (the cases).
+
+pub mod config;
+pub mod env;
+pub mod muscle;
+pub mod spline;
+pub mod target;
+
+pub use config::ArmConfig;
+pub use env::{ArmEnv, ArmStep, ArmTask};
+pub use muscle::{MuscleAxis, MuscleTorques};
+pub use target::TrackingPath;
