@@ -194,18 +194,7 @@ impl ArmEnv {
         if let Some((i, a)) = action.iter().enumerate().find(|(_, a)| !(a.abs() <= 1.0)) {
             return Err(RlError::Env(format!("action[{i}] = {a}: each control point is in [-1, 1]")));
         }
-        let p = self.cfg.control_points;
-        let alpha = self.cfg.torque_amplitude();
-        for (d, &axis) in self.task.muscles().iter().enumerate() {
-            if self.activations[d].request(&action[d * p..(d + 1) * p]) {
-                self.fields[d] = MuscleTorques::new(axis, self.cfg.length, self.activations[d].points(), alpha);
-            }
-        }
-        self.sim.clear_forcing();
-        for f in self.fields.iter().flatten() {
-            self.sim.add_forcing(f.clone());
-        }
-        let blew_up = self.sim.run(self.cfg.steps_per_action).is_err();
+        let blew_up = self.run_action(action).is_err();
         self.steps += self.cfg.steps_per_action;
         let target = self.target();
         let tip = self.sim.tip();
@@ -229,6 +218,38 @@ impl ArmEnv {
         let truncated = !terminated && (self.steps as f64) * self.cfg.dt >= self.cfg.final_time;
         self.done = terminated || truncated;
         Ok(ArmStep { obs, reward, terminated, truncated, tip_target_distance: if terminated { f64::NAN } else { distance }, orientation_distance })
+    }
+
+    /// `steps_per_action` simulation steps under the requested control points. The benchmark
+    /// applies its rebuild rule ([`MuscleActivation`]) at every simulation step: the held points
+    /// step toward the request, rounded, so they may reach it only on the second step (or, rate
+    /// limited, later), and each change rebuilds the field at that step's lengths. Steps are run
+    /// one at a time while some muscle's points change, the rest in one [`Simulation::run`].
+    fn run_action(&mut self, action: &[f64]) -> Result<(), crate::error::BlowUp> {
+        let p = self.cfg.control_points;
+        let alpha = self.cfg.torque_amplitude();
+        let mut left = self.cfg.steps_per_action;
+        while left > 0 {
+            let mut changed = false;
+            for (d, &axis) in self.task.muscles().iter().enumerate() {
+                if self.activations[d].request(&action[d * p..(d + 1) * p]) {
+                    self.fields[d] = MuscleTorques::new(axis, self.cfg.length, self.activations[d].points(), alpha);
+                    changed = true;
+                }
+            }
+            if changed {
+                self.sim.clear_forcing();
+                for f in self.fields.iter().flatten() {
+                    self.sim.add_forcing(f.clone());
+                }
+                self.sim.run(1)?;
+                left -= 1;
+            } else {
+                self.sim.run(left)?;
+                left = 0;
+            }
+        }
+        Ok(())
     }
 
     /// The observation of the current state (module docs).

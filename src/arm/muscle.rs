@@ -79,10 +79,12 @@ impl Forcing for MuscleTorques {
     }
 }
 
-/// The control points a muscle holds, and the benchmark's rule for when its field is rebuilt:
-/// on the first action, and whenever the requested points differ from the held ones. The held
-/// points move toward the request by at most `max_rate` each (infinite in the benchmark's
-/// cases): y <- y + sign(r - y) min(max_rate, |r - y|), rounded as written.
+/// The control points a muscle holds, and the benchmark's rule for when its field is rebuilt,
+/// asked at every simulation step: on the first step, and whenever the requested points differ
+/// from the held ones. The held points move toward the request by at most `max_rate` each
+/// (infinite in the benchmark's cases): y <- y + sign(r - y) min(max_rate, |r - y|), rounded as
+/// written, so even unlimited the held value y + (r - y) can miss r by an ulp and get there
+/// one step later.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MuscleActivation {
     held: Vec<f64>,

@@ -8,7 +8,7 @@ use softrod::report::{Align, Table};
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
-use validation::{contact, cantilever, energy, gravity, invariance, reference_section, sweeps, symmetry, Section};
+use validation::{contact, cantilever, elastica_arm, energy, gravity, invariance, reference_section, sweeps, symmetry, Section};
 
 type Suite = (&'static str, fn() -> Section);
 
@@ -29,6 +29,8 @@ fn suites() -> Vec<Suite> {
         ("contact_invariance", contact::rotated_scene),
         ("contact_energy", contact::bounce_energy_section),
         ("contact_tunnelling", contact::tunnelling),
+        ("elastica_arm_torques", elastica_arm::muscle_torques),
+        ("elastica_arm_port", elastica_arm::port_episodes),
         ("gravity_cantilever", gravity::self_weight_cantilever),
         ("gravity_buckling", gravity::self_weight_buckling),
         ("energy_axial", energy::axial_conservation),

@@ -5,6 +5,7 @@
 
 mod analytical;
 mod contact;
+mod elastica_arm;
 mod energy;
 mod gravity;
 mod invariance;

@@ -1,0 +1,163 @@
+"""Reference runs of the Elastica RL benchmark's Gymnasium port (gym-softrobot 0.3.0 on
+PyElastica 1.0) for softrod's cross-check (validation/tests/suite/elastica_arm.rs).
+
+    python3 -m venv /tmp/gsr && /tmp/gsr/bin/pip install gym-softrobot==0.3.0
+    /tmp/gsr/bin/python validation/reference/elastica_arm/generate.py
+
+Writes, next to this script (data/):
+- muscle_torques.json: the port's MuscleTorquesWithVaryingBetaSplines applied to a stand-in rod
+  (given element lengths, so the cumulative arc lengths pass the rod's end), per direction;
+- <case>_<name>.csv: one episode of the port's env under a given action sequence, a row per
+  action: the action, then what the env returned (reward, terminated, truncated, observation),
+  the tip and, for tracking, the target. The first row (step 0) is the reset observation.
+- episodes.json: each episode's seed, the tracking path's draws (replayed from the env's own
+  generator and checked against the path it built) and its row count.
+Deterministic: a second run writes the same bytes.
+"""
+
+import json
+import os
+import sys
+import warnings
+
+import numpy as np
+
+warnings.filterwarnings("ignore")
+import gymnasium as gym  # noqa: E402
+import gym_softrobot  # noqa: E402,F401
+from gym_softrobot.utils.custom_elastica.muscle_torque import (  # noqa: E402
+    MuscleTorquesWithVaryingBetaSplines,
+)
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+OUT = os.path.join(HERE, "data")
+
+
+def r(x):
+    return repr(float(x))
+
+
+def muscle_torques():
+    """The port's torque field on given lengths, for p = 2, 4, 6 control points."""
+    cases = []
+    rng = np.random.default_rng(20261224)
+    for p, n in [(2, 20), (4, 40), (6, 40), (6, 50)]:
+        points = rng.uniform(-1.0, 1.0, size=p)
+        # Stretched and uneven elements: their sum passes L = 1000 (the spline extrapolates).
+        lengths = 1000.0 / n * (1.0 + 0.05 * rng.uniform(-1.0, 1.0, size=n) + 0.02)
+
+        class Rod:
+            pass
+
+        rod = Rod()
+        rod.lengths = lengths
+        out = {}
+        for direction, row in [("normal", 0), ("binormal", 1), ("tangent", 2)]:
+            rod.external_torques = np.zeros((3, n))
+            m = MuscleTorquesWithVaryingBetaSplines(
+                base_length=1000.0,
+                number_of_control_points=p,
+                points_func_array=list(points),
+                muscle_torque_scale=1e9,
+                direction=direction,
+                step_skip=1,
+                max_rate_of_change_of_activation=np.inf,
+            )
+            m.apply_torques(rod, 0.0)
+            assert np.all(rod.external_torques[[i for i in range(3) if i != row]] == 0.0)
+            out[direction] = [r(t) for t in rod.external_torques[row]]
+        cases.append({"points": [r(v) for v in points], "lengths": [r(v) for v in lengths], "scale": r(1e9), "torques": out})
+    return cases
+
+
+def replay_path(seed, env):
+    """The tracking path's draws, made again from a generator seeded as gymnasium seeds the env's."""
+    g = np.random.default_rng(seed)
+    offset = g.random() * 3600
+    freqs, signs = [], []
+    for _ in range(3):
+        freqs.append([g.uniform(2, 5) * 0.025 * env.target_v_scale for _ in range(3)])
+        signs.append(float(g.integers(0, 2) * 2 - 1))
+    # The same path as the env's (its formula, our draws): checked exactly.
+    end_time = env.max_episode_final_time * 1.1
+    numpoints = np.rint(1 / env.sim_dt * end_time).astype(int)
+    t = np.array([end_time * float(i) / (numpoints - 1) for i in range(numpoints)]) + offset
+    amp = [0.8, 0.4, 0.8]
+    for a in range(3):
+        f = freqs[a]
+        x = signs[a] * amp[a] * np.sin(2 * np.pi * f[0] * t) * np.sin(2 * np.pi * f[1] * t) * np.sin(2 * np.pi * f[2] * t) * 1000
+        if a == 1:
+            x += 0.4
+        assert np.array_equal(x, env.wsol[:, a]), "the replayed draws do not make the env's path"
+    return {"offset": r(offset), "frequencies": [[r(v) for v in f] for f in freqs], "signs": signs}
+
+
+def actions(kind, n, dim, seed):
+    g = np.random.default_rng(seed)
+    if kind == "uniform0.2":
+        return 0.2 * g.uniform(-1.0, 1.0, size=(n, dim))
+    if kind == "uniform1":
+        return g.uniform(-1.0, 1.0, size=(n, dim))
+    if kind == "walk":
+        # A random walk of the control points, each step N(0, 0.05^2), kept in [-0.7, 0.7].
+        a = np.zeros((n, dim))
+        cur = np.zeros(dim)
+        for k in range(n):
+            cur = np.clip(cur + 0.05 * g.standard_normal(dim), -0.7, 0.7)
+            a[k] = cur
+        return a
+    raise ValueError(kind)
+
+
+EPISODES = [
+    # (env id, file name, seed, action kind, action seed)
+    ("ElasticaArmTracking-v0", "tracking_uniform", 0, "uniform0.2", 100),
+    ("ElasticaArmTracking-v0", "tracking_walk", 1, "walk", 101),
+    ("ElasticaArmTracking-v0", "tracking_blowup", 2, "uniform1", 102),
+    ("ElasticaArmReach-v0", "reach_uniform", 0, "uniform0.2", 200),
+    ("ElasticaArmReach-v0", "reach_walk", 3, "walk", 201),
+]
+
+
+def episode(env_id, name, seed, kind, action_seed):
+    env = gym.make(env_id)
+    u = env.unwrapped
+    obs, _ = env.reset(seed=seed)
+    dim = env.action_space.shape[0]
+    acts = actions(kind, 500, dim, action_seed)
+    meta = {"env": env_id, "seed": seed, "actions": kind, "action_seed": action_seed}
+    if env_id == "ElasticaArmTracking-v0":
+        meta["path"] = replay_path(seed, u)
+    rows = []
+    header = ["step"] + [f"a{i}" for i in range(dim)] + ["reward", "terminated", "truncated"] + [f"o{i}" for i in range(len(obs))] + ["tip_x", "tip_y", "tip_z"]
+    tip = u.shearable_rod.position_collection[:, -1]
+    rows.append([0] + [""] * dim + ["", "", ""] + [r(v) for v in obs] + [r(v) for v in tip])
+    for k in range(500):
+        obs, reward, term, trunc, _ = env.step(acts[k])
+        tip = u.shearable_rod.position_collection[:, -1]
+        rows.append([k + 1] + [r(v) for v in acts[k]] + [r(reward), int(term), int(trunc)] + [r(v) for v in obs] + [r(v) for v in tip])
+        if term or trunc:
+            break
+    with open(os.path.join(OUT, f"{name}.csv"), "w") as f:
+        f.write(",".join(header) + "\n")
+        for row in rows:
+            f.write(",".join(str(v) for v in row) + "\n")
+    meta["rows"] = len(rows)
+    print(f"{name}: {len(rows) - 1} steps, terminated {bool(term)}, truncated {bool(trunc)}", file=sys.stderr)
+    return name, meta
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    with open(os.path.join(OUT, "muscle_torques.json"), "w") as f:
+        json.dump(muscle_torques(), f, indent=1)
+    meta = dict(episode(*e) for e in EPISODES)
+    from importlib.metadata import version
+
+    meta["versions"] = {p: version(p) for p in ["gym-softrobot", "pyelastica", "numpy", "scipy", "numba"]}
+    with open(os.path.join(OUT, "episodes.json"), "w") as f:
+        json.dump(meta, f, indent=1, sort_keys=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,13 @@
+//! The Elastica RL benchmark's arm against its Gymnasium port (gym-softrobot 0.3.0): the
+//! muscle torque field and whole episodes of cases 1 and 2. Checks and tolerances in
+//! `validation/src/elastica_arm.rs`.
+
+#[test]
+fn muscle_torque_field_against_the_port() {
+    validation::elastica_arm::muscle_torques().assert();
+}
+
+#[test]
+fn episodes_against_the_port() {
+    validation::elastica_arm::port_episodes().assert();
+}
