@@ -48,8 +48,21 @@ fn exp_neg_skew_series_first<L: Lane>(v: [L; 3]) -> [L; 9] {
     let theta = t2.sqrt();
     let inv = L::splat(1.0) / (theta + L::splat(1e-14));
     let big = |t2: f64| t2 >= limit2;
-    let s = t2.zip3_map(theta, s_small, |t2, t, s| if big(t2) { crate::math::sin(t) } else { s });
-    let o = t2.zip3_map(theta, o_small, |t2, t, o| if big(t2) { 1.0 - crate::math::cos(t) } else { o });
+    // sin and cos of a lane from one correctly rounded sincos (the same bits as two calls, at
+    // about the cost of one).
+    let (mut t2s, mut ts, mut ss, mut os) = ([0.0; 8], [0.0; 8], [0.0; 8], [0.0; 8]);
+    t2.store(&mut t2s);
+    theta.store(&mut ts);
+    s_small.store(&mut ss);
+    o_small.store(&mut os);
+    for i in 0..L::WIDTH {
+        if big(t2s[i]) {
+            let (sin, cos) = crate::math::sin_cos(ts[i]);
+            ss[i] = sin;
+            os[i] = 1.0 - cos;
+        }
+    }
+    let (s, o) = (L::load(&ss), L::load(&os));
     let m = t2.zip_map(inv, |t2, inv| if big(t2) { inv } else { 1.0 });
     rotation_entries(s, o, a * m, b * m, c * m)
 }

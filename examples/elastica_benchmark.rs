@@ -1,0 +1,107 @@
+//! The Elastica RL benchmark's cases 1-2 (gym-softrobot 0.3.0's port, `softrod::arm`) trained
+//! with softrod's PPO and the benchmark's hyperparameters (Stable-Baselines 2's PPO1 defaults,
+//! which the paper's code ran), writing Stable-Baselines' `monitor.csv` (r, l, t per episode).
+//!
+//! cargo run --release --example elastica_benchmark -- --case tracking --seed 0 \
+//!     --timesteps 1000000 --out runs/elastica/tracking_seed0
+//! cargo run --release --example elastica_benchmark -- --speed   # env steps/s, no training
+
+use softrod::arm::{ArmEnv, ArmTask};
+use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, VecEnvironment, Vectorized};
+use std::io::Write;
+use std::time::Instant;
+
+/// SB2 PPO1's defaults: one env, 256 steps a batch, 4 epochs of minibatches of 64, Adam at
+/// 1e-3 and clip 0.2 both annealed linearly to 0, entropy 0.01, value loss weight 1, no gradient
+/// clipping, gamma 0.99, lambda 0.95, 64-64 tanh networks, the time limit as the episode's end.
+/// (PPO1 standardises the advantages over the whole batch; softrod's PPO per minibatch.)
+fn ppo1(seed: u64, timesteps: u64) -> PpoConfig {
+    PpoConfig {
+        n_steps: 256,
+        batch_size: 64,
+        n_epochs: 4,
+        gamma: 0.99,
+        gae_lambda: 0.95,
+        clip_range: Schedule::Linear { linear: 0.2 },
+        learning_rate: Schedule::Linear { linear: 1e-3 },
+        ent_coef: 0.01,
+        vf_coef: 1.0,
+        max_grad_norm: 1e300,
+        total_timesteps: timesteps,
+        seed,
+        bootstrap_truncation: false,
+        ..PpoConfig::default()
+    }
+}
+
+fn task(name: &str) -> ArmTask {
+    match name {
+        "tracking" => ArmTask::Tracking,
+        "reach" => ArmTask::reach(),
+        _ => {
+            eprintln!("--case: tracking or reach");
+            std::process::exit(2)
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
+    let case = arg("--case").unwrap_or_else(|| "tracking".into());
+    if args.iter().any(|a| a == "--speed") {
+        let mut env = ArmEnv::new(task(&case)).unwrap();
+        let dim = env.action_dim();
+        let mut rng = softrod::rng::SplitMix64::new(1);
+        let t = Instant::now();
+        let mut steps = 0u64;
+        for ep in 0..10 {
+            env.reset(Some(ep));
+            loop {
+                let a: Vec<f64> = (0..dim).map(|_| 0.2 * (2.0 * rng.next_f64() - 1.0)).collect();
+                let s = env.step(&a).unwrap();
+                steps += 1;
+                if s.terminated || s.truncated {
+                    break;
+                }
+            }
+        }
+        let dt = t.elapsed().as_secs_f64();
+        println!("{case}: {steps} env steps in {dt:.3} s: {:.0} env steps/s, {:.1} ms an episode of 500", steps as f64 / dt, dt / 10.0 * 1e3);
+        return;
+    }
+    let seed: u64 = arg("--seed").and_then(|s| s.parse().ok()).unwrap_or(0);
+    let timesteps: u64 = arg("--timesteps").and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let out = std::path::PathBuf::from(arg("--out").unwrap_or_else(|| format!("runs/elastica/{case}_seed{seed}")));
+    std::fs::create_dir_all(&out).unwrap();
+    let env = ArmEnv::new(task(&case)).unwrap();
+    let (obs_dim, space) = (Environment::obs_dim(&env), env.action_space());
+    let mut venv = Vectorized::new(vec![env], false);
+    let mut ppo = Ppo::new(ppo1(seed, timesteps), obs_dim, space).unwrap();
+    ppo.check_env(&venv).unwrap();
+    let mut monitor = std::fs::File::create(out.join("monitor.csv")).unwrap();
+    writeln!(monitor, "#{{\"t_start\": 0, \"env_id\": \"softrod/ElasticaArm-{case}\", \"seed\": {seed}}}\nr,l,t").unwrap();
+    let start = Instant::now();
+    let mut episodes = 0u64;
+    let mut last_print = 0.0;
+    let mut recent: Vec<f64> = Vec::new();
+    ppo.learn(&mut venv, |p, stats| {
+        let t = start.elapsed().as_secs_f64();
+        for e in &stats.episodes {
+            episodes += 1;
+            recent.push(e.ret);
+            writeln!(monitor, "{:.6},{},{:.6}", e.ret, e.length, t).unwrap();
+        }
+        if t - last_print > 30.0 || p.done() {
+            last_print = t;
+            let tail = &recent[recent.len().saturating_sub(20)..];
+            let mean = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
+            println!("{case} seed {seed}: {} steps, {episodes} episodes, mean return of the last 20 {mean:.3}, {t:.0} s", p.counters.num_timesteps);
+        }
+        true
+    })
+    .unwrap();
+    let _ = venv.num_envs();
+    monitor.flush().unwrap();
+    println!("{case} seed {seed}: done in {:.1} s", start.elapsed().as_secs_f64());
+}
