@@ -6,6 +6,8 @@ pneumatic soft continuum robot, as Gymnasium environments.
   ``vectorization_mode="vector_entry_point"`` gives the native vector env).
 - :class:`ThesisVectorEnv`: N robots on Rust threads (``gymnasium.vector.VectorEnv``).
 - :class:`Simulation`: the simulator alone.
+- :class:`ElasticaArmEnv`: the Elastica RL benchmark's arm, registered as
+  ``softrod/ElasticaArmTracking-v0`` and ``softrod/ElasticaArmReach-v0``.
 - :func:`load_recording`: a whole-rod recording of ``softrod rollout / eval --record`` as numpy arrays.
 """
 
@@ -17,8 +19,9 @@ from .env import ThesisEnv
 from .simulation import Simulation
 from .recording import Recording, load_recording
 from .vector import ThesisVectorEnv
+from .elastica_arm import ElasticaArmEnv
 
-__all__ = ["ThesisEnv", "ThesisVectorEnv", "Simulation", "Recording", "load_recording", "BlowUpError", "THESIS_RUNS", "OBSTACLE_REACH", "arithmetic", "__version__"]
+__all__ = ["ThesisEnv", "ElasticaArmEnv", "ThesisVectorEnv", "Simulation", "Recording", "load_recording", "BlowUpError", "THESIS_RUNS", "OBSTACLE_REACH", "arithmetic", "__version__"]
 
 
 # The obstacle task (configs/obstacle_reach.yaml's env section over thesis run 4).
@@ -40,6 +43,10 @@ OBSTACLE_REACH = {
 
 
 def _register() -> None:
+    for name, case in [("Tracking", "tracking"), ("Reach", "reach")]:
+        env_id = f"softrod/ElasticaArm{name}-v0"
+        if env_id not in _gym.registry:
+            _gym.register(id=env_id, entry_point="softrod.elastica_arm:ElasticaArmEnv", kwargs={"case": case}, max_episode_steps=None)
     if "softrod/ObstacleReach-v0" not in _gym.registry:
         _gym.register(
             id="softrod/ObstacleReach-v0",

@@ -697,11 +697,78 @@ impl Simulation {
     }
 }
 
+/// One case of the Elastica RL benchmark's arm (`softrod::arm::ArmEnv`, gym-softrobot 0.3.0's
+/// numbers): "tracking" (case 1) or "reach" (case 2).
+#[pyclass(module = "softrod._native")]
+struct ArmEnv {
+    env: softrod::arm::ArmEnv,
+}
+
+#[pymethods]
+impl ArmEnv {
+    #[new]
+    fn new(case: &str) -> PyResult<Self> {
+        let task = match case {
+            "tracking" => softrod::arm::ArmTask::Tracking,
+            "reach" => softrod::arm::ArmTask::reach(),
+            _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking' or 'reach'"))),
+        };
+        Ok(Self { env: softrod::arm::ArmEnv::new(task).map_err(value_error)? })
+    }
+
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.env.obs_dim()
+    }
+
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.env.action_dim()
+    }
+
+    #[getter]
+    fn max_episode_steps(&self) -> u64 {
+        let c = self.env.config();
+        c.episode_steps().div_ceil(c.steps_per_action)
+    }
+
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArray1<f64>> {
+        self.env.reset(seed).into_pyarray(py)
+    }
+
+    /// A tracking episode on given draws of the moving target (t_0, 3 x 3 frequencies, 3 signs),
+    /// e.g. those gym-softrobot's generator made.
+    fn reset_with_path<'py>(&mut self, py: Python<'py>, offset: f64, frequencies: [[f64; 3]; 3], signs: [f64; 3]) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let c = self.env.config();
+        let path = softrod::arm::TrackingPath::new(offset, frequencies, signs, c.final_time, c.dt);
+        Ok(self.env.reset_with_path(path).map_err(value_error)?.into_pyarray(py))
+    }
+
+    /// (obs, reward, terminated, truncated, tip_target_distance (m), orientation_distance).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(&mut self, py: Python<'py>, action: Vec<f64>) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool, f64, f64)> {
+        let s = self.env.step(&action).map_err(value_error)?;
+        Ok((s.obs.into_pyarray(py), s.reward, s.terminated, s.truncated, s.tip_target_distance, s.orientation_distance))
+    }
+
+    /// (n + 1, 3) node positions (mm).
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        positions(py, self.env.simulation())
+    }
+
+    /// The target now (mm).
+    fn target<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        v3(py, self.env.target())
+    }
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Env>()?;
     m.add_class::<VecEnv>()?;
     m.add_class::<Simulation>()?;
+    m.add_class::<ArmEnv>()?;
     m.add("BlowUpError", m.py().get_type::<BlowUpError>())?;
     m.add_function(wrap_pyfunction!(thesis_yaml, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_config, m)?)?;

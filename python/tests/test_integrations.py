@@ -16,3 +16,11 @@ def test_sb3_env_checker_and_a_short_ppo_run():
     model.learn(total_timesteps=20)
     action, _ = model.predict(np.zeros(40), deterministic=True)
     assert action.shape == (4,)
+
+
+def test_sb3_env_checker_on_the_elastica_arm():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.env_checker import check_env
+
+    for case in ["tracking", "reach"]:
+        check_env(softrod.ElasticaArmEnv(case))

@@ -1,0 +1,77 @@
+"""The Elastica RL benchmark's soft arm (Naughton et al., RA-L 2021) as Gymnasium environments,
+with the numbers of its Gymnasium port gym-softrobot 0.3.0 (units: mm, g, s), stepped in Rust:
+
+- ``softrod/ElasticaArmTracking-v0`` (case 1): track a moving target; 12 actions (6 spline
+  control points each for the normal and binormal muscle torques), 18 observations;
+- ``softrod/ElasticaArmReach-v0`` (case 2): reach (-400, 600, 200) mm with the tip turned by
+  pi/4 about y; 18 actions (normal, binormal, twist), 26 observations.
+
+Actions are control points in [-1, 1]; the reward is -|tip - target|^2 (m^2), minus
+0.5 (1 - (q . q_target)^2)^2 when reaching; a blow-up ends the episode (terminated, reward -100).
+Episodes are truncated after 500 actions (5 s). docs/elastica_benchmark.md has the details and
+the cross-check against gym-softrobot.
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import gymnasium as gym
+import numpy as np
+
+from . import _native
+from ._config import check_seed
+
+
+class ElasticaArmEnv(gym.Env):
+    """``ElasticaArmEnv(case="tracking" | "reach")``.
+
+    ``info``: tip_target_distance (m), orientation_distance (reach), target (mm).
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, case: str = "tracking"):
+        super().__init__()
+        self._env = _native.ArmEnv(case)
+        self.case = case
+        n = self._env.action_dim
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float64)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(self._env.obs_dim,), dtype=np.float64)
+        self._done = True
+
+    @property
+    def max_episode_steps(self) -> int:
+        return self._env.max_episode_steps
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """A new episode; ``seed`` reseeds the moving target's draws. ``options={"path": (t0,
+        frequencies (3 x 3), signs (3))}`` replays given draws (tracking)."""
+        super().reset(seed=check_seed(seed))
+        path = (options or {}).get("path")
+        if options and set(options) - {"path"}:
+            raise ValueError(f"options: {sorted(options)}; allowed: 'path' (tracking)")
+        if path is not None:
+            t0, freqs, signs = path
+            obs = self._env.reset_with_path(float(t0), [[float(f) for f in row] for row in freqs], [float(s) for s in signs])
+        else:
+            obs = self._env.reset(seed)
+        self._done = False
+        return obs, {"target": self._env.target()}
+
+    def step(self, action):
+        if self._done:
+            raise gym.error.ResetNeeded("call reset() first: the episode has ended or has not started")
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action: shape {a.shape}, expected {self.action_space.shape}")
+        obs, reward, terminated, truncated, distance, orientation = self._env.step(a.tolist())
+        self._done = terminated or truncated
+        info = {"tip_target_distance": distance, "target": self._env.target()}
+        if self.case == "reach":
+            info["orientation_distance"] = orientation
+        return obs, reward, terminated, truncated, info
+
+    def node_positions(self) -> np.ndarray:
+        """(n + 1, 3) node positions (mm)."""
+        return self._env.positions()

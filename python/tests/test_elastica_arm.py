@@ -1,0 +1,71 @@
+"""The Elastica RL benchmark's arm through the Python package: Gymnasium's checker, the
+registered ids, and an episode of gym-softrobot 0.3.0 (the committed reference of the Rust
+cross-check, validation/reference/elastica_arm/) replayed through ``softrod.ElasticaArmEnv``."""
+
+import csv
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import softrod
+
+DATA = "validation/reference/elastica_arm/data"
+
+
+@pytest.mark.parametrize("case", ["tracking", "reach"])
+def test_gymnasium_env_checker(case):
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(softrod.ElasticaArmEnv(case), skip_render_check=True)
+
+
+def test_registered_ids_and_episode_length():
+    env = gym.make("softrod/ElasticaArmTracking-v0")
+    assert env.action_space.shape == (12,) and env.observation_space.shape == (18,)
+    env.reset(seed=0)
+    n = 0
+    while True:
+        _, reward, terminated, truncated, info = env.step(np.zeros(12))
+        n += 1
+        assert not terminated and reward < 0 and info["tip_target_distance"] > 0
+        if truncated:
+            break
+    assert n == 500
+    reach = gym.make("softrod/ElasticaArmReach-v0")
+    assert reach.action_space.shape == (18,) and reach.observation_space.shape == (26,)
+
+
+def test_bad_actions_raise_value_error():
+    env = softrod.ElasticaArmEnv("tracking")
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(11))
+    with pytest.raises(ValueError, match=r"\[-1, 1\]"):
+        env.step(np.full(12, 1.5))
+    with pytest.raises(ValueError, match="case"):
+        softrod.ElasticaArmEnv("obstacle")
+
+
+@pytest.mark.parametrize("name", ["tracking_walk", "reach_uniform"])
+def test_replays_the_ports_episode(repo, name):
+    meta = json.loads((repo / DATA / "episodes.json").read_text())[name]
+    case = "tracking" if "Tracking" in meta["env"] else "reach"
+    env = softrod.ElasticaArmEnv(case)
+    if case == "tracking":
+        p = meta["path"]
+        obs, _ = env.reset(options={"path": (float(p["offset"]), [[float(f) for f in r] for r in p["frequencies"]], p["signs"])})
+    else:
+        obs, _ = env.reset(seed=meta["seed"])
+    rows = list(csv.DictReader((repo / DATA / f"{name}.csv").open()))
+    n_obs = len(obs)
+    want = lambda row: np.array([float(row[f"o{i}"]) for i in range(n_obs)])  # noqa: E731
+    # The tolerances of validation/src/elastica_arm.rs: 1e-8 of observation, 5e-8 m^2 of reward.
+    assert np.max(np.abs(obs - want(rows[0]))) <= 1e-8
+    for row in rows[1:]:
+        a = np.array([float(row[f"a{i}"]) for i in range(env.action_space.shape[0])])
+        obs, reward, terminated, truncated, _ = env.step(a)
+        assert np.max(np.abs(obs - want(row))) <= 1e-8
+        assert abs(reward - float(row["reward"])) <= 5e-8
+        assert (terminated, truncated) == (row["terminated"] == "1", row["truncated"] == "1")
