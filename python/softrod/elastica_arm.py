@@ -4,7 +4,11 @@ with the numbers of its Gymnasium port gym-softrobot 0.3.0 (units: mm, g, s), st
 - ``softrod/ElasticaArmTracking-v0`` (case 1): track a moving target; 12 actions (6 spline
   control points each for the normal and binormal muscle torques), 18 observations;
 - ``softrod/ElasticaArmReach-v0`` (case 2): reach (-400, 600, 200) mm with the tip turned by
-  pi/4 about y; 18 actions (normal, binormal, twist), 26 observations.
+  pi/4 about y; 18 actions (normal, binormal, twist), 26 observations;
+- ``softrod/ElasticaArmObstacle-v0`` (case 3): reach (-800, 500, 150) mm past 8 fixed
+  cylinders with the normal muscle alone: 2 actions, 130 observations;
+- ``softrod/ElasticaArmObstacleRandom-v0`` (case 4): reach (-800, 500, 350) mm through 12
+  cylinders drawn every episode: 4 actions, 190 observations.
 
 Actions are control points in [-1, 1]; the reward is -|tip - target|^2 (m^2), minus
 0.5 (1 - (q . q_target)^2)^2 when reaching; a blow-up ends the episode (terminated, reward -100).
@@ -24,9 +28,10 @@ from ._config import check_seed
 
 
 class ElasticaArmEnv(gym.Env):
-    """``ElasticaArmEnv(case="tracking" | "reach")``.
+    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random")``.
 
-    ``info``: tip_target_distance (m), orientation_distance (reach), target (mm).
+    ``info``: tip_target_distance (m), orientation_distance (reach), target (mm), contact_steps
+    (obstacle cases: simulation steps of the action with a cylinder touched).
     """
 
     metadata = {"render_modes": []}
@@ -45,13 +50,18 @@ class ElasticaArmEnv(gym.Env):
         return self._env.max_episode_steps
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
-        """A new episode; ``seed`` reseeds the moving target's draws. ``options={"path": (t0,
-        frequencies (3 x 3), signs (3))}`` replays given draws (tracking)."""
+        """A new episode; ``seed`` reseeds the env's draws (the moving target, the random nest).
+        ``options={"path": (t0, frequencies (3 x 3), signs (3))}`` replays given target draws
+        (tracking), ``options={"cylinders": [(start, axis, length, radius)] * 12}`` a given nest."""
         super().reset(seed=check_seed(seed))
-        path = (options or {}).get("path")
-        if options and set(options) - {"path"}:
-            raise ValueError(f"options: {sorted(options)}; allowed: 'path' (tracking)")
-        if path is not None:
+        options = options or {}
+        path, cylinders = options.get("path"), options.get("cylinders")
+        if set(options) - {"path", "cylinders"}:
+            raise ValueError(f"options: {sorted(options)}; allowed: 'path' (tracking), 'cylinders' (obstacle_random)")
+        if cylinders is not None:
+            cs = [([float(v) for v in st], [float(v) for v in d], float(length), float(radius)) for st, d, length, radius in cylinders]
+            obs = self._env.reset_with_cylinders(cs)
+        elif path is not None:
             t0, freqs, signs = path
             obs = self._env.reset_with_path(float(t0), [[float(f) for f in row] for row in freqs], [float(s) for s in signs])
         else:
@@ -68,6 +78,8 @@ class ElasticaArmEnv(gym.Env):
         obs, reward, terminated, truncated, distance, orientation = self._env.step(a.tolist())
         self._done = terminated or truncated
         info = {"tip_target_distance": distance, "target": self._env.target()}
+        if self.case.startswith("obstacle"):
+            info["contact_steps"] = self._env.take_contact_steps()
         if self.case == "reach":
             info["orientation_distance"] = orientation
         return obs, reward, terminated, truncated, info

@@ -698,7 +698,7 @@ impl Simulation {
 }
 
 /// One case of the Elastica RL benchmark's arm (`softrod::arm::ArmEnv`, gym-softrobot 0.3.0's
-/// numbers): "tracking" (case 1) or "reach" (case 2).
+/// numbers): "tracking" (case 1), "reach" (case 2), "obstacle" (case 3), "obstacle_random" (case 4).
 #[pyclass(module = "softrod._native")]
 struct ArmEnv {
     env: softrod::arm::ArmEnv,
@@ -711,7 +711,9 @@ impl ArmEnv {
         let task = match case {
             "tracking" => softrod::arm::ArmTask::Tracking,
             "reach" => softrod::arm::ArmTask::reach(),
-            _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking' or 'reach'"))),
+            "obstacle" => softrod::arm::ArmTask::StructuredObstacles,
+            "obstacle_random" => softrod::arm::ArmTask::RandomObstacles,
+            _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking', 'reach', 'obstacle' or 'obstacle_random'"))),
         };
         Ok(Self { env: softrod::arm::ArmEnv::new(task).map_err(value_error)? })
     }
@@ -743,6 +745,17 @@ impl ArmEnv {
         let c = self.env.config();
         let path = softrod::arm::TrackingPath::new(offset, frequencies, signs, c.final_time, c.dt);
         Ok(self.env.reset_with_path(path).map_err(value_error)?.into_pyarray(py))
+    }
+
+    /// A random-obstacle episode among 12 given cylinders: (start (mm), unit axis, length, radius) each.
+    fn reset_with_cylinders<'py>(&mut self, py: Python<'py>, cylinders: Vec<([f64; 3], [f64; 3], f64, f64)>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let cs = cylinders.into_iter().map(|(start, direction, length, radius)| softrod::arm::Cylinder { start, direction, length, radius }).collect();
+        Ok(self.env.reset_with_cylinders(cs).map_err(value_error)?.into_pyarray(py))
+    }
+
+    /// Simulation steps with a cylinder touched since the last call.
+    fn take_contact_steps(&mut self) -> u64 {
+        self.env.take_contact_steps()
     }
 
     /// (obs, reward, terminated, truncated, tip_target_distance (m), orientation_distance).

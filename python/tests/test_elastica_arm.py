@@ -14,7 +14,7 @@ import softrod
 DATA = "validation/reference/elastica_arm/data"
 
 
-@pytest.mark.parametrize("case", ["tracking", "reach"])
+@pytest.mark.parametrize("case", ["tracking", "reach", "obstacle", "obstacle_random"])
 def test_gymnasium_env_checker(case):
     from gymnasium.utils.env_checker import check_env
 
@@ -33,8 +33,9 @@ def test_registered_ids_and_episode_length():
         if truncated:
             break
     assert n == 500
-    reach = gym.make("softrod/ElasticaArmReach-v0")
-    assert reach.action_space.shape == (18,) and reach.observation_space.shape == (26,)
+    for env_id, na, no in [("Reach", 18, 26), ("Obstacle", 2, 130), ("ObstacleRandom", 4, 190)]:
+        e = gym.make(f"softrod/ElasticaArm{env_id}-v0")
+        assert e.action_space.shape == (na,) and e.observation_space.shape == (no,)
 
 
 def test_bad_actions_raise_value_error():
@@ -45,15 +46,18 @@ def test_bad_actions_raise_value_error():
     with pytest.raises(ValueError, match=r"\[-1, 1\]"):
         env.step(np.full(12, 1.5))
     with pytest.raises(ValueError, match="case"):
-        softrod.ElasticaArmEnv("obstacle")
+        softrod.ElasticaArmEnv("walls")
 
 
-@pytest.mark.parametrize("name", ["tracking_walk", "reach_uniform"])
+@pytest.mark.parametrize("name", ["tracking_walk", "reach_uniform", "obstacle_push", "obstacle_random_push_unpruned"])
 def test_replays_the_ports_episode(repo, name):
     meta = json.loads((repo / DATA / "episodes.json").read_text())[name]
-    case = "tracking" if "Tracking" in meta["env"] else "reach"
+    case = {"ElasticaArmTracking-v0": "tracking", "ElasticaArmReach-v0": "reach", "ElasticaArmObstacle-v0": "obstacle", "ElasticaArmObstacleRandom-v0": "obstacle_random"}[meta["env"]]
     env = softrod.ElasticaArmEnv(case)
-    if case == "tracking":
+    if "cylinders" in meta:
+        cs = [([float(v) for v in c["start"]], [float(v) for v in c["direction"]], float(c["length"]), float(c["radius"])) for c in meta["cylinders"]]
+        obs, _ = env.reset(options={"cylinders": cs})
+    elif case == "tracking":
         p = meta["path"]
         obs, _ = env.reset(options={"path": (float(p["offset"]), [[float(f) for f in r] for r in p["frequencies"]], p["signs"])})
     else:
@@ -63,9 +67,13 @@ def test_replays_the_ports_episode(repo, name):
     want = lambda row: np.array([float(row[f"o{i}"]) for i in range(n_obs)])  # noqa: E731
     # The tolerances of validation/src/elastica_arm.rs: 1e-8 of observation, 5e-8 m^2 of reward.
     assert np.max(np.abs(obs - want(rows[0]))) <= 1e-8
+    contact = 0
     for row in rows[1:]:
         a = np.array([float(row[f"a{i}"]) for i in range(env.action_space.shape[0])])
-        obs, reward, terminated, truncated, _ = env.step(a)
+        obs, reward, terminated, truncated, info = env.step(a)
+        contact += info.get("contact_steps", 0)
         assert np.max(np.abs(obs - want(row))) <= 1e-8
         assert abs(reward - float(row["reward"])) <= 5e-8
         assert (terminated, truncated) == (row["terminated"] == "1", row["truncated"] == "1")
+    if meta.get("touched"):
+        assert contact > 0

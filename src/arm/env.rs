@@ -6,10 +6,14 @@
 //!   (1 = the curvature of a ring): 2p values;
 //! - the tip position / L (3) and the target / 1000 (3, metres);
 //! - the reaching case adds the last element's orientation and the target's, as unit
-//!   quaternions (w, x, y, z): 8 values.
+//!   quaternions (w, x, y, z): 8 values;
+//! - the obstacle cases add 5 points along each cylinder's axis (its ends and 3 between) / L:
+//!   15 values a cylinder.
 //!
-//! Action: p control points per muscle in [-1, 1]: normal then binormal (and twist, reaching).
-//! Reward: -|tip - target|^2 (m^2); reaching subtracts 0.5 (1 - (q . q_target)^2)^2.
+//! Action: p control points per muscle in [-1, 1]: normal then binormal (and twist, reaching;
+//! normal only in the planar obstacle case, the binormal muscle held at zero).
+//! Reward: -|tip - target|^2 (m^2); reaching subtracts 0.5 (1 - (q . q_target)^2)^2. Touching an
+//! obstacle costs nothing (the port's reward; the contact only blocks the way).
 //! A blow-up (a node not finite or beyond 10 L) ends the episode (terminated) with reward -100
 //! and the last observation with NaN as 0 and +-inf as the largest double (numpy's nan_to_num).
 //! The episode is truncated once the simulated steps k reach k dt >= final_time.
@@ -17,6 +21,7 @@
 use super::config::ArmConfig;
 use super::muscle::{MuscleActivation, MuscleAxis, MuscleTorques};
 use super::target::TrackingPath;
+use crate::contact::{ContactLaw, Obstacle};
 use crate::error::ConfigError;
 use crate::rl::env::Transition;
 use crate::rl::{ActionSpace, Environment, RlError};
@@ -41,21 +46,107 @@ pub enum ArmTask {
         /// The target's directors, rows d1, d2, d3.
         orientation: M3,
     },
+    /// Case 3 (`ElasticaArmObstacle-v0`): reach (-800, 500, 150) mm past 8 fixed cylinders,
+    /// with the normal muscle alone (planar actuation, 2 control points).
+    StructuredObstacles,
+    /// Case 4 (`ElasticaArmObstacleRandom-v0`): reach (-800, 500, 350) mm through 12 cylinders
+    /// drawn every episode, normal and binormal muscles (2 control points each).
+    RandomObstacles,
 }
+
+/// A rigid cylinder of the obstacle cases (mm).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cylinder {
+    pub start: V3,
+    /// Unit axis.
+    pub direction: V3,
+    pub length: f64,
+    pub radius: f64,
+}
+
+/// The obstacle cases' contact (PyElastica's `RodCylinderContact` as the port sets it): penalty
+/// stiffness 8e4 g/s^2 (80 N/m) and normal damping 4 g/s, no friction.
+pub const CONTACT_K: f64 = 8.0e4;
+/// See [`CONTACT_K`].
+pub const CONTACT_NU: f64 = 4.0;
 
 impl ArmTask {
     /// Case 2 as ported: the point (-400, 600, 200) mm, directors turned by pi/4 about y.
     pub fn reach() -> Self {
-        let (s, c) = ((PI / 4.0).sin(), (PI / 4.0).cos());
+        let (s, c) = crate::math::sin_cos(PI / 4.0);
         ArmTask::Reach { target: [-400.0, 600.0, 200.0], orientation: [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]] }
     }
 
+    /// The port's arm for this case: 6 control points a muscle, 2 in the obstacle cases.
+    pub fn port_config(&self) -> ArmConfig {
+        let mut c = ArmConfig::port();
+        if matches!(self, ArmTask::StructuredObstacles | ArmTask::RandomObstacles) {
+            c.control_points = 2;
+        }
+        c
+    }
+
+    /// The muscles the simulation carries.
     fn muscles(&self) -> &'static [MuscleAxis] {
         match self {
-            ArmTask::Tracking => &[MuscleAxis::Normal, MuscleAxis::Binormal],
             ArmTask::Reach { .. } => &[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist],
+            _ => &[MuscleAxis::Normal, MuscleAxis::Binormal],
         }
     }
+
+    /// The muscles the action drives (the first ones; the others hold zero).
+    fn driven(&self) -> usize {
+        match self {
+            ArmTask::StructuredObstacles => 1,
+            _ => self.muscles().len(),
+        }
+    }
+
+    fn cylinders(&self) -> usize {
+        match self {
+            ArmTask::StructuredObstacles => 8,
+            ArmTask::RandomObstacles => 12,
+            _ => 0,
+        }
+    }
+
+    /// The fixed target of the reaching cases (mm).
+    fn fixed_target(&self) -> Option<V3> {
+        match self {
+            ArmTask::Tracking => None,
+            ArmTask::Reach { target, .. } => Some(*target),
+            ArmTask::StructuredObstacles => Some([-800.0, 500.0, 150.0]),
+            ArmTask::RandomObstacles => Some([-800.0, 500.0, 350.0]),
+        }
+    }
+}
+
+/// Case 3's cylinders: radius 100 mm, 1000 mm along +y from y = 0, around the target.
+pub fn structured_cylinders() -> Vec<Cylinder> {
+    let t = [-800.0, 500.0, 150.0];
+    let mut s = [[0.0; 3]; 8];
+    s[0] = [t[0] + 200.0, t[1] - 500.0, t[2] - 30.0];
+    s[1] = [t[0] + 600.0, t[1] - 500.0, t[2] - 30.0];
+    s[2] = [t[0] + 400.0, t[1] - 500.0, t[2] + 220.0];
+    s[3] = [s[2][0], s[2][1], s[1][2] - 120.0];
+    s[4] = [s[3][0], s[3][1], s[3][2] - 200.0];
+    s[5] = [s[4][0], s[4][1], s[4][2] - 200.0];
+    s[6] = [s[2][0], s[2][1], s[2][2] + 200.0];
+    s[7] = [s[6][0], s[6][1], s[6][2] + 200.0];
+    s.iter().map(|&start| Cylinder { start, direction: [0.0, 1.0, 0.0], length: 1000.0, radius: 100.0 }).collect()
+}
+
+/// Case 4's draw of one cylinder, in the port's order: angles alpha, beta in U(pi/3, 2 pi/3),
+/// axis (cos a cos b, -sin a, cos a sin b), midpoint (U(-550, -400), 500, U(0, 1000)) mm;
+/// length 1000 mm, radius 30 mm.
+pub fn random_cylinder(alpha: f64, beta: f64, mid_x: f64, mid_z: f64) -> Cylinder {
+    let (sa, ca) = crate::math::sin_cos(alpha);
+    let (sb, cb) = crate::math::sin_cos(beta);
+    let d = [ca * cb, -sa, ca * sb];
+    let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    let d = [d[0] / n, d[1] / n, d[2] / n];
+    let mid = [mid_x, 500.0, mid_z];
+    Cylinder { start: [mid[0] - 500.0 * d[0], mid[1] - 500.0 * d[1], mid[2] - 500.0 * d[2]], direction: d, length: 1000.0, radius: 30.0 }
 }
 
 /// One step's outcome.
@@ -81,6 +172,7 @@ pub struct ArmEnv {
     activations: Vec<MuscleActivation>,
     fields: Vec<Option<MuscleTorques>>,
     path: Option<TrackingPath>,
+    cylinders: Vec<Cylinder>,
     rng: SplitMix64,
     steps: u64,
     done: bool,
@@ -88,9 +180,10 @@ pub struct ArmEnv {
 }
 
 impl ArmEnv {
-    /// The case with the port's arm.
+    /// The case with the port's arm ([`ArmTask::port_config`]).
     pub fn new(task: ArmTask) -> Result<Self, ConfigError> {
-        Self::with_config(task, ArmConfig::port())
+        let cfg = task.port_config();
+        Self::with_config(task, cfg)
     }
 
     pub fn with_config(task: ArmTask, cfg: ArmConfig) -> Result<Self, ConfigError> {
@@ -108,6 +201,7 @@ impl ArmEnv {
             sim: initial.clone(),
             initial,
             path: None,
+            cylinders: Vec::new(),
             rng: SplitMix64::new(0),
             steps: 0,
             done: true,
@@ -121,13 +215,23 @@ impl ArmEnv {
         &self.cfg
     }
 
-    /// Values per action: p per muscle.
+    /// Values per action: p per driven muscle.
     pub fn action_dim(&self) -> usize {
-        self.cfg.control_points * self.task.muscles().len()
+        self.cfg.control_points * self.task.driven()
     }
 
     pub fn obs_dim(&self) -> usize {
-        2 * self.cfg.control_points + 6 + if matches!(self.task, ArmTask::Reach { .. }) { 8 } else { 0 }
+        2 * self.cfg.control_points + 6 + if matches!(self.task, ArmTask::Reach { .. }) { 8 } else { 0 } + 15 * self.task.cylinders()
+    }
+
+    /// Simulation steps with a cylinder touched since the last call.
+    pub fn take_contact_steps(&mut self) -> u64 {
+        self.sim.take_contact_steps()
+    }
+
+    /// This episode's cylinders (obstacle cases).
+    pub fn cylinders(&self) -> &[Cylinder] {
+        &self.cylinders
     }
 
     /// The simulation (the rod's state).
@@ -146,7 +250,23 @@ impl ArmEnv {
             self.rng = SplitMix64::new(s);
         }
         let path = matches!(self.task, ArmTask::Tracking).then(|| TrackingPath::draw(&mut self.rng, self.cfg.final_time, self.cfg.dt));
-        self.start(path)
+        let cylinders = match self.task {
+            ArmTask::StructuredObstacles => structured_cylinders(),
+            ArmTask::RandomObstacles => {
+                let mut u = |lo: f64, hi: f64| lo + (hi - lo) * self.rng.next_f64();
+                (0..12).map(|_| random_cylinder(u(PI / 3.0, 2.0 * PI / 3.0), u(PI / 3.0, 2.0 * PI / 3.0), u(-550.0, -400.0), u(0.0, 1000.0))).collect()
+            }
+            _ => Vec::new(),
+        };
+        self.start(path, cylinders).expect("the cases' own cylinders are valid")
+    }
+
+    /// Starts a random-obstacle episode among given cylinders (12, e.g. the port's draws).
+    pub fn reset_with_cylinders(&mut self, cylinders: Vec<Cylinder>) -> Result<Vec<f64>, RlError> {
+        if self.task != ArmTask::RandomObstacles || cylinders.len() != 12 {
+            return Err(RlError::Env(format!("reset_with_cylinders: the random-obstacle case takes 12 cylinders ({} given, case {:?})", cylinders.len(), self.task)));
+        }
+        self.start(None, cylinders)
     }
 
     /// Starts a tracking episode on the given path (to replay the port's draws).
@@ -157,12 +277,22 @@ impl ArmEnv {
         if !(path.samples >= 2 && path.samples > self.cfg.episode_steps() && path.offset.is_finite() && path.frequencies.iter().flatten().all(|f| f.is_finite())) {
             return Err(RlError::Env(format!("reset_with_path: the path needs finite draws and more than {} samples", self.cfg.episode_steps())));
         }
-        Ok(self.start(Some(path)))
+        self.start(Some(path), Vec::new())
     }
 
-    fn start(&mut self, path: Option<TrackingPath>) -> Vec<f64> {
+    fn start(&mut self, path: Option<TrackingPath>, cylinders: Vec<Cylinder>) -> Result<Vec<f64>, RlError> {
+        let law = ContactLaw::new(CONTACT_K, CONTACT_NU, 0.0, 0.0).map_err(|e| RlError::Env(e.to_string()))?;
+        let obstacles = cylinders
+            .iter()
+            .map(|c| Obstacle::cylinder(c.start, c.direction, c.length, c.radius, law))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| RlError::Env(format!("cylinder: {e}")))?;
         self.sim = self.initial.clone();
         self.sim.clear_forcing();
+        for o in obstacles {
+            self.sim.add_obstacle(o);
+        }
+        self.cylinders = cylinders;
         for a in &mut self.activations {
             *a = MuscleActivation::new(self.cfg.control_points, self.cfg.max_rate_of_change);
         }
@@ -171,15 +301,15 @@ impl ArmEnv {
         self.steps = 0;
         self.done = false;
         self.started = true;
-        self.observation()
+        Ok(self.observation())
     }
 
     /// The target now (mm).
     pub fn target(&self) -> V3 {
-        match (&self.task, &self.path) {
-            (ArmTask::Reach { target, .. }, _) => *target,
-            (ArmTask::Tracking, Some(p)) => p.at(self.steps),
-            (ArmTask::Tracking, None) => [0.0; 3],
+        match (self.task.fixed_target(), &self.path) {
+            (Some(t), _) => t,
+            (None, Some(p)) => p.at(self.steps),
+            (None, None) => [0.0; 3],
         }
     }
 
@@ -228,11 +358,13 @@ impl ArmEnv {
     fn run_action(&mut self, action: &[f64]) -> Result<(), crate::error::BlowUp> {
         let p = self.cfg.control_points;
         let alpha = self.cfg.torque_amplitude();
+        let zeros = vec![0.0; p];
         let mut left = self.cfg.steps_per_action;
         while left > 0 {
             let mut changed = false;
             for (d, &axis) in self.task.muscles().iter().enumerate() {
-                if self.activations[d].request(&action[d * p..(d + 1) * p]) {
+                let request = if d < self.task.driven() { &action[d * p..(d + 1) * p] } else { &zeros[..] };
+                if self.activations[d].request(request) {
                     self.fields[d] = MuscleTorques::new(axis, self.cfg.length, self.activations[d].points(), alpha);
                     changed = true;
                 }
@@ -272,6 +404,13 @@ impl ArmEnv {
         if let ArmTask::Reach { orientation, .. } = &self.task {
             obs.extend(quaternion(rod.director.get(rod.n - 1)));
             obs.extend(quaternion(*orientation));
+        }
+        // The port's samples: start + (f length) direction, f = 0, 1/4, ..., 1.
+        for c in &self.cylinders {
+            for f in [0.0, 0.25, 0.5, 0.75, 1.0] {
+                let fl = f * c.length;
+                obs.extend((0..3).map(|i| (c.start[i] + fl * c.direction[i]) / l));
+            }
         }
         obs
     }
@@ -329,6 +468,7 @@ impl Environment for ArmEnv {
         Ok(ArmEnv::reset(self, seed))
     }
 
+
     fn step(&mut self, action: &[f64]) -> Result<Transition, RlError> {
         let s = ArmEnv::step(self, action)?;
         let mut info = vec![("tip_target_distance", s.tip_target_distance)];
@@ -380,6 +520,40 @@ mod tests {
         assert!(env.step(&[0.0; 12]).is_err(), "a step after the end is refused");
         let reach = ArmEnv::new(ArmTask::reach()).unwrap();
         assert_eq!((reach.obs_dim(), reach.action_dim()), (26, 18));
+        let mut planar = ArmEnv::new(ArmTask::StructuredObstacles).unwrap();
+        assert_eq!((planar.obs_dim(), planar.action_dim()), (10 + 8 * 15, 2));
+        assert_eq!(planar.reset(None).len(), 130);
+        let mut random = ArmEnv::new(ArmTask::RandomObstacles).unwrap();
+        assert_eq!((random.obs_dim(), random.action_dim()), (10 + 12 * 15, 4));
+        random.reset(Some(5));
+        let first = random.cylinders().to_vec();
+        random.reset(None);
+        assert_ne!(first, random.cylinders(), "a new nest every episode");
+        random.reset(Some(5));
+        assert_eq!(first, random.cylinders(), "the same nest for the same seed");
+    }
+
+    #[test]
+    fn the_planar_case_stays_in_its_plane_until_a_cylinder_pushes_it_out() {
+        // Normal torques only: the arm bends in the x-y plane, until it meets the cylinder at
+        // (-200, y, 120) mm (radius 100: 30 mm of overlap with the arm's 50 mm at z = 0),
+        // which pushes it toward -z. The port's contact is soft (80 N/m against torques of 1 N m):
+        // the overlap grows to tens of mm, but stays below the 150 mm of the two radii.
+        let mut env = ArmEnv::new(ArmTask::StructuredObstacles).unwrap();
+        env.reset(None);
+        let (mut touched, mut deepest) = (false, 0.0f64);
+        for _ in 0..200 {
+            env.step(&[0.6, 0.6]).unwrap();
+            let now = env.simulation().obstacles().iter().any(|o| o.report().touching());
+            touched |= now;
+            if !touched {
+                assert!(env.simulation().rod.position.z.iter().all(|z| *z == 0.0), "left the plane untouched");
+            }
+            deepest = env.simulation().obstacles().iter().fold(deepest, |d, o| d.max(o.report().penetration));
+        }
+        assert!(touched, "the arm reached a cylinder");
+        assert!(deepest > 0.0 && deepest < 150.0, "deepest overlap {deepest} mm");
+        assert!(env.simulation().rod.position.z.iter().any(|z| *z < -1.0), "pushed out of the plane");
     }
 
     #[test]

@@ -15,6 +15,6 @@ pub mod spline;
 pub mod target;
 
 pub use config::ArmConfig;
-pub use env::{ArmEnv, ArmStep, ArmTask};
+pub use env::{random_cylinder, structured_cylinders, ArmEnv, ArmStep, ArmTask, Cylinder};
 pub use muscle::{MuscleAxis, MuscleTorques};
 pub use target::TrackingPath;

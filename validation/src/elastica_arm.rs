@@ -5,7 +5,7 @@
 
 use crate::{reference_dir, Check, Section};
 use serde_json::Value;
-use softrod::arm::{ArmEnv, ArmTask, MuscleAxis, MuscleTorques, TrackingPath};
+use softrod::arm::{ArmEnv, ArmTask, Cylinder, MuscleAxis, MuscleTorques, TrackingPath};
 
 /// The issue's bound on the tip: 1e-8 m = 1e-5 mm (the port's length unit).
 pub const TIP_TOLERANCE_MM: f64 = 1e-5;
@@ -56,12 +56,30 @@ pub fn muscle_torques() -> Section {
     s
 }
 
+/// The recorded episodes (validation/reference/elastica_arm/generate.py's EPISODES).
+/// `obstacle_random_push` is run twice by the port: as it is, and with PyElastica's rod-cylinder
+/// AABB pruning off (`_unpruned`); softrod is held to the second ([`pyelastica_pruning_skips_contact`]).
+pub const EPISODES: [&str; 9] = [
+    "tracking_uniform",
+    "tracking_walk",
+    "tracking_blowup",
+    "reach_uniform",
+    "reach_walk",
+    "obstacle_walk",
+    "obstacle_push",
+    "obstacle_random_walk",
+    "obstacle_random_push_unpruned",
+];
+
 /// One recorded episode of the port.
 struct Recorded {
     name: String,
     task: ArmTask,
     seed: u64,
     path: Option<TrackingPath>,
+    cylinders: Option<Vec<Cylinder>>,
+    /// The port's arm came within the two radii of a cylinder's axis (obstacle cases).
+    touched: Option<bool>,
     rows: Vec<Row>,
 }
 
@@ -77,8 +95,21 @@ struct Row {
 fn read_episode(name: &str, meta: &Value) -> Recorded {
     let m = &meta[name];
     let env = m["env"].as_str().unwrap();
-    let task = if env == "ElasticaArmTracking-v0" { ArmTask::Tracking } else { ArmTask::reach() };
-    let cfg = softrod::arm::ArmConfig::port();
+    let task = match env {
+        "ElasticaArmTracking-v0" => ArmTask::Tracking,
+        "ElasticaArmReach-v0" => ArmTask::reach(),
+        "ElasticaArmObstacle-v0" => ArmTask::StructuredObstacles,
+        "ElasticaArmObstacleRandom-v0" => ArmTask::RandomObstacles,
+        _ => panic!("unknown env {env}"),
+    };
+    let cfg = task.port_config();
+    let v3 = |v: &Value| {
+        let x = nums(v);
+        [x[0], x[1], x[2]]
+    };
+    let cylinders = m.get("cylinders").map(|cs| {
+        cs.as_array().unwrap().iter().map(|c| Cylinder { start: v3(&c["start"]), direction: v3(&c["direction"]), length: num(&c["length"]), radius: num(&c["radius"]) }).collect()
+    });
     let path = m.get("path").map(|p| {
         let f = p["frequencies"].as_array().unwrap().iter().map(nums).collect::<Vec<_>>();
         let signs = nums(&p["signs"]);
@@ -104,7 +135,7 @@ fn read_episode(name: &str, meta: &Value) -> Recorded {
             }
         })
         .collect();
-    Recorded { name: name.into(), task, seed: m["seed"].as_u64().unwrap(), path, rows }
+    Recorded { name: name.into(), task, seed: m["seed"].as_u64().unwrap(), path, cylinders, touched: m.get("touched").and_then(Value::as_bool), rows }
 }
 
 /// What an episode's comparison measured.
@@ -118,15 +149,18 @@ pub struct Comparison {
     pub obs: f64,
     pub reward: f64,
     pub ends_alike: bool,
+    /// Simulation steps with a cylinder touched (softrod's contact).
+    pub contact_steps: u64,
     /// Compared actions (all of them unless the run blew up: then those before the last 20).
     pub compared: usize,
 }
 
 fn compare(rec: &Recorded) -> Comparison {
     let mut env = ArmEnv::new(rec.task.clone()).unwrap();
-    let obs0 = match &rec.path {
-        Some(p) => env.reset_with_path(p.clone()).unwrap(),
-        None => env.reset(Some(rec.seed)),
+    let obs0 = match (&rec.path, &rec.cylinders) {
+        (Some(p), _) => env.reset_with_path(p.clone()).unwrap(),
+        (None, Some(c)) => env.reset_with_cylinders(c.clone()).unwrap(),
+        (None, None) => env.reset(Some(rec.seed)),
     };
     let port_steps = rec.rows.len() - 1;
     let blew_up = rec.rows.last().unwrap().terminated;
@@ -134,10 +168,11 @@ fn compare(rec: &Recorded) -> Comparison {
     // actions before the port's NaN.
     let compared = if blew_up { port_steps.saturating_sub(20) } else { port_steps };
     let dev = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    let mut c = Comparison { name: rec.name.clone(), steps: 0, port_steps, tip: 0.0, obs: dev(&obs0, &rec.rows[0].obs), reward: 0.0, ends_alike: false, compared };
+    let mut c = Comparison { name: rec.name.clone(), steps: 0, port_steps, tip: 0.0, obs: dev(&obs0, &rec.rows[0].obs), reward: 0.0, ends_alike: false, compared, contact_steps: 0 };
     for (k, row) in rec.rows.iter().enumerate().skip(1) {
         let s = env.step(&row.action).unwrap();
         c.steps = k;
+        c.contact_steps += env.take_contact_steps();
         if k <= compared {
             let tip = env.simulation().tip();
             c.tip = c.tip.max(dev(&tip, &row.tip));
@@ -161,18 +196,49 @@ fn compare(rec: &Recorded) -> Comparison {
 /// - the same end: truncated after 500 actions, or a blow-up terminated within 5 actions of
 ///   the port's NaN (not later).
 pub fn port_episodes() -> Section {
-    let mut s = Section::new("elastica_arm_port", "Elastica arm: episodes against gym-softrobot 0.3.0 (cases 1 and 2)");
+    let mut s = Section::new("elastica_arm_port", "Elastica arm: episodes against gym-softrobot 0.3.0 (cases 1-4)");
     let meta: Value = serde_json::from_str(&std::fs::read_to_string(data("episodes.json")).unwrap()).unwrap();
     s.note(format!("Reference: {}", meta["versions"]));
-    for name in ["tracking_uniform", "tracking_walk", "tracking_blowup", "reach_uniform", "reach_walk"] {
+    for name in EPISODES {
         let rec = read_episode(name, &meta);
         let c = compare(&rec);
         s.check(Check::at_most(&format!("{name}: max tip deviation over {} actions (mm)", c.compared), c.tip, TIP_TOLERANCE_MM));
         s.check(Check::at_most(&format!("{name}: max observation deviation"), c.obs, OBS_TOLERANCE));
         s.check(Check::at_most(&format!("{name}: max reward deviation (m^2)"), c.reward, REWARD_TOLERANCE));
         s.check(Check::holds(&format!("{name}: ends as the port's episode ({} actions, port {})", c.steps, c.port_steps), c.ends_alike, true));
-        s.note(format!("{name}: {} actions (port {}), compared {}, tip {:.2e} mm, obs {:.2e}, reward {:.2e}", c.steps, c.port_steps, c.compared, c.tip, c.obs, c.reward));
+        if let Some(touched) = rec.touched {
+            // The port's flag is node based (a node within the two radii of an axis), softrod
+            // counts element overlaps: a touch the port saw must be one softrod felt.
+            if touched {
+                s.check(Check::at_least(&format!("{name}: simulation steps with a cylinder touched"), c.contact_steps as f64, 1.0));
+            }
+        }
+        s.note(format!("{name}: {} actions (port {}), compared {}, tip {:.2e} mm, obs {:.2e}, reward {:.2e}, contact in {} of {} simulation steps", c.steps, c.port_steps, c.compared, c.tip, c.obs, c.reward, c.contact_steps, c.steps * 50));
     }
     s
 }
 
+
+/// PyElastica 1.0's broad phase for rod-cylinder contact bounds a cylinder by |Q^T (r, r, L/2)|
+/// per axis, the absolute value of a signed sum, where a box holding the cylinder needs
+/// sum_j |Q_ji| dims_j: for a tilted cylinder (case 4's) the box is too small and overlapping
+/// elements get no contact force. softrod prunes only what cannot touch, so it follows the
+/// model, which the port run without its prune gives (`obstacle_random_push_unpruned`, checked
+/// within the tolerances by [`port_episodes`]). Here: the port as it is parts from both by far
+/// more than round-off, and from softrod as from its own unpruned run.
+pub fn pyelastica_pruning_skips_contact() -> Section {
+    let mut s = Section::new("elastica_arm_pruning", "Elastica arm: PyElastica's rod-cylinder pruning skips contacts on tilted cylinders");
+    let meta: Value = serde_json::from_str(&std::fs::read_to_string(data("episodes.json")).unwrap()).unwrap();
+    let pruned = read_episode("obstacle_random_push", &meta);
+    let unpruned = read_episode("obstacle_random_push_unpruned", &meta);
+    let port_gap = pruned.rows.iter().zip(&unpruned.rows).fold(0.0f64, |m, (a, b)| m.max((0..3).map(|i| (a.tip[i] - b.tip[i]).abs()).fold(0.0, f64::max)));
+    let c = compare(&pruned);
+    s.check(Check::at_least("port with its pruning against the port without: max tip deviation (mm)", port_gap, 1e3 * TIP_TOLERANCE_MM));
+    s.check(Check::at_least("softrod against the port with its pruning: max tip deviation (mm)", c.tip, 1e3 * TIP_TOLERANCE_MM));
+    s.note(format!(
+        "Case 4, seed 5, the arm pressed into the nest: the port's run with and without its AABB prune part by up to {port_gap:.3} mm at the tip; \
+         softrod parts from the pruned run by {:.3} mm and follows the unpruned one within the 1e-5 mm bound.",
+        c.tip
+    ));
+    s
+}

@@ -106,7 +106,41 @@ def actions(kind, n, dim, seed):
             cur = np.clip(cur + 0.05 * g.standard_normal(dim), -0.7, 0.7)
             a[k] = cur
         return a
+    if kind == "push":
+        # Toward the obstacles: the control points held at +0.6 (+ small noise), so the arm
+        # bends to -x into the cylinders and stays pressed on them.
+        return np.clip(0.6 + 0.05 * g.standard_normal((n, dim)), -1.0, 1.0)
     raise ValueError(kind)
+
+
+def overlaps(env):
+    """Whether a node of the arm is closer to a cylinder's axis than the two radii."""
+    x = env.shearable_rod.position_collection.T
+    for c in env.obstacles[-env.number_of_obstacles:]:
+        d = c.director_collection[2, :, 0]
+        start = c.position_collection[:, 0] - 0.5 * c.length * d
+        s = np.clip((x - start) @ d, 0.0, c.length)
+        dist = np.linalg.norm(x - (start + s[:, None] * d), axis=1)
+        if np.any(dist < env.radius + c.radius):
+            return True
+    return False
+
+
+def replay_cylinders(seed, env):
+    """Case 4's cylinders, drawn again from a generator seeded as the env's; checked against the
+    axis samples the env observes."""
+    g = np.random.default_rng(seed)
+    out = []
+    for i in range(env.number_of_obstacles):
+        alpha = g.uniform(np.pi / 3.0, 2.0 * np.pi / 3.0)
+        beta = g.uniform(np.pi / 3.0, 2.0 * np.pi / 3.0)
+        direction = np.array([np.cos(alpha) * np.cos(beta), -np.sin(alpha), np.cos(alpha) * np.sin(beta)])
+        direction /= np.linalg.norm(direction)
+        midpoint = np.array([g.uniform(-550.0, -400.0), env.target_location[1], g.uniform(0.0, 1000.0)])
+        start = midpoint - 500.0 * direction
+        assert np.array_equal(start, env.obstacle_state[i, 0]), "the replayed draws do not make the env's cylinders"
+        out.append({"start": [r(v) for v in start], "direction": [r(v) for v in direction], "length": r(1000.0), "radius": r(30.0)})
+    return out
 
 
 EPISODES = [
@@ -116,7 +150,32 @@ EPISODES = [
     ("ElasticaArmTracking-v0", "tracking_blowup", 2, "uniform1", 102),
     ("ElasticaArmReach-v0", "reach_uniform", 0, "uniform0.2", 200),
     ("ElasticaArmReach-v0", "reach_walk", 3, "walk", 201),
+    ("ElasticaArmObstacle-v0", "obstacle_walk", 0, "walk", 300),
+    ("ElasticaArmObstacle-v0", "obstacle_push", 0, "push", 301),
+    ("ElasticaArmObstacleRandom-v0", "obstacle_random_walk", 4, "walk", 400),
+    ("ElasticaArmObstacleRandom-v0", "obstacle_random_push", 5, "push", 401),
+    # The same with PyElastica's rod-cylinder AABB pruning off (see unpruned()).
+    ("ElasticaArmObstacleRandom-v0", "obstacle_random_push_unpruned", 5, "push", 401),
 ]
+
+
+class unpruned:
+    """PyElastica's broad phase for rod-cylinder contact off, inside the block.
+
+    `_prune_using_aabbs_rod_cylinder` bounds the cylinder by |Q^T (r, r, L/2)| per axis, the
+    absolute value of a signed sum, where a box containing the cylinder needs sum_j |Q_ji| dims_j:
+    for a tilted cylinder the signed terms cancel and the box is too small, so contacts that
+    overlap are skipped. The narrow phase (`_calculate_contact_forces_rod_cylinder`) acts only
+    on overlapping elements, so without the prune the contact is the model's, everywhere."""
+
+    def __enter__(self):
+        import elastica.contact_forces as cf
+
+        self.cf, self.saved = cf, cf._prune_using_aabbs_rod_cylinder
+        cf._prune_using_aabbs_rod_cylinder = lambda *args: 0
+
+    def __exit__(self, *exc):
+        self.cf._prune_using_aabbs_rod_cylinder = self.saved
 
 
 def episode(env_id, name, seed, kind, action_seed):
@@ -128,12 +187,17 @@ def episode(env_id, name, seed, kind, action_seed):
     meta = {"env": env_id, "seed": seed, "actions": kind, "action_seed": action_seed}
     if env_id == "ElasticaArmTracking-v0":
         meta["path"] = replay_path(seed, u)
+    if env_id == "ElasticaArmObstacleRandom-v0":
+        meta["cylinders"] = replay_cylinders(seed, u)
     rows = []
     header = ["step"] + [f"a{i}" for i in range(dim)] + ["reward", "terminated", "truncated"] + [f"o{i}" for i in range(len(obs))] + ["tip_x", "tip_y", "tip_z"]
     tip = u.shearable_rod.position_collection[:, -1]
     rows.append([0] + [""] * dim + ["", "", ""] + [r(v) for v in obs] + [r(v) for v in tip])
+    touched = False
     for k in range(500):
         obs, reward, term, trunc, _ = env.step(acts[k])
+        if env_id.startswith("ElasticaArmObstacle"):
+            touched |= overlaps(u)
         tip = u.shearable_rod.position_collection[:, -1]
         rows.append([k + 1] + [r(v) for v in acts[k]] + [r(reward), int(term), int(trunc)] + [r(v) for v in obs] + [r(v) for v in tip])
         if term or trunc:
@@ -143,6 +207,9 @@ def episode(env_id, name, seed, kind, action_seed):
         for row in rows:
             f.write(",".join(str(v) for v in row) + "\n")
     meta["rows"] = len(rows)
+    if env_id.startswith("ElasticaArmObstacle"):
+        # Whether the episode touched a cylinder: the port's contact forces on them.
+        meta["touched"] = bool(touched)
     print(f"{name}: {len(rows) - 1} steps, terminated {bool(term)}, truncated {bool(trunc)}", file=sys.stderr)
     return name, meta
 
@@ -151,7 +218,15 @@ def main():
     os.makedirs(OUT, exist_ok=True)
     with open(os.path.join(OUT, "muscle_torques.json"), "w") as f:
         json.dump(muscle_torques(), f, indent=1)
-    meta = dict(episode(*e) for e in EPISODES)
+    meta = {}
+    for e in EPISODES:
+        if e[1].endswith("_unpruned"):
+            with unpruned():
+                name, m = episode(*e)
+            m["pyelastica_pruning"] = False
+        else:
+            name, m = episode(*e)
+        meta[name] = m
     from importlib.metadata import version
 
     meta["versions"] = {p: version(p) for p in ["gym-softrobot", "pyelastica", "numpy", "scipy", "numba"]}

@@ -31,6 +31,7 @@ fn suites() -> Vec<Suite> {
         ("contact_tunnelling", contact::tunnelling),
         ("elastica_arm_torques", elastica_arm::muscle_torques),
         ("elastica_arm_port", elastica_arm::port_episodes),
+        ("elastica_arm_pruning", elastica_arm::pyelastica_pruning_skips_contact),
         ("gravity_cantilever", gravity::self_weight_cantilever),
         ("gravity_buckling", gravity::self_weight_buckling),
         ("energy_axial", energy::axial_conservation),

@@ -11,3 +11,8 @@ fn muscle_torque_field_against_the_port() {
 fn episodes_against_the_port() {
     validation::elastica_arm::port_episodes().assert();
 }
+
+#[test]
+fn pyelastica_pruning_skips_contact_on_tilted_cylinders() {
+    validation::elastica_arm::pyelastica_pruning_skips_contact().assert();
+}
