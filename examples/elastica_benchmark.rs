@@ -5,6 +5,9 @@
 //! cargo run --release --example elastica_benchmark -- --case tracking --seed 0 \
 //!     --timesteps 1000000 --out runs/elastica/tracking_seed0
 //! cargo run --release --example elastica_benchmark -- --speed   # env steps/s, no training
+//! --recipe sb3: Stable-Baselines3's PPO defaults instead; --case reach | obstacle | obstacle_random;
+//! --costly-blowup: a blow-up costs -100 - 4.5 per action left instead of the port's -100, so it
+//! never pays (ArmConfig::blowup_reward_per_remaining_action).
 
 use softrod::arm::{ArmEnv, ArmTask};
 use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, VecEnvironment, Vectorized};
@@ -34,12 +37,20 @@ fn ppo1(seed: u64, timesteps: u64) -> PpoConfig {
     }
 }
 
+/// Stable-Baselines3's PPO defaults (2048 steps a rollout, 10 epochs of 64, Adam 3e-4, clip 0.2,
+/// no entropy bonus, value weight 0.5, gradient norm 0.5, the time limit bootstrapped).
+fn sb3(seed: u64, timesteps: u64) -> PpoConfig {
+    PpoConfig { total_timesteps: timesteps, seed, ..PpoConfig::default() }
+}
+
 fn task(name: &str) -> ArmTask {
     match name {
         "tracking" => ArmTask::Tracking,
         "reach" => ArmTask::reach(),
+        "obstacle" => ArmTask::StructuredObstacles,
+        "obstacle_random" => ArmTask::RandomObstacles,
         _ => {
-            eprintln!("--case: tracking or reach");
+            eprintln!("--case: tracking, reach, obstacle or obstacle_random");
             std::process::exit(2)
         }
     }
@@ -74,13 +85,28 @@ fn main() {
     let timesteps: u64 = arg("--timesteps").and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let out = std::path::PathBuf::from(arg("--out").unwrap_or_else(|| format!("runs/elastica/{case}_seed{seed}")));
     std::fs::create_dir_all(&out).unwrap();
-    let env = ArmEnv::new(task(&case)).unwrap();
+    let t = task(&case);
+    let mut arm = t.port_config();
+    let costly = args.iter().any(|a| a == "--costly-blowup");
+    if costly {
+        arm = arm.with_costly_blowup();
+    }
+    let env = ArmEnv::with_config(t, arm).unwrap();
     let (obs_dim, space) = (Environment::obs_dim(&env), env.action_space());
     let mut venv = Vectorized::new(vec![env], false);
-    let mut ppo = Ppo::new(ppo1(seed, timesteps), obs_dim, space).unwrap();
+    let recipe = arg("--recipe").unwrap_or_else(|| "ppo1".into());
+    let config = match recipe.as_str() {
+        "ppo1" => ppo1(seed, timesteps),
+        "sb3" => sb3(seed, timesteps),
+        _ => {
+            eprintln!("--recipe: ppo1 (the benchmark's) or sb3");
+            std::process::exit(2)
+        }
+    };
+    let mut ppo = Ppo::new(config, obs_dim, space).unwrap();
     ppo.check_env(&venv).unwrap();
     let mut monitor = std::fs::File::create(out.join("monitor.csv")).unwrap();
-    writeln!(monitor, "#{{\"t_start\": 0, \"env_id\": \"softrod/ElasticaArm-{case}\", \"seed\": {seed}}}\nr,l,t").unwrap();
+    writeln!(monitor, "#{{\"t_start\": 0, \"env_id\": \"softrod/ElasticaArm-{case}\", \"seed\": {seed}, \"recipe\": \"{recipe}\", \"costly_blowup\": {costly}}}\nr,l,t").unwrap();
     let start = Instant::now();
     let mut episodes = 0u64;
     let mut last_print = 0.0;
@@ -96,7 +122,7 @@ fn main() {
             last_print = t;
             let tail = &recent[recent.len().saturating_sub(20)..];
             let mean = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
-            println!("{case} seed {seed}: {} steps, {episodes} episodes, mean return of the last 20 {mean:.3}, {t:.0} s", p.counters.num_timesteps);
+            println!("{case} {recipe} seed {seed}: {} steps, {episodes} episodes, mean return of the last 20 {mean:.3}, {t:.0} s", p.counters.num_timesteps);
         }
         true
     })

@@ -22,5 +22,5 @@ def test_sb3_env_checker_on_the_elastica_arm():
     pytest.importorskip("stable_baselines3")
     from stable_baselines3.common.env_checker import check_env
 
-    for case in ["tracking", "reach"]:
+    for case in ["tracking", "reach", "obstacle", "obstacle_random"]:
         check_env(softrod.ElasticaArmEnv(case))

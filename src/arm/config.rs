@@ -33,6 +33,13 @@ pub struct ArmConfig {
     pub torque_scale: f64,
     /// Largest change of a control point per action (the port: infinite).
     pub max_rate_of_change: f64,
+    /// Reward of the action that blows up (the port: -100).
+    pub blowup_reward: f64,
+    /// Added to `blowup_reward` per action the episode had left (the port: 0). With the port's
+    /// 0 a blow-up can pay: an episode costs up to d^2 <= ~4 m^2 an action, so ending it early for
+    /// -100 beats living on far from the target (PPO learns to blow up, docs/elastica_benchmark.md);
+    /// -4.5 (the largest cost of an action, 4 m^2 plus case 2's 0.5) makes a blow-up never pay.
+    pub blowup_reward_per_remaining_action: f64,
 }
 
 impl ArmConfig {
@@ -51,7 +58,15 @@ impl ArmConfig {
             control_points: 6,
             torque_scale: 10.0,
             max_rate_of_change: f64::INFINITY,
+            blowup_reward: -100.0,
+            blowup_reward_per_remaining_action: 0.0,
         }
+    }
+
+    /// The port's arm with a blow-up that never pays (-100 - 4.5 per remaining action).
+    pub fn with_costly_blowup(mut self) -> Self {
+        self.blowup_reward_per_remaining_action = -4.5;
+        self
     }
 
     /// alpha = torque_scale x radius x E.
@@ -89,6 +104,11 @@ impl ArmConfig {
         }
         if !(1..=1_000_000).contains(&self.steps_per_action) {
             return Err(ConfigError::new("arm.steps_per_action", self.steps_per_action, "an integer in 1..=1000000"));
+        }
+        for (field, v) in [("arm.blowup_reward", self.blowup_reward), ("arm.blowup_reward_per_remaining_action", self.blowup_reward_per_remaining_action)] {
+            if !(v.is_finite() && v <= 0.0) {
+                return Err(ConfigError::new(field, v, "a finite number <= 0"));
+            }
         }
         if !(self.max_rate_of_change > 0.0) {
             return Err(ConfigError::new("arm.max_rate_of_change", self.max_rate_of_change, "a number > 0 (inf: no limit)"));

@@ -15,7 +15,8 @@
 //! Reward: -|tip - target|^2 (m^2); reaching subtracts 0.5 (1 - (q . q_target)^2)^2. Touching an
 //! obstacle costs nothing (the port's reward; the contact only blocks the way).
 //! A blow-up (a node not finite or beyond 10 L) ends the episode (terminated) with reward -100
-//! and the last observation with NaN as 0 and +-inf as the largest double (numpy's nan_to_num).
+//! (the port's; [`ArmConfig::blowup_reward_per_remaining_action`] can make it cost more) and the
+//! last observation with NaN as 0 and +-inf as the largest double (numpy's nan_to_num).
 //! The episode is truncated once the simulated steps k reach k dt >= final_time.
 
 use super::config::ArmConfig;
@@ -29,9 +30,6 @@ use crate::rng::SplitMix64;
 use crate::sim::Simulation;
 use crate::vec3::{M3, V3};
 use std::f64::consts::PI;
-
-/// Reward of a blown-up step (the port's).
-pub const BLOWUP_REWARD: f64 = -100.0;
 
 /// The case.
 #[derive(Clone, Debug, PartialEq)]
@@ -342,7 +340,8 @@ impl ArmEnv {
         let mut obs = self.observation();
         let terminated = blew_up || obs.iter().any(|v| v.is_nan()) || !reward.is_finite();
         if terminated {
-            reward = BLOWUP_REWARD;
+            let actions_left = (self.cfg.episode_steps().saturating_sub(self.steps)).div_ceil(self.cfg.steps_per_action);
+            reward = self.cfg.blowup_reward + self.cfg.blowup_reward_per_remaining_action * actions_left as f64;
             obs.iter_mut().for_each(|v| *v = nan_to_num(*v));
         }
         let truncated = !terminated && (self.steps as f64) * self.cfg.dt >= self.cfg.final_time;
@@ -518,6 +517,25 @@ mod tests {
         }
         assert_eq!(n, 500);
         assert!(env.step(&[0.0; 12]).is_err(), "a step after the end is refused");
+        // Full-scale random actions blow the port's arm up (docs/elastica_benchmark.md): the
+        // port's -100, or with the costly blow-up -100 - 4.5 per action left.
+        for (cfg, per) in [(ArmConfig::port(), 0.0), (ArmConfig::port().with_costly_blowup(), -4.5)] {
+            let mut env = ArmEnv::with_config(ArmTask::Tracking, cfg).unwrap();
+            env.reset(Some(0));
+            let mut rng = SplitMix64::new(102);
+            let mut k = 0u64;
+            let last = loop {
+                let a: Vec<f64> = (0..12).map(|_| 2.0 * rng.next_f64() - 1.0).collect();
+                let s = env.step(&a).unwrap();
+                k += 1;
+                if s.terminated || s.truncated {
+                    break s;
+                }
+            };
+            assert!(last.terminated && k < 500, "no blow-up in {k} actions");
+            assert_eq!(last.reward, -100.0 + per * (500 - k) as f64);
+            assert!(last.obs.iter().all(|v| v.is_finite()));
+        }
         let reach = ArmEnv::new(ArmTask::reach()).unwrap();
         assert_eq!((reach.obs_dim(), reach.action_dim()), (26, 18));
         let mut planar = ArmEnv::new(ArmTask::StructuredObstacles).unwrap();
