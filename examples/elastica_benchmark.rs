@@ -7,7 +7,8 @@
 //! cargo run --release --example elastica_benchmark -- --speed   # env steps/s, no training
 //! --recipe sb3: Stable-Baselines3's PPO defaults instead; --case reach | obstacle | obstacle_random;
 //! --costly-blowup: a blow-up costs -100 - 4.5 per action left instead of the port's -100, so it
-//! never pays (ArmConfig::blowup_reward_per_remaining_action).
+//! never pays (ArmConfig::blowup_reward_per_remaining_action); --log-std-init X: the Gaussian
+//! policy's initial log standard deviation (0: std 1, the default).
 
 use softrod::arm::{ArmEnv, ArmTask};
 use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, VecEnvironment, Vectorized};
@@ -103,6 +104,10 @@ fn main() {
             std::process::exit(2)
         }
     };
+    let mut config = config;
+    if let Some(v) = arg("--log-std-init").and_then(|s| s.parse().ok()) {
+        config.log_std_init = v;
+    }
     let mut ppo = Ppo::new(config, obs_dim, space).unwrap();
     ppo.check_env(&venv).unwrap();
     let mut monitor = std::fs::File::create(out.join("monitor.csv")).unwrap();
@@ -129,5 +134,47 @@ fn main() {
     .unwrap();
     let _ = venv.num_envs();
     monitor.flush().unwrap();
-    println!("{case} seed {seed}: done in {:.1} s", start.elapsed().as_secs_f64());
+    let train_s = start.elapsed().as_secs_f64();
+    ppo.save_policy(out.join("policy.ckpt.gz")).unwrap();
+    // The final policy, deterministic (the Gaussian's mean), on 10 fresh episodes (seeds
+    // 1000-1009): whether it blows up, its return, the tip's distance at the end and on average.
+    let mut eval_env = venv.envs.pop().unwrap();
+    let mut lines = Vec::new();
+    let (mut blowups, mut finals, mut means, mut returns) = (0, Vec::new(), Vec::new(), Vec::new());
+    for ep in 0..10u64 {
+        let mut obs = ArmEnv::reset(&mut eval_env, Some(1000 + ep));
+        let (mut ret, mut sum, mut n, mut last) = (0.0, 0.0, 0u64, f64::NAN);
+        loop {
+            let s = eval_env.step(&ppo.predict_one(&obs)).unwrap();
+            ret += s.reward;
+            if s.terminated {
+                blowups += 1;
+                break;
+            }
+            sum += s.tip_target_distance;
+            n += 1;
+            last = s.tip_target_distance;
+            obs = s.obs;
+            if s.truncated {
+                break;
+            }
+        }
+        returns.push(ret);
+        if last.is_finite() {
+            finals.push(last);
+            means.push(sum / n as f64);
+        }
+        lines.push(format!("{{\"seed\": {}, \"return\": {ret}, \"actions\": {n}, \"final_distance_m\": {}, \"mean_distance_m\": {}}}", 1000 + ep, if last.is_finite() { last.to_string() } else { "null".into() }, if n > 0 { (sum / n as f64).to_string() } else { "null".into() }));
+    }
+    std::fs::write(out.join("eval.jsonl"), lines.join("\n") + "\n").unwrap();
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
+    };
+    println!(
+        "{case} {recipe} seed {seed}: done in {train_s:.1} s; final policy on 10 episodes: {blowups} blow-ups, median return {:.2}, median final distance {:.4} m, median mean distance {:.4} m",
+        median(&mut returns),
+        median(&mut finals),
+        median(&mut means)
+    );
 }

@@ -483,6 +483,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn bad_arm_configs_name_the_field() {
+        let bad = |f: fn(&mut ArmConfig)| {
+            let mut c = ArmConfig::port();
+            f(&mut c);
+            ArmEnv::with_config(ArmTask::Tracking, c).unwrap_err().to_string()
+        };
+        assert!(bad(|c| c.control_points = 1).contains("arm.control_points"));
+        assert!(bad(|c| c.n_elements = 4).contains("arm.n_elements"));
+        assert!(bad(|c| c.n_elements = 1).contains("arm.n_elements"));
+        assert!(bad(|c| c.dt = f64::NAN).contains("arm.dt"));
+        assert!(bad(|c| c.final_time = 1e12).contains("arm.final_time"));
+        assert!(bad(|c| c.steps_per_action = 0).contains("arm.steps_per_action"));
+        assert!(bad(|c| c.blowup_reward = 5.0).contains("arm.blowup_reward"));
+        assert!(bad(|c| c.max_rate_of_change = 0.0).contains("arm.max_rate_of_change"));
+        assert!(bad(|c| c.youngs_modulus = -1.0).contains("arm.youngs_modulus"));
+        assert!(bad(|c| c.damping_constant = -1.0).contains("arm.damping_constant"));
+    }
+
+    #[test]
     fn quaternion_of_known_rotations() {
         let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         assert_eq!(quaternion(id), [1.0, 0.0, 0.0, 0.0]);
