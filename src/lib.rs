@@ -42,6 +42,7 @@ pub mod config;
 pub mod contact;
 pub mod control;
 pub mod damping;
+pub mod dissipation;
 pub mod env;
 pub mod episode;
 pub mod error;

@@ -258,6 +258,7 @@ pub fn reference_commands(name: &str) -> Vec<Vec<i8>> {
 
 pub mod cantilever;
 pub mod contact;
+pub mod dissipation;
 pub mod elastica_arm;
 pub mod energy;
 pub mod gravity;

@@ -16,3 +16,9 @@ fn episodes_against_the_port() {
 fn pyelastica_pruning_skips_contact_on_tilted_cylinders() {
     validation::elastica_arm::pyelastica_pruning_skips_contact().assert();
 }
+
+/// The original benchmark's damping (PyElastica 0.2's `nu`) against PyElastica 0.2.4.
+#[test]
+fn viscous_dissipation_against_pyelastica_0_2() {
+    validation::dissipation::against_pyelastica_0_2().assert();
+}
