@@ -3,6 +3,7 @@ registered ids, and an episode of gym-softrobot 0.3.0 (the committed reference o
 cross-check, validation/reference/elastica_arm/) replayed through ``softrod.ElasticaArmEnv``."""
 
 import csv
+import gzip
 import json
 
 import gymnasium as gym
@@ -62,7 +63,7 @@ def test_replays_the_ports_episode(repo, name):
         obs, _ = env.reset(options={"path": (float(p["offset"]), [[float(f) for f in r] for r in p["frequencies"]], p["signs"])})
     else:
         obs, _ = env.reset(seed=meta["seed"])
-    rows = list(csv.DictReader((repo / DATA / f"{name}.csv").open()))
+    rows = list(csv.DictReader(gzip.open(repo / DATA / f"{name}.csv.gz", "rt")))
     n_obs = len(obs)
     want = lambda row: np.array([float(row[f"o{i}"]) for i in range(n_obs)])  # noqa: E731
     # The tolerances of validation/src/elastica_arm.rs: 1e-8 of observation, 5e-8 m^2 of reward.

@@ -115,7 +115,7 @@ fn read_episode(name: &str, meta: &Value) -> Recorded {
         let signs = nums(&p["signs"]);
         TrackingPath::new(num(&p["offset"]), [[f[0][0], f[0][1], f[0][2]], [f[1][0], f[1][1], f[1][2]], [f[2][0], f[2][1], f[2][2]]], [signs[0], signs[1], signs[2]], cfg.final_time, cfg.dt)
     });
-    let text = std::fs::read_to_string(data(&format!("{name}.csv"))).unwrap();
+    let text = softrod::io::read_text_or_gz(data(&format!("{name}.csv"))).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let na = header.iter().filter(|h| h.starts_with('a')).count();

@@ -7,7 +7,7 @@ PyElastica 1.0) for softrod's cross-check (validation/tests/suite/elastica_arm.r
 Writes, next to this script (data/):
 - muscle_torques.json: the port's MuscleTorquesWithVaryingBetaSplines applied to a stand-in rod
   (given element lengths, so the cumulative arc lengths pass the rod's end), per direction;
-- <case>_<name>.csv: one episode of the port's env under a given action sequence, a row per
+- <case>_<name>.csv.gz: one episode of the port's env under a given action sequence, a row per
   action: the action, then what the env returned (reward, terminated, truncated, observation),
   the tip and, for tracking, the target. The first row (step 0) is the reset observation.
 - episodes.json: each episode's seed, the tracking path's draws (replayed from the env's own
@@ -15,6 +15,7 @@ Writes, next to this script (data/):
 Deterministic: a second run writes the same bytes.
 """
 
+import gzip
 import json
 import os
 import sys
@@ -202,10 +203,10 @@ def episode(env_id, name, seed, kind, action_seed):
         rows.append([k + 1] + [r(v) for v in acts[k]] + [r(reward), int(term), int(trunc)] + [r(v) for v in obs] + [r(v) for v in tip])
         if term or trunc:
             break
-    with open(os.path.join(OUT, f"{name}.csv"), "w") as f:
-        f.write(",".join(header) + "\n")
-        for row in rows:
-            f.write(",".join(str(v) for v in row) + "\n")
+    text = ",".join(header) + "\n" + "".join(",".join(str(v) for v in row) + "\n" for row in rows)
+    # gzip without a timestamp, so a second run writes the same bytes.
+    with open(os.path.join(OUT, f"{name}.csv.gz"), "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, filename="") as f:
+        f.write(text.encode())
     meta["rows"] = len(rows)
     if env_id.startswith("ElasticaArmObstacle"):
         # Whether the episode touched a cylinder: the port's contact forces on them.

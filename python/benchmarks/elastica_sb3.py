@@ -1,0 +1,64 @@
+"""Stable-Baselines3's PPO (its defaults) on softrod's Elastica arm, through the Python package:
+the same cases as examples/elastica_benchmark.rs, Stable-Baselines' monitor.csv, and the final
+deterministic policy on 10 episodes (seeds 1000-1009).
+
+    pip install ./python stable-baselines3
+    python python/benchmarks/elastica_sb3.py --case obstacle --seed 0 --timesteps 500000 --out runs/sb3/obstacle_seed0
+"""
+
+import argparse
+import json
+import os
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import softrod  # noqa: F401  (registers the ids)
+
+IDS = {"tracking": "ElasticaArmTracking-v0", "reach": "ElasticaArmReach-v0", "obstacle": "ElasticaArmObstacle-v0", "obstacle_random": "ElasticaArmObstacleRandom-v0"}
+
+
+def main():
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.monitor import Monitor
+
+    p = argparse.ArgumentParser()
+    p.add_argument("--case", default="obstacle", choices=sorted(IDS))
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timesteps", type=int, default=500_000)
+    p.add_argument("--out", required=True)
+    a = p.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    env = Monitor(gym.make("softrod/" + IDS[a.case]), os.path.join(a.out, "monitor.csv"))
+    model = PPO("MlpPolicy", env, seed=a.seed, device="cpu", verbose=0)
+    t = time.perf_counter()
+    model.learn(total_timesteps=a.timesteps)
+    train_s = time.perf_counter() - t
+    model.save(os.path.join(a.out, "policy"))
+    lines, finals = [], []
+    blowups = 0
+    test = gym.make("softrod/" + IDS[a.case])
+    for ep in range(10):
+        obs, _ = test.reset(seed=1000 + ep)
+        ret, n, last = 0.0, 0, None
+        while True:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, r, term, trunc, info = test.step(action)
+            ret += r
+            if term:
+                blowups += 1
+                break
+            n, last = n + 1, info["tip_target_distance"]
+            if trunc:
+                break
+        if last is not None:
+            finals.append(last)
+        lines.append(json.dumps({"seed": 1000 + ep, "return": ret, "actions": n, "final_distance_m": last}))
+    with open(os.path.join(a.out, "eval.jsonl"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print(f"{a.case} sb3 seed {a.seed}: {a.timesteps} steps in {train_s:.1f} s; final policy on 10 episodes: {blowups} blow-ups, median final distance {np.median(finals) if finals else float('nan'):.4f} m")
+
+
+if __name__ == "__main__":
+    main()
