@@ -2,6 +2,7 @@
 //! builds faster). Each module is one concern; run one with e.g.
 //! `cargo test --release --test integration cli::`.
 
+mod arm;
 mod bad_inputs;
 mod cli;
 mod common;
