@@ -4,6 +4,7 @@ deterministic policy on 10 episodes (seeds 1000-1009).
 
     pip install ./python stable-baselines3
     python python/benchmarks/elastica_sb3.py --case obstacle --seed 0 --timesteps 500000 --out runs/sb3/obstacle_seed0
+    ... --backend port   # the same on gym-softrobot's own env (PyElastica), for the wall time
 """
 
 import argparse
@@ -28,9 +29,13 @@ def main():
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timesteps", type=int, default=500_000)
     p.add_argument("--out", required=True)
+    p.add_argument("--backend", default="softrod", choices=["softrod", "port"], help="softrod's env, or gym-softrobot's own (pip install gym-softrobot==0.3.0)")
     a = p.parse_args()
+    if a.backend == "port":
+        import gym_softrobot  # noqa: F401  (registers the port's ids)
+    env_id = ("softrod/" if a.backend == "softrod" else "") + IDS[a.case]
     os.makedirs(a.out, exist_ok=True)
-    env = Monitor(gym.make("softrod/" + IDS[a.case]), os.path.join(a.out, "monitor.csv"))
+    env = Monitor(gym.make(env_id), os.path.join(a.out, "monitor.csv"))
     model = PPO("MlpPolicy", env, seed=a.seed, device="cpu", verbose=0)
     t = time.perf_counter()
     model.learn(total_timesteps=a.timesteps)
@@ -38,7 +43,7 @@ def main():
     model.save(os.path.join(a.out, "policy"))
     lines, finals = [], []
     blowups = 0
-    test = gym.make("softrod/" + IDS[a.case])
+    test = gym.make(env_id)
     for ep in range(10):
         obs, _ = test.reset(seed=1000 + ep)
         ret, n, last = 0.0, 0, None
@@ -57,7 +62,7 @@ def main():
         lines.append(json.dumps({"seed": 1000 + ep, "return": ret, "actions": n, "final_distance_m": last}))
     with open(os.path.join(a.out, "eval.jsonl"), "w") as f:
         f.write("\n".join(lines) + "\n")
-    print(f"{a.case} sb3 seed {a.seed}: {a.timesteps} steps in {train_s:.1f} s; final policy on 10 episodes: {blowups} blow-ups, median final distance {np.median(finals) if finals else float('nan'):.4f} m")
+    print(f"{a.case} sb3 on {a.backend} seed {a.seed}: {a.timesteps} steps in {train_s:.1f} s; final policy on 10 episodes: {blowups} blow-ups, median final distance {np.median(finals) if finals else float('nan'):.4f} m")
 
 
 if __name__ == "__main__":
