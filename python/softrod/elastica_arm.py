@@ -28,7 +28,10 @@ from ._config import check_seed
 
 
 class ElasticaArmEnv(gym.Env):
-    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random")``.
+    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random", costly_blowup=False)``.
+
+    ``costly_blowup=True``: a blow-up costs -100 - 4.5 per action the episode had left instead of
+    the port's -100, so ending an episode early never pays (docs/elastica_benchmark.md).
 
     ``info``: tip_target_distance (m), orientation_distance (reach), target (mm), contact_steps
     (obstacle cases: simulation steps of the action with a cylinder touched).
@@ -36,9 +39,9 @@ class ElasticaArmEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, case: str = "tracking"):
+    def __init__(self, case: str = "tracking", costly_blowup: bool = False):
         super().__init__()
-        self._env = _native.ArmEnv(case)
+        self._env = _native.ArmEnv(case, bool(costly_blowup))
         self.case = case
         n = self._env.action_dim
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float64)

@@ -707,7 +707,8 @@ struct ArmEnv {
 #[pymethods]
 impl ArmEnv {
     #[new]
-    fn new(case: &str) -> PyResult<Self> {
+    #[pyo3(signature = (case, costly_blowup=false))]
+    fn new(case: &str, costly_blowup: bool) -> PyResult<Self> {
         let task = match case {
             "tracking" => softrod::arm::ArmTask::Tracking,
             "reach" => softrod::arm::ArmTask::reach(),
@@ -715,7 +716,11 @@ impl ArmEnv {
             "obstacle_random" => softrod::arm::ArmTask::RandomObstacles,
             _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking', 'reach', 'obstacle' or 'obstacle_random'"))),
         };
-        Ok(Self { env: softrod::arm::ArmEnv::new(task).map_err(value_error)? })
+        let mut cfg = task.port_config();
+        if costly_blowup {
+            cfg = cfg.with_costly_blowup();
+        }
+        Ok(Self { env: softrod::arm::ArmEnv::with_config(task, cfg).map_err(value_error)? })
     }
 
     #[getter]

@@ -78,3 +78,18 @@ def test_replays_the_ports_episode(repo, name):
         assert (terminated, truncated) == (row["terminated"] == "1", row["truncated"] == "1")
     if meta.get("touched"):
         assert contact > 0
+
+
+@pytest.mark.parametrize("costly", [False, True])
+def test_a_blow_up_terminates_with_the_port_or_the_costly_penalty(costly):
+    # Full-scale random control points switched every action blow the port's arm up.
+    env = softrod.ElasticaArmEnv("tracking", costly_blowup=costly)
+    env.reset(seed=0)
+    rng = np.random.default_rng(102)
+    for k in range(1, 501):
+        obs, reward, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 12))
+        if terminated or truncated:
+            break
+    assert terminated and k < 500
+    assert reward == -100.0 - (4.5 * (500 - k) if costly else 0.0)
+    assert np.all(np.isfinite(obs))
