@@ -1,4 +1,4 @@
-//! The benchmark's reaching and tracking cases as environments (Gymnasium semantics).
+//! The benchmark's four cases as environments (Gymnasium semantics).
 //!
 //! Observation (the port's `get_state`), with p control points and n elements:
 //! - the bending curvatures kappa_1, kappa_2 averaged over p segments of the n - 1 Voronoi
@@ -100,7 +100,7 @@ impl ArmTask {
         }
     }
 
-    fn cylinders(&self) -> usize {
+    fn cylinder_count(&self) -> usize {
         match self {
             ArmTask::StructuredObstacles => 8,
             ArmTask::RandomObstacles => 12,
@@ -219,7 +219,7 @@ impl ArmEnv {
     }
 
     pub fn obs_dim(&self) -> usize {
-        2 * self.cfg.control_points + 6 + if matches!(self.task, ArmTask::Reach { .. }) { 8 } else { 0 } + 15 * self.task.cylinders()
+        2 * self.cfg.control_points + 6 + if matches!(self.task, ArmTask::Reach { .. }) { 8 } else { 0 } + 15 * self.task.cylinder_count()
     }
 
     /// Simulation steps with a cylinder touched since the last call.
