@@ -11,7 +11,7 @@
 //! policy's initial log standard deviation (0: std 1, the default).
 
 use softrod::arm::{ArmEnv, ArmTask};
-use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, VecEnvironment, Vectorized};
+use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, Vectorized};
 use std::io::Write;
 use std::time::Instant;
 
@@ -132,7 +132,6 @@ fn main() {
         true
     })
     .unwrap();
-    let _ = venv.num_envs();
     monitor.flush().unwrap();
     let train_s = start.elapsed().as_secs_f64();
     ppo.save_policy(out.join("policy.ckpt.gz")).unwrap();

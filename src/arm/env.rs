@@ -62,6 +62,10 @@ pub struct Cylinder {
     pub radius: f64,
 }
 
+/// The control points of a muscle the action does not drive (case 3's binormal one); as many
+/// as `ArmConfig::validate` allows.
+const HELD_AT_ZERO: [f64; 64] = [0.0; 64];
+
 /// The obstacle cases' contact (PyElastica's `RodCylinderContact` as the port sets it): penalty
 /// stiffness 8e4 g/s^2 (80 N/m) and normal damping 4 g/s, no friction.
 pub const CONTACT_K: f64 = 8.0e4;
@@ -173,8 +177,8 @@ pub struct ArmEnv {
     cylinders: Vec<Cylinder>,
     rng: SplitMix64,
     steps: u64,
+    /// The episode has ended, or none has begun: `step` is refused until `reset`.
     done: bool,
-    started: bool,
 }
 
 impl ArmEnv {
@@ -203,7 +207,6 @@ impl ArmEnv {
             rng: SplitMix64::new(0),
             steps: 0,
             done: true,
-            started: false,
             cfg,
             task,
         })
@@ -272,7 +275,7 @@ impl ArmEnv {
         if !matches!(self.task, ArmTask::Tracking) {
             return Err(RlError::Env("reset_with_path: only the tracking case has a moving target".into()));
         }
-        if !(path.samples >= 2 && path.samples > self.cfg.episode_steps() && path.offset.is_finite() && path.frequencies.iter().flatten().all(|f| f.is_finite())) {
+        if !(path.samples >= 2 && path.samples > self.cfg.episode_steps() && path.offset.is_finite() && path.frequencies.iter().flatten().chain(&path.signs).all(|f| f.is_finite())) {
             return Err(RlError::Env(format!("reset_with_path: the path needs finite draws and more than {} samples", self.cfg.episode_steps())));
         }
         self.start(Some(path), Vec::new())
@@ -286,7 +289,6 @@ impl ArmEnv {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| RlError::Env(format!("cylinder: {e}")))?;
         self.sim = self.initial.clone();
-        self.sim.clear_forcing();
         for o in obstacles {
             self.sim.add_obstacle(o);
         }
@@ -298,7 +300,6 @@ impl ArmEnv {
         self.path = path;
         self.steps = 0;
         self.done = false;
-        self.started = true;
         Ok(self.observation())
     }
 
@@ -313,7 +314,7 @@ impl ArmEnv {
 
     /// One action: the muscles' control points, then `steps_per_action` simulation steps.
     pub fn step(&mut self, action: &[f64]) -> Result<ArmStep, RlError> {
-        if !self.started || self.done {
+        if self.done {
             return Err(RlError::Env("step: the episode has ended (or not begun); call reset".into()));
         }
         if action.len() != self.action_dim() {
@@ -357,12 +358,11 @@ impl ArmEnv {
     fn run_action(&mut self, action: &[f64]) -> Result<(), crate::error::BlowUp> {
         let p = self.cfg.control_points;
         let alpha = self.cfg.torque_amplitude();
-        let zeros = vec![0.0; p];
         let mut left = self.cfg.steps_per_action;
         while left > 0 {
             let mut changed = false;
             for (d, &axis) in self.task.muscles().iter().enumerate() {
-                let request = if d < self.task.driven() { &action[d * p..(d + 1) * p] } else { &zeros[..] };
+                let request = if d < self.task.driven() { &action[d * p..(d + 1) * p] } else { &HELD_AT_ZERO[..p] };
                 if self.activations[d].request(request) {
                     self.fields[d] = MuscleTorques::new(axis, self.cfg.length, self.activations[d].points(), alpha);
                     changed = true;

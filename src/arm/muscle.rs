@@ -41,7 +41,7 @@ impl MuscleTorques {
     /// on a rod of rest length `length`, scaled by `scale`. None when a value is not finite.
     pub fn new(axis: MuscleAxis, length: f64, points: &[f64], scale: f64) -> Option<Self> {
         let p = points.len();
-        let x: Vec<f64> = linspace(0.0, length, p + 2);
+        let x = crate::rod::construction::linspace(0.0, length, p + 2);
         let mut y = vec![0.0; p + 2];
         y[1..=p].copy_from_slice(points);
         Some(Self { axis, scale, spline: CubicSpline::not_a_knot(&x, &y)?, magnitudes: Arc::new(OnceLock::new()) })
@@ -126,14 +126,6 @@ fn sign(d: f64) -> f64 {
     } else {
         0.0
     }
-}
-
-/// numpy.linspace(a, b, n): a + i step, the last point b exactly.
-pub(crate) fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    let step = (b - a) / (n - 1) as f64;
-    let mut x: Vec<f64> = (0..n).map(|i| a + i as f64 * step).collect();
-    x[n - 1] = b;
-    x
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@
 //! t_0 = U(0, 1) x 3600 s. The port computes in millimetres but adds the y offset as 0.4 (the
 //! original code's metres): the box is x, z in [-800, 800] mm, y in [-399.6, 400.4] mm.
 
+use crate::math;
 use crate::rng::SplitMix64;
 use crate::vec3::V3;
 use std::f64::consts::PI;
@@ -60,15 +61,11 @@ impl TrackingPath {
         let mut p = [0.0; 3];
         for a in 0..3 {
             let f = self.frequencies[a];
-            p[a] = self.signs[a] * AMPLITUDE[a] * sin(2.0 * PI * f[0] * t) * sin(2.0 * PI * f[1] * t) * sin(2.0 * PI * f[2] * t) * 1000.0;
+            p[a] = self.signs[a] * AMPLITUDE[a] * math::sin(2.0 * PI * f[0] * t) * math::sin(2.0 * PI * f[1] * t) * math::sin(2.0 * PI * f[2] * t) * 1000.0;
         }
         p[1] += 0.4;
         p
     }
-}
-
-fn sin(x: f64) -> f64 {
-    crate::math::sin(x)
 }
 
 #[cfg(test)]

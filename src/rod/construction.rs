@@ -135,7 +135,7 @@ pub const MAX_SHEAR_RATIO: f64 = 10.0;
 pub const MAX_START_LENGTHS: f64 = 1000.0;
 
 /// numpy.linspace(a, b, num) for one component, with numpy's rounding (so rest lengths match).
-fn linspace(a: f64, b: f64, num: usize) -> Vec<f64> {
+pub(crate) fn linspace(a: f64, b: f64, num: usize) -> Vec<f64> {
     let div = (num - 1) as f64;
     let delta = b - a;
     let step = delta / div;

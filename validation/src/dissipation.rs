@@ -55,12 +55,13 @@ fn simulation(nu: f64, force: [f64; 3], torque: [f64; 3]) -> Simulation {
 
 fn reference(name: &str) -> Vec<(u64, [f64; 3])> {
     let p = reference_dir().join("dissipation/data").join(format!("{name}.csv"));
-    std::fs::read_to_string(&p)
-        .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let c: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+    let path = p.display().to_string();
+    let text = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let records = softrod::io::csv_records(&text, &path).unwrap();
+    records[1..]
+        .iter()
+        .map(|(_, c)| {
+            let c: Vec<f64> = c.iter().map(|v| v.parse().unwrap()).collect();
             (c[0] as u64, [c[1], c[2], c[3]])
         })
         .collect()
@@ -98,18 +99,9 @@ pub fn against_pyelastica_0_2() -> Section {
         s.check(Check::at_most(&format!("{name}: max tip deviation from PyElastica 0.2.4 over {steps} steps (m)"), dev, 2.0 * drift));
         s.note(format!("{name} (nu = {nu}): max deviation {dev:.2e} m (the undamped model's drift 0.2.4 -> 0.3.3: {drift:.2e} m); tip at the end {tip:?} m"));
     }
-    let part = (0..3).map(|i| (finals[0][i] - simulation(0.0, RUNS[0].2, RUNS[0].3).tap_run(5000)[i]).abs()).fold(0.0, f64::max);
+    let mut undamped = simulation(0.0, RUNS[0].2, RUNS[0].3);
+    undamped.run(RUNS[0].4).unwrap();
+    let part = (0..3).map(|i| (finals[0][i] - undamped.tip()[i]).abs()).fold(0.0, f64::max);
     s.check(Check::at_least("nu = 30 against nu = 0 after 1 s: tip apart (m)", part, 1e-3));
     s
-}
-
-trait TapRun {
-    fn tap_run(self, n: u64) -> [f64; 3];
-}
-
-impl TapRun for Simulation {
-    fn tap_run(mut self, n: u64) -> [f64; 3] {
-        self.run(n).unwrap();
-        self.tip()
-    }
 }

@@ -115,23 +115,24 @@ fn read_episode(name: &str, meta: &Value) -> Recorded {
         let signs = nums(&p["signs"]);
         TrackingPath::new(num(&p["offset"]), [[f[0][0], f[0][1], f[0][2]], [f[1][0], f[1][1], f[1][2]], [f[2][0], f[2][1], f[2][2]]], [signs[0], signs[1], signs[2]], cfg.final_time, cfg.dt)
     });
-    let text = softrod::io::read_text_or_gz(data(&format!("{name}.csv"))).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let file = data(&format!("{name}.csv"));
+    let text = softrod::io::read_text_or_gz(&file).unwrap();
+    let records = softrod::io::csv_records(&text, &file.display().to_string()).unwrap();
+    let header = &records[0].1;
     let na = header.iter().filter(|h| h.starts_with('a')).count();
     let no = header.iter().filter(|h| h.starts_with('o')).count();
     let f = |s: &str| if s.is_empty() { f64::NAN } else { s.parse::<f64>().unwrap() };
-    let rows = lines
-        .map(|l| {
-            let c: Vec<&str> = l.split(',').collect();
+    let rows = records[1..]
+        .iter()
+        .map(|(_, c)| {
             let obs0 = 1 + na + 3;
             Row {
                 action: c[1..=na].iter().map(|s| f(s)).collect(),
-                reward: f(c[1 + na]),
+                reward: f(&c[1 + na]),
                 terminated: c[2 + na] == "1",
                 truncated: c[3 + na] == "1",
                 obs: c[obs0..obs0 + no].iter().map(|s| f(s)).collect(),
-                tip: [f(c[obs0 + no]), f(c[obs0 + no + 1]), f(c[obs0 + no + 2])],
+                tip: [f(&c[obs0 + no]), f(&c[obs0 + no + 1]), f(&c[obs0 + no + 2])],
             }
         })
         .collect();
