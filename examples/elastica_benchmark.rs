@@ -12,7 +12,7 @@
 
 use softrod::arm::{ArmEnv, ArmTask};
 use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, Vectorized};
-use std::io::Write;
+use std::fmt::Write;
 use std::time::Instant;
 
 /// SB2 PPO1's defaults: one env, 256 steps a batch, 4 epochs of minibatches of 64, Adam at
@@ -110,7 +110,9 @@ fn main() {
     }
     let mut ppo = Ppo::new(config, obs_dim, space).unwrap();
     ppo.check_env(&venv).unwrap();
-    let mut monitor = std::fs::File::create(out.join("monitor.csv")).unwrap();
+    // The run's files are written at its end through the write rule (a temporary, then a rename):
+    // an interrupted or failed run leaves an earlier run's files as they were.
+    let mut monitor = String::new();
     writeln!(monitor, "#{{\"t_start\": 0, \"env_id\": \"softrod/ElasticaArm-{case}\", \"seed\": {seed}, \"recipe\": \"{recipe}\", \"costly_blowup\": {costly}}}\nr,l,t").unwrap();
     let start = Instant::now();
     let mut episodes = 0u64;
@@ -132,7 +134,7 @@ fn main() {
         true
     })
     .unwrap();
-    monitor.flush().unwrap();
+    softrod::io::write_bytes_via_temp(out.join("monitor.csv"), monitor.as_bytes()).unwrap();
     let train_s = start.elapsed().as_secs_f64();
     ppo.save_policy(out.join("policy.ckpt.gz")).unwrap();
     // The final policy, deterministic (the Gaussian's mean), on 10 fresh episodes (seeds
@@ -165,7 +167,7 @@ fn main() {
         }
         lines.push(format!("{{\"seed\": {}, \"return\": {ret}, \"actions\": {n}, \"final_distance_m\": {}, \"mean_distance_m\": {}}}", 1000 + ep, if last.is_finite() { last.to_string() } else { "null".into() }, if n > 0 { (sum / n as f64).to_string() } else { "null".into() }));
     }
-    std::fs::write(out.join("eval.jsonl"), lines.join("\n") + "\n").unwrap();
+    softrod::io::write_bytes_via_temp(out.join("eval.jsonl"), (lines.join("\n") + "\n").as_bytes()).unwrap();
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
