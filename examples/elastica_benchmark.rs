@@ -1,16 +1,21 @@
-//! The Elastica RL benchmark's cases 1-2 (gym-softrobot 0.3.0's port, `softrod::arm`) trained
-//! with softrod's PPO and the benchmark's hyperparameters (Stable-Baselines 2's PPO1 defaults,
-//! which the paper's code ran), writing Stable-Baselines' `monitor.csv` (r, l, t per episode).
+//! The Elastica RL benchmark's cases (gym-softrobot 0.3.0's port, `softrod::arm`, and case 1 as
+//! the original code ran it) trained with softrod's PPO and the benchmark's hyperparameters
+//! (Stable-Baselines 2's PPO1 defaults, which the paper's code ran), writing Stable-Baselines'
+//! `monitor.csv` (r, l, t per episode).
 //!
 //! cargo run --release --example elastica_benchmark -- --case tracking --seed 0 \
 //!     --timesteps 1000000 --out runs/elastica/tracking_seed0
+//! cargo run --release --example elastica_benchmark -- --case original_tracking --batch 16000 \
+//!     --timesteps 10000000 --seed 0 --out runs/elastica/original_seed0   # the paper's case 1 run
 //! cargo run --release --example elastica_benchmark -- --speed   # env steps/s, no training
 //! --recipe sb3: Stable-Baselines3's PPO defaults instead; --case reach | obstacle | obstacle_random;
+//! --batch N: PPO1's timesteps_per_actorbatch (the rollout length; 256 by default, the paper
+//! swept 1000-128000);
 //! --costly-blowup: a blow-up costs -100 - 4.5 per action left instead of the port's -100, so it
 //! never pays (ArmConfig::blowup_reward_per_remaining_action); --log-std-init X: the Gaussian
 //! policy's initial log standard deviation (0: std 1, the default).
 
-use softrod::arm::{ArmEnv, ArmTask};
+use softrod::arm::{ArmEnv, ArmTask, OriginalTrackingEnv};
 use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, Vectorized};
 use std::fmt::Write;
 use std::time::Instant;
@@ -51,24 +56,53 @@ fn task(name: &str) -> ArmTask {
         "obstacle" => ArmTask::StructuredObstacles,
         "obstacle_random" => ArmTask::RandomObstacles,
         _ => {
-            eprintln!("--case: tracking, reach, obstacle or obstacle_random");
+            eprintln!("--case: tracking, reach, obstacle, obstacle_random or original_tracking");
             std::process::exit(2)
         }
     }
 }
 
+/// The env of a case name: one of the port's four, or `original_tracking`.
+enum Case {
+    Port(ArmEnv),
+    Original(OriginalTrackingEnv),
+}
+
+fn case(name: &str, costly: bool) -> Case {
+    if name == "original_tracking" {
+        return Case::Original(OriginalTrackingEnv::new());
+    }
+    let t = task(name);
+    let mut arm = t.port_config();
+    if costly {
+        arm = arm.with_costly_blowup();
+    }
+    Case::Port(ArmEnv::with_config(t, arm).unwrap())
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
-    let case = arg("--case").unwrap_or_else(|| "tracking".into());
+    let name = arg("--case").unwrap_or_else(|| "tracking".into());
+    let costly = args.iter().any(|a| a == "--costly-blowup");
+    match case(&name, costly) {
+        Case::Port(env) => run(env, &name, &args, costly),
+        Case::Original(env) => run(env, &name, &args, costly),
+    }
+}
+
+fn run<E: Environment + Send>(mut env: E, case: &str, args: &[String], costly: bool) {
+    let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
+    let dim = match env.action_space() {
+        softrod::rl::ActionSpace::Box { low, .. } => low.len(),
+        _ => unreachable!("the arm's actions are boxes"),
+    };
     if args.iter().any(|a| a == "--speed") {
-        let mut env = ArmEnv::new(task(&case)).unwrap();
-        let dim = env.action_dim();
         let mut rng = softrod::rng::SplitMix64::new(1);
         let t = Instant::now();
-        let mut steps = 0u64;
-        for ep in 0..10 {
-            env.reset(Some(ep));
+        let (mut steps, mut episodes) = (0u64, 0u64);
+        while episodes < 10 && t.elapsed().as_secs_f64() < 60.0 {
+            env.reset(Some(episodes)).unwrap();
             loop {
                 let a: Vec<f64> = (0..dim).map(|_| 0.2 * (2.0 * rng.next_f64() - 1.0)).collect();
                 let s = env.step(&a).unwrap();
@@ -77,23 +111,17 @@ fn main() {
                     break;
                 }
             }
+            episodes += 1;
         }
         let dt = t.elapsed().as_secs_f64();
-        println!("{case}: {steps} env steps in {dt:.3} s: {:.0} env steps/s, {:.1} ms an episode of 500", steps as f64 / dt, dt / 10.0 * 1e3);
+        println!("{case}: {steps} env steps in {dt:.3} s: {:.0} env steps/s, {:.1} ms an episode ({} episodes)", steps as f64 / dt, dt / episodes as f64 * 1e3, episodes);
         return;
     }
     let seed: u64 = arg("--seed").and_then(|s| s.parse().ok()).unwrap_or(0);
     let timesteps: u64 = arg("--timesteps").and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let out = std::path::PathBuf::from(arg("--out").unwrap_or_else(|| format!("runs/elastica/{case}_seed{seed}")));
     std::fs::create_dir_all(&out).unwrap();
-    let t = task(&case);
-    let mut arm = t.port_config();
-    let costly = args.iter().any(|a| a == "--costly-blowup");
-    if costly {
-        arm = arm.with_costly_blowup();
-    }
-    let env = ArmEnv::with_config(t, arm).unwrap();
-    let (obs_dim, space) = (Environment::obs_dim(&env), env.action_space());
+    let (obs_dim, space) = (env.obs_dim(), env.action_space());
     let mut venv = Vectorized::new(vec![env], false);
     let recipe = arg("--recipe").unwrap_or_else(|| "ppo1".into());
     let config = match recipe.as_str() {
@@ -108,12 +136,16 @@ fn main() {
     if let Some(v) = arg("--log-std-init").and_then(|s| s.parse().ok()) {
         config.log_std_init = v;
     }
+    if let Some(n) = arg("--batch").and_then(|s| s.parse().ok()) {
+        config.n_steps = n;
+    }
+    let batch = config.n_steps;
     let mut ppo = Ppo::new(config, obs_dim, space).unwrap();
     ppo.check_env(&venv).unwrap();
     // The run's files are written at its end through the write rule (a temporary, then a rename):
     // an interrupted or failed run leaves an earlier run's files as they were.
     let mut monitor = String::new();
-    writeln!(monitor, "#{{\"t_start\": 0, \"env_id\": \"softrod/ElasticaArm-{case}\", \"seed\": {seed}, \"recipe\": \"{recipe}\", \"costly_blowup\": {costly}}}\nr,l,t").unwrap();
+    writeln!(monitor, "#{{\"t_start\": 0, \"env_id\": \"softrod/ElasticaArm-{case}\", \"seed\": {seed}, \"recipe\": \"{recipe}\", \"batch\": {batch}, \"costly_blowup\": {costly}}}\nr,l,t").unwrap();
     let start = Instant::now();
     let mut episodes = 0u64;
     let mut last_print = 0.0;
@@ -143,7 +175,7 @@ fn main() {
     let mut lines = Vec::new();
     let (mut blowups, mut finals, mut means, mut returns) = (0, Vec::new(), Vec::new(), Vec::new());
     for ep in 0..10u64 {
-        let mut obs = ArmEnv::reset(&mut eval_env, Some(1000 + ep));
+        let mut obs = eval_env.reset(Some(1000 + ep)).unwrap();
         let (mut ret, mut sum, mut n, mut last) = (0.0, 0.0, 0u64, f64::NAN);
         loop {
             let s = eval_env.step(&ppo.predict_one(&obs)).unwrap();
@@ -152,9 +184,10 @@ fn main() {
                 blowups += 1;
                 break;
             }
-            sum += s.tip_target_distance;
+            let d = s.info.iter().find(|(k, _)| *k == "tip_target_distance").map_or(f64::NAN, |(_, v)| *v);
+            sum += d;
             n += 1;
-            last = s.tip_target_distance;
+            last = d;
             obs = s.obs;
             if s.truncated {
                 break;

@@ -127,6 +127,7 @@ impl ArmConfig {
             density: self.density,
             youngs_modulus: self.youngs_modulus,
             shear_modulus: None,
+            shear_correction: None,
             start: [0.0; 3],
             direction: [0.0, 1.0, 0.0],
             normal: [0.0, 0.0, 1.0],

@@ -20,7 +20,7 @@
 //! The episode is truncated once the simulated steps k reach k dt >= final_time.
 
 use super::config::ArmConfig;
-use super::muscle::{MuscleActivation, MuscleAxis, MuscleTorques};
+use super::muscle::{MuscleAxis, Muscles};
 use super::target::TrackingPath;
 use crate::contact::{ContactLaw, Obstacle};
 use crate::error::ConfigError;
@@ -61,10 +61,6 @@ pub struct Cylinder {
     pub length: f64,
     pub radius: f64,
 }
-
-/// The control points of a muscle the action does not drive (case 3's binormal one); as many
-/// as `ArmConfig::validate` allows.
-const HELD_AT_ZERO: [f64; 64] = [0.0; 64];
 
 /// The obstacle cases' contact (PyElastica's `RodCylinderContact` as the port sets it): penalty
 /// stiffness 8e4 g/s^2 (80 N/m) and normal damping 4 g/s, no friction.
@@ -171,8 +167,7 @@ pub struct ArmEnv {
     cfg: ArmConfig,
     initial: Simulation,
     sim: Simulation,
-    activations: Vec<MuscleActivation>,
-    fields: Vec<Option<MuscleTorques>>,
+    muscles: Muscles,
     path: Option<TrackingPath>,
     cylinders: Vec<Cylinder>,
     rng: SplitMix64,
@@ -196,10 +191,8 @@ impl ArmEnv {
             }
         }
         let initial = Simulation::new(&cfg.simulation_config())?;
-        let k = task.muscles().len();
         Ok(Self {
-            activations: vec![MuscleActivation::new(cfg.control_points, cfg.max_rate_of_change); k],
-            fields: vec![None; k],
+            muscles: Muscles::new(task.muscles(), task.driven(), cfg.control_points, cfg.length, cfg.torque_amplitude(), cfg.max_rate_of_change),
             sim: initial.clone(),
             initial,
             path: None,
@@ -218,7 +211,7 @@ impl ArmEnv {
 
     /// Values per action: p per driven muscle.
     pub fn action_dim(&self) -> usize {
-        self.cfg.control_points * self.task.driven()
+        self.muscles.action_dim()
     }
 
     pub fn obs_dim(&self) -> usize {
@@ -293,10 +286,7 @@ impl ArmEnv {
             self.sim.add_obstacle(o);
         }
         self.cylinders = cylinders;
-        for a in &mut self.activations {
-            *a = MuscleActivation::new(self.cfg.control_points, self.cfg.max_rate_of_change);
-        }
-        self.fields.iter_mut().for_each(|f| *f = None);
+        self.muscles.reset();
         self.path = path;
         self.steps = 0;
         self.done = false;
@@ -323,7 +313,7 @@ impl ArmEnv {
         if let Some((i, a)) = action.iter().enumerate().find(|(_, a)| !(a.abs() <= 1.0)) {
             return Err(RlError::Env(format!("action[{i}] = {a}: each control point is in [-1, 1]")));
         }
-        let blew_up = self.run_action(action).is_err();
+        let blew_up = self.muscles.run(&mut self.sim, action, self.cfg.steps_per_action, None).is_err();
         self.steps += self.cfg.steps_per_action;
         let target = self.target();
         let tip = self.sim.tip();
@@ -348,39 +338,6 @@ impl ArmEnv {
         let truncated = !terminated && (self.steps as f64) * self.cfg.dt >= self.cfg.final_time;
         self.done = terminated || truncated;
         Ok(ArmStep { obs, reward, terminated, truncated, tip_target_distance: if terminated { f64::NAN } else { distance }, orientation_distance })
-    }
-
-    /// `steps_per_action` simulation steps under the requested control points. The benchmark
-    /// applies its rebuild rule ([`MuscleActivation`]) at every simulation step: the held points
-    /// step toward the request, rounded, so they may reach it only on the second step (or, rate
-    /// limited, later), and each change rebuilds the field at that step's lengths. Steps are run
-    /// one at a time while some muscle's points change, the rest in one [`Simulation::run`].
-    fn run_action(&mut self, action: &[f64]) -> Result<(), crate::error::BlowUp> {
-        let p = self.cfg.control_points;
-        let alpha = self.cfg.torque_amplitude();
-        let mut left = self.cfg.steps_per_action;
-        while left > 0 {
-            let mut changed = false;
-            for (d, &axis) in self.task.muscles().iter().enumerate() {
-                let request = if d < self.task.driven() { &action[d * p..(d + 1) * p] } else { &HELD_AT_ZERO[..p] };
-                if self.activations[d].request(request) {
-                    self.fields[d] = MuscleTorques::new(axis, self.cfg.length, self.activations[d].points(), alpha);
-                    changed = true;
-                }
-            }
-            if changed {
-                self.sim.clear_forcing();
-                for f in self.fields.iter().flatten() {
-                    self.sim.add_forcing(f.clone());
-                }
-                self.sim.run(1)?;
-                left -= 1;
-            } else {
-                self.sim.run(left)?;
-                left = 0;
-            }
-        }
-        Ok(())
     }
 
     /// The observation of the current state (module docs).

@@ -6,15 +6,20 @@
 //!
 //! Files: [`spline`] (not-a-knot cubic spline), [`muscle`] (the torque field, a
 //! [`crate::forcing::Forcing`]), [`config`] (the arm), [`target`] (the moving target), [`env`]
-//! (the cases).
+//! (the cases); [`original`] is case 1 as the benchmark's own code ran it (the MDP of the
+//! paper's released curves), with its target in [`bouncing_target`].
 
+pub mod bouncing_target;
 pub mod config;
 pub mod env;
 pub mod muscle;
+pub mod original;
 pub mod spline;
 pub mod target;
 
 pub use config::ArmConfig;
 pub use env::{random_cylinder, structured_cylinders, ArmEnv, ArmStep, ArmTask, Cylinder};
+pub use bouncing_target::BouncingTarget;
 pub use muscle::{MuscleAxis, MuscleTorques};
+pub use original::{OriginalStep, OriginalTrackingConfig, OriginalTrackingEnv};
 pub use target::TrackingPath;

@@ -11,8 +11,11 @@
 //! points change; between changes the torques stay those numbers.
 
 use super::spline::CubicSpline;
+use crate::dissipation::ViscousDissipation;
+use crate::error::BlowUp;
 use crate::forcing::Forcing;
 use crate::rod::Rod;
+use crate::sim::Simulation;
 use std::sync::{Arc, OnceLock};
 
 /// The material axis a muscle twists the elements about.
@@ -114,6 +117,81 @@ impl MuscleActivation {
     /// The held control values.
     pub fn points(&self) -> &[f64] {
         &self.held
+    }
+}
+
+/// An arm's muscles driven an action at a time: the first `driven` axes take the action's
+/// control points (p each, in order), the others hold zero.
+#[derive(Clone, Debug)]
+pub(crate) struct Muscles {
+    axes: &'static [MuscleAxis],
+    driven: usize,
+    points: usize,
+    length: f64,
+    scale: f64,
+    max_rate: f64,
+    activations: Vec<MuscleActivation>,
+    fields: Vec<Option<MuscleTorques>>,
+}
+
+/// The control points of a muscle the action does not drive; as many as the configs allow.
+const HELD_AT_ZERO: [f64; 64] = [0.0; 64];
+
+impl Muscles {
+    /// `points` control points a muscle (at most 64), on a rod of rest length `length`, torque
+    /// scale `scale`, rate limit `max_rate` per rebuild.
+    pub(crate) fn new(axes: &'static [MuscleAxis], driven: usize, points: usize, length: f64, scale: f64, max_rate: f64) -> Self {
+        assert!(driven <= axes.len() && points <= HELD_AT_ZERO.len());
+        let mut m = Self { axes, driven, points, length, scale, max_rate, activations: Vec::new(), fields: Vec::new() };
+        m.reset();
+        m
+    }
+
+    /// Values an action takes: p per driven muscle.
+    pub(crate) fn action_dim(&self) -> usize {
+        self.points * self.driven
+    }
+
+    /// Back to the start of an episode: every muscle at zero, no field built.
+    pub(crate) fn reset(&mut self) {
+        self.activations = vec![MuscleActivation::new(self.points, self.max_rate); self.axes.len()];
+        self.fields = vec![None; self.axes.len()];
+    }
+
+    /// `steps` simulation steps under the requested control points. The benchmark applies its
+    /// rebuild rule ([`MuscleActivation`]) at every simulation step: the held points step toward
+    /// the request, rounded, so they may reach it only on the second step (or, rate limited,
+    /// later), and each change rebuilds the field at that step's lengths. Steps are run one at
+    /// a time while some muscle's points change, the rest in one [`Simulation::run`]. A rebuild
+    /// replaces the simulation's forcing with `dissipation` (if any) and the fields.
+    pub(crate) fn run(&mut self, sim: &mut Simulation, action: &[f64], steps: u64, dissipation: Option<ViscousDissipation>) -> Result<(), BlowUp> {
+        let p = self.points;
+        let mut left = steps;
+        while left > 0 {
+            let mut changed = false;
+            for (d, &axis) in self.axes.iter().enumerate() {
+                let request = if d < self.driven { &action[d * p..(d + 1) * p] } else { &HELD_AT_ZERO[..p] };
+                if self.activations[d].request(request) {
+                    self.fields[d] = MuscleTorques::new(axis, self.length, self.activations[d].points(), self.scale);
+                    changed = true;
+                }
+            }
+            if changed {
+                sim.clear_forcing();
+                if let Some(nu) = dissipation {
+                    sim.add_forcing(nu);
+                }
+                for f in self.fields.iter().flatten() {
+                    sim.add_forcing(f.clone());
+                }
+                sim.run(1)?;
+                left -= 1;
+            } else {
+                sim.run(left)?;
+                left = 0;
+            }
+        }
+        Ok(())
     }
 }
 

@@ -7,7 +7,9 @@ use crate::vec3::{cross, norm, scale, V3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Shear correction factor for a circular cross-section (Kaneko 1975), as PyElastica hard-codes it.
+/// Shear correction factor for a circular cross-section (Kaneko 1975), as PyElastica (0.3 on)
+/// hard-codes it: the default of [`RodParams::shear_correction`]. PyElastica 0.1 used 4/3 and
+/// 0.2 0.964.
 pub const SHEAR_CORRECTION: f64 = 27.0 / 28.0;
 
 /// Geometry and material of a straight, uniform rod (the `rod:` section of the YAML config).
@@ -27,6 +29,10 @@ pub struct RodParams {
     /// Shear modulus G (Pa); None (absent in YAML) means E / 3 (Poisson ratio 0.5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shear_modulus: Option<f64>,
+    /// Shear correction factor alpha_c of the shear stiffnesses alpha_c G A; None (absent in YAML)
+    /// means [`SHEAR_CORRECTION`] (27/28, PyElastica's since 0.3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_correction: Option<f64>,
     /// Base position (m).
     pub start: V3,
     /// Rod axis direction d3 (normalised here).
@@ -65,6 +71,7 @@ impl RodParams {
             density: 1040.5979,
             youngs_modulus: 50_000.0,
             shear_modulus: None,
+            shear_correction: None,
             start: [0.0; 3],
             direction: [0.0, 0.0, 1.0],
             normal: [0.0, 1.0, 0.0],
@@ -89,6 +96,9 @@ impl RodParams {
         positive_finite("rod.radius", self.radius, "m")?;
         positive_finite("rod.density", self.density, "kg/m^3")?;
         positive_finite("rod.youngs_modulus", self.youngs_modulus, "Pa")?;
+        if let Some(c) = self.shear_correction {
+            positive_finite("rod.shear_correction", c, "dimensionless, 27/28 for a circle")?;
+        }
         if let Some(g) = self.shear_modulus {
             positive_finite("rod.shear_modulus", g, "Pa")?;
             // G = E / (2 (1 + nu)): an isotropic solid has nu in (-1, 0.5].
@@ -184,7 +194,8 @@ impl Rod {
             let j = inertia.get(k);
             [1.0 / j[0], 1.0 / j[1], 1.0 / j[2]]
         });
-        let shear_matrix = Vectors::from_fn(n, |_| [SHEAR_CORRECTION * g * a0, SHEAR_CORRECTION * g * a0, e * a0]);
+        let alpha_c = p.shear_correction.unwrap_or(SHEAR_CORRECTION);
+        let shear_matrix = Vectors::from_fn(n, |_| [alpha_c * g * a0, alpha_c * g * a0, e * a0]);
         let bend_element = [e * i1, e * i1, g * i3];
         let bend_matrix = Vectors::from_fn(n - 1, |k| {
             let (la, lb) = (rest_lengths[k], rest_lengths[k + 1]);

@@ -38,6 +38,7 @@ fn simulation(nu: f64, force: [f64; 3], torque: [f64; 3]) -> Simulation {
         density: 1000.0,
         youngs_modulus: 1e7,
         shear_modulus: Some(1e7 / 1.5),
+        shear_correction: None,
         start: [0.0; 3],
         direction: [0.0, 1.0, 0.0],
         normal: [0.0, 0.0, 1.0],

@@ -260,6 +260,7 @@ pub mod cantilever;
 pub mod contact;
 pub mod dissipation;
 pub mod elastica_arm;
+pub mod elastica_original;
 pub mod energy;
 pub mod gravity;
 pub mod invariance;

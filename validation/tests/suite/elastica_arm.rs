@@ -22,3 +22,8 @@ fn pyelastica_pruning_skips_contact_on_tilted_cylinders() {
 fn viscous_dissipation_against_pyelastica_0_2() {
     validation::dissipation::against_pyelastica_0_2().assert();
 }
+
+#[test]
+fn original_case1_episodes() {
+    validation::elastica_original::original_episodes().assert();
+}

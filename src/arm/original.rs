@@ -1,0 +1,425 @@
+//! The benchmark's case 1 as its original code ran it (GazzolaLab/Elastica-RL-control,
+//! `Case1/set_environment.py` with `Case1/logging_bio_args.py`'s arguments, on PyElastica
+//! 0.1): the code behind the paper's released training curves. SI units.
+//!
+//! - The arm: 20 elements, L = 1 m, r = 0.05 m, density 1000, E = 1e7 Pa and G = E / 1.5
+//!   (PyElastica 0.1's E / (1 + nu_Poisson) with nu_Poisson = 0.5), shear stiffness alpha_c G A
+//!   with 0.1's alpha_c = 4/3 (27/28 since PyElastica 0.3), PyElastica 0.1's internal
+//!   viscous dissipation nu = 30 ([`crate::dissipation`]), clamped at the base.
+//! - The muscles: normal and binormal, 6 control points each, alpha = 75 N m, no rate limit
+//!   (the same rule as the port's, [`super::muscle`]).
+//! - Time: dt = 2e-4 s, 7 steps an action, int(int(10 s / dt) / 7) = 7142 actions an episode.
+//! - The target ([`super::bouncing_target`]): a sphere of radius 0.05 m at 0.5 m/s in the box
+//!   [-0.6, 0.6] x [0.3, 0.9] x [-0.6, 0.6] m, a new direction every 500 actions.
+//! - Observation (44 values for 20 elements): the positions of every s-th node, s = n / 10
+//!   (x of each, then y, then z: 33), the tip's speed and unit velocity (0 when at rest), the
+//!   target's position, speed and unit velocity.
+//! - Reward: -|tip - target|^2, plus 0.5 within 0.1 m and 1.5 more within 0.05 m.
+//! - A blow-up ends the episode (terminated) with reward -1000 (the original's NaN check; softrod
+//!   detects it earlier, [`crate::error::BlowUp`]), the observation's positions zeroed as the
+//!   original does and any non-finite value 0. Reaching 7142 actions truncates it.
+
+use super::bouncing_target::BouncingTarget;
+use super::muscle::{MuscleAxis, Muscles};
+use crate::config::Config;
+use crate::dissipation::ViscousDissipation;
+use crate::error::ConfigError;
+use crate::rl::env::Transition;
+use crate::rl::{ActionSpace, Environment, RlError};
+use crate::rng::SplitMix64;
+use crate::rod::RodParams;
+use crate::sim::Simulation;
+use crate::vec3::V3;
+
+/// The original case 1's numbers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OriginalTrackingConfig {
+    pub n_elements: usize,
+    /// m.
+    pub length: f64,
+    /// m.
+    pub radius: f64,
+    /// kg/m^3.
+    pub density: f64,
+    /// Pa.
+    pub youngs_modulus: f64,
+    /// Pa (the original: E / 1.5).
+    pub shear_modulus: f64,
+    /// The shear stiffnesses' alpha_c (PyElastica 0.1: 4/3).
+    pub shear_correction: f64,
+    /// Internal viscous dissipation nu (kg/(m s); the original's `NU`).
+    pub dissipation: f64,
+    /// s.
+    pub dt: f64,
+    pub steps_per_action: u64,
+    /// s; the episode has int(int(final_time / dt) / steps_per_action) actions.
+    pub final_time: f64,
+    /// Interior control points per muscle.
+    pub control_points: usize,
+    /// alpha (N m).
+    pub torque_scale: f64,
+    /// m/s.
+    pub target_speed: f64,
+    /// m.
+    pub target_radius: f64,
+    /// The target's box (m): low and high corners.
+    pub target_low: V3,
+    pub target_high: V3,
+    /// Actions between the target's new directions.
+    pub direction_every: u64,
+    /// The reward of the action that blows up.
+    pub blowup_reward: f64,
+}
+
+impl OriginalTrackingConfig {
+    /// `Case1/logging_bio_args.py`'s environment.
+    pub fn case1() -> Self {
+        Self {
+            n_elements: 20,
+            length: 1.0,
+            radius: 0.05,
+            density: 1000.0,
+            youngs_modulus: 1e7,
+            shear_modulus: 1e7 / 1.5,
+            shear_correction: 4.0 / 3.0,
+            dissipation: 30.0,
+            dt: 2e-4,
+            steps_per_action: 7,
+            final_time: 10.0,
+            control_points: 6,
+            torque_scale: 75.0,
+            target_speed: 0.5,
+            target_radius: 0.05,
+            target_low: [-0.6, 0.3, -0.6],
+            target_high: [0.6, 0.9, 0.6],
+            direction_every: 500,
+            blowup_reward: -1000.0,
+        }
+    }
+
+    /// Actions an episode: int(int(final_time / dt) / steps_per_action).
+    pub fn episode_actions(&self) -> u64 {
+        ((self.final_time / self.dt) as u64) / self.steps_per_action
+    }
+
+    /// Every s-th node is observed, s = n / 10 (at least 1).
+    fn node_stride(&self) -> usize {
+        (self.n_elements / 10).max(1)
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        3 * (self.n_elements / self.node_stride() + 1) + 8 + 3
+    }
+
+    /// Checks every field; errors name it (prefixed `original.`) and the allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(2..=64).contains(&self.control_points) {
+            return Err(ConfigError::new("original.control_points", self.control_points, "an integer in 2..=64"));
+        }
+        if self.n_elements < self.control_points + 1 {
+            return Err(ConfigError::new("original.n_elements", self.n_elements, format!("at least original.control_points + 1 = {}", self.control_points + 1)));
+        }
+        for (field, v) in [("original.dt", self.dt), ("original.final_time", self.final_time), ("original.torque_scale", self.torque_scale), ("original.target_radius", self.target_radius)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ConfigError::new(field, v, "a finite number > 0"));
+            }
+        }
+        if !(self.final_time / self.dt <= 1e9) {
+            return Err(ConfigError::new("original.final_time", self.final_time, format!("at most 1e9 steps of original.dt = {} s", self.dt)));
+        }
+        if !(1..=1_000_000).contains(&self.steps_per_action) {
+            return Err(ConfigError::new("original.steps_per_action", self.steps_per_action, "an integer in 1..=1000000"));
+        }
+        if self.episode_actions() == 0 {
+            return Err(ConfigError::new("original.final_time", self.final_time, "long enough for one action (final_time / dt >= steps_per_action)"));
+        }
+        if self.direction_every == 0 {
+            return Err(ConfigError::new("original.direction_every", self.direction_every, "an integer >= 1"));
+        }
+        if !(self.target_speed.is_finite() && self.target_speed >= 0.0) {
+            return Err(ConfigError::new("original.target_speed", self.target_speed, "a finite number >= 0 (m/s)"));
+        }
+        if !(0..3).all(|a| self.target_low[a].is_finite() && self.target_high[a].is_finite() && self.target_high[a] - self.target_low[a] > 2.0 * self.target_radius) {
+            return Err(ConfigError::new("original.target_high", format!("{:?}", self.target_high), format!("finite corners, each side wider than the target's diameter (low {:?})", self.target_low)));
+        }
+        if !(self.blowup_reward.is_finite() && self.blowup_reward <= 0.0) {
+            return Err(ConfigError::new("original.blowup_reward", self.blowup_reward, "a finite number <= 0"));
+        }
+        ViscousDissipation::new(self.dissipation).map_err(|e| ConfigError { field: "original.dissipation".into(), ..e })?;
+        self.simulation_config().validate().map_err(|e| ConfigError { field: e.field.replacen("rod.", "original.", 1), ..e })
+    }
+
+    /// The rod along +y from the origin, d1 = +z; no analytical damper (the dissipation is a
+    /// forcing); the thesis actuation left with zero commands (it adds nothing).
+    pub fn simulation_config(&self) -> Config {
+        let mut cfg = Config::thesis();
+        cfg.rod = RodParams {
+            n_elements: self.n_elements,
+            length: self.length,
+            radius: self.radius,
+            density: self.density,
+            youngs_modulus: self.youngs_modulus,
+            shear_modulus: Some(self.shear_modulus),
+            shear_correction: Some(self.shear_correction),
+            start: [0.0; 3],
+            direction: [0.0, 1.0, 0.0],
+            normal: [0.0, 0.0, 1.0],
+        };
+        cfg.time.dt = Some(self.dt);
+        cfg.time.dt_factor = None;
+        cfg.damping.constant = 0.0;
+        cfg.actuation.steps_per_control = self.steps_per_action;
+        cfg
+    }
+}
+
+/// One step's outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OriginalStep {
+    pub obs: Vec<f64>,
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+    /// |tip - target| (m; NaN after a blow-up).
+    pub tip_target_distance: f64,
+}
+
+/// The original case 1.
+#[derive(Clone, Debug)]
+pub struct OriginalTrackingEnv {
+    cfg: OriginalTrackingConfig,
+    initial: Simulation,
+    sim: Simulation,
+    dissipation: ViscousDissipation,
+    muscles: Muscles,
+    target: BouncingTarget,
+    /// Directions to take, in order, instead of drawing them (a replayed episode).
+    replay: Vec<[f64; 2]>,
+    rng: SplitMix64,
+    actions: u64,
+    done: bool,
+}
+
+const AXES: &[MuscleAxis] = &[MuscleAxis::Normal, MuscleAxis::Binormal];
+
+impl OriginalTrackingEnv {
+    pub fn new() -> Self {
+        Self::with_config(OriginalTrackingConfig::case1()).expect("case 1's numbers are valid")
+    }
+
+    pub fn with_config(cfg: OriginalTrackingConfig) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        let initial = Simulation::new(&cfg.simulation_config())?;
+        let dissipation = ViscousDissipation::new(cfg.dissipation)?;
+        Ok(Self {
+            muscles: Muscles::new(AXES, AXES.len(), cfg.control_points, cfg.length, cfg.torque_scale, f64::INFINITY),
+            target: BouncingTarget::new([0.0, 0.6, 0.0], [0.0, 0.0], cfg.target_speed, cfg.target_radius, cfg.target_low, cfg.target_high),
+            sim: initial.clone(),
+            initial,
+            dissipation,
+            replay: Vec::new(),
+            rng: SplitMix64::new(0),
+            actions: 0,
+            done: true,
+            cfg,
+        })
+    }
+
+    pub fn config(&self) -> &OriginalTrackingConfig {
+        &self.cfg
+    }
+
+    pub fn action_dim(&self) -> usize {
+        self.muscles.action_dim()
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.cfg.obs_dim()
+    }
+
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    pub fn target(&self) -> &BouncingTarget {
+        &self.target
+    }
+
+    /// Starts an episode; `Some(seed)` reseeds the env's random stream (the target's draws).
+    pub fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+        if let Some(s) = seed {
+            self.rng = SplitMix64::new(s);
+        }
+        let start = BouncingTarget::draw_start(&mut self.rng, self.cfg.target_low, self.cfg.target_high);
+        let first = BouncingTarget::draw_direction(&mut self.rng);
+        self.start(start, first, Vec::new())
+    }
+
+    /// Starts an episode with given draws (to replay the original's): the target's start, its
+    /// first direction and those it takes every `direction_every` actions after.
+    pub fn reset_with_draws(&mut self, start: V3, directions: &[[f64; 2]]) -> Result<Vec<f64>, RlError> {
+        if directions.is_empty() || !start.iter().chain(directions.iter().flatten()).all(|v| v.is_finite()) {
+            return Err(RlError::Env("reset_with_draws: a finite start and at least one direction (finite angles)".into()));
+        }
+        let mut later = directions[1..].to_vec();
+        later.reverse();
+        Ok(self.start(start, directions[0], later))
+    }
+
+    fn start(&mut self, start: V3, first: [f64; 2], replay: Vec<[f64; 2]>) -> Vec<f64> {
+        self.sim = self.initial.clone();
+        self.sim.clear_forcing();
+        self.sim.add_forcing(self.dissipation);
+        self.muscles.reset();
+        self.target = BouncingTarget::new(start, first, self.cfg.target_speed, self.cfg.target_radius, self.cfg.target_low, self.cfg.target_high);
+        self.replay = replay;
+        self.actions = 0;
+        self.done = false;
+        self.observation(false)
+    }
+
+    /// One action: the muscles' control points for `steps_per_action` steps of the arm and the target.
+    pub fn step(&mut self, action: &[f64]) -> Result<OriginalStep, RlError> {
+        if self.done {
+            return Err(RlError::Env("step: the episode has ended (or not begun); call reset".into()));
+        }
+        if action.len() != self.action_dim() {
+            return Err(RlError::Env(format!("action: {} values, the case takes {} (control points per muscle x muscles)", action.len(), self.action_dim())));
+        }
+        if let Some((i, a)) = action.iter().enumerate().find(|(_, a)| !(a.abs() <= 1.0)) {
+            return Err(RlError::Env(format!("action[{i}] = {a}: each control point is in [-1, 1]")));
+        }
+        let blew_up = self.muscles.run(&mut self.sim, action, self.cfg.steps_per_action, Some(self.dissipation)).is_err();
+        for _ in 0..self.cfg.steps_per_action {
+            self.target.step(self.cfg.dt);
+        }
+        self.actions += 1;
+        if self.actions % self.cfg.direction_every == 0 {
+            let d = self.replay.pop().unwrap_or_else(|| BouncingTarget::draw_direction(&mut self.rng));
+            self.target.set_direction(d);
+        }
+        let tip = self.sim.tip();
+        let t = self.target.position;
+        let distance = ((tip[0] - t[0]).powi(2) + (tip[1] - t[1]).powi(2) + (tip[2] - t[2]).powi(2)).sqrt();
+        let terminated = blew_up || !distance.is_finite();
+        let obs = self.observation(terminated);
+        let reward = if terminated {
+            self.cfg.blowup_reward
+        } else {
+            let mut r = -(distance * distance);
+            if distance <= 0.1 {
+                r += 0.5;
+            }
+            if distance <= 0.05 {
+                r += 1.5;
+            }
+            r
+        };
+        let truncated = !terminated && self.actions >= self.cfg.episode_actions();
+        self.done = terminated || truncated;
+        Ok(OriginalStep { obs, reward, terminated, truncated, tip_target_distance: if terminated { f64::NAN } else { distance } })
+    }
+
+    /// The observation (module docs); `blown_up` zeroes the positions, as the original does.
+    fn observation(&self, blown_up: bool) -> Vec<f64> {
+        let rod = &self.sim.rod;
+        let s = self.cfg.node_stride();
+        let mut obs = Vec::with_capacity(self.obs_dim());
+        for axis in [&rod.position.x, &rod.position.y, &rod.position.z] {
+            obs.extend(axis.iter().step_by(s).map(|&x| if blown_up { 0.0 } else { x }));
+        }
+        let n = rod.n;
+        push_speed_and_direction(&mut obs, [rod.velocity.x[n], rod.velocity.y[n], rod.velocity.z[n]]);
+        obs.extend(self.target.position);
+        push_speed_and_direction(&mut obs, self.target.velocity);
+        obs.iter_mut().for_each(|v| {
+            if !v.is_finite() {
+                *v = 0.0
+            }
+        });
+        obs
+    }
+}
+
+impl Default for OriginalTrackingEnv {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// |v| and v / |v| (zeros when |v| = 0).
+fn push_speed_and_direction(obs: &mut Vec<f64>, v: V3) {
+    let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    obs.push(norm);
+    obs.extend(v.map(|c| if norm != 0.0 { c / norm } else { 0.0 }));
+}
+
+impl Environment for OriginalTrackingEnv {
+    fn obs_dim(&self) -> usize {
+        OriginalTrackingEnv::obs_dim(self)
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        let n = self.action_dim();
+        ActionSpace::Box { low: vec![-1.0; n], high: vec![1.0; n] }
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RlError> {
+        Ok(OriginalTrackingEnv::reset(self, seed))
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Transition, RlError> {
+        let s = OriginalTrackingEnv::step(self, action)?;
+        Ok(Transition { obs: s.obs, reward: s.reward, terminated: s.terminated, truncated: s.truncated, info: vec![("tip_target_distance", s.tip_target_distance)] })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spaces_episode_length_and_the_reset_observation() {
+        let mut env = OriginalTrackingEnv::new();
+        assert_eq!((env.obs_dim(), env.action_dim(), env.config().episode_actions()), (44, 12, 7142));
+        let obs = env.reset(Some(0));
+        assert_eq!(obs.len(), 44);
+        // Nodes 0, 2, ..., 20 of the straight arm along +y: x = z = 0, y = 0, 0.1, ..., 1.
+        assert!(obs[..11].iter().chain(&obs[22..33]).all(|&v| v == 0.0));
+        assert!((0..11).all(|i| (obs[11 + i] - 0.1 * i as f64).abs() < 1e-15));
+        assert_eq!(&obs[33..37], &[0.0; 4], "the tip at rest");
+        assert_eq!(obs[40], 0.5, "the target's speed");
+        assert!(env.step(&[0.0; 11]).is_err() && env.step(&[2.0; 12]).is_err());
+    }
+
+    #[test]
+    fn the_reward_adds_the_bonuses_near_the_target() {
+        // The target placed on the rest tip (0, 1, 0) and still: distance 0, -0 + 0.5 + 1.5.
+        let mut cfg = OriginalTrackingConfig::case1();
+        cfg.target_speed = 0.0;
+        cfg.target_high = [0.6, 1.2, 0.6];
+        let mut env = OriginalTrackingEnv::with_config(cfg).unwrap();
+        env.reset_with_draws([0.0, 1.0, 0.0], &[[0.0, 0.0]]).unwrap();
+        let s = env.step(&[0.0; 12]).unwrap();
+        assert!(s.tip_target_distance < 1e-12 && s.reward == 2.0, "{s:?}");
+        // 0.07 m away: only the outer bonus.
+        env.reset_with_draws([0.07, 1.0, 0.0], &[[0.0, 0.0]]).unwrap();
+        let s = env.step(&[0.0; 12]).unwrap();
+        assert!((s.reward - (0.5 - 0.07f64.powi(2))).abs() < 1e-12, "{s:?}");
+    }
+
+    #[test]
+    fn bad_configs_name_the_field() {
+        let bad = |f: fn(&mut OriginalTrackingConfig)| {
+            let mut c = OriginalTrackingConfig::case1();
+            f(&mut c);
+            OriginalTrackingEnv::with_config(c).unwrap_err().to_string()
+        };
+        assert!(bad(|c| c.dissipation = -1.0).contains("original.dissipation"));
+        assert!(bad(|c| c.control_points = 1).contains("original.control_points"));
+        assert!(bad(|c| c.final_time = 1e-4).contains("original.final_time"));
+        assert!(bad(|c| c.direction_every = 0).contains("original.direction_every"));
+        assert!(bad(|c| c.target_high = [0.6, 0.35, 0.6]).contains("original.target_high"));
+        assert!(bad(|c| c.youngs_modulus = f64::NAN).contains("original.youngs_modulus"));
+    }
+}

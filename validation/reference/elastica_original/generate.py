@@ -1,0 +1,243 @@
+"""Reference runs of the Elastica RL benchmark's original case 1 (GazzolaLab/Elastica-RL-control,
+`Case1/set_environment.py`, the code behind the paper's curves) for softrod's cross-check
+(validation/src/elastica_original.rs).
+
+The environment is the repository's own code, run from a clone (it is not on a package index
+and is not copied here):
+
+    git clone https://github.com/GazzolaLab/Elastica-RL-control /tmp/erl
+    git -C /tmp/erl checkout 1e708f889b81c572ba4d78d2df7213688e0e7ee3
+    python3 -m venv /tmp/pe01 && /tmp/pe01/bin/pip install "pyelastica==0.1.0.post5" "numpy<2"
+    /tmp/pe01/bin/python validation/reference/elastica_original/generate.py --repo /tmp/erl
+
+PyElastica 0.1.0.post5 is the version its requirements.txt pins (the code does not run on 0.2:
+its boundary-condition and rod-factory interfaces changed).
+
+Shims make the 2020 code import on today's Python, none of which changes a number: a `gym`
+module with `Env` and `spaces.Box` (the env only subclasses and stores them), numpy's removed
+aliases `np.float` = float and `np.infty` = np.inf, and an empty `post_processing` (plots).
+
+The env is built with `Case1/logging_bio_args.py`'s arguments (mode 4: the randomly moving
+target; 20 elements, E = 1e7, NU = 30, dt = 2e-4, 7 steps an action, 10 s, 6 control points,
+alpha = beta = 75, dim 3.0). Actions come from SplitMix64 (integer arithmetic, so softrod makes
+the same ones without storing them). Writes, next to this script (data/):
+- <name>.csv.gz: a row per action: step, reward, done; every TIP_EVERY-th row the tip and the
+  target, every OBS_EVERY-th row the observation (and both in the first row, the reset, and
+  the last).
+- episodes.json: per episode the np.random seed, the action kind and seed, the target's draws
+  (start and directions, replayed from np.random and checked against the env's) and the row
+  count; the package versions.
+Deterministic: a second run writes the same bytes.
+"""
+
+import argparse
+import gzip
+import json
+import os
+import sys
+import types
+import warnings
+
+import numpy as np
+
+warnings.filterwarnings("ignore")
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+TIP_EVERY = 10
+OBS_EVERY = 50
+MASK = (1 << 64) - 1
+
+
+class SplitMix64:
+    """softrod::rng::SplitMix64: the same integers, so the same actions."""
+
+    def __init__(self, seed):
+        self.state = seed & MASK
+
+    def next_u64(self):
+        self.state = (self.state + 0x9E3779B97F4A7C15) & MASK
+        z = self.state
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & MASK
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & MASK
+        return z ^ (z >> 31)
+
+    def next_f64(self):
+        return float(self.next_u64() >> 11) * (1.0 / float(1 << 53))
+
+
+def actions(kind, seed, dim):
+    """An endless action stream; softrod's validation makes the same (elastica_original.rs)."""
+    g = SplitMix64(seed)
+    if kind == "uniform":
+        while True:
+            yield np.array([2.0 * g.next_f64() - 1.0 for _ in range(dim)])
+    if kind == "walk":
+        # A random walk of the control points, steps uniform in [-0.05, 0.05), kept in [-0.8, 0.8].
+        cur = [0.0] * dim
+        while True:
+            cur = [min(0.8, max(-0.8, c + 0.1 * (g.next_f64() - 0.5))) for c in cur]
+            yield np.array(cur)
+    raise ValueError(kind)
+
+
+EPISODES = [
+    # (file name, np.random seed, action kind, action seed)
+    ("uniform", 0, "uniform", 100),
+    ("walk", 1, "walk", 101),
+]
+
+
+def shims():
+    np.float = float
+    np.infty = np.inf
+    gym = types.ModuleType("gym")
+    spaces = types.ModuleType("gym.spaces")
+
+    class Env:
+        pass
+
+    class Box:
+        def __init__(self, low, high, shape, dtype):
+            self.low, self.high, self.shape, self.dtype = low, high, shape, dtype
+
+    gym.Env, spaces.Box, gym.spaces = Env, Box, spaces
+    sys.modules["gym"], sys.modules["gym.spaces"] = gym, spaces
+    post = types.ModuleType("post_processing")
+    post.plot_video_with_sphere = post.plot_video_with_sphere_2D = None
+    sys.modules["post_processing"] = post
+
+
+def make_env(Environment):
+    # Case1/logging_bio_args.py's arguments.
+    return Environment(
+        final_time=10,
+        num_steps_per_update=7,
+        number_of_control_points=6,
+        alpha=75,
+        beta=75,
+        COLLECT_DATA_FOR_POSTPROCESSING=False,
+        mode=4,
+        target_position=[-0.4, 0.6, 0.2],
+        target_v=0.5,
+        boundary=[-0.6, 0.6, 0.3, 0.9, -0.6, 0.6],
+        E=1e7,
+        sim_dt=2.0e-4,
+        n_elem=20,
+        NU=30,
+        num_obstacles=0,
+        dim=3.0,
+        max_rate_of_change_of_activation=np.inf,
+    )
+
+
+def r(x):
+    return repr(float(x))
+
+
+class Draws:
+    """The target's draws, made again from np.random seeded as the env's: the start
+    (U(box) per axis), then two angles per direction (at reset and every 500 actions)."""
+
+    def __init__(self, seed, boundary):
+        self.g = np.random.RandomState(seed)
+        b = boundary
+        self.start = [self.g.uniform(b[0], b[1]), self.g.uniform(b[2], b[3]), self.g.uniform(b[4], b[5])]
+        self.directions = []
+        self.draw()
+
+    def draw(self):
+        self.directions.append([np.pi * self.g.uniform(0, 2), np.pi * self.g.uniform(0, 2)])
+
+    def velocity(self, v):
+        d1, d2 = self.directions[-1]
+        return [v * np.cos(d1) * np.sin(d2), v * np.sin(d1) * np.sin(d2), v * np.cos(d2)]
+
+
+def episode(Environment, name, seed, kind, action_seed):
+    env = make_env(Environment)
+    np.random.seed(seed)
+    stdout, sys.stdout = sys.stdout, open(os.devnull, "w")
+    try:
+        obs = env.reset()
+        draws = Draws(seed, env.boundary)
+        assert np.array_equal(draws.start, env.target_position_initial), "the replayed start is not the env's"
+        # The velocity up to the walls' flips: finalize() applies the constraints once, so a
+        # start within a radius of a wall turns that component around.
+        assert np.array_equal(np.abs(draws.velocity(env.target_v)), np.abs(env.sphere.velocity_collection[:, 0]))
+        header = ["step", "reward", "done", "tip_x", "tip_y", "tip_z", "target_x", "target_y", "target_z"] + [f"o{i}" for i in range(len(obs))]
+        tip = env.shearable_rod.position_collection[:, -1]
+        target = env.sphere.position_collection[:, 0]
+        rows = [[0, "", ""] + [r(v) for v in tip] + [r(v) for v in target] + [r(v) for v in obs]]
+        stream = actions(kind, action_seed, env.action_space.shape[0])
+        k = 0
+        while True:
+            obs, reward, done, _ = env.step(next(stream))
+            k += 1
+            if env.trajectory_iteration == 0:
+                draws.draw()
+                assert np.array_equal(draws.velocity(env.target_v), env.sphere.velocity_collection[:, 0]), "the replayed direction is not the env's"
+            tip = env.shearable_rod.position_collection[:, -1]
+            target = env.sphere.position_collection[:, 0]
+            row = [k, r(reward), int(done)]
+            if k % TIP_EVERY == 0 or done:
+                row += [r(v) for v in tip] + [r(v) for v in target]
+            if k % OBS_EVERY == 0 or done:
+                row += [""] * (9 - len(row)) + [r(v) for v in obs]
+            rows.append(row)
+            if done:
+                break
+    finally:
+        sys.stdout.close()
+        sys.stdout = stdout
+    return header, rows, draws, k
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repo", required=True, help="a clone of GazzolaLab/Elastica-RL-control")
+    ap.add_argument("--out", default=os.path.join(HERE, "data"))
+    args = ap.parse_args()
+    shims()
+    sys.path.insert(0, os.path.join(args.repo, "Case1"))
+    import set_environment
+
+    Environment = set_environment.Environment
+    original_reset = Environment.reset
+
+    def reset(self):
+        # Keep the start the env draws (it places the sphere there and forgets it).
+        state = np.random.get_state()
+        b = self.boundary
+        self.target_position_initial = [np.random.uniform(b[0], b[1]), np.random.uniform(b[2], b[3]), np.random.uniform(b[4], b[5])]
+        np.random.set_state(state)
+        return original_reset(self)
+
+    Environment.reset = reset
+    os.makedirs(args.out, exist_ok=True)
+    meta = {}
+    for name, seed, kind, action_seed in EPISODES:
+        header, rows, draws, k = episode(Environment, name, seed, kind, action_seed)
+        text = ",".join(header) + "\n" + "".join(",".join(str(v) for v in row) + "\n" for row in rows)
+        with open(os.path.join(args.out, f"{name}.csv.gz"), "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, filename="") as f:
+            f.write(text.encode())
+        meta[name] = {
+            "seed": seed,
+            "actions": kind,
+            "action_seed": action_seed,
+            "rows": len(rows),
+            "obs_every": OBS_EVERY,
+            "tip_every": TIP_EVERY,
+            "target_start": [r(v) for v in draws.start],
+            "target_directions": [[r(a), r(b)] for a, b in draws.directions],
+        }
+        print(f"{name}: {k} actions", file=sys.stderr)
+    from importlib.metadata import version
+
+    meta["versions"] = {p: version(p) for p in ["pyelastica", "numpy", "scipy", "numba"]}
+    meta["repository"] = "GazzolaLab/Elastica-RL-control 1e708f889b81c572ba4d78d2df7213688e0e7ee3, Case1/set_environment.py"
+    with open(os.path.join(args.out, "episodes.json"), "w") as f:
+        json.dump(meta, f, indent=1, sort_keys=True)
+
+
+if __name__ == "__main__":
+    main()
