@@ -9,10 +9,15 @@ with the numbers of its Gymnasium port gym-softrobot 0.3.0 (units: mm, g, s), st
   cylinders with the normal muscle alone: 2 actions, 130 observations;
 - ``softrod/ElasticaArmObstacleRandom-v0`` (case 4): reach (-800, 500, 350) mm through 12
   cylinders drawn every episode: 4 actions, 190 observations.
+- ``softrod/ElasticaArmTrackingOriginal-v0`` (case 1 as the benchmark's original code,
+  GazzolaLab/Elastica-RL-control, ran it: the MDP of the paper's released curves; SI units):
+  a 20-element arm tracks a sphere bouncing in a box at 0.5 m/s; 12 actions, 44 observations,
+  reward -|tip - target|^2 + 0.5 within 0.1 m + 1.5 within 0.05 m, 7142 actions (10 s) an
+  episode, a blow-up -1000.
 
-Actions are control points in [-1, 1]; the reward is -|tip - target|^2 (m^2), minus
-0.5 (1 - (q . q_target)^2)^2 when reaching; a blow-up ends the episode (terminated, reward -100).
-Episodes are truncated after 500 actions (5 s). docs/elastica_benchmark.md has the details and
+Actions are control points in [-1, 1]; in the port's cases the reward is -|tip - target|^2
+(m^2), minus 0.5 (1 - (q . q_target)^2)^2 when reaching; a blow-up ends the episode
+(terminated, reward -100). The port's episodes are truncated after 500 actions (5 s). docs/elastica_benchmark.md has the details and
 the cross-check against gym-softrobot.
 """
 
@@ -28,20 +33,26 @@ from ._config import check_seed
 
 
 class ElasticaArmEnv(gym.Env):
-    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random", costly_blowup=False)``.
+    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random" | "tracking_original", costly_blowup=False)``.
 
     ``costly_blowup=True``: a blow-up costs -100 - 4.5 per action the episode had left instead of
     the port's -100, so ending an episode early never pays (docs/elastica_benchmark.md).
 
-    ``info``: tip_target_distance (m), orientation_distance (reach), target (mm), contact_steps
-    (obstacle cases: simulation steps of the action with a cylinder touched).
+    ``info``: tip_target_distance (m), orientation_distance (reach), target (mm; m in
+    tracking_original), contact_steps (obstacle cases: simulation steps of the action with a
+    cylinder touched).
     """
 
     metadata = {"render_modes": []}
 
     def __init__(self, case: str = "tracking", costly_blowup: bool = False):
         super().__init__()
-        self._env = _native.ArmEnv(case, bool(costly_blowup))
+        if case == "tracking_original":
+            if costly_blowup:
+                raise ValueError("costly_blowup: the port's cases only (tracking_original pays -1000 for a blow-up)")
+            self._env = _native.OriginalArmEnv()
+        else:
+            self._env = _native.ArmEnv(case, bool(costly_blowup))
         self.case = case
         n = self._env.action_dim
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float64)
@@ -55,13 +66,19 @@ class ElasticaArmEnv(gym.Env):
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         """A new episode; ``seed`` reseeds the env's draws (the moving target, the random nest).
         ``options={"path": (t0, frequencies (3 x 3), signs (3))}`` replays given target draws
-        (tracking), ``options={"cylinders": [(start, axis, length, radius)] * 12}`` a given nest."""
+        (tracking), ``options={"cylinders": [(start, axis, length, radius)] * 12}`` a given nest,
+        ``options={"draws": (start (3), [(theta1, theta2), ...])}`` the original target's start
+        and directions (tracking_original)."""
         super().reset(seed=check_seed(seed))
         options = options or {}
-        path, cylinders = options.get("path"), options.get("cylinders")
-        if set(options) - {"path", "cylinders"}:
-            raise ValueError(f"options: {sorted(options)}; allowed: 'path' (tracking), 'cylinders' (obstacle_random)")
-        if cylinders is not None:
+        path, cylinders, draws = options.get("path"), options.get("cylinders"), options.get("draws")
+        allowed = {"tracking": {"path"}, "obstacle_random": {"cylinders"}, "tracking_original": {"draws"}}.get(self.case, set())
+        if set(options) - allowed:
+            raise ValueError(f"options: {sorted(options)}; case {self.case!r} takes {sorted(allowed) or 'none'} ('path': tracking, 'cylinders': obstacle_random, 'draws': tracking_original)")
+        if draws is not None:
+            start, directions = draws
+            obs = self._env.reset_with_draws([float(v) for v in start], [[float(a), float(b)] for a, b in directions])
+        elif cylinders is not None:
             cs = [([float(v) for v in st], [float(v) for v in d], float(length), float(radius)) for st, d, length, radius in cylinders]
             obs = self._env.reset_with_cylinders(cs)
         elif path is not None:
@@ -78,7 +95,11 @@ class ElasticaArmEnv(gym.Env):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: shape {a.shape}, expected {self.action_space.shape}")
-        obs, reward, terminated, truncated, distance, orientation = self._env.step(a.tolist())
+        if self.case == "tracking_original":
+            obs, reward, terminated, truncated, distance = self._env.step(a.tolist())
+            orientation = 0.0
+        else:
+            obs, reward, terminated, truncated, distance, orientation = self._env.step(a.tolist())
         self._done = terminated or truncated
         info = {"tip_target_distance": distance, "target": self._env.target()}
         if self.case.startswith("obstacle"):
@@ -88,5 +109,5 @@ class ElasticaArmEnv(gym.Env):
         return obs, reward, terminated, truncated, info
 
     def node_positions(self) -> np.ndarray:
-        """(n + 1, 3) node positions (mm)."""
+        """(n + 1, 3) node positions (mm; m in tracking_original)."""
         return self._env.positions()

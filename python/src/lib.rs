@@ -781,12 +781,70 @@ impl ArmEnv {
     }
 }
 
+/// The benchmark's case 1 as its original code (Elastica-RL-control) ran it
+/// (`softrod::arm::OriginalTrackingEnv`, SI units).
+#[pyclass(module = "softrod._native")]
+struct OriginalArmEnv {
+    env: softrod::arm::OriginalTrackingEnv,
+}
+
+#[pymethods]
+impl OriginalArmEnv {
+    #[new]
+    fn new() -> Self {
+        Self { env: softrod::arm::OriginalTrackingEnv::new() }
+    }
+
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.env.obs_dim()
+    }
+
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.env.action_dim()
+    }
+
+    #[getter]
+    fn max_episode_steps(&self) -> u64 {
+        self.env.config().episode_actions()
+    }
+
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArray1<f64>> {
+        self.env.reset(seed).into_pyarray(py)
+    }
+
+    /// An episode on given draws of the target: its start (m) and its directions (theta_1,
+    /// theta_2), the first at the start and one every 500 actions after.
+    fn reset_with_draws<'py>(&mut self, py: Python<'py>, start: [f64; 3], directions: Vec<[f64; 2]>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(self.env.reset_with_draws(start, &directions).map_err(value_error)?.into_pyarray(py))
+    }
+
+    /// (obs, reward, terminated, truncated, tip_target_distance (m)).
+    fn step<'py>(&mut self, py: Python<'py>, action: Vec<f64>) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool, f64)> {
+        let s = self.env.step(&action).map_err(value_error)?;
+        Ok((s.obs.into_pyarray(py), s.reward, s.terminated, s.truncated, s.tip_target_distance))
+    }
+
+    /// (n + 1, 3) node positions (m).
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        positions(py, self.env.simulation())
+    }
+
+    /// The target now (m).
+    fn target<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        v3(py, self.env.target().position)
+    }
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Env>()?;
     m.add_class::<VecEnv>()?;
     m.add_class::<Simulation>()?;
     m.add_class::<ArmEnv>()?;
+    m.add_class::<OriginalArmEnv>()?;
     m.add("BlowUpError", m.py().get_type::<BlowUpError>())?;
     m.add_function(wrap_pyfunction!(thesis_yaml, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_config, m)?)?;

@@ -15,7 +15,7 @@ import softrod
 DATA = "validation/reference/elastica_arm/data"
 
 
-@pytest.mark.parametrize("case", ["tracking", "reach", "obstacle", "obstacle_random"])
+@pytest.mark.parametrize("case", ["tracking", "reach", "obstacle", "obstacle_random", "tracking_original"])
 def test_gymnasium_env_checker(case):
     from gymnasium.utils.env_checker import check_env
 
@@ -34,7 +34,7 @@ def test_registered_ids_and_episode_length():
         if truncated:
             break
     assert n == 500
-    for env_id, na, no in [("Reach", 18, 26), ("Obstacle", 2, 130), ("ObstacleRandom", 4, 190)]:
+    for env_id, na, no in [("Reach", 18, 26), ("Obstacle", 2, 130), ("ObstacleRandom", 4, 190), ("TrackingOriginal", 12, 44)]:
         e = gym.make(f"softrod/ElasticaArm{env_id}-v0")
         assert e.action_space.shape == (na,) and e.observation_space.shape == (no,)
 
@@ -93,3 +93,40 @@ def test_a_blow_up_terminates_with_the_port_or_the_costly_penalty(costly):
     assert terminated and k < 500
     assert reward == -100.0 - (4.5 * (500 - k) if costly else 0.0)
     assert np.all(np.isfinite(obs))
+
+
+def test_replays_the_original_codes_episode(repo):
+    # Elastica-RL-control's case 1 on PyElastica 0.1.0.post5 (validation/reference/elastica_original/),
+    # its first 1000 actions with the generator's SplitMix64 walk, to the Rust check's tolerances:
+    # 1e-8 m (tip, observation), 4e-8 m^2 (reward).
+    data = "validation/reference/elastica_original/data"
+    meta = json.loads((repo / data / "episodes.json").read_text())["walk"]
+    env = softrod.ElasticaArmEnv("tracking_original")
+    start = [float(v) for v in meta["target_start"]]
+    directions = [(float(a), float(b)) for a, b in meta["target_directions"]]
+    obs, info = env.reset(options={"draws": (start, directions)})
+    rows = list(csv.reader(gzip.open(repo / data / "walk.csv.gz", "rt")))[1:]
+    assert np.max(np.abs(obs - np.array([float(v) for v in rows[0][9:]]))) <= 1e-8
+
+    mask = (1 << 64) - 1
+    state = meta["action_seed"]
+
+    def next_f64():
+        nonlocal state
+        state = (state + 0x9E3779B97F4A7C15) & mask
+        z = state
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+        return float((z ^ (z >> 31)) >> 11) * (1.0 / float(1 << 53))
+
+    walk = [0.0] * 12
+    for row in rows[1:1001]:
+        walk = [min(0.8, max(-0.8, c + 0.1 * (next_f64() - 0.5))) for c in walk]
+        obs, reward, terminated, truncated, info = env.step(np.array(walk))
+        assert not terminated and not truncated
+        assert abs(reward - float(row[1])) <= 4e-8
+        if len(row) > 3 and row[3]:
+            assert np.max(np.abs(env.node_positions()[-1] - np.array([float(v) for v in row[3:6]]))) <= 1e-8
+            assert np.max(np.abs(info["target"] - np.array([float(v) for v in row[6:9]]))) <= 1e-8
+        if len(row) > 9 and row[9]:
+            assert np.max(np.abs(obs - np.array([float(v) for v in row[9:]]))) <= 1e-8
