@@ -29,7 +29,8 @@ const RUNS: [(&str, f64, [f64; 3], [f64; 3], u64); 3] = [
     ("nu0_force", 0.0, [0.5, 0.0, 0.0], [0.0, 0.0, 0.0], 2500),
 ];
 
-fn simulation(nu: f64, force: [f64; 3], torque: [f64; 3]) -> Simulation {
+/// The reference script's rod and loads; `shear_correction` None is softrod's default (27/28).
+fn simulation(nu: f64, force: [f64; 3], torque: [f64; 3], shear_correction: Option<f64>) -> Simulation {
     let mut cfg = Config::thesis();
     cfg.rod = RodParams {
         n_elements: 20,
@@ -38,7 +39,7 @@ fn simulation(nu: f64, force: [f64; 3], torque: [f64; 3]) -> Simulation {
         density: 1000.0,
         youngs_modulus: 1e7,
         shear_modulus: Some(1e7 / 1.5),
-        shear_correction: None,
+        shear_correction,
         start: [0.0; 3],
         direction: [0.0, 1.0, 0.0],
         normal: [0.0, 0.0, 1.0],
@@ -80,27 +81,30 @@ fn max_deviation(r: &[(u64, [f64; 3])], mut sim: Simulation) -> (f64, [f64; 3]) 
     (dev, sim.tip())
 }
 
-/// PyElastica's own model moved between 0.2.4 and 0.3.3: on the undamped run the two part by
-/// 1.3e-6 m, and softrod follows 0.3.3 (within the suite's 1e-8 m). So the damped runs, which only
-/// 0.2.4 can make, are held within twice that drift, measured here on the same rod and loads; a
-/// wrong dissipation (a factor in the quadrature, the torque's length) moves the tip by
-/// millimetres (nu = 30 against nu = 0 part by 0.17 m).
+/// PyElastica 0.2.4's shear stiffness is 0.964 G A, 0.3's 27/28 G A (`RodParams::shear_correction`);
+/// that factor is all that parts the two versions' undamped runs (1.3e-6 m). With 0.964 softrod
+/// is held to 0.2.4 within the suite's 1e-8 m on the undamped and the damped runs; a wrong
+/// dissipation (a factor in the quadrature, the torque's length) moves the tip by millimetres
+/// (nu = 30 against nu = 0 part by 0.17 m).
 pub fn against_pyelastica_0_2() -> Section {
     let mut s = Section::new("dissipation_reference", "Viscous dissipation (PyElastica 0.2's nu) against PyElastica 0.2.4");
-    s.note("The Elastica RL benchmark's original arm (n = 20, 1 m, r = 0.05 m, E = 1e7 Pa, G = E/1.5), clamped along +y, gravity -z and a tip load, dt = 2e-4 s; softrod's AnalyticalLinearDamper off (c = 0), ViscousDissipation as a forcing.");
+    s.note("The Elastica RL benchmark's original arm (n = 20, 1 m, r = 0.05 m, E = 1e7 Pa, G = E/1.5), clamped along +y, gravity -z and a tip load, dt = 2e-4 s; softrod's AnalyticalLinearDamper off (c = 0), ViscousDissipation as a forcing, PyElastica 0.2's shear correction 0.964.");
+    const ALPHA_C_0_2: Option<f64> = Some(0.964);
     let (_, nu0, f0, t0, _) = RUNS[2];
-    let (dev03, _) = max_deviation(&reference("nu0_force_pyelastica033"), simulation(nu0, f0, t0));
-    s.check(Check::at_most("nu = 0: max tip deviation from PyElastica 0.3.3 (m)", dev03, 1e-8));
-    let (drift, _) = max_deviation(&reference("nu0_force"), simulation(nu0, f0, t0));
-    s.check(Check::at_least("nu = 0: PyElastica 0.2.4's model apart from 0.3.3's, as softrod measures it (m)", drift, 1e-7));
+    let (dev03, _) = max_deviation(&reference("nu0_force_pyelastica033"), simulation(nu0, f0, t0, None));
+    s.check(Check::at_most("nu = 0, alpha_c 27/28: max tip deviation from PyElastica 0.3.3 (m)", dev03, 1e-8));
+    let (dev02, _) = max_deviation(&reference("nu0_force"), simulation(nu0, f0, t0, ALPHA_C_0_2));
+    s.check(Check::at_most("nu = 0, alpha_c 0.964: max tip deviation from PyElastica 0.2.4 (m)", dev02, 1e-8));
+    let (drift, _) = max_deviation(&reference("nu0_force"), simulation(nu0, f0, t0, None));
+    s.check(Check::at_least("nu = 0: alpha_c 27/28 apart from PyElastica 0.2.4 (the versions' only difference here) (m)", drift, 1e-7));
     let mut finals = Vec::new();
     for (name, nu, force, torque, steps) in &RUNS[..2] {
-        let (dev, tip) = max_deviation(&reference(name), simulation(*nu, *force, *torque));
+        let (dev, tip) = max_deviation(&reference(name), simulation(*nu, *force, *torque, ALPHA_C_0_2));
         finals.push(tip);
-        s.check(Check::at_most(&format!("{name}: max tip deviation from PyElastica 0.2.4 over {steps} steps (m)"), dev, 2.0 * drift));
-        s.note(format!("{name} (nu = {nu}): max deviation {dev:.2e} m (the undamped model's drift 0.2.4 -> 0.3.3: {drift:.2e} m); tip at the end {tip:?} m"));
+        s.check(Check::at_most(&format!("{name}: max tip deviation from PyElastica 0.2.4 over {steps} steps (m)"), dev, 1e-8));
+        s.note(format!("{name} (nu = {nu}): max deviation {dev:.2e} m; tip at the end {tip:?} m"));
     }
-    let mut undamped = simulation(0.0, RUNS[0].2, RUNS[0].3);
+    let mut undamped = simulation(0.0, RUNS[0].2, RUNS[0].3, ALPHA_C_0_2);
     undamped.run(RUNS[0].4).unwrap();
     let part = (0..3).map(|i| (finals[0][i] - undamped.tip()[i]).abs()).fold(0.0, f64::max);
     s.check(Check::at_least("nu = 30 against nu = 0 after 1 s: tip apart (m)", part, 1e-3));

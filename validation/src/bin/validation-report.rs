@@ -8,7 +8,7 @@ use softrod::report::{Align, Table};
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
-use validation::{contact, cantilever, dissipation, elastica_arm, energy, gravity, invariance, reference_section, sweeps, symmetry, Section};
+use validation::{contact, cantilever, dissipation, elastica_arm, elastica_original, energy, gravity, invariance, reference_section, sweeps, symmetry, Section};
 
 type Suite = (&'static str, fn() -> Section);
 
@@ -32,6 +32,7 @@ fn suites() -> Vec<Suite> {
         ("elastica_arm_torques", elastica_arm::muscle_torques),
         ("elastica_arm_port", elastica_arm::port_episodes),
         ("elastica_arm_pruning", elastica_arm::pyelastica_pruning_skips_contact),
+        ("elastica_original", elastica_original::original_episodes),
         ("dissipation_reference", dissipation::against_pyelastica_0_2),
         ("gravity_cantilever", gravity::self_weight_cantilever),
         ("gravity_buckling", gravity::self_weight_buckling),

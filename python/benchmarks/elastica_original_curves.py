@@ -1,0 +1,70 @@
+"""softrod's PPO on the Elastica benchmark's case 1 as its original code ran it, over the paper's
+released PPO curves (GazzolaLab/Elastica-RL-control, supplementary_data/Case1/log_PPO_3d-tracking_id-
+<batch>-0.98_<seed>_tanh_64_64/monitor.csv, Stable-Baselines 2's PPO1 with the same batch):
+the return per episode smoothed over 50 episodes (as Stable-Baselines' plot_results), against
+environment steps and against wall-clock time. Prints each run's final score (the mean return of
+its last 50 episodes) and wall time.
+
+    python python/benchmarks/elastica_original_curves.py RUNS_DIR REPO OUT.png [--batch 16000]
+
+RUNS_DIR/original_b<batch>_seed<k>/monitor.csv are examples/elastica_benchmark.rs's runs (--case
+original_tracking --batch <batch>); REPO a clone of GazzolaLab/Elastica-RL-control (its logs are
+read from there, not copied).
+"""
+
+import argparse
+import csv
+import pathlib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read(path):
+    rows = [r for r in csv.reader(l for l in path.open() if not l.startswith("#"))][1:]
+    r = np.array([float(x[0]) for x in rows])
+    steps = np.cumsum([int(x[1]) for x in rows])
+    t = np.array([float(x[2]) for x in rows])
+    return steps, r, t
+
+
+def smooth(r, w=50):
+    w = min(w, len(r))
+    return np.convolve(r, np.ones(w) / w, "valid"), w
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("runs")
+    ap.add_argument("repo")
+    ap.add_argument("out")
+    ap.add_argument("--batch", type=int, default=16000)
+    a = ap.parse_args()
+    ours = sorted(pathlib.Path(a.runs).glob(f"original_b{a.batch}_seed*/monitor.csv"))
+    theirs = sorted((pathlib.Path(a.repo) / "supplementary_data/Case1").glob(f"log_PPO_3d-tracking_id-{a.batch}-0.98_*_tanh_64_64/monitor.csv"))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for files, label, color in [(theirs, "paper (SB2 PPO1, PyElastica 0.1)", "tab:gray"), (ours, "softrod PPO1", "tab:blue")]:
+        for i, m in enumerate(files):
+            steps, r, t = read(m)
+            s, w = smooth(r)
+            kw = dict(color=color, lw=1, alpha=0.8, label=label if i == 0 else None)
+            ax.plot(steps[w - 1 :], s, **kw)
+            bx.plot(t[w - 1 :] / 3600.0, s, **kw)
+            print(f"{label:36s} {m.parent.name:52s} final score {r[-50:].mean():9.1f}  steps {steps[-1]:9d}  wall {t[-1] / 3600:6.2f} h")
+    ax.set_xlabel("environment steps")
+    bx.set_xlabel("wall-clock time (h)")
+    bx.set_xscale("log")
+    for x in (ax, bx):
+        x.set_ylabel("episode return (50-episode mean)")
+        x.legend(fontsize=7, loc="lower right")
+    ax.set_title(f"case 1 (original MDP), batch {a.batch}, 5 seeds each")
+    bx.set_title("the same against wall time")
+    fig.tight_layout()
+    fig.savefig(a.out, dpi=110)
+
+
+if __name__ == "__main__":
+    main()
