@@ -1,5 +1,5 @@
-//! The Elastica RL benchmark's cases (gym-softrobot 0.3.0's port, `softrod::arm`, and case 1 as
-//! the original code ran it) trained with softrod's PPO and the benchmark's hyperparameters
+//! The Elastica RL benchmark's cases (gym-softrobot 0.3.0's port, `softrod::arm`, and cases 1-2
+//! as the original code ran them) trained with softrod's PPO and the benchmark's hyperparameters
 //! (Stable-Baselines 2's PPO1 defaults, which the paper's code ran), writing Stable-Baselines'
 //! `monitor.csv` (r, l, t per episode).
 //!
@@ -13,9 +13,10 @@
 //! swept 1000-128000);
 //! --costly-blowup: a blow-up costs -100 - 4.5 per action left instead of the port's -100, so it
 //! never pays (ArmConfig::blowup_reward_per_remaining_action); --log-std-init X: the Gaussian
-//! policy's initial log standard deviation (0: std 1, the default).
+//! policy's initial log standard deviation (0: std 1, the default); --eval-only: evaluate the
+//! policy an earlier run saved in --out again (eval.jsonl), without training.
 
-use softrod::arm::{ArmEnv, ArmTask, OriginalTrackingEnv};
+use softrod::arm::{ArmEnv, ArmTask, OriginalCase, OriginalEnv};
 use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, Vectorized};
 use std::fmt::Write;
 use std::time::Instant;
@@ -56,21 +57,23 @@ fn task(name: &str) -> ArmTask {
         "obstacle" => ArmTask::StructuredObstacles,
         "obstacle_random" => ArmTask::RandomObstacles,
         _ => {
-            eprintln!("--case: tracking, reach, obstacle, obstacle_random or original_tracking");
+            eprintln!("--case: tracking, reach, obstacle, obstacle_random, original_tracking or original_reaching");
             std::process::exit(2)
         }
     }
 }
 
-/// The env of a case name: one of the port's four, or `original_tracking`.
+/// The env of a case name: one of the port's four, or `original_tracking` / `original_reaching`.
 enum Case {
     Port(ArmEnv),
-    Original(OriginalTrackingEnv),
+    Original(OriginalEnv),
 }
 
 fn case(name: &str, costly: bool) -> Case {
-    if name == "original_tracking" {
-        return Case::Original(OriginalTrackingEnv::new());
+    match name {
+        "original_tracking" => return Case::Original(OriginalEnv::new(OriginalCase::Tracking)),
+        "original_reaching" => return Case::Original(OriginalEnv::new(OriginalCase::Reaching)),
+        _ => {}
     }
     let t = task(name);
     let mut arm = t.port_config();
@@ -121,6 +124,13 @@ fn run<E: Environment + Send>(mut env: E, case: &str, args: &[String], costly: b
     let timesteps: u64 = arg("--timesteps").and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let out = std::path::PathBuf::from(arg("--out").unwrap_or_else(|| format!("runs/elastica/{case}_seed{seed}")));
     std::fs::create_dir_all(&out).unwrap();
+    if args.iter().any(|a| a == "--eval-only") {
+        // The saved policy of an earlier run in OUT, evaluated again.
+        let ppo = Ppo::load_for_evaluation(out.join("policy.ckpt.gz")).unwrap();
+        let summary = evaluate(&ppo, &mut env, seed, &out);
+        println!("{case} seed {seed}: policy of {}, on 10 episodes, {}", out.display(), summary.join("; "));
+        return;
+    }
     let (obs_dim, space) = (env.obs_dim(), env.action_space());
     let mut venv = Vectorized::new(vec![env], false);
     let recipe = arg("--recipe").unwrap_or_else(|| "ppo1".into());
@@ -169,46 +179,60 @@ fn run<E: Environment + Send>(mut env: E, case: &str, args: &[String], costly: b
     softrod::io::write_bytes_via_temp(out.join("monitor.csv"), monitor.as_bytes()).unwrap();
     let train_s = start.elapsed().as_secs_f64();
     ppo.save_policy(out.join("policy.ckpt.gz")).unwrap();
-    // The final policy, deterministic (the Gaussian's mean), on 10 fresh episodes (seeds
-    // 1000-1009): whether it blows up, its return, the tip's distance at the end and on average.
     let mut eval_env = venv.envs.pop().unwrap();
+    let summary = evaluate(&ppo, &mut eval_env, seed, &out);
+    println!("{case} {recipe} seed {seed}: done in {train_s:.1} s; final policy on 10 episodes, {}", summary.join("; "));
+}
+
+/// The policy on 10 fresh episodes (seeds 1000-1009), deterministic (the Gaussian's mean,
+/// clipped) and sampled (SB2's default predict, as in training): whether it blows up, its
+/// return, the tip's distance at the end and on average; written to OUT/eval.jsonl.
+fn evaluate<E: Environment>(ppo: &Ppo, env: &mut E, seed: u64, out: &std::path::Path) -> Vec<String> {
     let mut lines = Vec::new();
-    let (mut blowups, mut finals, mut means, mut returns) = (0, Vec::new(), Vec::new(), Vec::new());
-    for ep in 0..10u64 {
-        let mut obs = eval_env.reset(Some(1000 + ep)).unwrap();
-        let (mut ret, mut sum, mut n, mut last) = (0.0, 0.0, 0u64, f64::NAN);
-        loop {
-            let s = eval_env.step(&ppo.predict_one(&obs)).unwrap();
-            ret += s.reward;
-            if s.terminated {
-                blowups += 1;
-                break;
+    let mut summary = Vec::new();
+    let mut rng = softrod::rl::rng::Rng::new(seed ^ 0xE7A1);
+    for sampled in [false, true] {
+        let (mut blowups, mut finals, mut means, mut returns) = (0, Vec::new(), Vec::new(), Vec::new());
+        for ep in 0..10u64 {
+            let mut obs = env.reset(Some(1000 + ep)).unwrap();
+            let (mut ret, mut sum, mut n, mut last) = (0.0, 0.0, 0u64, f64::NAN);
+            loop {
+                let a = if sampled { ppo.sample_one(&obs, &mut rng) } else { ppo.predict_one(&obs) };
+                let s = env.step(&a).unwrap();
+                ret += s.reward;
+                if s.terminated {
+                    blowups += 1;
+                    break;
+                }
+                let d = s.info.iter().find(|(k, _)| *k == "tip_target_distance").map_or(f64::NAN, |(_, v)| *v);
+                sum += d;
+                n += 1;
+                last = d;
+                obs = s.obs;
+                if s.truncated {
+                    break;
+                }
             }
-            let d = s.info.iter().find(|(k, _)| *k == "tip_target_distance").map_or(f64::NAN, |(_, v)| *v);
-            sum += d;
-            n += 1;
-            last = d;
-            obs = s.obs;
-            if s.truncated {
-                break;
+            returns.push(ret);
+            if last.is_finite() {
+                finals.push(last);
+                means.push(sum / n as f64);
             }
+            lines.push(format!("{{\"seed\": {}, \"policy\": \"{}\", \"return\": {ret}, \"actions\": {n}, \"final_distance_m\": {}, \"mean_distance_m\": {}}}", 1000 + ep, if sampled { "sampled" } else { "deterministic" }, if last.is_finite() { last.to_string() } else { "null".into() }, if n > 0 { (sum / n as f64).to_string() } else { "null".into() }));
         }
-        returns.push(ret);
-        if last.is_finite() {
-            finals.push(last);
-            means.push(sum / n as f64);
-        }
-        lines.push(format!("{{\"seed\": {}, \"return\": {ret}, \"actions\": {n}, \"final_distance_m\": {}, \"mean_distance_m\": {}}}", 1000 + ep, if last.is_finite() { last.to_string() } else { "null".into() }, if n > 0 { (sum / n as f64).to_string() } else { "null".into() }));
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
+        };
+        summary.push(format!(
+            "{}: {blowups} blow-ups, median return {:.2}, median final distance {:.4} m, median mean distance {:.4} m",
+            if sampled { "sampled" } else { "deterministic" },
+            median(&mut returns),
+            median(&mut finals),
+            median(&mut means)
+        ));
     }
     softrod::io::write_bytes_via_temp(out.join("eval.jsonl"), (lines.join("\n") + "\n").as_bytes()).unwrap();
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
-    };
-    println!(
-        "{case} {recipe} seed {seed}: done in {train_s:.1} s; final policy on 10 episodes: {blowups} blow-ups, median return {:.2}, median final distance {:.4} m, median mean distance {:.4} m",
-        median(&mut returns),
-        median(&mut finals),
-        median(&mut means)
-    );
+    softrod::io::write_bytes_via_temp(out.join("eval.jsonl"), (lines.join("\n") + "\n").as_bytes()).unwrap();
+    summary
 }

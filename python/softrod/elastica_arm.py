@@ -14,6 +14,9 @@ with the numbers of its Gymnasium port gym-softrobot 0.3.0 (units: mm, g, s), st
   a 20-element arm tracks a sphere bouncing in a box at 0.5 m/s; 12 actions, 44 observations,
   reward -|tip - target|^2 + 0.5 within 0.1 m + 1.5 within 0.05 m, 7142 actions (10 s) an
   episode, a blow-up -1000.
+- ``softrod/ElasticaArmReachOriginal-v0`` (case 2 as the original code ran it): reach a random
+  fixed point with a random tip orientation; 18 actions, 52 observations (the case 1 ones and
+  both quaternions), orientation terms and bonuses, 1428 actions (2 s), a blow-up -10000.
 
 Actions are control points in [-1, 1]; in the port's cases the reward is -|tip - target|^2
 (m^2), minus 0.5 (1 - (q . q_target)^2)^2 when reaching; a blow-up ends the episode
@@ -33,13 +36,13 @@ from ._config import check_seed
 
 
 class ElasticaArmEnv(gym.Env):
-    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random" | "tracking_original", costly_blowup=False)``.
+    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random" | "tracking_original" | "reach_original", costly_blowup=False)``.
 
     ``costly_blowup=True``: a blow-up costs -100 - 4.5 per action the episode had left instead of
     the port's -100, so ending an episode early never pays (docs/elastica_benchmark.md).
 
     ``info``: tip_target_distance (m), orientation_distance (reach), target (mm; m in
-    tracking_original), contact_steps (obstacle cases: simulation steps of the action with a
+    the original cases), contact_steps (obstacle cases: simulation steps of the action with a
     cylinder touched).
     """
 
@@ -47,10 +50,11 @@ class ElasticaArmEnv(gym.Env):
 
     def __init__(self, case: str = "tracking", costly_blowup: bool = False):
         super().__init__()
-        if case == "tracking_original":
+        self._original = case in ("tracking_original", "reach_original")
+        if self._original:
             if costly_blowup:
-                raise ValueError("costly_blowup: the port's cases only (tracking_original pays -1000 for a blow-up)")
-            self._env = _native.OriginalArmEnv()
+                raise ValueError("costly_blowup: the port's cases only (the original cases pay -1000 / -10000 for a blow-up)")
+            self._env = _native.OriginalArmEnv("tracking" if case == "tracking_original" else "reaching")
         else:
             self._env = _native.ArmEnv(case, bool(costly_blowup))
         self.case = case
@@ -68,14 +72,18 @@ class ElasticaArmEnv(gym.Env):
         ``options={"path": (t0, frequencies (3 x 3), signs (3))}`` replays given target draws
         (tracking), ``options={"cylinders": [(start, axis, length, radius)] * 12}`` a given nest,
         ``options={"draws": (start (3), [(theta1, theta2), ...])}`` the original target's start
-        and directions (tracking_original)."""
+        and directions (tracking_original), ``options={"target": (position (3), theta_y)}`` its
+        point and orientation (reach_original)."""
         super().reset(seed=check_seed(seed))
         options = options or {}
-        path, cylinders, draws = options.get("path"), options.get("cylinders"), options.get("draws")
-        allowed = {"tracking": {"path"}, "obstacle_random": {"cylinders"}, "tracking_original": {"draws"}}.get(self.case, set())
+        path, cylinders, draws, target = options.get("path"), options.get("cylinders"), options.get("draws"), options.get("target")
+        allowed = {"tracking": {"path"}, "obstacle_random": {"cylinders"}, "tracking_original": {"draws"}, "reach_original": {"target"}}.get(self.case, set())
         if set(options) - allowed:
-            raise ValueError(f"options: {sorted(options)}; case {self.case!r} takes {sorted(allowed) or 'none'} ('path': tracking, 'cylinders': obstacle_random, 'draws': tracking_original)")
-        if draws is not None:
+            raise ValueError(f"options: {sorted(options)}; case {self.case!r} takes {sorted(allowed) or 'none'} ('path': tracking, 'cylinders': obstacle_random, 'draws': tracking_original, 'target': reach_original)")
+        if target is not None:
+            position, theta_y = target
+            obs = self._env.reset_with_target([float(v) for v in position], float(theta_y))
+        elif draws is not None:
             start, directions = draws
             obs = self._env.reset_with_draws([float(v) for v in start], [[float(a), float(b)] for a, b in directions])
         elif cylinders is not None:
@@ -95,7 +103,7 @@ class ElasticaArmEnv(gym.Env):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: shape {a.shape}, expected {self.action_space.shape}")
-        if self.case == "tracking_original":
+        if self._original:
             obs, reward, terminated, truncated, distance = self._env.step(a.tolist())
             orientation = 0.0
         else:
@@ -109,5 +117,5 @@ class ElasticaArmEnv(gym.Env):
         return obs, reward, terminated, truncated, info
 
     def node_positions(self) -> np.ndarray:
-        """(n + 1, 3) node positions (mm; m in tracking_original)."""
+        """(n + 1, 3) node positions (mm; m in the original cases)."""
         return self._env.positions()

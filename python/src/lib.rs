@@ -781,18 +781,23 @@ impl ArmEnv {
     }
 }
 
-/// The benchmark's case 1 as its original code (Elastica-RL-control) ran it
-/// (`softrod::arm::OriginalTrackingEnv`, SI units).
+/// The benchmark's case 1 ("tracking") or 2 ("reaching") as its original code
+/// (Elastica-RL-control) ran it (`softrod::arm::OriginalEnv`, SI units).
 #[pyclass(module = "softrod._native")]
 struct OriginalArmEnv {
-    env: softrod::arm::OriginalTrackingEnv,
+    env: softrod::arm::OriginalEnv,
 }
 
 #[pymethods]
 impl OriginalArmEnv {
     #[new]
-    fn new() -> Self {
-        Self { env: softrod::arm::OriginalTrackingEnv::new() }
+    fn new(case: &str) -> PyResult<Self> {
+        let case = match case {
+            "tracking" => softrod::arm::OriginalCase::Tracking,
+            "reaching" => softrod::arm::OriginalCase::Reaching,
+            _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking' or 'reaching'"))),
+        };
+        Ok(Self { env: softrod::arm::OriginalEnv::new(case) })
     }
 
     #[getter]
@@ -819,6 +824,11 @@ impl OriginalArmEnv {
     /// theta_2), the first at the start and one every 500 actions after.
     fn reset_with_draws<'py>(&mut self, py: Python<'py>, start: [f64; 3], directions: Vec<[f64; 2]>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(self.env.reset_with_draws(start, &directions).map_err(value_error)?.into_pyarray(py))
+    }
+
+    /// A case 2 episode with a given target: its position (m) and orientation angle theta_y (rad).
+    fn reset_with_target<'py>(&mut self, py: Python<'py>, position: [f64; 3], theta_y: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(self.env.reset_with_target(position, theta_y).map_err(value_error)?.into_pyarray(py))
     }
 
     /// (obs, reward, terminated, truncated, tip_target_distance (m)).

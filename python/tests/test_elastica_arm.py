@@ -15,7 +15,7 @@ import softrod
 DATA = "validation/reference/elastica_arm/data"
 
 
-@pytest.mark.parametrize("case", ["tracking", "reach", "obstacle", "obstacle_random", "tracking_original"])
+@pytest.mark.parametrize("case", ["tracking", "reach", "obstacle", "obstacle_random", "tracking_original", "reach_original"])
 def test_gymnasium_env_checker(case):
     from gymnasium.utils.env_checker import check_env
 
@@ -34,7 +34,7 @@ def test_registered_ids_and_episode_length():
         if truncated:
             break
     assert n == 500
-    for env_id, na, no in [("Reach", 18, 26), ("Obstacle", 2, 130), ("ObstacleRandom", 4, 190), ("TrackingOriginal", 12, 44)]:
+    for env_id, na, no in [("Reach", 18, 26), ("Obstacle", 2, 130), ("ObstacleRandom", 4, 190), ("TrackingOriginal", 12, 44), ("ReachOriginal", 18, 52)]:
         e = gym.make(f"softrod/ElasticaArm{env_id}-v0")
         assert e.action_space.shape == (na,) and e.observation_space.shape == (no,)
 
@@ -95,17 +95,23 @@ def test_a_blow_up_terminates_with_the_port_or_the_costly_penalty(costly):
     assert np.all(np.isfinite(obs))
 
 
-def test_replays_the_original_codes_episode(repo):
-    # Elastica-RL-control's case 1 on PyElastica 0.1.0.post5 (validation/reference/elastica_original/),
-    # its first 1000 actions with the generator's SplitMix64 walk, to the Rust check's tolerances:
-    # 1e-8 m (tip, observation), 4e-8 m^2 (reward).
+@pytest.mark.parametrize("case", [1, 2])
+def test_replays_the_original_codes_episode(repo, case):
+    # Elastica-RL-control's cases 1-2 on PyElastica 0.1.0.post5 (validation/reference/elastica_original/),
+    # the first 1000 actions with the generator's SplitMix64 walk, to the Rust check's tolerances:
+    # 1e-8 m (tip, observation), 4e-8 (reward).
     data = "validation/reference/elastica_original/data"
-    meta = json.loads((repo / data / "episodes.json").read_text())["walk"]
-    env = softrod.ElasticaArmEnv("tracking_original")
+    meta = json.loads((repo / data / "episodes.json").read_text())[f"case{case}_walk"]
     start = [float(v) for v in meta["target_start"]]
-    directions = [(float(a), float(b)) for a, b in meta["target_directions"]]
-    obs, info = env.reset(options={"draws": (start, directions)})
-    rows = list(csv.reader(gzip.open(repo / data / "walk.csv.gz", "rt")))[1:]
+    if case == 1:
+        env = softrod.ElasticaArmEnv("tracking_original")
+        directions = [(float(a), float(b)) for a, b in meta["target_directions"]]
+        obs, info = env.reset(options={"draws": (start, directions)})
+    else:
+        env = softrod.ElasticaArmEnv("reach_original")
+        obs, info = env.reset(options={"target": (start, float(meta["target_theta_y"]))})
+    dim = env.action_space.shape[0]
+    rows = list(csv.reader(gzip.open(repo / data / f"case{case}_walk.csv.gz", "rt")))[1:]
     assert np.max(np.abs(obs - np.array([float(v) for v in rows[0][9:]]))) <= 1e-8
 
     mask = (1 << 64) - 1
@@ -119,7 +125,7 @@ def test_replays_the_original_codes_episode(repo):
         z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
         return float((z ^ (z >> 31)) >> 11) * (1.0 / float(1 << 53))
 
-    walk = [0.0] * 12
+    walk = [0.0] * dim
     for row in rows[1:1001]:
         walk = [min(0.8, max(-0.8, c + 0.1 * (next_f64() - 0.5))) for c in walk]
         obs, reward, terminated, truncated, info = env.step(np.array(walk))

@@ -1,23 +1,32 @@
-//! The benchmark's case 1 as its original code ran it (GazzolaLab/Elastica-RL-control,
-//! `Case1/set_environment.py` with `Case1/logging_bio_args.py`'s arguments, on PyElastica
-//! 0.1): the code behind the paper's released training curves. SI units.
+//! The benchmark's cases 1 and 2 as its original code ran them (GazzolaLab/Elastica-RL-control,
+//! `Case{1,2}/set_environment.py` with `Case{1,2}/logging_bio_args.py`'s arguments, on
+//! PyElastica 0.1): the code behind the paper's released training curves. SI units.
 //!
 //! - The arm: 20 elements, L = 1 m, r = 0.05 m, density 1000, E = 1e7 Pa and G = E / 1.5
 //!   (PyElastica 0.1's E / (1 + nu_Poisson) with nu_Poisson = 0.5), shear stiffness alpha_c G A
-//!   with 0.1's alpha_c = 4/3 (27/28 since PyElastica 0.3), PyElastica 0.1's internal
-//!   viscous dissipation nu = 30 ([`crate::dissipation`]), clamped at the base.
-//! - The muscles: normal and binormal, 6 control points each, alpha = 75 N m, no rate limit
-//!   (the same rule as the port's, [`super::muscle`]).
-//! - Time: dt = 2e-4 s, 7 steps an action, int(int(10 s / dt) / 7) = 7142 actions an episode.
-//! - The target ([`super::bouncing_target`]): a sphere of radius 0.05 m at 0.5 m/s in the box
-//!   [-0.6, 0.6] x [0.3, 0.9] x [-0.6, 0.6] m, a new direction every 500 actions.
-//! - Observation (44 values for 20 elements): the positions of every s-th node, s = n / 10
-//!   (x of each, then y, then z: 33), the tip's speed and unit velocity (0 when at rest), the
-//!   target's position, speed and unit velocity.
-//! - Reward: -|tip - target|^2, plus 0.5 within 0.1 m and 1.5 more within 0.05 m.
-//! - A blow-up ends the episode (terminated) with reward -1000 (the original's NaN check; softrod
-//!   detects it earlier, [`crate::error::BlowUp`]), the observation's positions zeroed as the
-//!   original does and any non-finite value 0. Reaching 7142 actions truncates it.
+//!   with 0.1's alpha_c = 4/3 (27/28 since PyElastica 0.3), PyElastica 0.1's internal viscous
+//!   dissipation nu = 30 ([`crate::dissipation`]), clamped at the base.
+//! - The muscles: 6 control points each, alpha = 75 N m, no rate limit (the same rule as the
+//!   port's, [`super::muscle`]); normal and binormal (case 1), and twist (case 2).
+//! - Time: dt = 2e-4 s, 7 steps an action, int(int(T / dt) / 7) actions an episode: T = 10 s
+//!   (7142 actions, case 1), 2 s (1428, case 2).
+//! - The target, a sphere of radius 0.05 m drawn in the box [-0.6, 0.6] x [0.3, 0.9] x
+//!   [-0.6, 0.6] m: case 1's moves at 0.5 m/s, reflected by the box, a new direction every
+//!   500 actions ([`super::bouncing_target`]); case 2's stays, with an orientation turned by
+//!   theta_y = U(-pi/2, pi/2) (directors R = [[-s, 0, c], [c, 0, s], [0, 1, 0]], s, c of theta_y).
+//! - Observation (44 values, 52 in case 2): the positions of every s-th node, s = n / 10 (x of
+//!   each, then y, then z: 33), the tip's speed and unit velocity (0 when at rest), [case 2: the
+//!   last element's orientation quaternion], the target's position, speed and unit velocity,
+//!   [case 2: its quaternion]. The quaternions are the original's w = sqrt(1 + tr Q) / 2,
+//!   (x, y, z) = (Q21 - Q12, Q02 - Q20, Q10 - Q01) / (4 w), Q the directors as rows.
+//! - Reward: -d^2, d = |tip - target|, plus 0.5 within 0.1 m and 1.5 more within 0.05 m. Case 2
+//!   subtracts 0.5 o^2, o = 1 - (q . q_target)^2, and adds within 0.1 m 0.5 (1 - o) (+ 0.5 if
+//!   o <= 0.1), within 0.05 m 1.5 (1 - o) (+ 1.5 if o <= 0.05).
+//! - A blow-up ends the episode (terminated) with reward -1000 (case 1) or -10000 (case 2): the
+//!   original's NaN checks (softrod detects a blow-up earlier, [`crate::error::BlowUp`]); case 2
+//!   also ends on a NaN in its observation (a quaternion of a half turn). The last observation:
+//!   the positions zeroed as the original does and any non-finite value 0 (case 1), all zeros
+//!   (case 2). Reaching the episode's actions truncates it.
 
 use super::bouncing_target::BouncingTarget;
 use super::muscle::{MuscleAxis, Muscles};
@@ -31,9 +40,19 @@ use crate::rod::RodParams;
 use crate::sim::Simulation;
 use crate::vec3::V3;
 
-/// The original case 1's numbers.
+/// Which of the original cases.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OriginalCase {
+    /// Case 1: track the bouncing target (mode 4, dim 3.0).
+    Tracking,
+    /// Case 2: reach a fixed target and match its orientation (mode 2, dim 3.5).
+    Reaching,
+}
+
+/// The original cases' numbers.
 #[derive(Clone, Debug, PartialEq)]
-pub struct OriginalTrackingConfig {
+pub struct OriginalConfig {
+    pub case: OriginalCase,
     pub n_elements: usize,
     /// m.
     pub length: f64,
@@ -71,10 +90,11 @@ pub struct OriginalTrackingConfig {
     pub blowup_reward: f64,
 }
 
-impl OriginalTrackingConfig {
+impl OriginalConfig {
     /// `Case1/logging_bio_args.py`'s environment.
     pub fn case1() -> Self {
         Self {
+            case: OriginalCase::Tracking,
             n_elements: 20,
             length: 1.0,
             radius: 0.05,
@@ -97,6 +117,19 @@ impl OriginalTrackingConfig {
         }
     }
 
+    /// `Case2/logging_bio_args.py`'s environment.
+    pub fn case2() -> Self {
+        Self { case: OriginalCase::Reaching, final_time: 2.0, target_speed: 0.0, blowup_reward: -10000.0, ..Self::case1() }
+    }
+
+    /// The muscles the action drives.
+    fn axes(&self) -> &'static [MuscleAxis] {
+        match self.case {
+            OriginalCase::Tracking => &[MuscleAxis::Normal, MuscleAxis::Binormal],
+            OriginalCase::Reaching => &[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist],
+        }
+    }
+
     /// Actions an episode: int(int(final_time / dt) / steps_per_action).
     pub fn episode_actions(&self) -> u64 {
         ((self.final_time / self.dt) as u64) / self.steps_per_action
@@ -108,7 +141,7 @@ impl OriginalTrackingConfig {
     }
 
     pub fn obs_dim(&self) -> usize {
-        3 * (self.n_elements / self.node_stride() + 1) + 8 + 3
+        3 * (self.n_elements / self.node_stride() + 1) + 8 + 3 + if self.case == OriginalCase::Reaching { 8 } else { 0 }
     }
 
     /// Checks every field; errors name it (prefixed `original.`) and the allowed range.
@@ -184,10 +217,12 @@ pub struct OriginalStep {
     pub tip_target_distance: f64,
 }
 
-/// The original case 1.
+/// The original case 1 or 2.
 #[derive(Clone, Debug)]
-pub struct OriginalTrackingEnv {
-    cfg: OriginalTrackingConfig,
+pub struct OriginalEnv {
+    /// Case 2's target orientation (quaternion w, x, y, z).
+    target_orientation: [f64; 4],
+    cfg: OriginalConfig,
     initial: Simulation,
     sim: Simulation,
     dissipation: ViscousDissipation,
@@ -200,19 +235,23 @@ pub struct OriginalTrackingEnv {
     done: bool,
 }
 
-const AXES: &[MuscleAxis] = &[MuscleAxis::Normal, MuscleAxis::Binormal];
-
-impl OriginalTrackingEnv {
-    pub fn new() -> Self {
-        Self::with_config(OriginalTrackingConfig::case1()).expect("case 1's numbers are valid")
+impl OriginalEnv {
+    /// The original case 1 or 2 with its own numbers.
+    pub fn new(case: OriginalCase) -> Self {
+        let cfg = match case {
+            OriginalCase::Tracking => OriginalConfig::case1(),
+            OriginalCase::Reaching => OriginalConfig::case2(),
+        };
+        Self::with_config(cfg).expect("the cases' own numbers are valid")
     }
 
-    pub fn with_config(cfg: OriginalTrackingConfig) -> Result<Self, ConfigError> {
+    pub fn with_config(cfg: OriginalConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
         let initial = Simulation::new(&cfg.simulation_config())?;
         let dissipation = ViscousDissipation::new(cfg.dissipation)?;
         Ok(Self {
-            muscles: Muscles::new(AXES, AXES.len(), cfg.control_points, cfg.length, cfg.torque_scale, f64::INFINITY),
+            muscles: Muscles::new(cfg.axes(), cfg.axes().len(), cfg.control_points, cfg.length, cfg.torque_scale, f64::INFINITY),
+            target_orientation: [1.0, 0.0, 0.0, 0.0],
             target: BouncingTarget::new([0.0, 0.6, 0.0], [0.0, 0.0], cfg.target_speed, cfg.target_radius, cfg.target_low, cfg.target_high),
             sim: initial.clone(),
             initial,
@@ -225,7 +264,7 @@ impl OriginalTrackingEnv {
         })
     }
 
-    pub fn config(&self) -> &OriginalTrackingConfig {
+    pub fn config(&self) -> &OriginalConfig {
         &self.cfg
     }
 
@@ -245,34 +284,66 @@ impl OriginalTrackingEnv {
         &self.target
     }
 
-    /// Starts an episode; `Some(seed)` reseeds the env's random stream (the target's draws).
+    /// Starts an episode; `Some(seed)` reseeds the env's random stream (the target's draws: its
+    /// start, then its direction (case 1) or its orientation theta_y = U(-pi/2, pi/2) (case 2)).
     pub fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
         if let Some(s) = seed {
             self.rng = SplitMix64::new(s);
         }
         let start = BouncingTarget::draw_start(&mut self.rng, self.cfg.target_low, self.cfg.target_high);
-        let first = BouncingTarget::draw_direction(&mut self.rng);
-        self.start(start, first, Vec::new())
+        match self.cfg.case {
+            OriginalCase::Tracking => {
+                let first = BouncingTarget::draw_direction(&mut self.rng);
+                self.start(start, first, Vec::new(), 0.0)
+            }
+            OriginalCase::Reaching => {
+                let theta_y = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * self.rng.next_f64();
+                self.start(start, [0.0; 2], Vec::new(), theta_y)
+            }
+        }
     }
 
-    /// Starts an episode with given draws (to replay the original's): the target's start, its
-    /// first direction and those it takes every `direction_every` actions after.
+    /// Starts a case 1 episode with given draws (to replay the original's): the target's start,
+    /// its first direction and those it takes every `direction_every` actions after.
     pub fn reset_with_draws(&mut self, start: V3, directions: &[[f64; 2]]) -> Result<Vec<f64>, RlError> {
+        if self.cfg.case != OriginalCase::Tracking {
+            return Err(RlError::Env("reset_with_draws: case 1 (tracking); case 2 takes reset_with_target".into()));
+        }
         if directions.is_empty() || !start.iter().chain(directions.iter().flatten()).all(|v| v.is_finite()) {
             return Err(RlError::Env("reset_with_draws: a finite start and at least one direction (finite angles)".into()));
         }
         let mut later = directions[1..].to_vec();
         later.reverse();
-        Ok(self.start(start, directions[0], later))
+        Ok(self.start(start, directions[0], later, 0.0))
     }
 
-    fn start(&mut self, start: V3, first: [f64; 2], replay: Vec<[f64; 2]>) -> Vec<f64> {
+    /// Starts a case 2 episode with a given target: its position (m) and theta_y (rad).
+    pub fn reset_with_target(&mut self, position: V3, theta_y: f64) -> Result<Vec<f64>, RlError> {
+        if self.cfg.case != OriginalCase::Reaching {
+            return Err(RlError::Env("reset_with_target: case 2 (reaching); case 1 takes reset_with_draws".into()));
+        }
+        if !(position.iter().all(|v| v.is_finite()) && theta_y.is_finite()) {
+            return Err(RlError::Env("reset_with_target: a finite position and angle".into()));
+        }
+        Ok(self.start(position, [0.0; 2], Vec::new(), theta_y))
+    }
+
+    /// Case 2's target orientation (w, x, y, z).
+    pub fn target_orientation(&self) -> [f64; 4] {
+        self.target_orientation
+    }
+
+    fn start(&mut self, start: V3, first: [f64; 2], replay: Vec<[f64; 2]>, theta_y: f64) -> Vec<f64> {
         self.sim = self.initial.clone();
         self.sim.clear_forcing();
         self.sim.add_forcing(self.dissipation);
         self.muscles.reset();
         self.target = BouncingTarget::new(start, first, self.cfg.target_speed, self.cfg.target_radius, self.cfg.target_low, self.cfg.target_high);
         self.replay = replay;
+        if self.cfg.case == OriginalCase::Reaching {
+            let (sy, cy) = (crate::math::sin(theta_y), crate::math::cos(theta_y));
+            self.target_orientation = naive_quaternion([[-sy, 0.0, cy], [cy, 0.0, sy], [0.0, 1.0, 0.0]]);
+        }
         self.actions = 0;
         self.done = false;
         self.observation(false)
@@ -290,28 +361,61 @@ impl OriginalTrackingEnv {
             return Err(RlError::Env(format!("action[{i}] = {a}: each control point is in [-1, 1]")));
         }
         let blew_up = self.muscles.run(&mut self.sim, action, self.cfg.steps_per_action, Some(self.dissipation)).is_err();
-        for _ in 0..self.cfg.steps_per_action {
-            self.target.step(self.cfg.dt);
+        if self.cfg.case == OriginalCase::Tracking {
+            for _ in 0..self.cfg.steps_per_action {
+                self.target.step(self.cfg.dt);
+            }
         }
         self.actions += 1;
-        if self.actions % self.cfg.direction_every == 0 {
+        if self.cfg.case == OriginalCase::Tracking && self.actions % self.cfg.direction_every == 0 {
             let d = self.replay.pop().unwrap_or_else(|| BouncingTarget::draw_direction(&mut self.rng));
             self.target.set_direction(d);
         }
         let tip = self.sim.tip();
         let t = self.target.position;
         let distance = ((tip[0] - t[0]).powi(2) + (tip[1] - t[1]).powi(2) + (tip[2] - t[2]).powi(2)).sqrt();
-        let terminated = blew_up || !distance.is_finite();
-        let obs = self.observation(terminated);
+        let mut obs = self.observation(blew_up);
+        let reaching = self.cfg.case == OriginalCase::Reaching;
+        // Case 2 also ends on a non-finite observation (its quaternion), all zeros.
+        let terminated = blew_up || !distance.is_finite() || (reaching && obs.iter().any(|v| !v.is_finite()));
+        if terminated {
+            if reaching {
+                obs.iter_mut().for_each(|v| *v = 0.0);
+            } else {
+                obs.iter_mut().for_each(|v| *v = if v.is_finite() { *v } else { 0.0 });
+            }
+        }
         let reward = if terminated {
             self.cfg.blowup_reward
         } else {
             let mut r = -(distance * distance);
+            let o = if reaching {
+                let q = self.tip_orientation();
+                let qt = self.target_orientation;
+                let c = q[0] * qt[0] + q[1] * qt[1] + q[2] * qt[2] + q[3] * qt[3];
+                let o = 1.0 - c * c;
+                r += 0.5 * -(o * o);
+                o
+            } else {
+                0.0
+            };
             if distance <= 0.1 {
                 r += 0.5;
+                if reaching {
+                    r += 0.5 * (1.0 - o);
+                    if o.abs() <= 0.1 {
+                        r += 0.5;
+                    }
+                }
             }
             if distance <= 0.05 {
                 r += 1.5;
+                if reaching {
+                    r += 1.5 * (1.0 - o);
+                    if o.abs() <= 0.05 {
+                        r += 1.5;
+                    }
+                }
             }
             r
         };
@@ -320,8 +424,15 @@ impl OriginalTrackingEnv {
         Ok(OriginalStep { obs, reward, terminated, truncated, tip_target_distance: if terminated { f64::NAN } else { distance } })
     }
 
-    /// The observation (module docs); `blown_up` zeroes the positions, as the original does.
+    /// The last element's orientation, as the original computes it (module docs).
+    pub fn tip_orientation(&self) -> [f64; 4] {
+        naive_quaternion(self.sim.rod.director.get(self.cfg.n_elements - 1))
+    }
+
+    /// The observation (module docs), non-finite values kept; `blown_up` zeroes the positions,
+    /// as the original does.
     fn observation(&self, blown_up: bool) -> Vec<f64> {
+        let reaching = self.cfg.case == OriginalCase::Reaching;
         let rod = &self.sim.rod;
         let s = self.cfg.node_stride();
         let mut obs = Vec::with_capacity(self.obs_dim());
@@ -330,21 +441,23 @@ impl OriginalTrackingEnv {
         }
         let n = rod.n;
         push_speed_and_direction(&mut obs, [rod.velocity.x[n], rod.velocity.y[n], rod.velocity.z[n]]);
+        if reaching {
+            obs.extend(self.tip_orientation());
+        }
         obs.extend(self.target.position);
         push_speed_and_direction(&mut obs, self.target.velocity);
-        obs.iter_mut().for_each(|v| {
-            if !v.is_finite() {
-                *v = 0.0
-            }
-        });
+        if reaching {
+            obs.extend(self.target_orientation);
+        }
         obs
     }
 }
 
-impl Default for OriginalTrackingEnv {
-    fn default() -> Self {
-        Self::new()
-    }
+/// The original's quaternion of directors Q (rows d1, d2, d3): w = sqrt(1 + tr Q) / 2, (x, y, z)
+/// = (Q21 - Q12, Q02 - Q20, Q10 - Q01) / (4 w); NaN or infinite near a half turn, as there.
+fn naive_quaternion(q: [[f64; 3]; 3]) -> [f64; 4] {
+    let w = (1.0 + q[0][0] + q[1][1] + q[2][2]).sqrt() / 2.0;
+    [w, (q[2][1] - q[1][2]) / (4.0 * w), (q[0][2] - q[2][0]) / (4.0 * w), (q[1][0] - q[0][1]) / (4.0 * w)]
 }
 
 /// |v| and v / |v| (zeros when |v| = 0).
@@ -354,9 +467,9 @@ fn push_speed_and_direction(obs: &mut Vec<f64>, v: V3) {
     obs.extend(v.map(|c| if norm != 0.0 { c / norm } else { 0.0 }));
 }
 
-impl Environment for OriginalTrackingEnv {
+impl Environment for OriginalEnv {
     fn obs_dim(&self) -> usize {
-        OriginalTrackingEnv::obs_dim(self)
+        OriginalEnv::obs_dim(self)
     }
 
     fn action_space(&self) -> ActionSpace {
@@ -365,11 +478,11 @@ impl Environment for OriginalTrackingEnv {
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RlError> {
-        Ok(OriginalTrackingEnv::reset(self, seed))
+        Ok(OriginalEnv::reset(self, seed))
     }
 
     fn step(&mut self, action: &[f64]) -> Result<Transition, RlError> {
-        let s = OriginalTrackingEnv::step(self, action)?;
+        let s = OriginalEnv::step(self, action)?;
         Ok(Transition { obs: s.obs, reward: s.reward, terminated: s.terminated, truncated: s.truncated, info: vec![("tip_target_distance", s.tip_target_distance)] })
     }
 }
@@ -380,8 +493,10 @@ mod tests {
 
     #[test]
     fn spaces_episode_length_and_the_reset_observation() {
-        let mut env = OriginalTrackingEnv::new();
+        let mut env = OriginalEnv::new(OriginalCase::Tracking);
         assert_eq!((env.obs_dim(), env.action_dim(), env.config().episode_actions()), (44, 12, 7142));
+        let reach = OriginalEnv::new(OriginalCase::Reaching);
+        assert_eq!((reach.obs_dim(), reach.action_dim(), reach.config().episode_actions()), (52, 18, 1428));
         let obs = env.reset(Some(0));
         assert_eq!(obs.len(), 44);
         // Nodes 0, 2, ..., 20 of the straight arm along +y: x = z = 0, y = 0, 0.1, ..., 1.
@@ -395,10 +510,12 @@ mod tests {
     #[test]
     fn the_reward_adds_the_bonuses_near_the_target() {
         // The target placed on the rest tip (0, 1, 0) and still: distance 0, -0 + 0.5 + 1.5.
-        let mut cfg = OriginalTrackingConfig::case1();
+        let mut cfg = OriginalConfig::case1();
         cfg.target_speed = 0.0;
         cfg.target_high = [0.6, 1.2, 0.6];
-        let mut env = OriginalTrackingEnv::with_config(cfg).unwrap();
+        let mut env = OriginalEnv::with_config(cfg).unwrap();
+        env.reset_with_draws([0.0, 1.0, 0.0], &[[0.0, 0.0]]).unwrap();
+        assert!(env.reset_with_target([0.0; 3], 0.0).is_err());
         env.reset_with_draws([0.0, 1.0, 0.0], &[[0.0, 0.0]]).unwrap();
         let s = env.step(&[0.0; 12]).unwrap();
         assert!(s.tip_target_distance < 1e-12 && s.reward == 2.0, "{s:?}");
@@ -410,10 +527,10 @@ mod tests {
 
     #[test]
     fn bad_configs_name_the_field() {
-        let bad = |f: fn(&mut OriginalTrackingConfig)| {
-            let mut c = OriginalTrackingConfig::case1();
+        let bad = |f: fn(&mut OriginalConfig)| {
+            let mut c = OriginalConfig::case1();
             f(&mut c);
-            OriginalTrackingEnv::with_config(c).unwrap_err().to_string()
+            OriginalEnv::with_config(c).unwrap_err().to_string()
         };
         assert!(bad(|c| c.dissipation = -1.0).contains("original.dissipation"));
         assert!(bad(|c| c.control_points = 1).contains("original.control_points"));
@@ -421,5 +538,32 @@ mod tests {
         assert!(bad(|c| c.direction_every = 0).contains("original.direction_every"));
         assert!(bad(|c| c.target_high = [0.6, 0.35, 0.6]).contains("original.target_high"));
         assert!(bad(|c| c.youngs_modulus = f64::NAN).contains("original.youngs_modulus"));
+    }
+
+    #[test]
+    fn case2_rewards_the_orientation_and_its_quaternions_are_unit() {
+        // The straight arm's tip: d1 = z, d2 = x, d3 = y, a rotation by 2 pi / 3 about (1, 1, 1)
+        // / sqrt 3: q = (1/2, 1/2, 1/2, 1/2).
+        let mut env = OriginalEnv::new(OriginalCase::Reaching);
+        let obs = env.reset_with_target([0.0, 1.0, 0.0], 0.3).unwrap();
+        assert_eq!(env.tip_orientation(), [0.5; 4]);
+        assert_eq!(&obs[37..41], &[0.5; 4]);
+        let qt = env.target_orientation();
+        assert!((qt.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-15, "{qt:?}");
+        assert_eq!(&obs[48..52], &qt);
+        // On the target, so d = 0: -0.5 o^2 + 0.5 + 0.5 (1 - o) + 1.5 + 1.5 (1 - o) (+ the
+        // orientation bonuses if o is small).
+        let s = env.step(&[0.0; 18]).unwrap();
+        let c: f64 = env.tip_orientation().iter().zip(&qt).map(|(a, b)| a * b).sum();
+        let o = 1.0 - c * c;
+        let mut want = -0.5 * o * o + 2.0 + 2.0 * (1.0 - o);
+        if o <= 0.1 {
+            want += 0.5;
+        }
+        if o <= 0.05 {
+            want += 1.5;
+        }
+        assert!((s.reward - want).abs() < 1e-12, "{} vs {want}, o = {o}", s.reward);
+        assert!(env.reset_with_draws([0.0; 3], &[[0.0; 2]]).is_err());
     }
 }

@@ -440,6 +440,14 @@ impl Ppo {
         self.predict(row(obs)).row(0).to_vec()
     }
 
+    /// A sampled action for one observation, clipped to the box as the env receives it during
+    /// training (Stable-Baselines 2's `predict(deterministic=False)`, its default).
+    pub fn sample_one(&self, obs: &[f64], rng: &mut Rng) -> Vec<f64> {
+        let mut o = row(obs).to_owned();
+        self.normalize(&mut o);
+        self.env_actions(&self.policy.act(o.view(), Some(rng)).actions).row(0).to_vec()
+    }
+
     /// One SB3 `learn` iteration: collect a rollout, then update the policy.
     pub fn iterate(&mut self, env: &mut dyn VecEnvironment) -> Result<IterationStats, RlError> {
         self.check_env(env)?;

@@ -1,5 +1,5 @@
-"""Reference runs of the Elastica RL benchmark's original case 1 (GazzolaLab/Elastica-RL-control,
-`Case1/set_environment.py`, the code behind the paper's curves) for softrod's cross-check
+"""Reference runs of the Elastica RL benchmark's original cases 1 and 2 (GazzolaLab/Elastica-RL-control,
+`Case{1,2}/set_environment.py`, the code behind the paper's curves) for softrod's cross-check
 (validation/src/elastica_original.rs).
 
 The environment is the repository's own code, run from a clone (it is not on a package index
@@ -17,16 +17,17 @@ Shims make the 2020 code import on today's Python, none of which changes a numbe
 module with `Env` and `spaces.Box` (the env only subclasses and stores them), numpy's removed
 aliases `np.float` = float and `np.infty` = np.inf, and an empty `post_processing` (plots).
 
-The env is built with `Case1/logging_bio_args.py`'s arguments (mode 4: the randomly moving
-target; 20 elements, E = 1e7, NU = 30, dt = 2e-4, 7 steps an action, 10 s, 6 control points,
-alpha = beta = 75, dim 3.0). Actions come from SplitMix64 (integer arithmetic, so softrod makes
-the same ones without storing them). Writes, next to this script (data/):
-- <name>.csv.gz: a row per action: step, reward, done; every TIP_EVERY-th row the tip and the
-  target, every OBS_EVERY-th row the observation (and both in the first row, the reset, and
-  the last).
-- episodes.json: per episode the np.random seed, the action kind and seed, the target's draws
-  (start and directions, replayed from np.random and checked against the env's) and the row
-  count; the package versions.
+The envs are built with `Case{1,2}/logging_bio_args.py`'s arguments: case 1 mode 4 (the
+randomly moving target), dim 3.0, 10 s; case 2 mode 2 (a random fixed target with an
+orientation), dim 3.5, 2 s; both 20 elements, E = 1e7, NU = 30, dt = 2e-4, 7 steps an action,
+6 control points, alpha = beta = 75. Actions come from SplitMix64 (integer arithmetic, so
+softrod makes the same ones without storing them). Writes, next to this script (data/):
+- case<k>_<name>.csv.gz: a row per action: step, reward, done; every TIP_EVERY-th row the tip
+  and the target, every OBS_EVERY-th row the observation (and both in the first row, the
+  reset, and the last).
+- episodes.json: per episode the case, the np.random seed, the action kind and seed, the
+  target's draws (replayed from np.random and checked against the env's: case 1 its start and
+  directions, case 2 its position and theta_y) and the row count; the package versions.
 Deterministic: a second run writes the same bytes.
 """
 
@@ -81,9 +82,11 @@ def actions(kind, seed, dim):
 
 
 EPISODES = [
-    # (file name, np.random seed, action kind, action seed)
-    ("uniform", 0, "uniform", 100),
-    ("walk", 1, "walk", 101),
+    # (case, file name, np.random seed, action kind, action seed)
+    (1, "case1_uniform", 0, "uniform", 100),
+    (1, "case1_walk", 1, "walk", 101),
+    (2, "case2_uniform", 2, "uniform", 200),
+    (2, "case2_walk", 3, "walk", 201),
 ]
 
 
@@ -107,16 +110,16 @@ def shims():
     sys.modules["post_processing"] = post
 
 
-def make_env(Environment):
-    # Case1/logging_bio_args.py's arguments.
+def make_env(Environment, case):
+    # Case{1,2}/logging_bio_args.py's arguments.
     return Environment(
-        final_time=10,
+        final_time=10 if case == 1 else 2,
         num_steps_per_update=7,
         number_of_control_points=6,
         alpha=75,
         beta=75,
         COLLECT_DATA_FOR_POSTPROCESSING=False,
-        mode=4,
+        mode=4 if case == 1 else 2,
         target_position=[-0.4, 0.6, 0.2],
         target_v=0.5,
         boundary=[-0.6, 0.6, 0.3, 0.9, -0.6, 0.6],
@@ -124,8 +127,7 @@ def make_env(Environment):
         sim_dt=2.0e-4,
         n_elem=20,
         NU=30,
-        num_obstacles=0,
-        dim=3.0,
+        dim=3.0 if case == 1 else 3.5,
         max_rate_of_change_of_activation=np.inf,
     )
 
@@ -136,14 +138,18 @@ def r(x):
 
 class Draws:
     """The target's draws, made again from np.random seeded as the env's: the start
-    (U(box) per axis), then two angles per direction (at reset and every 500 actions)."""
+    (U(box) per axis), then (case 1) two angles per direction, at reset and every 500 actions,
+    or (case 2) the orientation's theta_y = U(-pi/2, pi/2)."""
 
-    def __init__(self, seed, boundary):
+    def __init__(self, seed, boundary, case):
         self.g = np.random.RandomState(seed)
         b = boundary
         self.start = [self.g.uniform(b[0], b[1]), self.g.uniform(b[2], b[3]), self.g.uniform(b[4], b[5])]
         self.directions = []
-        self.draw()
+        if case == 1:
+            self.draw()
+        else:
+            self.theta_y = self.g.uniform(-np.pi / 2, np.pi / 2)
 
     def draw(self):
         self.directions.append([np.pi * self.g.uniform(0, 2), np.pi * self.g.uniform(0, 2)])
@@ -153,17 +159,21 @@ class Draws:
         return [v * np.cos(d1) * np.sin(d2), v * np.sin(d1) * np.sin(d2), v * np.cos(d2)]
 
 
-def episode(Environment, name, seed, kind, action_seed):
-    env = make_env(Environment)
+def episode(Environment, case, name, seed, kind, action_seed):
+    env = make_env(Environment, case)
     np.random.seed(seed)
     stdout, sys.stdout = sys.stdout, open(os.devnull, "w")
     try:
         obs = env.reset()
-        draws = Draws(seed, env.boundary)
+        draws = Draws(seed, env.boundary, case)
         assert np.array_equal(draws.start, env.target_position_initial), "the replayed start is not the env's"
-        # The velocity up to the walls' flips: finalize() applies the constraints once, so a
-        # start within a radius of a wall turns that component around.
-        assert np.array_equal(np.abs(draws.velocity(env.target_v)), np.abs(env.sphere.velocity_collection[:, 0]))
+        if case == 1:
+            # The velocity up to the walls' flips: finalize() applies the constraints once, so
+            # a start within a radius of a wall turns that component around.
+            assert np.array_equal(np.abs(draws.velocity(env.target_v)), np.abs(env.sphere.velocity_collection[:, 0]))
+        else:
+            s, c = np.sin(draws.theta_y), np.cos(draws.theta_y)
+            assert np.allclose(env.sphere.director_collection[..., 0], [[-s, 0, c], [c, 0, s], [0, 1, 0]], rtol=0, atol=1e-15), "the replayed theta_y is not the env's"
         header = ["step", "reward", "done", "tip_x", "tip_y", "tip_z", "target_x", "target_y", "target_z"] + [f"o{i}" for i in range(len(obs))]
         tip = env.shearable_rod.position_collection[:, -1]
         target = env.sphere.position_collection[:, 0]
@@ -173,7 +183,7 @@ def episode(Environment, name, seed, kind, action_seed):
         while True:
             obs, reward, done, _ = env.step(next(stream))
             k += 1
-            if env.trajectory_iteration == 0:
+            if case == 1 and env.trajectory_iteration == 0:
                 draws.draw()
                 assert np.array_equal(draws.velocity(env.target_v), env.sphere.velocity_collection[:, 0]), "the replayed direction is not the env's"
             tip = env.shearable_rod.position_collection[:, -1]
@@ -192,20 +202,20 @@ def episode(Environment, name, seed, kind, action_seed):
     return header, rows, draws, k
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--repo", required=True, help="a clone of GazzolaLab/Elastica-RL-control")
-    ap.add_argument("--out", default=os.path.join(HERE, "data"))
-    args = ap.parse_args()
-    shims()
-    sys.path.insert(0, os.path.join(args.repo, "Case1"))
-    import set_environment
-
+def environment(repo, case):
+    """Case<k>/set_environment.py's Environment, its reset keeping the start it draws (it places
+    the sphere there and forgets it). Each case's modules are imported fresh from its folder."""
+    for m in [m for m in sys.modules if m == "set_environment" or m.startswith("MuscleTorquesWithBspline")]:
+        del sys.modules[m]
+    sys.path.insert(0, os.path.join(repo, f"Case{case}"))
+    try:
+        import set_environment
+    finally:
+        sys.path.pop(0)
     Environment = set_environment.Environment
     original_reset = Environment.reset
 
     def reset(self):
-        # Keep the start the env draws (it places the sphere there and forgets it).
         state = np.random.get_state()
         b = self.boundary
         self.target_position_initial = [np.random.uniform(b[0], b[1]), np.random.uniform(b[2], b[3]), np.random.uniform(b[4], b[5])]
@@ -213,14 +223,25 @@ def main():
         return original_reset(self)
 
     Environment.reset = reset
+    return Environment
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repo", required=True, help="a clone of GazzolaLab/Elastica-RL-control")
+    ap.add_argument("--out", default=os.path.join(HERE, "data"))
+    args = ap.parse_args()
+    shims()
     os.makedirs(args.out, exist_ok=True)
     meta = {}
-    for name, seed, kind, action_seed in EPISODES:
-        header, rows, draws, k = episode(Environment, name, seed, kind, action_seed)
+    envs = {c: environment(args.repo, c) for c in (1, 2)}
+    for case, name, seed, kind, action_seed in EPISODES:
+        header, rows, draws, k = episode(envs[case], case, name, seed, kind, action_seed)
         text = ",".join(header) + "\n" + "".join(",".join(str(v) for v in row) + "\n" for row in rows)
         with open(os.path.join(args.out, f"{name}.csv.gz"), "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, filename="") as f:
             f.write(text.encode())
         meta[name] = {
+            "case": case,
             "seed": seed,
             "actions": kind,
             "action_seed": action_seed,
@@ -230,11 +251,13 @@ def main():
             "target_start": [r(v) for v in draws.start],
             "target_directions": [[r(a), r(b)] for a, b in draws.directions],
         }
+        if case == 2:
+            meta[name]["target_theta_y"] = r(draws.theta_y)
         print(f"{name}: {k} actions", file=sys.stderr)
     from importlib.metadata import version
 
     meta["versions"] = {p: version(p) for p in ["pyelastica", "numpy", "scipy", "numba"]}
-    meta["repository"] = "GazzolaLab/Elastica-RL-control 1e708f889b81c572ba4d78d2df7213688e0e7ee3, Case1/set_environment.py"
+    meta["repository"] = "GazzolaLab/Elastica-RL-control 1e708f889b81c572ba4d78d2df7213688e0e7ee3, Case1/ and Case2/set_environment.py"
     with open(os.path.join(args.out, "episodes.json"), "w") as f:
         json.dump(meta, f, indent=1, sort_keys=True)
 

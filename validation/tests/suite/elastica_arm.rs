@@ -24,6 +24,6 @@ fn viscous_dissipation_against_pyelastica_0_2() {
 }
 
 #[test]
-fn original_case1_episodes() {
+fn original_cases_episodes() {
     validation::elastica_original::original_episodes().assert();
 }
