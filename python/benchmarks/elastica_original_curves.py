@@ -1,15 +1,16 @@
-"""softrod's PPO on the Elastica benchmark's case 1 as its original code ran it, over the paper's
-released PPO curves (GazzolaLab/Elastica-RL-control, supplementary_data/Case1/log_PPO_3d-tracking_id-
-<batch>-0.98_<seed>_tanh_64_64/monitor.csv, Stable-Baselines 2's PPO1 with the same batch):
-the return per episode smoothed over 50 episodes (as Stable-Baselines' plot_results), against
-environment steps and against wall-clock time. Prints each run's final score (the mean return of
-its last 50 episodes) and wall time.
+"""softrod's PPO on the Elastica benchmark's cases 1 and 2 as the original code ran them, over the
+paper's released PPO curves (GazzolaLab/Elastica-RL-control, supplementary_data/Case1/log_PPO_3d-
+tracking_id-<batch>-0.98_<seed>_tanh_64_64/ and Case2/log_PPO_3d-orientation-v2_id-<batch>-...,
+monitor.csv; Stable-Baselines 2's PPO1 with the same batch): the return per episode smoothed
+over 50 episodes (as Stable-Baselines' plot_results), against environment steps and against
+wall-clock time. Prints, and writes as a markdown table to --table, each run's final score (the
+mean return of its last 50 episodes) and wall time.
 
-    python python/benchmarks/elastica_original_curves.py RUNS_DIR REPO OUT.png [--batch 16000]
+    python python/benchmarks/elastica_original_curves.py RUNS_DIR REPO OUT.png [--batch 16000] [--table T.md]
 
-RUNS_DIR/original_b<batch>_seed<k>/monitor.csv are examples/elastica_benchmark.rs's runs (--case
-original_tracking --batch <batch>); REPO a clone of GazzolaLab/Elastica-RL-control (its logs are
-read from there, not copied).
+RUNS_DIR/original_b<batch>_seed<k>/ and original_reach_b<batch>_seed<k>/monitor.csv are
+examples/elastica_benchmark.rs's runs (--case original_tracking / original_reaching --batch
+<batch>); REPO a clone of GazzolaLab/Elastica-RL-control (its logs are read from there, not copied).
 """
 
 import argparse
@@ -36,34 +37,52 @@ def smooth(r, w=50):
     return np.convolve(r, np.ones(w) / w, "valid"), w
 
 
+CASES = [
+    ("case 1 (tracking)", "original_b{b}_seed*", "Case1", "log_PPO_3d-tracking_id-{b}-0.98_*_tanh_64_64"),
+    ("case 2 (reaching)", "original_reach_b{b}_seed*", "Case2", "log_PPO_3d-orientation-v2_id-{b}-0.98_*_tanh_64_64"),
+]
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("runs")
     ap.add_argument("repo")
     ap.add_argument("out")
     ap.add_argument("--batch", type=int, default=16000)
+    ap.add_argument("--table")
     a = ap.parse_args()
-    ours = sorted(pathlib.Path(a.runs).glob(f"original_b{a.batch}_seed*/monitor.csv"))
-    theirs = sorted((pathlib.Path(a.repo) / "supplementary_data/Case1").glob(f"log_PPO_3d-tracking_id-{a.batch}-0.98_*_tanh_64_64/monitor.csv"))
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
-    for files, label, color in [(theirs, "paper (SB2 PPO1, PyElastica 0.1)", "tab:gray"), (ours, "softrod PPO1", "tab:blue")]:
-        for i, m in enumerate(files):
-            steps, r, t = read(m)
-            s, w = smooth(r)
-            kw = dict(color=color, lw=1, alpha=0.8, label=label if i == 0 else None)
-            ax.plot(steps[w - 1 :], s, **kw)
-            bx.plot(t[w - 1 :] / 3600.0, s, **kw)
-            print(f"{label:36s} {m.parent.name:52s} final score {r[-50:].mean():9.1f}  steps {steps[-1]:9d}  wall {t[-1] / 3600:6.2f} h")
-    ax.set_xlabel("environment steps")
-    bx.set_xlabel("wall-clock time (h)")
-    bx.set_xscale("log")
-    for x in (ax, bx):
-        x.set_ylabel("episode return (50-episode mean)")
-        x.legend(fontsize=7, loc="lower right")
-    ax.set_title(f"case 1 (original MDP), batch {a.batch}, 5 seeds each")
-    bx.set_title("the same against wall time")
+    present = [c for c in CASES if sorted(pathlib.Path(a.runs).glob(c[1].format(b=a.batch) + "/monitor.csv"))]
+    fig, axes = plt.subplots(len(present), 2, figsize=(10, 3.6 * len(present)), squeeze=False)
+    table = ["| case | run | seeds | final score per seed (mean return of the last 50 episodes) | range | wall time a run |", "|---|---|---|---|---|---|"]
+    for (title, ours_glob, folder, theirs_glob), (ax, bx) in zip(present, axes):
+        ours = sorted(pathlib.Path(a.runs).glob(ours_glob.format(b=a.batch) + "/monitor.csv"))
+        theirs = sorted((pathlib.Path(a.repo) / "supplementary_data" / folder).glob(theirs_glob.format(b=a.batch) + "/monitor.csv"))
+        for files, label, color in [(theirs, "paper (SB2 PPO1, PyElastica 0.1)", "tab:gray"), (ours, "softrod PPO1", "tab:blue")]:
+            finals, hours = [], []
+            for i, m in enumerate(files):
+                steps, r, t = read(m)
+                s, w = smooth(r)
+                kw = dict(color=color, lw=1, alpha=0.8, label=label if i == 0 else None)
+                ax.plot(steps[w - 1 :], s, **kw)
+                bx.plot(t[w - 1 :] / 3600.0, s, **kw)
+                finals.append(r[-50:].mean())
+                hours.append(t[-1] / 3600.0)
+                print(f"{title:18s} {label:34s} {m.parent.name:52s} final score {r[-50:].mean():9.1f}  steps {steps[-1]:9d}  wall {t[-1] / 3600:6.2f} h")
+            if files:
+                wall = f"{min(hours):.1f}-{max(hours):.1f} h" if min(hours) >= 1 else f"{min(hours) * 60:.1f}-{max(hours) * 60:.1f} min"
+                table.append(f"| {title} | {label} | {len(files)} | {', '.join(f'{v:.0f}' for v in finals)} | {min(finals):.0f} to {max(finals):.0f} | {wall} |")
+        ax.set_xlabel("environment steps")
+        bx.set_xlabel("wall-clock time (h)")
+        bx.set_xscale("log")
+        for x in (ax, bx):
+            x.set_ylabel("episode return (50-episode mean)")
+            x.legend(fontsize=7, loc="lower right")
+        ax.set_title(f"{title}, original MDP, batch {a.batch}")
+        bx.set_title("the same against wall time")
     fig.tight_layout()
     fig.savefig(a.out, dpi=110)
+    if a.table:
+        pathlib.Path(a.table).write_text("\n".join(table) + "\n")
 
 
 if __name__ == "__main__":
