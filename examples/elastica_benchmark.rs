@@ -14,7 +14,9 @@
 //! --costly-blowup: a blow-up costs -100 - 4.5 per action left instead of the port's -100, so it
 //! never pays (ArmConfig::blowup_reward_per_remaining_action); --log-std-init X: the Gaussian
 //! policy's initial log standard deviation (0: std 1, the default); --eval-only: evaluate the
-//! policy an earlier run saved in --out again (eval.jsonl), without training.
+//! policy an earlier run saved in --out again (eval.jsonl), without training; --report DIR: carry
+//! DIR/elastica_benchmark.md (python/benchmarks/elastica_original_curves.py's table) into
+//! DIR/REPORT.md.
 
 use softrod::arm::{ArmEnv, ArmTask, OriginalCase, OriginalEnv};
 use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, Vectorized};
@@ -86,6 +88,15 @@ fn case(name: &str, costly: bool) -> Case {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
+    if let Some(dir) = arg("--report") {
+        // Carries DIR/elastica_benchmark.md (and the other closing sections) into DIR/REPORT.md.
+        let path = format!("{dir}/REPORT.md");
+        let old = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let new = softrod::report::sections::close_report(&old, &dir);
+        softrod::io::write_bytes_via_temp(&path, new.as_bytes()).unwrap();
+        eprintln!("updated {path}");
+        return;
+    }
     let name = arg("--case").unwrap_or_else(|| "tracking".into());
     let costly = args.iter().any(|a| a == "--costly-blowup");
     match case(&name, costly) {

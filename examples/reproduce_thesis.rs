@@ -599,19 +599,14 @@ fn main() {
         md.push_str(&animations_section(&o.out));
     }
     md.push_str(&controllers_md);
-    md.push_str(BEYOND_THE_THESIS);
-    // The goal-conditioned table and figures, when their report exists (its own command).
-    if let Ok(goal) = std::fs::read_to_string(format!("{}/goal_conditioned.md", o.out)) {
-        md = softrod::report::sections::splice(&md, softrod::report::sections::GOAL_HEADING, &softrod::report::sections::goal_section(&goal));
-    }
+    // The pointer to the work beyond the thesis, and the goal-conditioned and Elastica tables
+    // when their reports exist (their own commands).
+    md = softrod::report::sections::close_report(&md, &o.out);
     let path = format!("{}/REPORT.md", o.out);
     std::fs::write(&path, &md).expect("write the report");
     println!("{md}");
     eprintln!("wrote {path}");
 }
-
-/// The report's pointer to the work beyond the thesis (its own commands, not rerun here).
-const BEYOND_THE_THESIS: &str = "\n\n## Beyond the thesis\n\nGravity, mounting and model uncertainty: trained policies on the nominal model, with gravity on and on 100 randomised models (final error median / p90), policies retrained with gravity and with domain randomisation, and the open-loop optimum under gravity: [robustness.md](robustness.md) (`cargo run --release --example robustness`). The reachable workspace with and without gravity: ![workspace](workspace_gravity.png) (`cargo run --release --example workspace`). The gravity model's verification (PyElastica runs, self-weight cantilever, buckling): `validation/REPORT.md`.\n\nIs softrod's PPO faithful to Stable-Baselines3? SB3's PPO trained on the Python package's `softrod.ThesisEnv` against softrod's own PPO, seeds 0-4 each, thesis and tuned recipes: [sb3_vs_softrod.md](sb3_vs_softrod.md) (`python/benchmarks/sb3_compare.sh`).\n\nOne policy for every target: a goal-conditioned policy (`configs/goal_reaching.yaml`) against the Jacobian and inverse-model baselines on the 100 held-out targets and 20 held-out moving-target paths: [goal_conditioned.md](goal_conditioned.md) (`cargo run --release --example goal_conditioned -- --checkpoint RUN/final.ckpt`).\n";
 
 fn rayon_threads(n: usize) {
     let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();

@@ -1,5 +1,6 @@
 //! Markdown sections shared by generated reports: one report's section carried into another
-//! (the goal-conditioned table into REPORT.md), replaced in place when it is already there.
+//! (the goal-conditioned and the Elastica benchmark tables into REPORT.md), replaced in place
+//! when it is already there.
 
 /// `doc` with the section that starts at the line `heading` (up to the next heading of the same
 /// or a higher level) replaced by `section` (which starts with `heading`); appended at the end
@@ -33,8 +34,39 @@ pub const GOAL_HEADING: &str = "### One policy for every target";
 /// REPORT.md's goal-conditioned section from `report/goal_conditioned.md`: its table and figure
 /// lines under [`GOAL_HEADING`], with the command that makes them.
 pub fn goal_section(goal_md: &str) -> String {
-    let mut s = format!("{GOAL_HEADING}\n\nFrom [goal_conditioned.md](goal_conditioned.md) (`cargo run --release --example goal_conditioned -- --checkpoint report/goal_conditioned/policy.ckpt.gz`; the policy: `softrod train --config configs/goal_reaching.yaml`).\n\n");
-    let keep: Vec<&str> = goal_md.lines().filter(|l| l.starts_with('|') || l.starts_with("![")).collect();
+    carried(GOAL_HEADING, "From [goal_conditioned.md](goal_conditioned.md) (`cargo run --release --example goal_conditioned -- --checkpoint report/goal_conditioned/policy.ckpt.gz`; the policy: `softrod train --config configs/goal_reaching.yaml`).", goal_md)
+}
+
+/// The heading of the Elastica benchmark's section of REPORT.md.
+pub const ELASTICA_HEADING: &str = "### The Elastica RL benchmark, cases 1-2 as the paper's code ran them";
+
+/// REPORT.md's Elastica benchmark section from `report/elastica_benchmark.md` (written by
+/// `python/benchmarks/elastica_original_curves.py`): its table and figure lines.
+pub fn elastica_section(md: &str) -> String {
+    carried(ELASTICA_HEADING, "From [elastica_benchmark.md](elastica_benchmark.md): softrod's PPO1 (Stable-Baselines 2's defaults, batch 16000, 10 M steps) on `softrod/ElasticaArm{TrackingOriginal,ReachOriginal}-v0` beside the paper's released PPO1 logs, 5 seeds each, final score = mean return of the last 50 training episodes, no selection (`cargo run --release --example elastica_benchmark -- --case original_tracking --batch 16000 --timesteps 10000000 --seed K`; the table and figure: `python python/benchmarks/elastica_original_curves.py RUNS REPO report/elastica_original_curves.png --table report/elastica_benchmark.md`; the cross-check against the paper's code: `validation/REPORT.md`).", md)
+}
+
+/// The pointer to the work beyond the thesis closing REPORT.md (its own commands, not rerun by
+/// reproduce_thesis).
+pub const BEYOND_THE_THESIS: &str = "\n\n## Beyond the thesis\n\nGravity, mounting and model uncertainty: trained policies on the nominal model, with gravity on and on 100 randomised models (final error median / p90), policies retrained with gravity and with domain randomisation, and the open-loop optimum under gravity: [robustness.md](robustness.md) (`cargo run --release --example robustness`). The reachable workspace with and without gravity: ![workspace](workspace_gravity.png) (`cargo run --release --example workspace`). The gravity model's verification (PyElastica runs, self-weight cantilever, buckling): `validation/REPORT.md`.\n\nIs softrod's PPO faithful to Stable-Baselines3? SB3's PPO trained on the Python package's `softrod.ThesisEnv` against softrod's own PPO, seeds 0-4 each, thesis and tuned recipes: [sb3_vs_softrod.md](sb3_vs_softrod.md) (`python/benchmarks/sb3_compare.sh`).\n\nOne policy for every target: a goal-conditioned policy (`configs/goal_reaching.yaml`) against the Jacobian and inverse-model baselines on the 100 held-out targets and 20 held-out moving-target paths: [goal_conditioned.md](goal_conditioned.md) (`cargo run --release --example goal_conditioned -- --checkpoint RUN/final.ckpt`).\n\nThe field's benchmark: the Elastica RL benchmark's soft arm (Naughton et al. 2021), its four cases as its Gymnasium port runs them and cases 1-2 as the paper's own code ran them, each checked step by step against that code, and PPO trained beside the paper's released curves: [docs/elastica_benchmark.md](../docs/elastica_benchmark.md).\n";
+
+/// The report with its closing sections rebuilt: [`BEYOND_THE_THESIS`], then the carried
+/// goal-conditioned and Elastica sections from their own reports in `dir`, when they exist.
+pub fn close_report(md: &str, dir: &str) -> String {
+    let mut md = splice(md, "## Beyond the thesis", BEYOND_THE_THESIS.trim_start());
+    if let Ok(goal) = std::fs::read_to_string(format!("{dir}/goal_conditioned.md")) {
+        md = splice(&md, GOAL_HEADING, &goal_section(&goal));
+    }
+    if let Ok(e) = std::fs::read_to_string(format!("{dir}/elastica_benchmark.md")) {
+        md = splice(&md, ELASTICA_HEADING, &elastica_section(&e));
+    }
+    md
+}
+
+/// `heading`, a line of where it comes from, and the table and figure lines of `md`.
+fn carried(heading: &str, intro: &str, md: &str) -> String {
+    let mut s = format!("{heading}\n\n{intro}\n\n");
+    let keep: Vec<&str> = md.lines().filter(|l| l.starts_with('|') || l.starts_with("![")).collect();
     for (i, l) in keep.iter().enumerate() {
         if i > 0 && l.starts_with("![") && keep[i - 1].starts_with('|') {
             s.push('\n');
@@ -67,5 +99,20 @@ mod tests {
         assert!(s.starts_with(GOAL_HEADING));
         assert!(s.contains("| a | b |\n|---|---|\n| 1 | 2 |\n\n![f](f.png)\n"));
         assert!(!s.contains("How: y."));
+    }
+
+    #[test]
+    fn close_report_rebuilds_the_closing_sections_once() {
+        let dir = std::env::temp_dir().join(format!("softrod-close-report-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("goal_conditioned.md"), "# G\n\n| g |\n").unwrap();
+        std::fs::write(dir.join("elastica_benchmark.md"), "# E\n\n| e |\n\n![c](c.png)\n").unwrap();
+        let d = dir.to_str().unwrap();
+        let md = close_report("# R\n\n| r |\n", d);
+        let at = |h: &str| md.find(h).unwrap_or_else(|| panic!("no {h} in {md}"));
+        assert!(at("| r |") < at("## Beyond the thesis") && at("## Beyond the thesis") < at(GOAL_HEADING) && at(GOAL_HEADING) < at(ELASTICA_HEADING));
+        assert!(md.contains("| g |") && md.contains("| e |\n\n![c](c.png)"));
+        assert_eq!(close_report(&md, d), md, "idempotent");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
