@@ -202,13 +202,24 @@ fn evaluate<E: Environment>(ppo: &Ppo, env: &mut E, seed: u64, out: &std::path::
     let mut lines = Vec::new();
     let mut summary = Vec::new();
     let mut rng = softrod::rl::rng::Rng::new(seed ^ 0xE7A1);
+    let (mut outside, mut entries) = (0usize, 0usize);
     for sampled in [false, true] {
         let (mut blowups, mut finals, mut means, mut returns) = (0, Vec::new(), Vec::new(), Vec::new());
         for ep in 0..10u64 {
             let mut obs = env.reset(Some(1000 + ep)).unwrap();
             let (mut ret, mut sum, mut n, mut last) = (0.0, 0.0, 0u64, f64::NAN);
             loop {
-                let a = if sampled { ppo.sample_one(&obs, &mut rng) } else { ppo.predict_one(&obs) };
+                let a = if sampled {
+                    ppo.sample_one(&obs, &mut rng)
+                } else {
+                    // The Gaussian's mean before the clip: how often it leaves the box.
+                    let mut o = ndarray::Array2::from_shape_vec((1, obs.len()), obs.clone()).unwrap();
+                    ppo.normalize(&mut o);
+                    let mean = ppo.policy.act(o.view(), None).actions;
+                    outside += mean.iter().filter(|m| m.abs() > 1.0).count();
+                    entries += mean.len();
+                    ppo.predict_one(&obs)
+                };
                 let s = env.step(&a).unwrap();
                 ret += s.reward;
                 if s.terminated {
@@ -245,5 +256,7 @@ fn evaluate<E: Environment>(ppo: &Ppo, env: &mut E, seed: u64, out: &std::path::
     }
     softrod::io::write_bytes_via_temp(out.join("eval.jsonl"), (lines.join("\n") + "\n").as_bytes()).unwrap();
     softrod::io::write_bytes_via_temp(out.join("eval.jsonl"), (lines.join("\n") + "\n").as_bytes()).unwrap();
+    let std: Vec<String> = ppo.policy.log_std().iter().map(|l| format!("{:.2}", l.exp())).collect();
+    summary.push(format!("the deterministic means outside [-1, 1]: {:.1} % of entries; the Gaussian's std: [{}]", 100.0 * outside as f64 / entries.max(1) as f64, std.join(", ")));
     summary
 }
