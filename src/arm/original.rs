@@ -399,21 +399,16 @@ impl OriginalEnv {
             } else {
                 0.0
             };
-            if distance <= 0.1 {
-                r += 0.5;
-                if reaching {
-                    r += 0.5 * (1.0 - o);
-                    if o.abs() <= 0.1 {
-                        r += 0.5;
-                    }
-                }
-            }
-            if distance <= 0.05 {
-                r += 1.5;
-                if reaching {
-                    r += 1.5 * (1.0 - o);
-                    if o.abs() <= 0.05 {
-                        r += 1.5;
+            // The two tiers: within 0.1 m 0.5 (and case 2's 0.5 (1 - o), 0.5 more if o <= 0.1),
+            // within 0.05 m 1.5 (1.5 (1 - o), 1.5 if o <= 0.05).
+            for (radius, bonus) in [(0.1, 0.5), (0.05, 1.5)] {
+                if distance <= radius {
+                    r += bonus;
+                    if reaching {
+                        r += bonus * (1.0 - o);
+                        if o.abs() <= radius {
+                            r += bonus;
+                        }
                     }
                 }
             }
