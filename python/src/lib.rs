@@ -781,7 +781,7 @@ impl ArmEnv {
     }
 }
 
-/// The benchmark's case 1 ("tracking") or 2 ("reaching") as its original code
+/// The benchmark's case 1 ("tracking"), 2 ("reaching") or 3 ("obstacle") as its original code
 /// (Elastica-RL-control) ran it (`softrod::arm::OriginalEnv`, SI units).
 #[pyclass(module = "softrod._native")]
 struct OriginalArmEnv {
@@ -795,7 +795,8 @@ impl OriginalArmEnv {
         let case = match case {
             "tracking" => softrod::arm::OriginalCase::Tracking,
             "reaching" => softrod::arm::OriginalCase::Reaching,
-            _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking' or 'reaching'"))),
+            "obstacle" => softrod::arm::OriginalCase::StructuredObstacles,
+            _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking', 'reaching' or 'obstacle'"))),
         };
         Ok(Self { env: softrod::arm::OriginalEnv::new(case) })
     }
@@ -829,6 +830,11 @@ impl OriginalArmEnv {
     /// A case 2 episode with a given target: its position (m) and orientation angle theta_y (rad).
     fn reset_with_target<'py>(&mut self, py: Python<'py>, position: [f64; 3], theta_y: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(self.env.reset_with_target(position, theta_y).map_err(value_error)?.into_pyarray(py))
+    }
+
+    /// Simulation steps with a cylinder touched since the last call (case 3).
+    fn take_contact_steps(&mut self) -> u64 {
+        self.env.take_contact_steps()
     }
 
     /// (obs, reward, terminated, truncated, tip_target_distance (m)).

@@ -6,7 +6,7 @@
 //!
 //! Files: [`spline`] (not-a-knot cubic spline), [`muscle`] (the torque field, a
 //! [`crate::forcing::Forcing`]), [`config`] (the arm), [`target`] (the moving target), [`env`]
-//! (the cases); [`original`] is cases 1 and 2 as the benchmark's own code ran them (the MDPs
+//! (the cases); [`original`] is cases 1-3 as the benchmark's own code ran them (the MDPs
 //! of the paper's released curves), with case 1's target in [`bouncing_target`].
 
 pub mod bouncing_target;
@@ -21,5 +21,5 @@ pub use config::ArmConfig;
 pub use env::{random_cylinder, structured_cylinders, ArmEnv, ArmStep, ArmTask, Cylinder};
 pub use bouncing_target::BouncingTarget;
 pub use muscle::{MuscleAxis, MuscleTorques};
-pub use original::{OriginalCase, OriginalConfig, OriginalEnv, OriginalStep};
+pub use original::{original_case3_cylinders, OriginalCase, OriginalConfig, OriginalEnv, OriginalStep};
 pub use target::TrackingPath;

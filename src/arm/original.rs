@@ -1,6 +1,8 @@
-//! The benchmark's cases 1 and 2 as its original code ran them (GazzolaLab/Elastica-RL-control,
-//! `Case{1,2}/set_environment.py` with `Case{1,2}/logging_bio_args.py`'s arguments, on
-//! PyElastica 0.1): the code behind the paper's released training curves. SI units.
+//! The benchmark's cases 1-3 as its original code ran them (GazzolaLab/Elastica-RL-control,
+//! `Case1/`, `Case2/` and `Case3/ReacherSoft_Case3_main-text/set_environment.py` with the
+//! arguments of their `logging_bio_args*.py`, on PyElastica 0.1): the code behind the paper's
+//! released training curves. SI units. Case 3's numbers are on [`OriginalConfig::case3`] and
+//! [`original_case3_cylinders`]; the list below is cases 1-2's.
 //!
 //! - The arm: 20 elements, L = 1 m, r = 0.05 m, density 1000, E = 1e7 Pa and G = E / 1.5
 //!   (PyElastica 0.1's E / (1 + nu_Poisson) with nu_Poisson = 0.5), shear stiffness alpha_c G A
@@ -29,7 +31,9 @@
 //!   (case 2). Reaching the episode's actions truncates it.
 
 use super::bouncing_target::BouncingTarget;
+use super::env::Cylinder;
 use super::muscle::{MuscleAxis, Muscles};
+use crate::contact::{ContactKernel, ContactLaw, Obstacle};
 use crate::config::Config;
 use crate::dissipation::ViscousDissipation;
 use crate::error::ConfigError;
@@ -47,6 +51,9 @@ pub enum OriginalCase {
     Tracking,
     /// Case 2: reach a fixed target and match its orientation (mode 2, dim 3.5).
     Reaching,
+    /// Case 3: reach (-0.8, 0.5, 0.15) m past 8 fixed cylinders with the normal muscle alone
+    /// (mode 1, dim 2.0; `Case3/ReacherSoft_Case3_main-text`).
+    StructuredObstacles,
 }
 
 /// The original cases' numbers.
@@ -88,6 +95,38 @@ pub struct OriginalConfig {
     pub direction_every: u64,
     /// The reward of the action that blows up.
     pub blowup_reward: f64,
+    /// Largest change of a control point per simulation step (cases 1-2: none; case 3: the
+    /// muscle class's default 0.01, which its env does not override).
+    pub max_rate_of_change: f64,
+    /// The rod's base, axis and first director.
+    pub rod_start: V3,
+    pub rod_direction: V3,
+    pub rod_normal: V3,
+    /// A target that is not drawn (case 3).
+    pub fixed_target: Option<V3>,
+}
+
+/// Case 3's contact (PyElastica 0.1's `ExternalContact`): k = 8e4 N/m, nu = 4 kg/s, no friction;
+/// its cylinders are built with the rod's normal (+y), which is also their axis.
+pub const ORIGINAL_CONTACT_K: f64 = 8.0e4;
+/// See [`ORIGINAL_CONTACT_K`].
+pub const ORIGINAL_CONTACT_NU: f64 = 4.0;
+
+/// Case 3's cylinders around the target t (radius 0.1 m, 1 m along +y from y = t_y - 0.5),
+/// with the original's arithmetic.
+pub fn original_case3_cylinders(t: V3) -> Vec<Cylinder> {
+    let (r, l) = (0.1, 1.0);
+    let y = t[1] - 0.5 * l;
+    let mut s = [[0.0; 3]; 8];
+    s[0] = [t[0] + 0.1 + r, y, t[2] - 0.3 * r];
+    s[1] = [t[0] + 0.1 + 3.0 * r + 0.2, y, t[2] - 0.3 * r];
+    s[2] = [t[0] + 0.1 + 2.0 * r + 0.1, y, t[2] + 2.2 * r];
+    s[3] = [s[2][0], y, s[1][2] - 0.2 * r - r];
+    s[4] = [s[2][0], y, s[3][2] - r - r];
+    s[5] = [s[4][0], y, s[4][2] - r - r];
+    s[6] = [s[2][0], y, s[2][2] + r + r];
+    s[7] = [s[6][0], y, s[6][2] + r + r];
+    s.iter().map(|&start| Cylinder { start, direction: [0.0, 1.0, 0.0], length: l, radius: r }).collect()
 }
 
 impl OriginalConfig {
@@ -114,6 +153,11 @@ impl OriginalConfig {
             target_high: [0.6, 0.9, 0.6],
             direction_every: 500,
             blowup_reward: -1000.0,
+            max_rate_of_change: f64::INFINITY,
+            rod_start: [0.0; 3],
+            rod_direction: [0.0, 1.0, 0.0],
+            rod_normal: [0.0, 0.0, 1.0],
+            fixed_target: None,
         }
     }
 
@@ -122,12 +166,39 @@ impl OriginalConfig {
         Self { case: OriginalCase::Reaching, final_time: 2.0, target_speed: 0.0, blowup_reward: -10000.0, ..Self::case1() }
     }
 
-    /// The muscles the action drives.
-    fn axes(&self) -> &'static [MuscleAxis] {
-        match self.case {
-            OriginalCase::Tracking => &[MuscleAxis::Normal, MuscleAxis::Binormal],
-            OriginalCase::Reaching => &[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist],
+    /// `Case3/ReacherSoft_Case3_main-text/logging_bio_args_OnPolicy.py`'s environment: 50
+    /// elements along +z from (0, 0.5, 0), d1 = +y; dt = 1e-4 s, 14 steps an action, 5 s; 2
+    /// control points; the target (-0.8, 0.5, 0.15) m; a blow-up -100.
+    pub fn case3() -> Self {
+        Self {
+            case: OriginalCase::StructuredObstacles,
+            n_elements: 50,
+            dt: 1e-4,
+            steps_per_action: 14,
+            final_time: 5.0,
+            control_points: 2,
+            target_speed: 0.0,
+            blowup_reward: -100.0,
+            max_rate_of_change: 0.01,
+            rod_start: [0.0, 0.5, 0.0],
+            rod_direction: [0.0, 0.0, 1.0],
+            rod_normal: [0.0, 1.0, 0.0],
+            fixed_target: Some([-0.8, 0.5, 0.15]),
+            ..Self::case1()
         }
+    }
+
+    /// The muscles the simulation carries, and how many of them (the first) the action drives.
+    fn axes(&self) -> (&'static [MuscleAxis], usize) {
+        match self.case {
+            OriginalCase::Tracking => (&[MuscleAxis::Normal, MuscleAxis::Binormal], 2),
+            OriginalCase::Reaching => (&[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist], 3),
+            OriginalCase::StructuredObstacles => (&[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist], 1),
+        }
+    }
+
+    fn cylinder_count(&self) -> usize {
+        if self.case == OriginalCase::StructuredObstacles { 8 } else { 0 }
     }
 
     /// Actions an episode: int(int(final_time / dt) / steps_per_action).
@@ -141,7 +212,12 @@ impl OriginalConfig {
     }
 
     pub fn obs_dim(&self) -> usize {
-        3 * (self.n_elements / self.node_stride() + 1) + 8 + 3 + if self.case == OriginalCase::Reaching { 8 } else { 0 }
+        let base = 3 * (self.n_elements / self.node_stride() + 1) + 4;
+        match self.case {
+            OriginalCase::Tracking => base + 7,
+            OriginalCase::Reaching => base + 15,
+            OriginalCase::StructuredObstacles => base + 3 + 15 * self.cylinder_count(),
+        }
     }
 
     /// Checks every field; errors name it (prefixed `original.`) and the allowed range.
@@ -178,6 +254,14 @@ impl OriginalConfig {
         if !(self.blowup_reward.is_finite() && self.blowup_reward <= 0.0) {
             return Err(ConfigError::new("original.blowup_reward", self.blowup_reward, "a finite number <= 0"));
         }
+        if !(self.max_rate_of_change > 0.0) {
+            return Err(ConfigError::new("original.max_rate_of_change", self.max_rate_of_change, "a number > 0 (inf: no limit)"));
+        }
+        if let Some(t) = self.fixed_target {
+            if !t.iter().all(|v| v.is_finite()) {
+                return Err(ConfigError::new("original.fixed_target", format!("{t:?}"), "three finite numbers (m)"));
+            }
+        }
         ViscousDissipation::new(self.dissipation).map_err(|e| ConfigError { field: "original.dissipation".into(), ..e })?;
         self.simulation_config().validate().map_err(|e| ConfigError { field: e.field.replacen("rod.", "original.", 1), ..e })
     }
@@ -194,9 +278,9 @@ impl OriginalConfig {
             youngs_modulus: self.youngs_modulus,
             shear_modulus: Some(self.shear_modulus),
             shear_correction: Some(self.shear_correction),
-            start: [0.0; 3],
-            direction: [0.0, 1.0, 0.0],
-            normal: [0.0, 0.0, 1.0],
+            start: self.rod_start,
+            direction: self.rod_direction,
+            normal: self.rod_normal,
         };
         cfg.time.dt = Some(self.dt);
         cfg.time.dt_factor = None;
@@ -222,6 +306,10 @@ pub struct OriginalStep {
 pub struct OriginalEnv {
     /// Case 2's target orientation (quaternion w, x, y, z).
     target_orientation: [f64; 4],
+    /// Case 3's cylinders.
+    cylinders: Vec<Cylinder>,
+    /// The last observation returned (case 3 fills a blow-up's NaN from it).
+    last_obs: Vec<f64>,
     cfg: OriginalConfig,
     initial: Simulation,
     sim: Simulation,
@@ -241,17 +329,29 @@ impl OriginalEnv {
         let cfg = match case {
             OriginalCase::Tracking => OriginalConfig::case1(),
             OriginalCase::Reaching => OriginalConfig::case2(),
+            OriginalCase::StructuredObstacles => OriginalConfig::case3(),
         };
         Self::with_config(cfg).expect("the cases' own numbers are valid")
     }
 
     pub fn with_config(cfg: OriginalConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        let initial = Simulation::new(&cfg.simulation_config())?;
+        let mut initial = Simulation::new(&cfg.simulation_config())?;
         let dissipation = ViscousDissipation::new(cfg.dissipation)?;
+        let cylinders = match (cfg.case, cfg.fixed_target) {
+            (OriginalCase::StructuredObstacles, Some(t)) => original_case3_cylinders(t),
+            _ => Vec::new(),
+        };
+        let law = ContactLaw::new(ORIGINAL_CONTACT_K, ORIGINAL_CONTACT_NU, 0.0, 0.0)?;
+        for c in &cylinders {
+            initial.add_obstacle(Obstacle::cylinder(c.start, c.direction, c.length, c.radius, law)?.with_kernel(ContactKernel::PyElastica01 { normal: cfg.rod_normal })?);
+        }
+        let (axes, driven) = cfg.axes();
         Ok(Self {
-            muscles: Muscles::new(cfg.axes(), cfg.axes().len(), cfg.control_points, cfg.length, cfg.torque_scale, f64::INFINITY),
+            muscles: Muscles::new(axes, driven, cfg.control_points, cfg.length, cfg.torque_scale, cfg.max_rate_of_change),
             target_orientation: [1.0, 0.0, 0.0, 0.0],
+            cylinders,
+            last_obs: Vec::new(),
             target: BouncingTarget::new([0.0, 0.6, 0.0], [0.0, 0.0], cfg.target_speed, cfg.target_radius, cfg.target_low, cfg.target_high),
             sim: initial.clone(),
             initial,
@@ -290,8 +390,12 @@ impl OriginalEnv {
         if let Some(s) = seed {
             self.rng = SplitMix64::new(s);
         }
+        if let Some(t) = self.cfg.fixed_target {
+            return self.start(t, [0.0; 2], Vec::new(), 0.0);
+        }
         let start = BouncingTarget::draw_start(&mut self.rng, self.cfg.target_low, self.cfg.target_high);
         match self.cfg.case {
+            OriginalCase::StructuredObstacles => unreachable!("case 3's target is fixed"),
             OriginalCase::Tracking => {
                 let first = BouncingTarget::draw_direction(&mut self.rng);
                 self.start(start, first, Vec::new(), 0.0)
@@ -346,7 +450,18 @@ impl OriginalEnv {
         }
         self.actions = 0;
         self.done = false;
-        self.observation(false)
+        self.last_obs = self.observation(false);
+        self.last_obs.clone()
+    }
+
+    /// Case 3's cylinders.
+    pub fn cylinders(&self) -> &[Cylinder] {
+        &self.cylinders
+    }
+
+    /// Simulation steps with a cylinder touched since the last call.
+    pub fn take_contact_steps(&mut self) -> u64 {
+        self.sim.take_contact_steps()
     }
 
     /// One action: the muscles' control points for `steps_per_action` steps of the arm and the target.
@@ -374,17 +489,23 @@ impl OriginalEnv {
         let tip = self.sim.tip();
         let t = self.target.position;
         let distance = ((tip[0] - t[0]).powi(2) + (tip[1] - t[1]).powi(2) + (tip[2] - t[2]).powi(2)).sqrt();
-        let mut obs = self.observation(blew_up);
+        let mut obs = self.observation(blew_up && self.cfg.case != OriginalCase::StructuredObstacles);
         let reaching = self.cfg.case == OriginalCase::Reaching;
         // Case 2 also ends on a non-finite observation (its quaternion), all zeros.
         let terminated = blew_up || !distance.is_finite() || (reaching && obs.iter().any(|v| !v.is_finite()));
         if terminated {
-            if reaching {
-                obs.iter_mut().for_each(|v| *v = 0.0);
-            } else {
-                obs.iter_mut().for_each(|v| *v = if v.is_finite() { *v } else { 0.0 });
+            match self.cfg.case {
+                OriginalCase::Reaching => obs.iter_mut().for_each(|v| *v = 0.0),
+                OriginalCase::Tracking => obs.iter_mut().for_each(|v| *v = if v.is_finite() { *v } else { 0.0 }),
+                // Case 3 keeps the last observation's value where the new one is not finite.
+                OriginalCase::StructuredObstacles => obs.iter_mut().zip(&self.last_obs).for_each(|(v, last)| {
+                    if !v.is_finite() {
+                        *v = *last
+                    }
+                }),
             }
         }
+        self.last_obs.clone_from(&obs);
         let reward = if terminated {
             self.cfg.blowup_reward
         } else {
@@ -440,6 +561,15 @@ impl OriginalEnv {
             obs.extend(self.tip_orientation());
         }
         obs.extend(self.target.position);
+        if self.cfg.case == OriginalCase::StructuredObstacles {
+            // Five points along each cylinder's axis: start + f L d, f = 0, 1/4, ..., 1.
+            for c in &self.cylinders {
+                for f in crate::rod::construction::linspace(0.0, c.length, 5) {
+                    obs.extend((0..3).map(|i| c.start[i] + c.direction[i] * f));
+                }
+            }
+            return obs;
+        }
         push_speed_and_direction(&mut obs, self.target.velocity);
         if reaching {
             obs.extend(self.target_orientation);

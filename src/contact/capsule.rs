@@ -103,3 +103,66 @@ pub(crate) fn apply(rod: &mut Rod, axis: Axis, center: V3, radius: f64, velocity
         report.add(on_obstacle, cross(arm, on_obstacle), gamma, mask > 0.0);
     }
 }
+
+/// PyElastica 0.1's `ExternalContact` against a cylinder (`_elastica_numba/_joint.py`,
+/// `_calculate_contact_forces`), the contact of the Elastica RL benchmark's original code. It
+/// differs from [`apply`] in four ways:
+/// - the element's segment runs from node k along l_k t_k (not from the element's centre);
+/// - besides the penalty it applies the normal force that balances the rod's own load into the
+///   cylinder, N = |min(F_eq . n, 0)| with F_eq = -((F_ext + F_int)_k + (F_ext + F_int)_(k+1)) / 2
+///   + F_cyl (F_cyl the reaction the cylinder has collected so far this step), whenever
+///   gamma >= -1e-5, overlapping or not: f = (N + H(gamma) (k gamma + nu (v_rod - v_cyl) . n) / 2) n;
+/// - the first element's nodes take -f/2 and -f, every other element's -f and -f (its branch for
+///   the last element can never run), the cylinder 1.5 f and 2 f;
+/// - no friction.
+///
+/// The elements are taken in order, each seeing the loads the earlier ones (and the obstacles
+/// before this one) left, as in the original; the rod's internal forces are this step's.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn apply_pyelastica01(rod: &mut Rod, start: V3, edge_cyl: V3, length_cyl: f64, center: V3, radius: f64, velocity: V3, law: &ContactLaw, report: &mut ContactReport) {
+    let n = rod.n;
+    let (x, v, f, fi) = (&rod.position, &rod.velocity, &mut rod.external_forces, &rod.internal_forces);
+    let (vop, lengths, tg) = (&rod.volume_over_pi, &rod.lengths, &rod.tangents);
+    let mut on_cylinder = [0.0; 3];
+    for k in 0..n {
+        let xk = [x.x[k], x.y[k], x.z[k]];
+        let l = lengths[k];
+        let r = (vop[k] * (1.0 / l)).sqrt();
+        let radii = r + radius;
+        // Its coarse prune: the node's distance to the cylinder's base against both lengths.
+        if norm([xk[0] - start[0], xk[1] - start[1], xk[2] - start[2]]) >= radii + (l + length_cyl) {
+            continue;
+        }
+        let edge = [l * tg.x[k], l * tg.y[k], l * tg.z[k]];
+        let (d, point) = closest_segment_segment(xk, edge, start, edge_cyl);
+        let dl = norm(d);
+        let gamma = radii - dl;
+        if gamma < -1e-5 || dl == 0.0 {
+            continue;
+        }
+        let nrm = [d[0] / dl, d[1] / dl, d[2] / dl];
+        let eq: V3 = std::array::from_fn(|i| {
+            let (fx, ix) = (f.parts()[i], fi.parts()[i]);
+            -(0.5 * (fx[k] + fx[k + 1] + ix[k] + ix[k + 1])) + on_cylinder[i]
+        });
+        let normal_force = dot(eq, nrm).min(0.0).abs();
+        let mask = if gamma > 0.0 { 1.0 } else { 0.0 };
+        let vin = [0.5 * (v.x[k] + v.x[k + 1]) - velocity[0], 0.5 * (v.y[k] + v.y[k + 1]) - velocity[1], 0.5 * (v.z[k] + v.z[k + 1]) - velocity[2]];
+        let damping = law.nu * dot(vin, nrm);
+        let magnitude = normal_force + 0.5 * mask * (damping + law.k * gamma);
+        let net = nrm.map(|c| magnitude * c);
+        let (wk, wk1, wc) = if k == 0 { (0.5, 1.0, 1.5) } else { (1.0, 1.0, 2.0) };
+        f.x[k] -= wk * net[0];
+        f.y[k] -= wk * net[1];
+        f.z[k] -= wk * net[2];
+        f.x[k + 1] -= wk1 * net[0];
+        f.y[k + 1] -= wk1 * net[1];
+        f.z[k + 1] -= wk1 * net[2];
+        let pushed = net.map(|c| wc * c);
+        for i in 0..3 {
+            on_cylinder[i] += pushed[i];
+        }
+        let arm = [point[0] - center[0], point[1] - center[1], point[2] - center[2]];
+        report.add(pushed, cross(arm, pushed), gamma, mask > 0.0 || normal_force > 0.0);
+    }
+}

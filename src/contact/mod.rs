@@ -36,7 +36,7 @@ pub use snapshot::{ObstacleKind, ObstacleSample};
 
 use crate::error::ConfigError;
 use crate::rod::Rod;
-use crate::vec3::{norm, V3};
+use crate::vec3::{cross, norm, V3};
 
 /// The contact constants of one obstacle (PyElastica's constructor arguments).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -211,11 +211,30 @@ pub struct ContactStats {
     pub peak_penetration: f64,
 }
 
+/// Which PyElastica contact kernel a cylinder uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum ContactKernel {
+    /// PyElastica 0.3.3's `RodCylinderContact` (and 1.0's): the default ([`capsule`]).
+    #[default]
+    PyElastica03,
+    /// PyElastica 0.1's `ExternalContact`, which the Elastica RL benchmark's original code ran
+    /// (`capsule::apply_pyelastica01`): no friction (the law's friction terms are ignored), and
+    /// its broad phase: the cylinder's box is |d1 r + d2 r + d3 L/2| per axis from its directors
+    /// d1 = `normal`, d2 = d3 x d1, d3 its axis (0.1's `Cylinder(start, direction, normal, ...)`:
+    /// a normal along the axis leaves d2 = 0 and a box without width, so contacts beside the
+    /// axis are skipped unless the rod's box reaches the axis, as there).
+    PyElastica01 {
+        /// The normal the cylinder was built with.
+        normal: V3,
+    },
+}
+
 /// A rigid obstacle: its shape, its contact law, its motion and the report of the last step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Obstacle {
     shape: Shape,
     law: ContactLaw,
+    kernel: ContactKernel,
     motion: Motion,
     /// The displacement and velocity in the last step.
     offset: V3,
@@ -260,6 +279,7 @@ impl Obstacle {
         Self {
             shape,
             law,
+            kernel: ContactKernel::PyElastica03,
             motion: Motion::Held,
             offset: [0.0; 3],
             velocity: [0.0; 3],
@@ -293,6 +313,21 @@ impl Obstacle {
     }
 
     /// Marks the obstacle vulnerable (or not): a label tasks read ([`crate::env`]).
+    /// A cylinder with another PyElastica version's contact kernel ([`ContactKernel`]);
+    /// spheres and walls have PyElastica 0.3.3's only (an error).
+    pub fn with_kernel(mut self, kernel: ContactKernel) -> Result<Self, ConfigError> {
+        if let ContactKernel::PyElastica01 { normal } = kernel {
+            if !normal.iter().all(|c| c.is_finite()) {
+                return Err(ConfigError::new("obstacle.kernel.normal", format!("{normal:?}"), "three finite numbers"));
+            }
+        }
+        if kernel != ContactKernel::PyElastica03 && !matches!(self.shape, Shape::Cylinder { .. }) {
+            return Err(ConfigError::new("obstacle.kernel", format!("{kernel:?}"), "PyElastica03 for spheres and walls (PyElastica 0.1's ExternalContact is a cylinder's)"));
+        }
+        self.kernel = kernel;
+        Ok(self)
+    }
+
     pub fn with_vulnerable(mut self, vulnerable: bool) -> Self {
         self.vulnerable = vulnerable;
         self
@@ -405,8 +440,25 @@ impl Obstacle {
                 if !rod_box.overlaps(center, half) {
                     return false;
                 }
-                let axis = capsule::Axis::Segment { start, edge };
-                capsule::apply(rod, axis, center, radius, self.velocity, &self.law, &mut self.report);
+                match self.kernel {
+                    ContactKernel::PyElastica03 => capsule::apply(rod, capsule::Axis::Segment { start, edge }, center, radius, self.velocity, &self.law, &mut self.report),
+                    ContactKernel::PyElastica01 { normal } => {
+                        // 0.1's box: the cylinder's from its directors, the rod's nodes grown by
+                        // max r + max l; apart when they do not meet.
+                        let d2 = cross(direction, normal);
+                        let half: V3 = std::array::from_fn(|i| (normal[i] * radius + d2[i] * radius + direction[i] * (0.5 * length)).abs());
+                        let grow = (0..rod.n).map(|k| (rod.volume_over_pi[k] * (1.0 / rod.lengths[k])).sqrt()).fold(f64::MIN, f64::max) + rod.lengths[..rod.n].iter().copied().fold(f64::MIN, f64::max);
+                        let apart = (0..3).any(|c| {
+                            let xs = &rod.position.parts()[c][..rod.n + 1];
+                            let (lo, hi) = xs.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+                            center[c] + half[c] < lo - grow || center[c] - half[c] > hi + grow
+                        });
+                        if apart {
+                            return false;
+                        }
+                        capsule::apply_pyelastica01(rod, start, edge, length, center, radius, self.velocity, &self.law, &mut self.report)
+                    }
+                }
             }
             Shape::Sphere { center, radius } => {
                 if !rod_box.overlaps(center, [radius; 3]) {

@@ -78,6 +78,11 @@ def actions(kind, seed, dim):
         while True:
             cur = [min(0.8, max(-0.8, c + 0.1 * (g.next_f64() - 0.5))) for c in cur]
             yield np.array(cur)
+    if kind == "push":
+        # Toward case 3's cylinders: the control points near +0.8 (uniform in [0.6, 1.0)), so
+        # the arm bends to -x into them and stays pressed on them.
+        while True:
+            yield np.array([0.6 + 0.4 * g.next_f64() for _ in range(dim)])
     raise ValueError(kind)
 
 
@@ -87,7 +92,11 @@ EPISODES = [
     (1, "case1_walk", 1, "walk", 101),
     (2, "case2_uniform", 2, "uniform", 200),
     (2, "case2_walk", 3, "walk", 201),
+    (3, "case3_walk", 0, "walk", 300),
+    (3, "case3_push", 0, "push", 301),
 ]
+
+FOLDERS = {1: "Case1", 2: "Case2", 3: os.path.join("Case3", "ReacherSoft_Case3_main-text")}
 
 
 def shims():
@@ -106,11 +115,31 @@ def shims():
     gym.Env, spaces.Box, gym.spaces = Env, Box, spaces
     sys.modules["gym"], sys.modules["gym.spaces"] = gym, spaces
     post = types.ModuleType("post_processing")
-    post.plot_video_with_sphere = post.plot_video_with_sphere_2D = None
+    post.__getattr__ = lambda name: None  # the plotting functions, never called
     sys.modules["post_processing"] = post
 
 
 def make_env(Environment, case):
+    if case == 3:
+        # Case3/ReacherSoft_Case3_main-text/logging_bio_args_OnPolicy.py's arguments.
+        return Environment(
+            final_time=5.0,
+            num_steps_per_update=14,
+            number_of_control_points=2,
+            alpha=75,
+            beta=75,
+            COLLECT_DATA_FOR_POSTPROCESSING=False,
+            mode=1,
+            target_position=[-0.8, 0.5, 0.15],
+            target_v=0.5,
+            boundary=[-0.6, 0.6, 0.3, 0.9, -0.6, 0.6],
+            E=1e7,
+            sim_dt=1e-4,
+            n_elem=50,
+            NU=30,
+            num_obstacles=8,
+            COLLECT_CONTROL_POINTS_DATA=False,
+        )
     # Case{1,2}/logging_bio_args.py's arguments.
     return Environment(
         final_time=10 if case == 1 else 2,
@@ -148,7 +177,7 @@ class Draws:
         self.directions = []
         if case == 1:
             self.draw()
-        else:
+        elif case == 2:
             self.theta_y = self.g.uniform(-np.pi / 2, np.pi / 2)
 
     def draw(self):
@@ -165,13 +194,17 @@ def episode(Environment, case, name, seed, kind, action_seed):
     stdout, sys.stdout = sys.stdout, open(os.devnull, "w")
     try:
         obs = env.reset()
-        draws = Draws(seed, env.boundary, case)
-        assert np.array_equal(draws.start, env.target_position_initial), "the replayed start is not the env's"
+        if case == 3:
+            # The target is given (mode 1): nothing drawn.
+            draws = types.SimpleNamespace(start=list(env.sphere.position_collection[:, 0]), directions=[])
+        else:
+            draws = Draws(seed, env.boundary, case)
+            assert np.array_equal(draws.start, env.target_position_initial), "the replayed start is not the env's"
         if case == 1:
             # The velocity up to the walls' flips: finalize() applies the constraints once, so
             # a start within a radius of a wall turns that component around.
             assert np.array_equal(np.abs(draws.velocity(env.target_v)), np.abs(env.sphere.velocity_collection[:, 0]))
-        else:
+        elif case == 2:
             s, c = np.sin(draws.theta_y), np.cos(draws.theta_y)
             assert np.allclose(env.sphere.director_collection[..., 0], [[-s, 0, c], [c, 0, s], [0, 1, 0]], rtol=0, atol=1e-15), "the replayed theta_y is not the env's"
         header = ["step", "reward", "done", "tip_x", "tip_y", "tip_z", "target_x", "target_y", "target_z"] + [f"o{i}" for i in range(len(obs))]
@@ -180,9 +213,12 @@ def episode(Environment, case, name, seed, kind, action_seed):
         rows = [[0, "", ""] + [r(v) for v in tip] + [r(v) for v in target] + [r(v) for v in obs]]
         stream = actions(kind, action_seed, env.action_space.shape[0])
         k = 0
+        touched = False
         while True:
             obs, reward, done, _ = env.step(next(stream))
             k += 1
+            if case == 3:
+                touched |= overlaps(env)
             if case == 1 and env.trajectory_iteration == 0:
                 draws.draw()
                 assert np.array_equal(draws.velocity(env.target_v), env.sphere.velocity_collection[:, 0]), "the replayed direction is not the env's"
@@ -199,7 +235,19 @@ def episode(Environment, case, name, seed, kind, action_seed):
     finally:
         sys.stdout.close()
         sys.stdout = stdout
-    return header, rows, draws, k
+    return header, rows, draws, k, touched
+
+
+def overlaps(env):
+    """Whether a node of the arm is closer to a cylinder's axis than the two radii."""
+    x = env.shearable_rod.position_collection.T
+    for c in env.obstacle:
+        d = c.director_collection[2, :, 0]
+        start = c.position_collection[:, 0] - 0.5 * c.length * d
+        t = np.clip((x - start) @ d, 0.0, c.length)
+        if np.any(np.linalg.norm(x - (start + t[:, None] * d), axis=1) < 0.05 + c.radius):
+            return True
+    return False
 
 
 def environment(repo, case):
@@ -207,7 +255,7 @@ def environment(repo, case):
     the sphere there and forgets it). Each case's modules are imported fresh from its folder."""
     for m in [m for m in sys.modules if m == "set_environment" or m.startswith("MuscleTorquesWithBspline")]:
         del sys.modules[m]
-    sys.path.insert(0, os.path.join(repo, f"Case{case}"))
+    sys.path.insert(0, os.path.join(repo, FOLDERS[case]))
     try:
         import set_environment
     finally:
@@ -216,10 +264,11 @@ def environment(repo, case):
     original_reset = Environment.reset
 
     def reset(self):
-        state = np.random.get_state()
-        b = self.boundary
-        self.target_position_initial = [np.random.uniform(b[0], b[1]), np.random.uniform(b[2], b[3]), np.random.uniform(b[4], b[5])]
-        np.random.set_state(state)
+        if self.mode in (2, 4):
+            state = np.random.get_state()
+            b = self.boundary
+            self.target_position_initial = [np.random.uniform(b[0], b[1]), np.random.uniform(b[2], b[3]), np.random.uniform(b[4], b[5])]
+            np.random.set_state(state)
         return original_reset(self)
 
     Environment.reset = reset
@@ -234,9 +283,9 @@ def main():
     shims()
     os.makedirs(args.out, exist_ok=True)
     meta = {}
-    envs = {c: environment(args.repo, c) for c in (1, 2)}
+    envs = {c: environment(args.repo, c) for c in (1, 2, 3)}
     for case, name, seed, kind, action_seed in EPISODES:
-        header, rows, draws, k = episode(envs[case], case, name, seed, kind, action_seed)
+        header, rows, draws, k, touched = episode(envs[case], case, name, seed, kind, action_seed)
         text = ",".join(header) + "\n" + "".join(",".join(str(v) for v in row) + "\n" for row in rows)
         with open(os.path.join(args.out, f"{name}.csv.gz"), "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, filename="") as f:
             f.write(text.encode())
@@ -253,6 +302,8 @@ def main():
         }
         if case == 2:
             meta[name]["target_theta_y"] = r(draws.theta_y)
+        if case == 3:
+            meta[name]["touched"] = bool(touched)
         print(f"{name}: {k} actions", file=sys.stderr)
     from importlib.metadata import version
 
