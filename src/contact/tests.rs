@@ -297,3 +297,35 @@ fn contact_steps_count_every_step_with_some_touch() {
     assert_eq!(sim.take_contact_steps(), any);
     assert_eq!(sim.take_contact_steps(), 0, "taking starts a new count");
 }
+
+/// PyElastica 0.1's kernel on the last element only (a short cylinder along y beside its
+/// middle, overlapping by delta): the penalty 0.5 k delta on both of its nodes (its weights 1
+/// and 1, the last element's branch never running there), and a push into the cylinder on those
+/// nodes cancelled by the balancing normal force; a sphere cannot take the kernel.
+#[test]
+fn the_pyelastica01_kernel_adds_the_balancing_normal_force() {
+    let (k, delta, push) = (1.0e3, 1e-6, 0.02);
+    for with_push in [false, true] {
+        let mut rod = rest_rod();
+        let n = rod.n;
+        let (r, big_r) = (rod.radius(n - 1), 0.005);
+        let z = 0.5 * (rod.position.z[n - 1] + rod.position.z[n]);
+        let x0 = r + big_r - delta;
+        let normal = [0.0, 0.0, 1.0];
+        let mut o = Obstacle::cylinder([x0, -0.01, z], [0.0, 1.0, 0.0], 0.02, big_r, law(k, 0.0)).unwrap().with_kernel(ContactKernel::PyElastica01 { normal }).unwrap();
+        if with_push {
+            rod.external_forces.x[n - 1] += push;
+            rod.external_forces.x[n] += push;
+        }
+        let before: Vec<f64> = rod.external_forces.x.clone();
+        apply_one(&mut o, &mut rod);
+        for j in 0..=n {
+            let change = rod.external_forces.x[j] - before[j];
+            let want = if j >= n - 1 { -(0.5 * k * delta + if with_push { push } else { 0.0 }) } else { 0.0 };
+            assert!((change - want).abs() < 1e-12, "push {with_push}, node {j}: {change} vs {want}");
+        }
+        assert!(rod.external_forces.z.iter().all(|f| f.abs() < 1e-12), "along the rod: nothing");
+    }
+    let sphere = Obstacle::sphere([0.0; 3], 0.01, law(k, 0.0)).unwrap();
+    assert!(sphere.with_kernel(ContactKernel::PyElastica01 { normal: [1.0, 0.0, 0.0] }).unwrap_err().to_string().contains("obstacle.kernel"));
+}
