@@ -1,6 +1,6 @@
-"""Time one episode of the Elastica benchmark's case 1 or 2 as the original code runs it: the
+"""Time one episode of the Elastica benchmark's case 1, 2 or 3 as the original code runs it: the
 repository's own environment (GazzolaLab/Elastica-RL-control on PyElastica 0.1.0.post5, numba),
-or softrod's `softrod/ElasticaArm{TrackingOriginal,ReachOriginal}-v0` through Python, in this
+or softrod's `softrod/ElasticaArm{TrackingOriginal,ReachOriginal,ObstacleOriginal}-v0` through Python, in this
 process on one core, under the same random walk of control points (the median of --repeats
 episodes, after one warm-up episode that compiles numba's kernels).
 
@@ -61,7 +61,8 @@ def softrod_env(case):
     import gymnasium as gym
     import softrod  # noqa: F401
 
-    env = gym.make("softrod/ElasticaArmTrackingOriginal-v0" if case == 1 else "softrod/ElasticaArmReachOriginal-v0").unwrapped
+    ids = {1: "TrackingOriginal", 2: "ReachOriginal", 3: "ObstacleOriginal"}
+    env = gym.make(f"softrod/ElasticaArm{ids[case]}-v0").unwrapped
 
     def episode(actions):
         env.reset(seed=0)
@@ -77,7 +78,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--backend", choices=["original", "softrod"], required=True)
     ap.add_argument("--repo", help="a clone of GazzolaLab/Elastica-RL-control (original backend)")
-    ap.add_argument("--case", type=int, choices=[1, 2], default=1)
+    ap.add_argument("--case", type=int, choices=[1, 2, 3], default=1)
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args()
     episode, n, dim = original_env(a.repo, a.case) if a.backend == "original" else softrod_env(a.case)
