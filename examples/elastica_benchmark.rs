@@ -1,4 +1,4 @@
-//! The Elastica RL benchmark's cases (gym-softrobot 0.3.0's port, `softrod::arm`, and cases 1-3
+//! The Elastica RL benchmark's cases (gym-softrobot 0.3.0's port, `softrod::arm`, and cases 1-4
 //! as the original code ran them) trained with softrod's PPO and the benchmark's hyperparameters
 //! (Stable-Baselines 2's PPO1 defaults, which the paper's code ran), writing Stable-Baselines'
 //! `monitor.csv` (r, l, t per episode).
@@ -59,14 +59,14 @@ fn task(name: &str) -> ArmTask {
         "obstacle" => ArmTask::StructuredObstacles,
         "obstacle_random" => ArmTask::RandomObstacles,
         _ => {
-            eprintln!("--case: tracking, reach, obstacle, obstacle_random, original_tracking, original_reaching or original_obstacle");
+            eprintln!("--case: tracking, reach, obstacle, obstacle_random, original_tracking, original_reaching, original_obstacle or original_obstacle_random");
             std::process::exit(2)
         }
     }
 }
 
 /// The env of a case name: one of the port's four, or `original_tracking` / `original_reaching` /
-/// `original_obstacle`.
+/// `original_obstacle` / `original_obstacle_random`.
 enum Case {
     Port(ArmEnv),
     Original(OriginalEnv),
@@ -77,6 +77,7 @@ fn case(name: &str, costly: bool) -> Case {
         "original_tracking" => return Case::Original(OriginalEnv::new(OriginalCase::Tracking)),
         "original_reaching" => return Case::Original(OriginalEnv::new(OriginalCase::Reaching)),
         "original_obstacle" => return Case::Original(OriginalEnv::new(OriginalCase::StructuredObstacles)),
+        "original_obstacle_random" => return Case::Original(OriginalEnv::new(OriginalCase::RandomObstacles)),
         _ => {}
     }
     let t = task(name);

@@ -7,7 +7,7 @@ pneumatic soft continuum robot, as Gymnasium environments.
 - :class:`ThesisVectorEnv`: N robots on Rust threads (``gymnasium.vector.VectorEnv``).
 - :class:`Simulation`: the simulator alone.
 - :class:`ElasticaArmEnv`: the Elastica RL benchmark's arm, registered as
-  ``softrod/ElasticaArm{Tracking,Reach,Obstacle,ObstacleRandom,TrackingOriginal,ReachOriginal,ObstacleOriginal}-v0``.
+  ``softrod/ElasticaArm{Tracking,Reach,Obstacle,ObstacleRandom,TrackingOriginal,ReachOriginal,ObstacleOriginal,ObstacleRandomOriginal}-v0``.
 - :func:`load_recording`: a whole-rod recording of ``softrod rollout / eval --record`` as numpy arrays.
 """
 
@@ -43,7 +43,7 @@ OBSTACLE_REACH = {
 
 
 def _register() -> None:
-    for name, case in [("Tracking", "tracking"), ("Reach", "reach"), ("Obstacle", "obstacle"), ("ObstacleRandom", "obstacle_random"), ("TrackingOriginal", "tracking_original"), ("ReachOriginal", "reach_original"), ("ObstacleOriginal", "obstacle_original")]:
+    for name, case in [("Tracking", "tracking"), ("Reach", "reach"), ("Obstacle", "obstacle"), ("ObstacleRandom", "obstacle_random"), ("TrackingOriginal", "tracking_original"), ("ReachOriginal", "reach_original"), ("ObstacleOriginal", "obstacle_original"), ("ObstacleRandomOriginal", "obstacle_random_original")]:
         env_id = f"softrod/ElasticaArm{name}-v0"
         if env_id not in _gym.registry:
             _gym.register(id=env_id, entry_point="softrod.elastica_arm:ElasticaArmEnv", kwargs={"case": case}, max_episode_steps=None)

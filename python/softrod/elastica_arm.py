@@ -20,6 +20,9 @@ with the numbers of its Gymnasium port gym-softrobot 0.3.0 (units: mm, g, s), st
 - ``softrod/ElasticaArmObstacleOriginal-v0`` (case 3 as the original code ran it): reach
   (-0.8, 0.5, 0.15) m past 8 cylinders with the normal muscle alone (2 actions, rate-limited),
   160 observations, 3571 actions (5 s), a blow-up -100.
+- ``softrod/ElasticaArmObstacleRandomOriginal-v0`` (case 4 as the original code ran it): reach
+  (-0.8, 0.5, 0.35) m through 12 tilted cylinders drawn once for the env (again on a reset
+  with a seed); 4 actions, 220 observations.
 
 Actions are control points in [-1, 1]; in the port's cases the reward is -|tip - target|^2
 (m^2), minus 0.5 (1 - (q . q_target)^2)^2 when reaching; a blow-up ends the episode
@@ -39,7 +42,7 @@ from ._config import check_seed
 
 
 class ElasticaArmEnv(gym.Env):
-    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random" | "tracking_original" | "reach_original" | "obstacle_original", costly_blowup=False)``.
+    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random" | "tracking_original" | "reach_original" | "obstacle_original" | "obstacle_random_original", costly_blowup=False)``.
 
     ``costly_blowup=True``: a blow-up costs -100 - 4.5 per action the episode had left instead of
     the port's -100, so ending an episode early never pays (docs/elastica_benchmark.md).
@@ -53,11 +56,11 @@ class ElasticaArmEnv(gym.Env):
 
     def __init__(self, case: str = "tracking", costly_blowup: bool = False):
         super().__init__()
-        self._original = case in ("tracking_original", "reach_original", "obstacle_original")
+        self._original = case in ("tracking_original", "reach_original", "obstacle_original", "obstacle_random_original")
         if self._original:
             if costly_blowup:
                 raise ValueError("costly_blowup: the port's cases only (the original cases pay -1000 / -10000 for a blow-up)")
-            self._env = _native.OriginalArmEnv({"tracking_original": "tracking", "reach_original": "reaching", "obstacle_original": "obstacle"}[case])
+            self._env = _native.OriginalArmEnv({"tracking_original": "tracking", "reach_original": "reaching", "obstacle_original": "obstacle", "obstacle_random_original": "obstacle_random"}[case])
         else:
             self._env = _native.ArmEnv(case, bool(costly_blowup))
         self.case = case

@@ -781,7 +781,7 @@ impl ArmEnv {
     }
 }
 
-/// The benchmark's case 1 ("tracking"), 2 ("reaching") or 3 ("obstacle") as its original code
+/// The benchmark's case 1 ("tracking"), 2 ("reaching"), 3 ("obstacle") or 4 ("obstacle_random") as its original code
 /// (Elastica-RL-control) ran it (`softrod::arm::OriginalEnv`, SI units).
 #[pyclass(module = "softrod._native")]
 struct OriginalArmEnv {
@@ -796,7 +796,8 @@ impl OriginalArmEnv {
             "tracking" => softrod::arm::OriginalCase::Tracking,
             "reaching" => softrod::arm::OriginalCase::Reaching,
             "obstacle" => softrod::arm::OriginalCase::StructuredObstacles,
-            _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking', 'reaching' or 'obstacle'"))),
+            "obstacle_random" => softrod::arm::OriginalCase::RandomObstacles,
+            _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking', 'reaching', 'obstacle' or 'obstacle_random'"))),
         };
         Ok(Self { env: softrod::arm::OriginalEnv::new(case) })
     }

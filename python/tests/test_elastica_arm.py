@@ -15,7 +15,7 @@ import softrod
 DATA = "validation/reference/elastica_arm/data"
 
 
-@pytest.mark.parametrize("case", ["tracking", "reach", "obstacle", "obstacle_random", "tracking_original", "reach_original", "obstacle_original"])
+@pytest.mark.parametrize("case", ["tracking", "reach", "obstacle", "obstacle_random", "tracking_original", "reach_original", "obstacle_original", "obstacle_random_original"])
 def test_gymnasium_env_checker(case):
     from gymnasium.utils.env_checker import check_env
 
@@ -34,7 +34,7 @@ def test_registered_ids_and_episode_length():
         if truncated:
             break
     assert n == 500
-    for env_id, na, no in [("Reach", 18, 26), ("Obstacle", 2, 130), ("ObstacleRandom", 4, 190), ("TrackingOriginal", 12, 44), ("ReachOriginal", 18, 52), ("ObstacleOriginal", 2, 160)]:
+    for env_id, na, no in [("Reach", 18, 26), ("Obstacle", 2, 130), ("ObstacleRandom", 4, 190), ("TrackingOriginal", 12, 44), ("ReachOriginal", 18, 52), ("ObstacleOriginal", 2, 160), ("ObstacleRandomOriginal", 4, 220)]:
         e = gym.make(f"softrod/ElasticaArm{env_id}-v0")
         assert e.action_space.shape == (na,) and e.observation_space.shape == (no,)
 

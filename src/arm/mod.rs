@@ -21,5 +21,5 @@ pub use config::ArmConfig;
 pub use env::{random_cylinder, structured_cylinders, ArmEnv, ArmStep, ArmTask, Cylinder};
 pub use bouncing_target::BouncingTarget;
 pub use muscle::{MuscleAxis, MuscleTorques};
-pub use original::{original_case3_cylinders, OriginalCase, OriginalConfig, OriginalEnv, OriginalStep};
+pub use original::{original_case3_cylinders, NestCylinder, OriginalCase, OriginalConfig, OriginalEnv, OriginalStep};
 pub use target::TrackingPath;

@@ -54,6 +54,43 @@ pub enum OriginalCase {
     /// Case 3: reach (-0.8, 0.5, 0.15) m past 8 fixed cylinders with the normal muscle alone
     /// (mode 1, dim 2.0; `Case3/ReacherSoft_Case3_main-text`).
     StructuredObstacles,
+    /// Case 4: reach (-0.8, 0.5, 0.35) m through a nest of 12 tilted cylinders drawn once for the
+    /// env (mode 1, dim 3.0; `Case4`).
+    RandomObstacles,
+}
+
+/// One of case 4's cylinders as the original draws it: angles alpha, beta in U(pi/3, 2 pi/3),
+/// axis d = (cos a cos b, -sin a, cos a sin b) and normal (sin a cos b, cos a, sin a sin b), both
+/// normalised; start (U(-0.40, -0.55), t_y - (L/2) d_y, U(t_z - 0.5, t_z + 0.5)); L = 1 m,
+/// r = 0.03 m.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NestCylinder {
+    pub cylinder: Cylinder,
+    /// The normal it was built with (PyElastica 0.1's bounding box uses it).
+    pub normal: V3,
+}
+
+impl NestCylinder {
+    pub fn draw(rng: &mut SplitMix64, target: V3) -> Self {
+        let mut u = |lo: f64, hi: f64| lo + (hi - lo) * rng.next_f64();
+        let (alpha, beta) = (u(std::f64::consts::FRAC_PI_3, 2.0 * std::f64::consts::FRAC_PI_3), u(std::f64::consts::FRAC_PI_3, 2.0 * std::f64::consts::FRAC_PI_3));
+        let (x, z) = (u(-0.40, -0.55), u(target[2] - 0.5, target[2] + 0.5));
+        Self::from_draws(alpha, beta, x, z, target)
+    }
+
+    pub fn from_draws(alpha: f64, beta: f64, x: f64, z: f64, target: V3) -> Self {
+        let (sa, ca) = (crate::math::sin(alpha), crate::math::cos(alpha));
+        let (sb, cb) = (crate::math::sin(beta), crate::math::cos(beta));
+        let unit = |v: V3| {
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            v.map(|c| c / n)
+        };
+        let d = unit([ca * cb, -sa, ca * sb]);
+        let normal = unit([sa * cb, ca, sa * sb]);
+        let length = 1.0;
+        let start = [x, target[1] - (0.5 * length * d[1]), z];
+        Self { cylinder: Cylinder { start, direction: d, length, radius: 0.03 }, normal }
+    }
 }
 
 /// The original cases' numbers.
@@ -102,7 +139,7 @@ pub struct OriginalConfig {
     pub rod_start: V3,
     pub rod_direction: V3,
     pub rod_normal: V3,
-    /// A target that is not drawn (case 3).
+    /// A target that is not drawn (cases 3-4).
     pub fixed_target: Option<V3>,
 }
 
@@ -111,6 +148,12 @@ pub struct OriginalConfig {
 pub const ORIGINAL_CONTACT_K: f64 = 8.0e4;
 /// See [`ORIGINAL_CONTACT_K`].
 pub const ORIGINAL_CONTACT_NU: f64 = 4.0;
+
+/// A cylinder of the original cases with PyElastica 0.1's contact ([`ORIGINAL_CONTACT_K`]).
+fn original_obstacle(c: &Cylinder, normal: V3) -> Result<Obstacle, ConfigError> {
+    let law = ContactLaw::new(ORIGINAL_CONTACT_K, ORIGINAL_CONTACT_NU, 0.0, 0.0)?;
+    Obstacle::cylinder(c.start, c.direction, c.length, c.radius, law)?.with_kernel(ContactKernel::PyElastica01 { normal })
+}
 
 /// Case 3's cylinders around the target t (radius 0.1 m, 1 m along +y from y = t_y - 0.5),
 /// with the original's arithmetic.
@@ -188,17 +231,28 @@ impl OriginalConfig {
         }
     }
 
+    /// `Case4/logging_bio_args.py`'s environment: case 3's arm and timing, normal and binormal
+    /// muscles (2 control points each), the target (-0.8, 0.5, 0.35) m.
+    pub fn case4() -> Self {
+        Self { case: OriginalCase::RandomObstacles, fixed_target: Some([-0.8, 0.5, 0.35]), ..Self::case3() }
+    }
+
     /// The muscles the simulation carries, and how many of them (the first) the action drives.
     fn axes(&self) -> (&'static [MuscleAxis], usize) {
         match self.case {
             OriginalCase::Tracking => (&[MuscleAxis::Normal, MuscleAxis::Binormal], 2),
             OriginalCase::Reaching => (&[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist], 3),
             OriginalCase::StructuredObstacles => (&[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist], 1),
+            OriginalCase::RandomObstacles => (&[MuscleAxis::Normal, MuscleAxis::Binormal, MuscleAxis::Twist], 2),
         }
     }
 
     fn cylinder_count(&self) -> usize {
-        if self.case == OriginalCase::StructuredObstacles { 8 } else { 0 }
+        match self.case {
+            OriginalCase::StructuredObstacles => 8,
+            OriginalCase::RandomObstacles => 12,
+            _ => 0,
+        }
     }
 
     /// Actions an episode: int(int(final_time / dt) / steps_per_action).
@@ -216,7 +270,7 @@ impl OriginalConfig {
         match self.case {
             OriginalCase::Tracking => base + 7,
             OriginalCase::Reaching => base + 15,
-            OriginalCase::StructuredObstacles => base + 3 + 15 * self.cylinder_count(),
+            OriginalCase::StructuredObstacles | OriginalCase::RandomObstacles => base + 3 + 15 * self.cylinder_count(),
         }
     }
 
@@ -306,8 +360,9 @@ pub struct OriginalStep {
 pub struct OriginalEnv {
     /// Case 2's target orientation (quaternion w, x, y, z).
     target_orientation: [f64; 4],
-    /// Case 3's cylinders.
+    /// Case 3's or 4's cylinders, and the normals they were built with.
     cylinders: Vec<Cylinder>,
+    normals: Vec<V3>,
     /// The last observation returned (case 3 fills a blow-up's NaN from it).
     last_obs: Vec<f64>,
     cfg: OriginalConfig,
@@ -330,6 +385,7 @@ impl OriginalEnv {
             OriginalCase::Tracking => OriginalConfig::case1(),
             OriginalCase::Reaching => OriginalConfig::case2(),
             OriginalCase::StructuredObstacles => OriginalConfig::case3(),
+            OriginalCase::RandomObstacles => OriginalConfig::case4(),
         };
         Self::with_config(cfg).expect("the cases' own numbers are valid")
     }
@@ -342,15 +398,16 @@ impl OriginalEnv {
             (OriginalCase::StructuredObstacles, Some(t)) => original_case3_cylinders(t),
             _ => Vec::new(),
         };
-        let law = ContactLaw::new(ORIGINAL_CONTACT_K, ORIGINAL_CONTACT_NU, 0.0, 0.0)?;
-        for c in &cylinders {
-            initial.add_obstacle(Obstacle::cylinder(c.start, c.direction, c.length, c.radius, law)?.with_kernel(ContactKernel::PyElastica01 { normal: cfg.rod_normal })?);
+        let normals = vec![cfg.rod_normal; cylinders.len()];
+        for (c, &normal) in cylinders.iter().zip(&normals) {
+            initial.add_obstacle(original_obstacle(c, normal)?);
         }
         let (axes, driven) = cfg.axes();
         Ok(Self {
             muscles: Muscles::new(axes, driven, cfg.control_points, cfg.length, cfg.torque_scale, cfg.max_rate_of_change),
             target_orientation: [1.0, 0.0, 0.0, 0.0],
             cylinders,
+            normals,
             last_obs: Vec::new(),
             target: BouncingTarget::new([0.0, 0.6, 0.0], [0.0, 0.0], cfg.target_speed, cfg.target_radius, cfg.target_low, cfg.target_high),
             sim: initial.clone(),
@@ -391,11 +448,17 @@ impl OriginalEnv {
             self.rng = SplitMix64::new(s);
         }
         if let Some(t) = self.cfg.fixed_target {
+            if self.cfg.case == OriginalCase::RandomObstacles && (self.cylinders.is_empty() || seed.is_some()) {
+                // The original draws its nest once, when the env is made: here on the first
+                // reset, and again on a reset with a seed.
+                let nest: Vec<NestCylinder> = (0..12).map(|_| NestCylinder::draw(&mut self.rng, t)).collect();
+                self.set_nest(nest).expect("drawn cylinders are valid");
+            }
             return self.start(t, [0.0; 2], Vec::new(), 0.0);
         }
         let start = BouncingTarget::draw_start(&mut self.rng, self.cfg.target_low, self.cfg.target_high);
         match self.cfg.case {
-            OriginalCase::StructuredObstacles => unreachable!("case 3's target is fixed"),
+            OriginalCase::StructuredObstacles | OriginalCase::RandomObstacles => unreachable!("cases 3-4 have a fixed target"),
             OriginalCase::Tracking => {
                 let first = BouncingTarget::draw_direction(&mut self.rng);
                 self.start(start, first, Vec::new(), 0.0)
@@ -454,9 +517,36 @@ impl OriginalEnv {
         self.last_obs.clone()
     }
 
-    /// Case 3's cylinders.
+    /// Case 3's or 4's cylinders.
     pub fn cylinders(&self) -> &[Cylinder] {
         &self.cylinders
+    }
+
+    /// The normals the cylinders were built with (their bounding boxes use them).
+    pub fn nest_normals(&self) -> &[V3] {
+        &self.normals
+    }
+
+    /// Case 4 with a given nest (12 cylinders, e.g. the original's draws), kept until the next
+    /// reset with a seed; starts an episode.
+    pub fn reset_with_nest(&mut self, nest: Vec<NestCylinder>) -> Result<Vec<f64>, RlError> {
+        if self.cfg.case != OriginalCase::RandomObstacles || nest.len() != 12 {
+            return Err(RlError::Env(format!("reset_with_nest: case 4 takes 12 cylinders ({} given, case {:?})", nest.len(), self.cfg.case)));
+        }
+        self.set_nest(nest).map_err(|e| RlError::Env(format!("cylinder: {e}")))?;
+        let t = self.cfg.fixed_target.expect("case 4's target is fixed");
+        Ok(self.start(t, [0.0; 2], Vec::new(), 0.0))
+    }
+
+    fn set_nest(&mut self, nest: Vec<NestCylinder>) -> Result<(), ConfigError> {
+        let mut initial = Simulation::new(&self.cfg.simulation_config())?;
+        for c in &nest {
+            initial.add_obstacle(original_obstacle(&c.cylinder, c.normal)?);
+        }
+        self.initial = initial;
+        self.normals = nest.iter().map(|c| c.normal).collect();
+        self.cylinders = nest.into_iter().map(|c| c.cylinder).collect();
+        Ok(())
     }
 
     /// Simulation steps with a cylinder touched since the last call.
@@ -489,7 +579,7 @@ impl OriginalEnv {
         let tip = self.sim.tip();
         let t = self.target.position;
         let distance = ((tip[0] - t[0]).powi(2) + (tip[1] - t[1]).powi(2) + (tip[2] - t[2]).powi(2)).sqrt();
-        let mut obs = self.observation(blew_up && self.cfg.case != OriginalCase::StructuredObstacles);
+        let mut obs = self.observation(blew_up && matches!(self.cfg.case, OriginalCase::Tracking | OriginalCase::Reaching));
         let reaching = self.cfg.case == OriginalCase::Reaching;
         // Case 2 also ends on a non-finite observation (its quaternion), all zeros.
         let terminated = blew_up || !distance.is_finite() || (reaching && obs.iter().any(|v| !v.is_finite()));
@@ -498,7 +588,7 @@ impl OriginalEnv {
                 OriginalCase::Reaching => obs.iter_mut().for_each(|v| *v = 0.0),
                 OriginalCase::Tracking => obs.iter_mut().for_each(|v| *v = if v.is_finite() { *v } else { 0.0 }),
                 // Case 3 keeps the last observation's value where the new one is not finite.
-                OriginalCase::StructuredObstacles => obs.iter_mut().zip(&self.last_obs).for_each(|(v, last)| {
+                OriginalCase::StructuredObstacles | OriginalCase::RandomObstacles => obs.iter_mut().zip(&self.last_obs).for_each(|(v, last)| {
                     if !v.is_finite() {
                         *v = *last
                     }
@@ -561,11 +651,14 @@ impl OriginalEnv {
             obs.extend(self.tip_orientation());
         }
         obs.extend(self.target.position);
-        if self.cfg.case == OriginalCase::StructuredObstacles {
-            // Five points along each cylinder's axis: start + f L d, f = 0, 1/4, ..., 1.
+        if matches!(self.cfg.case, OriginalCase::StructuredObstacles | OriginalCase::RandomObstacles) {
+            // Five points along each cylinder's axis: start + f L d, f = 0, 1/4, ..., 1. Case 4's
+            // code takes `start` there from the rod's base (a variable of the same name), so its
+            // points run from (0, 0.5, 0) along each axis: kept.
             for c in &self.cylinders {
+                let from = if self.cfg.case == OriginalCase::RandomObstacles { self.cfg.rod_start } else { c.start };
                 for f in crate::rod::construction::linspace(0.0, c.length, 5) {
-                    obs.extend((0..3).map(|i| c.start[i] + c.direction[i] * f));
+                    obs.extend((0..3).map(|i| from[i] + c.direction[i] * f));
                 }
             }
             return obs;
@@ -663,6 +756,32 @@ mod tests {
         assert!(bad(|c| c.direction_every = 0).contains("original.direction_every"));
         assert!(bad(|c| c.target_high = [0.6, 0.35, 0.6]).contains("original.target_high"));
         assert!(bad(|c| c.youngs_modulus = f64::NAN).contains("original.youngs_modulus"));
+    }
+
+    #[test]
+    fn case4_draws_its_nest_once_and_again_on_a_seeded_reset() {
+        let mut env = OriginalEnv::new(OriginalCase::RandomObstacles);
+        assert_eq!((env.obs_dim(), env.action_dim(), env.config().episode_actions()), (220, 4, 3571));
+        let obs = env.reset(Some(3));
+        let first = env.cylinders().to_vec();
+        assert_eq!((first.len(), obs.len()), (12, 220));
+        for c in &first {
+            let n = c.direction.iter().map(|v| v * v).sum::<f64>().sqrt();
+            assert!((n - 1.0).abs() < 1e-15 && c.radius == 0.03 && c.length == 1.0);
+            assert!((-0.55..=-0.40).contains(&c.start[0]) && (-0.15..=0.85).contains(&c.start[2]));
+            // The axis crosses the target's height y = 0.5 at its middle.
+            assert!((c.start[1] + 0.5 * c.direction[1] - 0.5).abs() < 1e-15);
+        }
+        env.reset(None);
+        assert_eq!(env.cylinders(), &first[..], "one nest for the env");
+        env.reset(Some(4));
+        assert_ne!(env.cylinders(), &first[..], "a seeded reset draws another");
+        env.reset(Some(3));
+        assert_eq!(env.cylinders(), &first[..], "the same seed, the same nest");
+        // Case 3's fixed nest: the 8 cylinders around its target.
+        let case3 = OriginalEnv::new(OriginalCase::StructuredObstacles);
+        assert_eq!((case3.cylinders().len(), case3.obs_dim(), case3.action_dim()), (8, 160, 2));
+        assert!(env.reset_with_nest(Vec::new()).is_err());
     }
 
     #[test]

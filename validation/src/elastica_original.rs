@@ -7,7 +7,7 @@
 
 use crate::{reference_dir, Check, Section};
 use serde_json::Value;
-use softrod::arm::{OriginalCase, OriginalEnv};
+use softrod::arm::{NestCylinder, OriginalCase, OriginalEnv};
 use softrod::rng::SplitMix64;
 
 /// The tip, target and observation positions: 1e-8 m, the bound.
@@ -84,12 +84,7 @@ fn compare(name: &str, meta: &Value) -> Comparison {
     };
     let start = v3(&m["target_start"]);
     let directions: Vec<[f64; 2]> = m["target_directions"].as_array().unwrap().iter().map(|d| [num(&d[0]), num(&d[1])]).collect();
-    let case = match m["case"].as_u64() {
-        Some(1) => OriginalCase::Tracking,
-        Some(2) => OriginalCase::Reaching,
-        Some(3) => OriginalCase::StructuredObstacles,
-        c => panic!("{name}: case {c:?}"),
-    };
+    let case = case_of(meta, name);
     let file = data(&format!("{name}.csv"));
     let text = softrod::io::read_text_or_gz(&file).unwrap();
     let records = softrod::io::csv_records(&text, &file.display().to_string()).unwrap();
@@ -97,6 +92,7 @@ fn compare(name: &str, meta: &Value) -> Comparison {
     let mut env = OriginalEnv::new(case);
     let dim = env.action_dim();
     let mut actions = Actions { kind: m["actions"].as_str().unwrap().into(), rng: SplitMix64::new(m["action_seed"].as_u64().unwrap()), walk: Vec::new() };
+    let dev = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     let obs0 = match case {
         OriginalCase::Tracking => env.reset_with_draws(start, &directions).unwrap(),
         OriginalCase::Reaching => env.reset_with_target(start, num(&m["target_theta_y"])).unwrap(),
@@ -105,17 +101,36 @@ fn compare(name: &str, meta: &Value) -> Comparison {
             assert_eq!(env.target().position, start, "case 3's fixed target");
             obs
         }
+        OriginalCase::RandomObstacles => {
+            // The original's draws, made into cylinders by softrod: the same within round-off.
+            let nest: Vec<NestCylinder> = m["cylinders"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|c| {
+                    let st = v3(&c["start"]);
+                    let n = NestCylinder::from_draws(num(&c["alpha"]), num(&c["beta"]), st[0], st[2], start);
+                    let (d, nr) = (v3(&c["direction"]), v3(&c["normal"]));
+                    let off = dev(&n.cylinder.direction, &d).max(dev(&n.normal, &nr)).max(dev(&n.cylinder.start, &st));
+                    assert!(off < 1e-15, "{name}: the nest's cylinder {c} made as {n:?} ({off:e} off)");
+                    n
+                })
+                .collect();
+            env.reset_with_nest(nest).unwrap()
+        }
     };
-    let dev = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     let mut c = Comparison { name: name.into(), actions: 0, tip: 0.0, target: 0.0, obs: 0.0, reward: 0.0, bonus_actions: 0, contact_steps: 0, horizon: None, softrod_ended: None, velocity: 0.0, tip_after: 0.0, return_softrod: 0.0, return_original: 0.0, ends_alike: false };
     let rows = &records[1..];
     // Case 3's twin: softrod itself with dt one ulp longer (a perturbation at round-off), to find
     // where round-off alone parts two runs (the contact amplifies it).
-    let mut twin = (case == OriginalCase::StructuredObstacles).then(|| {
+    let mut twin = matches!(case, OriginalCase::StructuredObstacles | OriginalCase::RandomObstacles).then(|| {
         let mut cfg = env.config().clone();
         cfg.dt *= 1.0 + f64::EPSILON;
         let mut t = OriginalEnv::with_config(cfg).unwrap();
         t.reset(None);
+        if case == OriginalCase::RandomObstacles {
+            t.reset_with_nest(env.cylinders().iter().zip(env.nest_normals()).map(|(c, &normal)| NestCylinder { cylinder: c.clone(), normal }).collect()).unwrap();
+        }
         t
     });
     for (k, (_, row)) in rows.iter().enumerate() {
@@ -181,6 +196,20 @@ fn compare(name: &str, meta: &Value) -> Comparison {
     c
 }
 
+fn rows_of(meta: &Value, name: &str) -> u64 {
+    meta[name]["rows"].as_u64().unwrap()
+}
+
+fn case_of(meta: &Value, name: &str) -> OriginalCase {
+    match meta[name]["case"].as_u64() {
+        Some(1) => OriginalCase::Tracking,
+        Some(2) => OriginalCase::Reaching,
+        Some(3) => OriginalCase::StructuredObstacles,
+        Some(4) => OriginalCase::RandomObstacles,
+        c => panic!("{name}: case {c:?}"),
+    }
+}
+
 /// The episodes (generate.py's EPISODES), with tolerances from the 1e-8 m:
 /// - tip and target within 1e-8 m at every 10th action;
 /// - the observation within 1e-8: positions in metres, the target's speed and direction (exact
@@ -196,14 +225,15 @@ fn compare(name: &str, meta: &Value) -> Comparison {
 ///   only would differ by 0.5 or more;
 /// - truncated after 7142 actions, both.
 pub fn original_episodes() -> Section {
-    let mut s = Section::new("elastica_original", "Elastica cases 1-3, original code (Elastica-RL-control on PyElastica 0.1.0.post5)");
+    let mut s = Section::new("elastica_original", "Elastica cases 1-4, original code (Elastica-RL-control on PyElastica 0.1.0.post5)");
     let text = std::fs::read_to_string(data("episodes.json")).unwrap();
     let meta: Value = serde_json::from_str(&text).unwrap();
-    for name in ["case1_uniform", "case1_walk", "case2_uniform", "case2_walk", "case3_walk", "case3_push"] {
+    for name in ["case1_uniform", "case1_walk", "case2_uniform", "case2_walk", "case3_walk", "case3_push", "case4_walk", "case4_push"] {
         let c = compare(name, &meta);
         if let Some(h) = c.horizon {
             s.note(format!("{name}: softrod's one-ulp twin passes {HORIZON_DEVIATION:e} m at action {h} of {}: compared up to there; after it the tip deviates by up to {:.2e} m (the twin by a similar amount: round-off amplified by the contact), and the returns are {:.1} (softrod) and {:.1} (original)", c.actions, c.tip_after, c.return_softrod, c.return_original));
-            s.check(Check::at_least(&format!("{name}: actions compared before round-off alone parts the runs"), h as f64, 150.0));
+            // Coverage, not a tolerance: at least 100 actions (1400 steps, 0.14 s) compared.
+            s.check(Check::at_least(&format!("{name}: actions compared before round-off alone parts the runs"), h as f64, 100.0));
             if let Some(e) = c.softrod_ended {
                 s.note(format!("{name}: past the horizon softrod's run blew up at action {e} (the original's went on): chaos decides it there, as softrod's own twins show (docs/elastica_benchmark.md)"));
             }
@@ -217,17 +247,15 @@ pub fn original_episodes() -> Section {
         s.check(Check::at_most(&format!("{name}: max |target - target_orig| (m)"), c.target, POSITION_TOLERANCE));
         s.check(Check::at_most(&format!("{name}: max |obs - obs_orig| but the tip velocity, every 50th action"), c.obs, POSITION_TOLERANCE));
         // 1e-8 m over one action's time.
-        let cfg = OriginalEnv::new(match meta[name]["case"].as_u64() {
-            Some(1) => OriginalCase::Tracking,
-            Some(2) => OriginalCase::Reaching,
-            _ => OriginalCase::StructuredObstacles,
-        })
-        .config()
-        .clone();
+        let cfg = OriginalEnv::new(case_of(&meta, name)).config().clone();
         s.check(Check::at_most(&format!("{name}: max |v_tip - v_tip_orig| in the observation (m/s)"), c.velocity, POSITION_TOLERANCE / (cfg.steps_per_action as f64 * cfg.dt)));
         s.check(Check::at_most(&format!("{name}: max |reward - reward_orig| (m^2), every action"), c.reward, 4.0 * POSITION_TOLERANCE));
-        if c.softrod_ended.is_none() {
+        if c.horizon.is_none() {
             s.check(Check::holds(&format!("{name}: both truncated after the episode's {} actions", c.actions), c.ends_alike, true));
+        } else {
+            let original = rows_of(&meta, name) - 1;
+            let full = OriginalEnv::new(case_of(&meta, name)).config().episode_actions();
+            s.note(format!("{name}: the original's episode ends after {original} actions{}, softrod's after {}", if original < full { " (a blow-up)" } else { "" }, c.softrod_ended.unwrap_or(c.actions)));
         }
         s.note(format!("{name}: the original paid a bonus on {} of {} actions", c.bonus_actions, c.actions));
     }

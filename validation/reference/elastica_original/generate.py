@@ -94,9 +94,11 @@ EPISODES = [
     (2, "case2_walk", 3, "walk", 201),
     (3, "case3_walk", 0, "walk", 300),
     (3, "case3_push", 0, "push", 301),
+    (4, "case4_walk", 4, "walk", 400),
+    (4, "case4_push", 5, "push", 401),
 ]
 
-FOLDERS = {1: "Case1", 2: "Case2", 3: os.path.join("Case3", "ReacherSoft_Case3_main-text")}
+FOLDERS = {1: "Case1", 2: "Case2", 3: os.path.join("Case3", "ReacherSoft_Case3_main-text"), 4: "Case4"}
 
 
 def shims():
@@ -120,6 +122,35 @@ def shims():
 
 
 def make_env(Environment, case):
+    if case == 4:
+        # Case4/logging_bio_args.py's arguments. The nest is drawn here, from np.random, and
+        # saved to ./data/new_obstacles.npz: built in a scratch directory.
+        import tempfile
+
+        here = os.getcwd()
+        with tempfile.TemporaryDirectory() as scratch:
+            os.chdir(scratch)
+            try:
+                return Environment(
+                    final_time=5,
+                    num_steps_per_update=14,
+                    number_of_control_points=2,
+                    alpha=75,
+                    beta=75,
+                    COLLECT_DATA_FOR_POSTPROCESSING=False,
+                    mode=1,
+                    target_position=[-0.8, 0.5, 0.35],
+                    target_v=0.5,
+                    boundary=[-0.6, 0.6, 0.3, 0.9, -0.6, 0.6],
+                    E=1e7,
+                    sim_dt=1e-4,
+                    n_elem=50,
+                    NU=30,
+                    num_obstacles=12,
+                    GENERATE_NEW_OBSTACLES=True,
+                )
+            finally:
+                os.chdir(here)
     if case == 3:
         # Case3/ReacherSoft_Case3_main-text/logging_bio_args_OnPolicy.py's arguments.
         return Environment(
@@ -189,14 +220,17 @@ class Draws:
 
 
 def episode(Environment, case, name, seed, kind, action_seed):
+    np.random.seed(seed)
     env = make_env(Environment, case)
     np.random.seed(seed)
     stdout, sys.stdout = sys.stdout, open(os.devnull, "w")
     try:
         obs = env.reset()
-        if case == 3:
+        if case in (3, 4):
             # The target is given (mode 1): nothing drawn.
             draws = types.SimpleNamespace(start=list(env.sphere.position_collection[:, 0]), directions=[])
+            if case == 4:
+                draws.cylinders = replay_nest(seed, env)
         else:
             draws = Draws(seed, env.boundary, case)
             assert np.array_equal(draws.start, env.target_position_initial), "the replayed start is not the env's"
@@ -217,7 +251,7 @@ def episode(Environment, case, name, seed, kind, action_seed):
         while True:
             obs, reward, done, _ = env.step(next(stream))
             k += 1
-            if case == 3:
+            if case in (3, 4):
                 touched |= overlaps(env)
             if case == 1 and env.trajectory_iteration == 0:
                 draws.draw()
@@ -236,6 +270,22 @@ def episode(Environment, case, name, seed, kind, action_seed):
         sys.stdout.close()
         sys.stdout = stdout
     return header, rows, draws, k, touched
+
+
+def replay_nest(seed, env):
+    """Case 4's nest, drawn again from np.random seeded as the env was (per cylinder alpha, beta
+    in U(pi/3, 2 pi/3), x in U(-0.40, -0.55), z in U(t_z - 0.5, t_z + 0.5)); checked against the
+    env's."""
+    g = np.random.RandomState(seed)
+    out = []
+    for i in range(env.N_OBSTACLE):
+        alpha = g.uniform(np.pi / 3, np.pi * 2 / 3)
+        beta = g.uniform(np.pi / 3, np.pi * 2 / 3)
+        x = g.uniform(-0.40, -0.55)
+        z = g.uniform(env.target_position[2] - 0.5, env.target_position[2] + 0.5)
+        assert np.array_equal([x, z], env.obstacle_start[i][[0, 2]]), "the replayed nest is not the env's"
+        out.append({"alpha": r(alpha), "beta": r(beta), "start": [r(v) for v in env.obstacle_start[i]], "direction": [r(v) for v in env.obstacle_direction[i]], "normal": [r(v) for v in env.obstacle_normal[i]]})
+    return out
 
 
 def overlaps(env):
@@ -283,7 +333,7 @@ def main():
     shims()
     os.makedirs(args.out, exist_ok=True)
     meta = {}
-    envs = {c: environment(args.repo, c) for c in (1, 2, 3)}
+    envs = {c: environment(args.repo, c) for c in (1, 2, 3, 4)}
     for case, name, seed, kind, action_seed in EPISODES:
         header, rows, draws, k, touched = episode(envs[case], case, name, seed, kind, action_seed)
         text = ",".join(header) + "\n" + "".join(",".join(str(v) for v in row) + "\n" for row in rows)
@@ -302,8 +352,10 @@ def main():
         }
         if case == 2:
             meta[name]["target_theta_y"] = r(draws.theta_y)
-        if case == 3:
+        if case in (3, 4):
             meta[name]["touched"] = bool(touched)
+        if case == 4:
+            meta[name]["cylinders"] = draws.cylinders
         print(f"{name}: {k} actions", file=sys.stderr)
     from importlib.metadata import version
 
