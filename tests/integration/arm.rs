@@ -3,7 +3,7 @@
 //! seed whether the envs step in order or on threads.
 
 use softrod::arm::{ArmEnv, ArmTask};
-use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, VecEnvironment, Vectorized};
+use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, Vectorized};
 
 /// Two PPO1-style updates (256 steps each) of two envs of the case; the episodes that ended and
 /// the deterministic action on a fixed observation afterwards.
