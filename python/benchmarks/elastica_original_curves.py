@@ -1,16 +1,18 @@
-"""softrod's PPO on the Elastica benchmark's cases 1-3 as the original code ran them, over the
+"""softrod's PPO on the Elastica benchmark's four cases as the original code ran them, over the
 paper's released PPO curves (GazzolaLab/Elastica-RL-control, supplementary_data/Case1/log_PPO_3d-
 tracking_id-<batch>-0.98_<seed>_tanh_64_64/, Case2/log_PPO_3d-orientation-v2_id-<batch>-... and
-Case3/Case3_paper_data/log_PPO_Case3-refined_id-<batch>-..., monitor.csv; Stable-Baselines 2's PPO1 with the same batch): the return per episode smoothed
+Case3/Case3_paper_data/log_PPO_Case3-refined_id-<batch>-... and Case4/log_PPO_nested_regular_id-
+1-2_75_30_1000000.0_<batch>_5_<seed>, monitor.csv; Stable-Baselines 2's PPO1 with the same batch): the return per episode smoothed
 over 50 episodes (as Stable-Baselines' plot_results), against environment steps and against
 wall-clock time. Prints, and writes as a markdown table to --table, each run's final score (the
 mean return of its last 50 episodes) and wall time.
 
     python python/benchmarks/elastica_original_curves.py RUNS_DIR REPO OUT.png [--batch 16000] [--table T.md]
 
-RUNS_DIR/original_b<batch>_seed<k>/, original_reach_b<batch>_seed<k>/ and
-original_obstacle_b<batch>_seed<k>/monitor.csv are examples/elastica_benchmark.rs's runs (--case
-original_tracking / original_reaching / original_obstacle --batch <batch>); REPO a clone of GazzolaLab/Elastica-RL-control (its logs are read from there, not copied).
+RUNS_DIR/original_b<batch>_seed<k>/, original_reach_..., original_obstacle_... and
+original_obstacle_random_b<batch>_seed<k>/monitor.csv are examples/elastica_benchmark.rs's runs
+(--case original_tracking / original_reaching / original_obstacle / original_obstacle_random
+--batch <batch>); REPO a clone of GazzolaLab/Elastica-RL-control (its logs are read from there, not copied).
 """
 
 import argparse
@@ -41,6 +43,7 @@ CASES = [
     ("case 1 (tracking)", "original_b{b}_seed*", "Case1", "log_PPO_3d-tracking_id-{b}-0.98_*_tanh_64_64"),
     ("case 2 (reaching)", "original_reach_b{b}_seed*", "Case2", "log_PPO_3d-orientation-v2_id-{b}-0.98_*_tanh_64_64"),
     ("case 3 (fixed nest)", "original_obstacle_b{b}_seed*", "Case3/Case3_paper_data", "log_PPO_Case3-refined_id-{b}-0.98_*_tanh_64_64"),
+    ("case 4 (random nest)", "original_obstacle_random_b{b}_seed*", "Case4", "log_PPO_nested_regular_id-1-2_75_30_1000000.0_{b}_5_*"),
 ]
 
 
