@@ -121,75 +121,32 @@ def shims():
     sys.modules["post_processing"] = post
 
 
-def make_env(Environment, case):
-    if case == 4:
-        # Case4/logging_bio_args.py's arguments. The nest is drawn here, from np.random, and
-        # saved to ./data/new_obstacles.npz: built in a scratch directory.
-        import tempfile
+# Every case's common arguments, then each case's own, as its logging script passes them.
+COMMON = dict(alpha=75, beta=75, COLLECT_DATA_FOR_POSTPROCESSING=False, target_v=0.5, boundary=[-0.6, 0.6, 0.3, 0.9, -0.6, 0.6], E=1e7, NU=30)
+ARGS = {
+    # Case1/logging_bio_args.py
+    1: dict(final_time=10, num_steps_per_update=7, number_of_control_points=6, mode=4, target_position=[-0.4, 0.6, 0.2], sim_dt=2.0e-4, n_elem=20, dim=3.0, max_rate_of_change_of_activation=np.inf),
+    # Case2/logging_bio_args.py
+    2: dict(final_time=2, num_steps_per_update=7, number_of_control_points=6, mode=2, target_position=[-0.4, 0.6, 0.2], sim_dt=2.0e-4, n_elem=20, dim=3.5, max_rate_of_change_of_activation=np.inf),
+    # Case3/ReacherSoft_Case3_main-text/logging_bio_args_OnPolicy.py
+    3: dict(final_time=5.0, num_steps_per_update=14, number_of_control_points=2, mode=1, target_position=[-0.8, 0.5, 0.15], sim_dt=1e-4, n_elem=50, num_obstacles=8, COLLECT_CONTROL_POINTS_DATA=False),
+    # Case4/logging_bio_args.py
+    4: dict(final_time=5, num_steps_per_update=14, number_of_control_points=2, mode=1, target_position=[-0.8, 0.5, 0.35], sim_dt=1e-4, n_elem=50, num_obstacles=12, GENERATE_NEW_OBSTACLES=True),
+}
 
-        here = os.getcwd()
-        with tempfile.TemporaryDirectory() as scratch:
-            os.chdir(scratch)
-            try:
-                return Environment(
-                    final_time=5,
-                    num_steps_per_update=14,
-                    number_of_control_points=2,
-                    alpha=75,
-                    beta=75,
-                    COLLECT_DATA_FOR_POSTPROCESSING=False,
-                    mode=1,
-                    target_position=[-0.8, 0.5, 0.35],
-                    target_v=0.5,
-                    boundary=[-0.6, 0.6, 0.3, 0.9, -0.6, 0.6],
-                    E=1e7,
-                    sim_dt=1e-4,
-                    n_elem=50,
-                    NU=30,
-                    num_obstacles=12,
-                    GENERATE_NEW_OBSTACLES=True,
-                )
-            finally:
-                os.chdir(here)
-    if case == 3:
-        # Case3/ReacherSoft_Case3_main-text/logging_bio_args_OnPolicy.py's arguments.
-        return Environment(
-            final_time=5.0,
-            num_steps_per_update=14,
-            number_of_control_points=2,
-            alpha=75,
-            beta=75,
-            COLLECT_DATA_FOR_POSTPROCESSING=False,
-            mode=1,
-            target_position=[-0.8, 0.5, 0.15],
-            target_v=0.5,
-            boundary=[-0.6, 0.6, 0.3, 0.9, -0.6, 0.6],
-            E=1e7,
-            sim_dt=1e-4,
-            n_elem=50,
-            NU=30,
-            num_obstacles=8,
-            COLLECT_CONTROL_POINTS_DATA=False,
-        )
-    # Case{1,2}/logging_bio_args.py's arguments.
-    return Environment(
-        final_time=10 if case == 1 else 2,
-        num_steps_per_update=7,
-        number_of_control_points=6,
-        alpha=75,
-        beta=75,
-        COLLECT_DATA_FOR_POSTPROCESSING=False,
-        mode=4 if case == 1 else 2,
-        target_position=[-0.4, 0.6, 0.2],
-        target_v=0.5,
-        boundary=[-0.6, 0.6, 0.3, 0.9, -0.6, 0.6],
-        E=1e7,
-        sim_dt=2.0e-4,
-        n_elem=20,
-        NU=30,
-        dim=3.0 if case == 1 else 3.5,
-        max_rate_of_change_of_activation=np.inf,
-    )
+
+def make_env(Environment, case):
+    # Case 4 draws its nest here, from np.random, and saves it to ./data/new_obstacles.npz: the
+    # env is built in a scratch directory.
+    import tempfile
+
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory() as scratch:
+        os.chdir(scratch)
+        try:
+            return Environment(**COMMON, **ARGS[case])
+        finally:
+            os.chdir(here)
 
 
 def r(x):
