@@ -414,10 +414,10 @@ impl Obstacle {
     /// rod's bounding box `rod_box` (else nothing is computed), and records them. Returns
     /// whether it may have written the rod's external forces (it was not pruned).
     #[inline]
-    pub(crate) fn apply(&mut self, rod: &mut Rod, time: f64, rod_box: &Aabb) -> bool {
+    pub(crate) fn apply(&mut self, rod: &mut Rod, time: f64, rod_box: &Aabb, box01: &mut Option<Aabb>) -> bool {
         (self.offset, self.velocity) = self.motion.at(time);
         self.report = ContactReport::default();
-        let wrote = self.apply_shape(rod, rod_box);
+        let wrote = self.apply_shape(rod, rod_box, box01);
         if self.report.touching() {
             let s = &mut self.stats;
             s.steps_touching += 1;
@@ -429,7 +429,7 @@ impl Obstacle {
 
     /// The shape's loads; false when pruned by the boxes (nothing written).
     #[inline]
-    fn apply_shape(&mut self, rod: &mut Rod, rod_box: &Aabb) -> bool {
+    fn apply_shape(&mut self, rod: &mut Rod, rod_box: &Aabb, box01: &mut Option<Aabb>) -> bool {
         let shape = self.shape_now();
         match shape {
             Shape::Cylinder { start, direction, length, radius } => {
@@ -443,17 +443,10 @@ impl Obstacle {
                 match self.kernel {
                     ContactKernel::PyElastica03 => capsule::apply(rod, capsule::Axis::Segment { start, edge }, center, radius, self.velocity, &self.law, &mut self.report),
                     ContactKernel::PyElastica01 { normal } => {
-                        // 0.1's box: the cylinder's from its directors, the rod's nodes grown by
-                        // max r + max l; apart when they do not meet.
+                        // 0.1's boxes: the cylinder's from its directors, the rod's (one a step).
                         let d2 = cross(direction, normal);
                         let half: V3 = std::array::from_fn(|i| (normal[i] * radius + d2[i] * radius + direction[i] * (0.5 * length)).abs());
-                        let grow = (0..rod.n).map(|k| (rod.volume_over_pi[k] * (1.0 / rod.lengths[k])).sqrt()).fold(f64::MIN, f64::max) + rod.lengths[..rod.n].iter().copied().fold(f64::MIN, f64::max);
-                        let apart = (0..3).any(|c| {
-                            let xs = &rod.position.parts()[c][..rod.n + 1];
-                            let (lo, hi) = xs.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-                            center[c] + half[c] < lo - grow || center[c] - half[c] > hi + grow
-                        });
-                        if apart {
+                        if !box01.get_or_insert_with(|| Aabb::pyelastica01(rod)).overlaps(center, half) {
                             return false;
                         }
                         capsule::apply_pyelastica01(rod, start, edge, length, center, radius, self.velocity, &self.law, &mut self.report)
@@ -557,6 +550,20 @@ impl Aabb {
         Self { lo: std::array::from_fn(|c| lo[c] - grow), hi: std::array::from_fn(|c| hi[c] + grow) }
     }
 
+    /// PyElastica 0.1's rod box: the nodes grown by max_k r_k + max_k l_k, each r_k =
+    /// sqrt(V_k / (pi l_k)) (its `_prune_using_aabbs`).
+    pub(crate) fn pyelastica01(rod: &Rod) -> Self {
+        let n = rod.n;
+        let r_max = (0..n).map(|k| (rod.volume_over_pi[k] * (1.0 / rod.lengths[k])).sqrt()).fold(f64::MIN, f64::max);
+        let grow = r_max + rod.lengths[..n].iter().copied().fold(f64::MIN, f64::max);
+        let mut b = Self { lo: [0.0; 3], hi: [0.0; 3] };
+        for (c, xs) in rod.position.parts().iter().enumerate() {
+            let (lo, hi) = min_max(&xs[..n + 1]);
+            (b.lo[c], b.hi[c]) = (lo - grow, hi + grow);
+        }
+        b
+    }
+
     /// Whether the box center +- half meets this one.
     fn overlaps(&self, center: V3, half: V3) -> bool {
         (0..3).all(|c| center[c] + half[c] >= self.lo[c] && center[c] - half[c] <= self.hi[c])
@@ -592,8 +599,11 @@ pub(crate) fn apply_all(obstacles: &mut [Obstacle], rod: &mut Rod, time: f64) ->
         return done;
     }
     let rod_box = Aabb::of_rod(rod);
+    // PyElastica 0.1's exact rod box, made on the first obstacle that needs it (the contact moves
+    // no node, so it holds for the whole stage).
+    let mut box01 = None;
     for o in obstacles {
-        done.wrote |= o.apply(rod, time, &rod_box);
+        done.wrote |= o.apply(rod, time, &rod_box, &mut box01);
         done.touching |= o.report.touching();
     }
     done
