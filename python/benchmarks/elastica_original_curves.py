@@ -17,6 +17,7 @@ original_obstacle_random_b<batch>_seed<k>/monitor.csv are examples/elastica_benc
 
 import argparse
 import csv
+import os
 import pathlib
 
 import matplotlib
@@ -84,9 +85,16 @@ def main():
         ax.set_title(f"{title}, original MDP, batch {a.batch}")
         bx.set_title("the same against wall time")
     fig.tight_layout()
-    fig.savefig(a.out, dpi=110)
+    # Each file written to a temporary beside it, then renamed: a failed run leaves the old one.
+    out = pathlib.Path(a.out)
+    tmp = out.with_name(out.name + ".tmp" + out.suffix)
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, out)
     if a.table:
-        pathlib.Path(a.table).write_text("\n".join(table) + "\n")
+        t = pathlib.Path(a.table)
+        tmp = t.with_name(t.name + ".tmp")
+        tmp.write_text("\n".join(table) + "\n")
+        os.replace(tmp, t)
 
 
 if __name__ == "__main__":

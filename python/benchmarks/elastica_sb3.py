@@ -82,8 +82,11 @@ def main():
         if last is not None:
             finals.append(last)
         lines.append(json.dumps({"seed": 1000 + ep, "return": ret, "actions": n, "final_distance_m": last}))
-    with open(os.path.join(a.out, "eval.jsonl"), "w") as f:
+    # A temporary, then a rename: a failed run leaves an earlier eval.jsonl as it was.
+    path = os.path.join(a.out, "eval.jsonl")
+    with open(path + ".tmp", "w") as f:
         f.write("\n".join(lines) + "\n")
+    os.replace(path + ".tmp", path)
     print(f"{a.case} sb3 ({a.recipe}) on {a.backend} seed {a.seed}: {a.timesteps} steps in {train_s:.1f} s; final policy on 10 episodes: {blowups} blow-ups, median final distance {np.median(finals) if finals else float('nan'):.4f} m")
 
 

@@ -88,22 +88,9 @@ impl ArmConfig {
 
     /// Checks every field; errors name it (prefixed `arm.`) and the allowed range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(2..=64).contains(&self.control_points) {
-            return Err(ConfigError::new("arm.control_points", self.control_points, "an integer in 2..=64"));
-        }
-        if self.n_elements < self.control_points + 1 {
-            return Err(ConfigError::new("arm.n_elements", self.n_elements, format!("at least arm.control_points + 1 = {}", self.control_points + 1)));
-        }
-        for (field, v) in [("arm.dt", self.dt), ("arm.final_time", self.final_time), ("arm.torque_scale", self.torque_scale)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::new(field, v, "a finite number > 0"));
-            }
-        }
-        if !(self.final_time / self.dt <= 1e9) {
-            return Err(ConfigError::new("arm.final_time", self.final_time, format!("at most 1e9 steps of arm.dt = {} s", self.dt)));
-        }
-        if !(1..=1_000_000).contains(&self.steps_per_action) {
-            return Err(ConfigError::new("arm.steps_per_action", self.steps_per_action, "an integer in 1..=1000000"));
+        validate_arm_loop("arm", self.control_points, self.n_elements, self.dt, self.final_time, self.steps_per_action)?;
+        if !(self.torque_scale.is_finite() && self.torque_scale > 0.0) {
+            return Err(ConfigError::new("arm.torque_scale", self.torque_scale, "a finite number > 0"));
         }
         for (field, v) in [("arm.blowup_reward", self.blowup_reward), ("arm.blowup_reward_per_remaining_action", self.blowup_reward_per_remaining_action)] {
             if !(v.is_finite() && v <= 0.0) {
@@ -138,4 +125,28 @@ impl ArmConfig {
         cfg.actuation.steps_per_control = self.steps_per_action;
         cfg
     }
+}
+
+/// The checks every arm config shares (fields `{prefix}.*`): 2..=64 control points, more
+/// elements than control points, dt and final_time finite and > 0 with at most 1e9 steps, and
+/// 1..=1e6 steps an action.
+pub(crate) fn validate_arm_loop(prefix: &str, control_points: usize, n_elements: usize, dt: f64, final_time: f64, steps_per_action: u64) -> Result<(), ConfigError> {
+    if !(2..=64).contains(&control_points) {
+        return Err(ConfigError::new(format!("{prefix}.control_points"), control_points, "an integer in 2..=64"));
+    }
+    if n_elements < control_points + 1 {
+        return Err(ConfigError::new(format!("{prefix}.n_elements"), n_elements, format!("at least {prefix}.control_points + 1 = {}", control_points + 1)));
+    }
+    for (field, v) in [("dt", dt), ("final_time", final_time)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(ConfigError::new(format!("{prefix}.{field}"), v, "a finite number > 0"));
+        }
+    }
+    if !(final_time / dt <= 1e9) {
+        return Err(ConfigError::new(format!("{prefix}.final_time"), final_time, format!("at most 1e9 steps of {prefix}.dt = {dt} s")));
+    }
+    if !(1..=1_000_000).contains(&steps_per_action) {
+        return Err(ConfigError::new(format!("{prefix}.steps_per_action"), steps_per_action, "an integer in 1..=1000000"));
+    }
+    Ok(())
 }

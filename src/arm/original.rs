@@ -276,22 +276,11 @@ impl OriginalConfig {
 
     /// Checks every field; errors name it (prefixed `original.`) and the allowed range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(2..=64).contains(&self.control_points) {
-            return Err(ConfigError::new("original.control_points", self.control_points, "an integer in 2..=64"));
-        }
-        if self.n_elements < self.control_points + 1 {
-            return Err(ConfigError::new("original.n_elements", self.n_elements, format!("at least original.control_points + 1 = {}", self.control_points + 1)));
-        }
-        for (field, v) in [("original.dt", self.dt), ("original.final_time", self.final_time), ("original.torque_scale", self.torque_scale), ("original.target_radius", self.target_radius)] {
+        super::config::validate_arm_loop("original", self.control_points, self.n_elements, self.dt, self.final_time, self.steps_per_action)?;
+        for (field, v) in [("original.torque_scale", self.torque_scale), ("original.target_radius", self.target_radius)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ConfigError::new(field, v, "a finite number > 0"));
             }
-        }
-        if !(self.final_time / self.dt <= 1e9) {
-            return Err(ConfigError::new("original.final_time", self.final_time, format!("at most 1e9 steps of original.dt = {} s", self.dt)));
-        }
-        if !(1..=1_000_000).contains(&self.steps_per_action) {
-            return Err(ConfigError::new("original.steps_per_action", self.steps_per_action, "an integer in 1..=1000000"));
         }
         if self.episode_actions() == 0 {
             return Err(ConfigError::new("original.final_time", self.final_time, "long enough for one action (final_time / dt >= steps_per_action)"));
