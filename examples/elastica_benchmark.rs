@@ -72,13 +72,21 @@ enum Case {
     Original(OriginalEnv),
 }
 
-fn case(name: &str, costly: bool) -> Case {
-    match name {
-        "original_tracking" => return Case::Original(OriginalEnv::new(OriginalCase::Tracking)),
-        "original_reaching" => return Case::Original(OriginalEnv::new(OriginalCase::Reaching)),
-        "original_obstacle" => return Case::Original(OriginalEnv::new(OriginalCase::StructuredObstacles)),
-        "original_obstacle_random" => return Case::Original(OriginalEnv::new(OriginalCase::RandomObstacles)),
-        _ => {}
+fn case(name: &str, costly: bool, knots: Option<Vec<f64>>) -> Case {
+    let original = match name {
+        "original_tracking" => Some(OriginalCase::Tracking),
+        "original_reaching" => Some(OriginalCase::Reaching),
+        "original_obstacle" => Some(OriginalCase::StructuredObstacles),
+        "original_obstacle_random" => Some(OriginalCase::RandomObstacles),
+        _ => None,
+    };
+    if let Some(c) = original {
+        let mut cfg = OriginalEnv::new(c).config().clone();
+        cfg.control_point_fractions = knots;
+        return Case::Original(OriginalEnv::with_config(cfg).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(2)
+        }));
     }
     let t = task(name);
     let mut arm = t.port_config();
@@ -102,7 +110,10 @@ fn main() {
     }
     let name = arg("--case").unwrap_or_else(|| "tracking".into());
     let costly = args.iter().any(|a| a == "--costly-blowup");
-    match case(&name, costly) {
+    // --knots 0.4,0.9: the original cases' control points placed as cases 3-4's code had them
+    // before 2020-11-02 (OriginalConfig::control_point_fractions).
+    let knots: Option<Vec<f64>> = arg("--knots").map(|s| s.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect());
+    match case(&name, costly, knots) {
         Case::Port(env) => run(env, &name, &args, costly),
         Case::Original(env) => run(env, &name, &args, costly),
     }
@@ -163,13 +174,17 @@ fn run<E: Environment + Send>(mut env: E, case: &str, args: &[String], costly: b
     if let Some(n) = arg("--batch").and_then(|s| s.parse().ok()) {
         config.n_steps = n;
     }
+    if args.iter().any(|a| a == "--adv-over-rollout") {
+        config.normalize_advantage_over_rollout = true;
+    }
+    let adv_rollout = config.normalize_advantage_over_rollout;
     let batch = config.n_steps;
     let mut ppo = Ppo::new(config, obs_dim, space).unwrap();
     ppo.check_env(&venv).unwrap();
     // The run's files are written at its end through the write rule (a temporary, then a rename):
     // an interrupted or failed run leaves an earlier run's files as they were.
     let mut monitor = String::new();
-    writeln!(monitor, "#{{\"t_start\": 0, \"env_id\": \"softrod/ElasticaArm-{case}\", \"seed\": {seed}, \"recipe\": \"{recipe}\", \"batch\": {batch}, \"costly_blowup\": {costly}}}\nr,l,t").unwrap();
+    writeln!(monitor, "#{{\"t_start\": 0, \"env_id\": \"softrod/ElasticaArm-{case}\", \"seed\": {seed}, \"recipe\": \"{recipe}\", \"batch\": {batch}, \"costly_blowup\": {costly}, \"advantages_over_rollout\": {adv_rollout}, \"knots\": \"{}\"}}\nr,l,t", arg("--knots").unwrap_or_default()).unwrap();
     let start = Instant::now();
     let mut episodes = 0u64;
     let mut last_print = 0.0;

@@ -43,11 +43,21 @@ impl MuscleTorques {
     /// The field of control values `points` (p >= 2, the interior points; the ends are zero)
     /// on a rod of rest length `length`, scaled by `scale`. None when a value is not finite.
     pub fn new(axis: MuscleAxis, length: f64, points: &[f64], scale: f64) -> Option<Self> {
+        Self::at_knots(axis, &crate::rod::construction::linspace(0.0, length, points.len() + 2), points, scale)
+    }
+
+    /// The same with the control points at arc lengths `knots` (p + 2 of them, increasing, the
+    /// ends included) instead of evenly spaced. None when a value is not finite or the knots
+    /// are not p + 2 increasing numbers.
+    pub fn at_knots(axis: MuscleAxis, knots: &[f64], points: &[f64], scale: f64) -> Option<Self> {
         let p = points.len();
-        let x = crate::rod::construction::linspace(0.0, length, p + 2);
+        if knots.len() != p + 2 {
+            return None;
+        }
+        let x = knots;
         let mut y = vec![0.0; p + 2];
         y[1..=p].copy_from_slice(points);
-        Some(Self { axis, scale, spline: CubicSpline::not_a_knot(&x, &y)?, magnitudes: Arc::new(OnceLock::new()) })
+        Some(Self { axis, scale, spline: CubicSpline::not_a_knot(x, &y)?, magnitudes: Arc::new(OnceLock::new()) })
     }
 
     /// tau_k = alpha S(l_1 + ... + l_k) for the given element lengths.
@@ -127,7 +137,8 @@ pub(crate) struct Muscles {
     axes: &'static [MuscleAxis],
     driven: usize,
     points: usize,
-    length: f64,
+    /// The control points' arc lengths, ends included (p + 2, evenly spaced unless placed).
+    knots: Vec<f64>,
     scale: f64,
     max_rate: f64,
     activations: Vec<MuscleActivation>,
@@ -142,9 +153,18 @@ impl Muscles {
     /// scale `scale`, rate limit `max_rate` per rebuild.
     pub(crate) fn new(axes: &'static [MuscleAxis], driven: usize, points: usize, length: f64, scale: f64, max_rate: f64) -> Self {
         assert!(driven <= axes.len() && points <= HELD_AT_ZERO.len());
-        let mut m = Self { axes, driven, points, length, scale, max_rate, activations: Vec::new(), fields: Vec::new() };
+        let knots = crate::rod::construction::linspace(0.0, length, points + 2);
+        let mut m = Self { axes, driven, points, knots, scale, max_rate, activations: Vec::new(), fields: Vec::new() };
         m.reset();
         m
+    }
+
+    /// The interior control points placed at `fractions` of the rest length (p of them,
+    /// increasing, inside (0, 1); checked by the configs that take them).
+    pub(crate) fn with_knot_fractions(mut self, length: f64, fractions: &[f64]) -> Self {
+        assert_eq!(fractions.len(), self.points);
+        self.knots = std::iter::once(0.0).chain(fractions.iter().map(|f| f * length)).chain(std::iter::once(length)).collect();
+        self
     }
 
     /// Values an action takes: p per driven muscle.
@@ -172,7 +192,7 @@ impl Muscles {
             for (d, &axis) in self.axes.iter().enumerate() {
                 let request = if d < self.driven { &action[d * p..(d + 1) * p] } else { &HELD_AT_ZERO[..p] };
                 if self.activations[d].request(request) {
-                    self.fields[d] = MuscleTorques::new(axis, self.length, self.activations[d].points(), self.scale);
+                    self.fields[d] = MuscleTorques::at_knots(axis, &self.knots, self.activations[d].points(), self.scale);
                     changed = true;
                 }
             }
@@ -240,5 +260,22 @@ mod tests {
         assert_eq!(slow.points(), &[0.25]);
         assert!(slow.request(&[1.0]));
         assert_eq!(slow.points(), &[0.5]);
+    }
+
+    #[test]
+    fn placed_knots_pass_through_their_values_and_even_ones_are_the_default() {
+        let even = MuscleTorques::new(MuscleAxis::Normal, 1.0, &[0.7, -0.3], 2.0).unwrap();
+        let same = MuscleTorques::at_knots(MuscleAxis::Normal, &[0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0], &[0.7, -0.3], 2.0).unwrap();
+        let lengths = [0.05; 20];
+        assert_eq!(even.magnitudes_at(&lengths), same.magnitudes_at(&lengths));
+        // Knots at 0.4 and 0.9 of a 1 m arm: elements ending there carry alpha y_i; the tip, 0.
+        let placed = MuscleTorques::at_knots(MuscleAxis::Normal, &[0.0, 0.4, 0.9, 1.0], &[0.7, -0.3], 2.0).unwrap();
+        let m = placed.magnitudes_at(&[0.4, 0.5, 0.1]);
+        for (got, want) in m.iter().zip([1.4, -0.6, 0.0]) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        assert_ne!(placed.magnitudes_at(&lengths), even.magnitudes_at(&lengths));
+        assert!(MuscleTorques::at_knots(MuscleAxis::Normal, &[0.0, 0.5, 1.0], &[0.7, -0.3], 2.0).is_none(), "p + 2 knots");
+        assert!(MuscleTorques::at_knots(MuscleAxis::Normal, &[0.0, 0.9, 0.4, 1.0], &[0.7, -0.3], 2.0).is_none(), "increasing");
     }
 }

@@ -141,6 +141,11 @@ pub struct OriginalConfig {
     pub rod_normal: V3,
     /// A target that is not drawn (cases 3-4).
     pub fixed_target: Option<V3>,
+    /// The interior control points' places as fractions of the arm (p of them, increasing, in
+    /// (0, 1)); None: evenly spaced, i / (p + 1), as the repository has them since commit
+    /// 9be72db (2020-11-02). Before it, cases 3 and 4's muscle code placed its two at 0.4 and
+    /// 0.9 (`[0.0, 0.4, 0.9, 1.0] * base_length`), and the paper's released logs are of July 2020.
+    pub control_point_fractions: Option<Vec<f64>>,
 }
 
 /// Case 3's contact (PyElastica 0.1's `ExternalContact`): k = 8e4 N/m, nu = 4 kg/s, no friction;
@@ -201,6 +206,7 @@ impl OriginalConfig {
             rod_direction: [0.0, 1.0, 0.0],
             rod_normal: [0.0, 0.0, 1.0],
             fixed_target: None,
+            control_point_fractions: None,
         }
     }
 
@@ -300,6 +306,12 @@ impl OriginalConfig {
         if !(self.max_rate_of_change > 0.0) {
             return Err(ConfigError::new("original.max_rate_of_change", self.max_rate_of_change, "a number > 0 (inf: no limit)"));
         }
+        if let Some(f) = &self.control_point_fractions {
+            let inside = f.iter().all(|v| v.is_finite() && *v > 0.0 && *v < 1.0) && f.windows(2).all(|w| w[1] > w[0]);
+            if f.len() != self.control_points || !inside {
+                return Err(ConfigError::new("original.control_point_fractions", format!("{f:?}"), format!("{} increasing numbers in (0, 1), one a control point", self.control_points)));
+            }
+        }
         if let Some(t) = self.fixed_target {
             if !t.iter().all(|v| v.is_finite()) {
                 return Err(ConfigError::new("original.fixed_target", format!("{t:?}"), "three finite numbers (m)"));
@@ -393,7 +405,10 @@ impl OriginalEnv {
         }
         let (axes, driven) = cfg.axes();
         Ok(Self {
-            muscles: Muscles::new(axes, driven, cfg.control_points, cfg.length, cfg.torque_scale, cfg.max_rate_of_change),
+            muscles: match &cfg.control_point_fractions {
+                None => Muscles::new(axes, driven, cfg.control_points, cfg.length, cfg.torque_scale, cfg.max_rate_of_change),
+                Some(f) => Muscles::new(axes, driven, cfg.control_points, cfg.length, cfg.torque_scale, cfg.max_rate_of_change).with_knot_fractions(cfg.length, f),
+            },
             target_orientation: [1.0, 0.0, 0.0, 0.0],
             cylinders,
             normals,
@@ -712,6 +727,29 @@ mod tests {
         assert_eq!(&obs[33..37], &[0.0; 4], "the tip at rest");
         assert_eq!(obs[40], 0.5, "the target's speed");
         assert!(env.step(&[0.0; 11]).is_err() && env.step(&[2.0; 12]).is_err());
+    }
+
+    #[test]
+    fn control_point_places_are_checked_and_move_the_arm() {
+        let mut cfg = OriginalConfig::case3();
+        for bad in [vec![0.4], vec![0.9, 0.4], vec![0.0, 0.9], vec![0.4, f64::NAN]] {
+            cfg.control_point_fractions = Some(bad);
+            let e = OriginalEnv::with_config(cfg.clone()).unwrap_err();
+            assert_eq!(e.field, "original.control_point_fractions");
+        }
+        let tip_after = |f: Option<Vec<f64>>| {
+            let mut cfg = OriginalConfig::case3();
+            cfg.control_point_fractions = f;
+            let mut env = OriginalEnv::with_config(cfg).unwrap();
+            env.reset(None);
+            for _ in 0..20 {
+                env.step(&[0.5, -0.5, 0.0, 0.0][..env.action_dim()]).unwrap();
+            }
+            env.simulation().tip()
+        };
+        let third = 1.0 / 3.0;
+        assert_eq!(tip_after(None), tip_after(Some(vec![third, 2.0 * third])), "evenly spaced is the default");
+        assert_ne!(tip_after(None), tip_after(Some(vec![0.4, 0.9])));
     }
 
     #[test]

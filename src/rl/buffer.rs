@@ -137,6 +137,20 @@ impl RolloutBuffer {
         self.returns = &self.advantages + &self.values;
     }
 
+    /// A copy whose advantages are standardised over the whole rollout, (A - mean) / std with
+    /// the population std (numpy's `std`), as PPO1 does once before its epochs. A rollout whose
+    /// advantages are all equal (std 0) keeps them centred and unscaled.
+    pub fn with_standardised_advantages(&self) -> Self {
+        let n = self.advantages.len() as f64;
+        let mean = self.advantages.iter().sum::<f64>() / n;
+        let var = self.advantages.iter().map(|a| (a - mean) * (a - mean)).sum::<f64>() / n;
+        let std = var.sqrt();
+        let scale = if std > 0.0 { std } else { 1.0 };
+        let mut out = self.clone();
+        out.advantages.mapv_inplace(|a| (a - mean) / scale);
+        out
+    }
+
     /// The samples with flat indices `idx` (row = step * n_envs + env).
     pub fn minibatch(&self, idx: &[usize]) -> Minibatch {
         let flat = |a: &Array2<f64>| -> Array1<f64> {
@@ -174,5 +188,20 @@ mod tests {
         let adv = gae(&array![[1.0], [2.0]], &array![[0.5], [1.0]], &array![[0.0], [1.0]], &[2.0], &[true], 0.9, 0.5);
         assert!((adv[[0, 0]] - 0.5).abs() < 1e-15);
         assert!((adv[[1, 0]] - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rollout_standardisation_is_population_std_and_keeps_returns() {
+        let mut b = RolloutBuffer::new(2, 2, 1, 1);
+        b.advantages = array![[1.0, 2.0], [3.0, 6.0]];
+        b.returns = array![[9.0, 8.0], [7.0, 6.0]];
+        let s = b.with_standardised_advantages();
+        // mean 3, population variance (4 + 1 + 0 + 9) / 4 = 3.5
+        let sd = 3.5f64.sqrt();
+        assert_eq!(s.advantages, array![[-2.0 / sd, -1.0 / sd], [0.0, 3.0 / sd]]);
+        assert_eq!(s.returns, b.returns);
+        let mut flat = RolloutBuffer::new(1, 2, 1, 1);
+        flat.advantages = array![[4.0, 4.0]];
+        assert_eq!(flat.with_standardised_advantages().advantages, array![[0.0, 0.0]]);
     }
 }

@@ -49,6 +49,12 @@ pub struct PpoConfig {
     pub max_grad_norm: f64,
     /// Normalise the advantages per minibatch.
     pub normalize_advantage: bool,
+    /// With `normalize_advantage`, standardise over the whole rollout once, before the epochs,
+    /// with the population std and no epsilon: (A - mean) / std, as Stable-Baselines 2's PPO1
+    /// (baselines' `pposgd_simple`) does; off is SB3's per-minibatch rule. Not written when off,
+    /// so configs and checkpoints made before it keep their bytes.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub normalize_advantage_over_rollout: bool,
     /// Stop an update's epochs once approx_kl > 1.5 target_kl (SB3; off by default).
     pub target_kl: Option<f64>,
     /// Adam epsilon (SB3 passes 1e-5 to PyTorch's Adam).
@@ -89,6 +95,7 @@ impl Default for PpoConfig {
             vf_coef: 0.5,
             max_grad_norm: 0.5,
             normalize_advantage: true,
+            normalize_advantage_over_rollout: false,
             target_kl: None,
             adam_eps: 1e-5,
             policy_net: vec![64, 64],
@@ -560,6 +567,15 @@ impl Ppo {
             ent_coef: self.config.ent_coef,
             vf_coef: self.config.vf_coef,
         };
+        let over_rollout = self.config.normalize_advantage && self.config.normalize_advantage_over_rollout;
+        let standardised;
+        let buffer = if over_rollout {
+            standardised = buffer.with_standardised_advantages();
+            &standardised
+        } else {
+            buffer
+        };
+        let per_minibatch = self.config.normalize_advantage && !over_rollout;
         let mut sum = LossTerms::default();
         let mut steps = 0u64;
         let mut epochs = 0;
@@ -568,7 +584,7 @@ impl Ppo {
             let perm = self.rng.permutation(buffer.len());
             for idx in perm.chunks(self.config.batch_size) {
                 let mb = buffer.minibatch(idx);
-                let (t, mut grad) = loss_and_grad(&self.policy, &mb, coefs, self.config.normalize_advantage);
+                let (t, mut grad) = loss_and_grad(&self.policy, &mb, coefs, per_minibatch);
                 if let Some(kl) = self.config.target_kl {
                     if t.approx_kl > 1.5 * kl {
                         break 'epochs;

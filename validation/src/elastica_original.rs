@@ -89,7 +89,10 @@ fn compare(name: &str, meta: &Value) -> Comparison {
     let text = softrod::io::read_text_or_gz(&file).unwrap();
     let records = softrod::io::csv_records(&text, &file.display().to_string()).unwrap();
     let f = |s: &String| s.parse::<f64>().unwrap();
-    let mut env = OriginalEnv::new(case);
+    // An episode generated with the control points placed (generate.py's knots_at).
+    let mut cfg = OriginalEnv::new(case).config().clone();
+    cfg.control_point_fractions = m["control_point_fractions"].as_array().map(|f| f.iter().map(num).collect());
+    let mut env = OriginalEnv::with_config(cfg).unwrap();
     let dim = env.action_dim();
     let mut actions = Actions { kind: m["actions"].as_str().unwrap().into(), rng: SplitMix64::new(m["action_seed"].as_u64().unwrap()), walk: Vec::new() };
     let dev = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
@@ -229,7 +232,7 @@ pub fn original_episodes() -> Section {
     let mut s = Section::new("elastica_original", "Elastica cases 1-4, original code (Elastica-RL-control on PyElastica 0.1.0.post5)");
     let text = std::fs::read_to_string(data("episodes.json")).unwrap();
     let meta: Value = serde_json::from_str(&text).unwrap();
-    for name in ["case1_uniform", "case1_walk", "case2_uniform", "case2_walk", "case3_walk", "case3_push", "case4_walk", "case4_push"] {
+    for name in ["case1_uniform", "case1_walk", "case2_uniform", "case2_walk", "case3_walk", "case3_push", "case4_walk", "case4_push", "case3_walk_knots"] {
         let c = compare(name, &meta);
         if let Some(h) = c.horizon {
             s.note(format!("{name}: softrod's one-ulp twin passes {HORIZON_DEVIATION:e} m at action {h} of {}: compared up to there; after it the tip deviates by up to {:.2e} m (the twin by a similar amount: round-off amplified by the contact), and the returns are {:.1} (softrod) and {:.1} (original)", c.actions, c.tip_after, c.return_softrod, c.return_original));

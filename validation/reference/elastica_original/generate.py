@@ -32,6 +32,7 @@ Deterministic: a second run writes the same bytes.
 """
 
 import argparse
+import contextlib
 import gzip
 import json
 import os
@@ -87,7 +88,8 @@ def actions(kind, seed, dim):
 
 
 EPISODES = [
-    # (case, file name, np.random seed, action kind, action seed)
+    # (case, file name, np.random seed, action kind, action seed[, the inner control points'
+    # places as fractions of the arm: cases 3-4's code before 2020-11-02, see knots_at])
     (1, "case1_uniform", 0, "uniform", 100),
     (1, "case1_walk", 1, "walk", 101),
     (2, "case2_uniform", 2, "uniform", 200),
@@ -96,6 +98,7 @@ EPISODES = [
     (3, "case3_push", 0, "push", 301),
     (4, "case4_walk", 4, "walk", 400),
     (4, "case4_push", 5, "push", 401),
+    (3, "case3_walk_knots", 0, "walk", 302, (0.4, 0.9)),
 ]
 
 FOLDERS = {1: "Case1", 2: "Case2", 3: os.path.join("Case3", "ReacherSoft_Case3_main-text"), 4: "Case4"}
@@ -133,6 +136,31 @@ ARGS = {
     # Case4/logging_bio_args.py
     4: dict(final_time=5, num_steps_per_update=14, number_of_control_points=2, mode=1, target_position=[-0.8, 0.5, 0.35], sim_dt=1e-4, n_elem=50, num_obstacles=12, GENERATE_NEW_OBSTACLES=True),
 }
+
+
+@contextlib.contextmanager
+def knots_at(Environment, fractions):
+    """The case's muscle class with its inner control points at `fractions` of the arm's
+    length instead of evenly spaced, while the block runs. Cases 3 and 4's muscle code placed
+    its two at 0.4 and 0.9 until commit 9be72db (2020-11-02) made them even; the paper's logs
+    are of July 2020. Only the places change: the rest is the code at 1e708f8."""
+    if fractions is None:
+        yield
+        return
+    module = Environment.step.__globals__  # set_environment's namespace (reset is wrapped here)
+    muscles = module["MuscleTorquesWithVaryingBetaSplines"]
+    init = muscles.__init__
+
+    def placed(self, *a, **k):
+        init(self, *a, **k)
+        assert len(fractions) == self.number_of_control_points
+        self.points_cached[0, :] = np.array([0.0, *fractions, 1.0]) * self.base_length
+
+    muscles.__init__ = placed
+    try:
+        yield
+    finally:
+        muscles.__init__ = init
 
 
 def make_env(Environment, case):
@@ -176,7 +204,12 @@ class Draws:
         return [v * np.cos(d1) * np.sin(d2), v * np.sin(d1) * np.sin(d2), v * np.cos(d2)]
 
 
-def episode(Environment, case, name, seed, kind, action_seed):
+def episode(Environment, case, name, seed, kind, action_seed, knots=None):
+    with knots_at(Environment, knots):
+        return episode_run(Environment, case, name, seed, kind, action_seed)
+
+
+def episode_run(Environment, case, name, seed, kind, action_seed):
     np.random.seed(seed)
     env = make_env(Environment, case)
     np.random.seed(seed)
@@ -291,8 +324,9 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     meta = {}
     envs = {c: environment(args.repo, c) for c in (1, 2, 3, 4)}
-    for case, name, seed, kind, action_seed in EPISODES:
-        header, rows, draws, k, touched = episode(envs[case], case, name, seed, kind, action_seed)
+    for case, name, seed, kind, action_seed, *knots in EPISODES:
+        knots = knots[0] if knots else None
+        header, rows, draws, k, touched = episode(envs[case], case, name, seed, kind, action_seed, knots)
         text = ",".join(header) + "\n" + "".join(",".join(str(v) for v in row) + "\n" for row in rows)
         with open(os.path.join(args.out, f"{name}.csv.gz"), "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, filename="") as f:
             f.write(text.encode())
@@ -302,6 +336,7 @@ def main():
             "actions": kind,
             "action_seed": action_seed,
             "rows": len(rows),
+            "control_point_fractions": list(knots) if knots else None,
             "obs_every": OBS_EVERY,
             "tip_every": TIP_EVERY,
             "target_start": [r(v) for v in draws.start],
