@@ -7,12 +7,15 @@ over 50 episodes (as Stable-Baselines' plot_results), against environment steps 
 wall-clock time. Prints, and writes as a markdown table to --table, each run's final score (the
 mean return of its last 50 episodes) and wall time.
 
-    python python/benchmarks/elastica_original_curves.py RUNS_DIR REPO OUT.png [--batch 16000] [--table T.md]
+    python python/benchmarks/elastica_original_curves.py RUNS_DIR REPO OUT.png [--batch 16000] [--table T.md] \
+        [--variant DIR LABEL ...]
 
 RUNS_DIR/original_b<batch>_seed<k>/, original_reach_..., original_obstacle_... and
 original_obstacle_random_b<batch>_seed<k>/monitor.csv are examples/elastica_benchmark.rs's runs
 (--case original_tracking / original_reaching / original_obstacle / original_obstacle_random
 --batch <batch>); REPO a clone of GazzolaLab/Elastica-RL-control (its logs are read from there, not copied).
+--variant DIR LABEL (repeatable): more softrod runs, named as in RUNS_DIR, drawn and tabled as
+LABEL where DIR has them (e.g. the runs with --knots 0.4,0.9).
 """
 
 import argparse
@@ -55,14 +58,17 @@ def main():
     ap.add_argument("out")
     ap.add_argument("--batch", type=int, default=16000)
     ap.add_argument("--table")
+    ap.add_argument("--variant", nargs=2, action="append", default=[], metavar=("DIR", "LABEL"))
     a = ap.parse_args()
     present = [c for c in CASES if sorted(pathlib.Path(a.runs).glob(c[1].format(b=a.batch) + "/monitor.csv"))]
     fig, axes = plt.subplots(len(present), 2, figsize=(10, 3.6 * len(present)), squeeze=False)
     table = ["| case | run | seeds | final score per seed (mean return of the last 50 episodes) | range | wall time a run |", "|---|---|---|---|---|---|"]
     for (title, ours_glob, folder, theirs_glob), (ax, bx) in zip(present, axes):
-        ours = sorted(pathlib.Path(a.runs).glob(ours_glob.format(b=a.batch) + "/monitor.csv"))
+        runs = lambda d: sorted(pathlib.Path(d).glob(ours_glob.format(b=a.batch) + "/monitor.csv"))  # noqa: E731
         theirs = sorted((pathlib.Path(a.repo) / "supplementary_data" / folder).glob(theirs_glob.format(b=a.batch) + "/monitor.csv"))
-        for files, label, color in [(theirs, "paper (SB2 PPO1, PyElastica 0.1)", "tab:gray"), (ours, "softrod PPO1", "tab:blue")]:
+        sets = [(theirs, "paper (SB2 PPO1, PyElastica 0.1)", "tab:gray"), (runs(a.runs), "softrod PPO1", "tab:blue")]
+        sets += [(runs(d), label, color) for (d, label), color in zip(a.variant, ["tab:orange", "tab:green", "tab:red"])]
+        for files, label, color in sets:
             finals, hours = [], []
             for i, m in enumerate(files):
                 steps, r, t = read(m)
@@ -72,7 +78,7 @@ def main():
                 bx.plot(t[w - 1 :] / 3600.0, s, **kw)
                 finals.append(r[-50:].mean())
                 hours.append(t[-1] / 3600.0)
-                print(f"{title:18s} {label:34s} {m.parent.name:52s} final score {r[-50:].mean():9.1f}  steps {steps[-1]:9d}  wall {t[-1] / 3600:6.2f} h")
+                print(f"{title:18s} {label[:34]:34s} {m.parent.name:52s} final score {r[-50:].mean():9.1f}  steps {steps[-1]:9d}  wall {t[-1] / 3600:6.2f} h")
             if files:
                 wall = f"{min(hours):.1f}-{max(hours):.1f} h" if min(hours) >= 1 else f"{min(hours) * 60:.1f}-{max(hours) * 60:.1f} min"
                 table.append(f"| {title} | {label} | {len(files)} | {', '.join(f'{v:.0f}' for v in finals)} | {min(finals):.0f} to {max(finals):.0f} | {wall} |")

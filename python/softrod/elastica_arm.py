@@ -42,7 +42,12 @@ from ._config import check_seed
 
 
 class ElasticaArmEnv(gym.Env):
-    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random" | "tracking_original" | "reach_original" | "obstacle_original" | "obstacle_random_original", costly_blowup=False)``.
+    """``ElasticaArmEnv(case="tracking" | "reach" | "obstacle" | "obstacle_random" | "tracking_original" | "reach_original" | "obstacle_original" | "obstacle_random_original", costly_blowup=False, control_point_fractions=None)``.
+
+    ``control_point_fractions`` (original cases): the muscles' inner control points as fractions
+    of the arm, one a control point, increasing, in (0, 1); None keeps them evenly spaced, as the
+    original code has them since 2020-11-02. ``(0.4, 0.9)`` is where cases 3 and 4's code had them
+    before, when the paper's released logs were made (docs/elastica_benchmark.md).
 
     ``costly_blowup=True``: a blow-up costs -100 - 4.5 per action the episode had left instead of
     the port's -100, so ending an episode early never pays (docs/elastica_benchmark.md).
@@ -54,13 +59,16 @@ class ElasticaArmEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, case: str = "tracking", costly_blowup: bool = False):
+    def __init__(self, case: str = "tracking", costly_blowup: bool = False, control_point_fractions=None):
         super().__init__()
         self._original = case in ("tracking_original", "reach_original", "obstacle_original", "obstacle_random_original")
         if self._original:
             if costly_blowup:
                 raise ValueError("costly_blowup: the port's cases only (the original cases pay -1000 / -10000 for a blow-up)")
-            self._env = _native.OriginalArmEnv({"tracking_original": "tracking", "reach_original": "reaching", "obstacle_original": "obstacle", "obstacle_random_original": "obstacle_random"}[case])
+            fractions = None if control_point_fractions is None else [float(v) for v in control_point_fractions]
+            self._env = _native.OriginalArmEnv({"tracking_original": "tracking", "reach_original": "reaching", "obstacle_original": "obstacle", "obstacle_random_original": "obstacle_random"}[case], fractions)
+        elif control_point_fractions is not None:
+            raise ValueError("control_point_fractions: the original cases only (the port's control points are evenly spaced)")
         else:
             self._env = _native.ArmEnv(case, bool(costly_blowup))
         self.case = case

@@ -790,8 +790,11 @@ struct OriginalArmEnv {
 
 #[pymethods]
 impl OriginalArmEnv {
+    /// `control_point_fractions`: the muscles' inner control points as fractions of the arm
+    /// (None: evenly spaced; cases 3-4's code before 2020-11-02 had them at 0.4 and 0.9).
     #[new]
-    fn new(case: &str) -> PyResult<Self> {
+    #[pyo3(signature = (case, control_point_fractions=None))]
+    fn new(case: &str, control_point_fractions: Option<Vec<f64>>) -> PyResult<Self> {
         let case = match case {
             "tracking" => softrod::arm::OriginalCase::Tracking,
             "reaching" => softrod::arm::OriginalCase::Reaching,
@@ -799,7 +802,9 @@ impl OriginalArmEnv {
             "obstacle_random" => softrod::arm::OriginalCase::RandomObstacles,
             _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking', 'reaching', 'obstacle' or 'obstacle_random'"))),
         };
-        Ok(Self { env: softrod::arm::OriginalEnv::new(case) })
+        let mut cfg = softrod::arm::OriginalEnv::new(case).config().clone();
+        cfg.control_point_fractions = control_point_fractions;
+        Ok(Self { env: softrod::arm::OriginalEnv::with_config(cfg).map_err(|e| PyValueError::new_err(e.to_string()))? })
     }
 
     #[getter]

@@ -95,6 +95,25 @@ def test_a_blow_up_terminates_with_the_port_or_the_costly_penalty(costly):
     assert np.all(np.isfinite(obs))
 
 
+def walks(seed, dim):
+    """generate.py's "walk" actions: SplitMix64 steps uniform in [-0.05, 0.05), kept in [-0.8, 0.8]."""
+    mask = (1 << 64) - 1
+    state = seed
+
+    def next_f64():
+        nonlocal state
+        state = (state + 0x9E3779B97F4A7C15) & mask
+        z = state
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+        return float((z ^ (z >> 31)) >> 11) * (1.0 / float(1 << 53))
+
+    walk = [0.0] * dim
+    while True:
+        walk = [min(0.8, max(-0.8, c + 0.1 * (next_f64() - 0.5))) for c in walk]
+        yield np.array(walk)
+
+
 @pytest.mark.parametrize("case", [1, 2])
 def test_replays_the_original_codes_episode(repo, case):
     # Elastica-RL-control's cases 1-2 on PyElastica 0.1.0.post5 (validation/reference/elastica_original/),
@@ -114,21 +133,9 @@ def test_replays_the_original_codes_episode(repo, case):
     rows = list(csv.reader(gzip.open(repo / data / f"case{case}_walk.csv.gz", "rt")))[1:]
     assert np.max(np.abs(obs - np.array([float(v) for v in rows[0][9:]]))) <= 1e-8
 
-    mask = (1 << 64) - 1
-    state = meta["action_seed"]
-
-    def next_f64():
-        nonlocal state
-        state = (state + 0x9E3779B97F4A7C15) & mask
-        z = state
-        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
-        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
-        return float((z ^ (z >> 31)) >> 11) * (1.0 / float(1 << 53))
-
-    walk = [0.0] * dim
+    walk = walks(meta["action_seed"], dim)
     for row in rows[1:1001]:
-        walk = [min(0.8, max(-0.8, c + 0.1 * (next_f64() - 0.5))) for c in walk]
-        obs, reward, terminated, truncated, info = env.step(np.array(walk))
+        obs, reward, terminated, truncated, info = env.step(next(walk))
         assert not terminated and not truncated
         assert abs(reward - float(row[1])) <= 4e-8
         if len(row) > 3 and row[3]:
@@ -136,3 +143,32 @@ def test_replays_the_original_codes_episode(repo, case):
             assert np.max(np.abs(info["target"] - np.array([float(v) for v in row[6:9]]))) <= 1e-8
         if len(row) > 9 and row[9]:
             assert np.max(np.abs(obs - np.array([float(v) for v in row[9:]]))) <= 1e-8
+
+
+def test_control_points_placed_as_the_2020_code_replay_its_episode(repo):
+    # The original case 3 with its control points at 0.4 and 0.9 of the arm (generate.py's
+    # case3_walk_knots): the first 150 actions (the Rust check's predictability horizon is 161)
+    # to the same tolerances.
+    data = "validation/reference/elastica_original/data"
+    meta = json.loads((repo / data / "episodes.json").read_text())["case3_walk_knots"]
+    env = softrod.ElasticaArmEnv("obstacle_original", control_point_fractions=meta["control_point_fractions"])
+    env.reset()
+    rows = list(csv.reader(gzip.open(repo / data / "case3_walk_knots.csv.gz", "rt")))[1:]
+    walk = walks(meta["action_seed"], env.action_space.shape[0])
+    for row in rows[1:151]:
+        _, reward, terminated, _, _ = env.step(next(walk))
+        assert not terminated and abs(reward - float(row[1])) <= 4e-8
+        if len(row) > 3 and row[3]:
+            assert np.max(np.abs(env.node_positions()[-1] - np.array([float(v) for v in row[3:6]]))) <= 1e-8
+    # Evenly spaced, the same actions end elsewhere: the places reached the native env.
+    even = softrod.ElasticaArmEnv("obstacle_original")
+    even.reset()
+    walk = walks(meta["action_seed"], 2)
+    for _ in range(150):
+        even.step(next(walk))
+    assert np.max(np.abs(even.node_positions()[-1] - np.array([float(v) for v in rows[150][3:6]]))) > 1e-6
+    for bad in [(0.9, 0.4), (0.4,), (0.0, 0.9)]:
+        with pytest.raises(ValueError, match="control_point_fractions"):
+            softrod.ElasticaArmEnv("obstacle_original", control_point_fractions=bad)
+    with pytest.raises(ValueError, match="control_point_fractions"):
+        softrod.ElasticaArmEnv("obstacle", control_point_fractions=(0.4, 0.9))
