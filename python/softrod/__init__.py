@@ -3,7 +3,9 @@ pneumatic soft continuum robot, as Gymnasium environments.
 
 - :class:`ThesisEnv`: one robot (``gymnasium.Env``); the thesis runs are registered as
   ``softrod/Thesis-run{1,2,3,1B,2B,3B,4}-v0`` (``gymnasium.make``, ``gymnasium.make_vec`` with
-  ``vectorization_mode="vector_entry_point"`` gives the native vector env).
+  ``vectorization_mode="vector_entry_point"`` gives the native vector env);
+  ``softrod/Thesis-run4-recipe-v0`` is run 4 observed as softrod's recipes observe it (the
+  actuator forces and the episode progress appended), the env of ``python/rl_zoo3/ppo.yml``.
 - :class:`ThesisVectorEnv`: N robots on Rust threads (``gymnasium.vector.VectorEnv``).
 - :class:`Simulation`: the simulator alone.
 - :class:`ElasticaArmEnv`: the Elastica RL benchmark's arm, registered as
@@ -21,7 +23,7 @@ from .recording import Recording, load_recording
 from .vector import ThesisVectorEnv
 from .elastica_arm import ElasticaArmEnv
 
-__all__ = ["ThesisEnv", "ElasticaArmEnv", "ThesisVectorEnv", "Simulation", "Recording", "load_recording", "BlowUpError", "THESIS_RUNS", "OBSTACLE_REACH", "arithmetic", "__version__"]
+__all__ = ["ThesisEnv", "ElasticaArmEnv", "ThesisVectorEnv", "Simulation", "Recording", "load_recording", "BlowUpError", "THESIS_RUNS", "OBSTACLE_REACH", "THESIS_RUN4_RECIPE_OBSERVATION", "arithmetic", "__version__"]
 
 
 # The obstacle task (configs/obstacle_reach.yaml's env section over thesis run 4).
@@ -41,12 +43,25 @@ OBSTACLE_REACH = {
     "env__obstacles__vulnerable_penalty": 0.1,
 }
 
+# Run 4 with the observation of softrod's recipes (configs/ppo_tuned.yaml, configs/ppo_fast.yaml):
+# the thesis' 40 values, the actuator forces and the episode progress. The MDP's dynamics,
+# reward and target are run 4's. rl-zoo3's entry for it: python/rl_zoo3/ppo.yml.
+THESIS_RUN4_RECIPE_OBSERVATION = {"run": "4", "env__observation__forces": True, "env__observation__time": True}
+
 
 def _register() -> None:
     for name, case in [("Tracking", "tracking"), ("Reach", "reach"), ("Obstacle", "obstacle"), ("ObstacleRandom", "obstacle_random"), ("TrackingOriginal", "tracking_original"), ("ReachOriginal", "reach_original"), ("ObstacleOriginal", "obstacle_original"), ("ObstacleRandomOriginal", "obstacle_random_original")]:
         env_id = f"softrod/ElasticaArm{name}-v0"
         if env_id not in _gym.registry:
             _gym.register(id=env_id, entry_point="softrod.elastica_arm:ElasticaArmEnv", kwargs={"case": case}, max_episode_steps=None)
+    if "softrod/Thesis-run4-recipe-v0" not in _gym.registry:
+        _gym.register(
+            id="softrod/Thesis-run4-recipe-v0",
+            entry_point="softrod.env:ThesisEnv",
+            vector_entry_point="softrod.vector:ThesisVectorEnv",
+            kwargs=dict(THESIS_RUN4_RECIPE_OBSERVATION),
+            max_episode_steps=None,
+        )
     if "softrod/ObstacleReach-v0" not in _gym.registry:
         _gym.register(
             id="softrod/ObstacleReach-v0",

@@ -131,3 +131,22 @@ def test_matches_the_rust_cli_rollout_bit_for_bit(tmp_path, softrod_bin, repo):
     for a, r in zip(actions, steps):
         obs, reward, *_ = env.step(a)
         assert obs.tolist() == r["obs"] and reward == r["reward"]
+
+
+def test_the_recipe_observation_id_is_the_fast_recipes_env(repo):
+    # softrod/Thesis-run4-recipe-v0 (python/rl_zoo3/ppo.yml's env) is the env configs/ppo_fast.yaml
+    # trains on: run 4 with the actuator forces and the episode progress observed.
+    import yaml
+
+    env = gym.make("softrod/Thesis-run4-recipe-v0")
+    check_env(env.unwrapped)
+    assert env.observation_space.shape == (40 + 4 + 1,)
+    fast = yaml.safe_load((repo / "configs" / "ppo_fast.yaml").read_text())
+    recipe = softrod.ThesisEnv(config={"env": fast["env"]})
+    assert env.unwrapped.config_yaml == recipe.config_yaml
+    zoo = yaml.safe_load((repo / "python" / "rl_zoo3" / "ppo.yml").read_text())["softrod/Thesis-run4-recipe-v0"]
+    ppo = fast["ppo"]
+    for key in ("gamma", "gae_lambda", "n_epochs", "batch_size", "ent_coef", "max_grad_norm"):
+        assert zoo[key] == ppo[key], key
+    assert zoo["n_envs"] == fast["train"]["n_envs"] and zoo["n_timesteps"] == ppo["total_timesteps"]
+    assert zoo["learning_rate"] == f"lin_{ppo['learning_rate']['linear']}" and zoo["clip_range"] == f"lin_{ppo['clip_range']['linear']}"

@@ -1,6 +1,6 @@
 //! Training the thesis' PPO runs from scratch inside the validation suite.
 
-use softrod::rl::{evaluate, thesis_run, train, Recipe};
+use softrod::rl::{evaluate, thesis_run, train, Recipe, TrainConfig};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -45,9 +45,23 @@ pub fn train_thesis_run_with(recipe: Recipe, name: &str, seed: u64, episodes: Op
     let start = Instant::now();
     let run = thesis_run(name).unwrap_or_else(|| panic!("no thesis run {name}"));
     let cfg = run.train_config_with(recipe, seed, episodes).expect("thesis run config");
-    let dir: PathBuf = std::env::temp_dir().join(format!("softrod-validation-run{name}-{}-seed{seed}-{}", recipe.name(), std::process::id()));
+    train_and_evaluate(&cfg, &format!("run{name}-{}-seed{seed}", recipe.name()), start)
+}
+
+/// Trains a whole training YAML (a `softrod train --config` file, e.g. configs/ppo_fast.yaml)
+/// with `ppo.seed = seed`, as [`train_thesis_run`] does.
+pub fn train_config_file(path: &str, seed: u64) -> RunOutcome {
+    let start = Instant::now();
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let cfg = TrainConfig::from_yaml(&text, path, &[format!("ppo.seed={seed}"), "train.checkpoint_every=0".into()]).expect("training config");
+    let stem = std::path::Path::new(path).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    train_and_evaluate(&cfg, &format!("{stem}-seed{seed}"), start)
+}
+
+fn train_and_evaluate(cfg: &TrainConfig, label: &str, start: Instant) -> RunOutcome {
+    let dir: PathBuf = std::env::temp_dir().join(format!("softrod-validation-{label}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temporary directory");
-    let summary = train(&cfg, &dir, None, |_| {}).expect("training");
+    let summary = train(cfg, &dir, None, |_| {}).expect("training");
     let eval = evaluate(&summary.final_checkpoint, 0).expect("evaluation");
     let curve = std::fs::read_to_string(dir.join("learning_curve.csv")).expect("learning curve");
     let checkpoint_header = checkpoint_header(&summary.final_checkpoint);
