@@ -54,32 +54,22 @@ def _register() -> None:
         env_id = f"softrod/ElasticaArm{name}-v0"
         if env_id not in _gym.registry:
             _gym.register(id=env_id, entry_point="softrod.elastica_arm:ElasticaArmEnv", kwargs={"case": case}, max_episode_steps=None)
-    if "softrod/Thesis-run4-recipe-v0" not in _gym.registry:
-        _gym.register(
-            id="softrod/Thesis-run4-recipe-v0",
-            entry_point="softrod.env:ThesisEnv",
-            vector_entry_point="softrod.vector:ThesisVectorEnv",
-            kwargs=dict(THESIS_RUN4_RECIPE_OBSERVATION),
-            max_episode_steps=None,
-        )
-    if "softrod/ObstacleReach-v0" not in _gym.registry:
-        _gym.register(
-            id="softrod/ObstacleReach-v0",
-            entry_point="softrod.env:ThesisEnv",
-            vector_entry_point="softrod.vector:ThesisVectorEnv",
-            kwargs=dict(OBSTACLE_REACH),
-            max_episode_steps=None,
-        )
-    for name, run in THESIS_RUNS.items():
-        env_id = f"softrod/Thesis-run{name}-v0"
-        if env_id in _gym.registry:
-            continue
+    _register_thesis("softrod/Thesis-run4-recipe-v0", THESIS_RUN4_RECIPE_OBSERVATION)
+    _register_thesis("softrod/ObstacleReach-v0", OBSTACLE_REACH)
+    for name in THESIS_RUNS:
+        _register_thesis(f"softrod/Thesis-run{name}-v0", {"run": name})
+
+
+def _register_thesis(env_id: str, kwargs: dict) -> None:
+    """A ThesisEnv config under `env_id` (its native vector env as the vector entry point); the
+    env truncates itself after env.max_episode_steps."""
+    if env_id not in _gym.registry:
         _gym.register(
             id=env_id,
             entry_point="softrod.env:ThesisEnv",
             vector_entry_point="softrod.vector:ThesisVectorEnv",
-            kwargs={"run": name},
-            max_episode_steps=None,  # the env truncates itself after env.max_episode_steps
+            kwargs=dict(kwargs),
+            max_episode_steps=None,
         )
 
 
