@@ -404,11 +404,12 @@ impl OriginalEnv {
             initial.add_obstacle(original_obstacle(c, normal)?);
         }
         let (axes, driven) = cfg.axes();
+        let mut muscles = Muscles::new(axes, driven, cfg.control_points, cfg.length, cfg.torque_scale, cfg.max_rate_of_change);
+        if let Some(f) = &cfg.control_point_fractions {
+            muscles = muscles.with_knot_fractions(cfg.length, f);
+        }
         Ok(Self {
-            muscles: match &cfg.control_point_fractions {
-                None => Muscles::new(axes, driven, cfg.control_points, cfg.length, cfg.torque_scale, cfg.max_rate_of_change),
-                Some(f) => Muscles::new(axes, driven, cfg.control_points, cfg.length, cfg.torque_scale, cfg.max_rate_of_change).with_knot_fractions(cfg.length, f),
-            },
+            muscles,
             target_orientation: [1.0, 0.0, 0.0, 0.0],
             cylinders,
             normals,
