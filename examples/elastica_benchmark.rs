@@ -18,7 +18,7 @@
 //! DIR/elastica_benchmark.md (python/benchmarks/elastica_original_curves.py's table) into
 //! DIR/REPORT.md.
 
-use softrod::arm::{ArmEnv, ArmTask, OriginalCase, OriginalEnv};
+use softrod::arm::{ArmEnv, ArmTask, OriginalCase, OriginalConfig, OriginalEnv};
 use softrod::rl::{Environment, Ppo, PpoConfig, Schedule, Vectorized};
 use std::fmt::Write;
 use std::time::Instant;
@@ -81,7 +81,7 @@ fn case(name: &str, costly: bool, knots: Option<Vec<f64>>) -> Case {
         _ => None,
     };
     if let Some(c) = original {
-        let mut cfg = OriginalEnv::new(c).config().clone();
+        let mut cfg = OriginalConfig::of(c);
         cfg.control_point_fractions = knots;
         return Case::Original(OriginalEnv::with_config(cfg).unwrap_or_else(|e| {
             eprintln!("{e}");

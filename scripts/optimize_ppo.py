@@ -18,6 +18,7 @@ trial, its runs under OUT/trial<k>/ (removed when the trial ends unless --keep).
 
 import argparse
 import csv
+import math
 import os
 import re
 import shutil
@@ -70,8 +71,6 @@ def final_error_mm(binary, out):
 
 
 def score(errors):
-    import math
-
     return sum(math.log10(max(e, 0.03) / 0.3) for e in errors) / len(errors)
 
 
@@ -107,22 +106,24 @@ def main():
                 w.writerow(["trial", "state", "value", "errors_mm", "within_0.3mm", "wall_s"] + sorted(trial.params))
             w.writerow([trial.number, state, "" if value is None else f"{value:.4f}", " ".join(f"{e:.3f}" for e in errors), sum(e <= 0.3 for e in errors), f"{wall:.0f}"] + [trial.params[k] for k in sorted(trial.params)])
 
+    def train_all(runs, params, stop_after=None, resume=False):
+        """The trial's seeds trained in parallel (to `stop_after` updates, or resumed to the end); their final errors."""
+        with ThreadPoolExecutor(len(seeds)) as pool:
+            list(pool.map(lambda rs: train(a.binary, rs[0], sets(params, a.episodes, rs[1]), stop_after=stop_after, resume=resume), zip(runs, seeds)))
+            return list(pool.map(lambda r: final_error_mm(a.binary, r), runs))
+
     def objective(trial):
         params = recipe(trial)
         start = time.time()
         runs = [os.path.join(a.out, f"trial{trial.number}", f"seed{s}") for s in seeds]
         half = a.episodes // 2 // params["train.n_envs"]
         try:
-            with ThreadPoolExecutor(len(seeds)) as pool:
-                list(pool.map(lambda rs: train(a.binary, rs[0], sets(params, a.episodes, rs[1]), stop_after=half), zip(runs, seeds)))
-                errors = list(pool.map(lambda r: final_error_mm(a.binary, r), runs))
+            errors = train_all(runs, params, stop_after=half)
             trial.report(score(errors), step=a.episodes // 2)
             if trial.should_prune():
                 record(trial, "pruned", errors, None, time.time() - start)
                 raise optuna.TrialPruned()
-            with ThreadPoolExecutor(len(seeds)) as pool:
-                list(pool.map(lambda rs: train(a.binary, rs[0], sets(params, a.episodes, rs[1]), resume=True), zip(runs, seeds)))
-                errors = list(pool.map(lambda r: final_error_mm(a.binary, r), runs))
+            errors = train_all(runs, params, resume=True)
             value = score(errors)
             trial.set_user_attr("errors_mm", errors)
             record(trial, "complete", errors, value, time.time() - start)

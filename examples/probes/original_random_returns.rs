@@ -7,7 +7,7 @@
 //!
 //! cargo run --release --example original_random_returns -- --cases 3 --episodes 20 [--knots 0.4,0.9] > returns.csv
 
-use softrod::arm::{OriginalCase, OriginalEnv};
+use softrod::arm::{OriginalCase, OriginalConfig, OriginalEnv};
 use softrod::rng::SplitMix64;
 
 fn main() {
@@ -30,7 +30,7 @@ fn main() {
             }
         };
         for e in 0..episodes {
-            let mut cfg = OriginalEnv::new(case).config().clone();
+            let mut cfg = OriginalConfig::of(case);
             cfg.control_point_fractions = knots.clone();
             let mut env = OriginalEnv::with_config(cfg).unwrap_or_else(|e| {
                 eprintln!("{e}");

@@ -5,11 +5,11 @@
 //!
 //! cargo run --release --example original_twins
 
-use softrod::arm::{OriginalCase, OriginalEnv};
+use softrod::arm::{OriginalCase, OriginalConfig, OriginalEnv};
 use softrod::rng::SplitMix64;
 fn main() {
     for (label, eps) in [("main", 0.0), ("twin", f64::EPSILON), ("twin2", -f64::EPSILON)] {
-        let mut cfg = OriginalEnv::new(OriginalCase::StructuredObstacles).config().clone();
+        let mut cfg = OriginalConfig::of(OriginalCase::StructuredObstacles);
         cfg.dt *= 1.0 + eps;
         let mut env = OriginalEnv::with_config(cfg).unwrap();
         env.reset(None);

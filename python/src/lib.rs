@@ -802,7 +802,7 @@ impl OriginalArmEnv {
             "obstacle_random" => softrod::arm::OriginalCase::RandomObstacles,
             _ => return Err(PyValueError::new_err(format!("case = {case:?}: allowed 'tracking', 'reaching', 'obstacle' or 'obstacle_random'"))),
         };
-        let mut cfg = softrod::arm::OriginalEnv::new(case).config().clone();
+        let mut cfg = softrod::arm::OriginalConfig::of(case);
         cfg.control_point_fractions = control_point_fractions;
         Ok(Self { env: softrod::arm::OriginalEnv::with_config(cfg).map_err(|e| PyValueError::new_err(e.to_string()))? })
     }

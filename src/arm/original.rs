@@ -178,6 +178,17 @@ pub fn original_case3_cylinders(t: V3) -> Vec<Cylinder> {
 }
 
 impl OriginalConfig {
+    /// The case's own numbers ([`Self::case1`] to [`Self::case4`]), to change before
+    /// [`OriginalEnv::with_config`].
+    pub fn of(case: OriginalCase) -> Self {
+        match case {
+            OriginalCase::Tracking => Self::case1(),
+            OriginalCase::Reaching => Self::case2(),
+            OriginalCase::StructuredObstacles => Self::case3(),
+            OriginalCase::RandomObstacles => Self::case4(),
+        }
+    }
+
     /// `Case1/logging_bio_args.py`'s environment.
     pub fn case1() -> Self {
         Self {
@@ -380,15 +391,9 @@ pub struct OriginalEnv {
 }
 
 impl OriginalEnv {
-    /// The original case 1 or 2 with its own numbers.
+    /// An original case with its own numbers.
     pub fn new(case: OriginalCase) -> Self {
-        let cfg = match case {
-            OriginalCase::Tracking => OriginalConfig::case1(),
-            OriginalCase::Reaching => OriginalConfig::case2(),
-            OriginalCase::StructuredObstacles => OriginalConfig::case3(),
-            OriginalCase::RandomObstacles => OriginalConfig::case4(),
-        };
-        Self::with_config(cfg).expect("the cases' own numbers are valid")
+        Self::with_config(OriginalConfig::of(case)).expect("the cases' own numbers are valid")
     }
 
     pub fn with_config(cfg: OriginalConfig) -> Result<Self, ConfigError> {

@@ -7,7 +7,7 @@
 
 use crate::{reference_dir, Check, Section};
 use serde_json::Value;
-use softrod::arm::{NestCylinder, OriginalCase, OriginalEnv};
+use softrod::arm::{NestCylinder, OriginalCase, OriginalConfig, OriginalEnv};
 use softrod::rng::SplitMix64;
 
 /// The tip, target and observation positions: 1e-8 m, the bound.
@@ -90,7 +90,7 @@ fn compare(name: &str, meta: &Value) -> Comparison {
     let records = softrod::io::csv_records(&text, &file.display().to_string()).unwrap();
     let f = |s: &String| s.parse::<f64>().unwrap();
     // An episode generated with the control points placed (generate.py's knots_at).
-    let mut cfg = OriginalEnv::new(case).config().clone();
+    let mut cfg = OriginalConfig::of(case);
     cfg.control_point_fractions = m["control_point_fractions"].as_array().map(|f| f.iter().map(num).collect());
     let mut env = OriginalEnv::with_config(cfg).unwrap();
     let dim = env.action_dim();
@@ -251,14 +251,14 @@ pub fn original_episodes() -> Section {
         s.check(Check::at_most(&format!("{name}: max |target - target_orig| (m)"), c.target, POSITION_TOLERANCE));
         s.check(Check::at_most(&format!("{name}: max |obs - obs_orig| but the tip velocity, every 50th action"), c.obs, POSITION_TOLERANCE));
         // 1e-8 m over one action's time.
-        let cfg = OriginalEnv::new(case_of(&meta, name)).config().clone();
+        let cfg = OriginalConfig::of(case_of(&meta, name));
         s.check(Check::at_most(&format!("{name}: max |v_tip - v_tip_orig| in the observation (m/s)"), c.velocity, POSITION_TOLERANCE / (cfg.steps_per_action as f64 * cfg.dt)));
         s.check(Check::at_most(&format!("{name}: max |reward - reward_orig| (m^2), every action"), c.reward, 4.0 * POSITION_TOLERANCE));
         if c.horizon.is_none() {
             s.check(Check::holds(&format!("{name}: both truncated after the episode's {} actions", c.actions), c.ends_alike, true));
         } else {
             let original = rows_of(&meta, name) - 1;
-            let full = OriginalEnv::new(case_of(&meta, name)).config().episode_actions();
+            let full = OriginalConfig::of(case_of(&meta, name)).episode_actions();
             s.note(format!("{name}: the original's episode ends after {original} actions{}, softrod's after {}", if original < full { " (a blow-up)" } else { "" }, c.softrod_ended.unwrap_or(c.actions)));
         }
         s.note(format!("{name}: the original paid a bonus on {} of {} actions", c.bonus_actions, c.actions));
