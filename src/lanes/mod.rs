@@ -265,6 +265,7 @@ impl Lane for f64 {
 }
 
 pub(crate) mod gemm;
+pub(crate) mod tanh;
 mod streams;
 mod tail;
 #[cfg(target_arch = "x86_64")]

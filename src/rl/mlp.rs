@@ -75,9 +75,13 @@ fn slice<'a>(a: &'a ndarray::ArrayBase<impl ndarray::Data<Elem = f64>, ndarray::
     a.as_slice().expect("standard layout")
 }
 
-/// h = tanh(z), elementwise (the pure-Rust libm's tanh: the same bits on every platform).
+/// h = tanh(z), elementwise and correctly rounded (the same bits on every platform; the lane
+/// tanh of [`crate::lanes::tanh`], the bits of CORE-MATH's `cr_tanh`).
 pub fn tanh_forward(z: &Array2<f64>) -> Array2<f64> {
-    z.mapv(crate::math::tanh)
+    let z = z.as_standard_layout();
+    let mut h = Array2::zeros(z.raw_dim());
+    crate::lanes::tanh::tanh_into(slice(&z), h.as_slice_mut().unwrap());
+    h
 }
 
 /// dL/dz = dL/dh (1 - h^2), from the layer's OUTPUT h = tanh(z).
