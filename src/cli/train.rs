@@ -76,10 +76,12 @@ pub(crate) fn train(config: &str, out: &str, resume: Option<&str>, overwrite: bo
         println!("no PPO episodes (ppo.total_timesteps = 0) in {:.0} s; final checkpoint {}", summary.wall_time.as_secs_f64(), summary.final_checkpoint.display());
     } else {
         println!(
-            "{} episodes, {} steps in {:.0} s; mean return (last 100) {:.4}; latest tip error {:.3} mm; final checkpoint {}",
+            "{} episodes, {} steps in {:.0} s (rollouts {:.1} s, updates {:.1} s); mean return (last 100) {:.4}; latest tip error {:.3} mm; final checkpoint {}",
             summary.episodes,
             summary.timesteps,
             summary.wall_time.as_secs_f64(),
+            summary.rollout_time.as_secs_f64(),
+            summary.update_time.as_secs_f64(),
             summary.mean_return,
             summary.last_tip_error * 1e3,
             summary.final_checkpoint.display()

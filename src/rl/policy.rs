@@ -227,22 +227,28 @@ impl ActorCritic {
         Act { actions, values, log_prob }
     }
 
-    /// V(s), log pi(a|s) and the entropy for a minibatch (SB3 `evaluate_actions`).
+    /// V(s), log pi(a|s) and the entropy for a minibatch (SB3 `evaluate_actions`). The two
+    /// networks share nothing, so they run side by side ([`rayon::join`]: the same arithmetic
+    /// on one thread or two).
     pub fn evaluate(&self, obs: ArrayView2<f64>, actions: ArrayView2<f64>) -> Evaluation {
         let (pi, vf, _) = self.ranges();
-        let pi_trace = self.pi.forward_trace(&self.params[pi], obs);
-        let vf_trace = self.vf.forward_trace(&self.params[vf], obs);
-        let values = vf_trace.output().column(0).to_owned();
-        let out = pi_trace.output().view();
-        let (log_prob, entropy, cat) = match &self.head {
-            Head::Categorical(c) => {
-                let st = c.stats(out);
-                (c.log_prob(&st, actions), c.entropy(&st), Some(st))
-            }
-            Head::Gaussian(g) => {
-                (g.log_prob(out, self.log_std(), actions), g.entropy(out.nrows(), self.log_std()), None)
-            }
+        let policy_side = || {
+            let pi_trace = self.pi.forward_trace(&self.params[pi], obs);
+            let out = pi_trace.output().view();
+            let (log_prob, entropy, cat) = match &self.head {
+                Head::Categorical(c) => {
+                    let st = c.stats(out);
+                    (c.log_prob(&st, actions), c.entropy(&st), Some(st))
+                }
+                Head::Gaussian(g) => {
+                    (g.log_prob(out, self.log_std(), actions), g.entropy(out.nrows(), self.log_std()), None)
+                }
+            };
+            (pi_trace, log_prob, entropy, cat)
         };
+        let value_side = || self.vf.forward_trace(&self.params[vf], obs);
+        let ((pi_trace, log_prob, entropy, cat), vf_trace) = rayon::join(policy_side, value_side);
+        let values = vf_trace.output().column(0).to_owned();
         Evaluation { values, log_prob, entropy, pi_trace, vf_trace, cat }
     }
 
@@ -255,19 +261,42 @@ impl ActorCritic {
         d_value: &[f64],
         d_entropy: &[f64],
     ) -> Vec<f64> {
-        let (pi, vf, ls) = self.ranges();
         let mut grad = vec![0.0; self.n_params()];
-        let d_head = match &self.head {
-            Head::Categorical(c) => c.backward(ev.cat.as_ref().unwrap(), actions, d_log_prob, d_entropy),
-            Head::Gaussian(g) => {
-                let (dm, dls) = g.backward(ev.pi_trace.output().view(), self.log_std(), actions, d_log_prob, d_entropy);
-                grad[ls].copy_from_slice(&dls);
-                dm
-            }
-        };
-        self.pi.backward(&self.params[pi.clone()], &ev.pi_trace, &d_head, &mut grad[pi], false);
-        let d_v = Array2::from_shape_vec((d_value.len(), 1), d_value.to_vec()).unwrap();
-        self.vf.backward(&self.params[vf.clone()], &ev.vf_trace, &d_v, &mut grad[vf], false);
+        self.backward_into(ev, actions, d_log_prob, d_value, d_entropy, &mut grad);
         grad
+    }
+
+    /// [`ActorCritic::backward`] into `grad` (overwritten; one buffer for every minibatch).
+    pub fn backward_into(
+        &self,
+        ev: &Evaluation,
+        actions: ArrayView2<f64>,
+        d_log_prob: &[f64],
+        d_value: &[f64],
+        d_entropy: &[f64],
+        grad: &mut [f64],
+    ) {
+        let (pi, vf, ls) = self.ranges();
+        assert_eq!(grad.len(), self.n_params(), "backward_into: gradient length");
+        grad.fill(0.0);
+        let (g_pi, rest) = grad.split_at_mut(vf.start);
+        let (g_vf, g_ls) = rest.split_at_mut(ls.start - vf.start);
+        // The policy side (head, then the policy net) and the value net side by side.
+        let policy_side = || {
+            let d_head = match &self.head {
+                Head::Categorical(c) => c.backward(ev.cat.as_ref().unwrap(), actions, d_log_prob, d_entropy),
+                Head::Gaussian(g) => {
+                    let (dm, dls) = g.backward(ev.pi_trace.output().view(), self.log_std(), actions, d_log_prob, d_entropy);
+                    g_ls.copy_from_slice(&dls);
+                    dm
+                }
+            };
+            self.pi.backward(&self.params[pi.clone()], &ev.pi_trace, &d_head, g_pi, false);
+        };
+        let value_side = || {
+            let d_v = Array2::from_shape_vec((d_value.len(), 1), d_value.to_vec()).unwrap();
+            self.vf.backward(&self.params[vf.clone()], &ev.vf_trace, &d_v, g_vf, false);
+        };
+        rayon::join(policy_side, value_side);
     }
 }

@@ -269,6 +269,11 @@ pub struct IterationStats {
     pub gradient_steps: u64,
     /// Epochs run (fewer than n_epochs if target_kl stopped the update).
     pub epochs: usize,
+    /// Wall time of the rollout (the environments and the policy's forward passes), as
+    /// [`Ppo::iterate`] measured it (zero from [`Ppo::update`] alone).
+    pub rollout_time: std::time::Duration,
+    /// Wall time of the update, as [`Ppo::iterate`] measured it.
+    pub update_time: std::time::Duration,
 }
 
 /// A PPO learner: config, policy, optimiser, random stream, counters and collector state.
@@ -295,6 +300,14 @@ pub struct Ppo {
 
 /// Loss and dL/dparams of one minibatch (SB3 `train()` inner loop, before clipping).
 pub fn loss_and_grad(policy: &ActorCritic, mb: &Minibatch, coefs: LossCoefs, normalize: bool) -> (LossTerms, Vec<f64>) {
+    let mut grad = vec![0.0; policy.n_params()];
+    let terms = loss_and_grad_into(policy, mb, coefs, normalize, &mut grad);
+    (terms, grad)
+}
+
+/// [`loss_and_grad`] with the gradient written into `grad` (the update's one buffer: a fresh
+/// 100 kB vector a minibatch went back to the system and faulted in again).
+pub fn loss_and_grad_into(policy: &ActorCritic, mb: &Minibatch, coefs: LossCoefs, normalize: bool, grad: &mut [f64]) -> LossTerms {
     let ev = policy.evaluate(mb.obs.view(), mb.actions.view());
     let adv = mb.advantages.to_vec();
     let adv = if normalize { normalize_advantages(&adv) } else { adv };
@@ -307,8 +320,8 @@ pub fn loss_and_grad(policy: &ActorCritic, mb: &Minibatch, coefs: LossCoefs, nor
         ev.entropy.as_slice().unwrap(),
         coefs,
     );
-    let grad = policy.backward(&ev, mb.actions.view(), &g.d_log_prob, &g.d_value, &g.d_entropy);
-    (terms, grad)
+    policy.backward_into(&ev, mb.actions.view(), &g.d_log_prob, &g.d_value, &g.d_entropy, grad);
+    terms
 }
 
 /// 1 - Var(returns - values) / Var(returns) (NaN when the returns are constant).
@@ -458,8 +471,12 @@ impl Ppo {
     /// One SB3 `learn` iteration: collect a rollout, then update the policy.
     pub fn iterate(&mut self, env: &mut dyn VecEnvironment) -> Result<IterationStats, RlError> {
         self.check_env(env)?;
+        let start = std::time::Instant::now();
         let (buffer, episodes) = self.collect_rollout(env)?;
+        let collected = std::time::Instant::now();
         let mut stats = self.update(&buffer);
+        stats.rollout_time = collected - start;
+        stats.update_time = collected.elapsed();
         stats.episodes = episodes;
         self.counters.iterations += 1;
         Ok(stats)
@@ -579,12 +596,13 @@ impl Ppo {
         let mut sum = LossTerms::default();
         let mut steps = 0u64;
         let mut epochs = 0;
+        let mut grad = vec![0.0; self.policy.n_params()];
         'epochs: for _ in 0..self.config.n_epochs {
             epochs += 1;
             let perm = self.rng.permutation(buffer.len());
             for idx in perm.chunks(self.config.batch_size) {
                 let mb = buffer.minibatch(idx);
-                let (t, mut grad) = loss_and_grad(&self.policy, &mb, coefs, per_minibatch);
+                let t = loss_and_grad_into(&self.policy, &mb, coefs, per_minibatch, &mut grad);
                 if let Some(kl) = self.config.target_kl {
                     if t.approx_kl > 1.5 * kl {
                         break 'epochs;
@@ -623,6 +641,8 @@ impl Ppo {
             explained_variance: explained_variance(&buffer.values, &buffer.returns),
             gradient_steps: steps,
             epochs,
+            rollout_time: Default::default(),
+            update_time: Default::default(),
         }
     }
 }

@@ -69,6 +69,10 @@ pub struct TrainSummary {
     pub last_tip_error: f64,
     pub final_checkpoint: PathBuf,
     pub wall_time: Duration,
+    /// Of the wall time, the PPO iterations' rollouts (environments and the policy's forward
+    /// passes) and updates (gradient steps).
+    pub rollout_time: Duration,
+    pub update_time: Duration,
     /// Stopped early by the stop flag (the final checkpoint can be resumed).
     pub interrupted: bool,
     /// Stopped inside the imitation warm start: what was done ("2 of 6 DAgger rounds done");
@@ -330,6 +334,8 @@ fn train_loop(
                             last_tip_error: f64::NAN,
                             final_checkpoint: state_path,
                             wall_time: start.elapsed(),
+                            rollout_time: Duration::ZERO,
+                            update_time: Duration::ZERO,
                             interrupted: true,
                             stopped_in_warm_start: Some(st.describe(im, cfg.train.n_envs)),
                             best: None,
@@ -372,6 +378,7 @@ fn train_loop(
     }
     let steps_at_start = ppo.counters.num_timesteps;
     let mut interrupted = false;
+    let (mut rollout_time, mut update_time) = (Duration::ZERO, Duration::ZERO);
     while !ppo.done() {
         if stop.load(Ordering::SeqCst) {
             interrupted = true;
@@ -381,6 +388,8 @@ fn train_loop(
         // The state before this update: kept when the update goes non-finite.
         let before = ppo.clone();
         let stats = ppo.iterate(&mut env)?;
+        rollout_time += stats.rollout_time;
+        update_time += stats.update_time;
         let update = ppo.counters.iterations;
         if let Some(quantity) = non_finite(&ppo, &stats) {
             let kept = out_dir.join("last_finite.ckpt");
@@ -469,6 +478,8 @@ fn train_loop(
         last_tip_error,
         final_checkpoint,
         wall_time: start.elapsed(),
+        rollout_time,
+        update_time,
         interrupted,
         stopped_in_warm_start: None,
         best,
