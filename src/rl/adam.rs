@@ -35,17 +35,83 @@ impl Adam {
         let bias1 = 1.0 - b1.powi(self.t as i32);
         let bias2_sqrt = (1.0 - b2.powi(self.t as i32)).sqrt();
         let step_size = lr / bias1;
-        for (((p, &g), m), v) in params.iter_mut().zip(grad).zip(&mut self.m).zip(&mut self.v) {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            *p -= step_size * *m / (v.sqrt() / bias2_sqrt + self.eps);
+        let c = Coefs { b1, b2, step_size, bias2_sqrt, eps: self.eps };
+        let (m, v) = (&mut self.m[..], &mut self.v[..]);
+        match crate::lanes::isa() {
+            // SAFETY: isa() returns only an instruction set this CPU has.
+            #[cfg(target_arch = "x86_64")]
+            crate::lanes::Isa::Avx512 => unsafe { update_avx512(params, grad, m, v, c) },
+            #[cfg(target_arch = "x86_64")]
+            crate::lanes::Isa::Avx2 => unsafe { update_avx2(params, grad, m, v, c) },
+            _ => update(params, grad, m, v, c),
         }
     }
+}
+
+/// The per-step constants of the update.
+#[derive(Clone, Copy)]
+struct Coefs {
+    b1: f64,
+    b2: f64,
+    step_size: f64,
+    bias2_sqrt: f64,
+    eps: f64,
+}
+
+/// The elementwise update: IEEE operations only (no contraction), so the vector loops that
+/// LLVM makes for the wider instruction sets give the bits of the scalar one.
+#[inline(always)]
+fn update(params: &mut [f64], grad: &[f64], m: &mut [f64], v: &mut [f64], c: Coefs) {
+    let n = params.len();
+    let (grad, m, v) = (&grad[..n], &mut m[..n], &mut v[..n]);
+    for i in 0..n {
+        let g = grad[i];
+        m[i] = c.b1 * m[i] + (1.0 - c.b1) * g;
+        v[i] = c.b2 * v[i] + (1.0 - c.b2) * g * g;
+        params[i] -= c.step_size * m[i] / (v[i].sqrt() / c.bias2_sqrt + c.eps);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn update_avx512(params: &mut [f64], grad: &[f64], m: &mut [f64], v: &mut [f64], c: Coefs) {
+    update(params, grad, m, v, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn update_avx2(params: &mut [f64], grad: &[f64], m: &mut [f64], v: &mut [f64], c: Coefs) {
+    update(params, grad, m, v, c)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_instruction_set_gives_the_scalar_bits() {
+        let mut rng = crate::rl::rng::Rng::new(2);
+        let n = 1003;
+        let draw = |rng: &mut crate::rl::rng::Rng| -> Vec<f64> { (0..n).map(|_| rng.normal()).collect() };
+        let (p0, g) = (draw(&mut rng), draw(&mut rng));
+        let (m0, v0): (Vec<f64>, Vec<f64>) = (draw(&mut rng), draw(&mut rng).iter().map(|x| x * x).collect());
+        let c = Coefs { b1: 0.9, b2: 0.999, step_size: 3e-4 / 0.271, bias2_sqrt: 0.0562, eps: 1e-5 };
+        let run = |isa: crate::lanes::Isa| {
+            let (mut p, mut m, mut v) = (p0.clone(), m0.clone(), v0.clone());
+            match isa {
+                #[cfg(target_arch = "x86_64")]
+                crate::lanes::Isa::Avx512 => unsafe { update_avx512(&mut p, &g, &mut m, &mut v, c) },
+                #[cfg(target_arch = "x86_64")]
+                crate::lanes::Isa::Avx2 => unsafe { update_avx2(&mut p, &g, &mut m, &mut v, c) },
+                _ => update(&mut p, &g, &mut m, &mut v, c),
+            }
+            [p, m, v].concat().iter().map(|x| x.to_bits()).collect::<Vec<u64>>()
+        };
+        let scalar = run(crate::lanes::Isa::Scalar);
+        for isa in crate::lanes::Isa::ALL.into_iter().filter(|i| i.available()) {
+            assert_eq!(run(isa), scalar, "{isa:?}");
+        }
+    }
 
     #[test]
     fn first_step_moves_each_parameter_by_about_lr() {
