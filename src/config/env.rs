@@ -212,7 +212,8 @@ pub struct TargetConfig {
     pub max_ramp_steps: u64,
     /// Sampled: seed of the pool (the reset seed picks among its points).
     pub pool_seed: u64,
-    /// Sampled: never draw a target of the held-out set's lattice classes (`data/heldout_targets.csv`).
+    /// Sampled and path: never draw a target or a path waypoint of the held-out set's lattice
+    /// classes (`data/heldout_targets.csv`).
     pub exclude_heldout: bool,
     /// Path: number of paths in the pool, each computed once on first use.
     pub path_pool_size: usize,

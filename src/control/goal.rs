@@ -136,7 +136,7 @@ pub fn heldout_paths(cfg: &Config) -> Result<Vec<TargetPath>, ControlError> {
     let steps = cfg.env.max_episode_steps;
     Ok((0..HELDOUT_PATH_COUNT)
         .into_par_iter()
-        .map(|p| path_through(&initial, path_ramps(&spec, p, initial.actuation.count()), steps, spec.speed))
+        .map(|p| path_through(&initial, path_ramps(&spec, p, initial.actuation.count(), &Default::default()), steps, spec.speed))
         .collect())
 }
 

@@ -19,6 +19,7 @@
 
 pub mod encoder_controller;
 pub mod error;
+pub mod families;
 pub mod goal;
 pub mod inverse_model;
 pub mod detour;

@@ -200,7 +200,12 @@ impl Env {
     pub(crate) fn path_pool(cfg: &Config, initial: &Simulation) -> PathPool {
         let t = &cfg.env.target;
         let spec = PathSpec { waypoints: t.path_waypoints, step: t.path_step, max_ramp_steps: t.max_ramp_steps, speed: t.path_speed, seed: t.path_seed };
-        PathPool::new(initial, t.path_pool_size, cfg.env.max_episode_steps, spec)
+        let pool = PathPool::new(initial, t.path_pool_size, cfg.env.max_episode_steps, spec);
+        if t.exclude_heldout {
+            pool.excluding(lattice::heldout::heldout_classes())
+        } else {
+            pool
+        }
     }
 
     /// Offset of the error vector target - tip in the observation (when observed).

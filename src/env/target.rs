@@ -211,8 +211,10 @@ pub struct PathSpec {
     pub seed: u64,
 }
 
-/// The lattice vectors of path p: k = 0, then `spec.waypoints` steps of the random walk.
-pub fn path_ramps(spec: &PathSpec, p: usize, actuators: usize) -> Vec<Ramps> {
+/// The lattice vectors of path p: k = 0, then `spec.waypoints` steps of the random walk; a step
+/// into a class of `banned` (the held-out classes, with `exclude_heldout`) is drawn again, so
+/// an empty set gives the unfiltered walk's draws.
+pub fn path_ramps(spec: &PathSpec, p: usize, actuators: usize, banned: &BTreeSet<Ramps>) -> Vec<Ramps> {
     let mut rng = SplitMix64::stream(spec.seed, p as u64);
     let mut k: Ramps = [0; 4];
     let mut out = vec![k];
@@ -226,7 +228,8 @@ pub fn path_ramps(spec: &PathSpec, p: usize, actuators: usize) -> Vec<Ramps> {
                 let d = rng.below(width) as i64 - spec.step as i64;
                 (i64::from(k[j]) + d).clamp(0, spec.max_ramp_steps as i64) as u32
             });
-            if canonical(&next) != canonical(&k) {
+            let class = canonical(&next);
+            if class != canonical(&k) && !banned.contains(&class) {
                 k = next;
                 break;
             }
@@ -258,12 +261,19 @@ pub struct PathPool {
     episode_steps: u64,
     spec: PathSpec,
     paths: Vec<OnceLock<Arc<TargetPath>>>,
+    banned: BTreeSet<Ramps>,
 }
 
 impl PathPool {
     /// `size` paths for episodes of `episode_steps` control steps, from the rest state `initial`.
     pub fn new(initial: &Simulation, size: usize, episode_steps: u64, spec: PathSpec) -> Self {
-        Self { initial: initial.clone(), episode_steps, spec, paths: (0..size).map(|_| OnceLock::new()).collect() }
+        Self { initial: initial.clone(), episode_steps, spec, paths: (0..size).map(|_| OnceLock::new()).collect(), banned: BTreeSet::new() }
+    }
+
+    /// The pool with no waypoint in a class of `banned` (`exclude_heldout`).
+    pub fn excluding(mut self, banned: BTreeSet<Ramps>) -> Self {
+        self.banned = banned;
+        self
     }
 
     /// Paths in the pool.
@@ -280,7 +290,7 @@ impl PathPool {
     pub fn path(&self, p: usize) -> Arc<TargetPath> {
         self.paths[p]
             .get_or_init(|| {
-                let ramps = path_ramps(&self.spec, p, self.initial.actuation.count());
+                let ramps = path_ramps(&self.spec, p, self.initial.actuation.count(), &self.banned);
                 Arc::new(path_through(&self.initial, ramps, self.episode_steps, self.spec.speed))
             })
             .clone()
@@ -368,7 +378,7 @@ mod tests {
     #[test]
     fn random_walk_moves_every_step_within_bounds() {
         let spec = PathSpec { waypoints: 12, step: 3, max_ramp_steps: 20, speed: 0.005, seed: 7 };
-        let ks = path_ramps(&spec, 4, 4);
+        let ks = path_ramps(&spec, 4, 4, &BTreeSet::new());
         assert_eq!(ks.len(), 13);
         assert_eq!(ks[0], [0; 4]);
         for w in ks.windows(2) {
@@ -377,6 +387,18 @@ mod tests {
                 assert!(w[1][j] <= 20 && (i64::from(w[1][j]) - i64::from(w[0][j])).abs() <= 3);
             }
         }
-        assert_eq!(ks, path_ramps(&spec, 4, 4), "seeded");
+        assert_eq!(ks, path_ramps(&spec, 4, 4, &BTreeSet::new()), "seeded");
+    }
+
+    #[test]
+    fn banned_classes_are_never_waypoints() {
+        let spec = PathSpec { waypoints: 12, step: 3, max_ramp_steps: 20, speed: 0.005, seed: 7 };
+        let free: Vec<Vec<Ramps>> = (0..20).map(|p| path_ramps(&spec, p, 4, &BTreeSet::new())).collect();
+        // Ban every class the unfiltered walks visit after their start.
+        let banned: BTreeSet<Ramps> = free.iter().flat_map(|ks| ks[1..].iter().map(canonical)).collect();
+        for p in 0..20 {
+            let ks = path_ramps(&spec, p, 4, &banned);
+            assert!(ks[1..].iter().all(|k| !banned.contains(&canonical(k))), "path {p}: {ks:?}");
+        }
     }
 }
