@@ -252,22 +252,9 @@ impl ActorCritic {
         Evaluation { values, log_prob, entropy, pi_trace, vf_trace, cat }
     }
 
-    /// dL/dparams from per-sample dL/dlog_prob, dL/dvalue and dL/dentropy of an `evaluate` pass.
+    /// dL/dparams from per-sample dL/dlog_prob, dL/dvalue and dL/dentropy of an `evaluate` pass,
+    /// written into `grad` (overwritten; the update keeps one buffer for every minibatch).
     pub fn backward(
-        &self,
-        ev: &Evaluation,
-        actions: ArrayView2<f64>,
-        d_log_prob: &[f64],
-        d_value: &[f64],
-        d_entropy: &[f64],
-    ) -> Vec<f64> {
-        let mut grad = vec![0.0; self.n_params()];
-        self.backward_into(ev, actions, d_log_prob, d_value, d_entropy, &mut grad);
-        grad
-    }
-
-    /// [`ActorCritic::backward`] into `grad` (overwritten; one buffer for every minibatch).
-    pub fn backward_into(
         &self,
         ev: &Evaluation,
         actions: ArrayView2<f64>,
@@ -277,7 +264,7 @@ impl ActorCritic {
         grad: &mut [f64],
     ) {
         let (pi, vf, ls) = self.ranges();
-        assert_eq!(grad.len(), self.n_params(), "backward_into: gradient length");
+        assert_eq!(grad.len(), self.n_params(), "backward: gradient length");
         grad.fill(0.0);
         let (g_pi, rest) = grad.split_at_mut(vf.start);
         let (g_vf, g_ls) = rest.split_at_mut(ls.start - vf.start);

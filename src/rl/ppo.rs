@@ -320,7 +320,7 @@ pub fn loss_and_grad_into(policy: &ActorCritic, mb: &Minibatch, coefs: LossCoefs
         ev.entropy.as_slice().unwrap(),
         coefs,
     );
-    policy.backward_into(&ev, mb.actions.view(), &g.d_log_prob, &g.d_value, &g.d_entropy, grad);
+    policy.backward(&ev, mb.actions.view(), &g.d_log_prob, &g.d_value, &g.d_entropy, grad);
     terms
 }
 

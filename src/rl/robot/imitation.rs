@@ -519,7 +519,8 @@ pub fn bc_loss_and_grad(ppo: &Ppo, obs: ArrayView2<f64>, actions: ArrayView2<f64
     let d_log_prob = vec![-1.0 / b; returns.len()];
     let d_value: Vec<f64> = ev.values.iter().zip(returns).map(|(v, g)| vf_coef * 2.0 * (v - g) / b).collect();
     let d_entropy = vec![0.0; returns.len()];
-    let grad = ppo.policy.backward(&ev, actions, &d_log_prob, &d_value, &d_entropy);
+    let mut grad = vec![0.0; ppo.policy.n_params()];
+    ppo.policy.backward(&ev, actions, &d_log_prob, &d_value, &d_entropy, &mut grad);
     (loss, grad)
 }
 
