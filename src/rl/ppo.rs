@@ -252,8 +252,8 @@ pub struct EpisodeRecord {
     pub info: Info,
 }
 
-/// What one `iterate` did.
-#[derive(Clone, Debug, PartialEq)]
+/// What one `iterate` did. Equality compares the results, not the two wall times.
+#[derive(Clone, Debug)]
 pub struct IterationStats {
     /// Episodes that ended during the rollout.
     pub episodes: Vec<EpisodeRecord>,
@@ -274,6 +274,18 @@ pub struct IterationStats {
     pub rollout_time: std::time::Duration,
     /// Wall time of the update, as [`Ppo::iterate`] measured it.
     pub update_time: std::time::Duration,
+}
+
+impl PartialEq for IterationStats {
+    fn eq(&self, o: &Self) -> bool {
+        self.episodes == o.episodes
+            && self.loss == o.loss
+            && self.learning_rate == o.learning_rate
+            && self.clip_range == o.clip_range
+            && self.explained_variance == o.explained_variance
+            && self.gradient_steps == o.gradient_steps
+            && self.epochs == o.epochs
+    }
 }
 
 /// A PPO learner: config, policy, optimiser, random stream, counters and collector state.
