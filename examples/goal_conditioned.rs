@@ -199,18 +199,31 @@ fn family_table<'a>(rows: &[(String, &'a MakeController<'a>, &Config)], floors: 
         writeln!(md, "| {name} | {} |", cells.join(" | ")).unwrap();
     }
     if floors > 0 {
-        use softrod::control::optimum::{search, Budget, Objective};
+        // The search from the structured ramps and the overshoot plans, and from the goal
+        // encoder's own plan (rows[1]) where that is better: a floor no higher than the encoder.
+        use softrod::control::optimum::{search_env, Budget, Objective};
         let budget = Budget { coarse_step: 5, max_ramp: 60, greedy_passes: 2, greedy_steps: 60 * 120, cem: None };
+        let (_, encoder, enc_cfg) = &rows[1];
         let cells: Vec<String> = sets
             .iter()
             .map(|(f, t)| {
                 let t0 = Instant::now();
-                let fe: Vec<f64> = t.iter().take(floors).map(|&x| 1e3 * search(base, x, &[Objective::FinalError], &budget).expect("search").remove(0).best.final_error()).collect();
+                let fe: Vec<f64> = t
+                    .iter()
+                    .take(floors)
+                    .map(|&x| {
+                        let seed = goal::reach(enc_cfg, encoder, &[x]).expect("encoder episode").remove(0);
+                        let plan: Vec<[u8; 4]> = seed.actions.chunks(4).map(|a| [a[0], a[1], a[2], a[3]]).collect();
+                        let cfg = softrod::control::config_for(base, x, base.env.reward.scenario).expect("target config");
+                        let env = softrod::env::Env::new(&cfg).expect("env");
+                        1e3 * search_env(&env, x, &[Objective::FinalError], &budget, Some(&plan)).expect("search").remove(0).best.final_error()
+                    })
+                    .collect();
                 eprintln!("floor, {}: {} targets in {:.0} s", f.name(), fe.len(), t0.elapsed().as_secs_f64());
                 cell(&fe)
             })
             .collect();
-        writeln!(md, "| optimum search, first {floors} targets of each (the floor: structured ramps, then greedy entry search, 2 passes) | {} |", cells.join(" | ")).unwrap();
+        writeln!(md, "| optimum search, first {floors} targets of each (structured and overshoot ramps, or the encoder's plan where better, then 2 passes of greedy entry search; a local search, so an upper bound on the floor) | {} |", cells.join(" | ")).unwrap();
     }
     std::fs::write("report/goal_families.md", &md).expect("writing report/goal_families.md");
     println!("{md}");
