@@ -171,7 +171,7 @@ mod tests {
     }
 
     /// The first rows of each committed file regenerate (all of them: the goal example's
-    /// `--write-families`), exactly in the default build, to round-off in `pyelastica-bits`.
+    /// `--write-families`), exactly in the default build, within 1e-9 m in `pyelastica-bits`.
     #[test]
     fn held_out_files_start_with_their_draws() {
         let cfg = Config::thesis();
@@ -180,9 +180,12 @@ mod tests {
             let text = std::fs::read_to_string(&path).expect("held-out family file");
             let fresh = targets(&cfg, family, family.heldout_seed(), 3).unwrap();
             if cfg!(feature = "pyelastica-bits") {
+                // The file's rounding (5e-11 m) and the two arithmetics' distance over the
+                // settled family's 30 s (the validation suite holds them within 1e-9 m of each
+                // other's reference runs).
                 let file = crate::control::goal::load_targets(&path).unwrap();
                 for (a, b) in file.iter().zip(&fresh) {
-                    assert!((0..3).all(|j| (a[j] - b[j]).abs() < 1e-10), "{}: {a:?} against {b:?}", family.name());
+                    assert!((0..3).all(|j| (a[j] - b[j]).abs() < 1e-9), "{}: {a:?} against {b:?}", family.name());
                 }
             } else {
                 let want = to_csv(&fresh);
