@@ -167,6 +167,9 @@ pub struct ObservationConfig {
     /// k the lattice vector the learned inverse model ([`crate::lattice::encoder`]) predicts
     /// reaches the current target. Needs the thesis' four actuators and 0.01 N lattice step.
     pub goal_lattice: bool,
+    /// With `goal_lattice`: encode a moving target this many control steps ahead, at
+    /// T + lead (T - T_prev) ([`crate::lattice::lead`]); 0 (the default) encodes T itself.
+    pub goal_lead: u32,
 }
 
 /// Reward scenario and its constants (thesis eqs. 4.1, 4.2, 4.3).
@@ -282,6 +285,13 @@ impl EnvConfig {
         let s = self.max_episode_steps;
         if !(1..=10_000_000).contains(&s) {
             return Err(ConfigError::new("env.max_episode_steps", s, "an integer in 1..=10000000"));
+        }
+        let o = &self.observation;
+        if o.goal_lead > 0 && !o.goal_lattice {
+            return Err(ConfigError::new("env.observation.goal_lead", o.goal_lead, "0 without env.observation.goal_lattice (it leads the goal encoding)"));
+        }
+        if u64::from(o.goal_lead) > s {
+            return Err(ConfigError::new("env.observation.goal_lead", o.goal_lead, format!("control steps in 0..={s} (env.max_episode_steps)")));
         }
         let r = &self.reward;
         if !(1..=3).contains(&r.scenario) {

@@ -14,17 +14,30 @@ pub struct EncoderController<'a> {
     encoder: &'a GoalEncoder,
     target: V3,
     goal: [f64; 4],
+    /// Velocity feed-forward in control steps: aim at T + lead (T - T_prev), where the target
+    /// will be `lead` steps on if it keeps its velocity (0: aim at T).
+    lead: u32,
+    /// The target at the last control step (the velocity estimate's other end).
+    last: Option<V3>,
 }
 
 impl<'a> EncoderController<'a> {
     pub fn new(encoder: &'a GoalEncoder) -> Self {
-        Self { encoder, target: [f64::NAN; 3], goal: [0.0; 4] }
+        Self { encoder, target: [f64::NAN; 3], goal: [0.0; 4], lead: 0, last: None }
+    }
+
+    /// Aims `lead` control steps ahead of a moving target, at T + lead (T - T_prev): the tip lags
+    /// its forces, so a plan toward where the target will be arrives nearer it.
+    pub fn with_lead(mut self, lead: u32) -> Self {
+        self.lead = lead;
+        self
     }
 }
 
 impl Controller for EncoderController<'_> {
     fn reset(&mut self, _obs: &[f64], _info: &Info) {
         self.target = [f64::NAN; 3];
+        self.last = None;
     }
 
     fn act(&mut self, _obs: &[f64], info: &Info, action: &mut [u8]) -> bool {
@@ -35,9 +48,11 @@ impl Controller for EncoderController<'_> {
 impl EncoderController<'_> {
     /// The next action, from the info.
     fn next_action(&mut self, info: &Info) -> Action {
-        if info.target != self.target {
-            self.target = info.target;
-            self.goal = self.encoder.ramps(info.target).map(|k| STEP_N * f64::from(k));
+        let aim = crate::lattice::lead_target(info.target, self.last, self.lead);
+        self.last = Some(info.target);
+        if aim != self.target {
+            self.target = aim;
+            self.goal = self.encoder.ramps(aim).map(|k| STEP_N * f64::from(k));
         }
         action_toward(info.forces(), &self.goal)
     }

@@ -102,8 +102,13 @@ pub struct Env {
 #[derive(Clone, Copy, Debug)]
 struct GoalEncoding {
     encoder: &'static lattice::GoalEncoder,
+    /// The point last encoded: the target, or with a lead its extrapolation ([`lattice::lead`]).
     target: V3,
     k: lattice::Ramps,
+    /// `env.observation.goal_lead` (control steps).
+    lead: u32,
+    /// The target of the last observation this episode (the lead's velocity estimate).
+    previous: Option<V3>,
 }
 
 /// The forces 0.01 N k_i of a lattice vector (zeros past its 4 actuators).
@@ -142,7 +147,7 @@ impl Env {
             false => None,
             true => {
                 let encoder = lattice::GoalEncoder::shared().map_err(|e| ConfigError::new("env.observation.goal_lattice", true, e))?;
-                Some(GoalEncoding { encoder, target: [f64::NAN; 3], k: [0; 4] })
+                Some(GoalEncoding { encoder, target: [f64::NAN; 3], k: [0; 4], lead: o.goal_lead, previous: None })
             }
         };
         let extras = observation::Extras {
@@ -242,15 +247,17 @@ impl Env {
 
     /// The action of the lattice expert ([`lattice::expert`]) on the current target: toward a
     /// sampled target's lattice vector, else (goal encoding observed) the encoder's vector of
-    /// the target (the encoding the last observation holds when it is current); None otherwise
+    /// the target, aimed ahead by `goal_lead` (the encoding the last observation holds); None otherwise
     /// and for actuator counts other than 4.
     pub fn expert_action(&self) -> Option<[u8; MAX_ACTUATORS]> {
         let drawn = match (&self.targets, self.pool_index) {
             (TargetSource::Sampled(pool), Some(i)) => pool.lattice_vector(i),
             _ => None,
         };
+        // The encoding of the last observation: of its aim (the target, or its lead).
         let encoder = self.goal.filter(|_| self.extras.goal == 4).map(|g| (g.encoder, g.target, g.k));
-        let k = lattice::expert::ramps(drawn, encoder, self.target)?;
+        let aim = self.goal.map(|g| g.target).unwrap_or(self.target);
+        let k = lattice::expert::ramps(drawn, encoder, aim)?;
         let a = &self.sim.actuation;
         Some(lattice::expert::action(a.forces(), a.rate * self.sim.steps_per_control as f64, &k))
     }
@@ -290,6 +297,9 @@ impl Env {
         self.distance = self.initial_distance;
         self.episode_step = 0;
         self.needs_reset = false;
+        if let Some(g) = &mut self.goal {
+            g.previous = None;
+        }
         self.observe();
         (self.obs, self.info(self.distance, false, None))
     }
@@ -365,9 +375,11 @@ impl Env {
         let error = sub(self.target, self.sim.tip());
         let mut goal_forces = [0.0; MAX_ACTUATORS];
         if let Some(g) = &mut self.goal {
-            if g.target != self.target {
-                g.k = g.encoder.ramps(self.target);
-                g.target = self.target;
+            let aim = lattice::lead_target(self.target, g.previous, g.lead);
+            g.previous = Some(self.target);
+            if g.target != aim {
+                g.k = g.encoder.ramps(aim);
+                g.target = aim;
             }
             goal_forces = lattice_forces(&g.k);
         }

@@ -13,12 +13,14 @@
 //! - [`heldout`]: the held-out targets and paths, whose classes nothing is fitted on.
 //! - [`encoder`]: the goal encoder, target -> lattice vector, fitted on the table.
 //! - [`expert`]: the controller that holds a target's lattice vector (the imitation's teacher).
+//! - [`lead`]: the velocity feed-forward that aims the encoder ahead of a moving target.
 //! - [`local_fit`]: the weighted affine least-squares fit of the encoder and the local-linear
 //!   baseline, and its small dense solver.
 
 pub mod encoder;
 pub mod expert;
 pub mod heldout;
+pub mod lead;
 pub mod local_fit;
 pub mod table;
 pub mod vector;
@@ -27,6 +29,7 @@ use crate::error::ConfigError;
 use std::fmt;
 
 pub use encoder::GoalEncoder;
+pub use lead::lead_target;
 pub use table::LatticeTip;
 pub use vector::{balanced, canonical, canonical_coords, from_coords, Ramps, K_MAX, STEP_N};
 

@@ -455,6 +455,53 @@ fn a_moving_target_follows_its_path_and_the_reward_uses_it() {
     assert!(moved > 0.1 * speed * 10.0 * dt && moved < 1.01 * speed * 10.0 * dt, "{moved}");
 }
 
+/// `env.observation.goal_lead`: on a moving target the goal encoding is the encoder's vector of
+/// T + lead (T - T_prev), the EncoderController's aim with the same lead, and the expert steps
+/// toward it; at reset (no previous target) it encodes T. Without the goal encoding, or beyond
+/// the episode, the field is refused by name.
+#[test]
+fn goal_lead_encodes_a_moving_target_ahead_of_itself() {
+    use softrod::control::encoder_controller::EncoderController;
+    use softrod::episode::Controller;
+    let lead = 9u32;
+    let set = format!("env.observation.goal_lead={lead}");
+    let cfg = config(&["env.target.mode=path", "env.target.path_pool_size=3", "env.observation.forces=true", "env.observation.goal_lattice=true", &set]);
+    let mut e = Env::new(&cfg).unwrap();
+    let enc = softrod::lattice::GoalEncoder::shared().unwrap();
+    let at = e.goal_offset().unwrap();
+    let max = e.simulation().actuation.max_force;
+    let mut ctl = EncoderController::new(enc).with_lead(lead);
+    let (mut obs, mut info) = e.reset(Some(1));
+    ctl.reset(&obs, &info);
+    let mut previous: Option<[f64; 3]> = None;
+    let mut ahead = 0;
+    for step in 0..30 {
+        let aim = softrod::lattice::lead_target(info.target, previous, lead);
+        let k = enc.ramps(aim);
+        let f = e.simulation().actuation.forces().to_vec();
+        for j in 0..4 {
+            assert_eq!(obs[at + j], (0.01 * f64::from(k[j]) - f[j]) / max, "step {step}, actuator {j}");
+        }
+        let expert = e.expert_action().unwrap();
+        let mut a = [0u8; 4];
+        ctl.act(&obs, &info, &mut a);
+        assert_eq!(&expert[..4], &a[..], "step {step}: the expert and the controller aim alike");
+        ahead += usize::from(aim != info.target);
+        previous = Some(info.target);
+        let r = e.step(&a).unwrap();
+        (obs, info) = (r.obs, r.info);
+    }
+    assert!(ahead > 20, "the target moves, so the aim leads it ({ahead} of 30 steps)");
+    for (sets, needle) in [
+        (vec!["env.observation.goal_lead=9"], "without env.observation.goal_lattice"),
+        (vec!["env.observation.goal_lattice=true", "env.observation.goal_lead=61"], "0..=60"),
+    ] {
+        let sets: Vec<String> = sets.into_iter().map(String::from).collect();
+        let msg = Config::from_yaml_with_overrides(THESIS_YAML, "t", &sets).unwrap_err().to_string();
+        assert!(msg.contains("env.observation.goal_lead") && msg.contains(needle), "{msg}");
+    }
+}
+
 /// Steps a VecEnv on a local pool of `threads` threads with a fixed random action sequence.
 fn vec_run(cfg: &Config, threads: usize, n: usize, steps: usize) -> Vec<Vec<u64>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

@@ -62,13 +62,14 @@ pub fn load_policy(checkpoint: impl AsRef<Path>, overrides: &[String]) -> Result
 }
 
 /// The config fields that make a policy's observation and action spaces.
-fn interface_fields(c: &Config) -> [(&'static str, String); 7] {
+fn interface_fields(c: &Config) -> [(&'static str, String); 8] {
     let o = &c.env.observation;
     [
         ("env.observation.forces", o.forces.to_string()),
         ("env.observation.time", o.time.to_string()),
         ("env.observation.error", o.error.to_string()),
         ("env.observation.goal_lattice", o.goal_lattice.to_string()),
+        ("env.observation.goal_lead", o.goal_lead.to_string()),
         ("env.obstacles.observe", c.env.obstacles.observe.to_string()),
         ("actuation.layout", format!("{:?}", c.actuation.layout)),
         ("actuation.angles_deg", format!("{:?}", c.actuation.angles_deg)),
