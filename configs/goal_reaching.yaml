@@ -2,9 +2,11 @@
 # "Goal-conditioned"). Targets are drawn from reachable tips (lattice ramps, forces up to 0.2 N),
 # never one of the held-out set's lattice classes; 4 of the 8 envs draw moving targets instead.
 # The policy sees its forces, the time, the error vector and the goal encoding (the force steps
-# the lattice-table inverse model asks for). Training: hindsight demonstrations, then DAgger
-# rounds against the lattice expert (the encoder's lattice vector on moving targets); no PPO
-# (PPO fine-tuning from this policy made it worse: docs/training.md).
+# the lattice-table inverse model asks for, aimed at where a moving target will be 1.5 s on:
+# the tip lags its forces; the lead was chosen on training paths, examples/probes/tracking_lead).
+# Training: hindsight demonstrations, then DAgger rounds against the lattice expert (the
+# encoder's lattice vector on moving targets); no PPO (PPO fine-tuning from this policy made it
+# worse: docs/training.md).
 env:
   target:
     mode: sampled
@@ -15,6 +17,7 @@ env:
     time: true
     error: true                    # target - tip
     goal_lattice: true             # (0.01 N k - F) / F_max, k from the goal encoder
+    goal_lead: 9                   # ... of a moving target 9 control steps (1.5 s) ahead
 ppo:
   normalize_observations: true
   policy_net: [128, 128]

@@ -54,6 +54,7 @@ env:
     time: true
     error: true
     goal_lattice: true
+    goal_lead: 9
 ppo:
   n_steps: 60
   batch_size: 240

@@ -154,7 +154,7 @@ impl ObstacleTaskConfig {
 
 /// What the observation holds beyond the thesis' 40 values (both off in the thesis; see
 /// [`crate::env::observation`] for the layout and why).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ObservationConfig {
     /// Append each actuator's force F_i / F_max.
@@ -170,6 +170,12 @@ pub struct ObservationConfig {
     /// With `goal_lattice`: encode a moving target this many control steps ahead, at
     /// T + lead (T - T_prev) ([`crate::lattice::lead`]); 0 (the default) encodes T itself.
     pub goal_lead: u32,
+    /// With `goal_lattice`: the lattice table the encoder is fitted on, a CSV written for this
+    /// config by `cargo run --release --example goal_conditioned -- --write-table --config FILE
+    /// --table-out TABLE` ([`crate::lattice::table`]); unset (the default), the compiled-in table
+    /// of the thesis model, `data/lattice_tips.csv`. A relative path is the working directory's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal_table: Option<String>,
 }
 
 /// Reward scenario and its constants (thesis eqs. 4.1, 4.2, 4.3).
@@ -289,6 +295,9 @@ impl EnvConfig {
         let o = &self.observation;
         if o.goal_lead > 0 && !o.goal_lattice {
             return Err(ConfigError::new("env.observation.goal_lead", o.goal_lead, "0 without env.observation.goal_lattice (it leads the goal encoding)"));
+        }
+        if o.goal_table.is_some() && !o.goal_lattice {
+            return Err(ConfigError::new("env.observation.goal_table", o.goal_table.as_deref().unwrap_or_default(), "unset without env.observation.goal_lattice (the table is the goal encoder's)"));
         }
         if u64::from(o.goal_lead) > s {
             return Err(ConfigError::new("env.observation.goal_lead", o.goal_lead, format!("control steps in 0..={s} (env.max_episode_steps)")));

@@ -146,7 +146,10 @@ impl Env {
         let goal = match o.goal_lattice {
             false => None,
             true => {
-                let encoder = lattice::GoalEncoder::shared().map_err(|e| ConfigError::new("env.observation.goal_lattice", true, e))?;
+                let encoder = match &o.goal_table {
+                    None => lattice::GoalEncoder::shared().map_err(|e| ConfigError::new("env.observation.goal_lattice", true, e))?,
+                    Some(t) => lattice::GoalEncoder::for_table(Some(t)).map_err(|e| ConfigError::new("env.observation.goal_table", t, e))?,
+                };
                 Some(GoalEncoding { encoder, target: [f64::NAN; 3], k: [0; 4], lead: o.goal_lead, previous: None })
             }
         };

@@ -25,7 +25,8 @@ use super::vector::{balanced, canonical_coords, from_coords, Ramps, K_MAX};
 use crate::vec3::V3;
 use linfa_nn::{distance::L2Dist, CommonNearestNeighbour, NearestNeighbour, NearestNeighbourIndex};
 use std::fmt;
-use std::sync::OnceLock;
+use std::collections::BTreeMap;
+use std::sync::{Mutex, OnceLock};
 
 /// Table tips in each local fit.
 pub const NEIGHBOURS: usize = 8;
@@ -132,6 +133,22 @@ impl GoalEncoder {
             .get_or_init(|| parse_csv(TABLE).and_then(|rows| GoalEncoder::new(&rows)).map_err(|e| format!("data/lattice_tips.csv: {e}")))
             .as_ref()
             .map_err(Clone::clone)
+    }
+
+    /// The encoder of the lattice table in file `path` (plain or gzip-compressed CSV), or with
+    /// None the compiled-in one ([`GoalEncoder::shared`]); each file is read and fitted once per
+    /// process (the encoder lives as long as the process, as the shared one).
+    pub fn for_table(path: Option<&str>) -> Result<&'static GoalEncoder, String> {
+        let Some(path) = path else { return Self::shared() };
+        static TABLES: Mutex<BTreeMap<String, &'static GoalEncoder>> = Mutex::new(BTreeMap::new());
+        let mut tables = TABLES.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(enc) = tables.get(path) {
+            return Ok(enc);
+        }
+        let text = crate::io::read_text_or_gz(std::path::Path::new(path)).map_err(|e| format!("the lattice table {path}: {e}"))?;
+        let enc: &'static GoalEncoder = Box::leak(Box::new(parse_csv(&text).and_then(|rows| GoalEncoder::new(&rows)).map_err(|e| format!("{path}: {e}"))?));
+        tables.insert(path.to_string(), enc);
+        Ok(enc)
     }
 
     /// Table tips in the model.

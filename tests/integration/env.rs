@@ -502,6 +502,43 @@ fn goal_lead_encodes_a_moving_target_ahead_of_itself() {
     }
 }
 
+/// `env.observation.goal_table`: the encoder fitted on a table file. The committed table read
+/// from a (gzip-compressed) copy encodes as the compiled-in one, bit for bit; a missing file, a
+/// malformed one and the field without the goal encoding are errors naming the field.
+#[test]
+fn goal_table_from_a_file_encodes_as_the_compiled_in_table() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/lattice_tips.csv")).unwrap();
+    let dir = temp("goal_table");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = format!("{dir}/table.csv.gz");
+    std::fs::write(&file, softrod::io::gzip(text.as_bytes())).unwrap();
+    let base = ["env.target.mode=path", "env.target.path_pool_size=2", "env.observation.goal_lattice=true", "env.observation.goal_lead=9"];
+    let with = format!("env.observation.goal_table={file}");
+    let mut a = Env::new(&config(&base)).unwrap();
+    let mut o = base.to_vec();
+    o.push(&with);
+    let mut b = Env::new(&config(&o)).unwrap();
+    let (oa, _) = a.reset(Some(3));
+    let (ob, _) = b.reset(Some(3));
+    assert_eq!(oa.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), ob.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    for step in 0..20u8 {
+        let act = [step % 3, 1, (step / 3) % 3, 0];
+        assert_eq!(bits(&a.step(&act).unwrap()), bits(&b.step(&act).unwrap()), "step {step}");
+    }
+    let bad = format!("{dir}/bad.csv");
+    std::fs::write(&bad, "x,y,z,k1,k2,k3,k4\n0.1,0.2\n").unwrap();
+    for (file, needle) in [(format!("{dir}/missing.csv"), "missing.csv"), (bad, "line 2")] {
+        let mut o = base.to_vec();
+        let set = format!("env.observation.goal_table={file}");
+        o.push(&set);
+        let msg = Env::new(&config(&o)).unwrap_err().to_string();
+        assert!(msg.contains("env.observation.goal_table") && msg.contains(needle), "{msg}");
+    }
+    let msg = Config::from_yaml_with_overrides(THESIS_YAML, "t", &[with]).unwrap_err().to_string();
+    assert!(msg.contains("env.observation.goal_table") && msg.contains("without env.observation.goal_lattice"), "{msg}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Steps a VecEnv on a local pool of `threads` threads with a fixed random action sequence.
 fn vec_run(cfg: &Config, threads: usize, n: usize, steps: usize) -> Vec<Vec<u64>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

@@ -47,7 +47,8 @@ fn goal_encoder_alone_meets_the_reaching_goal() {
 
 /// The committed goal-conditioned policy (`report/goal_conditioned/policy.ckpt.gz`, the final policy
 /// of one run of `configs/goal_reaching.yaml`) meets the reaching goal and tracks the held-out
-/// paths better than both Jacobian baselines (probe + Broyden, and settled secants).
+/// paths better than both Jacobian baselines (probe + Broyden, and settled secants) and than the
+/// goal encoder aimed at the moving target itself (the lead's gain, issue 38's tracking bar).
 #[test]
 fn committed_goal_policy_meets_the_reaching_and_tracking_goals() {
     let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned/policy.ckpt.gz");
@@ -62,6 +63,12 @@ fn committed_goal_policy_meets_the_reaching_and_tracking_goals() {
     let secants = || Box::new(SecantJacobianController::new(SecantJacobianParams::default())) as Box<dyn Controller>;
     let policy = tracking_rms(&cfg, &greedy);
     let (broyden, secant) = (tracking_rms(&base, &&jac), tracking_rms(&base, &&secants));
-    println!("held-out tracking RMS (median path): policy {policy:.3} mm, Jacobian probe + Broyden {broyden:.3} mm, settled secants {secant:.3} mm");
+    // The encoder aimed at the target itself (no lead): what the policy tracked like before
+    // env.observation.goal_lead (4.69 mm).
+    let enc = GoalEncoder::shared().unwrap();
+    let unled = || Box::new(EncoderController::new(enc)) as Box<dyn Controller + '_>;
+    let encoder = tracking_rms(&base, &&unled);
+    println!("held-out tracking RMS (median path): policy {policy:.3} mm, encoder aimed at the target {encoder:.3} mm, Jacobian probe + Broyden {broyden:.3} mm, settled secants {secant:.3} mm");
     assert!(Check::at_most("goal-conditioned policy: tracking RMS median path (mm), bound = the better Jacobian's", policy, broyden.min(secant)).pass);
+    assert!(Check::at_most("goal-conditioned policy: tracking RMS median path (mm), bound = the encoder's aimed at the target itself", policy, encoder).pass);
 }
