@@ -75,4 +75,14 @@ fn the_models_own_table_places_its_walk_targets() {
     println!("hanging walks: own table median {m_own:.3} / p90 {p90_own:.3} mm; thesis table {m_thesis:.3} / {p90_thesis:.3} mm");
     assert!(Check::at_most("hanging walks, the model's own table: p90 final error (mm), the issue's bar", p90_own, 1.0).pass);
     assert!(Check::at_most("hanging walks: own-table median (mm), bound = the thesis table's", m_own, m_thesis).pass);
+    // The goal recipe trained on the hanging robot with that table (report/goal_conditioned_hanging/).
+    let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned_hanging/policy.ckpt.gz");
+    let table = format!("env.observation.goal_table={TABLE}");
+    let (ppo, pcfg) = softrod::rl::load_policy(ckpt, &[table]).unwrap();
+    let greedy = || Box::new(softrod::rl::Greedy(&ppo)) as Box<dyn Controller + '_>;
+    let fe: Vec<f64> = goal::reach(&pcfg, &greedy, &targets).unwrap().iter().map(|e| 1e3 * e.final_error()).collect();
+    let (m, p90, _) = goal::summary(&fe);
+    println!("hanging walks: the hanging policy median {m:.3} / p90 {p90:.3} mm");
+    assert!(Check::at_most("hanging walks, the policy trained on the hanging robot: p90 final error (mm), the issue's bar", p90, 1.0).pass);
+    assert!(Check::at_most("hanging walks: the hanging policy's median (mm), bound = the thesis table's encoder", m, m_thesis).pass);
 }
