@@ -115,7 +115,7 @@ mod tests {
         let thesis = run.train_config(3, Some(100)).unwrap();
         let mut observed = tuned.sim.clone();
         assert!(observed.env.observation.forces && observed.env.observation.time && !thesis.sim.env.observation.forces);
-        observed.env.observation = thesis.sim.env.observation;
+        observed.env.observation = thesis.sim.env.observation.clone();
         assert_eq!(observed, thesis.sim, "the recipe changes the learner and what it observes, not the dynamics, reward or target");
         assert!(tuned.ppo.normalize_observations && !thesis.ppo.normalize_observations);
         assert_eq!((tuned.ppo.ent_coef, thesis.ppo.ent_coef), (0.01, 0.0));
