@@ -215,9 +215,10 @@ mod tests {
         let t = TrainConfig::from_yaml(text, "goal_reaching.yaml", &[]).unwrap();
         assert_eq!((t.train.moving_envs, t.train.n_envs, t.ppo.total_timesteps), (4, 8, 0));
         assert!(t.sim.env.observation.goal_lattice);
-        for (set, needle) in [("train.moving_envs=9", "train.n_envs (8)"), ("env.observation.goal_lattice=false", "goal_lattice is true")] {
-            let e = TrainConfig::from_yaml(text, "g", &[set.to_string()]).unwrap_err().to_string();
-            assert!(e.contains("train.moving_envs") && e.contains(needle), "{set}: {e}");
+        for (set, needle) in [(&["train.moving_envs=9"][..], "train.n_envs (8)"), (&["env.observation.goal_lattice=false", "env.observation.goal_lead=0"][..], "goal_lattice is true")] {
+            let sets: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+            let e = TrainConfig::from_yaml(text, "g", &sets).unwrap_err().to_string();
+            assert!(e.contains("train.moving_envs") && e.contains(needle), "{set:?}: {e}");
         }
     }
 
