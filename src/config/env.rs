@@ -169,6 +169,8 @@ pub struct ObservationConfig {
     pub goal_lattice: bool,
     /// With `goal_lattice`: encode a moving target this many control steps ahead, at
     /// T + lead (T - T_prev) ([`crate::lattice::lead`]); 0 (the default) encodes T itself.
+    /// (Written only when set, so configs and checkpoints without it keep their bytes.)
+    #[serde(skip_serializing_if = "is_zero")]
     pub goal_lead: u32,
     /// With `goal_lattice`: the lattice table the encoder is fitted on, a CSV written for this
     /// config by `cargo run --release --example goal_conditioned -- --write-table --config FILE
@@ -176,6 +178,14 @@ pub struct ObservationConfig {
     /// of the thesis model, `data/lattice_tips.csv`. A relative path is the working directory's.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub goal_table: Option<String>,
+    /// With `goal_lattice`: append the encoder's miss, aim - the tip its table predicts for the
+    /// lattice vector it encodes (m, 3 values): where the table's lattice falls short of the aim.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub goal_miss: bool,
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
 }
 
 /// Reward scenario and its constants (thesis eqs. 4.1, 4.2, 4.3).
@@ -295,6 +305,9 @@ impl EnvConfig {
         let o = &self.observation;
         if o.goal_lead > 0 && !o.goal_lattice {
             return Err(ConfigError::new("env.observation.goal_lead", o.goal_lead, "0 without env.observation.goal_lattice (it leads the goal encoding)"));
+        }
+        if o.goal_miss && !o.goal_lattice {
+            return Err(ConfigError::new("env.observation.goal_miss", true, "false without env.observation.goal_lattice (it is the goal encoder's miss)"));
         }
         if o.goal_table.is_some() && !o.goal_lattice {
             return Err(ConfigError::new("env.observation.goal_table", o.goal_table.as_deref().unwrap_or_default(), "unset without env.observation.goal_lattice (the table is the goal encoder's)"));
