@@ -61,8 +61,20 @@ fn main() {
         let held = heldout::load_default().expect("held-out targets");
         let held_k: Vec<_> = held.iter().map(|t| t.k).collect();
         let out = arg("--table-out").map(std::path::PathBuf::from).unwrap_or_else(table::default_path);
+        // `--max-ramp R --stride S`: the classes with ramps <= R whose (dx, dy, c) are multiples
+        // of S (a coarse table of the whole force range).
+        let max_ramp: u32 = arg("--max-ramp").map(|v| v.parse().expect("--max-ramp R")).unwrap_or(heldout::HELDOUT_MAX_RAMP);
+        let stride: i64 = arg("--stride").map(|v| v.parse().expect("--stride S")).unwrap_or(1);
+        let ks: Vec<_> = table::classes(max_ramp, &held_k)
+            .into_iter()
+            .filter(|k| {
+                let (dx, dy, c) = softrod::lattice::canonical_coords(k);
+                dx % stride == 0 && dy % stride == 0 && c % stride == 0
+            })
+            .collect();
         let t0 = Instant::now();
-        let rows = table::generate(&model, heldout::HELDOUT_MAX_RAMP, &held_k).expect("lattice table");
+        let tips = table::episode_end_tips(&model, &ks).expect("lattice table");
+        let rows: Vec<table::LatticeTip> = ks.into_iter().zip(tips).map(|(k, tip)| table::LatticeTip { tip, k }).collect();
         softrod::io::write_bytes_via_temp(&out, table::to_csv(&rows).as_bytes()).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));
         println!("{}: {} classes in {:.1} s", out.display(), rows.len(), t0.elapsed().as_secs_f64());
         return;

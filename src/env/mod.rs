@@ -109,6 +109,14 @@ struct GoalEncoding {
     lead: u32,
     /// The target of the last observation this episode (the lead's velocity estimate).
     previous: Option<V3>,
+    /// The tip the encoder's table predicts for `k` (`goal_miss`).
+    predicted: V3,
+}
+
+/// The encoder's lattice vector for `aim` and the tip its table predicts for it.
+fn encode(encoder: &lattice::GoalEncoder, aim: V3) -> (lattice::Ramps, V3) {
+    let (q, tip) = encoder.class(aim);
+    (lattice::balanced(&lattice::from_coords(q[0], q[1], q[2])), tip)
 }
 
 /// The forces 0.01 N k_i of a lattice vector (zeros past its 4 actuators).
@@ -150,7 +158,7 @@ impl Env {
                     None => lattice::GoalEncoder::shared().map_err(|e| ConfigError::new("env.observation.goal_lattice", true, e))?,
                     Some(t) => lattice::GoalEncoder::for_table(Some(t)).map_err(|e| ConfigError::new("env.observation.goal_table", t, e))?,
                 };
-                Some(GoalEncoding { encoder, target: [f64::NAN; 3], k: [0; 4], lead: o.goal_lead, previous: None })
+                Some(GoalEncoding { encoder, target: [f64::NAN; 3], k: [0; 4], lead: o.goal_lead, previous: None, predicted: [0.0; 3] })
             }
         };
         let extras = observation::Extras {
@@ -158,6 +166,7 @@ impl Env {
             time: o.time,
             error: o.error,
             goal: if o.goal_lattice { count } else { 0 },
+            miss: o.goal_miss,
             obstacles: e.obstacles.observe,
         };
         Ok(Self {
@@ -234,6 +243,19 @@ impl Env {
         let g = self.goal.as_ref()?;
         let goal = lattice_forces(&g.encoder.ramps(target));
         Some(observation::goal_values(self.extras.goal, &goal, forces, self.sim.actuation.max_force))
+    }
+
+    /// The encoder's miss for a fixed `target` (when observed, `goal_miss`): target - the tip its
+    /// table predicts for the vector it encodes. Demonstrations that relabel their target
+    /// rewrite [`Env::miss_offset`] with this.
+    pub fn goal_miss(&self, target: V3) -> Option<V3> {
+        let g = self.goal.as_ref().filter(|_| self.extras.miss)?;
+        Some(sub(target, encode(g.encoder, target).1))
+    }
+
+    /// Offset of the encoder's miss vector in the observation (when observed).
+    pub fn miss_offset(&self) -> Option<usize> {
+        self.extras.miss.then(|| self.extras.miss_offset())
     }
 
     /// The pool point of the current episode's target (sampled targets).
@@ -381,12 +403,13 @@ impl Env {
             let aim = lattice::lead_target(self.target, g.previous, g.lead);
             g.previous = Some(self.target);
             if g.target != aim {
-                g.k = g.encoder.ramps(aim);
+                (g.k, g.predicted) = encode(g.encoder, aim);
                 g.target = aim;
             }
             goal_forces = lattice_forces(&g.k);
         }
-        observation::observe_extras(self.extras, a.forces(), a.max_force, progress, error, &goal_forces, &mut self.obs);
+        let miss = self.goal.map(|g| sub(g.target, g.predicted)).unwrap_or_default();
+        observation::observe_extras(self.extras, a.forces(), a.max_force, progress, error, &goal_forces, miss, &mut self.obs);
         if self.extras.obstacles > 0 {
             let o = self.extras.obstacle_offset();
             obstacles::observe(&self.sim, self.extras.obstacles, &mut self.obs[o..]);

@@ -15,6 +15,7 @@
 //! | next         | `time: true`: the episode's progress k / K (control step k of K), in [0, 1] |
 //! | next 3       | `error: true`: the tip error vector target - tip (m)    |
 //! | next m       | `goal_lattice: true`: (0.01 N k_i - F_i) / F_max, k the lattice vector the goal encoder predicts reaches the target ([`crate::lattice::encoder`]) |
+//! | next 3       | `goal_miss: true`: the encoder's own miss, aim - the tip its table predicts for k (m): how far its lattice vector falls short |
 //! | next 12 o    | `env.obstacles.observe: o`: per obstacle kind, centre, axis, radius, velocity, vulnerable ([`super::obstacles`]) |
 //!
 //! Why the extras: the node positions of a rod still swinging toward its rest shape do not tell
@@ -37,7 +38,7 @@ pub const OBS_DIM: usize = 3 * OBS_NODES + 3 + 1 + 3;
 /// Longest observation: the thesis' 40, a force per actuator, the time, the error vector, the
 /// goal encoding and the obstacles.
 pub const OBS_MAX: usize =
-    OBS_DIM + MAX_ACTUATORS + 1 + 3 + MAX_ACTUATORS + crate::config::env::MAX_OBSERVED_OBSTACLES * super::obstacles::OBSTACLE_SLOT;
+    OBS_DIM + MAX_ACTUATORS + 1 + 3 + MAX_ACTUATORS + 3 + crate::config::env::MAX_OBSERVED_OBSTACLES * super::obstacles::OBSTACLE_SLOT;
 /// Offset of the target in the observation.
 pub const OBS_TARGET: usize = 3 * OBS_NODES;
 /// Offset of the tip speed.
@@ -91,6 +92,8 @@ pub(crate) struct Extras {
     pub error: bool,
     /// Actuators with a goal-encoding value (0: none).
     pub goal: usize,
+    /// The encoder's miss vector (3 values).
+    pub miss: bool,
     /// Obstacles observed (12 values each, [`super::obstacles`]).
     pub obstacles: usize,
 }
@@ -110,9 +113,14 @@ impl Extras {
         self.error_offset() + 3 * self.error as usize
     }
 
+    /// Offset of the encoder's miss vector (when observed).
+    pub fn miss_offset(&self) -> usize {
+        self.goal_offset() + self.goal
+    }
+
     /// Offset of the obstacles (when observed).
     pub fn obstacle_offset(&self) -> usize {
-        self.goal_offset() + self.goal
+        self.miss_offset() + 3 * self.miss as usize
     }
 }
 
@@ -150,7 +158,7 @@ pub fn observe(rod: &Rod, nodes: &[usize; OBS_NODES], target: V3, out: &mut Obse
 /// Writes the extras after the thesis' 40 values: forces / `max_force`, `progress`,
 /// `target - tip`, then (`goal_forces` - forces) / `max_force`.
 #[inline]
-pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, progress: f64, error: V3, goal_forces: &[f64], out: &mut Observation) {
+pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, progress: f64, error: V3, goal_forces: &[f64], miss: V3, out: &mut Observation) {
     let mut k = OBS_DIM;
     for &f in &forces[..extras.forces] {
         out[k] = f / max_force;
@@ -166,6 +174,10 @@ pub(crate) fn observe_extras(extras: Extras, forces: &[f64], max_force: f64, pro
     }
     let goal = goal_values(extras.goal, goal_forces, forces, max_force);
     out[k..k + extras.goal].copy_from_slice(&goal[..extras.goal]);
+    k += extras.goal;
+    if extras.miss {
+        out[k..k + 3].copy_from_slice(&miss);
+    }
 }
 
 /// The goal encoding of the first `n` actuators: (goal force - force) / `max_force`; zeros after.

@@ -161,9 +161,9 @@ impl BoxSpace {
             high[b + 7] = f64::INFINITY;
             high[b + 11] = 1.0;
         }
-        if extras.error {
-            // Tip and target both lie within `radius` of the base.
-            let e = extras.error_offset();
+        // Tip and target both lie within `radius` of the base, and so do the aim's prediction.
+        let vectors = [(extras.error, extras.error_offset()), (extras.miss, extras.miss_offset())];
+        for (_, e) in vectors.into_iter().filter(|v| v.0) {
             for k in e..e + 3 {
                 low[k] = -2.0 * radius;
                 high[k] = 2.0 * radius;

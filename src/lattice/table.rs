@@ -12,7 +12,9 @@
 //! The file is `data/lattice_tips.csv` (columns x,y,z,k1,k2,k3,k4: m and control steps), made by
 //! `cargo run --release --example goal_conditioned -- --write-table`.
 
-use super::vector::{balanced, canonical, from_coords, ramp_plan, Ramps, K_MAX};
+use super::vector::{balanced_of, canonical, ramp_plan, Ramps, K_MAX};
+#[cfg(test)]
+use super::vector::{balanced, from_coords};
 use super::LatticeError;
 use crate::config::Config;
 use crate::sim::Simulation;
@@ -102,9 +104,11 @@ pub fn classes(max_ramp: u32, exclude: &[Ramps]) -> Vec<Ramps> {
     for dx in -m..=m {
         for dy in -m..=m {
             for c in 0..=(m - dx.abs()) + (m - dy.abs()) {
-                let k = from_coords(dx, dy, c);
-                if !banned.contains(&canonical(&k)) {
-                    out.push(balanced(&k));
+                // The balanced representative straight from the coordinates (the canonical one,
+                // ceil(c/2) on the x pair, would pass K_MAX before it for large c).
+                let k = balanced_of(dx, dy, c);
+                if k.iter().all(|&v| i64::from(v) <= m) && !banned.contains(&canonical(&k)) {
+                    out.push(k);
                 }
             }
         }

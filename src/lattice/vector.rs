@@ -44,6 +44,11 @@ pub fn canonical(k: &Ramps) -> Ramps {
 /// longest ramp of `k` itself). The expert plays it: a shorter ramp leaves longer to settle.
 pub fn balanced(k: &Ramps) -> Ramps {
     let (dx, dy, c) = canonical_coords(k);
+    balanced_of(dx, dy, c)
+}
+
+/// [`balanced`] of the class (dx, dy, c), clamped to the lattice 0..=K_MAX.
+pub fn balanced_of(dx: i64, dy: i64, c: i64) -> Ramps {
     let cx = ((c + dy.abs() - dx.abs() + 1).div_euclid(2)).clamp(0, c);
     let cy = c - cx;
     let clamp = |v: i64| v.clamp(0, K_MAX) as u32;

@@ -539,6 +539,34 @@ fn goal_table_from_a_file_encodes_as_the_compiled_in_table() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `env.observation.goal_miss`: 3 more values after the goal encoding, the aim minus the tip the
+/// encoder's table predicts for the vector it encodes (at a table tip: zero); refused without
+/// the goal encoding.
+#[test]
+fn goal_miss_is_the_encoders_predicted_shortfall() {
+    let table = softrod::lattice::table::load_default().unwrap();
+    let enc = softrod::lattice::GoalEncoder::shared().unwrap();
+    for (target, at_row) in [(table[777].tip, true), ([0.07, 0.02, 0.06], false)] {
+        let set = format!("env.target.position=[{}, {}, {}]", target[0], target[1], target[2]);
+        let mut e = Env::new(&config(&["env.observation.goal_lattice=true", "env.observation.goal_miss=true", &set])).unwrap();
+        assert_eq!(e.obs_dim(), 47);
+        let at = e.miss_offset().unwrap();
+        assert_eq!(at, 44);
+        let (obs, _) = e.reset(Some(0));
+        let want: Vec<f64> = (0..3).map(|j| target[j] - enc.class(target).1[j]).collect();
+        assert_eq!(&obs[at..at + 3], &want[..]);
+        assert_eq!(e.goal_miss(target).unwrap().to_vec(), want);
+        assert!(e.observation_space().contains(&obs));
+        if at_row {
+            assert!(want.iter().all(|&m| m == 0.0), "{want:?}");
+        } else {
+            assert!(want.iter().any(|&m| m != 0.0), "{want:?}");
+        }
+    }
+    let msg = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["env.observation.goal_miss=true".into()]).unwrap_err().to_string();
+    assert!(msg.contains("env.observation.goal_miss") && msg.contains("without env.observation.goal_lattice"), "{msg}");
+}
+
 /// Steps a VecEnv on a local pool of `threads` threads with a fixed random action sequence.
 fn vec_run(cfg: &Config, threads: usize, n: usize, steps: usize) -> Vec<Vec<u64>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

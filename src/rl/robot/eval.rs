@@ -62,7 +62,7 @@ pub fn load_policy(checkpoint: impl AsRef<Path>, overrides: &[String]) -> Result
 }
 
 /// The config fields that make a policy's observation and action spaces.
-fn interface_fields(c: &Config) -> [(&'static str, String); 8] {
+fn interface_fields(c: &Config) -> [(&'static str, String); 9] {
     let o = &c.env.observation;
     [
         ("env.observation.forces", o.forces.to_string()),
@@ -70,6 +70,7 @@ fn interface_fields(c: &Config) -> [(&'static str, String); 8] {
         ("env.observation.error", o.error.to_string()),
         ("env.observation.goal_lattice", o.goal_lattice.to_string()),
         ("env.observation.goal_lead", o.goal_lead.to_string()),
+        ("env.observation.goal_miss", o.goal_miss.to_string()),
         ("env.obstacles.observe", c.env.obstacles.observe.to_string()),
         ("actuation.layout", format!("{:?}", c.actuation.layout)),
         ("actuation.angles_deg", format!("{:?}", c.actuation.angles_deg)),

@@ -439,6 +439,7 @@ fn demonstration_batch(env: &mut VecEnv, spec: &DemoSpec, batch: usize, gamma: f
     let steps = env.envs()[0].max_episode_steps() as usize;
     let error_at = env.envs()[0].error_offset();
     let goal_at = env.envs()[0].goal_offset();
+    let miss_at = env.envs()[0].miss_offset();
     let reward = env.envs()[0].reward().clone();
     let tip_at = 3 * (OBS_NODES - 1);
     let mut env_steps = 0;
@@ -490,6 +491,7 @@ fn demonstration_batch(env: &mut VecEnv, spec: &DemoSpec, batch: usize, gamma: f
             }
             let rets = returns_to_go(rewards.into_iter(), gamma);
             let encoding_of = |f: &[f64; 4]| env.envs()[0].goal_encoding(goal, f);
+            let miss = env.envs()[0].goal_miss(goal);
             for ((mut o, f, a, _, _), g) in tr.into_iter().zip(rets) {
                 o[OBS_TARGET..OBS_TARGET + 3].copy_from_slice(&goal);
                 if let Some(e) = error_at {
@@ -500,6 +502,9 @@ fn demonstration_batch(env: &mut VecEnv, spec: &DemoSpec, batch: usize, gamma: f
                 if let (Some(at), Some(enc)) = (goal_at, encoding_of(&f)) {
                     let m = data.act_dim;
                     o[at..at + m].copy_from_slice(&enc[..m]);
+                }
+                if let (Some(at), Some(miss)) = (miss_at, miss) {
+                    o[at..at + 3].copy_from_slice(&miss);
                 }
                 data.obs.extend_from_slice(&o);
                 data.actions.extend(a[..data.act_dim].iter().map(|&x| f64::from(x)));
