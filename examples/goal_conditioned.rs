@@ -86,7 +86,7 @@ fn main() {
             let t0 = Instant::now();
             let targets = families::targets(&model, family, family.heldout_seed(), families::FAMILY_COUNT).expect("family targets");
             let file = std::path::Path::new(&dir).join(family.heldout_path().file_name().expect("a family file name"));
-            std::fs::write(&file, families::to_csv(&targets)).expect("writing a family file");
+            softrod::io::write_bytes_via_temp(&file, families::to_csv(&targets).as_bytes()).unwrap_or_else(|e| panic!("writing {}: {e}", file.display()));
             println!("{}: {} targets in {:.1} s", file.display(), targets.len(), t0.elapsed().as_secs_f64());
         }
         return;

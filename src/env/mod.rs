@@ -113,12 +113,6 @@ struct GoalEncoding {
     predicted: V3,
 }
 
-/// The encoder's lattice vector for `aim` and the tip its table predicts for it.
-fn encode(encoder: &lattice::GoalEncoder, aim: V3) -> (lattice::Ramps, V3) {
-    let (q, tip) = encoder.class(aim);
-    (lattice::balanced(&lattice::from_coords(q[0], q[1], q[2])), tip)
-}
-
 /// The forces 0.01 N k_i of a lattice vector (zeros past its 4 actuators).
 fn lattice_forces(k: &lattice::Ramps) -> [f64; MAX_ACTUATORS] {
     std::array::from_fn(|i| k.get(i).map_or(0.0, |&k| lattice::STEP_N * f64::from(k)))
@@ -250,7 +244,7 @@ impl Env {
     /// rewrite [`Env::miss_offset`] with this.
     pub fn goal_miss(&self, target: V3) -> Option<V3> {
         let g = self.goal.as_ref().filter(|_| self.extras.miss)?;
-        Some(sub(target, encode(g.encoder, target).1))
+        Some(sub(target, g.encoder.encode(target).1))
     }
 
     /// Offset of the encoder's miss vector in the observation (when observed).
@@ -403,7 +397,7 @@ impl Env {
             let aim = lattice::lead_target(self.target, g.previous, g.lead);
             g.previous = Some(self.target);
             if g.target != aim {
-                (g.k, g.predicted) = encode(g.encoder, aim);
+                (g.k, g.predicted) = g.encoder.encode(aim);
                 g.target = aim;
             }
             goal_forces = lattice_forces(&g.k);

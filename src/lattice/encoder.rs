@@ -252,8 +252,13 @@ impl GoalEncoder {
 
     /// The encoding of `target`: the balanced representative of [`GoalEncoder::class`].
     pub fn ramps(&self, target: V3) -> Ramps {
-        let q = self.class(target).0;
-        balanced(&from_coords(q[0], q[1], q[2]))
+        self.encode(target).0
+    }
+
+    /// [`GoalEncoder::ramps`] and the tip the table predicts for it (`goal_miss`).
+    pub fn encode(&self, target: V3) -> (Ramps, V3) {
+        let (q, tip) = self.class(target);
+        (balanced(&from_coords(q[0], q[1], q[2])), tip)
     }
 }
 
