@@ -73,8 +73,7 @@ fn main() {
             })
             .collect();
         let t0 = Instant::now();
-        let tips = table::episode_end_tips(&model, &ks).expect("lattice table");
-        let rows: Vec<table::LatticeTip> = ks.into_iter().zip(tips).map(|(k, tip)| table::LatticeTip { tip, k }).collect();
+        let rows = table::rows_of(&model, ks).expect("lattice table");
         softrod::io::write_bytes_via_temp(&out, table::to_csv(&rows).as_bytes()).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));
         println!("{}: {} classes in {:.1} s", out.display(), rows.len(), t0.elapsed().as_secs_f64());
         return;

@@ -118,7 +118,11 @@ pub fn classes(max_ramp: u32, exclude: &[Ramps]) -> Vec<Ramps> {
 
 /// Simulates the table (in parallel, rows in [`classes`] order).
 pub fn generate(cfg: &Config, max_ramp: u32, exclude: &[Ramps]) -> Result<Vec<LatticeTip>, LatticeError> {
-    let ks = classes(max_ramp, exclude);
+    rows_of(cfg, classes(max_ramp, exclude))
+}
+
+/// The table rows of the vectors `ks` (in parallel, in order): each with its episode-end tip.
+pub fn rows_of(cfg: &Config, ks: Vec<Ramps>) -> Result<Vec<LatticeTip>, LatticeError> {
     let tips = episode_end_tips(cfg, &ks)?;
     Ok(ks.into_iter().zip(tips).map(|(k, tip)| LatticeTip { tip, k }).collect())
 }
