@@ -1,16 +1,17 @@
 # One policy for every target: goal-conditioned reaching and tracking (docs/training.md,
-# "Goal-conditioned"). Targets are drawn from reachable tips (lattice ramps, forces up to 0.2 N),
-# never one of the held-out set's lattice classes; 4 of the 8 envs draw moving targets instead.
-# The policy sees its forces, the time, the error vector and the goal encoding (the force steps
-# the lattice-table inverse model asks for, aimed at where a moving target will be 1.5 s on:
-# the tip lags its forces; the lead was chosen on training paths, examples/probes/tracking_lead).
-# Training: hindsight demonstrations, then DAgger rounds against the lattice expert (the
-# encoder's lattice vector on moving targets); no PPO (PPO fine-tuning from this policy made it
-# worse: docs/training.md).
+# "Goal-conditioned"). Targets are drawn from reachable tips over the whole force range (lattice
+# ramps up to 60 control steps, 0.6 N), never one of the held-out set's lattice classes; 4 of
+# the 8 envs draw moving targets instead. The policy sees its forces, the time, the error vector
+# and the goal encoding (the force steps the whole-range lattice table's inverse model asks for,
+# aimed at where a moving target will be 1.5 s on: the tip lags its forces; the lead was chosen
+# on training paths, examples/probes/tracking_lead). Training: DAgger rounds against the expert
+# that steps toward the encoded forces (round 0 the expert alone); no PPO (PPO fine-tuning from
+# this policy made it worse: docs/training.md).
 env:
   target:
     mode: sampled
     pool_size: 1000000             # ~ every episode a new target (each computed on first use)
+    max_ramp_steps: 60             # the whole force range
     exclude_heldout: true          # data/heldout_targets.csv stays unseen
   observation:
     forces: true
@@ -33,9 +34,9 @@ train:
   moving_envs: 4                   # envs 0-3 follow moving targets (env.target.path_*)
   checkpoint_every: 0
   imitation:
-    demonstrations: 2000           # hindsight ramp plans (one episode each)
-    demo_epochs: 10
-    rounds: 6                      # DAgger rounds, the expert mixed in with p = beta^round
+    expert: encoder                # toward the encoded forces (beyond 0.2 N the drawn vector is
+                                   # finer than the table the observation holds)
+    rounds: 12                     # DAgger rounds, the expert mixed in with p = beta^round
     episodes_per_round: 256
     epochs: 4
     beta: 0.5

@@ -62,19 +62,34 @@ fn main() {
         let held_k: Vec<_> = held.iter().map(|t| t.k).collect();
         let out = arg("--table-out").map(std::path::PathBuf::from).unwrap_or_else(table::default_path);
         // `--max-ramp R --stride S`: the classes with ramps <= R whose (dx, dy, c) are multiples
-        // of S (a coarse table of the whole force range).
+        // of S (a coarse table of the whole force range); with `--dense D` every class with
+        // ramps <= D first (the whole-range table: `--dense 20 --max-ramp 60 --stride 3`).
+        // `--reuse FILE` (repeatable): rows of an earlier table of this model are taken, not
+        // simulated again (every 500th is checked).
         let max_ramp: u32 = arg("--max-ramp").map(|v| v.parse().expect("--max-ramp R")).unwrap_or(heldout::HELDOUT_MAX_RAMP);
         let stride: i64 = arg("--stride").map(|v| v.parse().expect("--stride S")).unwrap_or(1);
-        let ks: Vec<_> = table::classes(max_ramp, &held_k)
-            .into_iter()
-            .filter(|k| {
-                let (dx, dy, c) = softrod::lattice::canonical_coords(k);
-                dx % stride == 0 && dy % stride == 0 && c % stride == 0
-            })
+        let ks = match arg("--dense") {
+            Some(d) => table::wide_classes(d.parse().expect("--dense D"), max_ramp, stride, &held_k),
+            None => table::classes(max_ramp, &held_k)
+                .into_iter()
+                .filter(|k| {
+                    let (dx, dy, c) = softrod::lattice::canonical_coords(k);
+                    dx % stride == 0 && dy % stride == 0 && c % stride == 0
+                })
+                .collect(),
+        };
+        let reused: Vec<table::LatticeTip> = args
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i > 0 && args[i - 1] == "--reuse")
+            .flat_map(|(_, f)| table::parse_csv(&softrod::io::read_text_or_gz(std::path::Path::new(f)).unwrap_or_else(|e| panic!("{f}: {e}"))).unwrap_or_else(|e| panic!("{f}: {e}")))
             .collect();
         let t0 = Instant::now();
-        let rows = table::rows_of(&model, ks).expect("lattice table");
-        softrod::io::write_bytes_via_temp(&out, table::to_csv(&rows).as_bytes()).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));
+        let rows = table::rows_reusing(&model, ks, &reused, 500).expect("lattice table");
+        // A `.gz` name is written compressed (gzip, no time stamp: the same bytes every run).
+        let csv = table::to_csv(&rows).into_bytes();
+        let bytes = if out.extension().is_some_and(|e| e == "gz") { softrod::io::gzip(&csv) } else { csv };
+        softrod::io::write_bytes_via_temp(&out, &bytes).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));
         println!("{}: {} classes in {:.1} s", out.display(), rows.len(), t0.elapsed().as_secs_f64());
         return;
     }
@@ -127,6 +142,11 @@ fn main() {
     if lead > 0 {
         rows.push((format!("goal encoder alone, aimed {lead} control steps ahead of a moving target (the policy's env.observation.goal_lead)"), &encoded_lead, &base));
     }
+    // The encoder of the 0.2 N part alone (data/lattice_tips.csv): the encoder before the
+    // whole-range table.
+    let dense = softrod::lattice::GoalEncoder::for_table(Some(table::default_path().to_str().expect("a UTF-8 path"))).expect("the 0.2 N table");
+    let encoded_dense = move || Box::new(EncoderController::new(dense).with_lead(lead)) as Box<dyn Controller + '_>;
+    rows.push((format!("goal encoder alone, the 0.2 N part of the table only ({} classes, ramps <= 20; aimed as the policy aims)", dense.len()), &encoded_dense, &base));
     if let Some((_, c)) = &ablation {
         rows.push(("the same kind of policy without the goal encoding (--ablation)".into(), &ablated, c));
     }

@@ -2,7 +2,8 @@
 //! episodes (reset seeds `--seed` ..) as `softrod eval --models`, for
 //! - the settled-secant Jacobian controller, obstacle-unaware (the thesis task's best feedback
 //!   baseline),
-//! - the goal encoder played directly (control::encoder_controller), obstacle-unaware,
+//! - the goal encoder (of the 0.2 N lattice table) played directly (control::encoder_controller),
+//!   obstacle-unaware,
 //! - each of the two with a via point beside the obstacles (control::detour; the via point moved
 //!   onto the settled tip of the encoder's nearest lattice class),
 //! - the optimum search with the simulator as the model, contact included, on the first
@@ -77,7 +78,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect::<Result<_, _>>()?;
     row("Jacobian (settled secants), obstacle-unaware", &newton, dt, t.elapsed().as_secs_f64());
 
-    let encoder = GoalEncoder::shared()?;
+    // The encoder of the 0.2 N table (data/lattice_tips.csv), as report/obstacle_reach.md was
+    // measured: the task's target is inside its range. The whole-range table (compiled in) moves
+    // the via-point rows by 1-2 mm (encoder via a point 8.3 / 51.4 mm, 38 % within 1 mm, against
+    // 6.5 / 52.1 mm, 39 %: 2026-12-24).
+    let encoder = GoalEncoder::for_table(Some(softrod::lattice::table::default_path().to_str().ok_or("the table's path is not UTF-8")?))?;
     let settle = |v| encoder.class(v).1;
     let t = Instant::now();
     let enc: Vec<TaskEpisode> = seeds

@@ -41,7 +41,7 @@ env:
     - 0.0
     - 0.0783
     pool_size: 1000000
-    max_ramp_steps: 20
+    max_ramp_steps: 60
     pool_seed: 0
     exclude_heldout: true
     path_pool_size: 256
@@ -88,13 +88,14 @@ train:
   checkpoint_every: 0
   eval_every: 0
   imitation:
-    rounds: 6
+    rounds: 12
     episodes_per_round: 256
     epochs: 4
     batch_size: 256
     learning_rate: 0.001
     vf_coef: 0.5
     beta: 0.5
-    demonstrations: 2000
+    demonstrations: 0
     demo_epochs: 10
+    expert: encoder
   moving_envs: 4

@@ -24,6 +24,12 @@ pub struct EnvConfig {
     /// of them, what touching them costs. Off (absent) in the thesis.
     #[serde(skip_serializing_if = "ObstacleTaskConfig::is_off")]
     pub obstacles: ObstacleTaskConfig,
+    /// A residual action over the goal encoder's expert (needs `env.observation.goal_lattice`):
+    /// per actuator, action 0 plays the expert's step toward the encoded forces
+    /// ([`crate::lattice::expert`]), 1 and 2 override it with increase and decrease. A policy
+    /// that learns nothing is the encoder controller.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub residual: bool,
 }
 
 /// A kind of random obstacle.
@@ -188,6 +194,10 @@ fn is_zero(v: &u32) -> bool {
     *v == 0
 }
 
+fn is_zero_f64(v: &f64) -> bool {
+    *v == 0.0
+}
+
 /// Reward scenario and its constants (thesis eqs. 4.1, 4.2, 4.3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -229,6 +239,9 @@ pub struct TargetConfig {
     pub pool_size: usize,
     /// Sampled: each actuator is raised for k ~ U{0..=max_ramp_steps} control steps, then held.
     pub max_ramp_steps: u64,
+    /// Sampled: probability that an actuator stays idle (k_j = 0) in a draw, in [0, 1).
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub idle_probability: f64,
     /// Sampled: seed of the pool (the reset seed picks among its points).
     pub pool_seed: u64,
     /// Sampled and path: never draw a target or a path waypoint of the held-out set's lattice
@@ -272,6 +285,7 @@ impl Default for TargetConfig {
             position: THESIS_TARGET,
             pool_size: 256,
             max_ramp_steps: 20,
+            idle_probability: 0.0,
             pool_seed: 0,
             exclude_heldout: false,
             path_pool_size: 256,
@@ -292,6 +306,7 @@ impl EnvConfig {
             target: TargetConfig::default(),
             observation: ObservationConfig::default(),
             obstacles: ObstacleTaskConfig::default(),
+            residual: false,
         }
     }
 
@@ -305,6 +320,9 @@ impl EnvConfig {
         let o = &self.observation;
         if o.goal_lead > 0 && !o.goal_lattice {
             return Err(ConfigError::new("env.observation.goal_lead", o.goal_lead, "0 without env.observation.goal_lattice (it leads the goal encoding)"));
+        }
+        if self.residual && !o.goal_lattice {
+            return Err(ConfigError::new("env.residual", true, "false without env.observation.goal_lattice (the residual is over the goal encoder's expert)"));
         }
         if o.goal_miss && !o.goal_lattice {
             return Err(ConfigError::new("env.observation.goal_miss", true, "false without env.observation.goal_lattice (it is the goal encoder's miss)"));
@@ -352,6 +370,9 @@ impl EnvConfig {
         }
         if !(1..=20).contains(&t.path_step) {
             return Err(ConfigError::new("env.target.path_step", t.path_step, "an integer in 1..=20 (lattice steps)"));
+        }
+        if !(0.0..1.0).contains(&t.idle_probability) {
+            return Err(ConfigError::new("env.target.idle_probability", t.idle_probability, "a number in [0, 1)"));
         }
         if !(t.path_speed.is_finite() && t.path_speed > 0.0 && t.path_speed <= 1.0) {
             return Err(ConfigError::new("env.target.path_speed", t.path_speed, "a number in (0, 1] m/s"));

@@ -88,6 +88,8 @@ pub struct Env {
     /// The last observation returned.
     obs: Observation,
     needs_reset: bool,
+    /// `env.residual`: action 0 plays the goal encoder's expert.
+    residual: bool,
     // --- domain randomisation (absent: the nominal model, no noise, no draws) ---
     randomization: Option<Randomized>,
     // --- the obstacle task (`env.obstacles`; off: no draws, nothing observed, no penalties) ---
@@ -182,6 +184,7 @@ impl Env {
             episode_step: 0,
             obs: Observation::zeros(extras.len()),
             needs_reset: true,
+            residual: cfg.env.residual,
             randomization: cfg.domain_randomization.clone().map(|section| Randomized {
                 nominal: Arc::new(cfg.clone()),
                 models: DomainRandomization::stream(0),
@@ -199,7 +202,7 @@ impl Env {
     /// The pool a sampled-target config describes.
     pub(crate) fn target_pool(cfg: &Config, initial: &Simulation) -> TargetPool {
         let t = &cfg.env.target;
-        let pool = TargetPool::new(initial, t.pool_size, cfg.env.max_episode_steps, t.max_ramp_steps, t.pool_seed);
+        let pool = TargetPool::new(initial, t.pool_size, cfg.env.max_episode_steps, t.max_ramp_steps, t.pool_seed).with_idle_probability(t.idle_probability);
         if t.exclude_heldout {
             pool.excluding(lattice::heldout::heldout_classes())
         } else {
@@ -281,6 +284,21 @@ impl Env {
         Some(lattice::expert::action(a.forces(), a.rate * self.sim.steps_per_control as f64, &k))
     }
 
+    /// [`Self::expert_action`] toward the goal encoder's vector of the aim even on a sampled
+    /// target (`train.imitation.expert: encoder`); None without the goal encoding.
+    /// With `env.residual` that is action 0 on every actuator (the residual's "follow").
+    pub fn encoder_expert_action(&self) -> Option<[u8; MAX_ACTUATORS]> {
+        let law = self.encoder_law()?;
+        Some(if self.residual { [0; MAX_ACTUATORS] } else { law })
+    }
+
+    /// The goal encoder's expert on the current forces (thesis action codes).
+    fn encoder_law(&self) -> Option<[u8; MAX_ACTUATORS]> {
+        let g = self.goal.filter(|_| self.extras.goal == 4)?;
+        let a = &self.sim.actuation;
+        Some(lattice::expert::action(a.forces(), a.rate * self.sim.steps_per_control as f64, &g.k))
+    }
+
     /// Seeds the target generator without resetting.
     pub(crate) fn seed(&mut self, seed: u64) {
         self.rng = SplitMix64::new(seed);
@@ -358,6 +376,17 @@ impl Env {
         let count = action.len();
         let mut u = [0i8; MAX_ACTUATORS];
         spaces::decode(action, &mut u[..count])?;
+        if self.residual {
+            // Action 0 follows the expert (the config check guarantees the goal encoding).
+            let law = self.encoder_law().unwrap_or([0; MAX_ACTUATORS]);
+            let mut e = [0i8; MAX_ACTUATORS];
+            spaces::decode(&law[..count], &mut e[..count])?;
+            for j in 0..count {
+                if action[j] == 0 {
+                    u[j] = e[j];
+                }
+            }
+        }
         self.sim.actuation.set_commands(&u[..count]).expect("decoded commands are in {-1, 0, 1}");
         let outcome = self.sim.run(self.sim.steps_per_control);
         self.episode_step += 1;

@@ -69,6 +69,8 @@ pub struct TargetPool {
     episode_steps: u64,
     max_ramp_steps: u64,
     seed: u64,
+    /// Probability that an actuator stays idle (k_j = 0) in a draw (`env.target.idle_probability`).
+    idle: f64,
     /// Lattice classes never drawn (4 actuators only).
     banned: BTreeSet<Ramps>,
     points: Vec<OnceLock<V3>>,
@@ -82,9 +84,19 @@ impl TargetPool {
             episode_steps,
             max_ramp_steps,
             seed,
+            idle: 0.0,
             banned: BTreeSet::new(),
             points: (0..size).map(|_| OnceLock::new()).collect(),
         }
+    }
+
+    /// The same pool with each actuator idle (k_j = 0) with probability `p`, else k_j ~
+    /// U{0..=max_ramp_steps}: one- and two-actuator plans, the strongly bent rod, are drawn as
+    /// often as the four-actuator ones (with p = 0, the default, (1/61)^2 of draws leave an
+    /// opposite pair's common mode at 0 over the whole range).
+    pub fn with_idle_probability(mut self, p: f64) -> Self {
+        self.idle = p;
+        self
     }
 
     /// The same pool without the lattice classes in `banned` (each such draw is redrawn).
@@ -110,7 +122,9 @@ impl TargetPool {
             let mut rng = SplitMix64::stream(self.seed, i as u64 + (attempt << 40));
             let mut k = [0; MAX_ACTUATORS];
             for kj in k.iter_mut().take(count) {
-                *kj = rng.below(self.max_ramp_steps + 1);
+                // No extra draw when p = 0: the default pool's bits are those before the field.
+                let idle = self.idle > 0.0 && rng.next_f64() < self.idle;
+                *kj = if idle { 0 } else { rng.below(self.max_ramp_steps + 1) };
             }
             if count != 4 || !self.banned.contains(&canonical(&as_ramps(&k))) {
                 return k;
@@ -344,6 +358,22 @@ mod tests {
 
     fn line() -> TargetPath {
         TargetPath::new(&[[0.0; 3], [0.01, 0.0, 0.0], [0.01, 0.02, 0.0]], vec![], 0.005)
+    }
+
+    /// With `idle_probability` p each actuator is idle in about p + (1 - p)/61 of the draws
+    /// (0..=60 uniform otherwise); p = 0 draws the vectors of the pool without the field.
+    #[test]
+    fn idle_actuators_are_drawn_with_their_probability() {
+        let sim = Simulation::new(&crate::Config::thesis()).unwrap();
+        let plain = TargetPool::new(&sim, 4000, 60, 60, 5);
+        let zero = TargetPool::new(&sim, 4000, 60, 60, 5).with_idle_probability(0.0);
+        let idle = TargetPool::new(&sim, 4000, 60, 60, 5).with_idle_probability(0.5);
+        assert!((0..4000).all(|i| plain.ramp_steps(i) == zero.ramp_steps(i)));
+        let zeros = |p: &TargetPool| (0..4000).map(|i| p.ramp_steps(i).iter().take(4).filter(|&&k| k == 0).count()).sum::<usize>() as f64 / 16_000.0;
+        let (z0, z5) = (zeros(&plain), zeros(&idle));
+        // Binomial standard error over 16 000 draws: < 0.004.
+        assert!((z0 - 1.0 / 61.0).abs() < 0.01, "{z0}");
+        assert!((z5 - (0.5 + 0.5 / 61.0)).abs() < 0.02, "{z5}");
     }
 
     #[test]

@@ -1,9 +1,13 @@
 //! The lattice goal encoding (`env.observation.goal_lattice`): a learned inverse of the ramp
 //! protocol, target -> lattice vector, that turns "where to go" into "which forces to hold".
 //!
-//! Fitted on the lattice table (`data/lattice_tips.csv`, compiled in; [`super::table`]
-//! makes it): the tip that the balanced ramp plan of every lattice class with ramps <= 20 reaches
-//! at the end of the 60-step episode, 34 381 classes, the held-out set's 100 never among them.
+//! Fitted on the whole-range lattice table (`data/lattice_tips_wide.csv.gz`, compiled in;
+//! [`super::table::wide_classes`] lists its classes, `goal_conditioned --write-table` makes it):
+//! the tip that the balanced ramp plan of a lattice class reaches at the end of the 60-step
+//! episode, for every class with ramps <= 20 (its first 34 381 rows, `data/lattice_tips.csv`) and
+//! beyond, up to the force limit (ramps <= 60, 0.6 N), every class whose (dx, dy, c) are
+//! multiples of 3 (33 207 rows); the held-out set's 100 classes never among them. (Interpolating
+//! between the coarse rows was tried and dropped: docs/training.md.)
 //! For a target T the encoder
 //! 1. proposes classes: the `NEIGHBOURS` table tips nearest T, and the class coordinates
 //!    q = (dx, dy, c) ([`super::vector`]) of a local affine fit q(tip) ~ a + B (tip - T) over
@@ -21,7 +25,7 @@
 
 use super::local_fit::AffineFit;
 use super::table::{parse_csv, LatticeTip};
-use super::vector::{balanced, canonical_coords, from_coords, Ramps, K_MAX};
+use super::vector::{balanced_of, canonical_coords, Ramps, K_MAX};
 use crate::vec3::V3;
 use linfa_nn::{distance::L2Dist, CommonNearestNeighbour, NearestNeighbour, NearestNeighbourIndex};
 use std::fmt;
@@ -31,8 +35,9 @@ use std::sync::{Mutex, OnceLock};
 /// Table tips in each local fit.
 pub const NEIGHBOURS: usize = 8;
 
-/// The table, compiled into the crate so every build and the Python package encode alike.
-const TABLE: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/data/lattice_tips.csv"));
+/// The whole-range table (gzip), compiled into the crate so every build and the Python package
+/// encode alike.
+const TABLE_GZ: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/data/lattice_tips_wide.csv.gz"));
 
 /// Candidates the k-d tree returns beyond the `NEIGHBOURS` it is asked for: they decide ties
 /// and round-off at the k-th distance exactly (see [`GoalEncoder::nearest`]).
@@ -130,7 +135,10 @@ impl GoalEncoder {
     pub fn shared() -> Result<&'static GoalEncoder, String> {
         static ENCODER: OnceLock<Result<GoalEncoder, String>> = OnceLock::new();
         ENCODER
-            .get_or_init(|| parse_csv(TABLE).and_then(|rows| GoalEncoder::new(&rows)).map_err(|e| format!("data/lattice_tips.csv: {e}")))
+            .get_or_init(|| {
+                let text = crate::io::gunzip(TABLE_GZ).map_err(|e| e.to_string()).and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string()));
+                text.and_then(|t| parse_csv(&t)).and_then(|rows| GoalEncoder::new(&rows)).map_err(|e| format!("data/lattice_tips_wide.csv.gz: {e}"))
+            })
             .as_ref()
             .map_err(Clone::clone)
     }
@@ -258,13 +266,16 @@ impl GoalEncoder {
     /// [`GoalEncoder::ramps`] and the tip the table predicts for it (`goal_miss`).
     pub fn encode(&self, target: V3) -> (Ramps, V3) {
         let (q, tip) = self.class(target);
-        (balanced(&from_coords(q[0], q[1], q[2])), tip)
+        // Straight from the coordinates: the canonical representative (ceil(c/2) on the x pair)
+        // is clamped at K_MAX for a large c, which would change the class.
+        (balanced_of(q[0], q[1], q[2]), tip)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lattice::vector::from_coords;
 
     /// On a table whose tips are an exact affine image of q, the fit returns q (to the small bias
     /// of its ridge, far below the half step that rounding tolerates), and the class missing from
@@ -319,6 +330,23 @@ mod tests {
     #[test]
     fn shared_table_parses() {
         let enc = GoalEncoder::shared().unwrap();
-        assert_eq!(enc.len(), 34_481 - 100);
+        assert_eq!(enc.len(), 34_481 - 100 + 33_207);
+    }
+
+    /// Beyond the dense range the encoding is the class the balanced plan of which the table
+    /// row holds, also where the canonical representative would be clamped at K_MAX (c large):
+    /// every row's own tip encodes to its own vector.
+    #[test]
+    fn every_row_of_the_whole_range_table_encodes_to_itself() {
+        let enc = GoalEncoder::shared().unwrap();
+        let rows = parse_csv(&String::from_utf8(crate::io::gunzip(TABLE_GZ).unwrap()).unwrap()).unwrap();
+        let mut wrong = Vec::new();
+        for r in rows.iter().step_by(7) {
+            let (k, tip) = enc.encode(r.tip);
+            if k != r.k || tip != r.tip {
+                wrong.push((r.k, k));
+            }
+        }
+        assert!(wrong.is_empty(), "{} rows encode elsewhere, e.g. {:?}", wrong.len(), &wrong[..wrong.len().min(5)]);
     }
 }

@@ -14,7 +14,7 @@
 
 use super::vector::{balanced_of, canonical, ramp_plan, Ramps, K_MAX};
 #[cfg(test)]
-use super::vector::{balanced, from_coords};
+use super::vector::balanced;
 use super::LatticeError;
 use crate::config::Config;
 use crate::sim::Simulation;
@@ -90,6 +90,11 @@ pub fn episode_end_tips(cfg: &Config, ks: &[Ramps]) -> Result<Vec<V3>, LatticeEr
 /// The committed table.
 pub const TABLE_FILE: &str = "data/lattice_tips.csv";
 
+/// The committed whole-range table ([`wide_classes`]`(20, 60, 3, held-out)`), the goal
+/// encoder's: `goal_conditioned --write-table --dense 20 --max-ramp 60 --stride 3 --table-out
+/// data/lattice_tips_wide.csv.gz`.
+pub const WIDE_FILE: &str = "data/lattice_tips_wide.csv.gz";
+
 /// Path of the committed table in this repository.
 pub fn default_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(TABLE_FILE)
@@ -114,6 +119,57 @@ pub fn classes(max_ramp: u32, exclude: &[Ramps]) -> Vec<Ramps> {
         }
     }
     out
+}
+
+/// The classes of a whole-range table: every class of [`classes`]`(dense, exclude)` (in its
+/// order), then those of [`classes`]`(max_ramp, exclude)` whose (dx, dy, c) are all multiples of
+/// `stride` and that the dense part does not hold. Dense where the held-out set and most targets
+/// lie, every `stride`-th class beyond: 34 381 + 33 207 classes for (20, 60, 3) without the held-out set, against
+/// ~900 000 for the whole range at stride 1.
+pub fn wide_classes(dense: u32, max_ramp: u32, stride: i64, exclude: &[Ramps]) -> Vec<Ramps> {
+    let mut seen = BTreeSet::new();
+    let mut out = Vec::new();
+    let coarse = classes(max_ramp, exclude).into_iter().filter(|k| {
+        let (dx, dy, c) = super::vector::canonical_coords(k);
+        dx % stride == 0 && dy % stride == 0 && c % stride == 0
+    });
+    // Keyed by (dx, dy, c): a canonical representative is clamped at K_MAX, so two large
+    // classes can share one.
+    for k in classes(dense, exclude).into_iter().chain(coarse) {
+        if seen.insert(super::vector::canonical_coords(&k)) {
+            out.push(k);
+        }
+    }
+    out
+}
+
+/// [`rows_of`], taking the rows of `known` (an earlier table of the same model) whose vector is
+/// in `ks` instead of simulating them again. A row is a function of the model and k alone, so
+/// the result is [`rows_of`]'s; every `check_every`-th reused row is simulated anyway and must
+/// give the known row to the CSV's rounding (else the error: `known` is of another model).
+pub fn rows_reusing(cfg: &Config, ks: Vec<Ramps>, known: &[LatticeTip], check_every: usize) -> Result<Vec<LatticeTip>, LatticeError> {
+    let by_k: std::collections::BTreeMap<Ramps, V3> = known.iter().map(|r| (r.k, r.tip)).collect();
+    let missing: Vec<Ramps> = ks.iter().filter(|k| !by_k.contains_key(*k)).copied().collect();
+    let reused: Vec<LatticeTip> = ks.iter().filter_map(|k| by_k.get(k).map(|&tip| LatticeTip { tip, k: *k })).collect();
+    let checks: Vec<LatticeTip> = reused.iter().step_by(check_every.max(1)).copied().collect();
+    let fresh = rows_of(cfg, checks.iter().map(|r| r.k).collect())?;
+    for (old, new) in checks.iter().zip(&fresh) {
+        if to_csv(std::slice::from_ref(old)) != to_csv(std::slice::from_ref(new)) {
+            return Err(LatticeError::Input(format!(
+                "the reused table's row {:?} ({:?} m) is not this model's ({:?} m): reuse only a table of the same model",
+                old.k, old.tip, new.tip
+            )));
+        }
+    }
+    let mut simulated = rows_of(cfg, missing)?.into_iter();
+    Ok(ks
+        .into_iter()
+        .map(|k| match by_k.get(&k) {
+            Some(&tip) => Some(LatticeTip { tip, k }),
+            None => simulated.next(),
+        })
+        .collect::<Option<Vec<_>>>()
+        .expect("one simulated row per missing vector"))
 }
 
 /// Simulates the table (in parallel, rows in [`classes`] order).
@@ -153,6 +209,70 @@ mod tests {
         let some = classes(20, &held);
         assert_eq!(some.len(), all.len() - 1);
         assert!(!some.iter().any(|k| canonical(k) == canonical(&held[0])));
+    }
+
+    /// The whole-range table: its classes are [`wide_classes`] in order, the dense table is its
+    /// start, and rows beyond regenerate (every 700th of them): exactly in the default build; in
+    /// `pyelastica-bits` within 1e-9 m (the two arithmetics' distance after an episode in the
+    /// validation suite) except two classes whose episode amplifies round-off, the diagonal
+    /// bends [60, 0, 0, 60] (0.11 m apart: the rod curled to the force limit) and [27, 3, 27, 3]
+    /// (1.2e-7 m): the other 46 sampled rows are 1e-11-1.2e-10 m apart (docs/model.md).
+    #[test]
+    fn committed_wide_table_regenerates() {
+        const SENSITIVE: [Ramps; 2] = [[60, 0, 0, 60], [27, 3, 27, 3]];
+        let held = super::super::heldout::load_default().unwrap();
+        let held_k: Vec<Ramps> = held.iter().map(|t| t.k).collect();
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(WIDE_FILE);
+        let wide = parse_csv(&crate::io::read_text_or_gz(&path).unwrap()).unwrap();
+        let ks = wide_classes(20, 60, 3, &held_k);
+        assert_eq!(wide.len(), ks.len());
+        assert!(wide.iter().zip(&ks).all(|(row, k)| row.k == *k));
+        let dense = load_default().unwrap();
+        assert_eq!(to_csv(&wide[..dense.len()]), to_csv(&dense));
+        let picks: Vec<usize> = (dense.len()..wide.len()).step_by(700).collect();
+        let fresh = rows_of(&Config::thesis(), picks.iter().map(|&i| ks[i]).collect()).unwrap();
+        for (&i, row) in picks.iter().zip(&fresh) {
+            if cfg!(feature = "pyelastica-bits") {
+                let d = crate::vec3::norm(crate::vec3::sub(wide[i].tip, row.tip));
+                assert!(d < 1e-9 || SENSITIVE.contains(&ks[i]), "row {i} {:?}: the two arithmetics {d:e} m apart", ks[i]);
+            } else {
+                assert_eq!(to_csv(std::slice::from_ref(row)), to_csv(&wide[i..=i]), "row {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn wide_classes_are_the_dense_ones_then_the_coarse_rest() {
+        let w = wide_classes(4, 9, 3, &[]);
+        let dense = classes(4, &[]);
+        assert_eq!(&w[..dense.len()], &dense[..]);
+        let set: BTreeSet<(i64, i64, i64)> = w.iter().map(super::super::vector::canonical_coords).collect();
+        assert_eq!(set.len(), w.len(), "distinct classes");
+        for k in &w[dense.len()..] {
+            let (dx, dy, c) = super::super::vector::canonical_coords(k);
+            assert!(dx % 3 == 0 && dy % 3 == 0 && c % 3 == 0 && k.iter().all(|&v| v <= 9) && k.iter().any(|&v| v > 4), "{k:?}");
+        }
+        let coarse = classes(9, &[]).into_iter().filter(|k| {
+            let (dx, dy, c) = super::super::vector::canonical_coords(k);
+            dx % 3 == 0 && dy % 3 == 0 && c % 3 == 0
+        });
+        assert!(coarse.into_iter().all(|k| set.contains(&super::super::vector::canonical_coords(&k))), "every coarse class is in");
+        assert_eq!(wide_classes(20, 60, 3, &[]).len() - classes(20, &[]).len(), 33_207);
+    }
+
+    /// Reused rows are taken as they are, missing ones simulated; a table of another model is
+    /// refused by the row check.
+    #[test]
+    fn reused_rows_are_checked_and_the_rest_simulated() {
+        let cfg = Config::thesis();
+        let ks: Vec<Ramps> = vec![[1, 0, 0, 0], [0, 0, 2, 0], [0, 3, 0, 1]];
+        let all = rows_of(&cfg, ks.clone()).unwrap();
+        let got = rows_reusing(&cfg, ks.clone(), &all[..2], 1).unwrap();
+        assert_eq!(to_csv(&got), to_csv(&all));
+        let mut other = all[..1].to_vec();
+        other[0].tip[0] += 1e-6;
+        let err = rows_reusing(&cfg, ks, &other, 1).unwrap_err().to_string();
+        assert!(err.contains("same model"), "{err}");
     }
 
     /// The committed table lists exactly the classes, in order, without the held-out ones, and

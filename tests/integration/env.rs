@@ -507,7 +507,7 @@ fn goal_lead_encodes_a_moving_target_ahead_of_itself() {
 /// malformed one and the field without the goal encoding are errors naming the field.
 #[test]
 fn goal_table_from_a_file_encodes_as_the_compiled_in_table() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/lattice_tips.csv")).unwrap();
+    let text = softrod::io::read_text_or_gz(concat!(env!("CARGO_MANIFEST_DIR"), "/data/lattice_tips_wide.csv.gz")).unwrap();
     let dir = temp("goal_table");
     std::fs::create_dir_all(&dir).unwrap();
     let file = format!("{dir}/table.csv.gz");
@@ -775,4 +775,43 @@ fn rollout_command_reports_bad_actions_and_blowups_without_panicking() {
     assert!(line["info"]["blowup"].as_str().unwrap().contains("blow-up"));
     let _ = std::fs::remove_file(&actions);
     let _ = std::fs::remove_file(&out);
+}
+
+/// `env.residual`: action 0 plays the goal encoder's expert, 1 and 2 override it. All zeros is
+/// the encoder controller, bit for bit (the same env without the residual stepped with
+/// `encoder_expert_action`); a 1 where the expert keeps raises that force; the expert of a
+/// residual env is all zeros; the field needs the goal encoding (the error names it).
+#[test]
+fn residual_action_zero_follows_the_encoder_expert() {
+    let base = ["env.target.mode=sampled", "env.target.max_ramp_steps=60", "env.observation.forces=true", "env.observation.goal_lattice=true"];
+    let mut plain = Env::new(&config(&base)).unwrap();
+    let mut with = base.to_vec();
+    with.push("env.residual=true");
+    let mut residual = Env::new(&config(&with)).unwrap();
+    let (a, _) = plain.reset(Some(11));
+    let (b, _) = residual.reset(Some(11));
+    assert_eq!(a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), b.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    for step in 0..60 {
+        let expert = plain.encoder_expert_action().unwrap();
+        assert_eq!(residual.encoder_expert_action().unwrap(), [0; softrod::actuation::MAX_ACTUATORS]);
+        let ra = plain.step(&expert[..4]).unwrap();
+        let rb = residual.step(&[0, 0, 0, 0]).unwrap();
+        assert_eq!(bits(&ra), bits(&rb), "step {step}");
+    }
+    // Overrides: from rest the expert raises each actuator (k_j > 0) or keeps it; 1 on a kept
+    // one raises it by a lattice step, 2 on a raised one leaves it at zero (forces are >= 0).
+    residual.reset(Some(11));
+    let law = {
+        let mut p = Env::new(&config(&base)).unwrap();
+        p.reset(Some(11));
+        p.encoder_expert_action().unwrap()
+    };
+    let act: Vec<u8> = (0..4).map(|j| if law[j] == 0 { 1 } else { 2 }).collect();
+    let r = residual.step(&act).unwrap();
+    for j in 0..4 {
+        let expect = if law[j] == 0 { 0.01 } else { 0.0 };
+        assert!((r.info.forces()[j] - expect).abs() < 1e-12, "actuator {j}: {} N, expert {}", r.info.forces()[j], law[j]);
+    }
+    let msg = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["env.residual=true".into()]).unwrap_err().to_string();
+    assert!(msg.contains("env.residual") && msg.contains("goal_lattice"), "{msg}");
 }

@@ -34,6 +34,8 @@ const RUNS: [(&str, &[&str]); 2] = [
             "--set",
             "train.moving_envs=1",
             "--set",
+            "train.imitation.expert=drawn",
+            "--set",
             "train.imitation.demonstrations=8",
             "--set",
             "train.imitation.demo_epochs=2",

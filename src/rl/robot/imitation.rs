@@ -64,11 +64,36 @@ pub struct ImitationOptions {
     pub demonstrations: usize,
     /// Passes over the demonstrations before the first round.
     pub demo_epochs: usize,
+    /// Whose lattice vector the DAgger expert moves toward on a sampled target.
+    #[serde(skip_serializing_if = "Expert::is_drawn")]
+    pub expert: Expert,
+}
+
+/// The DAgger expert's lattice vector on a sampled target (`train.imitation.expert`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Expert {
+    /// The target's own drawn vector (exact: its plan ends on the target).
+    #[default]
+    Drawn,
+    /// The goal encoder's vector of the target, as on a moving target: the law "step toward
+    /// the encoded forces" on every target. Where the encoder's table is coarse (the whole-range
+    /// table beyond 0.2 N) the drawn vector is finer than anything the observation holds, and
+    /// cloning it was measured to fail (docs/training.md); the encoder's is a function of the
+    /// observation. Needs `env.observation.goal_lattice` and no demonstrations (their plans are
+    /// the drawn vectors').
+    Encoder,
+}
+
+impl Expert {
+    fn is_drawn(&self) -> bool {
+        *self == Self::Drawn
+    }
 }
 
 impl Default for ImitationOptions {
     fn default() -> Self {
-        Self { rounds: 0, episodes_per_round: 64, epochs: 2, batch_size: 256, learning_rate: 1e-3, vf_coef: 0.5, beta: 0.5, demonstrations: 0, demo_epochs: 10 }
+        Self { rounds: 0, episodes_per_round: 64, epochs: 2, batch_size: 256, learning_rate: 1e-3, vf_coef: 0.5, beta: 0.5, demonstrations: 0, demo_epochs: 10, expert: Expert::Drawn }
     }
 }
 
@@ -307,7 +332,11 @@ pub fn warm_start(
             let experts: Vec<[u8; 4]> = env
                 .envs()
                 .iter()
-                .map(|e| e.expert_action().map(|a| [a[0], a[1], a[2], a[3]]))
+                .map(|e| match opts.expert {
+                    Expert::Drawn => e.expert_action(),
+                    Expert::Encoder => e.encoder_expert_action(),
+                })
+                .map(|a| a.map(|a| [a[0], a[1], a[2], a[3]]))
                 .collect::<Option<_>>()
                 .ok_or_else(|| RlError::Env("the imitation warm start needs env.target.mode: sampled with 4 actuators".into()))?;
             let beta = opts.beta.powi(round as i32);

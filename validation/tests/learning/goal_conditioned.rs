@@ -72,3 +72,40 @@ fn committed_goal_policy_meets_the_reaching_and_tracking_goals() {
     assert!(Check::at_most("goal-conditioned policy: tracking RMS median path (mm), bound = the better Jacobian's", policy, broyden.min(secant)).pass);
     assert!(Check::at_most("goal-conditioned policy: tracking RMS median path (mm), bound = the encoder's aimed at the target itself", policy, encoder).pass);
 }
+
+/// The target families of the whole reachable set (issue 38; `data/targets/`, drawn from their
+/// own seeds): one-to-three-actuator ramps up to the force limit from delayed starts, random
+/// action walks, and the settled tips of ramp plans. The ramps and settled families leave the
+/// 0.2 N table's range (forces to 0.6 N): the whole-range table's encoder (compiled in) places
+/// them at least 3x nearer at p90 than the encoder of the 0.2 N part alone, and on the walks
+/// (forces inside 0.2 N) no farther. The committed policy follows its encoder: within 25 % of
+/// the encoder's median and p90 on every family (it does not beat it: docs/training.md).
+#[test]
+fn the_whole_range_table_places_the_family_targets_and_the_policy_follows_it() {
+    use softrod::control::families::Family;
+    let cfg = Config::thesis();
+    let wide = GoalEncoder::shared().unwrap();
+    let dense = GoalEncoder::for_table(Some(softrod::lattice::table::default_path().to_str().unwrap())).unwrap();
+    let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned/policy.ckpt.gz");
+    let (ppo, pcfg) = softrod::rl::load_policy(ckpt, &[]).unwrap();
+    let summary = |c: &Config, make: &MakeController, targets: &[[f64; 3]]| {
+        let fe: Vec<f64> = goal::reach(c, make, targets).unwrap().iter().map(|e| 1e3 * e.final_error()).collect();
+        let (m, p90, _) = goal::summary(&fe);
+        (m, p90)
+    };
+    for family in [Family::Ramps, Family::Walks, Family::Settled] {
+        let targets = goal::load_targets(&family.heldout_path()).unwrap();
+        let w = summary(&cfg, &|| Box::new(EncoderController::new(wide)) as Box<dyn Controller>, &targets);
+        let d = summary(&cfg, &|| Box::new(EncoderController::new(dense)) as Box<dyn Controller>, &targets);
+        let p = summary(&pcfg, &|| Box::new(softrod::rl::Greedy(&ppo)) as Box<dyn Controller + '_>, &targets);
+        let name = family.name();
+        println!("{name}: median / p90 (mm): whole-range encoder {:.3} / {:.3}, 0.2 N encoder {:.3} / {:.3}, policy {:.3} / {:.3}", w.0, w.1, d.0, d.1, p.0, p.1);
+        if family == Family::Walks {
+            assert!(Check::at_most(&format!("{name}: whole-range encoder p90 (mm), bound = the 0.2 N table's"), w.1, d.1).pass);
+        } else {
+            assert!(Check::at_most(&format!("{name}: whole-range encoder p90 (mm), bound = a third of the 0.2 N table's"), w.1, d.1 / 3.0).pass);
+        }
+        assert!(Check::at_most(&format!("{name}: policy median (mm), bound = 1.25 x its encoder's"), p.0, 1.25 * w.0).pass);
+        assert!(Check::at_most(&format!("{name}: policy p90 (mm), bound = 1.25 x its encoder's"), p.1, 1.25 * w.1).pass);
+    }
+}
