@@ -70,13 +70,7 @@ fn main() {
         let stride: i64 = arg("--stride").map(|v| v.parse().expect("--stride S")).unwrap_or(1);
         let ks = match arg("--dense") {
             Some(d) => table::wide_classes(d.parse().expect("--dense D"), max_ramp, stride, &held_k),
-            None => table::classes(max_ramp, &held_k)
-                .into_iter()
-                .filter(|k| {
-                    let (dx, dy, c) = softrod::lattice::canonical_coords(k);
-                    dx % stride == 0 && dy % stride == 0 && c % stride == 0
-                })
-                .collect(),
+            None => table::strided_classes(max_ramp, stride, &held_k),
         };
         let reused: Vec<table::LatticeTip> = args
             .iter()

@@ -121,6 +121,19 @@ pub fn classes(max_ramp: u32, exclude: &[Ramps]) -> Vec<Ramps> {
     out
 }
 
+/// The classes of [`classes`]`(max_ramp, exclude)` whose (dx, dy, c) are all multiples of
+/// `stride` (a coarse table; `stride` 1: all of them), in its order.
+pub fn strided_classes(max_ramp: u32, stride: i64, exclude: &[Ramps]) -> Vec<Ramps> {
+    let stride = stride.max(1);
+    classes(max_ramp, exclude)
+        .into_iter()
+        .filter(|k| {
+            let (dx, dy, c) = super::vector::canonical_coords(k);
+            dx % stride == 0 && dy % stride == 0 && c % stride == 0
+        })
+        .collect()
+}
+
 /// The classes of a whole-range table: every class of [`classes`]`(dense, exclude)` (in its
 /// order), then those of [`classes`]`(max_ramp, exclude)` whose (dx, dy, c) are all multiples of
 /// `stride` and that the dense part does not hold. Dense where the held-out set and most targets
@@ -129,10 +142,7 @@ pub fn classes(max_ramp: u32, exclude: &[Ramps]) -> Vec<Ramps> {
 pub fn wide_classes(dense: u32, max_ramp: u32, stride: i64, exclude: &[Ramps]) -> Vec<Ramps> {
     let mut seen = BTreeSet::new();
     let mut out = Vec::new();
-    let coarse = classes(max_ramp, exclude).into_iter().filter(|k| {
-        let (dx, dy, c) = super::vector::canonical_coords(k);
-        dx % stride == 0 && dy % stride == 0 && c % stride == 0
-    });
+    let coarse = strided_classes(max_ramp, stride, exclude);
     // Keyed by (dx, dy, c): a canonical representative is clamped at K_MAX, so two large
     // classes can share one.
     for k in classes(dense, exclude).into_iter().chain(coarse) {
@@ -252,10 +262,8 @@ mod tests {
             let (dx, dy, c) = super::super::vector::canonical_coords(k);
             assert!(dx % 3 == 0 && dy % 3 == 0 && c % 3 == 0 && k.iter().all(|&v| v <= 9) && k.iter().any(|&v| v > 4), "{k:?}");
         }
-        let coarse = classes(9, &[]).into_iter().filter(|k| {
-            let (dx, dy, c) = super::super::vector::canonical_coords(k);
-            dx % 3 == 0 && dy % 3 == 0 && c % 3 == 0
-        });
+        let coarse = strided_classes(9, 3, &[]);
+        assert_eq!(strided_classes(9, 1, &[]), classes(9, &[]));
         assert!(coarse.into_iter().all(|k| set.contains(&super::super::vector::canonical_coords(&k))), "every coarse class is in");
         assert_eq!(wide_classes(20, 60, 3, &[]).len() - classes(20, &[]).len(), 33_207);
     }
