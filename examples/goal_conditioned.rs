@@ -26,6 +26,8 @@
 //! Every controller sees the same targets and paths and the thesis model (no gravity).
 
 use softrod::control::encoder_controller::EncoderController;
+use softrod::control::nudge_controller::NudgeController;
+use softrod::lattice::nudge;
 use softrod::control::families;
 use softrod::control::goal::{self, MakeController};
 use softrod::episode::{Controller, Episode};
@@ -136,6 +138,14 @@ fn main() {
     if lead > 0 {
         rows.push((format!("goal encoder alone, aimed {lead} control steps ahead of a moving target (the policy's env.observation.goal_lead)"), &encoded_lead, &base));
     }
+    // The nudge expert (train.imitation.expert: nudge): the encoder's plan with late one-step
+    // nudges planned on a twin simulation.
+    let nudged = || Box::new(NudgeController::new(encoder, &base).expect("the model").with_lead(lead)) as Box<dyn Controller + '_>;
+    rows.push((
+        format!("nudge expert alone: the encoder's plan, up to {} one-step nudges in the last {} control steps planned with the simulator as the model (the DAgger expert; no network)", nudge::MAX_NUDGES, nudge::WINDOW),
+        &nudged,
+        &base,
+    ));
     // The encoder of the 0.2 N part alone (data/lattice_tips.csv): the encoder before the
     // whole-range table.
     let dense = softrod::lattice::GoalEncoder::for_table(Some(table::default_path().to_str().expect("a UTF-8 path"))).expect("the 0.2 N table");

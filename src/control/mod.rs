@@ -8,6 +8,7 @@
 //! - [`inverse_model`]: supervised inverse models tip -> forces, and the local-linear model
 //!   with closed-loop refinement;
 //! - [`encoder_controller`]: the goal encoder ([`crate::lattice::encoder`]) played directly;
+//! - [`nudge_controller`]: the nudge expert ([`crate::lattice::nudge`]) played directly;
 //! - [`detour`]: a via point beside the obstacles, then a reaching controller.
 //!
 //! Around them: [`plan`] plays a plan or a policy on an env, [`goal`] evaluates one controller
@@ -25,6 +26,7 @@ pub mod inverse_model;
 pub mod detour;
 pub mod jacobian_broyden;
 pub mod jacobian_secant;
+pub mod nudge_controller;
 pub mod obstacle_task;
 pub mod optimum;
 pub mod plan;

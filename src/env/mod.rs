@@ -90,6 +90,9 @@ pub struct Env {
     needs_reset: bool,
     /// `env.residual`: action 0 plays the goal encoder's expert.
     residual: bool,
+    /// The nudge expert of this episode's fixed target ([`Env::nudge_expert_action`]), made on
+    /// its first use.
+    nudge: Option<lattice::nudge::NudgeExpert>,
     // --- domain randomisation (absent: the nominal model, no noise, no draws) ---
     randomization: Option<Randomized>,
     // --- the obstacle task (`env.obstacles`; off: no draws, nothing observed, no penalties) ---
@@ -185,6 +188,7 @@ impl Env {
             obs: Observation::zeros(extras.len()),
             needs_reset: true,
             residual: cfg.env.residual,
+            nudge: None,
             randomization: cfg.domain_randomization.clone().map(|section| Randomized {
                 nominal: Arc::new(cfg.clone()),
                 models: DomainRandomization::stream(0),
@@ -292,6 +296,23 @@ impl Env {
         Some(if self.residual { [0; MAX_ACTUATORS] } else { law })
     }
 
+    /// The nudge expert's action (`train.imitation.expert: nudge`, [`lattice::nudge`]): on a
+    /// fixed target the encoder's vector, switched late in the episode to the neighbouring class
+    /// a lookahead with this env's own simulation picks; on a moving target the encoder's
+    /// expert. None without the goal encoding, under `env.residual` and for actuator counts
+    /// other than 4; an error when a lookahead rollout blows up.
+    pub fn nudge_expert_action(&mut self) -> Result<Option<[u8; MAX_ACTUATORS]>, crate::Error> {
+        let Some(g) = self.goal.filter(|_| self.extras.goal == 4 && !self.residual && self.sim.actuation.count() == 4) else { return Ok(None) };
+        if self.path.is_some() {
+            return Ok(self.encoder_law());
+        }
+        let steps = self.max_episode_steps as usize;
+        let expert = self.nudge.get_or_insert_with(|| lattice::nudge::NudgeExpert::new(lattice::nudge::NudgeRule::for_episode(steps), g.k));
+        let k = expert.class_at(&self.sim, self.episode_step as usize, steps, self.target)?;
+        let a = &self.sim.actuation;
+        Ok(Some(lattice::expert::action(a.forces(), a.rate * self.sim.steps_per_control as f64, &k)))
+    }
+
     /// The goal encoder's expert on the current forces (thesis action codes).
     fn encoder_law(&self) -> Option<[u8; MAX_ACTUATORS]> {
         let g = self.goal.filter(|_| self.extras.goal == 4)?;
@@ -334,6 +355,7 @@ impl Env {
         self.distance = self.initial_distance;
         self.episode_step = 0;
         self.needs_reset = false;
+        self.nudge = None;
         if let Some(g) = &mut self.goal {
             g.previous = None;
         }

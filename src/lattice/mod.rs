@@ -14,6 +14,8 @@
 //! - [`encoder`]: the goal encoder, target -> lattice vector, fitted on the table.
 //! - [`expert`]: the controller that holds a target's lattice vector (the imitation's teacher).
 //! - [`lead`]: the velocity feed-forward that aims the encoder ahead of a moving target.
+//! - [`nudge`]: the nudge expert, the encoder's plan corrected late in the episode by one lattice
+//!   step at the time a lookahead with the simulator picks.
 //! - [`local_fit`]: the weighted affine least-squares fit of the encoder and the local-linear
 //!   baseline, and its small dense solver.
 
@@ -22,6 +24,7 @@ pub mod expert;
 pub mod heldout;
 pub mod lead;
 pub mod local_fit;
+pub mod nudge;
 pub mod table;
 pub mod vector;
 

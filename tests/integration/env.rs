@@ -815,3 +815,48 @@ fn residual_action_zero_follows_the_encoder_expert() {
     let msg = Config::from_yaml_with_overrides(THESIS_YAML, "t", &["env.residual=true".into()]).unwrap_err().to_string();
     assert!(msg.contains("env.residual") && msg.contains("goal_lattice"), "{msg}");
 }
+
+/// `train.imitation.expert: nudge`: on a sampled (fixed) target the env's nudge expert plays
+/// what the nudge controller (the same expert on a twin simulation) plays on that target, action
+/// for action, and ends no farther than the encoder's plan; on a moving target it is the
+/// encoder's expert; without the goal encoding there is none.
+#[test]
+fn the_nudge_expert_of_the_env_is_the_nudge_controller() {
+    use softrod::control::encoder_controller::EncoderController;
+    use softrod::control::goal;
+    use softrod::control::nudge_controller::NudgeController;
+    use softrod::episode::Controller;
+    use softrod::lattice::GoalEncoder;
+    let base = ["env.target.mode=sampled", "env.target.max_ramp_steps=60", "env.observation.forces=true", "env.observation.goal_lattice=true"];
+    let cfg = config(&base);
+    let mut e = Env::new(&cfg).unwrap();
+    let encoder = GoalEncoder::shared().unwrap();
+    let mut nudged_any = false;
+    for seed in [3, 8, 21] {
+        e.reset(Some(seed));
+        let target = e.target();
+        let mut played = Vec::new();
+        let mut last: Option<StepResult> = None;
+        while last.as_ref().is_none_or(|r| !(r.terminated || r.truncated)) {
+            let a = e.nudge_expert_action().unwrap().unwrap();
+            played.extend_from_slice(&a[..4]);
+            last = Some(e.step(&a[..4]).unwrap());
+        }
+        let thesis = Config::thesis();
+        let nudge = || Box::new(NudgeController::new(encoder, &thesis).unwrap()) as Box<dyn Controller + '_>;
+        let plain = || Box::new(EncoderController::new(encoder)) as Box<dyn Controller + '_>;
+        let by_controller = goal::reach(&thesis, &nudge, &[target]).unwrap().remove(0);
+        let by_encoder = goal::reach(&thesis, &plain, &[target]).unwrap().remove(0);
+        assert_eq!(played, by_controller.actions, "seed {seed}");
+        assert_eq!(last.unwrap().info.tip_error.to_bits(), by_controller.final_error().to_bits());
+        assert!(by_controller.final_error() <= by_encoder.final_error(), "seed {seed}: {} > {}", by_controller.final_error(), by_encoder.final_error());
+        nudged_any |= by_controller.actions != by_encoder.actions;
+    }
+    assert!(nudged_any, "no target was nudged: the test does not exercise the expert");
+    let mut moving = Env::new(&config(&[&base[..], &["env.target.mode=path"]].concat())).unwrap();
+    moving.reset(Some(1));
+    assert_eq!(moving.nudge_expert_action().unwrap(), moving.encoder_expert_action());
+    let mut bare = Env::new(&config(&base[..3])).unwrap();
+    bare.reset(Some(1));
+    assert_eq!(bare.nudge_expert_action().unwrap(), None);
+}

@@ -38,6 +38,7 @@ use crate::lattice::{balanced, canonical, Ramps};
 use crate::env::{SplitMix64, VecEnv, OBS_NODES};
 use crate::env::observation::OBS_TARGET;
 use crate::vec3::V3;
+use rayon::prelude::*;
 use ndarray::{Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -67,6 +68,19 @@ pub struct ImitationOptions {
     /// Whose lattice vector the DAgger expert moves toward on a sampled target.
     #[serde(skip_serializing_if = "Expert::is_drawn")]
     pub expert: Expert,
+    /// Times each sample of an episode's last [`crate::lattice::nudge::WINDOW`] control steps
+    /// enters D (1: once, as every other sample): the nudge expert's few late decisions weigh
+    /// as much as the ramps before them.
+    #[serde(skip_serializing_if = "is_one")]
+    pub window_repeats: usize,
+    /// Times each sample whose nudge-expert label differs from the encoder's law (a nudge)
+    /// enters D (1: as the window's; `expert: nudge` only).
+    #[serde(skip_serializing_if = "is_one")]
+    pub nudge_repeats: usize,
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
 }
 
 /// The DAgger expert's lattice vector on a sampled target (`train.imitation.expert`).
@@ -83,17 +97,27 @@ pub enum Expert {
     /// observation. Needs `env.observation.goal_lattice` and no demonstrations (their plans are
     /// the drawn vectors').
     Encoder,
+    /// The encoder's vector, corrected late in the episode by the nudge expert's plan with the
+    /// env's own simulation ([`crate::lattice::nudge`], [`crate::Env::nudge_expert_action`]): an
+    /// expert better than the table, from the state. The same requirements as `encoder`, and
+    /// not with `env.residual`.
+    Nudge,
 }
 
 impl Expert {
     fn is_drawn(&self) -> bool {
         *self == Self::Drawn
     }
+
+    /// Whether the expert steps toward the goal encoder's vector (encoder or nudge).
+    pub fn uses_encoder(&self) -> bool {
+        matches!(self, Self::Encoder | Self::Nudge)
+    }
 }
 
 impl Default for ImitationOptions {
     fn default() -> Self {
-        Self { rounds: 0, episodes_per_round: 64, epochs: 2, batch_size: 256, learning_rate: 1e-3, vf_coef: 0.5, beta: 0.5, demonstrations: 0, demo_epochs: 10, expert: Expert::Drawn }
+        Self { rounds: 0, episodes_per_round: 64, epochs: 2, batch_size: 256, learning_rate: 1e-3, vf_coef: 0.5, beta: 0.5, demonstrations: 0, demo_epochs: 10, expert: Expert::Drawn, window_repeats: 1, nudge_repeats: 1 }
     }
 }
 
@@ -122,6 +146,12 @@ impl ImitationOptions {
         }
         if !(1..=10_000).contains(&self.demo_epochs) {
             return bad("demo_epochs", self.demo_epochs.to_string(), "an integer in 1..=10000");
+        }
+        if !(1..=100).contains(&self.window_repeats) {
+            return bad("window_repeats", self.window_repeats.to_string(), "an integer in 1..=100");
+        }
+        if !(1..=1000).contains(&self.nudge_repeats) {
+            return bad("nudge_repeats", self.nudge_repeats.to_string(), "an integer in 1..=1000");
         }
         if !(0.0..=1.0).contains(&self.beta) {
             return bad("beta", self.beta.to_string(), "a number in [0, 1]");
@@ -240,7 +270,11 @@ pub fn dataset_bytes(opts: &ImitationOptions, n_envs: usize, steps: u64, obs_dim
     // Both are collected in whole batches of n_envs episodes.
     let n = n_envs.max(1) as u128;
     let episodes = (opts.demonstrations as u128).div_ceil(n) * n + opts.rounds as u128 * (opts.episodes_per_round as u128).div_ceil(n) * n;
-    episodes * steps as u128 * (obs_dim + act_dim + 1) as u128 * 8
+    // A round's episode holds its window's samples `window_repeats` times.
+    let window = (steps as u128).min(crate::lattice::nudge::WINDOW as u128);
+    let per_round_episode = steps as u128 + (opts.window_repeats.max(1) as u128 - 1) * window;
+    let samples = (opts.demonstrations as u128).div_ceil(n) * n * steps as u128 + (episodes - (opts.demonstrations as u128).div_ceil(n) * n) * per_round_episode;
+    samples * (obs_dim + act_dim + 1) as u128 * 8
 }
 
 /// Runs the warm start on `env` (sampled targets), training `ppo`'s networks in place; writes one
@@ -322,23 +356,28 @@ pub fn warm_start(
         let before = st.data.len();
         let (first, _) = env.reset(Some(ppo.config.seed.wrapping_add(1_000_003 * round as u64)));
         let mut obs: Vec<Vec<f64>> = first.iter().map(|o| o.to_vec()).collect();
-        let mut traj: Vec<Vec<(Vec<f64>, [u8; 4], f64)>> = vec![Vec::new(); n];
+        let mut traj: Vec<Vec<(Vec<f64>, [u8; 4], f64, bool)>> = vec![Vec::new(); n];
         let mut tip_errors = Vec::new();
         let mut actions = vec![0u8; n * act_dim];
         for _ in 0..per_env * steps {
             if stopped() {
                 return undo(ppo, st);
             }
-            let experts: Vec<[u8; 4]> = env
-                .envs()
-                .iter()
-                .map(|e| match opts.expert {
-                    Expert::Drawn => e.expert_action(),
-                    Expert::Encoder => e.encoder_expert_action(),
-                })
-                .map(|a| a.map(|a| [a[0], a[1], a[2], a[3]]))
-                .collect::<Option<_>>()
-                .ok_or_else(|| RlError::Env("the imitation warm start needs env.target.mode: sampled with 4 actuators".into()))?;
+            let experts: Vec<[u8; 4]> = match opts.expert {
+                Expert::Drawn => env.envs().iter().map(|e| Ok(e.expert_action())).collect::<Vec<_>>(),
+                Expert::Encoder => env.envs().iter().map(|e| Ok(e.encoder_expert_action())).collect(),
+                // Each env's lookahead is its own (in parallel; the same bits for any thread count).
+                Expert::Nudge => env.envs_mut().par_iter_mut().map(|e| e.nudge_expert_action()).collect(),
+            }
+            .into_iter()
+            .map(|a| a.map_err(|e| RlError::Env(format!("the nudge expert's lookahead: {e}"))).map(|a| a.map(|a| [a[0], a[1], a[2], a[3]])))
+            .collect::<Result<Option<_>, _>>()?
+            .ok_or_else(|| RlError::Env("the imitation warm start needs env.target.mode: sampled with 4 actuators".into()))?;
+            // Which labels are nudges (they differ from the encoder's law).
+            let nudged: Vec<bool> = match opts.expert {
+                Expert::Nudge => env.envs().iter().zip(&experts).map(|(e, x)| e.encoder_expert_action().is_some_and(|l| l[..4] != x[..])).collect(),
+                _ => vec![false; n],
+            };
             let beta = opts.beta.powi(round as i32);
             let learner = if round == 0 {
                 None
@@ -359,15 +398,19 @@ pub fn warm_start(
             let res = env.step(&actions)?;
             st.env_steps += n as u64;
             for (i, r) in res.iter().enumerate() {
-                traj[i].push((std::mem::replace(&mut obs[i], r.obs.to_vec()), experts[i], r.reward));
+                traj[i].push((std::mem::replace(&mut obs[i], r.obs.to_vec()), experts[i], r.reward, nudged[i]));
                 if r.terminated || r.truncated {
                     tip_errors.push(r.info.tip_error);
                     // Returns-to-go of the finished episode, then into D.
                     let rets = returns_to_go(traj[i].iter().map(|s| s.2), gamma);
-                    for ((o, a, _), g) in traj[i].drain(..).zip(rets) {
-                        st.data.obs.extend_from_slice(&o);
-                        st.data.actions.extend(a[..act_dim].iter().map(|&x| f64::from(x)));
-                        st.data.returns.push(g);
+                    let window = traj[i].len().saturating_sub(crate::lattice::nudge::WINDOW);
+                    for (t, ((o, a, _, nudge), g)) in traj[i].drain(..).zip(rets).enumerate() {
+                        let repeats = if nudge { opts.nudge_repeats.max(opts.window_repeats) } else if t >= window { opts.window_repeats } else { 1 };
+                        for _ in 0..repeats {
+                            st.data.obs.extend_from_slice(&o);
+                            st.data.actions.extend(a[..act_dim].iter().map(|&x| f64::from(x)));
+                            st.data.returns.push(g);
+                        }
                     }
                 }
             }
@@ -594,6 +637,23 @@ mod tests {
     }
 
     /// The gradient of the behaviour-cloning loss matches central differences.
+    /// `window_repeats` and `nudge_repeats` default to 1, are refused outside their ranges
+    /// naming the field, and are not written to a config at 1 (checkpoints keep their bytes).
+    #[test]
+    fn window_and_nudge_repeats_are_checked_and_written_only_when_set() {
+        let o = ImitationOptions::default();
+        assert_eq!((o.window_repeats, o.nudge_repeats), (1, 1));
+        assert!(o.validate().is_ok());
+        for (w, r, field) in [(0, 1, "window_repeats"), (101, 1, "window_repeats"), (1, 0, "nudge_repeats"), (1, 1001, "nudge_repeats")] {
+            let e = ImitationOptions { window_repeats: w, nudge_repeats: r, ..o.clone() }.validate().unwrap_err().to_string();
+            assert!(e.contains(&format!("train.imitation.{field}")), "{e}");
+        }
+        assert!(!serde_norway::to_string(&o).unwrap().contains("repeats"));
+        let set = ImitationOptions { window_repeats: 4, nudge_repeats: 20, ..o };
+        let yaml = serde_norway::to_string(&set).unwrap();
+        assert!(yaml.contains("window_repeats: 4") && yaml.contains("nudge_repeats: 20"), "{yaml}");
+    }
+
     #[test]
     fn bc_gradient_matches_finite_differences() {
         let cfg = crate::rl::PpoConfig { policy_net: vec![5], value_net: vec![4], ..Default::default() };

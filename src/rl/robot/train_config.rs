@@ -184,15 +184,19 @@ impl TrainConfig {
                 return Err(RlError::config("train.moving_envs", train.moving_envs, "0 with imitation rounds unless env.observation.goal_lattice is true (the moving-target expert)"));
             }
         }
+        if sim.env.residual && train.imitation.rounds > 0 && train.imitation.expert == super::imitation::Expert::Nudge {
+            return Err(RlError::config("train.imitation.expert", "nudge", "encoder with env.residual (the residual's expert is the encoder's: action 0)"));
+        }
         if sim.env.residual && train.imitation.rounds > 0 && train.imitation.expert != super::imitation::Expert::Encoder {
             return Err(RlError::config("train.imitation.expert", "drawn", "encoder with env.residual (the residual's expert is the encoder's: action 0)"));
         }
-        if train.imitation.expert == super::imitation::Expert::Encoder {
+        if train.imitation.expert.uses_encoder() {
+            let name = serde_norway::to_string(&train.imitation.expert).unwrap_or_default().trim().to_string();
             if !sim.env.observation.goal_lattice {
-                return Err(RlError::config("train.imitation.expert", "encoder", "drawn unless env.observation.goal_lattice is true (the encoder's vector is the goal encoding's)"));
+                return Err(RlError::config("train.imitation.expert", &name, "drawn unless env.observation.goal_lattice is true (the encoder's vector is the goal encoding's)"));
             }
             if train.imitation.demonstrations > 0 {
-                return Err(RlError::config("train.imitation.demonstrations", train.imitation.demonstrations, "0 with train.imitation.expert: encoder (a demonstration plays its drawn vector)"));
+                return Err(RlError::config("train.imitation.demonstrations", train.imitation.demonstrations, &format!("0 with train.imitation.expert: {name} (a demonstration plays its drawn vector)")));
             }
         }
         Ok(Self { sim, ppo, train })
@@ -233,20 +237,27 @@ mod tests {
         }
     }
 
-    /// `train.imitation.expert: encoder` (the goal recipe's) needs the goal encoding and no
-    /// demonstrations, each refusal naming its field; `drawn` (the default) is not written to a
-    /// config (checkpoints embedding the default keep their bytes).
+    /// `train.imitation.expert: encoder` and `nudge` (the goal recipe's) need the goal encoding
+    /// and no demonstrations, `nudge` also no `env.residual`, each refusal naming its field;
+    /// `drawn` (the default) is not written to a config (checkpoints embedding the default keep
+    /// their bytes).
     #[test]
-    fn the_encoder_expert_is_checked_and_serialised_only_when_set() {
+    fn the_encoder_experts_are_checked_and_serialised_only_when_set() {
+        use super::super::imitation::Expert;
         let text = include_str!("../../../configs/goal_reaching.yaml");
         let sets = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-        let ok = TrainConfig::from_yaml(text, "g", &[]).unwrap();
-        assert_eq!(ok.train.imitation.expert, super::super::imitation::Expert::Encoder);
-        assert!(serde_norway::to_string(&ok.train).unwrap().contains("expert: encoder"));
-        let e = TrainConfig::from_yaml(text, "g", &sets(&["train.imitation.demonstrations=10"])).unwrap_err().to_string();
-        assert!(e.contains("train.imitation.demonstrations") && e.contains("expert: encoder"), "{e}");
-        let e = TrainConfig::from_yaml(text, "g", &sets(&["env.observation.goal_lattice=false", "env.observation.goal_lead=0", "train.moving_envs=0"])).unwrap_err().to_string();
-        assert!(e.contains("train.imitation.expert") && e.contains("goal_lattice"), "{e}");
+        for (name, expert) in [("encoder", Expert::Encoder), ("nudge", Expert::Nudge)] {
+            let set = format!("train.imitation.expert={name}");
+            let ok = TrainConfig::from_yaml(text, "g", &sets(&[&set])).unwrap();
+            assert_eq!(ok.train.imitation.expert, expert);
+            assert!(serde_norway::to_string(&ok.train).unwrap().contains(&format!("expert: {name}")));
+            let e = TrainConfig::from_yaml(text, "g", &sets(&[&set, "train.imitation.demonstrations=10"])).unwrap_err().to_string();
+            assert!(e.contains("train.imitation.demonstrations") && e.contains(&format!("expert: {name}")), "{e}");
+            let e = TrainConfig::from_yaml(text, "g", &sets(&[&set, "env.observation.goal_lattice=false", "env.observation.goal_lead=0", "train.moving_envs=0"])).unwrap_err().to_string();
+            assert!(e.contains("train.imitation.expert") && e.contains("goal_lattice"), "{e}");
+        }
+        let e = TrainConfig::from_yaml(text, "g", &sets(&["train.imitation.expert=nudge", "env.residual=true"])).unwrap_err().to_string();
+        assert!(e.contains("train.imitation.expert") && e.contains("nudge") && e.contains("env.residual"), "{e}");
         let drawn = TrainConfig::from_yaml(text, "g", &sets(&["train.imitation.expert=drawn", "train.imitation.demonstrations=10"])).unwrap();
         let yaml = serde_norway::to_string(&drawn.train).unwrap();
         assert!(!yaml.contains("expert"), "{yaml}");

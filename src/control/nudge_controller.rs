@@ -1,0 +1,82 @@
+//! The nudge expert ([`crate::lattice::nudge`]) played as a controller, with no network: the
+//! goal encoder's plan, switched late in the episode by one lattice step where a lookahead with
+//! the simulator ends nearest. It keeps its own copy of the model (a twin simulation built from
+//! the config and stepped with its own actions from rest), so it is the expert the DAgger rounds
+//! of `train.imitation.expert: nudge` label with, on the nominal model. A moving target (one
+//! that changes after the first step) has no nudges: the encoder aimed `lead` steps ahead, as the
+//! DAgger expert does on the moving-target envs.
+
+use super::plan::put;
+use crate::config::Config;
+use crate::env::Info;
+use crate::episode::Controller;
+use crate::lattice::expert::action;
+use crate::lattice::nudge::{NudgeExpert, NudgeRule};
+use crate::lattice::GoalEncoder;
+use crate::sim::Simulation;
+use crate::vec3::V3;
+
+/// The nudge expert as a controller.
+pub struct NudgeController<'a> {
+    encoder: &'a GoalEncoder,
+    initial: Simulation,
+    twin: Simulation,
+    steps: usize,
+    target: V3,
+    expert: Option<NudgeExpert>,
+    /// Velocity feed-forward on a moving target (control steps, [`crate::lattice::lead`]).
+    lead: u32,
+    last: Option<V3>,
+    moving: bool,
+}
+
+impl<'a> NudgeController<'a> {
+    /// The controller of the model `cfg` (its episode length and twin).
+    pub fn new(encoder: &'a GoalEncoder, cfg: &Config) -> Result<Self, crate::error::ConfigError> {
+        let initial = Simulation::new(cfg)?;
+        Ok(Self { encoder, twin: initial.clone(), initial, steps: cfg.env.max_episode_steps as usize, target: [f64::NAN; 3], expert: None, lead: 0, last: None, moving: false })
+    }
+
+    /// Aims `lead` control steps ahead of a moving target (as [`super::encoder_controller::EncoderController::with_lead`]).
+    pub fn with_lead(mut self, lead: u32) -> Self {
+        self.lead = lead;
+        self
+    }
+}
+
+impl Controller for NudgeController<'_> {
+    fn reset(&mut self, _obs: &[f64], _info: &Info) {
+        self.twin = self.initial.clone();
+        self.target = [f64::NAN; 3];
+        self.expert = None;
+        self.last = None;
+        self.moving = false;
+    }
+
+    fn act(&mut self, _obs: &[f64], info: &Info, out: &mut [u8]) -> bool {
+        self.moving |= self.last.is_some_and(|l| l != info.target);
+        let aim = crate::lattice::lead_target(info.target, self.last, self.lead);
+        self.last = Some(info.target);
+        if aim != self.target || self.expert.is_none() {
+            self.target = aim;
+            let rule = if self.moving { NudgeRule { from_step: self.steps, max_nudges: 0 } } else { NudgeRule::for_episode(self.steps) };
+            self.expert = Some(NudgeExpert::new(rule, self.encoder.ramps(aim)));
+        }
+        let expert = self.expert.as_mut().expect("made above");
+        let t = info.episode_step as usize;
+        // A lookahead that blows up plans nothing: the class held so far.
+        let k = expert.class_at(&self.twin, t, self.steps, info.target).unwrap_or(expert.class());
+        let step = self.twin.actuation.rate * self.twin.steps_per_control as f64;
+        let a = action(info.forces(), step, &k);
+        let u: Vec<i8> = (0..self.twin.actuation.count()).map(|j| match a.get(j) {
+            Some(1) => 1,
+            Some(2) => -1,
+            _ => 0,
+        }).collect();
+        // The twin follows the env; a twin that blows up stops planning (the env reports its own).
+        if self.twin.control_step(&u).is_err() {
+            self.expert = Some(NudgeExpert::new(NudgeRule { from_step: self.steps, max_nudges: 0 }, k));
+        }
+        put(out, [a[0], a[1], a[2], a[3]])
+    }
+}
