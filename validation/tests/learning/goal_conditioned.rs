@@ -109,3 +109,40 @@ fn the_whole_range_table_places_the_family_targets_and_the_policy_follows_it() {
         assert!(Check::at_most(&format!("{name}: policy p90 (mm), bound = 1.25 x its encoder's"), p.1, 1.25 * w.1).pass);
     }
 }
+
+/// The nudge expert (`lattice::nudge`: the encoder's plan with up to 4 one-step nudges in the
+/// last 10 control steps, planned with the simulator as the model; the expert of
+/// `train.imitation.expert: nudge`) against the encoder alone on the families' held-out files
+/// and the held-out set. It plays the encoder's plan unless its lookahead finds a nudge that ends
+/// nearer (only the second sign's end tip is predicted, linearly), so it must be nearer at the
+/// median and p90 on ramps, walks and settled; on the walks and the held-out set it must meet
+/// issue 38's bar (median <= 0.3 mm, p90 <= 1 mm).
+#[test]
+fn the_nudge_expert_places_the_family_targets_nearer_than_its_encoder() {
+    use softrod::control::families::Family;
+    use softrod::control::nudge_controller::NudgeController;
+    let cfg = Config::thesis();
+    let enc = GoalEncoder::shared().unwrap();
+    let summary = |make: &MakeController, targets: &[[f64; 3]]| {
+        let fe: Vec<f64> = goal::reach(&cfg, make, targets).unwrap().iter().map(|e| 1e3 * e.final_error()).collect();
+        let (m, p90, _) = goal::summary(&fe);
+        (m, p90)
+    };
+    let nudge = || Box::new(NudgeController::new(enc, &cfg).unwrap()) as Box<dyn Controller + '_>;
+    let plain = || Box::new(EncoderController::new(enc)) as Box<dyn Controller + '_>;
+    for family in [Family::Ramps, Family::Walks, Family::Settled] {
+        let targets = goal::load_targets(&family.heldout_path()).unwrap();
+        let (n, e) = (summary(&nudge, &targets), summary(&plain, &targets));
+        let name = family.name();
+        println!("{name}: median / p90 (mm): nudge expert {:.3} / {:.3}, encoder alone {:.3} / {:.3}", n.0, n.1, e.0, e.1);
+        assert!(Check::holds(&format!("{name}: nudge expert median {:.3} mm < the encoder's {:.3} mm", n.0, e.0), n.0 < e.0, true).pass);
+        assert!(Check::holds(&format!("{name}: nudge expert p90 {:.3} mm < the encoder's {:.3} mm", n.1, e.1), n.1 < e.1, true).pass);
+        if family == Family::Walks {
+            assert!(Check::at_most(&format!("{name}: nudge expert median (mm), issue 38's bar"), n.0, 0.3).pass);
+            assert!(Check::at_most(&format!("{name}: nudge expert p90 (mm), issue 38's bar"), n.1, 1.0).pass);
+        }
+    }
+    let (m, p90) = reaching(&cfg, &nudge, "nudge expert");
+    assert!(Check::at_most("nudge expert: held-out reaching median (mm), issue 38's bar", m, 0.3).pass);
+    assert!(Check::at_most("nudge expert: held-out reaching p90 (mm), issue 38's bar", p90, 1.0).pass);
+}
