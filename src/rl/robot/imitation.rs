@@ -267,13 +267,13 @@ pub enum WarmStart {
 
 /// Bytes D reaches with these options (obs, actions, return: f64 each), for the size bound.
 pub fn dataset_bytes(opts: &ImitationOptions, n_envs: usize, steps: u64, obs_dim: usize, act_dim: usize) -> u128 {
-    // Both are collected in whole batches of n_envs episodes.
+    // Both are collected in whole batches of n_envs episodes; a round's episode holds its
+    // window's samples `window_repeats` times (the few nudges' `nudge_repeats` are not counted).
     let n = n_envs.max(1) as u128;
-    let episodes = (opts.demonstrations as u128).div_ceil(n) * n + opts.rounds as u128 * (opts.episodes_per_round as u128).div_ceil(n) * n;
-    // A round's episode holds its window's samples `window_repeats` times.
-    let window = (steps as u128).min(crate::lattice::nudge::WINDOW as u128);
-    let per_round_episode = steps as u128 + (opts.window_repeats.max(1) as u128 - 1) * window;
-    let samples = (opts.demonstrations as u128).div_ceil(n) * n * steps as u128 + (episodes - (opts.demonstrations as u128).div_ceil(n) * n) * per_round_episode;
+    let demos = (opts.demonstrations as u128).div_ceil(n) * n;
+    let rounds = opts.rounds as u128 * (opts.episodes_per_round as u128).div_ceil(n) * n;
+    let (steps, window) = (steps as u128, (steps as u128).min(crate::lattice::nudge::WINDOW as u128));
+    let samples = demos * steps + rounds * (steps + (opts.window_repeats.max(1) as u128 - 1) * window);
     samples * (obs_dim + act_dim + 1) as u128 * 8
 }
 
