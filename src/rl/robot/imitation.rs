@@ -654,6 +654,18 @@ mod tests {
         assert!(yaml.contains("window_repeats: 4") && yaml.contains("nudge_repeats: 20"), "{yaml}");
     }
 
+    /// The size bound's count: whole batches of n_envs episodes of `steps` samples, plus the
+    /// window's extra copies in a round's episode.
+    #[test]
+    fn dataset_bytes_counts_whole_batches_and_the_window_copies() {
+        let row = (55 + 4 + 1) * 8;
+        let o = ImitationOptions { demonstrations: 10, rounds: 3, episodes_per_round: 20, ..Default::default() };
+        // 10 -> 16 demonstration episodes, 20 -> 24 a round (batches of 8).
+        assert_eq!(dataset_bytes(&o, 8, 60, 55, 4), (16 + 3 * 24) * 60 * row);
+        let w = ImitationOptions { window_repeats: 4, ..o };
+        assert_eq!(dataset_bytes(&w, 8, 60, 55, 4), (16 * 60 + 3 * 24 * (60 + 3 * 10)) * row);
+    }
+
     #[test]
     fn bc_gradient_matches_finite_differences() {
         let cfg = crate::rl::PpoConfig { policy_net: vec![5], value_net: vec![4], ..Default::default() };
