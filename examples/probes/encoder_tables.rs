@@ -6,6 +6,7 @@
 //!     cargo run --release --example encoder_tables -- --config FILE [--set K=V ...] --table TABLE --families DIR
 
 use softrod::control::encoder_controller::EncoderController;
+use softrod::control::nudge_controller::NudgeController;
 use softrod::control::{families, goal};
 use softrod::episode::Controller;
 use softrod::lattice::GoalEncoder;
@@ -31,5 +32,10 @@ fn main() {
             let (m, p90, max) = goal::summary(&fe);
             println!("{}: encoder alone, {name}: median {m:.3} / p90 {p90:.3} / max {max:.3} mm, {} of {} within 1 mm", family.name(), fe.iter().filter(|&&e| e <= 1.0).count(), fe.len());
         }
+        let own = encoders[1].1;
+        let nudge = || Box::new(NudgeController::new(own, &cfg).expect("the model")) as Box<dyn Controller + '_>;
+        let fe: Vec<f64> = goal::reach(&cfg, &nudge, &targets).unwrap().iter().map(|e| 1e3 * e.final_error()).collect();
+        let (m, p90, max) = goal::summary(&fe);
+        println!("{}: nudge expert, this model's table and simulator: median {m:.3} / p90 {p90:.3} / max {max:.3} mm, {} of {} within 1 mm", family.name(), fe.iter().filter(|&&e| e <= 1.0).count(), fe.len());
     }
 }
