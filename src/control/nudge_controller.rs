@@ -8,6 +8,7 @@
 
 use super::plan::put;
 use crate::config::Config;
+use crate::env::spaces::command;
 use crate::env::Info;
 use crate::episode::Controller;
 use crate::lattice::expert::action;
@@ -68,11 +69,7 @@ impl Controller for NudgeController<'_> {
         let k = expert.class_at(&self.twin, t, self.steps, info.target).unwrap_or(expert.class());
         let step = self.twin.actuation.rate * self.twin.steps_per_control as f64;
         let a = action(info.forces(), step, &k);
-        let u: Vec<i8> = (0..self.twin.actuation.count()).map(|j| match a.get(j) {
-            Some(1) => 1,
-            Some(2) => -1,
-            _ => 0,
-        }).collect();
+        let u: Vec<i8> = (0..self.twin.actuation.count()).map(|j| a.get(j).copied().and_then(command).unwrap_or(0)).collect();
         // The twin follows the env; a twin that blows up stops planning (the env reports its own).
         if self.twin.control_step(&u).is_err() {
             self.expert = Some(NudgeExpert::new(NudgeRule { from_step: self.steps, max_nudges: 0 }, k));

@@ -53,18 +53,16 @@ impl NudgeRule {
     }
 }
 
-/// A plan (module doc) and the state it was made for.
+/// A fingerprint of a state: simulation steps, tip and forces.
+type Fingerprint = (u64, V3, [f64; 4]);
+
+/// A plan (module doc): per step t' of the followed trajectory, ascending, the state before it
+/// and per actuator the probe's sign and the end-tip shift E_j(t') of a probe made at t'.
 #[derive(Clone, Debug)]
 struct Plan {
-    /// Simulation steps, tip and forces of the state the plan holds for.
-    at_steps: u64,
-    at_tip: V3,
-    at_forces: [f64; 4],
     /// The end tip of following the class.
     follow: V3,
-    /// (t', per actuator the probe's sign and the end-tip shift E_j(t') of a probe made at t'),
-    /// t' ascending.
-    shifts: Vec<(usize, [(f64, Option<V3>); 4])>,
+    ahead: Vec<(usize, Fingerprint, [(f64, Option<V3>); 4])>,
 }
 
 /// The nudge expert of one episode: the class it moves toward and its plan.
@@ -76,7 +74,7 @@ pub struct NudgeExpert {
     plan: Option<Plan>,
 }
 
-fn fingerprint(sim: &Simulation) -> (u64, V3, [f64; 4]) {
+fn fingerprint(sim: &Simulation) -> Fingerprint {
     let f = sim.actuation.forces();
     (sim.steps, sim.tip(), std::array::from_fn(|j| f.get(j).copied().unwrap_or(0.0)))
 }
@@ -114,7 +112,6 @@ fn with(k: &Ramps, j: usize, s: i64) -> Option<Ramps> {
 
 /// The plan from state `sim` at control step `t` toward class `k` (module doc).
 fn plan(sim: &Simulation, t: usize, steps: usize, k: &Ramps) -> Result<Plan, crate::Error> {
-    let (at_steps, at_tip, at_forces) = fingerprint(sim);
     let mut walk = sim.clone();
     let mut ends = Vec::with_capacity(steps - t);
     for tp in t..steps {
@@ -125,13 +122,13 @@ fn plan(sim: &Simulation, t: usize, steps: usize, k: &Ramps) -> Result<Plan, cra
                 *slot = (probe as f64, Some(end_tip(&walk, tp, steps, &c, &c)?));
             }
         }
-        ends.push((tp, row));
+        ends.push((tp, fingerprint(&walk), row));
         let u = commands(&walk, k);
         walk.control_step(&u)?;
     }
     let follow = walk.tip();
-    let shifts = ends.into_iter().map(|(tp, row)| (tp, row.map(|(p, e)| (p, e.map(|e| sub(e, follow)))))).collect();
-    Ok(Plan { at_steps, at_tip, at_forces, follow, shifts })
+    let ahead = ends.into_iter().map(|(tp, at, row)| (tp, at, row.map(|(p, e)| (p, e.map(|e| sub(e, follow)))))).collect();
+    Ok(Plan { follow, ahead })
 }
 
 impl NudgeExpert {
@@ -157,14 +154,15 @@ impl NudgeExpert {
             return Ok(self.class);
         }
         let k = self.class;
+        // The plan holds while this is the state it reached at step t by following k.
         let here = fingerprint(sim);
         let mut p = match self.plan.take() {
-            Some(p) if (p.at_steps, p.at_tip, p.at_forces) == here => p,
+            Some(p) if p.ahead.first().is_some_and(|(tp, at, _)| *tp == t && *at == here) => p,
             _ => plan(sim, t, steps, &k)?,
         };
         let d_follow = norm(sub(p.follow, target));
         let mut best: (f64, Option<(usize, Ramps)>) = (d_follow, None);
-        for (tp, row) in &p.shifts {
+        for (tp, _, row) in &p.ahead {
             for (j, &(probe, e)) in row.iter().enumerate() {
                 let Some(e) = e else { continue };
                 for s in [1i64, -1] {
@@ -182,11 +180,7 @@ impl NudgeExpert {
                 self.nudges += 1;
             }
             _ => {
-                // Still valid one step on if that step is the step toward k.
-                let mut next = sim.clone();
-                next.control_step(&commands(sim, &k))?;
-                (p.at_steps, p.at_tip, p.at_forces) = fingerprint(&next);
-                p.shifts.retain(|(tp, _)| *tp > t);
+                p.ahead.remove(0);
                 self.plan = Some(p);
             }
         }

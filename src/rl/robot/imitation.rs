@@ -109,6 +109,15 @@ impl Expert {
         *self == Self::Drawn
     }
 
+    /// The name a config gives it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Drawn => "drawn",
+            Self::Encoder => "encoder",
+            Self::Nudge => "nudge",
+        }
+    }
+
     /// Whether the expert steps toward the goal encoder's vector (encoder or nudge).
     pub fn uses_encoder(&self) -> bool {
         matches!(self, Self::Encoder | Self::Nudge)

@@ -184,16 +184,13 @@ impl TrainConfig {
                 return Err(RlError::config("train.moving_envs", train.moving_envs, "0 with imitation rounds unless env.observation.goal_lattice is true (the moving-target expert)"));
             }
         }
-        if sim.env.residual && train.imitation.rounds > 0 && train.imitation.expert == super::imitation::Expert::Nudge {
-            return Err(RlError::config("train.imitation.expert", "nudge", "encoder with env.residual (the residual's expert is the encoder's: action 0)"));
-        }
+        let name = train.imitation.expert.name();
         if sim.env.residual && train.imitation.rounds > 0 && train.imitation.expert != super::imitation::Expert::Encoder {
-            return Err(RlError::config("train.imitation.expert", "drawn", "encoder with env.residual (the residual's expert is the encoder's: action 0)"));
+            return Err(RlError::config("train.imitation.expert", name, "encoder with env.residual (the residual's expert is the encoder's: action 0)"));
         }
         if train.imitation.expert.uses_encoder() {
-            let name = serde_norway::to_string(&train.imitation.expert).unwrap_or_default().trim().to_string();
             if !sim.env.observation.goal_lattice {
-                return Err(RlError::config("train.imitation.expert", &name, "drawn unless env.observation.goal_lattice is true (the encoder's vector is the goal encoding's)"));
+                return Err(RlError::config("train.imitation.expert", name, "drawn unless env.observation.goal_lattice is true (the encoder's vector is the goal encoding's)"));
             }
             if train.imitation.demonstrations > 0 {
                 return Err(RlError::config("train.imitation.demonstrations", train.imitation.demonstrations, &format!("0 with train.imitation.expert: {name} (a demonstration plays its drawn vector)")));
