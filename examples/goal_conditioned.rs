@@ -46,7 +46,7 @@ fn main() {
     let thesis = Config::thesis();
     if args.iter().any(|a| a == "--write-paths") {
         let paths = goal::heldout_paths(&thesis).expect("held-out paths");
-        std::fs::write(goal::default_paths_file(), goal::paths_to_csv(&paths)).expect("writing data/heldout_paths.csv");
+        softrod::io::write_bytes_via_temp(goal::default_paths_file(), goal::paths_to_csv(&paths).as_bytes()).expect("writing data/heldout_paths.csv");
         for (p, path) in paths.iter().enumerate() {
             println!("path {p}: {} waypoints, {:.1} s at {} m/s", path.waypoints().len(), path.duration(), thesis.env.target.path_speed);
         }
@@ -219,12 +219,12 @@ fn main() {
     writeln!(md, "\n![held-out targets, x-y](goal_workspace_xy.png) ![held-out targets, x-z](goal_workspace_xz.png)\n").unwrap();
     writeln!(md, "![path 0](goal_tracking_path0.png) ![path 0 error](goal_tracking_error_path0.png)").unwrap();
     writeln!(md, "\nHow the policy was trained, the expert's floor (0.14 mm median on pool targets) and what this table says: [docs/training.md](../docs/training.md#goal-conditioned-reaching-and-tracking).").unwrap();
-    std::fs::write(&out_md, &md).expect("writing the table");
+    softrod::io::write_bytes_via_temp(&out_md, md.as_bytes()).expect("writing the table");
     // The same table and figures in REPORT.md, next to it (replaced in place).
     let report = std::path::Path::new(&out_md).with_file_name("REPORT.md");
     if let Ok(old) = std::fs::read_to_string(&report) {
         let new = softrod::report::sections::splice(&old, softrod::report::sections::GOAL_HEADING, &softrod::report::sections::goal_section(&md));
-        std::fs::write(&report, new).expect("updating REPORT.md");
+        softrod::io::write_bytes_via_temp(&report, new.as_bytes()).expect("updating REPORT.md");
         eprintln!("updated the goal-conditioned section of {}", report.display());
     }
     println!("{md}");
@@ -292,6 +292,6 @@ fn family_table<'a>(rows: &[(String, &'a MakeController<'a>, &Config)], floors: 
             .collect();
         writeln!(md, "| optimum search, first {floors} targets of each (structured and overshoot ramps, or the encoder's plan where better, then 2 passes of greedy entry search; a local search, so an upper bound on the floor) | {} |", cells.join(" | ")).unwrap();
     }
-    std::fs::write("report/goal_families.md", &md).expect("writing report/goal_families.md");
+    softrod::io::write_bytes_via_temp("report/goal_families.md", md.as_bytes()).expect("writing report/goal_families.md");
     println!("{md}");
 }
