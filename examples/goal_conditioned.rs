@@ -16,7 +16,8 @@
 //! with `--floors N`, the optimum search (the simulator as the model, the MDP's actions) on the
 //! first N targets of each family: what the action space allows there (it does not depend on the
 //! policy: without `--floors`, the row of the existing report/goal_families.md is kept).
-//! `--ablation CKPT`: a row for a policy trained without the goal encoding.
+//! `--ablation CKPT`: a row for a policy trained without the goal encoding. `--nudge-net FILE`:
+//! a row for the encoder with a network's late nudges (`examples/nudge_net` fits it).
 //!
 //! The baselines (src/control): the goal encoder played directly (the lattice table's inverse
 //! model that the policy observes, with no network), the probe + Broyden Jacobian, the
@@ -26,6 +27,7 @@
 //! Every controller sees the same targets and paths and the thesis model (no gravity).
 
 use softrod::control::encoder_controller::EncoderController;
+use softrod::control::learned_nudge::LearnedNudgeController;
 use softrod::control::nudge_controller::NudgeController;
 use softrod::lattice::nudge;
 use softrod::control::families;
@@ -146,6 +148,17 @@ fn main() {
         &nudged,
         &base,
     ));
+    // The encoder with a network's late nudges (`--nudge-net FILE`, examples/nudge_net): the
+    // lookahead learned from the nudge expert's plans, no simulator in the loop.
+    let net = arg("--nudge-net").map(|f| softrod::control::nudge_net::NudgeNet::load(std::path::Path::new(&f)).expect("--nudge-net FILE"));
+    let learned = || Box::new(LearnedNudgeController::new(encoder, net.as_ref().expect("--nudge-net"), &base).expect("the network's model").with_lead(lead)) as Box<dyn Controller + '_>;
+    if net.is_some() {
+        rows.push((
+            format!("goal encoder + learned late nudges: up to {} one-step nudges in the last {} control steps where a network fit on the nudge expert's plans predicts a nearer end (no simulator)", nudge::MAX_NUDGES, nudge::WINDOW),
+            &learned,
+            &base,
+        ));
+    }
     // The encoder of the 0.2 N part alone (data/lattice_tips.csv): the encoder before the
     // whole-range table.
     let dense = softrod::lattice::GoalEncoder::for_table(Some(table::default_path().to_str().expect("a UTF-8 path"))).expect("the 0.2 N table");

@@ -72,6 +72,8 @@ pub struct NudgeExpert {
     class: Ramps,
     nudges: usize,
     plan: Option<Plan>,
+    /// Every plan made, kept when recording ([`NudgeExpert::recording`]).
+    records: Option<Vec<PlanRecord>>,
 }
 
 fn fingerprint(sim: &Simulation) -> Fingerprint {
@@ -101,6 +103,11 @@ fn end_tip(sim: &Simulation, t: usize, steps: usize, first: &Ramps, then: &Ramps
     Ok(s.tip())
 }
 
+/// A plan row's shifts as those of +e_j (a -e_j probe's negated: the linear rule of the module doc).
+fn plus_shifts(row: &[(f64, Option<V3>); 4]) -> [Option<V3>; 4] {
+    row.map(|(probe, e)| e.map(|e| scale(e, probe)))
+}
+
 fn with(k: &Ramps, j: usize, s: i64) -> Option<Ramps> {
     let v = i64::from(k[j]) + s;
     (0..=K_MAX).contains(&v).then(|| {
@@ -110,8 +117,9 @@ fn with(k: &Ramps, j: usize, s: i64) -> Option<Ramps> {
     })
 }
 
-/// The plan from state `sim` at control step `t` toward class `k` (module doc).
-fn plan(sim: &Simulation, t: usize, steps: usize, k: &Ramps) -> Result<Plan, crate::Error> {
+/// The plan from state `sim` at control step `t` toward class `k` (module doc); with `states`,
+/// the followed state before every step t' is kept there.
+fn plan(sim: &Simulation, t: usize, steps: usize, k: &Ramps, mut states: Option<&mut Vec<Simulation>>) -> Result<Plan, crate::Error> {
     let mut walk = sim.clone();
     let mut ends = Vec::with_capacity(steps - t);
     for tp in t..steps {
@@ -123,6 +131,9 @@ fn plan(sim: &Simulation, t: usize, steps: usize, k: &Ramps) -> Result<Plan, cra
             }
         }
         ends.push((tp, fingerprint(&walk), row));
+        if let Some(s) = states.as_deref_mut() {
+            s.push(walk.clone());
+        }
         let u = commands(&walk, k);
         walk.control_step(&u)?;
     }
@@ -131,10 +142,55 @@ fn plan(sim: &Simulation, t: usize, steps: usize, k: &Ramps) -> Result<Plan, cra
     Ok(Plan { follow, ahead })
 }
 
+/// The plan's choice (module doc): the step t' and class k + s e_j whose end tip, `follow` +
+/// s E_j(t') with `shifts[j]` = E_j(t') the shift of +e_j, is nearest `target`; `None` when
+/// none is nearer than `follow`. Switches off the lattice (k_j + s outside 0..=K_MAX) are
+/// skipped.
+pub fn choose<'a>(follow: V3, shifts: impl IntoIterator<Item = (usize, &'a [Option<V3>; 4])>, k: &Ramps, target: V3) -> Option<(usize, Ramps)> {
+    let mut best: (f64, Option<(usize, Ramps)>) = (norm(sub(follow, target)), None);
+    for (tp, row) in shifts {
+        for (j, e) in row.iter().enumerate() {
+            let Some(e) = *e else { continue };
+            for s in [1i64, -1] {
+                let Some(c) = with(k, j, s) else { continue };
+                let d = norm(sub(add(follow, scale(e, s as f64)), target));
+                if d < best.0 {
+                    best = (d, Some((tp, c)));
+                }
+            }
+        }
+    }
+    best.1
+}
+
+/// One plan as data for a learned model of it: the end tip of following the class from the
+/// plan's first state, and per followed step t' the state before it and the end-tip shift
+/// E_j(t') of a switch to +e_j there (a -e_j probe's shift negated at the force limit).
+#[derive(Clone, Debug)]
+pub struct PlanRecord {
+    /// The class followed.
+    pub class: Ramps,
+    /// The end tip of following it.
+    pub follow: V3,
+    /// (t', state before t', E_j(t')), t' ascending from the plan's first step.
+    pub rows: Vec<(usize, Simulation, [Option<V3>; 4])>,
+}
+
 impl NudgeExpert {
     /// The expert of an episode whose encoder class is `k`.
     pub fn new(rule: NudgeRule, k: Ramps) -> Self {
-        Self { rule, class: k, nudges: 0, plan: None }
+        Self { rule, class: k, nudges: 0, plan: None, records: None }
+    }
+
+    /// The same expert keeping every plan it makes as a [`PlanRecord`] ([`NudgeExpert::records`]).
+    pub fn recording(mut self) -> Self {
+        self.records = Some(Vec::new());
+        self
+    }
+
+    /// The plans made so far (empty when not recording).
+    pub fn records(&self) -> &[PlanRecord] {
+        self.records.as_deref().unwrap_or(&[])
     }
 
     /// The class the expert moves toward now.
@@ -158,23 +214,19 @@ impl NudgeExpert {
         let here = fingerprint(sim);
         let mut p = match self.plan.take() {
             Some(p) if p.ahead.first().is_some_and(|(tp, at, _)| *tp == t && *at == here) => p,
-            _ => plan(sim, t, steps, &k)?,
-        };
-        let d_follow = norm(sub(p.follow, target));
-        let mut best: (f64, Option<(usize, Ramps)>) = (d_follow, None);
-        for (tp, _, row) in &p.ahead {
-            for (j, &(probe, e)) in row.iter().enumerate() {
-                let Some(e) = e else { continue };
-                for s in [1i64, -1] {
-                    let Some(c) = with(&k, j, s) else { continue };
-                    let d = norm(sub(add(p.follow, scale(e, s as f64 * probe)), target));
-                    if d < best.0 {
-                        best = (d, Some((*tp, c)));
-                    }
+            _ => {
+                let mut states = self.records.is_some().then(Vec::new);
+                let p = plan(sim, t, steps, &k, states.as_mut())?;
+                if let (Some(records), Some(states)) = (self.records.as_mut(), states) {
+                    let rows = p.ahead.iter().zip(states).map(|((tp, _, row), s)| (*tp, s, plus_shifts(row))).collect();
+                    records.push(PlanRecord { class: k, follow: p.follow, rows });
                 }
+                p
             }
-        }
-        match best.1 {
+        };
+        let rows: Vec<(usize, [Option<V3>; 4])> = p.ahead.iter().map(|(tp, _, row)| (*tp, plus_shifts(row))).collect();
+        let best = choose(p.follow, rows.iter().map(|(tp, r)| (*tp, r)), &k, target);
+        match best {
             Some((tp, c)) if tp == t => {
                 self.class = c;
                 self.nudges += 1;
