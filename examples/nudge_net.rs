@@ -3,11 +3,15 @@
 //! not the held-out files' seeds), fits the network, and evaluates the encoder alone and the
 //! encoder with the network's nudges on every family's held-out file and the held-out set.
 //!
-//!     cargo run --release --example nudge_net -- [--count 300] [--seed 2026] [--fit-seed 0]
-//!         [--epochs 200] [--hidden 128] [--out FILE.json] [--load FILE.json] [--expert]
+//!     cargo run --release --example nudge_net -- --count 1000 --out report/goal_conditioned/nudge_net.json.gz
+//!         [--seed 2026] [--fit-seed 0] [--epochs 200] [--hidden 128] [--lr 1e-3]
+//!         [--samples-out FILE | --samples-in FILE] [--load NET] [--trust MM] [--eval-seed S] [--expert]
 //!
-//! `--load` skips the recording and the fit; `--expert` adds the nudge expert's row (the
-//! simulator in the loop) for reference.
+//! The committed network is the first command with the defaults (fit seed 0): 15 min of
+//! recording and 100 s of fitting on 2 cores (AMD Zen 5). `--samples-out` / `--samples-in` keep
+//! and reuse the recorded samples (raw f64); `--load` skips recording and fit; `--eval-seed S`
+//! evaluates on targets of training seed S instead of the held-out files (how the trust range
+//! was chosen); `--expert` adds the nudge expert's row (the simulator in the loop).
 
 use softrod::control::encoder_controller::EncoderController;
 use softrod::control::families::{self, Family};
@@ -29,7 +33,7 @@ fn main() {
     let net = if let Some(path) = arg("--load") {
         NudgeNet::load(std::path::Path::new(&path)).expect("nudge network")
     } else {
-        let count = num("--count", 300) as usize;
+        let count = num("--count", 1000) as usize;
         let seed = num("--seed", 2026);
         let t0 = Instant::now();
         let (mut train, mut val): (Vec<Sample>, Vec<Sample>) = (Vec::new(), Vec::new());
