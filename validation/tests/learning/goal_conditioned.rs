@@ -146,3 +146,45 @@ fn the_nudge_expert_places_the_family_targets_nearer_than_its_encoder() {
     assert!(Check::at_most("nudge expert: held-out reaching median (mm), issue 38's bar", m, 0.3).pass);
     assert!(Check::at_most("nudge expert: held-out reaching p90 (mm), issue 38's bar", p90, 1.0).pass);
 }
+
+/// The learned late nudges (`control::learned_nudge`: the encoder's plan with up to 4 one-step
+/// nudges in the last 10 control steps, chosen on the predictions of the committed network
+/// `report/goal_conditioned/nudge_net.json.gz`, fit by `examples/nudge_net` on the nudge
+/// expert's plans of training-seed targets; no simulator in the loop) against the encoder alone
+/// on the families' held-out files: nearer at the median and p90 on ramps, walks and settled
+/// (issue 38 asks for two families; all three held for each of the three fit seeds measured),
+/// issue 38's bar (median <= 0.3 mm, p90 <= 1 mm) on the walks and the held-out set, and the
+/// thesis targets A and B no farther than the encoder's.
+#[test]
+fn the_learned_nudges_place_the_family_targets_nearer_than_the_encoder() {
+    use softrod::control::families::Family;
+    use softrod::control::learned_nudge::LearnedNudgeController;
+    use softrod::control::nudge_net::NudgeNet;
+    let cfg = Config::thesis();
+    let enc = GoalEncoder::shared().unwrap();
+    let net = NudgeNet::load(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned/nudge_net.json.gz"))).unwrap();
+    let ends = |make: &MakeController, targets: &[[f64; 3]]| -> Vec<f64> { goal::reach(&cfg, make, targets).unwrap().iter().map(|e| 1e3 * e.final_error()).collect() };
+    let learned = || Box::new(LearnedNudgeController::new(enc, &net, &cfg).unwrap()) as Box<dyn Controller + '_>;
+    let plain = || Box::new(EncoderController::new(enc)) as Box<dyn Controller + '_>;
+    for family in [Family::Ramps, Family::Walks, Family::Settled] {
+        let targets = goal::load_targets(&family.heldout_path()).unwrap();
+        let (l, e) = (goal::summary(&ends(&learned, &targets)), goal::summary(&ends(&plain, &targets)));
+        let name = family.name();
+        println!("{name}: median / p90 (mm): learned nudges {:.3} / {:.3}, encoder alone {:.3} / {:.3}", l.0, l.1, e.0, e.1);
+        assert!(Check::holds(&format!("{name}: learned nudges median {:.3} mm < the encoder's {:.3} mm", l.0, e.0), l.0 < e.0, true).pass);
+        assert!(Check::holds(&format!("{name}: learned nudges p90 {:.3} mm < the encoder's {:.3} mm", l.1, e.1), l.1 < e.1, true).pass);
+        if family == Family::Walks {
+            assert!(Check::at_most(&format!("{name}: learned nudges median (mm), issue 38's bar"), l.0, 0.3).pass);
+            assert!(Check::at_most(&format!("{name}: learned nudges p90 (mm), issue 38's bar"), l.1, 1.0).pass);
+        }
+    }
+    let thesis = goal::load_targets(&Family::Thesis.heldout_path()).unwrap();
+    let (l, e) = (ends(&learned, &thesis), ends(&plain, &thesis));
+    println!("thesis A, B (mm): learned nudges {l:.3?}, encoder alone {e:.3?}");
+    for (i, (l, e)) in l.iter().zip(&e).enumerate() {
+        assert!(Check::at_most(&format!("thesis target {}: learned nudges (mm), bound = the encoder's", ["A", "B"][i]), *l, *e).pass);
+    }
+    let (m, p90) = reaching(&cfg, &learned, "learned nudges");
+    assert!(Check::at_most("learned nudges: held-out reaching median (mm), issue 38's bar", m, 0.3).pass);
+    assert!(Check::at_most("learned nudges: held-out reaching p90 (mm), issue 38's bar", p90, 1.0).pass);
+}
