@@ -7,6 +7,8 @@
 //!         [--seed 2026] [--fit-seed 0] [--epochs 200] [--hidden 128] [--lr 1e-3]
 //!         [--samples-out FILE | --samples-in FILE] [--load NET] [--trust MM] [--eval-seed S] [--expert]
 //!
+//!     ... --config FILE [--set K=V] --table ITS_TABLE --families ITS_DIR   (another model)
+//!
 //! The committed network is the first command with the defaults (fit seed 0): 15 min of
 //! recording and 100 s of fitting on 2 cores (AMD Zen 5). `--samples-out` / `--samples-in` keep
 //! and reuse the recorded samples (raw f64); `--load` skips recording and fit; `--eval-seed S`
@@ -28,8 +30,14 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |n: &str| args.iter().position(|a| a == n).and_then(|i| args.get(i + 1)).cloned();
     let num = |n: &str, d: u64| arg(n).map(|v| v.parse().expect("a number")).unwrap_or(d);
-    let cfg = Config::load("configs/thesis.yaml", &[]).expect("thesis config");
-    let encoder = GoalEncoder::shared().expect("goal encoder");
+    // Another model: --config FILE [--set K=V ...] --table ITS_TABLE --families ITS_DIR.
+    let sets: Vec<String> = args.windows(2).filter(|w| w[0] == "--set").map(|w| w[1].clone()).collect();
+    let cfg = Config::load(&arg("--config").unwrap_or_else(|| "configs/thesis.yaml".into()), &sets).unwrap_or_else(|e| panic!("{e}"));
+    let encoder = GoalEncoder::for_table(arg("--table").as_deref()).expect("goal encoder");
+    let family_file = |f: Family| match arg("--families") {
+        Some(dir) => std::path::Path::new(&dir).join(f.heldout_path().file_name().expect("a file name")),
+        None => f.heldout_path(),
+    };
     let net = if let Some(path) = arg("--load") {
         NudgeNet::load(std::path::Path::new(&path)).expect("nudge network")
     } else {
@@ -98,9 +106,11 @@ fn main() {
         let held: Vec<[f64; 3]> = heldout::load_default().expect("held-out set").iter().map(|t| t.tip).collect();
         let mut sets: Vec<(String, Vec<[f64; 3]>)> = [Family::Ramps, Family::Walks, Family::Settled, Family::Thesis]
             .into_iter()
-            .map(|f| (f.name().to_string(), goal::load_targets(&f.heldout_path()).expect("family file")))
+            .map(|f| (f.name().to_string(), goal::load_targets(&family_file(f)).expect("family file")))
             .collect();
-        sets.push(("held-out set".into(), held));
+        if arg("--families").is_none() {
+            sets.push(("held-out set".into(), held));
+        }
         sets
     };
     println!("| controller | {} |", sets.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(" | "));
