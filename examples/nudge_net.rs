@@ -67,7 +67,7 @@ fn main() {
         let lr: f64 = arg("--lr").map(|v| v.parse().expect("a rate")).unwrap_or(Fit::default().learning_rate);
         let fit = Fit { epochs: num("--epochs", 200) as usize, hidden: num("--hidden", 128) as usize, seed: num("--fit-seed", 0), learning_rate: lr, ..Fit::default() };
         let t1 = Instant::now();
-        let net = NudgeNet::fit(&cfg, &train, fit);
+        let net = NudgeNet::fit(&cfg, &train, fit).expect("the model");
         let (a, b) = net.rms(&train);
         let (c, d) = net.rms(&val);
         eprintln!("fit in {:.0} s; RMS (mm) follow offset / shifts: training {a:.4} / {b:.4}, validation {c:.4} / {d:.4}", t1.elapsed().as_secs_f64());

@@ -180,8 +180,10 @@ impl Default for Fit {
 }
 
 impl NudgeNet {
-    /// Fits the network on `samples` (module doc); the learning rate decays linearly to zero.
-    pub fn fit(cfg: &Config, samples: &[Sample], fit: Fit) -> Self {
+    /// Fits the network on `samples` (module doc) for the model `cfg`; the learning rate decays
+    /// linearly to zero.
+    pub fn fit(cfg: &Config, samples: &[Sample], fit: Fit) -> Result<Self, crate::Error> {
+        let step = lattice_step(&Simulation::new(cfg)?);
         let steps = cfg.env.max_episode_steps as usize;
         let window = steps - NudgeRule::for_episode(steps).from_step;
         let n = samples.len().max(1) as f64;
@@ -205,8 +207,7 @@ impl NudgeNet {
         let mut params = mlp.init(2f64.sqrt(), 1.0, &mut rng);
         let mut adam = Adam::new(params.len(), 1e-8);
         let mut grad = vec![0.0; params.len()];
-        let mut net = Self { steps, window, step: 0.0, max_force: cfg.actuation.max_force, mlp, params: Vec::new(), x_mean, x_scale };
-        net.step = Simulation::new(cfg).map(|s| lattice_step(&s)).unwrap_or(0.01);
+        let mut net = Self { steps, window, step, max_force: cfg.actuation.max_force, mlp, params: Vec::new(), x_mean, x_scale };
         let batches = samples.len().div_ceil(fit.batch);
         let total = (fit.epochs * batches).max(1) as f64;
         let mut done = 0.0;
@@ -233,7 +234,7 @@ impl NudgeNet {
             }
         }
         net.params = params;
-        net
+        Ok(net)
     }
 
     /// Writes the network as JSON (gzip-compressed for a `.gz` name), through a temporary file.
@@ -372,10 +373,10 @@ mod tests {
         let train: Vec<Sample> = (0..4000).map(|_| make(&mut rng)).collect();
         let test: Vec<Sample> = (0..500).map(|_| make(&mut rng)).collect();
         let fit = Fit { epochs: 80, batch: 32, ..Fit::default() };
-        let net = NudgeNet::fit(&cfg, &train, fit);
+        let net = NudgeNet::fit(&cfg, &train, fit).unwrap();
         let (a, b) = net.rms(&test);
         let spread = (test.iter().map(|s| s.y.iter().map(|v| v * v).sum::<f64>()).sum::<f64>() / (test.len() * OUTPUTS) as f64).sqrt();
         assert!(a < 0.15 * spread && b < 0.15 * spread, "RMS {a:.4} / {b:.4} of {spread:.4}");
-        assert_eq!(NudgeNet::fit(&cfg, &train, fit).params, net.params);
+        assert_eq!(NudgeNet::fit(&cfg, &train, fit).unwrap().params, net.params);
     }
 }
