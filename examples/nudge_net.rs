@@ -106,6 +106,8 @@ fn main() {
         let held: Vec<[f64; 3]> = heldout::load_default().expect("held-out set").iter().map(|t| t.tip).collect();
         let mut sets: Vec<(String, Vec<[f64; 3]>)> = [Family::Ramps, Family::Walks, Family::Settled, Family::Thesis]
             .into_iter()
+            // Another model's directory may hold no thesis file (targets A and B are the thesis model's).
+            .filter(|&f| family_file(f).exists() || f != Family::Thesis)
             .map(|f| (f.name().to_string(), goal::load_targets(&family_file(f)).expect("family file")))
             .collect();
         if arg("--families").is_none() {

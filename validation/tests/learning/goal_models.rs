@@ -86,3 +86,37 @@ fn the_models_own_table_places_its_walk_targets() {
     assert!(Check::at_most("hanging walks, the policy trained on the hanging robot: p90 final error (mm), the issue's bar", p90, 1.0).pass);
     assert!(Check::at_most("hanging walks: the hanging policy's median (mm), bound = the thesis table's encoder", m, m_thesis).pass);
 }
+
+/// The learned late nudges for the model at hand: the network the same command fits on the
+/// hanging robot's nudge expert (`cargo run --release --example nudge_net -- --config
+/// configs/thesis.yaml --set 'forcing.gravity=[0, 0, 9.80665]' --table
+/// data/lattice_tips_hanging.csv.gz --families data/targets/hanging --count 500`,
+/// `report/goal_conditioned_hanging/nudge_net.json.gz`) with the hanging table's encoder: nearer
+/// than that encoder alone at the median and p90 on the hanging robot's ramps, walks and settled
+/// families, and the issue's bar on its walks.
+#[test]
+fn the_learned_nudges_of_the_model_place_its_family_targets_nearer_than_its_encoder() {
+    use softrod::control::learned_nudge::LearnedNudgeController;
+    use softrod::control::nudge_net::NudgeNet;
+    let cfg = hanging();
+    let own = GoalEncoder::for_table(Some(TABLE)).unwrap();
+    let net = NudgeNet::load(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../report/goal_conditioned_hanging/nudge_net.json.gz"))).unwrap();
+    let learned = || Box::new(LearnedNudgeController::new(own, &net, &cfg).unwrap()) as Box<dyn Controller + '_>;
+    let plain = move || Box::new(EncoderController::new(own)) as Box<dyn Controller>;
+    for family in [families::Family::Ramps, families::Family::Walks, families::Family::Settled] {
+        let targets = goal::load_targets(&std::path::Path::new(FAMILIES).join(format!("{}.csv", family.name()))).unwrap();
+        let summary = |make: &goal::MakeController| {
+            let fe: Vec<f64> = goal::reach(&cfg, make, &targets).unwrap().iter().map(|e| 1e3 * e.final_error()).collect();
+            goal::summary(&fe)
+        };
+        let (l, e) = (summary(&learned), summary(&plain));
+        let name = family.name();
+        println!("hanging {name}: median / p90 (mm): learned nudges {:.3} / {:.3}, its encoder alone {:.3} / {:.3}", l.0, l.1, e.0, e.1);
+        assert!(Check::holds(&format!("hanging {name}: learned nudges median {:.3} mm < its encoder's {:.3} mm", l.0, e.0), l.0 < e.0, true).pass);
+        assert!(Check::holds(&format!("hanging {name}: learned nudges p90 {:.3} mm < its encoder's {:.3} mm", l.1, e.1), l.1 < e.1, true).pass);
+        if family == families::Family::Walks {
+            assert!(Check::at_most(&format!("hanging {name}: learned nudges median (mm), issue 38's bar"), l.0, 0.3).pass);
+            assert!(Check::at_most(&format!("hanging {name}: learned nudges p90 (mm), issue 38's bar"), l.1, 1.0).pass);
+        }
+    }
+}
