@@ -39,7 +39,7 @@ pub struct LearnedNudgeController<'a> {
     last: Option<V3>,
     moving: bool,
     /// The observation one control step before (its thesis part).
-    prev: Vec<f64>,
+    prev: Option<[f64; OBS_DIM]>,
     /// Largest predicted follow offset (mm) at which it nudges.
     trust_mm: f64,
 }
@@ -54,7 +54,7 @@ impl<'a> LearnedNudgeController<'a> {
                 net.steps, net.max_force, cfg.env.max_episode_steps, cfg.actuation.max_force
             )));
         }
-        Ok(Self { encoder, net, target: [f64::NAN; 3], class: None, nudges: 0, lead: 0, last: None, moving: false, prev: Vec::new(), trust_mm: TRUST_MM })
+        Ok(Self { encoder, net, target: [f64::NAN; 3], class: None, nudges: 0, lead: 0, last: None, moving: false, prev: None, trust_mm: TRUST_MM })
     }
 
     /// Nudges only where the predicted follow offset is at most `mm` (default [`TRUST_MM`]).
@@ -76,10 +76,11 @@ impl<'a> LearnedNudgeController<'a> {
         if self.moving || self.nudges >= MAX_NUDGES || t + window < steps || t >= steps {
             return k;
         }
-        let prev = if self.prev.len() == OBS_DIM { &self.prev[..] } else { &obs[..OBS_DIM] };
+        let prev = self.prev.as_ref().map_or(&obs[..OBS_DIM], |p| &p[..]);
         let xs: Vec<[f64; FEATURES]> = (t..steps).map(|tp| features(obs, prev, info.forces(), self.net.step, self.net.max_force, &k, steps - t, steps - tp, window)).collect();
         let p = self.net.predict(&xs);
-        // The follow end, as predicted with the switch at this step (every row predicts it).
+        // The follow end as the first row predicts it (every row predicts it; the first is of
+        // this step's switch).
         if p[0][..3].iter().map(|c| c * c).sum::<f64>().sqrt() > self.trust_mm {
             return k;
         }
@@ -103,7 +104,7 @@ impl Controller for LearnedNudgeController<'_> {
         self.nudges = 0;
         self.last = None;
         self.moving = false;
-        self.prev.clear();
+        self.prev = None;
     }
 
     fn act(&mut self, obs: &[f64], info: &Info, out: &mut [u8]) -> bool {
@@ -115,8 +116,7 @@ impl Controller for LearnedNudgeController<'_> {
             self.class = Some(self.encoder.ramps(aim));
         }
         let k = self.class_at(obs, info, self.class.expect("set above"));
-        self.prev.clear();
-        self.prev.extend_from_slice(&obs[..OBS_DIM]);
+        self.prev = obs[..OBS_DIM].try_into().ok();
         self.class = Some(k);
         let a = action(info.forces(), self.net.step, &k);
         put(out, [a[0], a[1], a[2], a[3]])

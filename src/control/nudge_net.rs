@@ -208,6 +208,7 @@ impl NudgeNet {
         let mut adam = Adam::new(params.len(), 1e-8);
         let mut grad = vec![0.0; params.len()];
         let mut net = Self { steps, window, step, max_force: cfg.actuation.max_force, mlp, params: Vec::new(), x_mean, x_scale };
+        let xs: Vec<[f64; FEATURES]> = samples.iter().map(|s| net.standardise(&s.x)).collect();
         let batches = samples.len().div_ceil(fit.batch);
         let total = (fit.epochs * batches).max(1) as f64;
         let mut done = 0.0;
@@ -217,9 +218,8 @@ impl NudgeNet {
                 let mut xb = Array2::zeros((chunk.len(), FEATURES));
                 let mut yb = Array2::zeros((chunk.len(), OUTPUTS));
                 for (r, &i) in chunk.iter().enumerate() {
-                    let x = net.standardise(&samples[i].x);
                     for c in 0..FEATURES {
-                        xb[[r, c]] = x[c];
+                        xb[[r, c]] = xs[i][c];
                     }
                     for c in 0..OUTPUTS {
                         yb[[r, c]] = samples[i].y[c];

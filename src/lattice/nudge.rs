@@ -57,12 +57,13 @@ impl NudgeRule {
 type Fingerprint = (u64, V3, [f64; 4]);
 
 /// A plan (module doc): per step t' of the followed trajectory, ascending, the state before it
-/// and per actuator the probe's sign and the end-tip shift E_j(t') of a probe made at t'.
+/// and per actuator the end-tip shift E_j(t') of a switch to +e_j at t' (a -e_j probe's shift
+/// negated at the force limit: the linear rule).
 #[derive(Clone, Debug)]
 struct Plan {
     /// The end tip of following the class.
     follow: V3,
-    ahead: Vec<(usize, Fingerprint, [(f64, Option<V3>); 4])>,
+    ahead: Vec<(usize, Fingerprint, [Option<V3>; 4])>,
 }
 
 /// The nudge expert of one episode: the class it moves toward and its plan.
@@ -103,11 +104,6 @@ fn end_tip(sim: &Simulation, t: usize, steps: usize, first: &Ramps, then: &Ramps
     Ok(s.tip())
 }
 
-/// A plan row's shifts as those of +e_j (a -e_j probe's negated: the linear rule of the module doc).
-fn plus_shifts(row: &[(f64, Option<V3>); 4]) -> [Option<V3>; 4] {
-    row.map(|(probe, e)| e.map(|e| scale(e, probe)))
-}
-
 fn with(k: &Ramps, j: usize, s: i64) -> Option<Ramps> {
     let v = i64::from(k[j]) + s;
     (0..=K_MAX).contains(&v).then(|| {
@@ -138,7 +134,7 @@ fn plan(sim: &Simulation, t: usize, steps: usize, k: &Ramps, mut states: Option<
         walk.control_step(&u)?;
     }
     let follow = walk.tip();
-    let ahead = ends.into_iter().map(|(tp, at, row)| (tp, at, row.map(|(p, e)| (p, e.map(|e| sub(e, follow)))))).collect();
+    let ahead = ends.into_iter().map(|(tp, at, row)| (tp, at, row.map(|(p, e)| e.map(|e| scale(sub(e, follow), p))))).collect();
     Ok(Plan { follow, ahead })
 }
 
@@ -218,15 +214,13 @@ impl NudgeExpert {
                 let mut states = self.records.is_some().then(Vec::new);
                 let p = plan(sim, t, steps, &k, states.as_mut())?;
                 if let (Some(records), Some(states)) = (self.records.as_mut(), states) {
-                    let rows = p.ahead.iter().zip(states).map(|((tp, _, row), s)| (*tp, s, plus_shifts(row))).collect();
+                    let rows = p.ahead.iter().zip(states).map(|((tp, _, row), s)| (*tp, s, *row)).collect();
                     records.push(PlanRecord { class: k, follow: p.follow, rows });
                 }
                 p
             }
         };
-        let rows: Vec<(usize, [Option<V3>; 4])> = p.ahead.iter().map(|(tp, _, row)| (*tp, plus_shifts(row))).collect();
-        let best = choose(p.follow, rows.iter().map(|(tp, r)| (*tp, r)), &k, target);
-        match best {
+        match choose(p.follow, p.ahead.iter().map(|(tp, _, row)| (*tp, row)), &k, target) {
             Some((tp, c)) if tp == t => {
                 self.class = c;
                 self.nudges += 1;
