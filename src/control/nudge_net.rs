@@ -359,6 +359,32 @@ mod tests {
         }
     }
 
+    /// A saved network loads as it was; a file that is not one, or whose shape is wrong, is
+    /// refused with its path; a save that cannot write reports it (the temporary file and rename
+    /// that keep an existing file are `io::write_bytes_via_temp`'s, tested there).
+    #[test]
+    fn a_network_round_trips_and_a_wrong_file_is_refused() {
+        let cfg = model();
+        let dir = std::env::temp_dir().join(format!("softrod-nudge-net-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let train: Vec<Sample> = (0..64).map(|i| Sample { x: [i as f64; FEATURES], y: [0.5; OUTPUTS] }).collect();
+        let net = NudgeNet::fit(&cfg, &train, Fit { epochs: 1, hidden: 8, ..Fit::default() }).unwrap();
+        let path = dir.join("net.json.gz");
+        net.save(&path).unwrap();
+        assert_eq!(NudgeNet::load(&path).unwrap(), net);
+        let other = dir.join("other.json");
+        std::fs::write(&other, "{\"steps\": 60}").unwrap();
+        let e = NudgeNet::load(&other).unwrap_err().to_string();
+        assert!(e.contains("other.json") && e.contains("not a nudge network"), "{e}");
+        let mut wrong = net.clone();
+        wrong.params.pop();
+        wrong.save(&other).unwrap();
+        let e = NudgeNet::load(&other).unwrap_err().to_string();
+        assert!(e.contains("one parameter per weight"), "{e}");
+        assert!(net.save(&dir.join("missing").join("net.json.gz")).is_err());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
     /// The fit learns a map it is shown: outputs made of three of the 73 inputs are predicted on
     /// fresh inputs within 15 % of their RMS (an unfitted network: ~100 %; measured 6 % and 9 %).
     #[test]
