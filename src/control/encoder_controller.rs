@@ -5,7 +5,7 @@
 use super::plan::{put, Action};
 use crate::episode::Controller;
 use crate::lattice::vector::{action_toward, STEP_N};
-use crate::lattice::GoalEncoder;
+use crate::lattice::{GoalEncoder, LeadAim};
 use crate::env::Info;
 use crate::vec3::V3;
 
@@ -15,21 +15,19 @@ pub struct EncoderController<'a> {
     target: V3,
     goal: [f64; 4],
     /// Velocity feed-forward in control steps: aim at T + lead (T - T_prev), where the target
-    /// will be `lead` steps on if it keeps its velocity (0: aim at T).
-    lead: u32,
-    /// The target at the last control step (the velocity estimate's other end).
-    last: Option<V3>,
+    /// will be `lead` steps on if it keeps its velocity (0: aim at T; [`crate::lattice::lead`]).
+    aim: LeadAim,
 }
 
 impl<'a> EncoderController<'a> {
     pub fn new(encoder: &'a GoalEncoder) -> Self {
-        Self { encoder, target: [f64::NAN; 3], goal: [0.0; 4], lead: 0, last: None }
+        Self { encoder, target: [f64::NAN; 3], goal: [0.0; 4], aim: LeadAim::new(0) }
     }
 
     /// Aims `lead` control steps ahead of a moving target, at T + lead (T - T_prev): the tip lags
     /// its forces, so a plan toward where the target will be arrives nearer it.
     pub fn with_lead(mut self, lead: u32) -> Self {
-        self.lead = lead;
+        self.aim = LeadAim::new(lead);
         self
     }
 }
@@ -37,7 +35,7 @@ impl<'a> EncoderController<'a> {
 impl Controller for EncoderController<'_> {
     fn reset(&mut self, _obs: &[f64], _info: &Info) {
         self.target = [f64::NAN; 3];
-        self.last = None;
+        self.aim.reset();
     }
 
     fn act(&mut self, _obs: &[f64], info: &Info, action: &mut [u8]) -> bool {
@@ -48,8 +46,7 @@ impl Controller for EncoderController<'_> {
 impl EncoderController<'_> {
     /// The next action, from the info.
     fn next_action(&mut self, info: &Info) -> Action {
-        let aim = crate::lattice::lead_target(info.target, self.last, self.lead);
-        self.last = Some(info.target);
+        let aim = self.aim.aim(info.target);
         if aim != self.target {
             self.target = aim;
             self.goal = self.encoder.ramps(aim).map(|k| STEP_N * f64::from(k));

@@ -113,7 +113,7 @@ pub fn target(cfg: &Config, family: Family, seed: u64, i: usize) -> Result<V3, C
     }
     let mut sim = Simulation::new(cfg)?;
     let steps = cfg.env.max_episode_steps as usize;
-    let max_ramp = (sim.actuation.max_force / (sim.actuation.rate * sim.steps_per_control as f64)).round() as u64;
+    let max_ramp = (sim.actuation.max_force / sim.force_step_per_control()).round() as u64;
     let hold = if family == Family::Settled { SETTLE_STEPS } else { 0 };
     let played = plan(family, seed, i, steps, max_ramp).into_iter().chain(std::iter::repeat_n([0; 4], hold));
     for u in played {

@@ -18,7 +18,7 @@ use crate::episode::Controller;
 use crate::lattice::expert::action;
 use crate::lattice::nudge::{choose, MAX_NUDGES};
 use crate::lattice::vector::Ramps;
-use crate::lattice::GoalEncoder;
+use crate::lattice::{GoalEncoder, LeadAim};
 use crate::vec3::V3;
 
 /// Largest predicted follow offset (mm) at which the controller nudges by default: where the end
@@ -35,9 +35,8 @@ pub struct LearnedNudgeController<'a> {
     target: V3,
     class: Option<Ramps>,
     nudges: usize,
-    lead: u32,
-    last: Option<V3>,
-    moving: bool,
+    /// The aim (velocity feed-forward on a moving target) and whether the target moved.
+    aim: LeadAim,
     /// The observation one control step before (its thesis part).
     prev: Option<[f64; OBS_DIM]>,
     /// Largest predicted follow offset (mm) at which it nudges.
@@ -54,7 +53,7 @@ impl<'a> LearnedNudgeController<'a> {
                 net.steps, net.max_force, cfg.env.max_episode_steps, cfg.actuation.max_force
             )));
         }
-        Ok(Self { encoder, net, target: [f64::NAN; 3], class: None, nudges: 0, lead: 0, last: None, moving: false, prev: None, trust_mm: TRUST_MM })
+        Ok(Self { encoder, net, target: [f64::NAN; 3], class: None, nudges: 0, aim: LeadAim::new(0), prev: None, trust_mm: TRUST_MM })
     }
 
     /// Nudges only where the predicted follow offset is at most `mm` (default [`TRUST_MM`]).
@@ -65,7 +64,7 @@ impl<'a> LearnedNudgeController<'a> {
 
     /// Aims `lead` control steps ahead of a moving target.
     pub fn with_lead(mut self, lead: u32) -> Self {
-        self.lead = lead;
+        self.aim = LeadAim::new(lead);
         self
     }
 
@@ -73,7 +72,7 @@ impl<'a> LearnedNudgeController<'a> {
     fn class_at(&mut self, obs: &[f64], info: &Info, k: Ramps) -> Ramps {
         let (steps, window) = (self.net.steps, self.net.window);
         let t = info.episode_step as usize;
-        if self.moving || self.nudges >= MAX_NUDGES || t + window < steps || t >= steps {
+        if self.aim.moving() || self.nudges >= MAX_NUDGES || t + window < steps || t >= steps {
             return k;
         }
         let prev = self.prev.as_ref().map_or(&obs[..OBS_DIM], |p| &p[..]);
@@ -102,15 +101,12 @@ impl Controller for LearnedNudgeController<'_> {
         self.target = [f64::NAN; 3];
         self.class = None;
         self.nudges = 0;
-        self.last = None;
-        self.moving = false;
+        self.aim.reset();
         self.prev = None;
     }
 
     fn act(&mut self, obs: &[f64], info: &Info, out: &mut [u8]) -> bool {
-        self.moving |= self.last.is_some_and(|l| l != info.target);
-        let aim = crate::lattice::lead_target(info.target, self.last, self.lead);
-        self.last = Some(info.target);
+        let aim = self.aim.aim(info.target);
         if aim != self.target || self.class.is_none() {
             self.target = aim;
             self.class = Some(self.encoder.ramps(aim));

@@ -13,7 +13,7 @@ use crate::env::Info;
 use crate::episode::Controller;
 use crate::lattice::expert::action;
 use crate::lattice::nudge::{NudgeExpert, NudgeRule};
-use crate::lattice::GoalEncoder;
+use crate::lattice::{GoalEncoder, LeadAim};
 use crate::sim::Simulation;
 use crate::vec3::V3;
 
@@ -25,22 +25,20 @@ pub struct NudgeController<'a> {
     steps: usize,
     target: V3,
     expert: Option<NudgeExpert>,
-    /// Velocity feed-forward on a moving target (control steps, [`crate::lattice::lead`]).
-    lead: u32,
-    last: Option<V3>,
-    moving: bool,
+    /// Velocity feed-forward on a moving target ([`crate::lattice::lead`]) and whether it moved.
+    aim: LeadAim,
 }
 
 impl<'a> NudgeController<'a> {
     /// The controller of the model `cfg` (its episode length and twin).
     pub fn new(encoder: &'a GoalEncoder, cfg: &Config) -> Result<Self, crate::error::ConfigError> {
         let initial = Simulation::new(cfg)?;
-        Ok(Self { encoder, twin: initial.clone(), initial, steps: cfg.env.max_episode_steps as usize, target: [f64::NAN; 3], expert: None, lead: 0, last: None, moving: false })
+        Ok(Self { encoder, twin: initial.clone(), initial, steps: cfg.env.max_episode_steps as usize, target: [f64::NAN; 3], expert: None, aim: LeadAim::new(0) })
     }
 
     /// Aims `lead` control steps ahead of a moving target (as [`super::encoder_controller::EncoderController::with_lead`]).
     pub fn with_lead(mut self, lead: u32) -> Self {
-        self.lead = lead;
+        self.aim = LeadAim::new(lead);
         self
     }
 }
@@ -50,25 +48,21 @@ impl Controller for NudgeController<'_> {
         self.twin = self.initial.clone();
         self.target = [f64::NAN; 3];
         self.expert = None;
-        self.last = None;
-        self.moving = false;
+        self.aim.reset();
     }
 
     fn act(&mut self, _obs: &[f64], info: &Info, out: &mut [u8]) -> bool {
-        self.moving |= self.last.is_some_and(|l| l != info.target);
-        let aim = crate::lattice::lead_target(info.target, self.last, self.lead);
-        self.last = Some(info.target);
+        let aim = self.aim.aim(info.target);
         if aim != self.target || self.expert.is_none() {
             self.target = aim;
-            let rule = if self.moving { NudgeRule { from_step: self.steps, max_nudges: 0 } } else { NudgeRule::for_episode(self.steps) };
+            let rule = if self.aim.moving() { NudgeRule { from_step: self.steps, max_nudges: 0 } } else { NudgeRule::for_episode(self.steps) };
             self.expert = Some(NudgeExpert::new(rule, self.encoder.ramps(aim)));
         }
         let expert = self.expert.as_mut().expect("made above");
         let t = info.episode_step as usize;
         // A lookahead that blows up plans nothing: the class held so far.
         let k = expert.class_at(&self.twin, t, self.steps, info.target).unwrap_or(expert.class());
-        let step = self.twin.actuation.rate * self.twin.steps_per_control as f64;
-        let a = action(info.forces(), step, &k);
+        let a = action(info.forces(), self.twin.force_step_per_control(), &k);
         let u: Vec<i8> = (0..self.twin.actuation.count()).map(|j| a.get(j).copied().and_then(command).unwrap_or(0)).collect();
         // The twin follows the env; a twin that blows up stops planning (the env reports its own).
         if self.twin.control_step(&u).is_err() {

@@ -20,8 +20,7 @@
 
 use crate::config::Config;
 use crate::env::observation::{node_indices, observe, Observation, OBS_DIM, OBS_DIRECTION, OBS_SPEED};
-use crate::lattice::expert::action;
-use crate::lattice::nudge::{NudgeExpert, NudgeRule, PlanRecord};
+use crate::lattice::nudge::{commands, NudgeExpert, NudgeRule, PlanRecord};
 use crate::lattice::vector::Ramps;
 use crate::lattice::GoalEncoder;
 use crate::rl::adam::Adam;
@@ -85,11 +84,6 @@ fn observation(sim: &Simulation) -> Observation {
     obs
 }
 
-/// Lattice step (N) of the model: one control step of ramping.
-pub fn lattice_step(sim: &Simulation) -> f64 {
-    sim.actuation.rate * sim.steps_per_control as f64
-}
-
 /// The samples of one plan (module doc); `before` is the observation one control step before
 /// the plan's first state.
 pub fn samples_of(record: &PlanRecord, before: &Observation, steps: usize, window: usize, max_force: f64) -> Vec<Sample> {
@@ -98,7 +92,7 @@ pub fn samples_of(record: &PlanRecord, before: &Observation, steps: usize, windo
     for (a, (t, state, _)) in record.rows.iter().enumerate() {
         let obs = observation(state);
         let d = sub(record.follow, state.tip());
-        let step = lattice_step(state);
+        let step = state.force_step_per_control();
         for (tp, _, shifts) in &record.rows[a..] {
             let Some(e) = shifts.iter().copied().collect::<Option<Vec<V3>>>() else { continue };
             let x = features(&obs, &prev, state.actuation.forces(), step, max_force, &record.class, steps - t, steps - tp, window);
@@ -133,15 +127,13 @@ pub fn expert_samples(cfg: &Config, encoder: &GoalEncoder, targets: &[V3]) -> Re
         .map(|&target| {
             let mut expert = NudgeExpert::new(rule, encoder.ramps(target)).recording();
             let mut sim = start.clone();
-            let step = lattice_step(&sim);
             // The episode's observations, before every step (a plan's first state is one).
             let mut seen = Vec::with_capacity(steps);
             for t in 0..steps {
                 seen.push(observation(&sim));
                 let k = expert.class_at(&sim, t, steps, target)?;
-                let a = action(sim.actuation.forces(), step, &k);
-                let u: Vec<i8> = (0..sim.actuation.count()).map(|j| crate::env::spaces::command(a[j]).unwrap_or(0)).collect();
-                sim.control_step(&u)?;
+                let u = commands(&sim, &k);
+                sim.control_step(&u[..sim.actuation.count().min(4)])?;
             }
             Ok(expert.records().iter().flat_map(|r| samples_of(r, &seen[r.rows[0].0.saturating_sub(1)], steps, window, max_force)).collect())
         })
@@ -183,7 +175,7 @@ impl NudgeNet {
     /// Fits the network on `samples` (module doc) for the model `cfg`; the learning rate decays
     /// linearly to zero.
     pub fn fit(cfg: &Config, samples: &[Sample], fit: Fit) -> Result<Self, crate::Error> {
-        let step = lattice_step(&Simulation::new(cfg)?);
+        let step = Simulation::new(cfg)?.force_step_per_control();
         let steps = cfg.env.max_episode_steps as usize;
         let window = steps - NudgeRule::for_episode(steps).from_step;
         let n = samples.len().max(1) as f64;
@@ -311,10 +303,8 @@ mod tests {
     /// Plays `k` from rest to step `to` with the expert law, switching to `then` at `switch`.
     fn play(cfg: &Config, to: usize, k: &Ramps, switch: usize, then: &Ramps) -> Simulation {
         let mut sim = Simulation::new(cfg).unwrap();
-        let step = lattice_step(&sim);
         for t in 0..to {
-            let a = action(sim.actuation.forces(), step, if t >= switch { then } else { k });
-            let u: Vec<i8> = (0..4).map(|j| crate::env::spaces::command(a[j]).unwrap()).collect();
+            let u = commands(&sim, if t >= switch { then } else { k });
             sim.control_step(&u).unwrap();
         }
         sim

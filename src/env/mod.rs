@@ -285,7 +285,7 @@ impl Env {
         let aim = self.goal.map(|g| g.target).unwrap_or(self.target);
         let k = lattice::expert::ramps(drawn, encoder, aim)?;
         let a = &self.sim.actuation;
-        Some(lattice::expert::action(a.forces(), a.rate * self.sim.steps_per_control as f64, &k))
+        Some(lattice::expert::action(a.forces(), self.sim.force_step_per_control(), &k))
     }
 
     /// [`Self::expert_action`] toward the goal encoder's vector of the aim even on a sampled
@@ -310,14 +310,14 @@ impl Env {
         let expert = self.nudge.get_or_insert_with(|| lattice::nudge::NudgeExpert::new(lattice::nudge::NudgeRule::for_episode(steps), g.k));
         let k = expert.class_at(&self.sim, self.episode_step as usize, steps, self.target)?;
         let a = &self.sim.actuation;
-        Ok(Some(lattice::expert::action(a.forces(), a.rate * self.sim.steps_per_control as f64, &k)))
+        Ok(Some(lattice::expert::action(a.forces(), self.sim.force_step_per_control(), &k)))
     }
 
     /// The goal encoder's expert on the current forces (thesis action codes).
     fn encoder_law(&self) -> Option<[u8; MAX_ACTUATORS]> {
         let g = self.goal.filter(|_| self.extras.goal == 4)?;
         let a = &self.sim.actuation;
-        Some(lattice::expert::action(a.forces(), a.rate * self.sim.steps_per_control as f64, &g.k))
+        Some(lattice::expert::action(a.forces(), self.sim.force_step_per_control(), &g.k))
     }
 
     /// Seeds the target generator without resetting.

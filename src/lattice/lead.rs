@@ -15,6 +15,40 @@ pub fn lead_target(target: V3, previous: Option<V3>, lead: u32) -> V3 {
     }
 }
 
+/// A controller's view of its target, control step by control step: the aim with the lead
+/// ([`lead_target`]) and whether the target has moved since the episode began.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LeadAim {
+    /// Control steps of feed-forward (0: aim at the target).
+    pub lead: u32,
+    last: Option<V3>,
+    moving: bool,
+}
+
+impl LeadAim {
+    pub fn new(lead: u32) -> Self {
+        Self { lead, last: None, moving: false }
+    }
+
+    /// Forgets the episode's targets (at reset).
+    pub fn reset(&mut self) {
+        *self = Self::new(self.lead);
+    }
+
+    /// The aim for this control step's `target`, which it remembers for the next.
+    pub fn aim(&mut self, target: V3) -> V3 {
+        self.moving |= self.last.is_some_and(|l| l != target);
+        let aim = lead_target(target, self.last, self.lead);
+        self.last = Some(target);
+        aim
+    }
+
+    /// True once the target has changed within the episode.
+    pub fn moving(&self) -> bool {
+        self.moving
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -35,5 +69,19 @@ mod tests {
         assert_eq!(lead_target(t, Some(t), 9), t);
         assert_eq!(lead_target(t, Some([0.0; 3]), 0), t);
         assert_eq!(lead_target(t, None, 9), t);
+    }
+
+    #[test]
+    fn the_aim_tracks_the_target_and_tells_when_it_moved() {
+        let mut a = LeadAim::new(2);
+        let (t0, t1) = ([0.0, 0.0, 0.1], [0.001, 0.0, 0.1]);
+        assert_eq!(a.aim(t0), t0);
+        assert_eq!(a.aim(t0), t0);
+        assert!(!a.moving());
+        assert_eq!(a.aim(t1), lead_target(t1, Some(t0), 2));
+        assert!(a.moving());
+        a.reset();
+        assert!(!a.moving());
+        assert_eq!(a.aim(t1), t1);
     }
 }

@@ -32,7 +32,7 @@ use crate::error::ConfigError;
 use std::fmt;
 
 pub use encoder::GoalEncoder;
-pub use lead::lead_target;
+pub use lead::{lead_target, LeadAim};
 pub use table::LatticeTip;
 pub use vector::{balanced, canonical, canonical_coords, from_coords, Ramps, K_MAX, STEP_N};
 

@@ -82,10 +82,10 @@ fn fingerprint(sim: &Simulation) -> Fingerprint {
     (sim.steps, sim.tip(), std::array::from_fn(|j| f.get(j).copied().unwrap_or(0.0)))
 }
 
-/// Control commands (+1 raise, -1 lower, 0 keep) of the expert law toward `k`.
-fn commands(sim: &Simulation, k: &Ramps) -> [i8; 4] {
-    let step = sim.actuation.rate * sim.steps_per_control as f64;
-    let a = action(sim.actuation.forces(), step, k);
+/// Control commands (+1 raise, -1 lower, 0 keep) of the expert law toward `k` for the first 4
+/// actuators of `sim`.
+pub fn commands(sim: &Simulation, k: &Ramps) -> [i8; 4] {
+    let a = action(sim.actuation.forces(), sim.force_step_per_control(), k);
     std::array::from_fn(|j| match a[j] {
         1 => 1,
         2 => -1,

@@ -172,6 +172,12 @@ impl Simulation {
         Ok(())
     }
 
+    /// The force one control step of ramping changes an actuator by (N): the rate per step times
+    /// the steps of a control step (the lattice step, 0.01 N in the thesis).
+    pub fn force_step_per_control(&self) -> f64 {
+        self.actuation.rate * self.steps_per_control as f64
+    }
+
     /// Tip position (global).
     pub fn tip(&self) -> V3 {
         self.rod.tip()
