@@ -14,8 +14,9 @@
 //! `--families`: every controller on every target family's held-out file too
 //! ([`softrod::control::families`]: ramps, walks, settled, thesis), into report/goal_families.md;
 //! with `--floors N`, the optimum search (the simulator as the model, the MDP's actions) on the
-//! first N targets of each family: what the action space allows there (it does not depend on the
-//! policy: without `--floors`, the row of the existing report/goal_families.md is kept).
+//! first N targets of each family, from the nearer-ending of the encoder's and the nudge expert's
+//! plans: what the action space allows there, per target in report/goal_floors.csv, and each
+//! controller's distance to it (without `--floors`, the floors of that file are used).
 //! `--ablation CKPT`: a row for a policy trained without the goal encoding. `--nudge-net FILE`:
 //! a row for the encoder with a network's late nudges (`examples/nudge_net` fits it).
 //!
@@ -197,7 +198,9 @@ fn main() {
     }
     if args.iter().any(|a| a == "--families") {
         let floors: usize = arg("--floors").and_then(|v| v.parse().ok()).unwrap_or(0);
-        family_table(&rows, floors, &base);
+        // The optimum search starts from the better of the encoder's and the nudge expert's plans.
+        let seeds: Vec<usize> = (0..rows.len()).filter(|&i| i == 1 || rows[i].0.starts_with("nudge expert")).collect();
+        family_table(&rows, floors, &base, &seeds);
     }
     // Figures: the held-out targets coloured by the policy's final error, two projections.
     let bins: [(&str, f64, f64, (u8, u8, u8)); 3] =
@@ -243,9 +246,31 @@ fn main() {
     println!("{md}");
 }
 
+/// Per-target floors of `report/goal_floors.csv`, per family in the order of `sets`, when the
+/// file holds the same first targets of every family (else none: the floor row is left out).
+fn read_floors(file: &str, sets: &[(families::Family, Vec<[f64; 3]>)]) -> Option<Vec<Vec<f64>>> {
+    let text = std::fs::read_to_string(file).ok()?;
+    let mut out: Vec<Vec<f64>> = vec![Vec::new(); sets.len()];
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let name = *f.first()?;
+        let fi = sets.iter().position(|(fam, _)| fam.name() == name)?;
+        let i: usize = f.get(1)?.parse().ok()?;
+        let x: Vec<f64> = f.get(2..5)?.iter().map(|v| v.parse().ok()).collect::<Option<_>>()?;
+        // The file must describe these targets (a regenerated family file makes it stale).
+        if i != out[fi].len() || sets[fi].1.get(i).map(|t| t.to_vec()) != Some(x) {
+            eprintln!("{file}: stale for {} target {i}; rerun with --floors N", sets[fi].0.name());
+            return None;
+        }
+        out[fi].push(f.get(7)?.parse().ok()?);
+    }
+    out.iter().all(|v| !v.is_empty()).then_some(out)
+}
+
 /// Every controller on every family's held-out file, and the optimum search's floor on the first
-/// `floors` targets of each: report/goal_families.md.
-fn family_table<'a>(rows: &[(String, &'a MakeController<'a>, &Config)], floors: usize, base: &Config) {
+/// `floors` targets of each (seeded, per target, with the nearest-ending plan of the rows
+/// `seeds`) and each controller's distance to it: report/goal_families.md.
+fn family_table<'a>(rows: &[(String, &'a MakeController<'a>, &Config)], floors: usize, base: &Config, seeds: &[usize]) {
     let sets: Vec<(families::Family, Vec<[f64; 3]>)> = families::Family::ALL
         .into_iter()
         .map(|f| (f, goal::load_targets(&f.heldout_path()).expect("family file (--write-families)")))
@@ -265,45 +290,68 @@ fn family_table<'a>(rows: &[(String, &'a MakeController<'a>, &Config)], floors: 
         let (m, p90, max) = goal::summary(fe);
         format!("{m:.3} / {p90:.3} / {max:.3}, {}/{}", fe.iter().filter(|&&e| e <= 1.0).count(), fe.len())
     };
+    // Per row and family: every episode (the floor search is seeded from some of them).
+    let mut episodes: Vec<Vec<Vec<Episode>>> = Vec::new();
     for (name, ctl, c) in rows {
-        let cells: Vec<String> = sets
-            .iter()
-            .map(|(_, t)| cell(&goal::reach(c, ctl, t).expect("reaching").iter().map(|e| 1e3 * e.final_error()).collect::<Vec<_>>()))
-            .collect();
+        let per: Vec<Vec<Episode>> = sets.iter().map(|(_, t)| goal::reach(c, ctl, t).expect("reaching")).collect();
+        let cells: Vec<String> = per.iter().map(|e| cell(&e.iter().map(|e| 1e3 * e.final_error()).collect::<Vec<_>>())).collect();
         eprintln!("families, {name}: {}", cells.join(" | "));
         writeln!(md, "| {name} | {} |", cells.join(" | ")).unwrap();
+        episodes.push(per);
     }
-    let floor_row = |md: &str| md.lines().find(|l| l.starts_with("| optimum search")).map(str::to_string);
-    let kept = if floors == 0 { std::fs::read_to_string("report/goal_families.md").ok().as_deref().and_then(floor_row) } else { None };
-    if let Some(row) = kept {
-        writeln!(md, "{row}").unwrap();
-    }
-    if floors > 0 {
-        // The search from the structured ramps and the overshoot plans, and from the goal
-        // encoder's own plan (rows[1]) where that is better: a floor no higher than the encoder.
+    // The floor: the optimum search on the first `floors` targets of each family (its per-target
+    // results go to report/goal_floors.csv), or, without `--floors`, that file's last results.
+    let floors_file = "report/goal_floors.csv";
+    let floor_mm: Option<Vec<Vec<f64>>> = if floors > 0 {
+        // The search from the structured ramps and the overshoot plans, and from the nearest-
+        // ending plan of the seed rows (the encoder, the nudge expert) where that is better: a
+        // floor no higher than any of them on these targets.
         use softrod::control::optimum::{search_env, Budget, Objective};
         let budget = Budget { coarse_step: 5, max_ramp: 60, greedy_passes: 2, greedy_steps: 60 * 120, cem: None };
-        let (_, encoder, enc_cfg) = &rows[1];
-        let cells: Vec<String> = sets
-            .iter()
-            .map(|(f, t)| {
-                let t0 = Instant::now();
-                let fe: Vec<f64> = t
-                    .iter()
-                    .take(floors)
-                    .map(|&x| {
-                        let seed = goal::reach(enc_cfg, encoder, &[x]).expect("encoder episode").remove(0);
-                        let plan: Vec<[u8; 4]> = seed.actions.chunks(4).map(|a| [a[0], a[1], a[2], a[3]]).collect();
-                        let cfg = softrod::control::config_for(base, x, base.env.reward.scenario).expect("target config");
-                        let env = softrod::env::Env::new(&cfg).expect("env");
-                        1e3 * search_env(&env, x, &[Objective::FinalError], &budget, Some(&plan)).expect("search").remove(0).best.final_error()
-                    })
-                    .collect();
-                eprintln!("floor, {}: {} targets in {:.0} s", f.name(), fe.len(), t0.elapsed().as_secs_f64());
-                cell(&fe)
-            })
-            .collect();
-        writeln!(md, "| optimum search, first {floors} targets of each (structured and overshoot ramps, or the encoder's plan where better, then 2 passes of greedy entry search; a local search, so an upper bound on the floor) | {} |", cells.join(" | ")).unwrap();
+        let mut csv = String::from("family,index,x,y,z,seed_row,seed_mm,floor_mm\n");
+        let mut all = Vec::new();
+        for (fi, (f, t)) in sets.iter().enumerate() {
+            let t0 = Instant::now();
+            let mut fe = Vec::new();
+            for (i, &x) in t.iter().take(floors).enumerate() {
+                let best = seeds.iter().copied().min_by(|&a, &b| episodes[a][fi][i].final_error().total_cmp(&episodes[b][fi][i].final_error())).expect("a seed row");
+                let seed = &episodes[best][fi][i];
+                let plan: Vec<[u8; 4]> = seed.actions.chunks(4).map(|a| [a[0], a[1], a[2], a[3]]).collect();
+                let cfg = softrod::control::config_for(base, x, base.env.reward.scenario).expect("target config");
+                let env = softrod::env::Env::new(&cfg).expect("env");
+                let floor = 1e3 * search_env(&env, x, &[Objective::FinalError], &budget, Some(&plan)).expect("search").remove(0).best.final_error();
+                writeln!(csv, "{},{i},{:e},{:e},{:e},{best},{:.6},{floor:.6}", f.name(), x[0], x[1], x[2], 1e3 * seed.final_error()).unwrap();
+                fe.push(floor);
+            }
+            eprintln!("floor, {}: {} targets in {:.0} s", f.name(), fe.len(), t0.elapsed().as_secs_f64());
+            all.push(fe);
+            // Written after every family: the search takes a while.
+            softrod::io::write_bytes_via_temp(floors_file, csv.as_bytes()).expect("writing report/goal_floors.csv");
+        }
+        Some(all)
+    } else {
+        read_floors(floors_file, &sets)
+    };
+    if let Some(floor_mm) = &floor_mm {
+        let n = floor_mm[0].len();
+        let cells: Vec<String> = floor_mm.iter().map(|fe| cell(fe)).collect();
+        writeln!(md, "| optimum search, first {n} targets of each (structured and overshoot ramps, or the nearest-ending of the encoder's and the nudge expert's plans where better, then 2 passes of greedy entry search; a local search, so an upper bound on the floor; per target in goal_floors.csv) | {} |", cells.join(" | ")).unwrap();
+        writeln!(md, "\nDistance to that floor on the same {n} targets of each family (the controller's final error minus the search's, target by target; median / p90, mm):\n").unwrap();
+        let names: Vec<String> = sets.iter().map(|(f, _)| f.name().to_string()).collect();
+        writeln!(md, "| controller | {} |", names.join(" | ")).unwrap();
+        writeln!(md, "|---|{}", "---|".repeat(sets.len())).unwrap();
+        for (r, (name, _, _)) in rows.iter().enumerate() {
+            let cells: Vec<String> = floor_mm
+                .iter()
+                .enumerate()
+                .map(|(fi, fl)| {
+                    let d: Vec<f64> = fl.iter().enumerate().map(|(i, f)| 1e3 * episodes[r][fi][i].final_error() - f).collect();
+                    let (m, p90, _) = goal::summary(&d);
+                    format!("{m:.3} / {p90:.3}")
+                })
+                .collect();
+            writeln!(md, "| {name} | {} |", cells.join(" | ")).unwrap();
+        }
     }
     softrod::io::write_bytes_via_temp("report/goal_families.md", md.as_bytes()).expect("writing report/goal_families.md");
     println!("{md}");

@@ -5,7 +5,8 @@
 //!
 //!     cargo run --release --example nudge_net -- --count 1000 --out report/goal_conditioned/nudge_net.json.gz
 //!         [--seed 2026] [--fit-seed 0] [--epochs 200] [--hidden 128] [--lr 1e-3]
-//!         [--samples-out FILE | --samples-in FILE] [--load NET] [--trust MM] [--eval-seed S] [--expert]
+//!         [--samples-out FILE | --samples-in FILE[,FILE...]]
+//!         [--record-range MM] [--fit-range MM] [--squash MM] [--load NET] [--trust MM] [--eval-seed S] [--expert] [--per-target CSV]
 //!
 //!     ... --config FILE [--set K=V] --table ITS_TABLE --families ITS_DIR   (another model)
 //!
@@ -39,20 +40,35 @@ fn main() {
         None => f.heldout_path(),
     };
     let net = if let Some(path) = arg("--load") {
-        NudgeNet::load(std::path::Path::new(&path)).expect("nudge network")
+        let net = NudgeNet::load(std::path::Path::new(&path)).expect("nudge network");
+        // With --samples-in: the loaded network's error on those samples.
+        for path in arg("--samples-in").iter().flat_map(|p| p.split(',')) {
+            let (t, v) = read_samples(path);
+            let ((a, b), (c, d)) = (net.rms(&t), net.rms(&v));
+            eprintln!("{path}: RMS (mm) follow offset / shifts: training part {a:.4} / {b:.4}, validation part {c:.4} / {d:.4}");
+        }
+        net
     } else {
         let count = num("--count", 1000) as usize;
+        // Samples are kept to `--record-range` mm when recorded and fit to `--fit-range` mm.
+        let mm = |n: &str| arg(n).map(|v| v.parse::<f64>().expect("mm")).unwrap_or(softrod::control::nudge_net::FIT_RANGE_MM);
+        let (record_range, fit_range) = (mm("--record-range"), mm("--fit-range"));
         let seed = num("--seed", 2026);
         let t0 = Instant::now();
         let (mut train, mut val): (Vec<Sample>, Vec<Sample>) = (Vec::new(), Vec::new());
-        if let Some(path) = arg("--samples-in") {
-            let (t, v) = read_samples(&path);
-            (train, val) = (t, v);
+        if let Some(paths) = arg("--samples-in") {
+            // One file or several, comma-separated (recordings of different seeds): their
+            // training and validation parts are joined.
+            for path in paths.split(',') {
+                let (t, v) = read_samples(path);
+                train.extend(t);
+                val.extend(v);
+            }
         } else {
             for fam in [Family::Ramps, Family::Settled, Family::Walks] {
                 assert_ne!(seed, fam.heldout_seed());
                 let targets = families::targets(&cfg, fam, seed, count).expect("targets");
-                let per = expert_samples(&cfg, encoder, &targets).expect("expert plans");
+                let per = expert_samples(&cfg, encoder, &targets, record_range).expect("expert plans");
                 let cut = per.len() * 9 / 10;
                 for (i, s) in per.into_iter().enumerate() {
                     if i < cut { train.extend(s) } else { val.extend(s) }
@@ -63,11 +79,19 @@ fn main() {
                 write_samples(&path, &train, &val);
             }
         }
-        eprintln!("samples: {} training, {} validation; recorded in {:.0} s", train.len(), val.len(), t0.elapsed().as_secs_f64());
+        let kept = |s: &mut Vec<Sample>| {
+            let n = s.len();
+            s.retain(|s| s.within(fit_range));
+            n - s.len()
+        };
+        let dropped = kept(&mut train) + kept(&mut val);
+        eprintln!("samples: {} training, {} validation ({dropped} beyond {fit_range} mm left out); recorded in {:.0} s", train.len(), val.len(), t0.elapsed().as_secs_f64());
         let lr: f64 = arg("--lr").map(|v| v.parse().expect("a rate")).unwrap_or(Fit::default().learning_rate);
-        let fit = Fit { epochs: num("--epochs", 200) as usize, hidden: num("--hidden", 128) as usize, seed: num("--fit-seed", 0), learning_rate: lr, ..Fit::default() };
+        let fit = Fit { epochs: num("--epochs", 200) as usize, hidden: num("--hidden", 128) as usize, seed: num("--fit-seed", 0), learning_rate: lr, squash_mm: arg("--squash").map(|v| v.parse().expect("mm")), ..Fit::default() };
         let t1 = Instant::now();
-        let net = NudgeNet::fit(&cfg, &train, fit).expect("the model");
+        let mut net = NudgeNet::fit(&cfg, &train, fit).expect("the model");
+        // `--trust MM` with a fit: the trust range kept with the network.
+        net.trust_mm = arg("--trust").map(|v| v.parse().expect("mm"));
         let (a, b) = net.rms(&train);
         let (c, d) = net.rms(&val);
         eprintln!("fit in {:.0} s; RMS (mm) follow offset / shifts: training {a:.4} / {b:.4}, validation {c:.4} / {d:.4}", t1.elapsed().as_secs_f64());
@@ -87,7 +111,7 @@ fn main() {
     if let Some(out) = arg("--out") {
         net.save(std::path::Path::new(&out)).expect("write the net");
     }
-    let trust: f64 = arg("--trust").map(|v| v.parse().expect("mm")).unwrap_or(softrod::control::learned_nudge::TRUST_MM);
+    let trust: f64 = arg("--trust").map(|v| v.parse().expect("mm")).or(net.trust_mm).unwrap_or(softrod::control::learned_nudge::TRUST_MM);
     let encoded = || Box::new(EncoderController::new(encoder)) as Box<dyn Controller + '_>;
     let learned = || Box::new(LearnedNudgeController::new(encoder, &net, &cfg).expect("the net's model").with_trust(trust)) as Box<dyn Controller + '_>;
     let nudged = || Box::new(NudgeController::new(encoder, &cfg).expect("the model")) as Box<dyn Controller + '_>;
@@ -116,12 +140,18 @@ fn main() {
         sets
     };
     println!("| controller | {} |", sets.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(" | "));
+    // `--per-target FILE`: every row's final error on every target (CSV), and the control steps
+    // at which its actions differ from the first row's (the encoder's): its nudges.
+    let mut per_target: Vec<Vec<Vec<softrod::episode::Episode>>> = Vec::new();
     for (name, make) in &rows {
         let t0 = Instant::now();
+        let mut eps_row = Vec::new();
         let cells: Vec<String> = sets
             .iter()
             .map(|(_, targets)| {
-                let fe: Vec<f64> = goal::reach(&cfg, *make, targets).expect("reach").iter().map(|e| 1e3 * e.final_error()).collect();
+                let eps = goal::reach(&cfg, *make, targets).expect("reach");
+                let fe: Vec<f64> = eps.iter().map(|e| 1e3 * e.final_error()).collect();
+                eps_row.push(eps);
                 let (m, p90, _) = goal::summary(&fe);
                 let within = fe.iter().filter(|&&e| e <= 1.0).count();
                 format!("{m:.3} / {p90:.3}, {within}/{}", fe.len())
@@ -129,6 +159,20 @@ fn main() {
             .collect();
         println!("| {name} | {} |", cells.join(" | "));
         eprintln!("{name}: {:.0} s", t0.elapsed().as_secs_f64());
+        per_target.push(eps_row);
+    }
+    if let Some(path) = arg("--per-target") {
+        let mut csv = String::from("set,index,row,final_mm,nudged_steps\n");
+        for (r, (name, _)) in rows.iter().enumerate() {
+            for (si, (set, _)) in sets.iter().enumerate() {
+                for (i, e) in per_target[r][si].iter().enumerate() {
+                    let base = &per_target[0][si][i].actions;
+                    let steps: Vec<String> = e.actions.chunks(4).zip(base.chunks(4)).enumerate().filter(|(_, (a, b))| a != b).map(|(t, _)| t.to_string()).collect();
+                    csv.push_str(&format!("{set},{i},{name},{:.6},{}\n", 1e3 * e.final_error(), steps.join(" ")));
+                }
+            }
+        }
+        softrod::io::write_bytes_via_temp(std::path::Path::new(&path), csv.as_bytes()).expect("--per-target FILE");
     }
 }
 
@@ -146,7 +190,8 @@ fn write_samples(path: &str, train: &[Sample], val: &[Sample]) {
 
 fn read_samples(path: &str) -> (Vec<Sample>, Vec<Sample>) {
     use softrod::control::nudge_net::{FEATURES, OUTPUTS};
-    let b = std::fs::read(path).expect("samples file");
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("--samples-in {path}: {e}"));
+    assert!(b.len() >= 8 && (b.len() - 8) % (8 * (FEATURES + OUTPUTS)) == 0, "--samples-in {path}: not a samples file of {FEATURES} inputs and {OUTPUTS} outputs");
     let n_train = u64::from_le_bytes(b[..8].try_into().unwrap()) as usize;
     let vals: Vec<f64> = b[8..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
     let all: Vec<Sample> = vals

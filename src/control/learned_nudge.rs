@@ -53,10 +53,11 @@ impl<'a> LearnedNudgeController<'a> {
                 net.steps, net.max_force, cfg.env.max_episode_steps, cfg.actuation.max_force
             )));
         }
-        Ok(Self { encoder, net, target: [f64::NAN; 3], class: None, nudges: 0, aim: LeadAim::new(0), prev: None, trust_mm: TRUST_MM })
+        Ok(Self { encoder, net, target: [f64::NAN; 3], class: None, nudges: 0, aim: LeadAim::new(0), prev: None, trust_mm: net.trust_mm.unwrap_or(TRUST_MM) })
     }
 
-    /// Nudges only where the predicted follow offset is at most `mm` (default [`TRUST_MM`]).
+    /// Nudges only where the predicted follow offset is at most `mm` (default: the network's
+    /// own [`NudgeNet::trust_mm`], else [`TRUST_MM`]).
     pub fn with_trust(mut self, mm: f64) -> Self {
         self.trust_mm = mm;
         self
@@ -130,7 +131,7 @@ mod tests {
     /// A network that predicts no motion and no shift (every parameter zero).
     fn still_net(cfg: &Config) -> NudgeNet {
         let mlp = Mlp::new(&[FEATURES, 8, OUTPUTS]);
-        NudgeNet { steps: cfg.env.max_episode_steps as usize, window: 10, step: 0.01, max_force: cfg.actuation.max_force, params: vec![0.0; mlp.n_params()], mlp, x_mean: vec![0.0; FEATURES], x_scale: vec![1.0; FEATURES] }
+        NudgeNet { steps: cfg.env.max_episode_steps as usize, window: 10, step: 0.01, max_force: cfg.actuation.max_force, params: vec![0.0; mlp.n_params()], mlp, x_mean: vec![0.0; FEATURES], x_scale: vec![1.0; FEATURES], squash_mm: None, trust_mm: None }
     }
 
     /// With no shift predicted no switch is nearer than following, so the controller plays the

@@ -54,6 +54,14 @@ pub struct Sample {
     pub y: [f64; OUTPUTS],
 }
 
+impl Sample {
+    /// Whether the follow offset and every shift are at most `range_mm` long.
+    pub fn within(&self, range_mm: f64) -> bool {
+        let short = |v: &[f64]| v.iter().map(|c| c * c).sum::<f64>().sqrt() <= range_mm;
+        short(&self.y[..3]) && self.y[3..].chunks(3).all(short)
+    }
+}
+
 /// The network's inputs for the state of observation `obs` (its thesis part: positions and tip
 /// velocity) after `prev` (the observation one control step before), actuator forces `forces`,
 /// class `class` (lattice step `step` N), `to_go` control steps before the end now and
@@ -84,9 +92,9 @@ fn observation(sim: &Simulation) -> Observation {
     obs
 }
 
-/// The samples of one plan (module doc); `before` is the observation one control step before
-/// the plan's first state.
-pub fn samples_of(record: &PlanRecord, before: &Observation, steps: usize, window: usize, max_force: f64) -> Vec<Sample> {
+/// The samples of one plan (module doc) whose follow offset and shifts are all at most `range_mm`;
+/// `before` is the observation one control step before the plan's first state.
+pub fn samples_of(record: &PlanRecord, before: &Observation, steps: usize, window: usize, max_force: f64, range_mm: f64) -> Vec<Sample> {
     let mut out = Vec::new();
     let mut prev = before.clone();
     for (a, (t, state, _)) in record.rows.iter().enumerate() {
@@ -103,9 +111,9 @@ pub fn samples_of(record: &PlanRecord, before: &Observation, steps: usize, windo
                     y[3 + 3 * j + i] = MM * ej[i];
                 }
             }
-            let within = |v: &[f64]| v.iter().map(|c| c * c).sum::<f64>().sqrt() <= FIT_RANGE_MM;
-            if within(&y[..3]) && y[3..].chunks(3).all(within) {
-                out.push(Sample { x, y });
+            let sample = Sample { x, y };
+            if sample.within(range_mm) {
+                out.push(sample);
             }
         }
         prev = obs;
@@ -116,7 +124,7 @@ pub fn samples_of(record: &PlanRecord, before: &Observation, steps: usize, windo
 /// The nudge expert's plans on the episodes from rest toward `targets` (the model `cfg`, the
 /// encoder's class per target), as samples, in target order (rayon; the bits do not depend on
 /// the thread count).
-pub fn expert_samples(cfg: &Config, encoder: &GoalEncoder, targets: &[V3]) -> Result<Vec<Vec<Sample>>, crate::Error> {
+pub fn expert_samples(cfg: &Config, encoder: &GoalEncoder, targets: &[V3], range_mm: f64) -> Result<Vec<Vec<Sample>>, crate::Error> {
     let steps = cfg.env.max_episode_steps as usize;
     let rule = NudgeRule::for_episode(steps);
     let window = steps - rule.from_step;
@@ -135,7 +143,7 @@ pub fn expert_samples(cfg: &Config, encoder: &GoalEncoder, targets: &[V3]) -> Re
                 let u = commands(&sim, &k);
                 sim.control_step(&u[..sim.actuation.count().min(4)])?;
             }
-            Ok(expert.records().iter().flat_map(|r| samples_of(r, &seen[r.rows[0].0.saturating_sub(1)], steps, window, max_force)).collect())
+            Ok(expert.records().iter().flat_map(|r| samples_of(r, &seen[r.rows[0].0.saturating_sub(1)], steps, window, max_force, range_mm)).collect())
         })
         .collect()
 }
@@ -153,6 +161,28 @@ pub struct NudgeNet {
     pub params: Vec<f64>,
     pub x_mean: Vec<f64>,
     pub x_scale: Vec<f64>,
+    /// The outputs' scale s (mm) when the network was fit on s asinh(y / s) ([`squash`]):
+    /// [`NudgeNet::predict`] maps them back.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub squash_mm: Option<f64>,
+    /// The largest predicted follow offset (mm) at which its controller nudges, when chosen
+    /// for this network (else [`crate::control::learned_nudge::TRUST_MM`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trust_mm: Option<f64>,
+}
+
+/// y -> s asinh(y / s): y itself below s, logarithmic beyond, so a fit over a wide range of
+/// outputs (tips still sweeping centimetres in the last steps) weighs their errors relative to
+/// their size there and absolute near zero. Written with the crate's correctly rounded `ln`.
+pub fn squash(y: f64, s: f64) -> f64 {
+    let u = (y / s).abs();
+    (s * crate::math::ln(u + u.mul_add(u, 1.0).sqrt())).copysign(y)
+}
+
+/// The inverse of [`squash`]: s sinh(z / s).
+pub fn unsquash(z: f64, s: f64) -> f64 {
+    let u = z / s;
+    0.5 * s * (crate::math::exp(u) - crate::math::exp(-u))
 }
 
 /// How to fit.
@@ -163,11 +193,13 @@ pub struct Fit {
     pub batch: usize,
     pub learning_rate: f64,
     pub seed: u64,
+    /// Fit the outputs squashed at this scale (mm, [`squash`]), or as they are.
+    pub squash_mm: Option<f64>,
 }
 
 impl Default for Fit {
     fn default() -> Self {
-        Self { hidden: 128, epochs: 200, batch: 256, learning_rate: 1e-3, seed: 0 }
+        Self { hidden: 128, epochs: 200, batch: 256, learning_rate: 1e-3, seed: 0, squash_mm: None }
     }
 }
 
@@ -199,7 +231,7 @@ impl NudgeNet {
         let mut params = mlp.init(2f64.sqrt(), 1.0, &mut rng);
         let mut adam = Adam::new(params.len(), 1e-8);
         let mut grad = vec![0.0; params.len()];
-        let mut net = Self { steps, window, step, max_force: cfg.actuation.max_force, mlp, params: Vec::new(), x_mean, x_scale };
+        let mut net = Self { steps, window, step, max_force: cfg.actuation.max_force, mlp, params: Vec::new(), x_mean, x_scale, squash_mm: fit.squash_mm, trust_mm: None };
         let xs: Vec<[f64; FEATURES]> = samples.iter().map(|s| net.standardise(&s.x)).collect();
         let batches = samples.len().div_ceil(fit.batch);
         let total = (fit.epochs * batches).max(1) as f64;
@@ -214,7 +246,8 @@ impl NudgeNet {
                         xb[[r, c]] = xs[i][c];
                     }
                     for c in 0..OUTPUTS {
-                        yb[[r, c]] = samples[i].y[c];
+                        let y = samples[i].y[c];
+                        yb[[r, c]] = fit.squash_mm.map_or(y, |s| squash(y, s));
                     }
                 }
                 let trace = net.mlp.forward_trace(&params, xb.view());
@@ -245,6 +278,11 @@ impl NudgeNet {
         if !shape_ok {
             return Err(err(format!("a nudge network has {FEATURES} inputs, {OUTPUTS} outputs and one parameter per weight")));
         }
+        for (name, v) in [("squash_mm", net.squash_mm), ("trust_mm", net.trust_mm)] {
+            if v.is_some_and(|s| !(s > 0.0 && s.is_finite())) {
+                return Err(err(format!("{name} {v:?}: need a positive finite number of mm")));
+            }
+        }
         if net.window == 0 || net.window > net.steps || !(net.step > 0.0) || !(net.max_force > 0.0) {
             return Err(err(format!("window {} of {} steps, lattice step {} N, force limit {} N: need 0 < window <= steps and positive forces", net.window, net.steps, net.step, net.max_force)));
         }
@@ -265,7 +303,7 @@ impl NudgeNet {
             }
         }
         let out = self.mlp.forward(&self.params, xb.view());
-        out.rows().into_iter().map(|r| std::array::from_fn(|c| r[c])).collect()
+        out.rows().into_iter().map(|r| std::array::from_fn(|c| self.squash_mm.map_or(r[c], |s| unsquash(r[c], s)))).collect()
     }
 
     /// Root-mean-square error (mm) per output group on `samples`: (follow offset, shifts).
@@ -324,7 +362,7 @@ mod tests {
         let record = &expert.records()[0];
         assert_eq!(record.rows.len(), WINDOW);
         let before = observation(&play(&cfg, steps - WINDOW - 1, &k, steps, &k));
-        let samples = samples_of(record, &before, steps, WINDOW, cfg.actuation.max_force);
+        let samples = samples_of(record, &before, steps, WINDOW, cfg.actuation.max_force, FIT_RANGE_MM);
         // Every (state, later switch) pair: 10 + 9 + ... + 1.
         assert_eq!(samples.len(), WINDOW * (WINDOW + 1) / 2);
         let follow = play(&cfg, steps, &k, steps, &k).tip();
@@ -394,5 +432,23 @@ mod tests {
         let spread = (test.iter().map(|s| s.y.iter().map(|v| v * v).sum::<f64>()).sum::<f64>() / (test.len() * OUTPUTS) as f64).sqrt();
         assert!(a < 0.15 * spread && b < 0.15 * spread, "RMS {a:.4} / {b:.4} of {spread:.4}");
         assert_eq!(NudgeNet::fit(&cfg, &train, fit).unwrap().params, net.params);
+    }
+
+    /// The squash is the identity to second order below its scale, odd, logarithmic far out,
+    /// and unsquash inverts it to round-off over the outputs' range (0.01 um to 10 m).
+    #[test]
+    fn squash_is_linear_near_zero_and_inverts() {
+        use super::{squash, unsquash};
+        let s = 3.0;
+        for y in [1e-5, 0.01, 0.3] {
+            // asinh(u) = u - u^3 / 6 + ..., plus the round-off of ln near 1 (a few ulps of s).
+            assert!((squash(y, s) - y).abs() <= y * (y / s).powi(2) / 6.0 * 1.01 + 4.0 * f64::EPSILON * s, "{y}");
+            assert_eq!(squash(-y, s), -squash(y, s));
+        }
+        assert!((squash(3000.0, s) - s * (2000.0f64).ln()).abs() < 1e-6 * s * 8.0);
+        for y in [1e-5, 0.2, 2.9, 3.0, 40.0, 1e4, -7.5] {
+            let back = unsquash(squash(y, s), s);
+            assert!((back - y).abs() <= 1e-12 * y.abs().max(1.0), "{y} -> {back}");
+        }
     }
 }
