@@ -70,4 +70,4 @@ pub use env::{Env, EnvConfig, Info, Observation, StepResult, VecEnv};
 pub use error::{BlowUp, BlowUpReason, ConfigError, Error};
 pub use rod::{Rod, RodParams};
 pub use sim::Simulation;
-pub use soa::{Frames, Vectors};
+pub use soa::{AlignedVec, Frames, Vectors};

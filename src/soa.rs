@@ -1,19 +1,21 @@
-//! Structure-of-arrays storage: one contiguous `Vec<f64>` per component, so the kernels' loops
-//! over elements run on contiguous data and vectorise (4 elements per AVX2 instruction).
+//! Structure-of-arrays storage: one contiguous, cache-line aligned array ([`AlignedVec`]) per
+//! component, so the kernels' loops over elements run on contiguous data and vectorise (8
+//! elements per AVX-512 instruction, 4 per AVX2).
 
+pub use crate::lanes::AlignedVec;
 use crate::vec3::{M3, V3};
 
 /// A list of 3-vectors stored as three component arrays.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Vectors {
-    pub x: Vec<f64>,
-    pub y: Vec<f64>,
-    pub z: Vec<f64>,
+    pub x: AlignedVec,
+    pub y: AlignedVec,
+    pub z: AlignedVec,
 }
 
 impl Vectors {
     pub fn zeros(n: usize) -> Self {
-        Self { x: vec![0.0; n], y: vec![0.0; n], z: vec![0.0; n] }
+        Self { x: AlignedVec::zeros(n), y: AlignedVec::zeros(n), z: AlignedVec::zeros(n) }
     }
 
     pub fn from_fn(n: usize, f: impl Fn(usize) -> V3) -> Self {
@@ -71,12 +73,12 @@ impl Vectors {
 /// A list of 3x3 matrices: `m[3 i + j][k]` is entry (i, j) of matrix k.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frames {
-    pub m: [Vec<f64>; 9],
+    pub m: [AlignedVec; 9],
 }
 
 impl Frames {
     pub fn zeros(n: usize) -> Self {
-        Self { m: std::array::from_fn(|_| vec![0.0; n]) }
+        Self { m: std::array::from_fn(|_| AlignedVec::zeros(n)) }
     }
 
     pub fn len(&self) -> usize {

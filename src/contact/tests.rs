@@ -317,7 +317,7 @@ fn the_pyelastica01_kernel_adds_the_balancing_normal_force() {
             rod.external_forces.x[n - 1] += push;
             rod.external_forces.x[n] += push;
         }
-        let before: Vec<f64> = rod.external_forces.x.clone();
+        let before: Vec<f64> = rod.external_forces.x.to_vec();
         apply_one(&mut o, &mut rod);
         for j in 0..=n {
             let change = rod.external_forces.x[j] - before[j];

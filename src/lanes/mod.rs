@@ -264,6 +264,7 @@ impl Lane for f64 {
     }
 }
 
+pub mod aligned;
 pub(crate) mod gemm;
 pub(crate) mod tanh;
 mod streams;
@@ -273,6 +274,7 @@ mod avx2;
 #[cfg(target_arch = "x86_64")]
 mod avx512;
 
+pub use aligned::AlignedVec;
 pub use streams::*;
 pub use tail::{Last, TailStore};
 #[cfg(target_arch = "x86_64")]

@@ -1,7 +1,7 @@
 //! Kernel bodies and their data: a [`Block`] runs over checked read and write streams ([`In`],
 //! [`Out`]) of `f64` arrays, one lane at a time.
 
-use super::Lane;
+use super::{AlignedVec, Lane};
 use std::marker::PhantomData;
 
 /// A kernel body over items `k .. k + L::WIDTH` of streams ([`In`], [`Out`]) that all hold
@@ -108,30 +108,29 @@ pub fn out3_from(s: [&mut [f64]; 3], offset: usize, len: usize) -> [Out<'_>; 3] 
 
 /// Nine write streams of the entries of a list of matrices.
 #[inline(always)]
-pub fn out9(m: &mut [Vec<f64>; 9], len: usize) -> [Out<'_>; 9] {
+pub fn out9(m: &mut [AlignedVec; 9], len: usize) -> [Out<'_>; 9] {
     let [a, b, c, d, e, f, g, h, i] = m;
     [Out::new(a, len), Out::new(b, len), Out::new(c, len), Out::new(d, len), Out::new(e, len), Out::new(f, len), Out::new(g, len), Out::new(h, len), Out::new(i, len)]
 }
 
 /// Streams that outlive the borrow they are made from, for passes set up once and run many
 /// times ([`crate::sim::Simulation::run`] builds its step's passes once per call, not once per
-/// step). Each is made from its `Vec`'s own pointer ([`Vec::as_ptr`], [`Vec::as_mut_ptr`]: no
+/// step). Each is made from its array's own pointer ([`AlignedVec::as_ptr`], [`AlignedVec::as_mut_ptr`]: no
 /// reference to the buffer is materialised), so short-lived references into the same buffers
 /// between two runs of a pass (the boundary conditions, the actuation) leave the streams valid.
 ///
 /// # Safety (every function here)
-/// While a stream is in use, its `Vec` is neither reallocated nor dropped, and no reference into
+/// While a stream is in use, its array is neither reallocated nor dropped, and no reference into
 /// its buffer is alive while a pass reads or writes through the stream.
 pub mod detached {
-    use super::{In, Out};
+    use super::{AlignedVec, In, Out};
     use std::marker::PhantomData;
 
     /// Items `offset .. offset + len` of `v`, read.
     /// # Safety
     /// See the [module](self).
     #[inline(always)]
-    #[allow(clippy::ptr_arg)] // `Vec::as_ptr`, not the slice's: see the module's note
-    pub unsafe fn input<'a>(v: &Vec<f64>, offset: usize, len: usize) -> In<'a> {
+    pub unsafe fn input<'a>(v: &AlignedVec, offset: usize, len: usize) -> In<'a> {
         assert!(v.len() >= offset + len, "kernel stream of {} items, {} needed", v.len(), offset + len);
         // SAFETY: offset <= v.len() (checked just above).
         In { p: unsafe { v.as_ptr().add(offset) }, _slice: PhantomData }
@@ -141,7 +140,7 @@ pub mod detached {
     /// # Safety
     /// See the [module](self).
     #[inline(always)]
-    pub unsafe fn output<'a>(v: &mut Vec<f64>, offset: usize, len: usize) -> Out<'a> {
+    pub unsafe fn output<'a>(v: &mut AlignedVec, offset: usize, len: usize) -> Out<'a> {
         assert!(v.len() >= offset + len, "kernel stream of {} items, {} needed", v.len(), offset + len);
         // SAFETY: offset <= v.len() (checked just above).
         Out { p: unsafe { v.as_mut_ptr().add(offset) }, _slice: PhantomData }

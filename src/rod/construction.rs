@@ -2,7 +2,7 @@
 
 use super::Rod;
 use crate::error::ConfigError;
-use crate::soa::{Frames, Vectors};
+use crate::soa::{AlignedVec, Frames, Vectors};
 use crate::vec3::{cross, norm, scale, V3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -167,7 +167,7 @@ impl Rod {
 
         let end: V3 = std::array::from_fn(|i| p.start[i] + direction[i] * p.length);
         let comps: Vec<Vec<f64>> = (0..3).map(|i| linspace(p.start[i], end[i], n + 1)).collect();
-        let position = Vectors { x: comps[0].clone(), y: comps[1].clone(), z: comps[2].clone() };
+        let position = Vectors { x: comps[0][..].into(), y: comps[1][..].into(), z: comps[2][..].into() };
 
         let mut rest_lengths = vec![0.0; n];
         let mut director = Frames::zeros(n);
@@ -221,21 +221,21 @@ impl Rod {
             inv_rest_lengths: rest_lengths.iter().map(|l| 1.0 / l).collect(),
             inv_rest_voronoi_lengths: rest_voronoi_lengths.iter().map(|l| 1.0 / l).collect(),
             inv_mass: mass.iter().map(|m| 1.0 / m).collect(),
-            volume,
-            mass,
-            rest_lengths,
-            rest_voronoi_lengths,
+            volume: volume.into(),
+            mass: mass.into(),
+            rest_lengths: rest_lengths.into(),
+            rest_voronoi_lengths: rest_voronoi_lengths.into(),
             inertia,
             inv_inertia,
             shear_matrix,
             bend_matrix,
             rest_sigma: Vectors::zeros(n),
             rest_kappa: Vectors::zeros(n - 1),
-            lengths: vec![0.0; n],
+            lengths: AlignedVec::zeros(n),
             tangents: Vectors::zeros(n),
-            dilatation: vec![0.0; n],
-            voronoi_dilatation: vec![0.0; n - 1],
-            dilatation_rate: vec![0.0; n],
+            dilatation: AlignedVec::zeros(n),
+            voronoi_dilatation: AlignedVec::zeros(n - 1),
+            dilatation_rate: AlignedVec::zeros(n),
             sigma: Vectors::zeros(n),
             kappa: Vectors::zeros(n - 1),
             internal_stress: Vectors::zeros(n),
@@ -247,7 +247,7 @@ impl Rod {
             acceleration: Vectors::zeros(n + 1),
             alpha: Vectors::zeros(n),
             local_tangent: Vectors::zeros(n),
-            inv_dilatation: vec![1.0; n],
+            inv_dilatation: AlignedVec::filled(1.0, n),
             global_stress_padded: Vectors::zeros(n + 2),
             couple_padded: Vectors::zeros(n + 1),
             transport_padded: Vectors::zeros(n + 1),

@@ -16,7 +16,7 @@ pub mod geometry;
 pub mod internal_loads;
 pub mod strains;
 
-use crate::soa::{Frames, Vectors};
+use crate::soa::{AlignedVec, Frames, Vectors};
 use crate::vec3::{M3, V3};
 
 pub use construction::RodParams;
@@ -40,13 +40,13 @@ pub struct Rod {
 
     // --- rest configuration and material ---
     /// Rest element lengths l0_k, n.
-    pub rest_lengths: Vec<f64>,
+    pub rest_lengths: AlignedVec,
     /// Rest Voronoi lengths D0_k = (l0_k + l0_(k+1)) / 2, n - 1.
-    pub rest_voronoi_lengths: Vec<f64>,
+    pub rest_voronoi_lengths: AlignedVec,
     /// Element volumes V_k = pi r0^2 l0_k (constant: the radius follows the length).
-    pub volume: Vec<f64>,
+    pub volume: AlignedVec,
     /// Node masses m_j, n + 1.
-    pub mass: Vec<f64>,
+    pub mass: AlignedVec,
     /// Diagonal of the mass second moment of inertia J_k = rho l0 diag(I1, I2, I3), n.
     pub inertia: Vectors,
     /// Diagonal of J_k^-1, n.
@@ -60,25 +60,25 @@ pub struct Rod {
     /// Rest curvature kappa0, n - 1.
     pub rest_kappa: Vectors,
     /// V_k / pi, so that r_k = sqrt(V_k / pi / l_k) costs no division.
-    pub(crate) volume_over_pi: Vec<f64>,
+    pub(crate) volume_over_pi: AlignedVec,
     /// 1 / l0_k.
-    pub(crate) inv_rest_lengths: Vec<f64>,
+    pub(crate) inv_rest_lengths: AlignedVec,
     /// 1 / D0_k.
-    pub(crate) inv_rest_voronoi_lengths: Vec<f64>,
+    pub(crate) inv_rest_voronoi_lengths: AlignedVec,
     /// 1 / m_j.
-    pub(crate) inv_mass: Vec<f64>,
+    pub(crate) inv_mass: AlignedVec,
 
     // --- computed from the state every step ---
     /// Element lengths l_k = |x_(k+1) - x_k| + 1e-14.
-    pub lengths: Vec<f64>,
+    pub lengths: AlignedVec,
     /// Unit tangents t_k (global).
     pub tangents: Vectors,
     /// Dilatation e_k = l_k / l0_k.
-    pub dilatation: Vec<f64>,
+    pub dilatation: AlignedVec,
     /// Voronoi dilatation eps_k = ((l_k + l_(k+1)) / 2) / D0_k.
-    pub voronoi_dilatation: Vec<f64>,
+    pub voronoi_dilatation: AlignedVec,
     /// de_k/dt.
-    pub dilatation_rate: Vec<f64>,
+    pub dilatation_rate: AlignedVec,
     /// Shear/stretch strain sigma_k = e_k Q_k t_k - (0, 0, 1) (local).
     pub sigma: Vectors,
     /// Curvature kappa_k (local, Voronoi).
@@ -102,7 +102,7 @@ pub struct Rod {
 
     // --- scratch of the kernels (kept to avoid allocation) ---
     /// 1 / e_k, from the force pass, reused by the torque pass.
-    pub(crate) inv_dilatation: Vec<f64>,
+    pub(crate) inv_dilatation: AlignedVec,
     /// Q_k t_k, the tangent in local components (elements).
     pub(crate) local_tangent: Vectors,
     /// Q^T n / e with a zero at both ends (n + 2), differenced into the node forces.

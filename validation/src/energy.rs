@@ -42,9 +42,9 @@ fn parts(rod: &mut Rod) -> Parts {
         shear: (0..n).map(|k| 0.5 * rod.rest_lengths[k] * quad(dif(rod.sigma.get(k), rod.rest_sigma.get(k)), rod.shear_matrix.get(k))).collect(),
         bend: (0..n - 1).map(|k| 0.5 * rod.rest_voronoi_lengths[k] * quad(dif(rod.kappa.get(k), rod.rest_kappa.get(k)), rod.bend_matrix.get(k))).collect(),
         rot: (0..n).map(|k| 0.5 * quad(rod.omega.get(k), rod.inertia.get(k)) / rod.dilatation[k]).collect(),
-        e: rod.dilatation.clone(),
-        eps: rod.voronoi_dilatation.clone(),
-        de: rod.dilatation_rate.clone(),
+        e: rod.dilatation.to_vec(),
+        eps: rod.voronoi_dilatation.to_vec(),
+        de: rod.dilatation_rate.to_vec(),
         total,
     }
 }

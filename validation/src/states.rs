@@ -44,7 +44,7 @@ pub fn shape(rod: &mut Rod, phi: impl Fn(usize) -> V3, local: impl Fn(usize) -> 
 /// clamped rod can start from it), no shear, stretch eps (1 + sin(3 k / n)) (between 0 and 2 eps).
 pub fn arc(rod: &mut Rod, kappa: f64, twist: f64, eps: f64) {
     let n = rod.n as f64;
-    let l0: Vec<f64> = rod.rest_lengths.clone();
+    let l0: Vec<f64> = rod.rest_lengths.to_vec();
     shape(rod, |k| [kappa * k as f64 * l0[k], 0.0, twist * k as f64 * l0[k]], |k| [0.0, 0.0, 1.0 + eps * (1.0 + (3.0 * k as f64 / n).sin())]);
 }
 
