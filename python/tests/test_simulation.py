@@ -67,9 +67,12 @@ def test_run_is_one_rust_run_bit_for_bit():
 
 
 INTERRUPT = r"""
-import sys, time
+import signal, sys, time
 import numpy as np
 import softrod
+# As at a terminal: a child started with SIGINT ignored (a background job of a non-interactive
+# shell) inherits the ignore, and Python then installs no KeyboardInterrupt handler.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 sim = softrod.Simulation()
 sim.set_forces([0.01, 0.0, 0.0, 0.0])
 sim.run(3)
