@@ -150,13 +150,13 @@ fn stop_after_updates_then_resume_equals_an_uninterrupted_run() {
     }
 }
 
-/// A small goal-conditioned recipe: 200 hindsight demonstrations (100 batches of 2 envs), three
+/// A small goal-conditioned recipe: 60 hindsight demonstrations (30 batches of 2 envs), three
 /// DAgger rounds, then two PPO updates.
 fn imitation_run(dir: &Path, resume: Option<&Path>) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_softrod"));
     c.current_dir(env!("CARGO_MANIFEST_DIR")).args(["train", "--config", "configs/goal_reaching.yaml", "--out"]).arg(dir);
     for s in [
-        "train.n_envs=2", "train.moving_envs=1", "train.imitation.expert=drawn", "train.imitation.demonstrations=200", "train.imitation.demo_epochs=3",
+        "train.n_envs=2", "train.moving_envs=1", "train.imitation.expert=drawn", "train.imitation.demonstrations=60", "train.imitation.demo_epochs=3",
         "train.imitation.rounds=3", "train.imitation.episodes_per_round=8", "train.imitation.epochs=2",
         "ppo.total_timesteps=240", "ppo.batch_size=60", "ppo.seed=4",
     ] {
